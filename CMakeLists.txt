@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled because CMake's FindHDF5 probes the C compiler wrapper.
+project(bondlab VERSION 0.1.0 DESCRIPTION "Cemented granular contacts: bond law, calibration, 2D DEM"
+        LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BONDLAB_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(BONDLAB_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+option(BONDLAB_WERROR "Treat compiler warnings as errors" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# Warnings for our own targets only (third-party headers are included as SYSTEM by their targets).
+add_library(bondlab_warnings INTERFACE)
+target_compile_options(bondlab_warnings INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+                                  -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual>
+  # GCC 12 reports false -Wrestrict positives inside libstdc++ for "literal" + std::string (GCC bug 105329).
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>
+  $<$<AND:$<BOOL:${BONDLAB_WERROR}>,$<CXX_COMPILER_ID:GNU,Clang>>:-Werror>)
+
+find_package(toml11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(common)
+add_subdirectory(contactlaw)
+foreach(lib calibration dem)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
+    add_subdirectory(${lib})
+  endif()
+endforeach()
+add_subdirectory(apps)
+
+# ---- install + export so that find_package(bondlab) works from other projects
+install(EXPORT bondlabTargets NAMESPACE bondlab:: FILE bondlabTargets.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bondlab)
+configure_package_config_file(cmake/bondlabConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/bondlabConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bondlab)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/bondlabConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/bondlabConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/bondlabConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bondlab)
+install(TARGETS bondlab_warnings EXPORT bondlabTargets)
+
+if(BONDLAB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BONDLAB_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,102 @@
+#include "rod_output.hpp"
+
+#include <cstdio>
+#include <set>
+
+#include "bondlab/common/atomic_file.hpp"
+#include "bondlab/contactlaw/envelope.hpp"
+#include "bondlab/contactlaw/rod_csv.hpp"
+#include "gnuplot.hpp"
+
+namespace bondlab::app {
+namespace cl = bondlab::contactlaw;
+
+void print_rod_summary_table(std::ostream& out, const cl::LawFile& law, const std::vector<cl::RodTestRun>& runs) {
+  out << "law: " << law.name << (law.description.empty() ? "" : " — " + law.description) << "\n";
+  char line[200];
+  std::snprintf(line, sizeof line, "%-8s %-12s %9s %13s %11s %10s %12s  %s\n", "test", "type", "F_n[kN]",
+                "k[N/m]", "peak[kN]", "at[mm]", "resid[kN]", "failure");
+  out << line;
+  for (const auto& run : runs) {
+    const auto s = cl::summarize(run);
+    std::snprintf(line, sizeof line, "%-8s %-12s %9.3f %13.4e %11.4f %10.5f %12.4f  %s\n", s.test_id.c_str(),
+                  std::string(cl::to_string(s.type)).c_str(), s.normal_force / 1e3, s.stiffness, s.peak_force / 1e3,
+                  s.peak_displacement * 1e3, s.residual_force / 1e3,
+                  s.failure ? std::string(cl::to_string(*s.failure)).c_str() : "-");
+    out << line;
+  }
+}
+
+nlohmann::json summary_json(const std::vector<cl::RodTestRun>& runs) {
+  auto list = nlohmann::json::array();
+  for (const auto& run : runs) {
+    const auto s = cl::summarize(run);
+    list.push_back({{"test_id", s.test_id},
+                    {"test_type", cl::to_string(s.type)},
+                    {"normal_force_N", s.normal_force},
+                    {"stiffness_N_per_m", s.stiffness},
+                    {"peak_force_N", s.peak_force},
+                    {"peak_displacement_m", s.peak_displacement},
+                    {"residual_force_N", s.residual_force},
+                    {"failure", s.failure ? nlohmann::json(cl::to_string(*s.failure)) : nlohmann::json(nullptr)}});
+  }
+  return list;
+}
+
+void write_json_file(const std::filesystem::path& path, const nlohmann::json& json) {
+  write_file_atomically(path, [&](std::ostream& out) { out << json.dump(2) << "\n"; });
+}
+
+void write_rod_outputs(const std::filesystem::path& directory, const cl::LawFile& law,
+                       const std::vector<cl::RodTestRun>& runs, bool plots) {
+  std::filesystem::create_directories(directory);
+  std::vector<cl::RodCurve> curves;
+  curves.reserve(runs.size());
+  for (const auto& run : runs) curves.push_back(run.curve);
+  cl::write_rod_csv(directory / "rod_tests.csv", curves);
+  write_json_file(directory / "summary.json", summary_json(runs));
+  write_file_atomically(directory / "envelope.csv", [&](std::ostream& out) {
+    out << "normal_force_N,R_sb_N,R_sbr_N\n";
+    char line[96];
+    for (const auto& point : cl::sample_envelope(law.parameters)) {
+      std::snprintf(line, sizeof line, "%.10g,%.10g,%.10g\n", point.f_n, point.peak, point.residual);
+      out << line;
+    }
+  });
+  cl::write_law_file(directory / "law.toml", law);
+  if (!plots) return;
+
+  // One panel per test type that was run; shear curves labelled by their normal force.
+  std::set<cl::TestType> types;
+  for (const auto& curve : curves) types.insert(curve.type);
+  const std::string data = gnuplot_quote(directory / "rod_tests.csv");
+  std::string script = "set multiplot layout 1," + std::to_string(types.size()) +
+                       " title 'bondlab rod tests: " + law.name + "'\nset grid\nset key bottom right\n";
+  for (const auto type : types) {
+    const std::string name(cl::to_string(type));
+    script += "set title '" + name + "'\nset xlabel 'displacement [mm]'\nset ylabel 'force [kN]'\nplot ";
+    bool first = true;
+    for (const auto& curve : curves) {
+      if (curve.type != type) continue;
+      char label[64];
+      if (type == cl::TestType::shear) std::snprintf(label, sizeof label, "F_n = %.3g kN", curve.normal_force / 1e3);
+      else std::snprintf(label, sizeof label, "%s", curve.test_id.c_str());
+      script += std::string(first ? "" : ", ") + data + " skip 1 using ($4*1e3):(strcol(1) eq '" + curve.test_id +
+                "' ? $5/1e3 : NaN) with lines lw 2 title '" + label + "'";
+      first = false;
+    }
+    script += "\n";
+  }
+  script += "unset multiplot\n";
+  render_png(directory / "rod_tests.png", script, 400 * static_cast<int>(types.size()) + 200, 500);
+
+  const std::string envelope = gnuplot_quote(directory / "envelope.csv");
+  render_png(directory / "envelope.png",
+             "set title 'shear strength envelope (cf. paper Fig. 11): " + law.name +
+                 "'\nset grid\nset xlabel 'normal force F_n [kN] (compression +)'\nset ylabel 'shear strength [kN]'\n"
+                 "set key top left\nplot " + envelope + " skip 1 using ($1/1e3):($2/1e3) with lines lw 2 title 'peak R_{sb}', " +
+                 envelope + " skip 1 using ($1/1e3):($3/1e3) with lines lw 2 dt 2 title 'residual R_{sbr}'\n",
+             900, 600);
+}
+
+}  // namespace bondlab::app

@@ -1,0 +1,107 @@
+// bondlab rodtest — virtual bonded-rod tests (paper Section 2) on any law.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/input_error.hpp"
+#include "bondlab/contactlaw/envelope.hpp"
+#include "bondlab/contactlaw/law_file.hpp"
+#include "bondlab/contactlaw/rod_csv.hpp"
+#include "bondlab/contactlaw/rod_test.hpp"
+#include "command.hpp"
+#include "gnuplot.hpp"
+#include "rod_output.hpp"
+
+namespace bondlab::app {
+namespace {
+
+namespace cl = bondlab::contactlaw;
+
+struct RodtestOptions {
+  std::string law = "paper-rod";
+  std::optional<double> R_tb;
+  std::string suite;
+  std::string test;
+  std::optional<double> normal_force;
+  std::optional<double> max_displacement;
+  std::optional<double> increment;
+  int samples = 500;
+  std::string out;
+  bool plots = true;
+};
+
+int run_rodtest(const RodtestOptions& options) {
+  const auto law_file = cl::resolve_law(options.law, options.R_tb);
+  const cl::BondLaw law(law_file.parameters);
+
+  std::vector<cl::RodTestSpec> specs;
+  if (!options.test.empty()) {
+    const auto type = cl::parse_test_type(options.test);
+    if (!type) throw InputError("--test: expected tension, compression or shear, got '" + options.test + "'");
+    // Defaults for a single test come from the suite's scaling for that test type.
+    const auto suite = cl::paper_suite(law.parameters(), options.samples);
+    auto spec = *std::find_if(suite.begin(), suite.end(), [&](const auto& s) { return s.type == *type; });
+    spec.test_id = std::string(1, static_cast<char>(std::toupper(options.test[0]))) + "1";
+    spec.normal_force = *type == cl::TestType::shear ? options.normal_force.value_or(0.0) : 0.0;
+    if (options.normal_force && *type != cl::TestType::shear) {
+      throw InputError("--normal-force applies to shear tests only");
+    }
+    if (options.max_displacement) spec.max_displacement = *options.max_displacement;
+    spec.increment = options.increment.value_or(spec.max_displacement / options.samples);
+    specs.push_back(spec);
+  } else {
+    if (options.normal_force || options.max_displacement || options.increment) {
+      throw InputError("--normal-force, --max-displacement and --increment need --test");
+    }
+    specs = cl::paper_suite(law.parameters(), options.samples);
+  }
+
+  std::vector<cl::RodTestRun> runs;
+  runs.reserve(specs.size());
+  for (const auto& spec : specs) runs.push_back(cl::run_rod_test(law, spec));
+
+  print_rod_summary_table(std::cout, law_file, runs);
+  if (!options.out.empty()) {
+    write_rod_outputs(options.out, law_file, runs, options.plots);
+    std::cout << "wrote " << options.out << "/{rod_tests.csv, summary.json, envelope.csv, law.toml"
+              << (options.plots ? ", rod_tests.png, envelope.png" : "") << "}\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+namespace {
+Command make_rodtest_command(CLI::App& parent) {
+  auto options = std::make_shared<RodtestOptions>();
+  auto* app = parent.add_subcommand("rodtest", "Virtual bonded-rod tests: tension, compression, shear under a held normal force");
+  app->add_option("--law", options->law, "paper-rod, paper-dem or a law file (TOML)")->capture_default_str();
+  add_quantity(app, "--rtb", options->R_tb, units::Dimension::force,
+               "tensile strength R_tb, e.g. 1kN (required by paper-dem; overrides R_tb otherwise)");
+  auto* suite = app->add_option("--suite", options->suite, "run a suite of tests: 'paper' (tension, compression, "
+                                                            "shear at F_n = 0, 2, 4, 6, 8 kN)")
+                    ->check(CLI::IsMember({"paper"}));
+  auto* test = app->add_option("--test", options->test, "run one test: tension, compression or shear")
+                   ->check(CLI::IsMember({"tension", "compression", "shear"}));
+  suite->excludes(test);
+  add_quantity(app, "--normal-force", options->normal_force, units::Dimension::force,
+               "normal force held during a shear test, compression positive (e.g. 4kN, -1kN)");
+  add_quantity(app, "--max-displacement", options->max_displacement, units::Dimension::length,
+               "maximum displacement of a single test (e.g. 0.3mm)");
+  add_quantity(app, "--increment", options->increment, units::Dimension::length,
+               "displacement increment (default: max displacement / samples)");
+  app->add_option("--samples", options->samples, "increments per test")->check(CLI::Range(10, 10000000))->capture_default_str();
+  app->add_option("--out", options->out, "output directory (rod_tests.csv, summary.json, envelope.csv, PNG plots)");
+  app->add_flag("!--no-plots", options->plots, "do not draw PNG plots");
+  return {app, [options] {
+            if (options->suite.empty() && options->test.empty()) options->suite = "paper";
+            return run_rodtest(*options);
+          }};
+}
+
+const bool registered = register_command(10, make_rodtest_command);
+}  // namespace
+
+}  // namespace bondlab::app

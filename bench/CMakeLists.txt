@@ -1,0 +1,7 @@
+# Benchmarks print their figures; they are programs, not tests. Each bench/<lib>/ adds its own.
+find_package(benchmark REQUIRED)
+foreach(dir contactlaw calibration dem)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,179 @@
+#pragma once
+// Virtual bonded-rod tests (paper Section 2): one contact driven along a displacement-controlled
+// path — tension, compression, or shear under a held normal force of either sign. The runner is
+// generic over the law (anything with State, initial_state(), parameters() and
+// update(State&, du_n, du_s) -> ContactForces, whose State has a `status`), so the base law and
+// laws extended by effects run through the same code.
+//
+// Failure points are located exactly: when the bond's status changes within an increment, the
+// increment is bisected and the last sample before the change is inserted into the curve, so the
+// curve's peak equals the law's strength (to ~1e-15) instead of missing it by up to k·Δu.
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "bondlab/contactlaw/bond_law.hpp"
+
+namespace bondlab::contactlaw {
+
+enum class TestType { tension, compression, shear };
+[[nodiscard]] std::string_view to_string(TestType type);
+[[nodiscard]] std::optional<TestType> parse_test_type(std::string_view text);
+
+struct RodTestSpec {
+  std::string test_id;
+  TestType type = TestType::shear;
+  double normal_force = 0.0;      // held during a shear test [N], compression positive
+  double max_displacement = 0.0;  // [m], > 0
+  double increment = 0.0;         // [m], > 0
+};
+
+// One force–displacement curve in the rod CSV contract: displacement is a positive magnitude along
+// the loading direction, force is positive when it resists the loading.
+struct RodCurve {
+  std::string test_id;
+  TestType type = TestType::shear;
+  double normal_force = 0.0;  // [N]
+  std::vector<double> displacement;  // [m], non-decreasing
+  std::vector<double> force;         // [N]
+};
+
+struct StatusChange {
+  std::size_t sample = 0;     // index of the last sample before the change
+  double displacement = 0.0;  // [m]
+  double force = 0.0;         // [N], the force the bond carried when it failed
+  BondStatus from = BondStatus::intact;
+  BondStatus to = BondStatus::intact;
+};
+
+struct RodTestRun {
+  RodCurve curve;
+  std::vector<StatusChange> changes;
+  // Shear under a tensile normal force: once the bond is gone the tension cannot be held and the
+  // rods separate; this records the displacement where that happened.
+  std::optional<double> separated_at;
+};
+
+struct RodTestSummary {
+  std::string test_id;
+  TestType type = TestType::shear;
+  double normal_force = 0.0;       // [N]
+  double stiffness = 0.0;          // initial slope [N/m]
+  double peak_force = 0.0;         // failure force, or the maximum force if it did not fail [N]
+  double peak_displacement = 0.0;  // [m]
+  double residual_force = 0.0;     // median force over the last 10 % of the post-peak path [N]
+  std::optional<BondStatus> failure;  // how the bond failed, if it did
+};
+
+namespace detail {
+void check_spec(const RodTestSpec& spec);
+[[nodiscard]] inline double force_along(TestType type, const ContactForces& f) {
+  switch (type) {
+    case TestType::tension: return 0.0 - f.f_n;  // 0 - x, so an unloaded rod reads +0, not -0
+    case TestType::compression: return f.f_n;
+    case TestType::shear: return f.f_s;
+  }
+  return 0.0;
+}
+}  // namespace detail
+
+template <class Law>
+[[nodiscard]] RodTestRun run_rod_test(const Law& law, const RodTestSpec& spec) {
+  detail::check_spec(spec);
+  RodTestRun run;
+  run.curve.test_id = spec.test_id;
+  run.curve.type = spec.type;
+  run.curve.normal_force = spec.type == TestType::shear ? spec.normal_force : 0.0;
+  const auto& p = law.parameters();
+  const double target = run.curve.normal_force;
+  const double tolerance = 1e-9 * std::max(1.0, std::fabs(target));
+
+  typename Law::State state = law.initial_state();
+  ContactForces forces{};
+  // Apply the held normal force. Each extra normal increment is the Newton step on the secant
+  // stiffness of the branch it lands on; the base law needs exactly one.
+  auto hold_normal = [&](typename Law::State& s, double du_s, ContactForces& out) {
+    double du_n = 0.0;
+    auto trial = s;
+    out = law.update(trial, du_n, du_s);
+    for (int iteration = 0; iteration < 20 && std::fabs(out.f_n - target) > tolerance; ++iteration) {
+      if (target < 0.0 && out.f_n >= 0.0 && !is_bonded(trial.status)) break;  // cannot hold tension
+      du_n += (target - out.f_n) / (target >= 0.0 ? p.k_c : p.k_t);
+      trial = s;
+      out = law.update(trial, du_n, du_s);
+    }
+    s = trial;
+  };
+  if (spec.type == TestType::shear && target != 0.0) hold_normal(state, 0.0, forces);
+  if (spec.type == TestType::shear && target < 0.0 && forces.f_n >= 0.0) run.separated_at = 0.0;
+
+  run.curve.displacement.push_back(0.0);
+  run.curve.force.push_back(detail::force_along(spec.type, forces));
+
+  auto advance = [&](typename Law::State& s, double du) {
+    ContactForces out{};
+    switch (spec.type) {
+      case TestType::tension: out = law.update(s, -du, 0.0); break;
+      case TestType::compression: out = law.update(s, du, 0.0); break;
+      case TestType::shear:
+        if (target == 0.0) out = law.update(s, 0.0, du);
+        else hold_normal(s, du, out);
+        break;
+    }
+    return out;
+  };
+
+  const auto steps = static_cast<std::size_t>(std::ceil(spec.max_displacement / spec.increment - 1e-9));
+  double u_previous = 0.0;
+  for (std::size_t i = 1; i <= steps; ++i) {
+    const double u = std::min(static_cast<double>(i) * spec.increment, spec.max_displacement);
+    const double du = u - u_previous;
+    auto trial = state;
+    forces = advance(trial, du);
+    if (trial.status != state.status) {
+      double lo = 0.0;
+      double hi = 1.0;
+      for (int k = 0; k < 60 && hi - lo > 1e-15; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        auto probe = state;
+        (void)advance(probe, mid * du);
+        (probe.status != state.status ? hi : lo) = mid;
+      }
+      auto before = state;
+      const ContactForces at_failure = advance(before, lo * du);
+      const double u_failure = u_previous + lo * du;
+      if (lo > 0.0) {
+        run.curve.displacement.push_back(u_failure);
+        run.curve.force.push_back(detail::force_along(spec.type, at_failure));
+      }
+      trial = before;
+      forces = advance(trial, (1.0 - lo) * du);
+      run.changes.push_back({run.curve.displacement.size() - 1, u_failure,
+                             detail::force_along(spec.type, at_failure), state.status, trial.status});
+    }
+    state = trial;
+    if (spec.type == TestType::shear && target < 0.0 && !run.separated_at && forces.f_n >= 0.0 &&
+        !is_bonded(state.status)) {
+      run.separated_at = u;
+    }
+    run.curve.displacement.push_back(u);
+    run.curve.force.push_back(detail::force_along(spec.type, forces));
+    u_previous = u;
+  }
+  return run;
+}
+
+[[nodiscard]] RodTestSummary summarize(const RodTestRun& run);
+// Summary of a curve without status information (a measured curve): the peak is the maximum force.
+[[nodiscard]] RodTestSummary summarize(const RodCurve& curve);
+
+// The paper's suite (Section 2): one tension test, one compression test and shear tests at
+// F_n = 0, 2, 4, 6, 8 kN. Maximum displacements are scaled to the law so that every failure and a
+// stretch of the post-failure response is on the curve; `samples` increments per test.
+[[nodiscard]] std::vector<RodTestSpec> paper_suite(const BondParameters& p, int samples = 500);
+
+}  // namespace bondlab::contactlaw

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Set up a Debian 12 machine for bondlab: install the Debian packages that are missing
+# (non-interactive, idempotent, silent when everything is present), then configure and build.
+#
+#   scripts/setup.sh            install what is missing, configure and build into ./build
+#   BONDLAB_BUILD_DIR=dir ...   build elsewhere
+#   BONDLAB_SKIP_BUILD=1 ...    only install packages
+set -euo pipefail
+
+repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build_dir="${BONDLAB_BUILD_DIR:-$repo_root/build}"
+
+# One line per package; keep in sync with find_package() calls in CMakeLists.txt.
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev
+  libceres-dev libgoogle-glog-dev libgflags-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libfccp-dev
+  libhdf5-dev
+  libcli11-dev libtoml11-dev nlohmann-json3-dev
+  gnuplot-nox
+)
+
+missing=()
+for pkg in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$pkg")
+  fi
+done
+
+if ((${#missing[@]} > 0)); then
+  echo "bondlab setup: installing ${missing[*]}" >&2
+  sudo_cmd=()
+  if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -qq >/dev/null
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+if [[ "${BONDLAB_SKIP_BUILD:-0}" == 1 ]]; then exit 0; fi
+
+jobs="$(nproc 2>/dev/null || echo 2)"
+if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
+  cmake -S "$repo_root" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release >/dev/null
+fi
+cmake --build "$build_dir" --parallel "$jobs" -- --no-print-directory >/dev/null \
+  || cmake --build "$build_dir" --parallel 1   # rerun serially so the first error is readable
