@@ -167,6 +167,43 @@ template <class Law>
   return run;
 }
 
+// Drives the law through the given displacement samples (non-decreasing, starting anywhere >= 0;
+// the path starts from zero load at displacement 0) and returns the force at each sample — the
+// model curve at the measured displacements, as the fitter needs it. A shear test holds
+// `normal_force` as run_rod_test does. No failure bisection: each sample is one increment.
+template <class Law>
+[[nodiscard]] std::vector<double> simulate_curve(const Law& law, TestType type, double normal_force,
+                                                 const std::vector<double>& displacements) {
+  const auto& p = law.parameters();
+  const double target = type == TestType::shear ? normal_force : 0.0;
+  const double tolerance = 1e-9 * std::max(1.0, std::fabs(target));
+  typename Law::State state = law.initial_state();
+  auto step = [&](double du) {
+    if (type == TestType::tension) return law.update(state, -du, 0.0);
+    if (type == TestType::compression) return law.update(state, du, 0.0);
+    double du_n = 0.0;
+    auto trial = state;
+    ContactForces out = law.update(trial, du_n, du);
+    for (int iteration = 0; iteration < 20 && std::fabs(out.f_n - target) > tolerance; ++iteration) {
+      if (target < 0.0 && out.f_n >= 0.0 && !is_bonded(trial.status)) break;
+      du_n += (target - out.f_n) / (target >= 0.0 ? p.k_c : p.k_t);
+      trial = state;
+      out = law.update(trial, du_n, du);
+    }
+    state = trial;
+    return out;
+  };
+  if (type == TestType::shear && target != 0.0) (void)step(0.0);
+  std::vector<double> forces;
+  forces.reserve(displacements.size());
+  double u_previous = 0.0;
+  for (const double u : displacements) {
+    forces.push_back(detail::force_along(type, step(u - u_previous)));
+    u_previous = u;
+  }
+  return forces;
+}
+
 [[nodiscard]] RodTestSummary summarize(const RodTestRun& run);
 // Summary of a curve without status information (a measured curve): the peak is the maximum force.
 [[nodiscard]] RodTestSummary summarize(const RodCurve& curve);
