@@ -81,51 +81,74 @@ void check_spec(const RodTestSpec& spec);
 }
 }  // namespace detail
 
+namespace detail {
+// Moves one contact along a rod-test path: opening (tension), closure (compression) or slip
+// (shear) under a held normal force. Holding the force is a Newton iteration on the normal
+// displacement with the stiffness of the branch it lands on; the base law converges in one step,
+// a law whose normal response couples to shear (dilatancy, say) in a few.
+template <class Law>
+class RodPathDriver {
+ public:
+  using State = typename Law::State;
+  RodPathDriver(const Law& law, TestType type, double normal_force)
+      : law_(law), type_(type), target_(type == TestType::shear ? normal_force : 0.0),
+        tolerance_(1e-9 * std::max(1.0, std::fabs(target_))) {}
+
+  // Initial state with the held normal force applied, and the forces it carries.
+  [[nodiscard]] State start(ContactForces& forces) const {
+    State state = law_.initial_state();
+    forces = type_ == TestType::shear && target_ != 0.0 ? step(state, 0.0) : ContactForces{};
+    return state;
+  }
+
+  ContactForces step(State& state, double du) const {
+    switch (type_) {
+      case TestType::tension: return law_.update(state, -du, 0.0);
+      case TestType::compression: return law_.update(state, du, 0.0);
+      case TestType::shear: break;
+    }
+    if (target_ == 0.0) return law_.update(state, 0.0, du);
+    const auto& p = law_.parameters();
+    double du_n = 0.0;
+    State trial = state;
+    ContactForces out = law_.update(trial, du_n, du);
+    for (int iteration = 0; iteration < 20 && std::fabs(out.f_n - target_) > tolerance_; ++iteration) {
+      if (cannot_hold(trial, out)) break;
+      du_n += (target_ - out.f_n) / (target_ >= 0.0 ? p.k_c : p.k_t);
+      trial = state;
+      out = law_.update(trial, du_n, du);
+    }
+    state = trial;
+    return out;
+  }
+
+  // A held tension that the contact can no longer carry: the rods have separated.
+  [[nodiscard]] bool cannot_hold(const State& state, const ContactForces& forces) const {
+    return target_ < 0.0 && forces.f_n >= 0.0 && !is_bonded(state.status);
+  }
+
+ private:
+  const Law& law_;
+  TestType type_;
+  double target_;
+  double tolerance_;
+};
+}  // namespace detail
+
 template <class Law>
 [[nodiscard]] RodTestRun run_rod_test(const Law& law, const RodTestSpec& spec) {
   detail::check_spec(spec);
+  const detail::RodPathDriver<Law> driver(law, spec.type, spec.normal_force);
   RodTestRun run;
   run.curve.test_id = spec.test_id;
   run.curve.type = spec.type;
   run.curve.normal_force = spec.type == TestType::shear ? spec.normal_force : 0.0;
-  const auto& p = law.parameters();
-  const double target = run.curve.normal_force;
-  const double tolerance = 1e-9 * std::max(1.0, std::fabs(target));
 
-  typename Law::State state = law.initial_state();
   ContactForces forces{};
-  // Apply the held normal force. Each extra normal increment is the Newton step on the secant
-  // stiffness of the branch it lands on; the base law needs exactly one.
-  auto hold_normal = [&](typename Law::State& s, double du_s, ContactForces& out) {
-    double du_n = 0.0;
-    auto trial = s;
-    out = law.update(trial, du_n, du_s);
-    for (int iteration = 0; iteration < 20 && std::fabs(out.f_n - target) > tolerance; ++iteration) {
-      if (target < 0.0 && out.f_n >= 0.0 && !is_bonded(trial.status)) break;  // cannot hold tension
-      du_n += (target - out.f_n) / (target >= 0.0 ? p.k_c : p.k_t);
-      trial = s;
-      out = law.update(trial, du_n, du_s);
-    }
-    s = trial;
-  };
-  if (spec.type == TestType::shear && target != 0.0) hold_normal(state, 0.0, forces);
-  if (spec.type == TestType::shear && target < 0.0 && forces.f_n >= 0.0) run.separated_at = 0.0;
-
+  auto state = driver.start(forces);
+  if (driver.cannot_hold(state, forces)) run.separated_at = 0.0;
   run.curve.displacement.push_back(0.0);
   run.curve.force.push_back(detail::force_along(spec.type, forces));
-
-  auto advance = [&](typename Law::State& s, double du) {
-    ContactForces out{};
-    switch (spec.type) {
-      case TestType::tension: out = law.update(s, -du, 0.0); break;
-      case TestType::compression: out = law.update(s, du, 0.0); break;
-      case TestType::shear:
-        if (target == 0.0) out = law.update(s, 0.0, du);
-        else hold_normal(s, du, out);
-        break;
-    }
-    return out;
-  };
 
   const auto steps = static_cast<std::size_t>(std::ceil(spec.max_displacement / spec.increment - 1e-9));
   double u_previous = 0.0;
@@ -133,33 +156,31 @@ template <class Law>
     const double u = std::min(static_cast<double>(i) * spec.increment, spec.max_displacement);
     const double du = u - u_previous;
     auto trial = state;
-    forces = advance(trial, du);
+    forces = driver.step(trial, du);
     if (trial.status != state.status) {
+      // Bisect the increment for the last fraction that leaves the status unchanged.
       double lo = 0.0;
       double hi = 1.0;
       for (int k = 0; k < 60 && hi - lo > 1e-15; ++k) {
         const double mid = 0.5 * (lo + hi);
         auto probe = state;
-        (void)advance(probe, mid * du);
+        (void)driver.step(probe, mid * du);
         (probe.status != state.status ? hi : lo) = mid;
       }
       auto before = state;
-      const ContactForces at_failure = advance(before, lo * du);
+      const ContactForces at_failure = driver.step(before, lo * du);
       const double u_failure = u_previous + lo * du;
       if (lo > 0.0) {
         run.curve.displacement.push_back(u_failure);
         run.curve.force.push_back(detail::force_along(spec.type, at_failure));
       }
       trial = before;
-      forces = advance(trial, (1.0 - lo) * du);
+      forces = driver.step(trial, (1.0 - lo) * du);
       run.changes.push_back({run.curve.displacement.size() - 1, u_failure,
                              detail::force_along(spec.type, at_failure), state.status, trial.status});
     }
     state = trial;
-    if (spec.type == TestType::shear && target < 0.0 && !run.separated_at && forces.f_n >= 0.0 &&
-        !is_bonded(state.status)) {
-      run.separated_at = u;
-    }
+    if (!run.separated_at && driver.cannot_hold(state, forces)) run.separated_at = u;
     run.curve.displacement.push_back(u);
     run.curve.force.push_back(detail::force_along(spec.type, forces));
     u_previous = u;
@@ -167,38 +188,21 @@ template <class Law>
   return run;
 }
 
-// Drives the law through the given displacement samples (non-decreasing, starting anywhere >= 0;
-// the path starts from zero load at displacement 0) and returns the force at each sample — the
-// model curve at the measured displacements, as the fitter needs it. A shear test holds
-// `normal_force` as run_rod_test does. No failure bisection: each sample is one increment.
+// Drives the law through the given displacement samples (non-decreasing, >= 0; the path starts
+// from zero load at displacement 0) and returns the force at each sample — the model curve at the
+// measured displacements, as the fitter needs it. A shear test holds `normal_force` as
+// run_rod_test does. No failure bisection: each sample is one increment.
 template <class Law>
 [[nodiscard]] std::vector<double> simulate_curve(const Law& law, TestType type, double normal_force,
                                                  const std::vector<double>& displacements) {
-  const auto& p = law.parameters();
-  const double target = type == TestType::shear ? normal_force : 0.0;
-  const double tolerance = 1e-9 * std::max(1.0, std::fabs(target));
-  typename Law::State state = law.initial_state();
-  auto step = [&](double du) {
-    if (type == TestType::tension) return law.update(state, -du, 0.0);
-    if (type == TestType::compression) return law.update(state, du, 0.0);
-    double du_n = 0.0;
-    auto trial = state;
-    ContactForces out = law.update(trial, du_n, du);
-    for (int iteration = 0; iteration < 20 && std::fabs(out.f_n - target) > tolerance; ++iteration) {
-      if (target < 0.0 && out.f_n >= 0.0 && !is_bonded(trial.status)) break;
-      du_n += (target - out.f_n) / (target >= 0.0 ? p.k_c : p.k_t);
-      trial = state;
-      out = law.update(trial, du_n, du);
-    }
-    state = trial;
-    return out;
-  };
-  if (type == TestType::shear && target != 0.0) (void)step(0.0);
+  const detail::RodPathDriver<Law> driver(law, type, normal_force);
+  ContactForces ignored{};
+  auto state = driver.start(ignored);
   std::vector<double> forces;
   forces.reserve(displacements.size());
   double u_previous = 0.0;
   for (const double u : displacements) {
-    forces.push_back(detail::force_along(type, step(u - u_previous)));
+    forces.push_back(detail::force_along(type, driver.step(state, u - u_previous)));
     u_previous = u;
   }
   return forces;
