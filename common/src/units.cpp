@@ -124,7 +124,8 @@ double parse_quantity(std::string_view text, Dimension dimension) {
   const std::string_view number_part = trimmed.substr(0, split);
   const std::string_view unit_part = trim(trimmed.substr(split));
   const auto value = parse_number(number_part);
-  const auto scale = scale_to_si(unit_part, dimension);
+  // A bare number is already in SI.
+  const auto scale = unit_part.empty() ? std::optional<double>(1.0) : scale_to_si(unit_part, dimension);
   if (!value || !scale) {
     std::string expected = "expected a " + std::string(name(dimension));
     if (dimension != Dimension::dimensionless) {

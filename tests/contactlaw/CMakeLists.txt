@@ -1,0 +1,3 @@
+bondlab_add_test(test_contactlaw
+  SOURCES test_envelope.cpp test_bond_law.cpp test_rod_test.cpp test_law_file.cpp
+  LIBRARIES bondlab::contactlaw)
