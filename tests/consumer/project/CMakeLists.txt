@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.22)
+project(bondlab_consumer LANGUAGES C CXX)
+find_package(bondlab REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE bondlab::contactlaw)
