@@ -4,7 +4,11 @@ add_library(bondlab_contactlaw
   src/envelope.cpp
   src/rod_test.cpp
   src/rod_csv.cpp
-  src/law_file.cpp)
+  src/law_file.cpp
+  src/extended_law.cpp
+  src/effect_registry.cpp)
+file(GLOB bondlab_builtin_effects CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/effects/*.cpp)
+target_sources(bondlab_contactlaw PRIVATE ${bondlab_builtin_effects})
 add_library(bondlab::contactlaw ALIAS bondlab_contactlaw)
 set_target_properties(bondlab_contactlaw PROPERTIES EXPORT_NAME contactlaw OUTPUT_NAME bondlab_contactlaw)
 target_include_directories(bondlab_contactlaw PUBLIC

@@ -1,0 +1,228 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "bondlab/common/input_error.hpp"
+#include "bondlab/contactlaw/effect_registry.hpp"
+#include "bondlab/contactlaw/extended_law.hpp"
+
+namespace bondlab::contactlaw {
+namespace {
+
+ActiveEffect at(std::string_view name, std::vector<double> values) {
+  const Effect* effect = EffectRegistry::instance().find(name);
+  EXPECT_NE(effect, nullptr) << name;
+  return {effect, std::move(values)};
+}
+
+ActiveEffect at_zero(const Effect* effect) {
+  ActiveEffect a{effect, {}};
+  for (const auto& p : effect->parameters()) a.values.push_back(p.zero);
+  return a;
+}
+
+ActiveEffect at_typical(const Effect* effect) {
+  ActiveEffect a{effect, {}};
+  for (const auto& p : effect->parameters()) a.values.push_back(p.typical);
+  return a;
+}
+
+std::vector<RodTestSpec> suite_with_tension_shear() {
+  // 397 increments: no grid point falls exactly on a failure displacement, where the incremental
+  // (BondLaw) and total (ExtendedLaw) shear springs may round to opposite sides of the strength.
+  auto suite = paper_suite(paper_rod(), 397);
+  suite.push_back({"S-1", TestType::shear, -1000.0, suite.back().max_displacement, suite.back().increment});
+  return suite;
+}
+
+double max_difference(const RodCurve& a, const RodCurve& b) {
+  EXPECT_EQ(a.force.size(), b.force.size());
+  double d = 0.0;
+  for (std::size_t i = 0; i < std::min(a.force.size(), b.force.size()); ++i) d = std::fmax(d, std::fabs(a.force[i] - b.force[i]));
+  return d;
+}
+
+TEST(Effects, RegistryHasAtLeastSixDescribedEffects) {
+  const auto all = EffectRegistry::instance().all();
+  ASSERT_GE(all.size(), 6u);
+  for (const auto* name : {"shear_softening", "crush_restiffening", "prepeak_nonlinearity"}) {
+    EXPECT_NE(EffectRegistry::instance().find(name), nullptr) << name;
+  }
+  for (const auto* e : all) {
+    EXPECT_FALSE(e->description().empty()) << e->name();
+    EXPECT_FALSE(e->parameters().empty()) << e->name();
+    EXPECT_FALSE(e->acts_on().empty()) << e->name();
+  }
+}
+
+TEST(Effects, ExtendedLawWithoutEffectsIsTheBaseLaw) {
+  const BondLaw base(paper_rod());
+  const ExtendedLaw extended(paper_rod(), {});
+  for (const auto& spec : suite_with_tension_shear()) {
+    const auto a = run_rod_test(base, spec);
+    const auto b = run_rod_test(extended, spec);
+    EXPECT_LT(max_difference(a.curve, b.curve), 1e-9) << spec.test_id;
+  }
+  // And on a random mixed path: tension, compression, shear, reversals.
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> step(0.0, 1.0);
+  auto sb = base.initial_state();
+  auto se = extended.initial_state();
+  for (int i = 0; i < 20000; ++i) {
+    const double du_n = 2e-6 * step(rng);
+    const double du_s = 8e-6 * step(rng);
+    const auto fb = base.update(sb, du_n, du_s);
+    const auto fe = extended.update(se, du_n, du_s);
+    ASSERT_NEAR(fb.f_n, fe.f_n, 1e-6) << i;
+    ASSERT_NEAR(fb.f_s, fe.f_s, 1e-6) << i;
+    ASSERT_EQ(sb.status, se.status) << i;
+  }
+}
+
+TEST(Effects, EveryEffectAtItsZeroValueIsTheBaseLaw) {
+  const BondLaw base(paper_rod());
+  for (const auto* effect : EffectRegistry::instance().all()) {
+    const ExtendedLaw extended(paper_rod(), {at_zero(effect)});
+    for (const auto& spec : suite_with_tension_shear()) {
+      EXPECT_LT(max_difference(run_rod_test(base, spec).curve, run_rod_test(extended, spec).curve), 1e-9)
+          << effect->name() << " " << spec.test_id;
+    }
+  }
+}
+
+TEST(Effects, EveryEffectAtItsTypicalValueChangesTheTestsItActsOn) {
+  const BondLaw base(paper_rod());
+  for (const auto* effect : EffectRegistry::instance().all()) {
+    const ExtendedLaw extended(paper_rod(), {at_typical(effect)});
+    for (const auto& branch : effect->acts_on()) {
+      double change = 0.0;
+      for (const auto& spec : suite_with_tension_shear()) {
+        if (spec.type != branch.test) continue;
+        change = std::fmax(change, max_difference(run_rod_test(base, spec).curve, run_rod_test(extended, spec).curve));
+      }
+      EXPECT_GT(change, 20.0) << effect->name() << " on " << to_string(branch.test) << " " << branch.branch;
+    }
+  }
+}
+
+TEST(Effects, ShearSofteningIsLinearFromPeakToResidual) {
+  const double delta = 4e-5;
+  const ExtendedLaw law(paper_rod(), {at("shear_softening", {delta})});
+  const auto run = run_rod_test(law, {"S", TestType::shear, 4000.0, 0.4e-3, 1e-7});
+  const double peak = peak_shear_strength(paper_rod(), 4000.0);
+  const double residual = 800.0;
+  const double u_peak = peak / 6e7;
+  for (std::size_t i = 0; i < run.curve.force.size(); ++i) {
+    const double u = run.curve.displacement[i];
+    if (u > u_peak + 1e-9 && u < u_peak + delta - 1e-9) {
+      EXPECT_NEAR(run.curve.force[i], peak - (peak - residual) * (u - u_peak) / delta, 1.0) << u;
+    }
+    if (u > u_peak + delta + 1e-9) {
+      EXPECT_NEAR(run.curve.force[i], residual, 1e-6);
+    }
+  }
+  // At F_n = 0 the drop stays abrupt, as the paper observed.
+  const auto at_zero_fn = run_rod_test(law, {"S0", TestType::shear, 0.0, 0.2e-3, 1e-7});
+  EXPECT_EQ(at_zero_fn.curve.force.back(), 0.0);
+  const auto& f = at_zero_fn.curve.force;
+  const auto peak_it = std::max_element(f.begin(), f.end());
+  EXPECT_EQ(*(peak_it + 1), 0.0);
+}
+
+TEST(Effects, CrushRestiffeningDropsThenRecoversTheStiffness) {
+  const ExtendedLaw law(paper_rod(), {at("crush_restiffening", {0.7, 1e-4})});
+  const auto& p = law.parameters();
+  auto s = law.initial_state();
+  (void)law.update(s, p.R_cb / p.k_c + 1e-9, 0.0);
+  ASSERT_EQ(s.status, BondStatus::crushed);
+  const double f0 = law.update(s, 0.0, 0.0).f_n;
+  const double f1 = law.update(s, 5e-5, 0.0).f_n;
+  EXPECT_NEAR((f1 - f0) / 5e-5, 0.3 * p.k_c, 1e-3 * p.k_c);  // softened
+  const double f2 = law.update(s, 1e-4, 0.0).f_n;            // past delta_r
+  const double f3 = law.update(s, 5e-5, 0.0).f_n;
+  EXPECT_NEAR((f3 - f2) / 5e-5, p.k_c, 1e-3 * p.k_c);  // re-stiffened
+}
+
+TEST(Effects, SeatingSlackShiftsEveryPeakByU0) {
+  const double u0 = 1e-5;
+  const ExtendedLaw law(paper_rod(), {at("seating_slack", {u0})});
+  const BondLaw base(paper_rod());
+  for (const auto& spec : paper_suite(paper_rod(), 2000)) {
+    const auto a = summarize(run_rod_test(base, spec));
+    const auto b = summarize(run_rod_test(law, spec));
+    EXPECT_NEAR(b.peak_force, a.peak_force, 1e-6 * a.peak_force) << spec.test_id;
+    EXPECT_NEAR(b.peak_displacement - a.peak_displacement, u0, 1e-9) << spec.test_id;
+  }
+}
+
+TEST(Effects, StrengthEffects) {
+  const auto p = paper_rod();
+  const ExtendedLaw cohesion(p, {at("residual_cohesion", {300.0})});
+  EXPECT_DOUBLE_EQ(cohesion.residual_strength(4000.0, 0.0), 0.2 * 4000.0 + 300.0);
+  EXPECT_DOUBLE_EQ(cohesion.residual_strength(0.0, 0.0), 0.0);
+  const ExtendedLaw weakening(p, {at("tensile_shear_weakening", {1.0})});
+  EXPECT_NEAR(weakening.peak_strength(-1050.0), 0.5 * p.R_s0, 1e-9);
+  EXPECT_DOUBLE_EQ(weakening.peak_strength(2000.0), peak_shear_strength(p, 2000.0));
+  const ExtendedLaw friction(p, {at("slip_weakening_friction", {0.5, 1e-4})});
+  EXPECT_NEAR(friction.residual_strength(4000.0, 1.0), 400.0, 1e-6);
+  EXPECT_NEAR(friction.residual_strength(4000.0, 1e-4), 800.0 * (1.0 - 0.5 * (1.0 - std::exp(-1.0))), 1e-9);
+}
+
+TEST(Effects, TensionSofteningCarriesTensionPastThePeak) {
+  const ExtendedLaw law(paper_rod(), {at("tension_softening", {2e-5})});
+  const auto& p = law.parameters();
+  auto s = law.initial_state();
+  (void)law.update(s, -p.R_tb / p.k_t - 1e-12, 0.0);
+  ASSERT_EQ(s.status, BondStatus::broken_tension);
+  EXPECT_NEAR(law.update(s, -1e-5, 0.0).f_n, -0.5 * p.R_tb, 1e-3);
+  EXPECT_EQ(law.update(s, -2e-5, 0.0).f_n, 0.0);
+}
+
+TEST(Effects, NormalStiffeningScalesTheShearSlope) {
+  const ExtendedLaw law(paper_rod(), {at("normal_stiffening", {0.5})});
+  const auto s = summarize(run_rod_test(law, {"S", TestType::shear, 4200.0, 0.3e-3, 1e-7}));
+  EXPECT_NEAR(s.stiffness, 6e7 * (1.0 + 0.5 * 2.0), 1e-3 * 6e7);
+}
+
+TEST(Effects, PrepeakNonlinearityKeepsThePeakAndBendsTheBranch) {
+  const ExtendedLaw law(paper_rod(), {at("prepeak_nonlinearity", {0.2, 0.0})});
+  const auto run = run_rod_test(law, {"S", TestType::shear, 4000.0, 0.3e-3, 1e-7});
+  const auto s = summarize(run);
+  const double peak = peak_shear_strength(paper_rod(), 4000.0);
+  EXPECT_NEAR(s.peak_force, peak, 1e-6 * peak);
+  // At half the linear peak displacement the force is below the linear one by beta/2 of it.
+  std::vector<double> u{0.5 * peak / 6e7};
+  const double f = simulate_curve(law, TestType::shear, 4000.0, u)[0];
+  EXPECT_NEAR(f, 0.5 * peak * (1.0 - 0.2 * 0.5), 1e-6);
+}
+
+TEST(Effects, BoundsAreEnforced) {
+  EXPECT_THROW(ExtendedLaw(paper_rod(), {at("shear_softening", {-1.0})}), std::invalid_argument);
+  EXPECT_THROW(ExtendedLaw(paper_rod(), {at("shear_softening", {1.0, 2.0})}), std::invalid_argument);
+}
+
+TEST(Effects, LawFileTableLooksEffectsUp) {
+  const auto effects = effects_from({{"shear_softening", {{"delta_soft", 2e-5}}}, {"crush_restiffening", {}}}, "law.toml");
+  ASSERT_EQ(effects.size(), 2u);
+  const auto table = effects_table(effects);
+  EXPECT_EQ(table.at("shear_softening").at("delta_soft"), 2e-5);
+  EXPECT_EQ(table.at("crush_restiffening").at("drop"), 0.0);
+  EXPECT_THROW((void)effects_from({{"no_such_effect", {}}}, "law.toml"), InputError);
+  EXPECT_THROW((void)effects_from({{"shear_softening", {{"delta", 1.0}}}}, "law.toml"), InputError);
+  EXPECT_THROW((void)effects_from({{"shear_softening", {{"delta_soft", 1.0}}}}, "law.toml"), InputError);
+}
+
+TEST(Effects, RegistryRefusesDuplicatesAndBadTables) {
+  class Twin final : public Effect {
+   public:
+    std::string_view name() const override { return "shear_softening"; }
+    std::string_view description() const override { return "a twin"; }
+    std::vector<EffectParameter> parameters() const override { return {}; }
+    std::vector<CurveBranch> acts_on() const override { return {}; }
+  };
+  EXPECT_THROW(EffectRegistry::instance().add(std::make_unique<const Twin>()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace bondlab::contactlaw
