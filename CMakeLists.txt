@@ -38,6 +38,7 @@ foreach(lib calibration dem)
     add_subdirectory(${lib})
   endif()
 endforeach()
+add_subdirectory(effects)
 add_subdirectory(apps)
 
 # ---- install + export so that find_package(bondlab) works from other projects

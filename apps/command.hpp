@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -35,5 +36,10 @@ std::vector<std::pair<int, CommandFactory>>& command_registry();
 // Adds "--name VALUE" where VALUE is a quantity with a unit ("4kN"); parsed into SI.
 CLI::Option* add_quantity(CLI::App* app, const std::string& name, std::optional<double>& target,
                           units::Dimension dimension, const std::string& description);
+
+// Adds "--effect" settings to a law's effect table: "NAME" switches an effect on at its typical
+// values, "NAME.PARAM=VALUE" (VALUE in SI, units allowed) sets one parameter. Throws InputError.
+void add_effect_settings(std::map<std::string, std::map<std::string, double>>& table,
+                         const std::vector<std::string>& settings);
 
 }  // namespace bondlab::app

@@ -1,5 +1,6 @@
 #include "rod_output.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <set>
 
@@ -71,10 +72,15 @@ void write_rod_outputs(const std::filesystem::path& directory, const cl::LawFile
   for (const auto& curve : curves) types.insert(curve.type);
   const std::string data = gnuplot_quote(directory / "rod_tests.csv");
   std::string script = "set multiplot layout 1," + std::to_string(types.size()) +
-                       " title 'bondlab rod tests: " + law.name + "'\nset grid\nset key bottom right\n";
+                       " title 'bondlab rod tests: " + law.name + "'\nset grid\nset key top right\n";
   for (const auto type : types) {
     const std::string name(cl::to_string(type));
-    script += "set title '" + name + "'\nset xlabel 'displacement [mm]'\nset ylabel 'force [kN]'\nplot ";
+    double u_max = 0.0;
+    for (const auto& curve : curves) {
+      if (curve.type == type && !curve.displacement.empty()) u_max = std::max(u_max, curve.displacement.back());
+    }
+    script += "set title '" + name + "'\nset xlabel 'displacement [mm]'\nset ylabel 'force [kN]'\nset xrange [0:" +
+              std::to_string(u_max * 1e3) + "]\nplot ";
     bool first = true;
     for (const auto& curve : curves) {
       if (curve.type != type) continue;

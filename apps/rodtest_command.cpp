@@ -7,6 +7,7 @@
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/envelope.hpp"
+#include "bondlab/contactlaw/extended_law.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/contactlaw/rod_csv.hpp"
 #include "bondlab/contactlaw/rod_test.hpp"
@@ -27,14 +28,17 @@ struct RodtestOptions {
   std::optional<double> normal_force;
   std::optional<double> max_displacement;
   std::optional<double> increment;
+  std::vector<std::string> effects;  // NAME or NAME.PARAM=VALUE
   int samples = 500;
   std::string out;
   bool plots = true;
 };
 
 int run_rodtest(const RodtestOptions& options) {
-  const auto law_file = cl::resolve_law(options.law, options.R_tb);
+  auto law_file = cl::resolve_law(options.law, options.R_tb);
+  add_effect_settings(law_file.effects, options.effects);
   const cl::BondLaw law(law_file.parameters);
+  const cl::ExtendedLaw extended(law_file.parameters, cl::effects_from(law_file.effects, options.law));
 
   std::vector<cl::RodTestSpec> specs;
   if (!options.test.empty()) {
@@ -60,7 +64,9 @@ int run_rodtest(const RodtestOptions& options) {
 
   std::vector<cl::RodTestRun> runs;
   runs.reserve(specs.size());
-  for (const auto& spec : specs) runs.push_back(cl::run_rod_test(law, spec));
+  for (const auto& spec : specs) {
+    runs.push_back(extended.effects().empty() ? cl::run_rod_test(law, spec) : cl::run_rod_test(extended, spec));
+  }
 
   print_rod_summary_table(std::cout, law_file, runs);
   if (!options.out.empty()) {
@@ -92,6 +98,9 @@ Command make_rodtest_command(CLI::App& parent) {
                "maximum displacement of a single test (e.g. 0.3mm)");
   add_quantity(app, "--increment", options->increment, units::Dimension::length,
                "displacement increment (default: max displacement / samples)");
+  app->add_option("--effect", options->effects,
+                  "extend the law by an effect: NAME (typical values) or NAME.PARAM=VALUE in SI, repeatable; "
+                  "see 'bondlab effects'");
   app->add_option("--samples", options->samples, "increments per test")->check(CLI::Range(10, 10000000))->capture_default_str();
   app->add_option("--out", options->out, "output directory (rod_tests.csv, summary.json, envelope.csv, PNG plots)");
   app->add_flag("!--no-plots", options->plots, "do not draw PNG plots");
