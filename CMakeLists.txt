@@ -38,6 +38,9 @@ foreach(lib calibration dem)
     add_subdirectory(${lib})
   endif()
 endforeach()
+if(TARGET bondlab_calibration)
+  add_subdirectory(diagnosis)  # builds on the calibration library
+endif()
 add_subdirectory(effects)
 add_subdirectory(apps)
 

@@ -9,7 +9,7 @@ target_link_libraries(bondlab_app_support PUBLIC bondlab::contactlaw CLI11::CLI1
 file(GLOB bondlab_command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)
 add_executable(bondlab main.cpp ${bondlab_command_sources})
 target_link_libraries(bondlab PRIVATE bondlab_app_support bondlab_user_effects bondlab_warnings)
-foreach(lib calibration dem)
+foreach(lib calibration diagnosis dem)
   if(TARGET bondlab::${lib})
     target_link_libraries(bondlab PRIVATE bondlab::${lib})
   endif()

@@ -1,0 +1,80 @@
+#pragma once
+// bondlab's diagnosis: fit the base law, say how far and where it misses the measurements, and
+// which effect from the registry is missing — or that none is supported, or that none explains it.
+//
+//   how far  — rmse per test and overall, in N and in units of the measurement noise;
+//   where    — segment_statistics (segment_stats.hpp), worst first, with plain sentences;
+//   which    — every registered effect fitted as a nested extension (base parameters refitted with
+//              it), ranked by ΔBIC/ΔAIC, with the share of each flagged segment's excess error it
+//              removes; greedy forward selection adds effects while one is still clearly supported.
+//
+// Model comparison must not mistake correlated residuals for evidence. Specimen scatter leaves
+// smooth, strongly autocorrelated residuals in every test; a likelihood that counts each sample as
+// independent would "find" an effect in any dataset. The criteria therefore use an effective sample
+// size per test, n_eff = n (1 − ρ)/(1 + ρ) with ρ the lag-1 autocorrelation of the richer model's
+// normalised residuals, and a per-test variance. An effect is selected only when it is clearly
+// supported (ΔBIC ≤ −10) *and* explains a flagged segment (removes ≥ 70 % of its excess error over
+// noise) without making the flagged error as a whole worse; with no flagged segment nothing is
+// selected.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bondlab/calibration/calibrate.hpp"
+#include "bondlab/diagnosis/extended_model.hpp"
+#include "bondlab/diagnosis/segment_stats.hpp"
+
+namespace bondlab::diagnosis {
+
+struct DiagnoseOptions {
+  std::vector<std::string> effects;  // empty: every registered effect
+  calibration::CalibrationOptions calibration;
+  double support_delta_bic = -10.0;  // "clearly supported"
+  double explains_fraction = 0.7;    // share of a flagged segment's excess error removed
+  int max_effects = 3;
+  SegmentThresholds thresholds;
+};
+
+struct ModelFit {
+  std::vector<const contactlaw::Effect*> effects;  // empty: the base law
+  calibration::JointFitResult fit;
+  std::vector<SegmentStats> segments;
+  double rmse = 0.0;          // [N]
+  double rmse_in_noise = 0.0; // rms of residual/σ
+  double log_likelihood = 0.0;  // effective-sample-size likelihood (see above)
+  double n_effective = 0.0;
+};
+
+struct Candidate {
+  const contactlaw::Effect* effect = nullptr;
+  ModelFit model;           // base (or the selected set) + this effect
+  double delta_bic = 0.0;   // vs the model it extends (< 0: supported)
+  double delta_aic = 0.0;
+  double explained = 0.0;   // best share of a flagged segment's excess removed
+  double flagged_before = 0.0, flagged_after = 0.0;  // excess error over the flagged segments
+  bool supported = false;
+  std::vector<std::pair<std::string, double>> removed;  // flagged segment label -> share removed
+};
+
+struct SelectionStep {
+  std::vector<Candidate> candidates;  // ranked, best first
+  std::optional<std::size_t> chosen;  // index into candidates
+};
+
+struct Diagnosis {
+  ModelFit base;
+  std::vector<double> noise;           // per test [N]
+  double noise_rms = 0.0;              // [N]
+  std::vector<SelectionStep> steps;    // forward selection, step 0 ranks every candidate on the base
+  ModelFit final_model;
+  std::vector<std::string> missing_effects;
+  std::vector<SegmentStats> unexplained;  // still flagged in the final model
+  std::vector<std::string> patterns;      // across segments of the base fit
+  std::string verdict;
+  double seconds = 0.0;
+};
+
+[[nodiscard]] Diagnosis diagnose(const calibration::Dataset& dataset, const DiagnoseOptions& options = {});
+
+}  // namespace bondlab::diagnosis

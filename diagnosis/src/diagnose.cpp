@@ -1,0 +1,318 @@
+#include "bondlab/diagnosis/diagnose.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "bondlab/contactlaw/effect_registry.hpp"
+
+namespace bondlab::diagnosis {
+
+namespace cl = bondlab::contactlaw;
+namespace cal = bondlab::calibration;
+
+namespace {
+
+std::vector<std::vector<double>> residuals_of(const cal::JointFitResult& fit) {
+  std::vector<std::vector<double>> r;
+  r.reserve(fit.tests.size());
+  for (const auto& t : fit.tests) r.push_back(t.residual);
+  return r;
+}
+
+std::vector<double> sigmas_of(const cal::JointFitResult& fit) {
+  std::vector<double> s;
+  s.reserve(fit.tests.size());
+  for (const auto& t : fit.tests) s.push_back(t.sigma > 0.0 ? t.sigma : 1.0);
+  return s;
+}
+
+// Effective number of independent samples of each test, from the lag-1 autocorrelation of the
+// normalised residuals: n (1 − ρ)/(1 + ρ).
+std::vector<double> effective_sizes(const cal::JointFitResult& fit) {
+  std::vector<double> sizes;
+  for (const auto& t : fit.tests) {
+    const auto& r = t.residual;
+    double s0 = 0.0, s1 = 0.0;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      s0 += r[i] * r[i];
+      if (i + 1 < r.size()) s1 += r[i] * r[i + 1];
+    }
+    const double rho = s0 > 0.0 ? std::clamp(s1 / s0, 0.0, 0.999) : 0.0;
+    sizes.push_back(std::max(1.0, static_cast<double>(r.size()) * (1.0 - rho) / (1.0 + rho)));
+  }
+  return sizes;
+}
+
+// −½ Σ_t n_eff,t · log(MS_t), MS_t the mean square normalised residual of test t (floored at 1:
+// a model cannot be better than the noise).
+double effective_log_likelihood(const cal::JointFitResult& fit, const std::vector<double>& sizes) {
+  double log_l = 0.0;
+  for (std::size_t t = 0; t < fit.tests.size(); ++t) {
+    const auto& test = fit.tests[t];
+    if (test.residual.empty()) continue;
+    double ms = 0.0;
+    const double s = test.sigma > 0.0 ? test.sigma : 1.0;
+    for (const double r : test.residual) ms += (r / s) * (r / s);
+    ms /= static_cast<double>(test.residual.size());
+    log_l -= 0.5 * sizes[t] * std::log(std::max(ms, 1.0));
+  }
+  return log_l;
+}
+
+double sum(const std::vector<double>& v) {
+  double s = 0.0;
+  for (const double x : v) s += x;
+  return s;
+}
+
+ModelFit make_model_fit(std::vector<const cl::Effect*> effects, cal::JointFitResult fit, const cal::Dataset& dataset,
+                        const std::vector<cal::AnalysedTest>& analysed, const SegmentThresholds& thresholds) {
+  ModelFit m;
+  m.effects = std::move(effects);
+  m.segments = segment_statistics(dataset, analysed, residuals_of(fit), sigmas_of(fit), thresholds);
+  double z2 = 0.0;
+  std::size_t n = 0;
+  for (const auto& t : fit.tests) {
+    const double s = t.sigma > 0.0 ? t.sigma : 1.0;
+    for (const double r : t.residual) z2 += (r / s) * (r / s);
+    n += t.residual.size();
+  }
+  m.rmse = fit.rmse;
+  m.rmse_in_noise = n > 0 ? std::sqrt(z2 / static_cast<double>(n)) : 0.0;
+  const auto sizes = effective_sizes(fit);
+  m.n_effective = sum(sizes);
+  m.log_likelihood = effective_log_likelihood(fit, sizes);
+  m.fit = std::move(fit);
+  return m;
+}
+
+std::string effect_list(const std::vector<const cl::Effect*>& effects) {
+  std::string s;
+  for (const auto* e : effects) s += (s.empty() ? "" : " + ") + std::string(e->name());
+  return s.empty() ? "base law" : "base law + " + s;
+}
+
+// Base-parameter specs for extended fits: start at the current fit's values, keep held ones held.
+std::vector<cal::ParameterSpec> base_specs_from(const cal::JointFitResult& fit) {
+  std::vector<cal::ParameterSpec> specs(fit.parameters.begin(),
+                                        fit.parameters.begin() + static_cast<std::ptrdiff_t>(cl::kParameterNames.size()));
+  for (std::size_t i = 0; i < specs.size(); ++i) specs[i].initial = std::clamp(fit.values[i], specs[i].lower, specs[i].upper);
+  return specs;
+}
+
+// Values of the effects in `fit` (an ExtendedLawModel fit), as start values for the next step.
+std::vector<std::vector<double>> effect_values_of(const ModelFit& model) {
+  std::vector<std::vector<double>> starts;
+  std::size_t k = cl::kParameterNames.size();
+  for (const auto* e : model.effects) {
+    std::vector<double> v;
+    for (std::size_t i = 0; i < e->parameters().size(); ++i) v.push_back(model.fit.values[k++]);
+    starts.push_back(std::move(v));
+  }
+  return starts;
+}
+
+template <class Job>
+void run_parallel(std::size_t count, const Job& job) {
+  const std::size_t threads = std::max<std::size_t>(1, std::min<std::size_t>(count, std::thread::hardware_concurrency()));
+  std::atomic<std::size_t> next{0};
+  std::vector<std::thread> pool;
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  for (std::size_t t = 0; t < threads; ++t) {
+    pool.emplace_back([&] {
+      for (std::size_t i = next++; i < count; i = next++) {
+        try {
+          job(i);
+        } catch (...) {
+          const std::lock_guard lock(failure_mutex);
+          if (!failure) failure = std::current_exception();
+        }
+      }
+    });
+  }
+  for (auto& thread : pool) thread.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
+std::map<std::string, const SegmentStats*> by_label(const std::vector<SegmentStats>& segments) {
+  std::map<std::string, const SegmentStats*> map;
+  for (const auto& s : segments) map[segment_label(s)] = &s;
+  return map;
+}
+
+void score(Candidate& c, const ModelFit& current, const DiagnoseOptions& options) {
+  // Both models measured with the richer model's effective sample sizes (see the header).
+  const auto sizes = effective_sizes(c.model.fit);
+  const double n_eff = sum(sizes);
+  const double delta_log_l =
+      effective_log_likelihood(c.model.fit, sizes) - effective_log_likelihood(current.fit, sizes);
+  const double delta_k =
+      static_cast<double>(c.model.fit.free_count) - static_cast<double>(current.fit.free_count);
+  c.delta_bic = -2.0 * delta_log_l + delta_k * std::log(std::max(n_eff, 2.0));
+  c.delta_aic = -2.0 * delta_log_l + 2.0 * delta_k;
+  const auto after = by_label(c.model.segments);
+  for (const auto& s : current.segments) {
+    if (!s.systematic) continue;
+    const auto it = after.find(segment_label(s));
+    const double excess_after = it == after.end() ? s.excess() : it->second->excess();
+    const double removed = s.excess() > 0.0 ? 1.0 - excess_after / s.excess() : 0.0;
+    c.removed.emplace_back(segment_label(s), removed);
+    c.explained = std::max(c.explained, removed);
+    c.flagged_before += s.excess();
+    c.flagged_after += excess_after;
+  }
+  c.supported = c.model.fit.converged && c.delta_bic <= options.support_delta_bic &&
+                c.explained >= options.explains_fraction && c.flagged_after < c.flagged_before;
+}
+
+std::string format_share(double share) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.0f %%", 100.0 * share);
+  return text;
+}
+
+}  // namespace
+
+Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  Diagnosis d;
+
+  // Which effects compete.
+  std::vector<const cl::Effect*> pool;
+  const auto& registry = cl::EffectRegistry::instance();
+  if (options.effects.empty()) {
+    pool = registry.all();
+  } else {
+    for (const auto& name : options.effects) {
+      const auto* effect = registry.find(name);
+      if (effect == nullptr) {
+        throw std::invalid_argument("unknown effect '" + name + "'; known effects: " + registry.names());
+      }
+      pool.push_back(effect);
+    }
+  }
+
+  // 1. The base law, calibrated as `bondlab calibrate` does.
+  auto calibration = cal::calibrate(dataset, options.calibration);
+  const auto& analysed = calibration.staged.tests;
+  for (const auto& a : analysed) d.noise.push_back(a.features.noise);
+  {
+    double s2 = 0.0;
+    std::size_t n = 0;
+    for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
+      s2 += d.noise[t] * d.noise[t] * static_cast<double>(dataset.tests[t].size());
+      n += dataset.tests[t].size();
+    }
+    d.noise_rms = n > 0 ? std::sqrt(s2 / static_cast<double>(n)) : 0.0;
+  }
+  d.base = make_model_fit({}, calibration.joint, dataset, analysed, options.thresholds);
+  d.patterns = describe_patterns(d.base.segments);
+
+  cal::JointFitOptions joint = options.calibration.joint;
+  joint.covariance = false;  // candidates are compared, not reported with error bars
+
+  // 2. Greedy forward selection over the effects.
+  ModelFit current = d.base;
+  std::vector<const cl::Effect*> remaining = pool;
+  while (!remaining.empty() && static_cast<int>(current.effects.size()) < options.max_effects) {
+    SelectionStep step;
+    step.candidates.resize(remaining.size());
+    const auto base_specs = base_specs_from(current.fit);
+    const auto starts = effect_values_of(current);
+    run_parallel(remaining.size(), [&](std::size_t i) {
+      auto effects = current.effects;
+      effects.push_back(remaining[i]);
+      const ExtendedLawModel model(base_specs, effects, starts);
+      auto fit = cal::fit_joint(model, dataset, analysed, joint);
+      Candidate c;
+      c.effect = remaining[i];
+      c.model = make_model_fit(std::move(effects), std::move(fit), dataset, analysed, options.thresholds);
+      score(c, current, options);
+      step.candidates[i] = std::move(c);
+    });
+    std::sort(step.candidates.begin(), step.candidates.end(),
+              [](const Candidate& a, const Candidate& b) { return a.delta_bic < b.delta_bic; });
+    for (std::size_t i = 0; i < step.candidates.size(); ++i) {
+      if (step.candidates[i].supported) {
+        step.chosen = i;
+        break;
+      }
+    }
+    const bool chose = step.chosen.has_value();
+    if (chose) {
+      current = step.candidates[*step.chosen].model;
+      remaining.erase(std::find(remaining.begin(), remaining.end(), step.candidates[*step.chosen].effect));
+    }
+    d.steps.push_back(std::move(step));
+    if (!chose) break;
+    if (std::none_of(current.segments.begin(), current.segments.end(), [](auto& s) { return s.systematic; })) break;
+  }
+  d.final_model = current;
+  for (const auto* e : current.effects) d.missing_effects.emplace_back(e->name());
+  for (const auto& s : current.segments) {
+    if (s.systematic) d.unexplained.push_back(s);
+  }
+
+  // 3. The verdict, in words.
+  char text[512];
+  const bool base_flagged = std::any_of(d.base.segments.begin(), d.base.segments.end(), [](auto& s) { return s.systematic; });
+  std::string verdict;
+  if (!d.missing_effects.empty()) {
+    verdict = "Missing effect" + std::string(d.missing_effects.size() > 1 ? "s, in order: " : ": ");
+    for (std::size_t i = 0; i < d.steps.size(); ++i) {
+      if (!d.steps[i].chosen) continue;
+      const auto& c = d.steps[i].candidates[*d.steps[i].chosen];
+      std::snprintf(text, sizeof text, "%s%s (ΔBIC %.1f, removes %s of the flagged error) — %s", i > 0 ? "; then " : "",
+                    std::string(c.effect->name()).c_str(), c.delta_bic,
+                    format_share(c.flagged_before > 0 ? 1.0 - c.flagged_after / c.flagged_before : 0.0).c_str(),
+                    std::string(c.effect->description()).c_str());
+      verdict += text;
+    }
+    std::snprintf(text, sizeof text, ". With %s the rmse falls from %.4g N (%.2f σ) to %.4g N (%.2f σ).",
+                  effect_list(current.effects).c_str(), d.base.rmse, d.base.rmse_in_noise, current.rmse,
+                  current.rmse_in_noise);
+    verdict += text;
+    if (!d.unexplained.empty()) {
+      verdict += " Still beyond noise and not explained by any candidate: ";
+      for (std::size_t i = 0; i < d.unexplained.size(); ++i) verdict += (i ? "; " : "") + describe(d.unexplained[i]);
+      verdict += ".";
+    }
+  } else if (!base_flagged) {
+    std::snprintf(text, sizeof text,
+                  "No missing effect is supported: the base law's misfit (rmse %.4g N, %.2f σ of the measurement "
+                  "noise) is measurement noise and specimen scatter; no segment shows a systematic, consistent error.",
+                  d.base.rmse, d.base.rmse_in_noise);
+    verdict = text;
+  } else {
+    verdict = "No candidate explains the systematic misfit. Flagged: ";
+    for (std::size_t i = 0; i < d.unexplained.size(); ++i) verdict += (i ? "; " : "") + describe(d.unexplained[i]);
+    verdict += ".";
+    if (!d.steps.empty() && !d.steps.front().candidates.empty()) {
+      const auto& best = d.steps.front().candidates.front();
+      std::snprintf(text, sizeof text, " The best candidate, %s, removes at most %s of a flagged segment's error (ΔBIC %.1f).",
+                    std::string(best.effect->name()).c_str(), format_share(std::max(best.explained, 0.0)).c_str(),
+                    best.delta_bic);
+      verdict += text;
+    }
+    if (!d.patterns.empty()) {
+      verdict += " Pattern: ";
+      for (std::size_t i = 0; i < d.patterns.size(); ++i) verdict += (i ? "; " : "") + d.patterns[i];
+      verdict += ".";
+    }
+    verdict += " This is the lead for writing a new effect (docs/effects.md).";
+  }
+  d.verdict = verdict;
+  d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return d;
+}
+
+}  // namespace bondlab::diagnosis

@@ -1,0 +1,90 @@
+#include "bondlab/diagnosis/diagnosis_json.hpp"
+
+namespace bondlab::diagnosis {
+
+namespace cl = bondlab::contactlaw;
+
+nlohmann::json to_json(const SegmentStats& s) {
+  return {{"test_type", cl::to_string(s.test_type)},
+          {"normal_force_N", s.normal_force},
+          {"branch", s.branch},
+          {"n", s.n},
+          {"rmse_N", s.rmse},
+          {"bias_N", s.bias},
+          {"systematic", s.systematic},
+          {"tests", s.tests},
+          {"noise_N", s.noise},
+          {"rmse_in_noise", s.rmse_in_noise()},
+          {"runs_z", s.runs_z},
+          {"consistency_t", s.consistency_t},
+          {"description", describe(s)}};
+}
+
+namespace {
+nlohmann::json params_of(const ModelFit& model) {
+  nlohmann::json params = nlohmann::json::object();
+  for (std::size_t i = 0; i < model.fit.parameters.size(); ++i) params[model.fit.parameters[i].name] = model.fit.values[i];
+  return params;
+}
+
+nlohmann::json candidate_json(const Candidate& c) {
+  nlohmann::json removed = nlohmann::json::object();
+  for (const auto& [label, share] : c.removed) removed[label] = share;
+  nlohmann::json effect_params = nlohmann::json::object();
+  const std::string prefix = std::string(c.effect->name()) + ".";
+  for (std::size_t i = 0; i < c.model.fit.parameters.size(); ++i) {
+    const auto& name = c.model.fit.parameters[i].name;
+    if (name.starts_with(prefix)) effect_params[name.substr(prefix.size())] = c.model.fit.values[i];
+  }
+  return {{"effect", c.effect->name()},
+          {"description", c.effect->description()},
+          {"delta_bic", c.delta_bic},
+          {"delta_aic", c.delta_aic},
+          {"rmse_N", c.model.rmse},
+          {"params", effect_params},
+          {"rmse_in_noise", c.model.rmse_in_noise},
+          {"supported", c.supported},
+          {"explained_share", c.explained},
+          {"flagged_excess_before", c.flagged_before},
+          {"flagged_excess_after", c.flagged_after},
+          {"removed_per_segment", removed},
+          {"all_params", params_of(c.model)}};
+}
+}  // namespace
+
+nlohmann::json to_json(const Diagnosis& d) {
+  nlohmann::json out;
+  out["base"] = {{"rmse_N", d.base.rmse},
+                 {"noise_N", d.noise_rms},
+                 {"rmse_in_noise", d.base.rmse_in_noise},
+                 {"params", params_of(d.base)},
+                 {"per_test", nlohmann::json::object()}};
+  for (std::size_t t = 0; t < d.base.fit.tests.size(); ++t) {
+    const auto& test = d.base.fit.tests[t];
+    out["base"]["per_test"][test.test_id] = {{"rmse_N", test.rmse}, {"noise_N", d.noise[t]},
+                                             {"rmse_in_noise", test.sigma > 0 ? test.rmse / test.sigma : 0.0}};
+  }
+  out["segments"] = nlohmann::json::array();
+  for (const auto& s : d.base.segments) out["segments"].push_back(to_json(s));
+  out["candidates"] = nlohmann::json::array();
+  if (!d.steps.empty()) {
+    for (const auto& c : d.steps.front().candidates) out["candidates"].push_back(candidate_json(c));
+  }
+  out["steps"] = nlohmann::json::array();
+  for (const auto& step : d.steps) {
+    nlohmann::json s = {{"chosen", step.chosen ? nlohmann::json(step.candidates[*step.chosen].effect->name()) : nlohmann::json(nullptr)},
+                        {"candidates", nlohmann::json::array()}};
+    for (const auto& c : step.candidates) s["candidates"].push_back(candidate_json(c));
+    out["steps"].push_back(s);
+  }
+  out["patterns"] = d.patterns;
+  nlohmann::json unexplained = nlohmann::json::array();
+  for (const auto& s : d.unexplained) unexplained.push_back(to_json(s));
+  out["final"] = {{"effects", d.missing_effects}, {"rmse_N", d.final_model.rmse},
+                  {"rmse_in_noise", d.final_model.rmse_in_noise}, {"params", params_of(d.final_model)}};
+  out["verdict"] = {{"missing_effects", d.missing_effects}, {"unexplained_segments", unexplained}, {"text", d.verdict}};
+  out["seconds"] = d.seconds;
+  return out;
+}
+
+}  // namespace bondlab::diagnosis

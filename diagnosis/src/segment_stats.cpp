@@ -1,0 +1,248 @@
+#include "bondlab/diagnosis/segment_stats.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <tuple>
+
+namespace bondlab::diagnosis {
+
+namespace cl = bondlab::contactlaw;
+
+namespace {
+
+// Residual shape of one test over one branch: Legendre coefficients (mean, trend, curvature) of the
+// normalised residual over the branch's samples.
+using Shape = std::array<double, 3>;
+
+Shape shape_of(const std::vector<double>& r, std::size_t begin, std::size_t end, double sigma) {
+  Shape c{0.0, 0.0, 0.0};
+  Shape norm{0.0, 0.0, 0.0};
+  const std::size_t n = end - begin;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double x = n > 1 ? 2.0 * static_cast<double>(i - begin) / static_cast<double>(n - 1) - 1.0 : 0.0;
+    const Shape p{1.0, x, 0.5 * (3.0 * x * x - 1.0)};
+    for (std::size_t j = 0; j < 3; ++j) {
+      c[j] += r[i] / sigma * p[j];
+      norm[j] += p[j] * p[j];
+    }
+  }
+  for (std::size_t j = 0; j < 3; ++j) c[j] = norm[j] > 0.0 ? c[j] / norm[j] : 0.0;
+  return c;
+}
+
+int sign_class(double f_n) { return f_n > 0.0 ? 1 : (f_n < 0.0 ? -1 : 0); }
+
+struct Piece {  // one test's part of a segment
+  std::size_t test = 0;
+  std::size_t begin = 0, end = 0;
+  Shape shape{};
+};
+
+struct Accumulator {
+  SegmentStats stats;
+  std::vector<Piece> pieces;
+  double sum_r = 0.0, sum_r2 = 0.0, sum_z2 = 0.0, sum_s2 = 0.0;
+  double runs = 0.0, runs_mean = 0.0, runs_var = 0.0;
+};
+
+double rounded(double f_n) { return std::round(f_n); }  // replicates share F_n to the newton
+
+}  // namespace
+
+std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset,
+                                             const std::vector<calibration::AnalysedTest>& analysed,
+                                             const std::vector<std::vector<double>>& residuals,
+                                             const std::vector<double>& sigma,
+                                             const SegmentThresholds& thresholds) {
+  std::map<std::tuple<int, double, std::string>, Accumulator> groups;
+  for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
+    const auto& test = dataset.tests[t];
+    const auto& r = residuals[t];
+    const double s = sigma[t] > 0.0 ? sigma[t] : 1.0;
+    for (const auto& branch : analysed[t].segments.branches()) {
+      if (branch.range.empty()) continue;
+      const std::tuple key{static_cast<int>(test.type()), rounded(test.normal_force()), std::string(branch.name)};
+      auto& acc = groups[key];
+      acc.stats.test_type = test.type();
+      acc.stats.normal_force = rounded(test.normal_force());
+      acc.stats.branch = branch.name;
+      acc.stats.tests += 1;
+      acc.stats.test_indices.push_back(t);
+      std::size_t positive = 0, negative = 0, runs = 0;
+      int previous = 0;
+      for (std::size_t i = branch.range.begin; i < branch.range.end; ++i) {
+        acc.sum_r += r[i];
+        acc.sum_r2 += r[i] * r[i];
+        acc.sum_z2 += (r[i] / s) * (r[i] / s);
+        acc.sum_s2 += s * s;
+        acc.stats.n += 1;
+        const int sign = r[i] > 0.0 ? 1 : (r[i] < 0.0 ? -1 : 0);
+        if (sign == 0) continue;
+        (sign > 0 ? positive : negative) += 1;
+        if (sign != previous) ++runs;
+        previous = sign;
+      }
+      const double n = static_cast<double>(positive + negative);
+      if (positive > 0 && negative > 0 && n > 2.0) {
+        const double mean = 2.0 * static_cast<double>(positive * negative) / n + 1.0;
+        acc.runs += static_cast<double>(runs);
+        acc.runs_mean += mean;
+        acc.runs_var += (mean - 1.0) * (mean - 2.0) / (n - 1.0);
+      } else if (n > 2.0) {
+        // Every residual has the same sign: one run where ~n/2 were expected.
+        acc.runs += 1.0;
+        acc.runs_mean += n / 2.0 + 1.0;
+        acc.runs_var += n / 4.0;
+      }
+      acc.pieces.push_back({t, branch.range.begin, branch.range.end, shape_of(r, branch.range.begin, branch.range.end, s)});
+    }
+  }
+
+  // Consistency classes: type × branch × sign of F_n, over every specimen in them.
+  std::map<std::tuple<int, int, std::string>, std::vector<const Piece*>> classes;
+  for (const auto& [key, acc] : groups) {
+    for (const auto& piece : acc.pieces) {
+      classes[{std::get<0>(key), sign_class(std::get<1>(key)), std::get<2>(key)}].push_back(&piece);
+    }
+  }
+
+  std::vector<SegmentStats> out;
+  for (auto& [key, acc] : groups) {
+    auto& s = acc.stats;
+    const double n = static_cast<double>(s.n);
+    s.rmse = std::sqrt(acc.sum_r2 / n);
+    s.bias = acc.sum_r / n;
+    s.noise = std::sqrt(acc.sum_s2 / n);
+    s.mean_square = acc.sum_z2 / n;
+    s.runs_z = acc.runs_var > 0.0 ? (acc.runs - acc.runs_mean) / std::sqrt(acc.runs_var) : 0.0;
+
+    // Shape agreement across the class's specimens; the segment's own mean shape must point the
+    // same way as the class's on the coefficient that agrees best.
+    const auto& members = classes[{std::get<0>(key), sign_class(std::get<1>(key)), std::get<2>(key)}];
+    Shape own{0.0, 0.0, 0.0};
+    for (const auto& piece : acc.pieces) {
+      for (std::size_t j = 0; j < 3; ++j) own[j] += piece.shape[j] / static_cast<double>(acc.pieces.size());
+    }
+    const std::size_t T = members.size();
+    if (T >= 3) {
+      double best_t = 0.0;
+      for (std::size_t j = 0; j < 3; ++j) {
+        double mean = 0.0;
+        for (const auto* piece : members) mean += piece->shape[j];
+        mean /= static_cast<double>(T);
+        double var = 0.0;
+        for (const auto* piece : members) var += (piece->shape[j] - mean) * (piece->shape[j] - mean);
+        var /= static_cast<double>(T - 1);
+        const double sem = std::sqrt(var / static_cast<double>(T));
+        const double t = sem > 0.0 ? mean / sem : (mean != 0.0 ? 1e6 * (mean > 0 ? 1.0 : -1.0) : 0.0);
+        if (std::fabs(t) > std::fabs(best_t) && own[j] * mean > 0.0) best_t = t;
+      }
+      s.consistency_t = std::fabs(best_t);
+      s.consistent = s.consistency_t >= thresholds.min_consistency_t;
+    } else if (T == 2) {
+      // Two specimens: they must agree in sign and roughly in size on the dominant coefficient.
+      std::size_t j = 0;
+      for (std::size_t k = 1; k < 3; ++k) {
+        if (std::fabs(own[k]) > std::fabs(own[j])) j = k;
+      }
+      const double a = members[0]->shape[j];
+      const double b = members[1]->shape[j];
+      s.consistent = a * b > 0.0 && std::min(std::fabs(a), std::fabs(b)) >= 0.3 * std::max(std::fabs(a), std::fabs(b));
+      s.consistency_t = s.consistent ? thresholds.min_consistency_t : 0.0;
+    } else {
+      // A single specimen of its kind: the fit already adapted the parameters it alone determines,
+      // so what remains is the shape; nothing to compare it with.
+      s.consistent = true;
+      s.consistency_t = 0.0;
+    }
+    s.systematic = s.rmse_in_noise() >= thresholds.min_rmse_in_noise && s.runs_z <= thresholds.max_runs_z &&
+                   s.consistent;
+    out.push_back(std::move(s));
+  }
+  std::sort(out.begin(), out.end(), [](const SegmentStats& a, const SegmentStats& b) { return a.excess() > b.excess(); });
+  return out;
+}
+
+std::string segment_label(const SegmentStats& s) {
+  char text[128];
+  std::snprintf(text, sizeof text, "%s/%s/F_n=%gkN", std::string(cl::to_string(s.test_type)).c_str(), s.branch.c_str(),
+                s.normal_force / 1e3);
+  return text;
+}
+
+std::string describe(const SegmentStats& s) {
+  const bool above = s.bias > 0.0;  // measured above the model
+  std::string what;
+  const auto& b = s.branch;
+  switch (s.test_type) {
+    case cl::TestType::shear:
+      if (b == "pre_peak") what = above ? "the measured branch is stiffer than the model's" : "the measured branch is softer than the model's (it bends over or starts late)";
+      else if (b == "peak") what = above ? "the measured peak is above the model's strength" : "the measured peak is below the model's strength";
+      else if (b == "post_peak") what = above ? "the model drops to the residual too early" : "the model stays above the measured force after the peak";
+      else if (b == "residual") what = above ? "the measured residual plateau lies above the model's" : "the measured residual plateau lies below the model's";
+      break;
+    case cl::TestType::tension:
+      if (b == "pre_peak") what = above ? "the measured tension branch is stiffer than the model's" : "the measured tension branch is softer than the model's";
+      else if (b == "post_peak" || b == "residual") what = above ? "the measured force persists after the tensile peak; the model drops at once" : "the model carries force the specimen no longer does";
+      else what = above ? "the measured tensile peak is above the model's" : "the measured tensile peak is below the model's";
+      break;
+    case cl::TestType::compression:
+      if (b == "post_crush") what = above ? "after crushing the measured force rises faster than the model's" : "after crushing the measured force falls behind the model's (stiffness drop)";
+      else what = above ? "the measured elastic branch is stiffer than the model's" : "the measured elastic branch is softer than the model's";
+      break;
+  }
+  if (std::fabs(s.bias) < 0.3 * s.rmse) what = "the misfit changes sign along the branch (wrong shape, not a level)";
+  char text[320];
+  std::snprintf(text, sizeof text, "%s, %s, F_n = %g kN: %s (rmse %.4g N = %.1f σ, bias %+.4g N, %zu test%s)",
+                std::string(cl::to_string(s.test_type)).c_str(), s.branch.c_str(), s.normal_force / 1e3, what.c_str(),
+                s.rmse, s.rmse_in_noise(), s.bias, s.tests, s.tests == 1 ? "" : "s");
+  return text;
+}
+
+std::vector<std::string> describe_patterns(const std::vector<SegmentStats>& segments) {
+  std::vector<std::string> patterns;
+  std::map<std::pair<int, std::string>, std::vector<const SegmentStats*>> by_branch;
+  for (const auto& s : segments) by_branch[{static_cast<int>(s.test_type), s.branch}].push_back(&s);
+  for (auto& [key, list] : by_branch) {
+    std::vector<const SegmentStats*> positive;
+    for (const auto* s : list) {
+      if (s->normal_force > 0.0) positive.push_back(s);
+    }
+    std::sort(positive.begin(), positive.end(), [](auto* a, auto* b) { return a->normal_force < b->normal_force; });
+    const std::string where = std::string(cl::to_string(static_cast<cl::TestType>(key.first))) + ", " + key.second;
+    if (positive.size() >= 2 && std::all_of(positive.begin(), positive.end(), [&](auto* s) {
+          return s->systematic && (s->bias > 0.0) == (positive.front()->bias > 0.0);
+        })) {
+      patterns.push_back(where + ", every F_n > 0: the model is " + (positive.front()->bias > 0.0 ? "below" : "above") +
+                         " the measurements");
+    }
+    if (positive.size() >= 3) {
+      // Does the error grow with F_n? Pearson correlation of rmse with F_n.
+      double mf = 0.0, me = 0.0;
+      for (const auto* s : positive) {
+        mf += s->normal_force;
+        me += s->rmse;
+      }
+      mf /= static_cast<double>(positive.size());
+      me /= static_cast<double>(positive.size());
+      double sfe = 0.0, sff = 0.0, see = 0.0;
+      for (const auto* s : positive) {
+        sfe += (s->normal_force - mf) * (s->rmse - me);
+        sff += (s->normal_force - mf) * (s->normal_force - mf);
+        see += (s->rmse - me) * (s->rmse - me);
+      }
+      const double r = sff > 0.0 && see > 0.0 ? sfe / std::sqrt(sff * see) : 0.0;
+      const bool any_flagged = std::any_of(positive.begin(), positive.end(), [](auto* s) { return s->systematic; });
+      if (any_flagged && std::fabs(r) >= 0.9) {
+        patterns.push_back(where + ": the error " + (r > 0 ? "grows" : "shrinks") + " with F_n (r = " +
+                           std::to_string(r).substr(0, 5) + ")");
+      }
+    }
+  }
+  return patterns;
+}
+
+}  // namespace bondlab::diagnosis
