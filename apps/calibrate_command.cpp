@@ -1,0 +1,164 @@
+// bondlab calibrate — fit the bond law to measured rod curves (Ceres), with uncertainty.
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "bondlab/calibration/calibrate.hpp"
+#include "bondlab/calibration/dataset.hpp"
+#include "bondlab/calibration/report.hpp"
+#include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/input_error.hpp"
+#include "bondlab/common/units.hpp"
+#include "bondlab/contactlaw/law_file.hpp"
+#include "command.hpp"
+#include "gnuplot.hpp"
+#include "rod_output.hpp"
+
+namespace bondlab::app {
+namespace {
+
+namespace cal = bondlab::calibration;
+namespace cl = bondlab::contactlaw;
+
+struct CalibrateOptions {
+  std::string data;
+  std::string out;
+  std::vector<std::string> fix;
+  std::vector<std::string> free;
+  int bootstrap = 0;
+  std::uint64_t seed = 1;
+  bool plots = true;
+};
+
+units::Dimension dimension_of(std::string_view name) {
+  if (name.starts_with("k_")) return units::Dimension::stiffness;
+  if (name.starts_with("R_")) return units::Dimension::force;
+  return units::Dimension::dimensionless;
+}
+
+void write_curves(const std::filesystem::path& dir, const cal::Dataset& data,
+                  const cal::CalibrationResult& r) {
+  write_file_atomically(dir / "fitted_curves.csv", [&](std::ostream& out) {
+    out << "test_id,displacement_m,measured_N,model_N\n";
+    char line[160];
+    for (std::size_t t = 0; t < data.tests.size(); ++t) {
+      const auto& c = data.tests[t].curve;
+      for (std::size_t i = 0; i < c.force.size(); ++i) {
+        std::snprintf(line, sizeof line, ",%.10g,%.10g,%.10g\n", c.displacement[i], c.force[i],
+                      r.joint.tests[t].model[i]);
+        out << c.test_id << line;
+      }
+    }
+  });
+  // Envelope from just above -R_tb to beyond the largest shear normal force, with its 95 % band.
+  double f_max = 0.0;
+  for (const auto& p : r.staged.shear_peaks) f_max = std::max(f_max, p.normal_force);
+  const double f_min = -0.99 * r.parameters.R_tb;
+  f_max = std::max(1.25 * f_max, 1.0);
+  write_file_atomically(dir / "envelope_fit.csv", [&](std::ostream& out) {
+    out << "normal_force_N,peak_N,ci95_low_N,ci95_high_N\n";
+    for (int i = 0; i <= 200; ++i) {
+      const double f_n = f_min + (f_max - f_min) * i / 200.0;
+      const auto e = cal::fitted_envelope(r.joint, f_n);
+      out << f_n << "," << e.peak << "," << e.peak - 1.96 * e.standard_error << ","
+          << e.peak + 1.96 * e.standard_error << "\n";
+    }
+  });
+  write_file_atomically(dir / "shear_peaks.csv", [&](std::ostream& out) {
+    out << "normal_force_N,peak_N\n";
+    for (const auto& p : r.staged.shear_peaks) out << p.normal_force << "," << p.peak << "\n";
+  });
+}
+
+void draw_plots(const std::filesystem::path& dir, const cal::Dataset& data) {
+  const std::size_t n = data.tests.size();
+  const std::size_t columns = std::min<std::size_t>(4, n);
+  const std::size_t rows = (n + columns - 1) / columns;
+  const std::string curves = gnuplot_quote(dir / "fitted_curves.csv");
+  std::string script = "set multiplot layout " + std::to_string(rows) + "," + std::to_string(columns) + "\n";
+  script += "set xlabel 'displacement [mm]'\nset ylabel 'force [kN]'\nset key top right font ',8'\n";
+  for (const auto& test : data.tests) {
+    const std::string id = test.id();
+    script += "set title '" + id + " (" + std::string(cl::to_string(test.type())) +
+              (test.type() == cl::TestType::shear
+                   ? ", F_n = " + std::to_string(test.normal_force() / 1e3).substr(0, 5) + " kN"
+                   : "") +
+              ")' noenhanced\n";
+    const std::string select = "(strcol(1) eq '" + id + "' ? ";
+    script += "plot " + curves + " skip 1 using ($2*1e3):" + select +
+              "$3/1e3 : 1/0) with points pt 7 ps 0.3 lc rgb '#808080' title 'measured', " + curves +
+              " skip 1 using ($2*1e3):" + select +
+              "$4/1e3 : 1/0) with lines lw 2 lc rgb '#c00000' title 'fitted'\n";
+  }
+  script += "unset multiplot\n";
+  render_png(dir / "fitted_curves.png", script, 360 * static_cast<int>(columns) + 80,
+             300 * static_cast<int>(rows) + 40);
+  const std::string envelope = gnuplot_quote(dir / "envelope_fit.csv");
+  const std::string peaks = gnuplot_quote(dir / "shear_peaks.csv");
+  render_png(
+      dir / "envelope.png",
+      "set title 'peak shear strength: Eq. 1 fitted, 95 % band'\nset xlabel 'normal force F_n [kN]'\n"
+      "set ylabel 'peak shear force [kN]'\nset key top left\nplot " +
+          envelope +
+          " skip 1 using ($1/1e3):($3/1e3):($4/1e3) with filledcurves lc rgb '#f0c0c0' title '95 % band', " +
+          envelope +
+          " skip 1 using ($1/1e3):($2/1e3) with lines lw 2 lc rgb '#c00000' title 'fitted R_{sb}', " + peaks +
+          " skip 1 using ($1/1e3):($2/1e3) with points pt 7 ps 1.2 lc rgb 'black' title 'measured peaks'\n",
+      900, 600);
+}
+
+int run_calibrate(const CalibrateOptions& options) {
+  cal::CalibrationOptions calibration;
+  for (const auto& item : options.fix) {
+    const auto equals = item.find('=');
+    if (equals == std::string::npos) throw InputError("--fix: expected NAME=VALUE, got '" + item + "'");
+    const std::string name = item.substr(0, equals);
+    calibration.fix[name] = units::parse_quantity(item.substr(equals + 1), dimension_of(name));
+  }
+  for (const auto& name : options.free) calibration.free.insert(name);
+  calibration.bootstrap = options.bootstrap;
+  calibration.seed = options.seed;
+
+  // Everything is read and checked before anything is written: bad input leaves no output behind.
+  const auto dataset = cal::load_rod_csv(options.data);
+  const auto result = cal::calibrate(dataset, calibration);
+  cal::print_summary(std::cout, dataset, result);
+  if (!options.out.empty()) {
+    const std::filesystem::path dir(options.out);
+    std::filesystem::create_directories(dir);
+    cl::write_law_file(dir / "law.toml", cal::fitted_law_file(dataset, result));
+    write_json_file(dir / "report.json", cal::report_json(dataset, result));
+    write_curves(dir, dataset, result);
+    if (options.plots) draw_plots(dir, dataset);
+    std::cout << "wrote " << options.out
+              << "/{law.toml, report.json, fitted_curves.csv, envelope_fit.csv, shear_peaks.csv"
+              << (options.plots ? ", fitted_curves.png, envelope.png" : "") << "}\n";
+  }
+  return result.joint.converged ? kExitOk : kExitFailure;
+}
+
+Command make_calibrate_command(CLI::App& parent) {
+  auto options = std::make_shared<CalibrateOptions>();
+  auto* app =
+      parent.add_subcommand("calibrate", "Fit the bond law to measured rod curves (CSV), with uncertainty");
+  app->add_option("data", options->data,
+                  "rod test CSV (test_id,test_type,normal_force_N,displacement_m,force_N)")
+      ->required();
+  app->add_option("--out", options->out,
+                  "output directory: law.toml, report.json, fitted curves and PNG plots");
+  app->add_option("--fix", options->fix,
+                  "hold a parameter, NAME=VALUE with unit (e.g. m=1, R_cb=64kN); repeatable");
+  app->add_option("--free", options->free,
+                  "fit a parameter the calibration would hold (e.g. R_cb); repeatable");
+  app->add_option("--bootstrap", options->bootstrap,
+                  "resample tests N times as a second uncertainty estimate")
+      ->check(CLI::Range(0, 100000));
+  app->add_option("--seed", options->seed, "seed of the bootstrap")->capture_default_str();
+  app->add_flag("!--no-plots", options->plots, "do not draw PNG plots");
+  return {app, [options] { return run_calibrate(*options); }};
+}
+
+const bool registered = register_command(20, make_calibrate_command);
+}  // namespace
+}  // namespace bondlab::app

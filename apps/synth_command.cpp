@@ -1,0 +1,55 @@
+// bondlab synth — the synthetic rod datasets of data/rod/ (see calibration/synthetic.hpp).
+#include <iostream>
+#include <memory>
+
+#include "bondlab/calibration/synthetic.hpp"
+#include "command.hpp"
+
+namespace bondlab::app {
+namespace {
+
+namespace cal = bondlab::calibration;
+
+struct SynthOptions {
+  std::string kind = "base";
+  std::string out;
+  cal::SyntheticOptions synthetic;
+};
+
+Command make_synth_command(CLI::App& parent) {
+  auto options = std::make_shared<SynthOptions>();
+  auto* app =
+      parent.add_subcommand("synth", "Write a synthetic rod dataset (paper suite, seeded noise and scatter)");
+  app->add_option("--kind", options->kind, "base (made by the base law) or paper-like")
+      ->check(CLI::IsMember({"base", "paper-like"}))
+      ->capture_default_str();
+  app->add_option("--out", options->out, "CSV file to write")->required();
+  auto& s = options->synthetic;
+  app->add_option("--seed", s.seed, "random seed")->capture_default_str();
+  app->add_option("--samples", s.samples_per_test, "increments per test")
+      ->check(CLI::Range(10, 1000000))
+      ->capture_default_str();
+  app->add_option("--replicates", s.replicates, "specimens per test condition")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app->add_option("--noise-abs", s.noise_absolute, "absolute force noise sigma [N]")->capture_default_str();
+  app->add_option("--noise-rel", s.noise_relative, "force noise sigma relative to the test's largest force")
+      ->capture_default_str();
+  app->add_option("--stiffness-scatter", s.stiffness_scatter, "relative replicate scatter of k_t, k_c, k_s")
+      ->capture_default_str();
+  app->add_option("--strength-scatter", s.strength_scatter, "relative replicate scatter of R_tb, R_cb, R_s0")
+      ->capture_default_str();
+  app->add_flag("--noise-free", s.noise_free, "no noise and no scatter");
+  return {app, [options] {
+            const auto data = options->kind == "base" ? cal::make_base_dataset(options->synthetic)
+                                                      : cal::make_paper_like_dataset(options->synthetic);
+            cal::write_dataset_csv(options->out, data);
+            std::cout << "wrote " << options->out << ": " << data.tests.size() << " tests, "
+                      << data.sample_count() << " samples\n";
+            return kExitOk;
+          }};
+}
+
+const bool registered = register_command(90, make_synth_command);
+}  // namespace
+}  // namespace bondlab::app

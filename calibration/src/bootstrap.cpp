@@ -1,0 +1,69 @@
+#include "bondlab/calibration/bootstrap.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "bondlab/calibration/random.hpp"
+
+namespace bondlab::calibration {
+
+BootstrapResult bootstrap_tests(const LawModel& model, const Dataset& dataset,
+                                const std::vector<AnalysedTest>& analysed, int replicates, std::uint64_t seed,
+                                JointFitOptions options) {
+  BootstrapResult out;
+  const std::size_t p = model.size();
+  for (const auto& spec : model.parameters()) out.names.push_back(spec.name);
+  options.covariance = false;
+  options.variance_rounds = std::min(options.variance_rounds, 1);
+  std::map<int, std::vector<std::size_t>> strata;
+  for (std::size_t t = 0; t < dataset.tests.size(); ++t)
+    strata[static_cast<int>(dataset.tests[t].type())].push_back(t);
+  SplitMix64 rng(seed);
+  std::vector<std::vector<double>> samples(p);
+  for (int r = 0; r < replicates; ++r) {
+    Dataset resampled;
+    resampled.source = dataset.source;
+    std::vector<AnalysedTest> resampled_analysis;
+    for (const auto& [type, members] : strata) {
+      for (std::size_t k = 0; k < members.size(); ++k) {
+        const std::size_t t = members[rng.below(members.size())];
+        resampled.tests.push_back(dataset.tests[t]);
+        resampled_analysis.push_back(analysed[t]);
+      }
+    }
+    const auto fit = fit_joint(model, resampled, resampled_analysis, options);
+    if (!fit.converged) {
+      ++out.failed;
+      continue;
+    }
+    ++out.replicates;
+    for (std::size_t j = 0; j < p; ++j) samples[j].push_back(fit.values[j]);
+  }
+  out.mean.assign(p, 0.0);
+  out.standard_error.assign(p, 0.0);
+  out.ci95_low.assign(p, 0.0);
+  out.ci95_high.assign(p, 0.0);
+  for (std::size_t j = 0; j < p; ++j) {
+    auto& v = samples[j];
+    if (v.empty()) continue;
+    double sum = 0.0;
+    for (const double x : v) sum += x;
+    out.mean[j] = sum / static_cast<double>(v.size());
+    double ss = 0.0;
+    for (const double x : v) ss += (x - out.mean[j]) * (x - out.mean[j]);
+    out.standard_error[j] = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
+    std::sort(v.begin(), v.end());
+    auto quantile = [&](double q) {
+      const double position = q * static_cast<double>(v.size() - 1);
+      const auto lo = static_cast<std::size_t>(std::floor(position));
+      const auto hi = std::min(lo + 1, v.size() - 1);
+      return v[lo] + (position - static_cast<double>(lo)) * (v[hi] - v[lo]);
+    };
+    out.ci95_low[j] = quantile(0.025);
+    out.ci95_high[j] = quantile(0.975);
+  }
+  return out;
+}
+
+}  // namespace bondlab::calibration

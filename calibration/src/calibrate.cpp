@@ -1,0 +1,217 @@
+#include "bondlab/calibration/calibrate.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "bondlab/contactlaw/envelope.hpp"
+
+namespace bondlab::calibration {
+
+namespace cl = bondlab::contactlaw;
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string number(double value) {
+  std::ostringstream out;
+  out.precision(4);
+  out << value;
+  return out.str();
+}
+
+void check_name(std::string_view name) {
+  if (std::find(cl::kParameterNames.begin(), cl::kParameterNames.end(), name) == cl::kParameterNames.end()) {
+    std::string known;
+    for (const auto n : cl::kParameterNames) known += (known.empty() ? "" : ", ") + std::string(n);
+    throw std::invalid_argument("unknown parameter '" + std::string(name) + "' (known: " + known + ")");
+  }
+}
+
+}  // namespace
+
+StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) {
+  for (const auto& [name, value] : options.fix) check_name(name);
+  for (const auto& name : options.free) {
+    check_name(name);
+    if (options.fix.contains(name))
+      throw std::invalid_argument("parameter '" + name + "' is both fixed and free");
+  }
+  StagedFit staged;
+  staged.tests = analyse_dataset(dataset);
+  auto& p = staged.parameters;
+  p = options.defaults;
+  std::vector<double> k_t, k_c, k_s, tension_peaks, crush_forces;
+  std::vector<std::array<double, 2>> plateaus;
+  double largest_compression = 0.0;
+  std::set<double> positive_levels;
+  for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
+    const auto& test = dataset.tests[t];
+    const auto& f = staged.tests[t].features;
+    switch (test.type()) {
+      case cl::TestType::tension:
+        if (f.stiffness > 0.0) k_t.push_back(f.stiffness);
+        if (f.has_peak) tension_peaks.push_back(f.peak_force);
+        break;
+      case cl::TestType::compression:
+        if (f.stiffness > 0.0) k_c.push_back(f.stiffness);
+        if (f.has_peak) crush_forces.push_back(f.peak_force);
+        largest_compression = std::max(largest_compression,
+                                       *std::max_element(test.curve.force.begin(), test.curve.force.end()));
+        break;
+      case cl::TestType::shear:
+        if (f.stiffness > 0.0) k_s.push_back(f.stiffness);
+        if (f.has_peak) {
+          staged.shear_peaks.push_back({test.normal_force(), f.peak_force, f.sigma});
+          if (test.normal_force() > 0.0) positive_levels.insert(test.normal_force());
+        }
+        if (f.has_residual && test.normal_force() > 0.0)
+          plateaus.push_back({test.normal_force(), f.residual_force});
+        break;
+    }
+  }
+  auto hold = [&](const std::string& name, const std::string& why) {
+    if (!options.free.contains(name))
+      staged.held[name] = why + "; held at " + number(cl::get_parameter(p, name));
+  };
+  auto estimate_stiffness = [&](const std::string& name, const std::vector<double>& values,
+                                const char* test) {
+    if (values.empty()) {
+      hold(name, std::string("not identified: no ") + test + " test");
+      return;
+    }
+    auto e = *mean_estimate(values);
+    e.value = median(values);  // robust to one odd specimen
+    staged.estimates[name] = e;
+    cl::set_parameter(p, name, e.value);
+  };
+  estimate_stiffness("k_t", k_t, "tension");
+  estimate_stiffness("k_c", k_c, "compression");
+  estimate_stiffness("k_s", k_s, "shear");
+  if (const auto e = mean_estimate(tension_peaks)) {
+    staged.estimates["R_tb"] = *e;
+    p.R_tb = e->value;
+  } else {
+    hold("R_tb", "not identified: no tension test with a visible failure");
+  }
+  if (const auto e = mean_estimate(crush_forces)) {
+    staged.estimates["R_cb"] = *e;
+    p.R_cb = e->value;
+  } else {
+    hold("R_cb", crush_forces.empty() && largest_compression > 0.0
+                     ? "not identified: no crushing visible on the compression curves (forces up to " +
+                           number(largest_compression) + " N)"
+                     : "not identified: no compression test");
+  }
+  if (const auto e = fit_friction(plateaus)) {
+    staged.estimates["mu"] = *e;
+    p.mu = e->value;
+  } else {
+    hold("mu", "not identified: no residual plateau in a shear test with F_n > 0");
+  }
+  // --fix values take effect before Eq. 1 is fitted, so that e.g. m = 1 shapes R_s0 and n.
+  for (const auto& [name, value] : options.fix) {
+    cl::set_parameter(p, name, value);
+    staged.held[name] = "fixed by --fix";
+  }
+  if (staged.shear_peaks.empty()) {
+    for (const auto* name : {"R_s0", "m", "n"})
+      hold(name, "not identified: no shear test with a visible peak");
+  } else {
+    if (positive_levels.size() < 2) {
+      // One positive level fixes one point of the power law: m and n cannot both be read from it.
+      for (const auto* name : {"m", "n"}) {
+        if (!staged.held.contains(name))
+          hold(name, "not identified: shear peaks at fewer than two normal forces > 0");
+      }
+    }
+    EnvelopeFitOptions envelope;
+    envelope.R_tb = p.R_tb;
+    envelope.mu = p.mu;
+    envelope.initial = {staged.held.contains("R_s0") ? p.R_s0 : 0.0, p.m,
+                        staged.held.contains("n") ? p.n : 0.3};
+    envelope.fixed = {staged.held.contains("R_s0"), staged.held.contains("m"), staged.held.contains("n")};
+    auto fit = fit_envelope(staged.shear_peaks, envelope);
+    staged.envelope = fit;
+    if (fit.converged) {
+      p.R_s0 = fit.values[0];
+      p.m = fit.values[1];
+      p.n = fit.values[2];
+    }
+  }
+  // Held parameters keep their default or --fix value.
+  return staged;
+}
+
+BaseLawModel make_base_model(const StagedFit& staged, const CalibrationOptions& options) {
+  BaseLawModel model(staged.parameters);
+  for (const auto& [name, why] : staged.held) {
+    model.fix(name, cl::get_parameter(staged.parameters, name));
+    model.parameter(name).note = why;
+  }
+  for (const auto& name : options.free) model.free(name);
+  // An infinite value cannot be fitted (R_cb = inf: never crushes): it stays fixed.
+  for (const auto name : cl::kParameterNames) {
+    auto& spec = model.parameter(name);
+    if (!std::isfinite(spec.initial) && !spec.fixed) {
+      spec.fixed = true;
+      spec.note = "infinite: held";
+    }
+  }
+  return model;
+}
+
+CalibrationResult calibrate(const Dataset& dataset, const CalibrationOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  CalibrationResult result;
+  result.staged = staged_fit(dataset, options);
+  const auto model = make_base_model(result.staged, options);
+  result.joint = fit_joint(model, dataset, result.staged.tests, options.joint);
+  result.uncertainty = summarise_uncertainty(result.joint);
+  result.parameters = to_bond_parameters(result.joint.values);
+  if (options.bootstrap > 0) {
+    BaseLawModel start_model = model;
+    for (std::size_t j = 0; j < start_model.size(); ++j) {
+      start_model.parameter(model.parameters()[j].name).initial = result.joint.values[j];
+    }
+    result.bootstrap = bootstrap_tests(start_model, dataset, result.staged.tests, options.bootstrap,
+                                       options.seed, options.joint);
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+EnvelopeValue fitted_envelope(const JointFitResult& fit, double normal_force) {
+  const auto theta = fit.values;
+  auto peak = [&](const std::vector<double>& t) {
+    return cl::peak_shear_strength(to_bond_parameters(t), normal_force);
+  };
+  EnvelopeValue out;
+  out.peak = peak(theta);
+  std::vector<double> gradient(theta.size(), 0.0);
+  for (const auto* name : {"R_tb", "R_s0", "m", "n", "mu"}) {
+    const std::size_t j = fit.index(name);
+    if (!fit.standard_error(j)) continue;
+    const double h = 1e-6 * std::max(std::fabs(theta[j]), 1e-6);
+    auto plus = theta, minus = theta;
+    plus[j] += h;
+    minus[j] = std::max(minus[j] - h, fit.parameters[j].lower);
+    if (fit.parameters[j].upper < plus[j]) plus[j] = fit.parameters[j].upper;
+    gradient[j] = (peak(plus) - peak(minus)) / (plus[j] - minus[j]);
+  }
+  double variance = 0.0;
+  for (std::size_t a = 0; a < theta.size(); ++a) {
+    for (std::size_t b = 0; b < theta.size(); ++b) variance += gradient[a] * fit.cov(a, b) * gradient[b];
+  }
+  out.standard_error = std::sqrt(std::max(variance, 0.0));
+  return out;
+}
+
+}  // namespace bondlab::calibration

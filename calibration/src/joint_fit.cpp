@@ -1,0 +1,463 @@
+#include "bondlab/calibration/joint_fit.hpp"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace bondlab::calibration {
+
+namespace cl = bondlab::contactlaw;
+
+std::optional<double> JointFitResult::standard_error(std::size_t i) const {
+  if (parameters[i].fixed || !identified[i]) return std::nullopt;
+  return std::sqrt(std::max(cov(i, i), 0.0));
+}
+
+std::size_t JointFitResult::index(std::string_view name) const {
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    if (parameters[i].name == name) return i;
+  }
+  throw std::invalid_argument("no parameter '" + std::string(name) + "' in the fit");
+}
+
+namespace {
+
+// What the fit works on: x = θ / scale, so that every unknown is O(1) (stiffnesses are 1e8 N/m,
+// exponents 0.2) and one relative finite-difference step suits them all.
+struct Scaling {
+  std::vector<double> scale, lower, upper;  // per parameter, in x units
+  std::vector<bool> free;
+  [[nodiscard]] std::vector<double> theta(const double* x) const {
+    std::vector<double> t(scale.size());
+    for (std::size_t j = 0; j < t.size(); ++j) t[j] = x[j] * scale[j];
+    return t;
+  }
+};
+
+struct TestSetup {
+  const MeasuredTest* test = nullptr;
+  std::vector<std::size_t> samples;  // the samples that enter the curve residuals
+  bool peak = false;                 // peak feature used
+  bool compression_peak = false;     // ... from crush_force
+  double measured_peak = 0.0;
+  double sigma = 1.0;
+  double jump = 0.0;  // a finite-difference change larger than this is a branch switch [N]
+  // Huber loss by iteratively reweighted least squares: sqrt of min(1, c/|r|) per curve residual,
+  // updated between solves. (A Ceres LossFunction acts on a whole residual block, here a whole
+  // curve, so it cannot down-weight single samples.)
+  std::vector<double> robust;
+};
+
+std::optional<double> model_peak(const LawModel& model, std::span<const double> theta,
+                                 const TestSetup& setup) {
+  return setup.compression_peak ? model.crush_force(theta, *setup.test)
+                                : model.peak_force(theta, *setup.test);
+}
+
+class TestCost final : public ceres::CostFunction {
+ public:
+  TestCost(const LawModel& model, const Scaling& scaling, const TestSetup& setup, double curve_weight,
+           double peak_weight)
+      : model_(model),
+        scaling_(scaling),
+        setup_(setup),
+        curve_weight_(curve_weight),
+        peak_weight_(peak_weight) {
+    set_num_residuals(static_cast<int>(setup.samples.size() + (setup.peak ? 1 : 0)));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(scaling.scale.size()));
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const double* x = parameters[0];
+    const auto theta = scaling_.theta(x);
+    std::vector<double> forces;
+    std::optional<double> peak;
+    if (!simulate(theta, forces, peak)) return false;
+    fill(forces, peak, residuals);
+    if (jacobians == nullptr || jacobians[0] == nullptr) return true;
+    const std::size_t p = scaling_.scale.size();
+    const std::size_t rows = static_cast<std::size_t>(num_residuals());
+    double* J = jacobians[0];
+    std::fill(J, J + rows * p, 0.0);
+    std::vector<double> plus_r(rows), minus_r(rows);
+    std::vector<double> plus_f, minus_f;
+    std::optional<double> plus_peak, minus_peak;
+    for (std::size_t j = 0; j < p; ++j) {
+      if (!scaling_.free[j]) continue;
+      const double h = 1e-6 * std::max(std::fabs(x[j]), 1.0);
+      // Central difference, one-sided where a bound is within the step.
+      double hi = std::min(x[j] + h, scaling_.upper[j]);
+      double lo = std::max(x[j] - h, scaling_.lower[j]);
+      if (!(hi > lo)) continue;
+      auto t = theta;
+      t[j] = hi * scaling_.scale[j];
+      if (!simulate(t, plus_f, plus_peak)) {
+        hi = x[j];
+        plus_f = forces;
+        plus_peak = peak;
+      }
+      t[j] = lo * scaling_.scale[j];
+      if (!simulate(t, minus_f, minus_peak)) {
+        lo = x[j];
+        minus_f = forces;
+        minus_peak = peak;
+      }
+      if (!(hi > lo)) continue;
+      const double dx = hi - lo;
+      for (std::size_t r = 0; r < setup_.samples.size(); ++r) {
+        const std::size_t i = setup_.samples[r];
+        const double change = plus_f[i] - minus_f[i];
+        // A jump means the sample switched branch (a failure moved past it): no gradient there.
+        if (std::fabs(change) > setup_.jump) continue;
+        J[r * p + j] = -change / dx * curve_weight_ * setup_.robust[r];
+      }
+      if (setup_.peak && plus_peak && minus_peak) {
+        J[(rows - 1) * p + j] = -(*plus_peak - *minus_peak) / dx * peak_weight_;
+      }
+    }
+    return true;
+  }
+
+ private:
+  bool simulate(const std::vector<double>& theta, std::vector<double>& forces,
+                std::optional<double>& peak) const {
+    try {
+      forces = model_.simulate(theta, *setup_.test);
+      if (setup_.peak) peak = model_peak(model_, theta, setup_);
+    } catch (const std::exception&) {
+      return false;  // θ outside what the model accepts: Ceres rejects the step
+    }
+    for (const double f : forces) {
+      if (!std::isfinite(f)) return false;
+    }
+    return forces.size() == setup_.test->size();
+  }
+
+  void fill(const std::vector<double>& forces, const std::optional<double>& peak, double* residuals) const {
+    for (std::size_t r = 0; r < setup_.samples.size(); ++r) {
+      const std::size_t i = setup_.samples[r];
+      residuals[r] = (setup_.test->curve.force[i] - forces[i]) * curve_weight_ * setup_.robust[r];
+    }
+    if (setup_.peak) {
+      residuals[setup_.samples.size()] = peak ? (setup_.measured_peak - *peak) * peak_weight_ : 0.0;
+    }
+  }
+
+  const LawModel& model_;
+  const Scaling& scaling_;
+  const TestSetup& setup_;
+  double curve_weight_;
+  double peak_weight_;
+};
+
+Scaling make_scaling(const LawModel& model) {
+  Scaling s;
+  for (const auto& spec : model.parameters()) {
+    double scale = std::fabs(spec.initial);
+    if (!(scale > 0.0) || !std::isfinite(scale)) scale = 1.0;
+    s.scale.push_back(scale);
+    s.lower.push_back(spec.lower / scale);
+    s.upper.push_back(spec.upper / scale);
+    s.free.push_back(!spec.fixed && std::isfinite(spec.initial));
+  }
+  return s;
+}
+
+struct Solved {
+  ceres::Solver::Summary summary;
+};
+
+// Builds the problem for the given variance factors. `problem` owns the cost functions.
+void build(ceres::Problem& problem, std::vector<double>& x, const LawModel& model, const Scaling& scaling,
+           const std::vector<TestSetup>& setups, double curve_scale, double peak_scale,
+           std::vector<TestCost*>* costs, const std::vector<bool>& extra_fixed) {
+  for (const auto& setup : setups) {
+    auto* cost = new TestCost(model, scaling, setup, 1.0 / (setup.sigma * curve_scale),
+                              1.0 / (setup.sigma * peak_scale));
+    if (costs) costs->push_back(cost);
+    problem.AddResidualBlock(cost, nullptr, x.data());
+  }
+  const int p = static_cast<int>(x.size());
+  std::vector<int> fixed;
+  for (int j = 0; j < p; ++j) {
+    const auto ju = static_cast<std::size_t>(j);
+    if (!scaling.free[ju] || extra_fixed[ju]) fixed.push_back(j);
+  }
+  if (static_cast<int>(fixed.size()) == p) {
+    problem.SetParameterBlockConstant(x.data());
+    return;
+  }
+  if (!fixed.empty()) problem.SetManifold(x.data(), new ceres::SubsetManifold(p, fixed));
+  for (int j = 0; j < p; ++j) {
+    const auto ju = static_cast<std::size_t>(j);
+    if (std::isfinite(scaling.lower[ju])) problem.SetParameterLowerBound(x.data(), j, scaling.lower[ju]);
+    if (std::isfinite(scaling.upper[ju])) problem.SetParameterUpperBound(x.data(), j, scaling.upper[ju]);
+  }
+}
+
+}  // namespace
+
+JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
+                         const std::vector<AnalysedTest>& analysed, const JointFitOptions& options) {
+  if (analysed.size() != dataset.tests.size())
+    throw std::invalid_argument("fit_joint: analysed tests do not match the dataset");
+  JointFitResult result;
+  result.parameters = model.parameters();
+  const std::size_t p = model.size();
+  const Scaling scaling = make_scaling(model);
+  std::vector<double> x(p);
+  for (std::size_t j = 0; j < p; ++j) {
+    const double v = std::isfinite(model.parameters()[j].initial) ? model.parameters()[j].initial : 0.0;
+    x[j] = std::clamp(v / scaling.scale[j], scaling.lower[j], scaling.upper[j]);
+  }
+
+  // Which samples and features each test contributes.
+  std::vector<TestSetup> setups;
+  setups.reserve(dataset.tests.size());
+  const auto initial_theta = scaling.theta(x.data());
+  for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
+    const auto& test = dataset.tests[t];
+    const auto& a = analysed[t];
+    TestSetup setup;
+    setup.test = &test;
+    setup.sigma = a.features.sigma;
+    double force_scale = 0.0;
+    for (const double f : test.curve.force) force_scale = std::max(force_scale, std::fabs(f));
+    setup.jump = std::max(50.0 * a.features.noise, 1e-3 * std::max(force_scale, 1e-9));
+    if (options.peak_features && a.features.has_peak) {
+      setup.compression_peak = test.type() == cl::TestType::compression;
+      TestSetup probe = setup;
+      probe.peak = true;
+      // Only where the model can fail on this path at all (a law with R_cb = inf never crushes).
+      std::optional<double> initial_peak;
+      try {
+        initial_peak = model_peak(model, initial_theta, probe);
+      } catch (const std::exception&) {
+      }
+      if (initial_peak) {
+        setup.peak = true;
+        setup.measured_peak = a.features.peak_force;
+      }
+    }
+    for (std::size_t i = 0; i < test.size(); ++i) {
+      if (setup.peak && a.segments.peak.contains(i)) continue;
+      setup.samples.push_back(i);
+    }
+    setup.robust.assign(setup.samples.size(), 1.0);
+    setups.push_back(std::move(setup));
+  }
+
+  std::vector<bool> extra_fixed(p, false);
+  double curve_scale = 1.0;
+  double peak_scale = 1.0;
+  ceres::Solver::Summary summary;
+  const int rounds = std::max(1, options.variance_rounds + 1);
+  for (int round = 0; round < rounds; ++round) {
+    ceres::Problem::Options problem_options;
+    ceres::Problem problem(problem_options);
+    std::vector<TestCost*> costs;
+    build(problem, x, model, scaling, setups, curve_scale, peak_scale, &costs, extra_fixed);
+    ceres::Solver::Options solver;
+    solver.linear_solver_type = ceres::DENSE_QR;
+    solver.max_num_iterations = options.max_iterations;
+    solver.function_tolerance = 1e-10;
+    solver.gradient_tolerance = 1e-12;
+    solver.parameter_tolerance = 1e-10;
+    solver.num_threads = 1;
+    solver.logging_type = ceres::SILENT;
+    ceres::Solve(solver, &problem, &summary);
+    result.iterations += static_cast<int>(summary.iterations.size());
+
+    // Variance factors from the whitened residuals (σ-units, without the factors), leverage-corrected.
+    std::vector<double> residual_rows;
+    std::vector<bool> is_peak_row;
+    std::vector<double> jacobian_rows;  // row-major, p columns, whitened with the current factors
+    for (std::size_t t = 0; t < setups.size(); ++t) {
+      const auto rows = static_cast<std::size_t>(costs[t]->num_residuals());
+      std::vector<double> r(rows), J(rows * p);
+      const double* parameters[] = {x.data()};
+      double* jac[] = {J.data()};
+      if (!costs[t]->Evaluate(parameters, r.data(), jac)) continue;
+      for (std::size_t k = 0; k < rows; ++k) {
+        const bool peak_row = setups[t].peak && k + 1 == rows;
+        residual_rows.push_back(r[k] * (peak_row ? peak_scale : curve_scale));
+        is_peak_row.push_back(peak_row);
+        jacobian_rows.insert(jacobian_rows.end(), J.begin() + static_cast<std::ptrdiff_t>(k * p),
+                             J.begin() + static_cast<std::ptrdiff_t>((k + 1) * p));
+      }
+    }
+    std::vector<std::size_t> free_columns;
+    for (std::size_t j = 0; j < p; ++j) {
+      if (scaling.free[j] && !extra_fixed[j]) free_columns.push_back(j);
+    }
+    const auto n_rows = residual_rows.size();
+    Eigen::MatrixXd J(static_cast<Eigen::Index>(n_rows), static_cast<Eigen::Index>(free_columns.size()));
+    for (std::size_t k = 0; k < n_rows; ++k) {
+      for (std::size_t c = 0; c < free_columns.size(); ++c) {
+        J(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(c)) =
+            jacobian_rows[k * p + free_columns[c]];
+      }
+    }
+    // Parameters the data do not constrain at all (a zero Jacobian column, e.g. R_cb without visible
+    // crushing) are held where they are and flagged; the others keep the normal matrix regular.
+    const double largest = J.size() > 0 ? J.colwise().norm().maxCoeff() : 0.0;
+    bool refix = false;
+    for (std::size_t c = 0; c < free_columns.size(); ++c) {
+      const double norm = J.col(static_cast<Eigen::Index>(c)).norm();
+      if (!(norm > 1e-12 * largest) || norm == 0.0) {
+        extra_fixed[free_columns[c]] = true;
+        refix = true;
+      }
+    }
+    if (refix) {
+      --round;  // redo this round without them (it happens at most once per parameter)
+      continue;
+    }
+    Eigen::VectorXd leverage = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n_rows));
+    if (J.cols() > 0) {
+      const Eigen::MatrixXd normal = J.transpose() * J;
+      const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> inverse(normal);
+      const Eigen::MatrixXd projected = J * inverse.pseudoInverse();
+      leverage = (projected.array() * J.array()).rowwise().sum();
+    }
+    double ss_curve = 0, ss_peak = 0, dof_curve = 0, dof_peak = 0;
+    const double clip =
+        options.huber > 0.0 ? options.huber * curve_scale : std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < n_rows; ++k) {
+      const double r = residual_rows[k];
+      const double h = leverage(static_cast<Eigen::Index>(k));
+      if (is_peak_row[k]) {
+        ss_peak += r * r;
+        dof_peak += 1.0 - h;
+      } else {
+        ss_curve += std::min(r * r, clip * clip);  // winsorised: a switched sample is not noise
+        dof_curve += 1.0 - h;
+      }
+    }
+    if (dof_curve > 0.5) curve_scale = std::sqrt(std::max(ss_curve / dof_curve, 1e-12));
+    // With few peaks the factor is poorly determined; it is never taken below 1 (the peak's own noise).
+    if (dof_peak > 0.5) peak_scale = std::max(1.0, std::sqrt(ss_peak / dof_peak));
+    if (options.huber > 0.0 && round + 1 < rounds) {
+      const double c = options.huber * curve_scale;
+      std::size_t k = 0;
+      for (std::size_t t = 0; t < setups.size(); ++t) {
+        auto& setup = setups[t];
+        for (std::size_t r = 0; r < setup.samples.size(); ++r, ++k) {
+          // residual_rows holds the current weighted residual; undo the previous robust weight.
+          const double raw = std::fabs(residual_rows[k]) / std::max(setup.robust[r], 1e-300);
+          setup.robust[r] = raw > c ? std::sqrt(c / raw) : 1.0;
+        }
+        if (setup.peak) ++k;
+      }
+    }
+  }
+  result.curve_scale = curve_scale;
+  result.peak_scale = peak_scale;
+  result.converged = summary.IsSolutionUsable();
+  result.message = summary.message;
+  result.values = scaling.theta(x.data());
+
+  // Bounds: a free parameter that ends on one is not identified by these data.
+  result.at_bound.assign(p, false);
+  result.identified.assign(p, false);
+  for (std::size_t j = 0; j < p; ++j) {
+    if (!scaling.free[j]) continue;
+    const double tolerance = 1e-6 * std::max(1.0, std::fabs(x[j]));
+    result.at_bound[j] =
+        std::fabs(x[j] - scaling.lower[j]) <= tolerance || std::fabs(x[j] - scaling.upper[j]) <= tolerance;
+    result.identified[j] = !result.at_bound[j] && !extra_fixed[j];
+    if (extra_fixed[j] && result.parameters[j].note.empty()) {
+      result.parameters[j].note =
+          "not identified: the data carry no information on it; kept at its start value";
+    }
+  }
+  for (std::size_t j = 0; j < p; ++j) {
+    if (result.at_bound[j]) result.parameters[j].note = "at a bound: not identified by these data";
+  }
+
+  // Covariance (ceres::Covariance) of the final weighted problem, with at-bound and unidentified
+  // parameters held: their standard errors are not reported.
+  result.covariance.assign(p * p, 0.0);
+  if (options.covariance) {
+    std::vector<bool> held(p, false);
+    for (std::size_t j = 0; j < p; ++j) held[j] = !result.identified[j];
+    ceres::Problem problem;
+    build(problem, x, model, scaling, setups, curve_scale, peak_scale, nullptr, held);
+    bool any_free = false;
+    for (std::size_t j = 0; j < p; ++j) any_free = any_free || (scaling.free[j] && !held[j]);
+    if (any_free) {
+      ceres::Covariance::Options covariance_options;
+      covariance_options.algorithm_type = ceres::DENSE_SVD;
+      covariance_options.null_space_rank = -1;
+      covariance_options.min_reciprocal_condition_number = 1e-14;
+      covariance_options.num_threads = 1;
+      ceres::Covariance covariance(covariance_options);
+      const std::vector<std::pair<const double*, const double*>> blocks{{x.data(), x.data()}};
+      std::vector<double> c(p * p, 0.0);
+      if (covariance.Compute(blocks, &problem) &&
+          covariance.GetCovarianceBlock(x.data(), x.data(), c.data())) {
+        for (std::size_t a = 0; a < p; ++a) {
+          for (std::size_t b = 0; b < p; ++b) {
+            result.covariance[a * p + b] = c[a * p + b] * scaling.scale[a] * scaling.scale[b];
+          }
+        }
+      } else {
+        result.message += "; covariance could not be computed";
+        std::fill(result.identified.begin(), result.identified.end(), false);
+      }
+    }
+  }
+
+  // Residuals per test and sample (all samples, peak samples included), RMSE, likelihood.
+  double ss_all = 0.0;
+  double weighted_ss = 0.0;
+  double log_sigma = 0.0;
+  for (std::size_t t = 0; t < setups.size(); ++t) {
+    const auto& setup = setups[t];
+    const auto& test = *setup.test;
+    TestFit fit;
+    fit.test_id = test.id();
+    fit.sigma = setup.sigma;
+    try {
+      fit.model = model.simulate(result.values, test);
+    } catch (const std::exception&) {
+      fit.model.assign(test.size(), 0.0);
+    }
+    double ss = 0.0;
+    fit.residual.resize(test.size());
+    for (std::size_t i = 0; i < test.size(); ++i) {
+      fit.residual[i] = test.curve.force[i] - fit.model[i];
+      ss += fit.residual[i] * fit.residual[i];
+      weighted_ss += fit.residual[i] * fit.residual[i] / (setup.sigma * setup.sigma);
+      log_sigma += std::log(setup.sigma);
+    }
+    fit.rmse = std::sqrt(ss / static_cast<double>(test.size()));
+    ss_all += ss;
+    result.sample_count += test.size();
+    if (setup.peak) {
+      fit.peak_feature = true;
+      fit.measured_peak = setup.measured_peak;
+      try {
+        fit.model_peak = model_peak(model, result.values, setup).value_or(0.0);
+      } catch (const std::exception&) {
+      }
+      ++result.peak_count;
+    }
+    result.tests.push_back(std::move(fit));
+  }
+  const auto n = static_cast<double>(result.sample_count);
+  result.rmse = n > 0 ? std::sqrt(ss_all / n) : 0.0;
+  for (std::size_t j = 0; j < p; ++j) result.free_count += scaling.free[j] ? 1 : 0;
+  const double s2 = std::max(weighted_ss / std::max(n, 1.0), 1e-300);
+  result.log_likelihood = -0.5 * n * (std::log(2.0 * std::numbers::pi * s2) + 1.0) - log_sigma;
+  const double k = static_cast<double>(result.free_count) + 1.0;
+  result.aic = 2.0 * k - 2.0 * result.log_likelihood;
+  result.bic = k * std::log(std::max(n, 1.0)) - 2.0 * result.log_likelihood;
+  return result;
+}
+
+}  // namespace bondlab::calibration

@@ -1,0 +1,174 @@
+#include "bondlab/calibration/segments.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "bondlab/calibration/noise.hpp"
+
+namespace bondlab::calibration {
+
+namespace cl = bondlab::contactlaw;
+
+std::vector<Branch> CurveSegments::branches() const {
+  std::vector<Branch> out;
+  const std::array<Branch, 6> all{Branch{kPrePeak, pre_peak},   Branch{kPeak, peak},
+                                  Branch{kPostPeak, post_peak}, Branch{kResidual, residual},
+                                  Branch{kElastic, elastic},    Branch{kPostCrush, post_crush}};
+  for (const auto& branch : all) {
+    if (!branch.range.empty()) out.push_back(branch);
+  }
+  return out;
+}
+
+std::string_view CurveSegments::branch_at(std::size_t i) const {
+  for (const auto& branch : branches()) {
+    if (branch.range.contains(i)) return branch.name;
+  }
+  return {};
+}
+
+namespace {
+
+// Running median over 5 samples (fewer at the ends): robust to single noisy samples, and unlike a
+// mean it does not smear a brittle drop over its neighbours.
+std::vector<double> running_median(const std::vector<double>& f) {
+  std::vector<double> out(f.size());
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const std::size_t lo = i >= 2 ? i - 2 : 0;
+    const std::size_t hi = std::min(f.size(), i + 3);
+    std::array<double, 5> window{};
+    std::size_t count = 0;
+    for (std::size_t j = lo; j < hi; ++j) window[count++] = f[j];
+    std::sort(window.begin(), window.begin() + static_cast<std::ptrdiff_t>(count));
+    out[i] = count % 2 == 1 ? window[count / 2] : 0.5 * (window[count / 2 - 1] + window[count / 2]);
+  }
+  return out;
+}
+
+double median_of(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  if (values.size() % 2 == 1) return *middle;
+  const double upper = *middle;
+  const double lower = *std::max_element(values.begin(), middle);
+  return 0.5 * (lower + upper);
+}
+
+void analyse_compression(const cl::RodCurve& curve, const std::vector<double>& smooth, CurveSegments& s) {
+  const auto& u = curve.displacement;
+  const std::size_t n = u.size();
+  s.elastic = {0, n};
+  // Initial stiffness: least squares through the samples below 30 % of the maximum force (at least
+  // the first three), where crushing has certainly not begun.
+  const double f_max = *std::max_element(smooth.begin(), smooth.end());
+  std::size_t last = 0;
+  while (last + 1 < n && (smooth[last + 1] <= 0.3 * f_max || last + 1 < 3)) ++last;
+  double su = 0, sf = 0, suu = 0, suf = 0;
+  const double count = static_cast<double>(last + 1);
+  for (std::size_t i = 0; i <= last; ++i) {
+    su += u[i];
+    sf += smooth[i];
+    suu += u[i] * u[i];
+    suf += u[i] * smooth[i];
+  }
+  const double denominator = count * suu - su * su;
+  if (!(denominator > 0.0)) return;
+  const double k = (count * suf - su * sf) / denominator;
+  const double a = (sf - k * su) / count;
+  // Crushing: the smoothed force falls below the elastic line by more than the noise allows, and
+  // stays below for the next samples (one low sample is noise, a run of them is a stiffness drop).
+  const double band_abs = 6.0 * s.noise;
+  auto below = [&](std::size_t i) {
+    return smooth[i] < a + k * u[i] - std::max(band_abs, 0.03 * std::fabs(a + k * u[i]));
+  };
+  constexpr std::size_t kRun = 4;
+  for (std::size_t i = last + 1; i + kRun <= n; ++i) {
+    bool run = true;
+    for (std::size_t j = i; j < i + kRun && run; ++j) run = below(j);
+    if (run) {
+      // The crush sample: the largest raw force among the last elastic samples (noise can put the
+      // maximum a sample or two before the first "below" one).
+      std::size_t c = i - 1;
+      for (std::size_t j = (i >= 3 ? i - 3 : 0); j < i; ++j) {
+        if (curve.force[j] > curve.force[c]) c = j;
+      }
+      s.elastic = {0, c + 1};
+      s.post_crush = {c + 1, n};
+      s.peak_index = c;
+      s.has_peak = true;
+      return;
+    }
+  }
+  s.peak_index = static_cast<std::size_t>(std::max_element(curve.force.begin(), curve.force.end()) -
+                                          curve.force.begin());
+}
+
+void analyse_peaked(const cl::RodCurve& curve, const std::vector<double>& smooth, CurveSegments& s) {
+  const auto& f = curve.force;
+  const std::size_t n = f.size();
+  const auto smooth_max =
+      static_cast<std::size_t>(std::max_element(smooth.begin(), smooth.end()) - smooth.begin());
+  // The raw maximum near the smoothed one: the median lags a brittle peak by up to two samples.
+  std::size_t p = smooth_max;
+  for (std::size_t j = (smooth_max >= 3 ? smooth_max - 3 : 0); j < std::min(n, smooth_max + 4); ++j) {
+    if (f[j] > f[p]) p = j;
+  }
+  const double peak = f[p];
+  const std::size_t tail = std::max<std::size_t>(3, n / 10);
+  const double level = median_of(
+      std::vector<double>(smooth.end() - static_cast<std::ptrdiff_t>(std::min(tail, n)), smooth.end()));
+  const double drop = peak - level;
+  s.peak_index = p;
+  const double significant = std::max(5.0 * s.noise, 0.02 * std::fabs(peak));
+  if (p + 1 >= n || !(drop > significant)) {
+    // No failure on the curve (still rising, or flat): all of it is the pre-peak branch.
+    s.pre_peak = {0, n};
+    s.peak_index = p;
+    return;
+  }
+  s.has_peak = true;
+  s.brittle = f[p] - f[p + 1] > 0.5 * drop;
+  // Residual plateau: walk back from the end while the smoothed force stays within a band of the
+  // end level.
+  const double band = std::max(4.0 * s.noise, 0.02 * std::fabs(peak));
+  std::size_t r = n;
+  while (r > p + 1 && std::fabs(smooth[r - 1] - level) <= band) --r;
+  if (n - r >= 3) {
+    s.has_residual = true;
+    s.residual = {r, n};
+  } else {
+    r = n;
+  }
+  // The peak: the peak sample and its neighbours within the noise of it (a rounded peak has several).
+  const double near = std::max(3.0 * s.noise, 0.005 * std::fabs(peak));
+  std::size_t lo = p;
+  while (lo > 0 && smooth[lo - 1] >= peak - near && f[lo - 1] >= peak - near) --lo;
+  std::size_t hi = p + 1;
+  if (!s.brittle) {
+    while (hi < r && smooth[hi] >= peak - near && f[hi] >= peak - near) ++hi;
+  }
+  s.pre_peak = {0, lo};
+  s.peak = {lo, hi};
+  s.post_peak = {hi, r};
+}
+
+}  // namespace
+
+CurveSegments analyse_curve(const cl::RodCurve& curve, double noise) {
+  CurveSegments s;
+  s.type = curve.type;
+  s.noise = noise;
+  if (curve.force.empty()) return s;
+  const auto smooth = running_median(curve.force);
+  if (curve.type == cl::TestType::compression) {
+    analyse_compression(curve, smooth, s);
+  } else {
+    analyse_peaked(curve, smooth, s);
+  }
+  return s;
+}
+
+CurveSegments analyse_curve(const cl::RodCurve& curve) { return analyse_curve(curve, estimate_noise(curve)); }
+
+}  // namespace bondlab::calibration

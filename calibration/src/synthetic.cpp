@@ -1,0 +1,171 @@
+#include "bondlab/calibration/synthetic.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include "bondlab/calibration/random.hpp"
+#include "bondlab/common/atomic_file.hpp"
+#include "bondlab/contactlaw/bond_law.hpp"
+#include "bondlab/contactlaw/envelope.hpp"
+#include "bondlab/contactlaw/rod_test.hpp"
+
+namespace bondlab::calibration {
+
+namespace cl = bondlab::contactlaw;
+
+namespace {
+
+std::string condition_id(const cl::RodTestSpec& spec, int replicate) {
+  const char letter = static_cast<char>('a' + replicate);
+  if (spec.type == cl::TestType::tension) return std::string("T-") + letter;
+  if (spec.type == cl::TestType::compression) return std::string("C-") + letter;
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "S%gkN-%c", spec.normal_force / 1e3, letter);
+  return buffer;
+}
+
+cl::BondParameters specimen_law(const SyntheticOptions& o, SplitMix64& rng) {
+  cl::BondParameters p = o.law;
+  if (o.noise_free) return p;
+  p.k_t *= 1.0 + o.stiffness_scatter * rng.normal();
+  p.k_c *= 1.0 + o.stiffness_scatter * rng.normal();
+  p.k_s *= 1.0 + o.stiffness_scatter * rng.normal();
+  p.R_tb *= 1.0 + o.strength_scatter * rng.normal();
+  if (std::isfinite(p.R_cb)) p.R_cb *= 1.0 + o.strength_scatter * rng.normal();
+  p.R_s0 *= 1.0 + o.strength_scatter * rng.normal();
+  return p;
+}
+
+void add_noise(MeasuredTest& test, const SyntheticOptions& o, double force_scale, SplitMix64& rng) {
+  if (o.noise_free) return;
+  const double sigma = o.noise_absolute + o.noise_relative * force_scale;
+  for (double& f : test.curve.force) f += sigma * rng.normal();
+}
+
+double nominal_scale(const cl::BondParameters& p, const cl::RodTestSpec& spec) {
+  const auto run = cl::run_rod_test(cl::BondLaw(p), spec);
+  double scale = 0.0;
+  for (const double f : run.curve.force) scale = std::max(scale, std::fabs(f));
+  return scale;
+}
+
+MeasuredTest to_measured(cl::RodCurve curve, const std::string& specimen) {
+  MeasuredTest test;
+  test.curve = std::move(curve);
+  test.specimen = specimen;
+  test.metadata["specimen"] = specimen;
+  test.lines.assign(test.curve.force.size(), 0);
+  return test;
+}
+
+// Paper-like curve shapes (b), sampled on the suite's grid with the failure point inserted.
+cl::RodCurve paper_like_curve(const cl::BondParameters& p, const cl::RodTestSpec& spec) {
+  cl::RodCurve curve;
+  curve.test_id = spec.test_id;
+  curve.type = spec.type;
+  curve.normal_force = spec.normal_force;
+  constexpr double kCurvature = 0.06;  // the secant stiffness at the peak is 6 % below the initial one
+  std::vector<double> grid;
+  const auto steps = static_cast<std::size_t>(std::ceil(spec.max_displacement / spec.increment - 1e-9));
+  for (std::size_t i = 0; i <= steps; ++i)
+    grid.push_back(std::min(static_cast<double>(i) * spec.increment, spec.max_displacement));
+  auto insert = [&](double u) {
+    const auto at = std::lower_bound(grid.begin(), grid.end(), u);
+    if (at == grid.end() || *at != u) grid.insert(at, u);
+  };
+  std::function<double(double)> force;
+  if (spec.type == cl::TestType::tension) {
+    // F = k u (1 - c u/u_f) up to R_tb, then 0.
+    const double u_f = p.R_tb / (p.k_t * (1.0 - kCurvature));
+    insert(u_f);
+    force = [=](double u) { return u <= u_f ? p.k_t * u * (1.0 - kCurvature * u / u_f) : 0.0; };
+  } else if (spec.type == cl::TestType::compression) {
+    // Linear (slightly softening) to R_cb, then the stiffness drops to 20 % while the cement crushes
+    // over 0.35 R_cb/k_c, then re-stiffens to 1.1 k_c as the contact area between the rods grows.
+    const double u_c = p.R_cb / (p.k_c * (1.0 - kCurvature));
+    const double crush_length = 0.35 * p.R_cb / p.k_c;
+    const double transition = 0.15 * p.R_cb / p.k_c;
+    insert(u_c);
+    force = [=](double u) {
+      if (u <= u_c) return p.k_c * u * (1.0 - kCurvature * u / u_c);
+      const double d = u - u_c;
+      const double soft = 0.2 * p.k_c;
+      if (d <= crush_length) return p.R_cb + soft * d;
+      const double e = d - crush_length;
+      const double ramp = std::min(e / transition, 1.0);
+      // Stiffness rises linearly from 0.2 k_c to 1.1 k_c over the transition, then stays.
+      const double stiff = 1.1 * p.k_c;
+      const double in_transition =
+          soft * std::min(e, transition) + 0.5 * (stiff - soft) * std::min(e, transition) * ramp;
+      const double after = std::max(e - transition, 0.0) * stiff;
+      return p.R_cb + soft * crush_length + in_transition + after;
+    };
+  } else {
+    const double peak = cl::peak_shear_strength(p, spec.normal_force);
+    const double residual = cl::residual_shear_strength(p, spec.normal_force);
+    const double u_p = peak / (p.k_s * (1.0 - kCurvature));
+    // Softening stage: about a fifth of the slip to the peak, then the residual plateau.
+    const double softening = spec.normal_force > 0.0 ? 0.2 * u_p : 0.0;
+    insert(u_p);
+    force = [=](double u) {
+      if (u <= u_p) return p.k_s * u * (1.0 - kCurvature * u / u_p);
+      if (u < u_p + softening) return peak - (peak - residual) * (u - u_p) / softening;
+      return residual;
+    };
+  }
+  for (const double u : grid) {
+    curve.displacement.push_back(u);
+    curve.force.push_back(force(u));
+  }
+  return curve;
+}
+
+Dataset make_dataset(const SyntheticOptions& options, bool paper_like) {
+  Dataset dataset;
+  dataset.source = paper_like ? "synthetic paper-like dataset" : "synthetic base-law dataset";
+  SplitMix64 rng(options.seed);
+  const auto suite = cl::paper_suite(options.law, options.samples_per_test);
+  int specimen = 0;
+  for (const auto& nominal : suite) {
+    const double scale = nominal_scale(options.law, nominal);
+    for (int r = 0; r < options.replicates; ++r) {
+      auto spec = nominal;
+      spec.test_id = condition_id(nominal, r);
+      const auto law = specimen_law(options, rng);
+      char name[32];
+      std::snprintf(name, sizeof name, "rod-%02d", ++specimen);
+      cl::RodCurve curve =
+          paper_like ? paper_like_curve(law, spec) : cl::run_rod_test(cl::BondLaw(law), spec).curve;
+      curve.test_id = spec.test_id;
+      auto test = to_measured(std::move(curve), name);
+      add_noise(test, options, scale, rng);
+      dataset.tests.push_back(std::move(test));
+    }
+  }
+  return dataset;
+}
+
+}  // namespace
+
+Dataset make_base_dataset(const SyntheticOptions& options) { return make_dataset(options, false); }
+Dataset make_paper_like_dataset(const SyntheticOptions& options) { return make_dataset(options, true); }
+
+void write_dataset_csv(const std::filesystem::path& path, const Dataset& dataset) {
+  write_file_atomically(path, [&](std::ostream& out) {
+    out << "test_id,test_type,normal_force_N,displacement_m,force_N,specimen\n";
+    char line[200];
+    for (const auto& test : dataset.tests) {
+      const auto& c = test.curve;
+      for (std::size_t i = 0; i < c.force.size(); ++i) {
+        std::snprintf(line, sizeof line, "%s,%s,%.10g,%.10g,%.10g,%s\n", c.test_id.c_str(),
+                      std::string(cl::to_string(c.type)).c_str(), c.normal_force, c.displacement[i],
+                      c.force[i], test.specimen.c_str());
+        out << line;
+      }
+    }
+  });
+}
+
+}  // namespace bondlab::calibration
