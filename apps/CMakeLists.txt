@@ -7,6 +7,13 @@ target_link_libraries(bondlab_app_support PUBLIC bondlab::contactlaw CLI11::CLI1
 # Every apps/<name>_command.cpp is a subcommand that registers itself; the libraries it needs are
 # linked when they are part of the build.
 file(GLOB bondlab_command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)
+# A command whose library is not part of this build is left out (diagnose needs calibration).
+if(NOT TARGET bondlab_calibration)
+  list(FILTER bondlab_command_sources EXCLUDE REGEX "(calibrate|diagnose|synth)_command[.]cpp$")
+endif()
+if(NOT TARGET bondlab_dem)
+  list(FILTER bondlab_command_sources EXCLUDE REGEX "(prepare|biaxial)_command[.]cpp$")
+endif()
 add_executable(bondlab main.cpp ${bondlab_command_sources})
 target_link_libraries(bondlab PRIVATE bondlab_app_support bondlab_user_effects bondlab_warnings)
 foreach(lib calibration diagnosis dem)
