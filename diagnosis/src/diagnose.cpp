@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <exception>
 #include <map>
 #include <mutex>
@@ -120,6 +121,65 @@ std::vector<std::vector<double>> effect_values_of(const ModelFit& model) {
   return starts;
 }
 
+// Weighted sum of squared residuals of a model over the whole dataset, Σ ((measured − model)/σ_t)².
+double weighted_sse(const cal::LawModel& model, std::span<const double> theta, const cal::Dataset& dataset,
+                    const std::vector<double>& sigma) {
+  double sse = 0.0;
+  for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
+    const auto& test = dataset.tests[t];
+    const auto forces = model.simulate(theta, test);
+    for (std::size_t i = 0; i < forces.size(); ++i) {
+      const double z = (test.curve.force[i] - forces[i]) / sigma[t];
+      sse += z * z;
+    }
+  }
+  return sse;
+}
+
+// Values to scan for one effect parameter: its zero, its typical value and a spread over its range
+// (logarithmic for non-negative ranges, whose scale is unknown a priori).
+std::vector<double> scan_values(const cl::EffectParameter& p, int count) {
+  std::vector<double> values{p.zero, p.typical};
+  if (p.lower >= 0.0) {
+    const double lo = std::max(p.lower, std::max(std::fabs(p.typical), 1e-300) / 30.0);
+    for (int i = 0; i < count; ++i) values.push_back(lo * std::pow(p.upper / lo, static_cast<double>(i) / (count - 1)));
+  } else {
+    for (int i = 0; i < count; ++i) values.push_back(p.lower + (p.upper - p.lower) * i / (count - 1));
+  }
+  std::sort(values.begin(), values.end());
+  values.erase(std::unique(values.begin(), values.end()), values.end());
+  return values;
+}
+
+// Start values for the newest effect of `model`: a scan of its parameters with everything else held.
+// Brittle switches and thresholds make the objective piecewise smooth in an effect's parameters (a
+// softening length, a slack), so a gradient method started at one guess stalls; the scan finds the
+// basin, the joint fit then refines it.
+std::vector<double> scanned_start(const ExtendedLawModel& model, const cal::Dataset& dataset,
+                                  const std::vector<double>& sigma) {
+  auto theta = model.initial_values();
+  const auto* effect = model.effects().back();
+  const auto parameters = effect->parameters();
+  const std::size_t offset = theta.size() - parameters.size();
+  std::vector<std::vector<double>> axes;
+  for (const auto& p : parameters) axes.push_back(scan_values(p, parameters.size() == 1 ? 24 : 9));
+  std::vector<std::size_t> index(parameters.size(), 0);
+  auto best = theta;
+  double best_sse = std::numeric_limits<double>::infinity();
+  while (true) {
+    for (std::size_t j = 0; j < parameters.size(); ++j) theta[offset + j] = axes[j][index[j]];
+    const double sse = weighted_sse(model, theta, dataset, sigma);
+    if (sse < best_sse) {
+      best_sse = sse;
+      best = theta;
+    }
+    std::size_t j = 0;
+    while (j < index.size() && ++index[j] == axes[j].size()) index[j++] = 0;
+    if (j == index.size()) break;
+  }
+  return best;
+}
+
 template <class Job>
 void run_parallel(std::size_t count, const Job& job) {
   const std::size_t threads = std::max<std::size_t>(1, std::min<std::size_t>(count, std::thread::hardware_concurrency()));
@@ -153,8 +213,10 @@ void score(Candidate& c, const ModelFit& current, const DiagnoseOptions& options
   // Both models measured with the richer model's effective sample sizes (see the header).
   const auto sizes = effective_sizes(c.model.fit);
   const double n_eff = sum(sizes);
+  // A nested model cannot be worse than the one it extends (its zero values give that one back); a
+  // fit that ended worse stalled, and counts as no improvement.
   const double delta_log_l =
-      effective_log_likelihood(c.model.fit, sizes) - effective_log_likelihood(current.fit, sizes);
+      std::max(effective_log_likelihood(c.model.fit, sizes) - effective_log_likelihood(current.fit, sizes), 0.0);
   const double delta_k =
       static_cast<double>(c.model.fit.free_count) - static_cast<double>(current.fit.free_count);
   c.delta_bic = -2.0 * delta_log_l + delta_k * std::log(std::max(n_eff, 2.0));
@@ -219,6 +281,8 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
 
   cal::JointFitOptions joint = options.calibration.joint;
   joint.covariance = false;  // candidates are compared, not reported with error bars
+  joint.variance_rounds = 1;
+  const auto sigma = sigmas_of(d.base.fit);
 
   // 2. Greedy forward selection over the effects.
   ModelFit current = d.base;
@@ -231,7 +295,11 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
     run_parallel(remaining.size(), [&](std::size_t i) {
       auto effects = current.effects;
       effects.push_back(remaining[i]);
-      const ExtendedLawModel model(base_specs, effects, starts);
+      ExtendedLawModel model(base_specs, effects, starts);
+      const auto start = scanned_start(model, dataset, sigma);
+      for (std::size_t j = cl::kParameterNames.size(); j < start.size(); ++j) {
+        model.parameter(model.parameters()[j].name).initial = start[j];
+      }
       auto fit = cal::fit_joint(model, dataset, analysed, joint);
       Candidate c;
       c.effect = remaining[i];
@@ -251,6 +319,17 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
     if (chose) {
       current = step.candidates[*step.chosen].model;
       remaining.erase(std::find(remaining.begin(), remaining.end(), step.candidates[*step.chosen].effect));
+    }
+    // Later steps refit only the effects that improved on the base law in the first step: one that
+    // made the fit worse there explains nothing that a further effect could unmask.
+    if (d.steps.empty()) {
+      std::vector<const cl::Effect*> promising;
+      for (const auto& c : step.candidates) {
+        if (c.delta_bic < 0.0 && std::find(remaining.begin(), remaining.end(), c.effect) != remaining.end()) {
+          promising.push_back(c.effect);
+        }
+      }
+      remaining = promising;
     }
     d.steps.push_back(std::move(step));
     if (!chose) break;
