@@ -146,6 +146,7 @@ std::vector<double> scan_values(const cl::EffectParameter& p, int count) {
   } else {
     for (int i = 0; i < count; ++i) values.push_back(p.lower + (p.upper - p.lower) * i / (count - 1));
   }
+  for (double& v : values) v = std::clamp(v, p.lower, p.upper);  // pow() may overshoot by an ulp
   std::sort(values.begin(), values.end());
   values.erase(std::unique(values.begin(), values.end()), values.end());
   return values;
