@@ -282,7 +282,8 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
 
   cal::JointFitOptions joint = options.calibration.joint;
   joint.covariance = false;  // candidates are compared, not reported with error bars
-  joint.variance_rounds = 1;
+  joint.variance_rounds = 0;  // one weighted solve: enough to rank nested models
+  joint.max_iterations = std::min(joint.max_iterations, 60);
   const auto sigma = sigmas_of(d.base.fit);
 
   // 2. Greedy forward selection over the effects.
@@ -297,9 +298,27 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
       auto effects = current.effects;
       effects.push_back(remaining[i]);
       ExtendedLawModel model(base_specs, effects, starts);
-      const auto start = scanned_start(model, dataset, sigma);
-      for (std::size_t j = cl::kParameterNames.size(); j < start.size(); ++j) {
-        model.parameter(model.parameters()[j].name).initial = start[j];
+      auto start = scanned_start(model, dataset, sigma);
+      // A second start: this effect's own fit on the base law in the first step, which may sit in a
+      // better basin than the current selection's values (the base parameters it moved elsewhere).
+      if (!d.steps.empty()) {
+        for (const auto& first : d.steps.front().candidates) {
+          if (first.effect != remaining[i]) continue;
+          auto alternative = start;
+          const auto& values = first.model.fit.values;
+          for (std::size_t j = 0; j < cl::kParameterNames.size(); ++j) alternative[j] = values[j];
+          const std::size_t count = remaining[i]->parameters().size();
+          for (std::size_t j = 0; j < count; ++j) {
+            alternative[alternative.size() - count + j] = values[values.size() - count + j];
+          }
+          if (weighted_sse(model, alternative, dataset, sigma) < weighted_sse(model, start, dataset, sigma)) {
+            start = alternative;
+          }
+        }
+      }
+      for (std::size_t j = 0; j < start.size(); ++j) {
+        auto& spec = model.parameter(model.parameters()[j].name);
+        spec.initial = std::clamp(start[j], spec.lower, spec.upper);
       }
       auto fit = cal::fit_joint(model, dataset, analysed, joint);
       Candidate c;
