@@ -48,6 +48,9 @@ nlohmann::json candidate_json(const Candidate& c) {
           {"flagged_excess_before", c.flagged_before},
           {"flagged_excess_after", c.flagged_after},
           {"removed_per_segment", removed},
+          {"converged", c.model.fit.converged},
+          {"iterations", c.model.fit.iterations},
+          {"solver_message", c.model.fit.message},
           {"all_params", params_of(c.model)}};
 }
 }  // namespace
