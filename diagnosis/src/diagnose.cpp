@@ -299,20 +299,29 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
       effects.push_back(remaining[i]);
       ExtendedLawModel model(base_specs, effects, starts);
       auto start = scanned_start(model, dataset, sigma);
-      // A second start: this effect's own fit on the base law in the first step, which may sit in a
-      // better basin than the current selection's values (the base parameters it moved elsewhere).
+      // A second source of start values: this effect's own fit on the base law in the first step,
+      // which may sit in a better basin for the parameters the effect couples to (k_c for a
+      // crushing effect, say). Each of its values is taken over only where it lowers the misfit, so
+      // what the current selection fitted elsewhere is kept.
       if (!d.steps.empty()) {
         for (const auto& first : d.steps.front().candidates) {
           if (first.effect != remaining[i]) continue;
-          auto alternative = start;
           const auto& values = first.model.fit.values;
-          for (std::size_t j = 0; j < cl::kParameterNames.size(); ++j) alternative[j] = values[j];
           const std::size_t count = remaining[i]->parameters().size();
+          std::vector<std::pair<std::size_t, double>> offers;
+          for (std::size_t j = 0; j < cl::kParameterNames.size(); ++j) offers.emplace_back(j, values[j]);
           for (std::size_t j = 0; j < count; ++j) {
-            alternative[alternative.size() - count + j] = values[values.size() - count + j];
+            offers.emplace_back(start.size() - count + j, values[values.size() - count + j]);
           }
-          if (weighted_sse(model, alternative, dataset, sigma) < weighted_sse(model, start, dataset, sigma)) {
-            start = alternative;
+          double best = weighted_sse(model, start, dataset, sigma);
+          for (const auto& [j, value] : offers) {
+            auto trial = start;
+            trial[j] = value;
+            const double sse = weighted_sse(model, trial, dataset, sigma);
+            if (sse < best) {
+              best = sse;
+              start = std::move(trial);
+            }
           }
         }
       }
