@@ -14,6 +14,7 @@ struct SynthOptions {
   std::string kind = "base";
   std::string out;
   cal::SyntheticOptions synthetic;
+  std::vector<std::string> effects;
 };
 
 Command make_synth_command(CLI::App& parent) {
@@ -40,7 +41,14 @@ Command make_synth_command(CLI::App& parent) {
   app->add_option("--strength-scatter", s.strength_scatter, "relative replicate scatter of R_tb, R_cb, R_s0")
       ->capture_default_str();
   app->add_flag("--noise-free", s.noise_free, "no noise and no scatter");
+  app->add_option("--shear-normal-forces", s.shear_normal_forces,
+                  "normal forces of the shear tests in N, e.g. -1000 0 2000 (default: 0 2 4 6 8 kN)");
+  app->add_option("--effect", options->effects,
+                  "make the base dataset with an effect: NAME (typical values) or NAME.PARAM=VALUE, repeatable");
   return {app, [options] {
+            std::map<std::string, std::map<std::string, double>> table;
+            add_effect_settings(table, options->effects);
+            options->synthetic.effects = contactlaw::effects_from(table, "--effect");
             const auto data = options->kind == "base" ? cal::make_base_dataset(options->synthetic)
                                                       : cal::make_paper_like_dataset(options->synthetic);
             cal::write_dataset_csv(options->out, data);

@@ -126,7 +126,18 @@ Dataset make_dataset(const SyntheticOptions& options, bool paper_like) {
   Dataset dataset;
   dataset.source = paper_like ? "synthetic paper-like dataset" : "synthetic base-law dataset";
   SplitMix64 rng(options.seed);
-  const auto suite = cl::paper_suite(options.law, options.samples_per_test);
+  auto suite = cl::paper_suite(options.law, options.samples_per_test);
+  if (!options.shear_normal_forces.empty()) {
+    // Same grid as the paper's shear tests, at the requested normal forces.
+    const auto shear = suite.back();
+    suite.erase(std::remove_if(suite.begin(), suite.end(), [](const auto& s) { return s.type == cl::TestType::shear; }),
+                suite.end());
+    for (const double f_n : options.shear_normal_forces) {
+      auto spec = shear;
+      spec.normal_force = f_n;
+      suite.push_back(spec);
+    }
+  }
   int specimen = 0;
   for (const auto& nominal : suite) {
     const double scale = nominal_scale(options.law, nominal);
@@ -136,8 +147,9 @@ Dataset make_dataset(const SyntheticOptions& options, bool paper_like) {
       const auto law = specimen_law(options, rng);
       char name[32];
       std::snprintf(name, sizeof name, "rod-%02d", ++specimen);
-      cl::RodCurve curve =
-          paper_like ? paper_like_curve(law, spec) : cl::run_rod_test(cl::BondLaw(law), spec).curve;
+      cl::RodCurve curve = paper_like               ? paper_like_curve(law, spec)
+                           : options.effects.empty() ? cl::run_rod_test(cl::BondLaw(law), spec).curve
+                                                     : cl::run_rod_test(cl::ExtendedLaw(law, options.effects), spec).curve;
       curve.test_id = spec.test_id;
       auto test = to_measured(std::move(curve), name);
       add_noise(test, options, scale, rng);

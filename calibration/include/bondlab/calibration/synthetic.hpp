@@ -20,6 +20,7 @@
 #include <filesystem>
 
 #include "bondlab/calibration/dataset.hpp"
+#include "bondlab/contactlaw/extended_law.hpp"
 #include "bondlab/contactlaw/parameters.hpp"
 
 namespace bondlab::calibration {
@@ -35,6 +36,12 @@ struct SyntheticOptions {
   std::uint64_t seed = 1;
   // Noise-free: no scatter, no noise (the options above are ignored).
   bool noise_free = false;
+  // Effects the base dataset is made with (contactlaw::ExtendedLaw); empty: the base law. This is how
+  // the diagnosis tests make data that carry a known missing effect.
+  std::vector<contactlaw::ActiveEffect> effects;
+  // Normal forces of the shear tests [N]; empty: the paper's 0, 2, 4, 6, 8 kN. Negative values are
+  // shear under a held tension.
+  std::vector<double> shear_normal_forces;
 };
 
 [[nodiscard]] Dataset make_base_dataset(const SyntheticOptions& options);
