@@ -68,7 +68,7 @@ void print_report(std::ostream& out, const cal::Dataset& data, const dg::Diagnos
                   fit.rmse, d.noise[t], fit.sigma > 0 ? fit.rmse / fit.sigma : 0.0);
     out << line;
   }
-  out << "\n2. Where (segments, worst first; * = systematic: ≥ 2σ, runs z ≤ -3, consistent across specimens)\n";
+  out << "\n2. Where (segments, worst first; * = systematic: ≥ 3σ, runs z ≤ -3, consistent across specimens)\n";
   std::snprintf(line, sizeof line, "   %-36s %6s %10s %8s %10s %8s %8s\n", "segment", "n", "rmse[N]", "rmse/σ",
                 "bias[N]", "runs z", "agree t");
   out << line;

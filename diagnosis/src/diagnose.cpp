@@ -181,6 +181,58 @@ std::vector<double> scanned_start(const ExtendedLawModel& model, const cal::Data
   return best;
 }
 
+// Derivative-free refinement of every free parameter (a compass search on the weighted misfit):
+// brittle switches make the misfit jump wherever a failure moves past a sample, which stalls a
+// gradient method's trust region long before the optimum; a compass search steps over the jumps.
+// The joint fit then polishes from here.
+std::vector<double> compass_search(const ExtendedLawModel& model, std::vector<double> theta, const cal::Dataset& dataset,
+                                   const std::vector<double>& sigma, int sweeps) {
+  const auto& specs = model.parameters();
+  std::vector<double> step(theta.size(), 0.0);
+  for (std::size_t j = 0; j < theta.size(); ++j) {
+    if (specs[j].fixed) continue;
+    double scale = std::fabs(theta[j]);
+    if (j >= cl::kParameterNames.size() && !model.effects().empty()) {
+      // An effect parameter: its typical value sets the scale when it sits at zero.
+      const auto newest = model.effects().back()->parameters();
+      if (j >= theta.size() - newest.size()) {
+        scale = std::max(scale, std::fabs(newest[j - (theta.size() - newest.size())].typical));
+      }
+    }
+    step[j] = 0.2 * (scale > 0.0 ? scale : 1.0);
+  }
+  double best = weighted_sse(model, theta, dataset, sigma);
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    bool improved = false;
+    for (std::size_t j = 0; j < theta.size(); ++j) {
+      if (step[j] == 0.0) continue;
+      bool moved = false;
+      for (const double direction : {1.0, -1.0}) {
+        for (int expand = 0; expand < 4; ++expand) {
+          auto trial = theta;
+          trial[j] = std::clamp(theta[j] + direction * step[j], specs[j].lower, specs[j].upper);
+          if (trial[j] == theta[j]) break;
+          double sse = std::numeric_limits<double>::infinity();
+          try {
+            sse = weighted_sse(model, trial, dataset, sigma);
+          } catch (const std::exception&) {
+          }
+          if (!(sse < best)) break;
+          best = sse;
+          theta = std::move(trial);
+          moved = true;
+          step[j] *= 2.0;
+        }
+        if (moved) break;
+      }
+      if (!moved) step[j] *= 0.4;
+      improved = improved || moved;
+    }
+    if (!improved && sweep > 2) break;
+  }
+  return theta;
+}
+
 template <class Job>
 void run_parallel(std::size_t count, const Job& job) {
   const std::size_t threads = std::max<std::size_t>(1, std::min<std::size_t>(count, std::thread::hardware_concurrency()));
@@ -277,14 +329,28 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
     }
     d.noise_rms = n > 0 ? std::sqrt(s2 / static_cast<double>(n)) : 0.0;
   }
-  d.base = make_model_fit({}, calibration.joint, dataset, analysed, options.thresholds);
-  d.patterns = describe_patterns(d.base.segments);
-
   cal::JointFitOptions joint = options.calibration.joint;
   joint.covariance = false;  // candidates are compared, not reported with error bars
   joint.variance_rounds = 0;  // one weighted solve: enough to rank nested models
+  joint.huber = 0.0;          // least squares, as the comparison criterion
   joint.max_iterations = std::min(joint.max_iterations, 60);
-  const auto sigma = sigmas_of(d.base.fit);
+  const auto sigma = sigmas_of(calibration.joint);
+
+  // The base law refitted by exactly the procedure every candidate goes through (compass search,
+  // then least squares), started from the calibration: the candidates are compared with this, so
+  // an improvement is the effect's, not a better optimiser's.
+  {
+    ExtendedLawModel reference(base_specs_from(calibration.joint), {});
+    auto theta = compass_search(reference, reference.initial_values(), dataset, sigma, 8);
+    for (std::size_t j = 0; j < theta.size(); ++j) reference.parameter(reference.parameters()[j].name).initial = theta[j];
+    auto refit = cal::fit_joint(reference, dataset, analysed, joint);
+    if (weighted_sse(reference, refit.values, dataset, sigma) >
+        weighted_sse(reference, calibration.joint.values, dataset, sigma)) {
+      refit = calibration.joint;  // the calibration's own optimum was better: keep it
+    }
+    d.base = make_model_fit({}, std::move(refit), dataset, analysed, options.thresholds);
+  }
+  d.patterns = describe_patterns(d.base.segments);
 
   // 2. Greedy forward selection over the effects.
   ModelFit current = d.base;
@@ -326,9 +392,11 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
         }
       }
       for (std::size_t j = 0; j < start.size(); ++j) {
-        auto& spec = model.parameter(model.parameters()[j].name);
-        spec.initial = std::clamp(start[j], spec.lower, spec.upper);
+        const auto& spec = model.parameters()[j];
+        start[j] = std::clamp(start[j], spec.lower, spec.upper);
       }
+      start = compass_search(model, start, dataset, sigma, 8);
+      for (std::size_t j = 0; j < start.size(); ++j) model.parameter(model.parameters()[j].name).initial = start[j];
       auto fit = cal::fit_joint(model, dataset, analysed, joint);
       Candidate c;
       c.effect = remaining[i];
@@ -336,6 +404,48 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
       score(c, current, options);
       step.candidates[i] = std::move(c);
     });
+    // Nestedness repair: a candidate whose fit, with its new effect switched off, beats the current
+    // model has found a better optimum of the current model itself. Refit the current model from
+    // there and score every candidate against it, so that no candidate is credited with what was
+    // only a better start for the base parameters.
+    {
+      const ExtendedLawModel current_model(base_specs, current.effects, starts);
+      double best = weighted_sse(current_model, current.fit.values, dataset, sigma);
+      std::optional<std::vector<double>> better;
+      for (const auto& c : step.candidates) {
+        const std::size_t count = c.effect->parameters().size();
+        std::vector<double> without(c.model.fit.values.begin(), c.model.fit.values.end() - static_cast<std::ptrdiff_t>(count));
+        const double sse = weighted_sse(current_model, without, dataset, sigma);
+        if (sse < best * (1.0 - 1e-9)) {
+          best = sse;
+          better = std::move(without);
+        }
+      }
+      if (better) {
+        ExtendedLawModel model(base_specs, current.effects, starts);
+        for (std::size_t j = 0; j < better->size(); ++j) {
+          auto& spec = model.parameter(model.parameters()[j].name);
+          spec.initial = std::clamp((*better)[j], spec.lower, spec.upper);
+        }
+        auto refit = cal::fit_joint(model, dataset, analysed, joint);
+        if (!(weighted_sse(model, refit.values, dataset, sigma) < best)) {
+          // Keep the better start itself: evaluate it without moving.
+          auto still = joint;
+          still.max_iterations = 0;
+          refit = cal::fit_joint(model, dataset, analysed, still);
+        }
+        current = make_model_fit(current.effects, std::move(refit), dataset, analysed, options.thresholds);
+        if (d.steps.empty()) {
+          d.base = current;
+          d.patterns = describe_patterns(d.base.segments);
+        }
+        for (auto& c : step.candidates) {
+          c.removed.clear();
+          c.explained = c.flagged_before = c.flagged_after = 0.0;
+          score(c, current, options);
+        }
+      }
+    }
     std::sort(step.candidates.begin(), step.candidates.end(),
               [](const Candidate& a, const Candidate& b) { return a.delta_bic < b.delta_bic; });
     for (std::size_t i = 0; i < step.candidates.size(); ++i) {

@@ -36,7 +36,7 @@ struct SegmentStats {
 };
 
 struct SegmentThresholds {
-  double min_rmse_in_noise = 2.0;  // rmse ≥ 2σ
+  double min_rmse_in_noise = 3.0;  // rmse ≥ 3σ: specimen scatter alone reaches 2σ in short branches
   double max_runs_z = -3.0;
   double min_consistency_t = 4.0;
 };
