@@ -1,6 +1,7 @@
 // bondlab calibrate — fit the bond law to measured rod curves (Ceres), with uncertainty.
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -114,7 +115,10 @@ int run_calibrate(const CalibrateOptions& options) {
     const auto equals = item.find('=');
     if (equals == std::string::npos) throw InputError("--fix: expected NAME=VALUE, got '" + item + "'");
     const std::string name = item.substr(0, equals);
-    calibration.fix[name] = units::parse_quantity(item.substr(equals + 1), dimension_of(name));
+    const std::string value = item.substr(equals + 1);
+    // "inf" has no unit: R_cb = inf means the bond never crushes.
+    calibration.fix[name] = value == "inf" ? std::numeric_limits<double>::infinity()
+                                           : units::parse_quantity(value, dimension_of(name));
   }
   for (const auto& name : options.free) calibration.free.insert(name);
   calibration.bootstrap = options.bootstrap;

@@ -38,7 +38,15 @@ void check_name(std::string_view name) {
 }  // namespace
 
 StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) {
-  for (const auto& [name, value] : options.fix) check_name(name);
+  {
+    // --fix values must make a usable law: the same bounds as the fit's (BaseLawModel::fix checks).
+    BaseLawModel bounds(options.defaults);
+    for (const auto& [name, value] : options.fix) {
+      check_name(name);
+      if (name == "R_cb" && std::isinf(value) && value > 0) continue;  // inf: never crushes
+      bounds.fix(name, value);
+    }
+  }
   for (const auto& name : options.free) {
     check_name(name);
     if (options.fix.contains(name))
@@ -141,9 +149,9 @@ StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) 
     auto fit = fit_envelope(staged.shear_peaks, envelope);
     staged.envelope = fit;
     if (fit.converged) {
-      p.R_s0 = fit.values[0];
-      p.m = fit.values[1];
-      p.n = fit.values[2];
+      if (!envelope.fixed[0]) p.R_s0 = fit.values[0];
+      if (!envelope.fixed[1]) p.m = fit.values[1];
+      if (!envelope.fixed[2]) p.n = fit.values[2];
     }
   }
   // Held parameters keep their default or --fix value.

@@ -82,6 +82,12 @@ bool blank_or_comment(std::string_view line) {
   return text.empty() || text.front() == '#';
 }
 
+std::string format_number(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
 constexpr const char* kExpectedHeader = "test_id,test_type,normal_force_N,displacement_m,force_N";
 
 class Parser {
@@ -211,7 +217,7 @@ class Parser {
         const auto& cell = cells[index_of(Role::normal_force)];
         fail(line_number, cell.column,
              "normal force of test '" + current_->id() + "' changes within the test (" +
-                 std::to_string(current_->normal_force()) + " N before, " + std::to_string(f_n) +
+                 format_number(current_->normal_force()) + " N before, " + format_number(f_n) +
                  " N here); expected one held normal force per test");
       }
     }

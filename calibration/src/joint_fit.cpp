@@ -31,9 +31,10 @@ namespace {
 struct Scaling {
   std::vector<double> scale, lower, upper;  // per parameter, in x units
   std::vector<bool> free;
+  std::vector<double> fixed_value;  // θ of fixed parameters, exactly (it may be inf: R_cb)
   [[nodiscard]] std::vector<double> theta(const double* x) const {
     std::vector<double> t(scale.size());
-    for (std::size_t j = 0; j < t.size(); ++j) t[j] = x[j] * scale[j];
+    for (std::size_t j = 0; j < t.size(); ++j) t[j] = free[j] ? x[j] * scale[j] : fixed_value[j];
     return t;
   }
 };
@@ -86,28 +87,38 @@ class TestCost final : public ceres::CostFunction {
     std::vector<double> plus_r(rows), minus_r(rows);
     std::vector<double> plus_f, minus_f;
     std::optional<double> plus_peak, minus_peak;
+    // Most tests depend on few parameters (a tension curve ignores k_s, m, n, ...). A parameter whose
+    // step left every residual of this test bit-identical is skipped in the next evaluations; every
+    // kFullEvery-th Jacobian is complete again, so a dependence that appears later is picked up.
+    constexpr int kFullEvery = 6;
+    const bool full = (evaluations_++ % kFullEvery) == 0;
+    if (depends_.size() != p) depends_.assign(p, true);
     for (std::size_t j = 0; j < p; ++j) {
-      if (!scaling_.free[j]) continue;
+      if (!scaling_.free[j] || (!full && !depends_[j])) continue;
+      // Forward difference (one simulation per parameter: the fit's cost is simulations), stepping
+      // away from a bound that is within the step.
       const double h = 1e-6 * std::max(std::fabs(x[j]), 1.0);
-      // Central difference, one-sided where a bound is within the step.
-      double hi = std::min(x[j] + h, scaling_.upper[j]);
-      double lo = std::max(x[j] - h, scaling_.lower[j]);
+      double hi = x[j] + h;
+      double lo = x[j];
+      if (hi > scaling_.upper[j]) {
+        hi = x[j];
+        lo = std::max(x[j] - h, scaling_.lower[j]);
+      }
       if (!(hi > lo)) continue;
       auto t = theta;
-      t[j] = hi * scaling_.scale[j];
-      if (!simulate(t, plus_f, plus_peak)) {
-        hi = x[j];
+      if (hi != x[j]) {
+        t[j] = hi * scaling_.scale[j];
+        if (!simulate(t, plus_f, plus_peak)) continue;
+        minus_f = forces;
+        minus_peak = peak;
+      } else {
+        t[j] = lo * scaling_.scale[j];
+        if (!simulate(t, minus_f, minus_peak)) continue;
         plus_f = forces;
         plus_peak = peak;
       }
-      t[j] = lo * scaling_.scale[j];
-      if (!simulate(t, minus_f, minus_peak)) {
-        lo = x[j];
-        minus_f = forces;
-        minus_peak = peak;
-      }
-      if (!(hi > lo)) continue;
       const double dx = hi - lo;
+      if (full) depends_[j] = plus_f != minus_f || plus_peak != minus_peak;
       for (std::size_t r = 0; r < setup_.samples.size(); ++r) {
         const std::size_t i = setup_.samples[r];
         const double change = plus_f[i] - minus_f[i];
@@ -147,6 +158,8 @@ class TestCost final : public ceres::CostFunction {
     }
   }
 
+  mutable int evaluations_ = 0;        // Ceres evaluates a cost function from one thread here
+  mutable std::vector<bool> depends_;  // per parameter, from the last complete Jacobian
   const LawModel& model_;
   const Scaling& scaling_;
   const TestSetup& setup_;
@@ -163,6 +176,7 @@ Scaling make_scaling(const LawModel& model) {
     s.lower.push_back(spec.lower / scale);
     s.upper.push_back(spec.upper / scale);
     s.free.push_back(!spec.fixed && std::isfinite(spec.initial));
+    s.fixed_value.push_back(spec.initial);
   }
   return s;
 }
@@ -264,9 +278,9 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
     ceres::Solver::Options solver;
     solver.linear_solver_type = ceres::DENSE_QR;
     solver.max_num_iterations = options.max_iterations;
-    solver.function_tolerance = 1e-10;
+    solver.function_tolerance = 1e-9;
     solver.gradient_tolerance = 1e-12;
-    solver.parameter_tolerance = 1e-10;
+    solver.parameter_tolerance = 1e-8;
     solver.num_threads = 1;
     solver.logging_type = ceres::SILENT;
     ceres::Solve(solver, &problem, &summary);

@@ -22,6 +22,7 @@ std::size_t LawModel::index(std::string_view name) const {
 
 void LawModel::fix(std::string_view name, double value) {
   auto& spec = parameter(name);
+  // An infinite value is accepted where the bound is infinite (R_cb = inf: the bond never crushes).
   if (!(value >= spec.lower && value <= spec.upper)) {
     throw std::invalid_argument("value " + std::to_string(value) + " for " + spec.name + " lies outside [" +
                                 std::to_string(spec.lower) + ", " + std::to_string(spec.upper) + "]");

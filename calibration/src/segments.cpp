@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "bondlab/calibration/noise.hpp"
 
@@ -39,7 +40,10 @@ std::vector<double> running_median(const std::vector<double>& f) {
     std::array<double, 5> window{};
     std::size_t count = 0;
     for (std::size_t j = lo; j < hi; ++j) window[count++] = f[j];
-    std::sort(window.begin(), window.begin() + static_cast<std::ptrdiff_t>(count));
+    // Insertion sort of at most five values (std::sort here trips a GCC 12 -Warray-bounds false positive).
+    for (std::size_t a = 1; a < count; ++a) {
+      for (std::size_t b = a; b > 0 && window[b - 1] > window[b]; --b) std::swap(window[b - 1], window[b]);
+    }
     out[i] = count % 2 == 1 ? window[count / 2] : 0.5 * (window[count / 2 - 1] + window[count / 2]);
   }
   return out;
@@ -76,32 +80,61 @@ void analyse_compression(const cl::RodCurve& curve, const std::vector<double>& s
   if (!(denominator > 0.0)) return;
   const double k = (count * suf - su * sf) / denominator;
   const double a = (sf - k * su) / count;
-  // Crushing: the smoothed force falls below the elastic line by more than the noise allows, and
-  // stays below for the next samples (one low sample is noise, a run of them is a stiffness drop).
-  const double band_abs = 6.0 * s.noise;
-  auto below = [&](std::size_t i) {
-    return smooth[i] < a + k * u[i] - std::max(band_abs, 0.03 * std::fabs(a + k * u[i]));
+  (void)a;
+  // Crushing is a sudden drop of the *local* slope (least squares over a window of w samples) below
+  // half the initial stiffness, held over several windows. Comparing slopes rather than the
+  // distance from the initial line keeps a slight global non-linearity from passing for crushing.
+  const std::size_t w = std::clamp<std::size_t>(n / 30, 5, 25);
+  auto slope = [&](std::size_t i) {
+    double mean_u = 0, mean_f = 0;
+    for (std::size_t j = i; j < i + w; ++j) {
+      mean_u += u[j];
+      mean_f += smooth[j];
+    }
+    mean_u /= static_cast<double>(w);
+    mean_f /= static_cast<double>(w);
+    double s_uu = 0, s_uf = 0;
+    for (std::size_t j = i; j < i + w; ++j) {
+      s_uu += (u[j] - mean_u) * (u[j] - mean_u);
+      s_uf += (u[j] - mean_u) * (smooth[j] - mean_f);
+    }
+    return s_uu > 0.0 ? s_uf / s_uu : k;
   };
   constexpr std::size_t kRun = 4;
-  for (std::size_t i = last + 1; i + kRun <= n; ++i) {
-    bool run = true;
-    for (std::size_t j = i; j < i + kRun && run; ++j) run = below(j);
-    if (run) {
-      // The crush sample: the largest raw force among the last elastic samples (noise can put the
-      // maximum a sample or two before the first "below" one).
-      std::size_t c = i - 1;
-      for (std::size_t j = (i >= 3 ? i - 3 : 0); j < i; ++j) {
-        if (curve.force[j] > curve.force[c]) c = j;
-      }
-      s.elastic = {0, c + 1};
-      s.post_crush = {c + 1, n};
-      s.peak_index = c;
-      s.has_peak = true;
-      return;
-    }
+  const auto maximum = [&] {
+    return static_cast<std::size_t>(std::max_element(curve.force.begin(), curve.force.end()) -
+                                    curve.force.begin());
+  };
+  if (!(k > 0.0) || n < last + 1 + w + kRun) {
+    s.peak_index = maximum();
+    return;
   }
-  s.peak_index = static_cast<std::size_t>(std::max_element(curve.force.begin(), curve.force.end()) -
-                                          curve.force.begin());
+  for (std::size_t i = last + 1; i + w + kRun <= n; ++i) {
+    bool run = true;
+    for (std::size_t j = i; j < i + kRun && run; ++j) run = slope(j) < 0.5 * k;
+    if (!run) continue;
+    // The knee: the sample farthest above the chord from w samples before to 2w after (the curve is
+    // concave there).
+    const std::size_t lo = i >= w ? i - w : 0;
+    const std::size_t hi = std::min(n - 1, i + 2 * w);
+    const double chord = (smooth[hi] - smooth[lo]) / (u[hi] - u[lo]);
+    std::size_t c = lo;
+    double best = -std::numeric_limits<double>::infinity();
+    for (std::size_t j = lo; j <= hi; ++j) {
+      const double above = smooth[j] - (smooth[lo] + chord * (u[j] - u[lo]));
+      if (above > best) {
+        best = above;
+        c = j;
+      }
+    }
+    if (c == 0 || c + 1 >= n) break;
+    s.elastic = {0, c + 1};
+    s.post_crush = {c + 1, n};
+    s.peak_index = c;
+    s.has_peak = true;
+    return;
+  }
+  s.peak_index = maximum();
 }
 
 void analyse_peaked(const cl::RodCurve& curve, const std::vector<double>& smooth, CurveSegments& s) {

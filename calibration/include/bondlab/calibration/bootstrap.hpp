@@ -1,8 +1,8 @@
 #pragma once
 // A second estimate of the uncertainty: refit the model to datasets made by resampling whole tests
-// with replacement (within each test type, so that every resample still has the tests that identify
-// each parameter). Tests, not samples, are the independent units: samples of one curve share the
-// specimen, so resampling samples would understate the scatter between specimens.
+// with replacement (within each test condition — type and normal force — so that every resample
+// still has the tests that identify each parameter). Tests, not samples, are the independent units: samples
+// of one curve share the specimen, so resampling samples would understate the scatter between specimens.
 
 #include <cstdint>
 #include <string>

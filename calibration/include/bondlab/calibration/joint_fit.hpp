@@ -32,7 +32,7 @@ struct JointFitOptions {
   bool peak_features = true;  // see above; off only to demonstrate why it is needed
   double huber = 3.0;         // Huber loss scale for curve residuals in noise units; <= 0: plain
   int max_iterations = 100;
-  int variance_rounds = 3;  // refits with re-estimated variance factors and robust weights
+  int variance_rounds = 2;  // refits with re-estimated variance factors and robust weights
   bool covariance = true;   // compute the parameter covariance (ceres::Covariance)
 };
 

@@ -31,7 +31,7 @@ struct SyntheticOptions {
   double noise_absolute = 5.0;      // σ_abs [N]
   double noise_relative = 0.004;    // σ_rel [-]
   double stiffness_scatter = 0.01;  // s_k [-]
-  double strength_scatter = 0.02;   // s_R [-]
+  double strength_scatter = 0.01;   // s_R [-]
   std::uint64_t seed = 1;
   // Noise-free: no scatter, no noise (the options above are ignored).
   bool noise_free = false;

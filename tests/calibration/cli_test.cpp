@@ -1,0 +1,104 @@
+// End to end: `bondlab calibrate` on dataset (a) writes law.toml and report.json; the law file runs
+// in `bondlab rodtest` and reproduces the fitted strengths; bad input exits 2 and writes nothing.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "bondlab/contactlaw/envelope.hpp"
+#include "bondlab/contactlaw/law_file.hpp"
+#include "bondlab/contactlaw/paper_values.hpp"
+
+namespace cl = bondlab::contactlaw;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kSource(BONDLAB_SOURCE_DIR);
+
+int run(const std::string& arguments) {
+  const std::string command = std::string("'") + BONDLAB_EXECUTABLE + "' " + arguments + " > /dev/null 2>&1";
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::path(BONDLAB_BINARY_DIR) / "tests_scratch" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir.parent_path());
+  return dir;
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+TEST(CalibrationCommand, CalibratesDatasetAAndTheLawRunsInRodtest) {
+  const auto out = scratch("calibrate_a");
+  const auto data = kSource / "data/rod/base_law_paper_values.csv";
+  ASSERT_EQ(run("calibrate '" + data.string() + "' --out '" + out.string() + "' --no-plots"), 0);
+  for (const char* file : {"law.toml", "report.json", "fitted_curves.csv", "envelope_fit.csv"}) {
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  }
+  const auto report = read_json(out / "report.json");
+  // The paper's values lie within the reported 95 % intervals.
+  const std::pair<const char*, double> truth[] = {{"R_s0", bondlab::paper::eq1_R_s0},
+                                                  {"m", bondlab::paper::eq1_m},
+                                                  {"n", bondlab::paper::eq1_n},
+                                                  {"R_tb", bondlab::paper::eq1_R_tb},
+                                                  {"mu", bondlab::paper::eq1_mu}};
+  for (const auto& [name, value] : truth) {
+    const auto& p = report["parameters"][name];
+    ASSERT_TRUE(p["ci95"].is_array()) << name;
+    EXPECT_LE(p["ci95"][0].get<double>(), value) << name;
+    EXPECT_GE(p["ci95"][1].get<double>(), value) << name;
+    EXPECT_FALSE(p["at_bound"].get<bool>()) << name;
+  }
+  for (const char* name : {"k_t", "k_c", "k_s", "R_tb", "R_cb", "R_s0", "m", "n", "mu"}) {
+    EXPECT_TRUE(report["parameters"].contains(name)) << name;
+  }
+  EXPECT_TRUE(report["parameters"]["R_cb"]["stderr"].is_null());
+  EXPECT_GT(report["rmse_N"]["overall"].get<double>(), 0.0);
+  EXPECT_EQ(report["rmse_N"]["per_test"].size(), 14u);
+  EXPECT_TRUE(report["correlation"]["names"].is_array());
+
+  const auto law = cl::read_law_file(out / "law.toml");
+  const auto rod = scratch("rodtest_fitted");
+  ASSERT_EQ(
+      run("rodtest --law '" + (out / "law.toml").string() + "' --out '" + rod.string() + "' --no-plots"), 0);
+  const auto summary = read_json(rod / "summary.json");
+  ASSERT_EQ(summary.size(), 7u);
+  for (const auto& test : summary) {
+    const std::string type = test["test_type"];
+    const double peak = test["peak_force_N"];
+    if (type == "tension") EXPECT_NEAR(peak, law.parameters.R_tb, 1e-6 * law.parameters.R_tb);
+    if (type == "shear") {
+      const double expected = cl::peak_shear_strength(law.parameters, test["normal_force_N"].get<double>());
+      EXPECT_NEAR(peak, expected, 1e-6 * expected);
+      // ... and the fitted envelope is within 3 % of the paper's at every shear normal force.
+      const double paper_peak =
+          cl::peak_shear_strength(cl::paper_rod(), test["normal_force_N"].get<double>());
+      EXPECT_NEAR(peak, paper_peak, 0.03 * paper_peak);
+    }
+  }
+}
+
+TEST(CalibrationCommand, BadInputExitsTwoAndWritesNothing) {
+  for (const char* file : {"nan.csv", "truncated.csv", "two_types.csv", "empty.csv"}) {
+    const auto out = scratch(std::string("bad_") + file);
+    const auto data = kSource / "tests/calibration/bad_inputs" / file;
+    EXPECT_EQ(run("calibrate '" + data.string() + "' --out '" + out.string() + "'"), 2) << file;
+    EXPECT_FALSE(fs::exists(out)) << file;
+  }
+  const auto out = scratch("bad_fix");
+  const auto data = kSource / "data/rod/base_law_paper_values.csv";
+  EXPECT_EQ(run("calibrate '" + data.string() + "' --out '" + out.string() + "' --fix q=1"), 2);
+  EXPECT_EQ(run("calibrate '" + data.string() + "' --out '" + out.string() + "' --fix n=2"), 2);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace

@@ -1,0 +1,291 @@
+// Curve analysis, noise estimate and the staged + joint fit: recovery of the paper's values from
+// dataset (a), interval coverage over seeds, odd but valid data, and a model that relies on the
+// generic (simulation-based) peak.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bondlab/calibration/calibrate.hpp"
+#include "bondlab/calibration/noise.hpp"
+#include "bondlab/calibration/random.hpp"
+#include "bondlab/calibration/segments.hpp"
+#include "bondlab/calibration/synthetic.hpp"
+#include "bondlab/contactlaw/bond_law.hpp"
+#include "bondlab/contactlaw/envelope.hpp"
+#include "bondlab/contactlaw/paper_values.hpp"
+
+namespace cal = bondlab::calibration;
+namespace cl = bondlab::contactlaw;
+namespace paper = bondlab::paper;
+
+namespace {
+
+double relative_error(double value, double truth) { return std::fabs(value - truth) / std::fabs(truth); }
+
+const cal::MeasuredTest& find(const cal::Dataset& data, const std::string& id) {
+  return data.tests.at(data.find(id));
+}
+
+TEST(CalibrationNoise, EstimatesTheNoiseOfAKinkedCurve) {
+  cl::RodCurve curve;
+  cal::SplitMix64 rng(7);
+  for (int i = 0; i < 400; ++i) {
+    const double u = 1e-6 * i;
+    curve.displacement.push_back(u);
+    const double clean = i < 200 ? 1e8 * u : (i < 210 ? 0.0 : 300.0);  // a drop and a step
+    curve.force.push_back(clean + 12.0 * rng.normal());
+  }
+  EXPECT_NEAR(cal::estimate_noise(curve), 12.0, 1.5);
+  for (double& f : curve.force) f = std::round(f);  // still fine when quantised
+  EXPECT_NEAR(cal::estimate_noise(curve), 12.0, 1.5);
+}
+
+TEST(CalibrationSegments, FindsTheBranchesUnderNoise) {
+  cal::SyntheticOptions options;
+  options.seed = 11;
+  const auto data = cal::make_base_dataset(options);
+  const auto& shear = find(data, "S4kN-a");
+  const auto s = cal::analyse_curve(shear.curve);
+  ASSERT_TRUE(s.has_peak);
+  EXPECT_TRUE(s.brittle);
+  EXPECT_TRUE(s.has_residual);
+  // The peak sample is the last one before the drop.
+  EXPECT_GT(shear.curve.force[s.peak_index] - shear.curve.force[s.peak_index + 1], 2000.0);
+  EXPECT_EQ(s.pre_peak.begin, 0u);
+  EXPECT_EQ(s.pre_peak.end, s.peak.begin);
+  EXPECT_EQ(s.residual.end, shear.size());
+  EXPECT_GT(s.residual.size(), shear.size() / 2);
+  EXPECT_EQ(s.branch_at(0), cal::kPrePeak);
+  EXPECT_EQ(s.branch_at(shear.size() - 1), cal::kResidual);
+  // Base-law compression shows no crushing (crushing keeps k_c): one elastic branch.
+  const auto c = cal::analyse_curve(find(data, "C-a").curve);
+  EXPECT_FALSE(c.has_peak);
+  EXPECT_EQ(c.elastic.size(), find(data, "C-a").size());
+  EXPECT_TRUE(c.post_crush.empty());
+  // Paper-like compression: the stiffness drop after crushing is found near R_cb.
+  const auto b = cal::make_paper_like_dataset(options);
+  const auto& bc = find(b, "C-a");
+  const auto cb = cal::analyse_curve(bc.curve);
+  ASSERT_TRUE(cb.has_peak);
+  EXPECT_FALSE(cb.post_crush.empty());
+  EXPECT_NEAR(bc.curve.force[cb.peak_index], paper::eq1_R_cb, 0.08 * paper::eq1_R_cb);
+  EXPECT_EQ(cb.branches().back().name, cal::kPostCrush);
+  // Paper-like shear under F_n > 0: softening (post_peak) between peak and plateau.
+  const auto bs = cal::analyse_curve(find(b, "S6kN-a").curve);
+  EXPECT_TRUE(bs.has_peak);
+  EXPECT_FALSE(bs.brittle);
+  EXPECT_GT(bs.post_peak.size(), 3u);
+  EXPECT_TRUE(bs.has_residual);
+}
+
+TEST(CalibrationRecovery, NoiseFreeDataGiveThePaperValues) {
+  cal::SyntheticOptions options;
+  options.noise_free = true;
+  const auto data = cal::make_base_dataset(options);
+  const auto result = cal::calibrate(data);
+  ASSERT_TRUE(result.joint.converged) << result.joint.message;
+  const auto& p = result.parameters;
+  EXPECT_LT(relative_error(p.R_s0, paper::eq1_R_s0), 0.005);
+  EXPECT_LT(relative_error(p.m, paper::eq1_m), 0.005);
+  EXPECT_LT(relative_error(p.n, paper::eq1_n), 0.005);
+  EXPECT_LT(relative_error(p.R_tb, paper::eq1_R_tb), 0.005);
+  EXPECT_LT(relative_error(p.mu, paper::eq1_mu), 0.005);
+  EXPECT_LT(relative_error(p.k_t, paper::rod_k_t), 0.005);
+  EXPECT_LT(relative_error(p.k_c, paper::rod_k_c), 0.005);
+  EXPECT_LT(relative_error(p.k_s, paper::rod_k_s), 0.005);
+  // Base-law compression curves carry no trace of R_cb: held at the default and flagged.
+  const auto& rcb = result.uncertainty.parameters[result.joint.index("R_cb")];
+  EXPECT_FALSE(rcb.identified);
+  EXPECT_FALSE(rcb.standard_error.has_value());
+  EXPECT_NE(rcb.note.find("not identified"), std::string::npos);
+  EXPECT_LT(result.joint.rmse, 1e-3);
+}
+
+TEST(CalibrationRecovery, JointFitMovesStrengthsOnlyWithPeakFeatures) {
+  // Started 5 % off, the strengths come back with peak features and stay put without: the curve
+  // residuals of a brittle law carry no gradient for them.
+  cal::SyntheticOptions options;
+  options.noise_free = true;
+  const auto data = cal::make_base_dataset(options);
+  const auto analysed = cal::analyse_dataset(data);
+  auto start = cl::paper_rod();
+  start.R_tb *= 1.05;
+  start.R_s0 *= 0.95;
+  cal::BaseLawModel model(start);
+  model.fix("R_cb", start.R_cb);
+  const auto with = cal::fit_joint(model, data, analysed);
+  EXPECT_LT(relative_error(with.value("R_tb"), paper::eq1_R_tb), 1e-3);
+  EXPECT_LT(relative_error(with.value("R_s0"), paper::eq1_R_s0), 1e-3);
+  cal::JointFitOptions without_options;
+  without_options.peak_features = false;
+  const auto without = cal::fit_joint(model, data, analysed, without_options);
+  EXPECT_GT(relative_error(without.value("R_tb"), paper::eq1_R_tb), 0.04);
+}
+
+TEST(CalibrationRecovery, IntervalsCoverTheTruthAtAboutTheNominalRate) {
+  int covered = 0;
+  int total = 0;
+  constexpr int kSeeds = 20;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    cal::SyntheticOptions options;
+    options.seed = static_cast<std::uint64_t>(seed);
+    const auto result = cal::calibrate(cal::make_base_dataset(options));
+    ASSERT_TRUE(result.joint.converged) << "seed " << seed;
+    for (const auto& [name, truth] :
+         {std::pair{"R_s0", paper::eq1_R_s0}, {"m", paper::eq1_m}, {"n", paper::eq1_n}}) {
+      const auto& e = result.uncertainty.parameters[result.joint.index(name)];
+      ++total;
+      if (e.ci95_low && *e.ci95_low <= truth && truth <= *e.ci95_high) ++covered;
+    }
+  }
+  const double rate = static_cast<double>(covered) / total;
+  std::printf("95 %% interval coverage of R_s0, m, n over %d seeds: %.3f (%d of %d)\n", kSeeds, rate, covered,
+              total);
+  EXPECT_GE(rate, 0.80);
+  EXPECT_LE(rate, 1.00);
+}
+
+TEST(CalibrationRecovery, NamesTheStrongMNCorrelation) {
+  cal::SyntheticOptions options;
+  options.seed = 5;
+  const auto result = cal::calibrate(cal::make_base_dataset(options));
+  ASSERT_FALSE(result.uncertainty.strongly_correlated.empty());
+  const auto& top = result.uncertainty.strongly_correlated.front();
+  EXPECT_TRUE((top.first == "m" && top.second == "n") || (top.first == "n" && top.second == "m"));
+  EXPECT_LT(top.correlation, -0.9);
+}
+
+TEST(CalibrationRecovery, FixingMGivesTheEq2Form) {
+  cal::SyntheticOptions options;
+  options.seed = 2;
+  cal::CalibrationOptions fit;
+  fit.fix["m"] = 1.0;
+  const auto result = cal::calibrate(cal::make_base_dataset(options), fit);
+  EXPECT_EQ(result.parameters.m, 1.0);
+  EXPECT_TRUE(result.uncertainty.parameters[result.joint.index("m")].fixed);
+  EXPECT_LT(relative_error(result.parameters.n, paper::eq1_n), 0.1);
+  EXPECT_EQ(result.joint.free_count, 7u);  // 9 minus m minus R_cb
+}
+
+TEST(CalibrationRobustness, MissingTestsHoldWhatTheyWouldIdentify) {
+  cal::SyntheticOptions options;
+  options.seed = 3;
+  const auto full = cal::make_base_dataset(options);
+  cal::Dataset no_tension_no_compression;
+  cal::Dataset one_shear_level;
+  for (const auto& test : full.tests) {
+    if (test.type() == cl::TestType::shear) no_tension_no_compression.tests.push_back(test);
+    if (test.type() != cl::TestType::shear || test.normal_force() == 4000.0)
+      one_shear_level.tests.push_back(test);
+  }
+  const auto a = cal::calibrate(no_tension_no_compression);
+  EXPECT_TRUE(a.joint.converged);
+  for (const char* name : {"k_t", "k_c", "R_tb", "R_cb"}) {
+    const auto& e = a.uncertainty.parameters[a.joint.index(name)];
+    EXPECT_FALSE(e.identified) << name;
+    EXPECT_TRUE(e.fixed) << name;
+    EXPECT_NE(e.note.find("no "), std::string::npos) << name << ": " << e.note;
+  }
+  EXPECT_DOUBLE_EQ(a.parameters.R_tb, paper::eq1_R_tb);  // the documented default
+  const auto b = cal::calibrate(one_shear_level);
+  EXPECT_TRUE(b.joint.converged);
+  EXPECT_TRUE(b.uncertainty.parameters[b.joint.index("m")].fixed);
+  EXPECT_TRUE(b.uncertainty.parameters[b.joint.index("n")].fixed);
+  EXPECT_LT(relative_error(b.parameters.R_s0, paper::eq1_R_s0), 0.1);
+}
+
+TEST(CalibrationRobustness, OtherValuesAndNoiseLevels) {
+  cal::SyntheticOptions options;
+  options.law = cl::paper_rod();
+  options.law.k_s = 9e7;
+  options.law.R_s0 = 2500.0;
+  options.law.n = 0.4;
+  options.law.mu = 0.35;
+  options.noise_absolute = 20.0;
+  options.noise_relative = 0.01;
+  options.samples_per_test = 200;
+  options.seed = 9;
+  const auto result = cal::calibrate(cal::make_base_dataset(options));
+  ASSERT_TRUE(result.joint.converged);
+  EXPECT_LT(relative_error(result.parameters.k_s, 9e7), 0.03);
+  EXPECT_LT(relative_error(result.parameters.mu, 0.35), 0.03);
+  EXPECT_LT(relative_error(result.parameters.R_s0, 2500.0), 0.05);
+  // The envelope at 8 kN is well determined even where m and n trade off.
+  EXPECT_LT(relative_error(cl::peak_shear_strength(result.parameters, 8000.0),
+                           cl::peak_shear_strength(options.law, 8000.0)),
+            0.03);
+}
+
+// A model that does not override peak_force: the generic, simulation-based peak must do.
+class PlainLawModel final : public cal::LawModel {
+ public:
+  explicit PlainLawModel(const cl::BondParameters& p) : LawModel(cal::base_parameter_specs(p)) {}
+  std::vector<double> simulate(std::span<const double> theta, const cal::MeasuredTest& test) const override {
+    const cl::BondLaw law(cal::to_bond_parameters(theta));
+    return cl::simulate_curve(law, test.type(), test.normal_force(), test.curve.displacement);
+  }
+};
+
+TEST(CalibrationGenericModel, SimulatedPeakMatchesTheClosedForm) {
+  cal::SyntheticOptions options;
+  options.seed = 4;
+  const auto data = cal::make_base_dataset(options);
+  const auto staged = cal::staged_fit(data, {});
+  const auto base = cal::make_base_model(staged, {});
+  PlainLawModel plain(staged.parameters);
+  for (const auto& spec : base.parameters()) {
+    if (spec.fixed) plain.fix(spec.name, spec.initial);
+  }
+  const auto theta = base.initial_values();
+  for (const auto& test : data.tests) {
+    if (test.type() == cl::TestType::compression) continue;
+    const auto closed = base.peak_force(theta, test);
+    const auto simulated = plain.peak_force(theta, test);
+    ASSERT_TRUE(closed && simulated) << test.id();
+    EXPECT_NEAR(*simulated, *closed, 1e-6 * *closed) << test.id();
+  }
+  const auto a = cal::fit_joint(base, data, staged.tests);
+  const auto b = cal::fit_joint(plain, data, staged.tests);
+  for (const char* name : {"R_tb", "R_s0", "m", "n", "mu", "k_s"}) {
+    EXPECT_NEAR(b.value(name), a.value(name), 0.02 * std::fabs(a.value(name)) + 1e-3) << name;
+  }
+  EXPECT_EQ(a.free_count, b.free_count);
+  EXPECT_NEAR(a.aic, b.aic, 1e-3 * std::fabs(a.aic));
+}
+
+TEST(CalibrationJointFit, ReportsLikelihoodAndResiduals) {
+  cal::SyntheticOptions options;
+  options.seed = 6;
+  const auto data = cal::make_base_dataset(options);
+  const auto result = cal::calibrate(data);
+  const auto& j = result.joint;
+  EXPECT_EQ(j.sample_count, data.sample_count());
+  ASSERT_EQ(j.tests.size(), data.tests.size());
+  EXPECT_EQ(j.tests[0].residual.size(), data.tests[0].size());
+  EXPECT_NEAR(j.aic, 2.0 * static_cast<double>(j.free_count + 1) - 2.0 * j.log_likelihood, 1e-6);
+  EXPECT_GT(j.bic, j.aic);
+  // Curves are weighted by their own noise: the curve variance factor stays near 1 when the
+  // data are base-law curves plus noise (specimen scatter raises it somewhat).
+  EXPECT_GT(j.curve_scale, 0.8);
+  EXPECT_LT(j.curve_scale, 3.0);
+}
+
+TEST(CalibrationBootstrap, ResamplesTests) {
+  cal::SyntheticOptions options;
+  options.seed = 8;
+  cal::CalibrationOptions fit;
+  fit.bootstrap = 20;
+  const auto result = cal::calibrate(cal::make_base_dataset(options), fit);
+  ASSERT_TRUE(result.bootstrap);
+  EXPECT_GE(result.bootstrap->replicates, 18);
+  const std::size_t i = result.joint.index("R_s0");
+  EXPECT_GT(result.bootstrap->standard_error[i], 0.0);
+  EXPECT_LE(result.bootstrap->ci95_low[i], result.bootstrap->ci95_high[i]);
+  EXPECT_LT(result.bootstrap->standard_error[i], 0.05 * paper::eq1_R_s0);
+  // Specimen-to-specimen stiffness scatter makes a curve's residuals correlated; the covariance,
+  // which counts every sample as independent, misses that and the resampling of tests does not.
+  const std::size_t k = result.joint.index("k_s");
+  EXPECT_GT(result.bootstrap->standard_error[k], *result.joint.standard_error(k));
+}
+
+}  // namespace

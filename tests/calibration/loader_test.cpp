@@ -1,0 +1,136 @@
+// The rod CSV loader: good files (units, replicates, metadata) and the corpus of malformed files,
+// each of which must be rejected with file:line:column and what was expected.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "bondlab/calibration/dataset.hpp"
+#include "bondlab/common/input_error.hpp"
+
+namespace cal = bondlab::calibration;
+namespace cl = bondlab::contactlaw;
+
+namespace {
+
+const std::filesystem::path kCorpus =
+    std::filesystem::path(BONDLAB_SOURCE_DIR) / "tests/calibration/bad_inputs";
+
+struct BadInput {
+  const char* file;
+  std::size_t line;
+  std::size_t column;
+  const char* expected;  // part of the message
+};
+
+class CalibrationBadInput : public testing::TestWithParam<BadInput> {};
+
+TEST_P(CalibrationBadInput, IsRejectedWithLocation) {
+  const auto& bad = GetParam();
+  const auto path = kCorpus / bad.file;
+  ASSERT_TRUE(std::filesystem::exists(path)) << path;
+  try {
+    (void)cal::load_rod_csv(path);
+    FAIL() << bad.file << " was accepted";
+  } catch (const bondlab::InputError& error) {
+    EXPECT_EQ(error.where().file, path.string());
+    EXPECT_EQ(error.where().line, bad.line) << error.what();
+    EXPECT_EQ(error.where().column, bad.column) << error.what();
+    EXPECT_NE(std::string(error.what()).find(bad.expected), std::string::npos) << error.what();
+    const std::string prefix =
+        path.string() + ":" + std::to_string(bad.line) + ":" + std::to_string(bad.column) + ": ";
+    EXPECT_EQ(std::string(error.what()).rfind(prefix, 0), 0u) << error.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Corpus, CalibrationBadInput,
+    testing::Values(
+        BadInput{"missing_column.csv", 1, 48, "missing column force_<unit>"},
+        BadInput{"non_numeric.csv", 3, 19, "force_N: expected a number, found 'abc'"},
+        BadInput{"nan.csv", 4, 19, "expected a finite number, found 'nan'"},
+        BadInput{"inf.csv", 3, 14, "expected a finite number, found 'inf'"},
+        BadInput{"empty.csv", 1, 1, "empty file"},
+        BadInput{"header_only.csv", 2, 1, "no samples after the header"},
+        BadInput{"few_samples.csv", 5, 1, "test 'C1' has 2 samples; expected at least 3"},
+        BadInput{"unknown_type.csv", 2, 4, "expected tension, compression or shear, found 'torsion'"},
+        BadInput{"backwards.csv", 4, 14, "displacement runs backwards"},
+        BadInput{"shear_no_normal_force.csv", 2, 10, "a shear test needs the normal force"},
+        BadInput{"shear_without_normal_force_column.csv", 2, 1, "no normal_force_<unit> column"},
+        BadInput{"two_types.csv", 4, 4, "one test_id must keep one test type"},
+        BadInput{"truncated.csv", 5, 16, "truncated last line"},
+        BadInput{"bad_unit.csv", 1, 49, "unknown force unit 'lbf'"},
+        BadInput{"non_contiguous.csv", 8, 1, "must be consecutive rows"},
+        BadInput{"normal_force_changes.csv", 4, 10, "changes within the test (2000 N before, 4000 N here)"},
+        BadInput{"negative_displacement.csv", 2, 14, "expected a displacement >= 0"},
+        BadInput{"extra_cells.csv", 3, 22, "expected 5 cells as in the header, found 6"},
+        BadInput{"empty_test_id.csv", 3, 1, "test_id: empty cell"}),
+    [](const testing::TestParamInfo<BadInput>& param_info) {
+      std::string name = param_info.param.file;
+      name = name.substr(0, name.find('.'));
+      for (char& c : name) {
+        if (c == '-') c = '_';
+      }
+      return name;
+    });
+
+TEST(CalibrationLoader, EveryCorpusFileIsListed) {
+  // A file added to the corpus without an expectation would silently go untested.
+  std::size_t count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kCorpus))
+    count += entry.path().extension() == ".csv";
+  EXPECT_EQ(count, 19u);
+}
+
+TEST(CalibrationLoader, ConvertsUnitsAndKeepsReplicatesApart) {
+  const std::string text =
+      "# two replicates of one shear condition, in kN and mm\r\n"
+      "test_id,test_type,normal_force_kN,displacement_mm,force_kN,specimen,rate_m_per_s,operator\r\n"
+      "S1,shear,2,0,0,rod-1,1.7e-6,ab\r\n"
+      "S1,shear,2,0.01,0.6,rod-1,1.7e-6,ab\r\n"
+      "\r\n"
+      "S1,shear,2,0.02,1.2,rod-1,1.7e-6,ab\r\n"
+      "S2,shear,2,0,0,rod-2,1.7e-6,cd\r\n"
+      "S2,shear,2,10e-3,0.59,rod-2,1.7e-6,cd\r\n"
+      "S2,shear,2,20e-3,1.19,rod-2,1.7e-6,cd\r\n"
+      "T1,tension,0,0,0,rod-3,1.7e-6,cd\n"
+      "T1,tension,,0.001,0.08,rod-3,1.7e-6,cd\n"
+      "T1,tension,0,0.002,0.16,rod-3,1.7e-6,cd";  // no final newline: still a complete line
+  const auto data = cal::parse_rod_csv(text, "inline.csv");
+  ASSERT_EQ(data.tests.size(), 3u);
+  EXPECT_EQ(data.sample_count(), 9u);
+  const auto& s1 = data.tests[0];
+  const auto& s2 = data.tests[1];
+  EXPECT_EQ(s1.id(), "S1");
+  EXPECT_EQ(s2.id(), "S2");
+  EXPECT_EQ(s1.type(), cl::TestType::shear);
+  EXPECT_DOUBLE_EQ(s1.normal_force(), 2000.0);
+  EXPECT_DOUBLE_EQ(s2.normal_force(), 2000.0);
+  EXPECT_DOUBLE_EQ(s1.curve.displacement[1], 1e-5);
+  EXPECT_DOUBLE_EQ(s1.curve.force[2], 1200.0);
+  EXPECT_EQ(s1.specimen, "rod-1");
+  EXPECT_EQ(s2.metadata.at("operator"), "cd");
+  EXPECT_EQ(s1.metadata.at("rate_m_per_s"), "1.7e-6");
+  EXPECT_EQ((std::vector<std::size_t>{3, 4, 6}), s1.lines);
+  EXPECT_EQ(data.find("T1"), 2u);
+  EXPECT_EQ(data.tests[2].normal_force(), 0.0);
+  // Only `operator` is unknown: specimen and rate_* are part of the contract.
+  ASSERT_EQ(data.unknown_columns.size(), 1u);
+  EXPECT_EQ(data.unknown_columns[0].name, "operator");
+  EXPECT_EQ(data.unknown_columns[0].column, 82u);
+}
+
+TEST(CalibrationLoader, ShippedDatasetsLoad) {
+  for (const char* file : {"base_law_paper_values.csv", "paper_like_synthetic.csv"}) {
+    const auto data = cal::load_rod_csv(std::filesystem::path(BONDLAB_SOURCE_DIR) / "data/rod" / file);
+    EXPECT_EQ(data.tests.size(), 14u) << file;
+    EXPECT_GT(data.sample_count(), 7000u) << file;
+    EXPECT_TRUE(data.unknown_columns.empty()) << file;
+  }
+}
+
+TEST(CalibrationLoader, MissingFileIsAnInputError) {
+  EXPECT_THROW((void)cal::load_rod_csv("/nonexistent/rod.csv"), bondlab::InputError);
+}
+
+}  // namespace
