@@ -335,6 +335,7 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
   joint.huber = 0.0;          // least squares, as the comparison criterion
   joint.max_iterations = std::min(joint.max_iterations, 60);
   const auto sigma = sigmas_of(calibration.joint);
+  const auto staged_parameters = calibration.staged.parameters;
 
   // The base law refitted by exactly the procedure every candidate goes through (compass search,
   // then least squares), started from the calibration: the candidates are compared with this, so
@@ -365,6 +366,23 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
       effects.push_back(remaining[i]);
       ExtendedLawModel model(base_specs, effects, starts);
       auto start = scanned_start(model, dataset, sigma);
+      // The same scan from the staged (per-test) estimates of the base parameters: they read each
+      // branch on its own (a stiffness from the elastic branch's slope, say), so they are not yet
+      // bent to compensate the missing effect the way the joint fit's are (a slack makes the joint
+      // fit lower k_s; the staged slope stays right).
+      {
+        ExtendedLawModel staged_model(base_specs, effects, starts);
+        for (std::size_t j = 0; j < cl::kParameterNames.size(); ++j) {
+          auto& spec = staged_model.parameter(staged_model.parameters()[j].name);
+          if (!spec.fixed) {
+            spec.initial = std::clamp(cl::get_parameter(staged_parameters, cl::kParameterNames[j]), spec.lower, spec.upper);
+          }
+        }
+        const auto staged_start = scanned_start(staged_model, dataset, sigma);
+        if (weighted_sse(model, staged_start, dataset, sigma) < weighted_sse(model, start, dataset, sigma)) {
+          start = staged_start;
+        }
+      }
       // A second source of start values: this effect's own fit on the base law in the first step,
       // which may sit in a better basin for the parameters the effect couples to (k_c for a
       // crushing effect, say). Each of its values is taken over only where it lowers the misfit, so
