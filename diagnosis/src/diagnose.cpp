@@ -233,6 +233,45 @@ std::vector<double> compass_search(const ExtendedLawModel& model, std::vector<do
   return theta;
 }
 
+// A profile scan of the newest effect: at each of a few values of its parameters, held fixed, the
+// base parameters get a short least-squares refit. Effects trade off against base parameters along
+// valleys (a slack against a lower stiffness, a curvature against a softer k), which no scan with
+// the base held still, and no coordinate search, can follow.
+std::vector<double> profiled_start(const ExtendedLawModel& model, std::vector<double> start,
+                                   const cal::Dataset& dataset, const std::vector<cal::AnalysedTest>& analysed,
+                                   const std::vector<double>& sigma, const cal::JointFitOptions& joint) {
+  const auto* effect = model.effects().back();
+  const auto parameters = effect->parameters();
+  const std::size_t offset = start.size() - parameters.size();
+  std::vector<std::vector<double>> axes;
+  for (const auto& p : parameters) {
+    auto values = scan_values(p, parameters.size() == 1 ? 7 : 4);
+    values.erase(std::remove(values.begin(), values.end(), p.zero), values.end());  // zero: the base itself
+    axes.push_back(std::move(values));
+  }
+  auto quick = joint;
+  quick.max_iterations = 8;
+  double best_sse = weighted_sse(model, start, dataset, sigma);
+  std::vector<std::size_t> index(parameters.size(), 0);
+  while (true) {
+    ExtendedLawModel probe = model;
+    for (std::size_t j = 0; j < probe.size(); ++j) probe.parameter(probe.parameters()[j].name).initial = start[j];
+    for (std::size_t j = 0; j < parameters.size(); ++j) {
+      probe.fix(probe.parameters()[offset + j].name, axes[j][index[j]]);
+    }
+    const auto fit = cal::fit_joint(probe, dataset, analysed, quick);
+    const double sse = weighted_sse(model, fit.values, dataset, sigma);
+    if (sse < best_sse) {
+      best_sse = sse;
+      start = fit.values;
+    }
+    std::size_t j = 0;
+    while (j < index.size() && ++index[j] == axes[j].size()) index[j++] = 0;
+    if (j == index.size()) break;
+  }
+  return start;
+}
+
 template <class Job>
 void run_parallel(std::size_t count, const Job& job) {
   const std::size_t threads = std::max<std::size_t>(1, std::min<std::size_t>(count, std::thread::hardware_concurrency()));
@@ -413,6 +452,7 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
         const auto& spec = model.parameters()[j];
         start[j] = std::clamp(start[j], spec.lower, spec.upper);
       }
+      start = profiled_start(model, start, dataset, analysed, sigma, joint);
       start = compass_search(model, start, dataset, sigma, 8);
       for (std::size_t j = 0; j < start.size(); ++j) model.parameter(model.parameters()[j].name).initial = start[j];
       auto fit = cal::fit_joint(model, dataset, analysed, joint);
