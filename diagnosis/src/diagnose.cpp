@@ -52,20 +52,21 @@ std::vector<double> effective_sizes(const cal::JointFitResult& fit) {
   return sizes;
 }
 
-// −½ Σ_t n_eff,t · log(MS_t), MS_t the mean square normalised residual of test t (floored at 1:
-// a model cannot be better than the noise).
+// Gaussian log-likelihood of the σ-weighted residuals with one common variance factor, counting
+// N_eff = Σ n_eff,t independent samples: −½ N_eff log(SSE / N), SSE = Σ (r/σ_t)², floored at N (a
+// model cannot be better than the noise).
 double effective_log_likelihood(const cal::JointFitResult& fit, const std::vector<double>& sizes) {
-  double log_l = 0.0;
-  for (std::size_t t = 0; t < fit.tests.size(); ++t) {
-    const auto& test = fit.tests[t];
-    if (test.residual.empty()) continue;
-    double ms = 0.0;
+  double sse = 0.0;
+  double n = 0.0;
+  for (const auto& test : fit.tests) {
     const double s = test.sigma > 0.0 ? test.sigma : 1.0;
-    for (const double r : test.residual) ms += (r / s) * (r / s);
-    ms /= static_cast<double>(test.residual.size());
-    log_l -= 0.5 * sizes[t] * std::log(std::max(ms, 1.0));
+    for (const double r : test.residual) sse += (r / s) * (r / s);
+    n += static_cast<double>(test.residual.size());
   }
-  return log_l;
+  if (n == 0.0) return 0.0;
+  double n_eff = 0.0;
+  for (const double size : sizes) n_eff += size;
+  return -0.5 * n_eff * std::log(std::max(sse / n, 1.0));
 }
 
 double sum(const std::vector<double>& v) {
@@ -314,7 +315,10 @@ std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<do
   for (std::size_t k = 0; k < n; ++k) simplex[0][k] = theta[free[k]] / scale[k];
   for (std::size_t i = 1; i <= n; ++i) {
     simplex[i] = simplex[0];
-    simplex[i][i - 1] += simplex[0][i - 1] != 0.0 ? 0.1 * std::fabs(simplex[0][i - 1]) : 0.5;
+    // Base parameters: 10 % of their value. The newest effect's: half its typical value, whatever it
+    // starts at, so that the simplex explores the effect's scale from the start.
+    const bool effect_parameter = free[i - 1] >= newest;
+    simplex[i][i - 1] += effect_parameter ? 0.5 : (simplex[0][i - 1] != 0.0 ? 0.1 * std::fabs(simplex[0][i - 1]) : 0.5);
   }
   std::vector<double> value(n + 1);
   for (std::size_t i = 0; i <= n; ++i) value[i] = f(simplex[i]);

@@ -12,7 +12,7 @@
 // smooth, strongly autocorrelated residuals in every test; a likelihood that counts each sample as
 // independent would "find" an effect in any dataset. The criteria therefore use an effective sample
 // size per test, n_eff = n (1 − ρ)/(1 + ρ) with ρ the lag-1 autocorrelation of the richer model's
-// normalised residuals, and a per-test variance. An effect is selected only when it is clearly
+// normalised residuals, in a Gaussian likelihood of the noise-weighted residuals. An effect is selected only when it is clearly
 // supported (ΔBIC ≤ −10) *and* explains a flagged segment (removes ≥ 70 % of its excess error over
 // noise) without making the flagged error as a whole worse; with no flagged segment nothing is
 // selected.
