@@ -421,8 +421,12 @@ void score(Candidate& c, const ModelFit& current, const DiagnoseOptions& options
     c.flagged_before += s.excess();
     c.flagged_after += excess_after;
   }
-  c.supported = c.model.fit.converged && c.delta_bic <= options.support_delta_bic &&
-                c.explained >= options.explains_fraction && c.flagged_after < c.flagged_before;
+  // Either it explains a flagged segment, or — for effects the base parameters partly absorb, so
+  // that no segment stands out (a residual cohesion taken up by a larger μ, a weaker peak under
+  // tension taken up by m and n) — the evidence is overwhelming and no flagged segment gets worse.
+  const bool explains = c.explained >= options.explains_fraction && c.flagged_after < c.flagged_before;
+  const bool overwhelming = c.delta_bic <= options.overwhelming_delta_bic && c.flagged_after <= c.flagged_before * 1.001;
+  c.supported = c.delta_bic <= options.support_delta_bic && (explains || overwhelming);
 }
 
 std::string format_share(double share) {
@@ -554,6 +558,13 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
       start = compass_search(model, start, dataset, sigma, 4);
       for (std::size_t j = 0; j < start.size(); ++j) model.parameter(model.parameters()[j].name).initial = start[j];
       auto fit = cal::fit_joint(model, dataset, analysed, joint);
+      // The joint fit also matches peak features, so it may trade curve misfit for them; the
+      // comparison is on the curves, so keep the search's point when the polish made them worse.
+      if (weighted_sse(model, fit.values, dataset, sigma) > weighted_sse(model, start, dataset, sigma)) {
+        auto still = joint;
+        still.max_iterations = 0;
+        fit = cal::fit_joint(model, dataset, analysed, still);
+      }
       Candidate c;
       c.effect = remaining[i];
       c.model = make_model_fit(std::move(effects), std::move(fit), dataset, analysed, options.thresholds);

@@ -14,8 +14,9 @@
 // size per test, n_eff = n (1 − ρ)/(1 + ρ) with ρ the lag-1 autocorrelation of the richer model's
 // normalised residuals, in a Gaussian likelihood of the noise-weighted residuals. An effect is selected only when it is clearly
 // supported (ΔBIC ≤ −10) *and* explains a flagged segment (removes ≥ 70 % of its excess error over
-// noise) without making the flagged error as a whole worse; with no flagged segment nothing is
-// selected.
+// noise) without making the flagged error as a whole worse — or, for effects that the base
+// parameters partly absorb so that no segment stands out, when the evidence is overwhelming
+// (ΔBIC ≤ −100) and no flagged segment gets worse.
 
 #include <optional>
 #include <string>
@@ -32,6 +33,7 @@ struct DiagnoseOptions {
   calibration::CalibrationOptions calibration;
   double support_delta_bic = -10.0;  // "clearly supported"
   double explains_fraction = 0.7;    // share of a flagged segment's excess error removed
+  double overwhelming_delta_bic = -100.0;  // selected without explaining a flagged segment
   int max_effects = 3;
   SegmentThresholds thresholds;
 };
