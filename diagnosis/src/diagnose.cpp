@@ -626,12 +626,13 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
       current = step.candidates[*step.chosen].model;
       remaining.erase(std::find(remaining.begin(), remaining.end(), step.candidates[*step.chosen].effect));
     }
-    // Later steps refit only the effects that improved on the base law in the first step: one that
-    // made the fit worse there explains nothing that a further effect could unmask.
+    // Later steps refit only the effects that showed promise in the first step (improved the fit,
+    // or explained most of a flagged segment while a larger misfit elsewhere masked the gain).
     if (d.steps.empty()) {
       std::vector<const cl::Effect*> promising;
       for (const auto& c : step.candidates) {
-        if (c.delta_bic < 0.0 && std::find(remaining.begin(), remaining.end(), c.effect) != remaining.end()) {
+        const bool promising_here = c.delta_bic < 0.0 || c.explained >= 0.5;  // a larger misfit may mask it
+        if (promising_here && std::find(remaining.begin(), remaining.end(), c.effect) != remaining.end()) {
           promising.push_back(c.effect);
         }
       }
