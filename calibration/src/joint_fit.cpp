@@ -426,6 +426,63 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
     }
   }
 
+  // Test-clustered (sandwich) covariance: the samples of one curve are not independent when the
+  // specimens differ (a stiffer rod shifts all its samples the same way), so the covariance above,
+  // which counts every sample as information, is too narrow for the stiffnesses. The sandwich
+  // A⁻¹ (Σ_tests g_t g_tᵀ) A⁻¹ · T/(T−1), g_t = J_tᵀ r_t, treats tests as the independent units.
+  // Each standard error is the larger of the two; the correlations stay those of ceres::Covariance.
+  result.sandwich_standard_error.assign(p, 0.0);
+  result.informing_tests.assign(p, 0);
+  if (options.covariance && setups.size() >= 2) {
+    std::vector<std::size_t> columns;
+    for (std::size_t j = 0; j < p; ++j) {
+      if (result.identified[j]) columns.push_back(j);
+    }
+    const auto q = static_cast<Eigen::Index>(columns.size());
+    if (q > 0) {
+      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(q, q);
+      Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(q, q);
+      for (const auto& setup : setups) {
+        const TestCost cost(model, scaling, setup, 1.0 / (setup.sigma * curve_scale),
+                            1.0 / (setup.sigma * peak_scale));
+        const auto rows = static_cast<std::size_t>(cost.num_residuals());
+        std::vector<double> r(rows), Jt(rows * p);
+        const double* parameters[] = {x.data()};
+        double* jac[] = {Jt.data()};
+        if (!cost.Evaluate(parameters, r.data(), jac)) continue;
+        Eigen::MatrixXd J(static_cast<Eigen::Index>(rows), q);
+        Eigen::VectorXd rv(static_cast<Eigen::Index>(rows));
+        for (std::size_t k = 0; k < rows; ++k) {
+          rv(static_cast<Eigen::Index>(k)) = r[k];
+          for (Eigen::Index c = 0; c < q; ++c)
+            J(static_cast<Eigen::Index>(k), c) = Jt[k * p + columns[static_cast<std::size_t>(c)]];
+        }
+        for (Eigen::Index c = 0; c < q; ++c) {
+          if (J.col(c).norm() > 0.0) ++result.informing_tests[columns[static_cast<std::size_t>(c)]];
+        }
+        A += J.transpose() * J;
+        const Eigen::VectorXd g = J.transpose() * rv;
+        meat += g * g.transpose();
+      }
+      const double clusters = static_cast<double>(setups.size());
+      meat *= clusters / (clusters - 1.0);
+      const Eigen::MatrixXd bread =
+          Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(A).pseudoInverse();
+      const Eigen::MatrixXd sandwich = bread * meat * bread;
+      std::vector<double> inflate(p, 1.0);
+      for (Eigen::Index c = 0; c < q; ++c) {
+        const std::size_t j = columns[static_cast<std::size_t>(c)];
+        const double se = std::sqrt(std::max(sandwich(c, c), 0.0)) * scaling.scale[j];
+        result.sandwich_standard_error[j] = se;
+        const double wald = std::sqrt(std::max(result.covariance[j * p + j], 0.0));
+        if (wald > 0.0 && se > wald) inflate[j] = se / wald;
+      }
+      for (std::size_t a = 0; a < p; ++a) {
+        for (std::size_t b = 0; b < p; ++b) result.covariance[a * p + b] *= inflate[a] * inflate[b];
+      }
+    }
+  }
+
   // Residuals per test and sample (all samples, peak samples included), RMSE, likelihood.
   double ss_all = 0.0;
   double weighted_ss = 0.0;

@@ -75,7 +75,9 @@ TEST(CalibrationCommand, CalibratesDatasetAAndTheLawRunsInRodtest) {
   for (const auto& test : summary) {
     const std::string type = test["test_type"];
     const double peak = test["peak_force_N"];
-    if (type == "tension") EXPECT_NEAR(peak, law.parameters.R_tb, 1e-6 * law.parameters.R_tb);
+    if (type == "tension") {
+      EXPECT_NEAR(peak, law.parameters.R_tb, 1e-6 * law.parameters.R_tb);
+    }
     if (type == "shear") {
       const double expected = cl::peak_shear_strength(law.parameters, test["normal_force_N"].get<double>());
       EXPECT_NEAR(peak, expected, 1e-6 * expected);

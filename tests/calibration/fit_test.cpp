@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 #include "bondlab/calibration/calibrate.hpp"
 #include "bondlab/calibration/noise.hpp"
@@ -123,26 +124,30 @@ TEST(CalibrationRecovery, JointFitMovesStrengthsOnlyWithPeakFeatures) {
 }
 
 TEST(CalibrationRecovery, IntervalsCoverTheTruthAtAboutTheNominalRate) {
-  int covered = 0;
-  int total = 0;
+  const std::pair<const char*, double> truth[] = {
+      {"R_s0", paper::eq1_R_s0}, {"m", paper::eq1_m},     {"n", paper::eq1_n},     {"R_tb", paper::eq1_R_tb},
+      {"mu", paper::eq1_mu},     {"k_t", paper::rod_k_t}, {"k_c", paper::rod_k_c}, {"k_s", paper::rod_k_s}};
+  std::map<std::string, int> covered;
   constexpr int kSeeds = 20;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     cal::SyntheticOptions options;
     options.seed = static_cast<std::uint64_t>(seed);
     const auto result = cal::calibrate(cal::make_base_dataset(options));
     ASSERT_TRUE(result.joint.converged) << "seed " << seed;
-    for (const auto& [name, truth] :
-         {std::pair{"R_s0", paper::eq1_R_s0}, {"m", paper::eq1_m}, {"n", paper::eq1_n}}) {
+    for (const auto& [name, value] : truth) {
       const auto& e = result.uncertainty.parameters[result.joint.index(name)];
-      ++total;
-      if (e.ci95_low && *e.ci95_low <= truth && truth <= *e.ci95_high) ++covered;
+      if (e.ci95_low && *e.ci95_low <= value && value <= *e.ci95_high) ++covered[name];
     }
   }
-  const double rate = static_cast<double>(covered) / total;
-  std::printf("95 %% interval coverage of R_s0, m, n over %d seeds: %.3f (%d of %d)\n", kSeeds, rate, covered,
-              total);
+  const int envelope = covered["R_s0"] + covered["m"] + covered["n"];
+  const double rate = envelope / (3.0 * kSeeds);
+  std::printf("95 %% interval coverage over %d seeds: R_s0, m, n together %.3f;", kSeeds, rate);
+  for (const auto& [name, value] : truth) std::printf(" %s %d/%d", name, covered[name], kSeeds);
+  std::printf("\n");
   EXPECT_GE(rate, 0.80);
-  EXPECT_LE(rate, 1.00);
+  // Every parameter's interval covers at a sensible rate (the stiffnesses rest on 2 specimens each
+  // for k_t and k_c, hence the looser band).
+  for (const auto& [name, value] : truth) EXPECT_GE(covered[name], 14) << name;
 }
 
 TEST(CalibrationRecovery, NamesTheStrongMNCorrelation) {

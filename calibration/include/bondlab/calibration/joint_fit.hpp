@@ -16,7 +16,8 @@
 // Weights and uncertainty: each test's samples are weighted by its own noise (estimate_noise), and
 // the curve residuals and the peak features each get a variance factor estimated from their own
 // residuals (leverage-corrected, iterated with the fit). Between-specimen scatter of strengths and
-// stiffnesses shows up as these factors above 1, so the covariance covers it honestly.
+// stiffnesses shows up as these factors above 1; and because it also makes the samples of one curve
+// correlated, each standard error is at least the test-clustered (sandwich) one.
 
 #include <optional>
 #include <string>
@@ -52,6 +53,12 @@ struct JointFitResult {
   std::vector<double> values;             // θ
   // p×p row-major; rows and columns of fixed, at-bound and unidentified parameters are zero.
   std::vector<double> covariance;
+  // Test-clustered (sandwich) standard errors, 0 where not estimated. `covariance` uses, per
+  // parameter, the larger of this and the ceres::Covariance standard error (see joint_fit.cpp).
+  std::vector<double> sandwich_standard_error;
+  // Number of tests whose residuals depend on each parameter; intervals use a Student-t quantile
+  // with informing_tests − 1 degrees of freedom (two tension tests say little about k_t's spread).
+  std::vector<std::size_t> informing_tests;
   std::vector<bool> at_bound;    // free parameter ended on a bound: not identified
   std::vector<bool> identified;  // free, not at a bound, and the data constrain it
   std::vector<TestFit> tests;    // in the dataset's order

@@ -17,6 +17,7 @@ struct ParameterEstimate {
   double value = 0.0;
   std::optional<double> standard_error;  // nullopt: not estimated (fixed, at a bound, not identified)
   std::optional<double> ci95_low, ci95_high;
+  std::size_t degrees_of_freedom = 0;  // of the t quantile used for the interval
   bool fixed = false;
   bool at_bound = false;
   bool identified = false;
@@ -35,7 +36,9 @@ struct Uncertainty {
   std::vector<CorrelatedPair> strongly_correlated;  // |ρ| >= threshold, strongest first
 };
 
-// 95 % intervals are value ± 1.96·stderr (Wald), clipped to the parameter's bounds.
+// 95 % intervals are value ± t·stderr, t the Student quantile with (tests informing the parameter − 1)
+// degrees of freedom (tests are the independent units), clipped to the parameter's bounds.
+[[nodiscard]] double t_quantile_975(std::size_t degrees_of_freedom);
 [[nodiscard]] Uncertainty summarise_uncertainty(const JointFitResult& fit, double strong_correlation = 0.9);
 
 }  // namespace bondlab::calibration
