@@ -92,7 +92,7 @@ StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) 
   auto estimate_stiffness = [&](const std::string& name, const std::vector<double>& values,
                                 const char* test) {
     if (values.empty()) {
-      hold(name, std::string("not identified: no ") + test + " test");
+      hold(name, std::string("not identified: no ") + test + " test with a rising elastic branch");
       return;
     }
     auto e = *mean_estimate(values);
