@@ -12,6 +12,7 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/units.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
+#include "bondlab/contactlaw/parameters.hpp"
 #include "command.hpp"
 #include "gnuplot.hpp"
 #include "rod_output.hpp"
@@ -116,6 +117,21 @@ int run_calibrate(const CalibrateOptions& options) {
     if (equals == std::string::npos) throw InputError("--fix: expected NAME=VALUE, got '" + item + "'");
     const std::string name = item.substr(0, equals);
     const std::string value = item.substr(equals + 1);
+    // NAME=FACTOR*OTHER (or FACTORxOTHER written "1.66R_tb") ties NAME to another parameter: Eq. 2's
+    // R_s0 = 1.66 R_tb is --fix R_s0=1.66*R_tb.
+    bool tied = false;
+    for (const auto other : cl::kParameterNames) {
+      if (value.size() > other.size() && value.ends_with(other)) {
+        std::string factor = value.substr(0, value.size() - other.size());
+        while (!factor.empty() && (factor.back() == '*' || factor.back() == ' ')) factor.pop_back();
+        const auto number = factor.empty() ? std::optional<double>(1.0) : units::parse_number(factor);
+        if (!number) throw InputError("--fix " + item + ": expected NAME=VALUE or NAME=FACTOR*OTHER");
+        calibration.tie[name] = {std::string(other), *number};
+        tied = true;
+        break;
+      }
+    }
+    if (tied) continue;
     // "inf" has no unit: R_cb = inf means the bond never crushes.
     calibration.fix[name] = value == "inf" ? std::numeric_limits<double>::infinity()
                                            : units::parse_quantity(value, dimension_of(name));

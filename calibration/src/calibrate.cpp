@@ -47,6 +47,15 @@ StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) 
       bounds.fix(name, value);
     }
   }
+  for (const auto& [name, tie] : options.tie) {
+    check_name(name);
+    check_name(tie.first);
+    if (options.fix.contains(name) || options.free.contains(name) || options.tie.contains(tie.first)) {
+      throw std::invalid_argument("parameter '" + name + "' cannot be tied and also fixed, free or tied-to");
+    }
+    if (!(tie.second > 0.0) || !std::isfinite(tie.second))
+      throw std::invalid_argument("tie factor must be positive");
+  }
   for (const auto& name : options.free) {
     check_name(name);
     if (options.fix.contains(name))
@@ -129,9 +138,14 @@ StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) 
     cl::set_parameter(p, name, value);
     staged.held[name] = "fixed by --fix";
   }
+  for (const auto& [name, tie] : options.tie) {
+    cl::set_parameter(p, name, tie.second * cl::get_parameter(p, tie.first));
+    staged.held[name] = "tied: " + name + " = " + number(tie.second) + " " + tie.first;
+  }
   if (staged.shear_peaks.empty()) {
-    for (const auto* name : {"R_s0", "m", "n"})
-      hold(name, "not identified: no shear test with a visible peak");
+    for (const auto* name : {"R_s0", "m", "n"}) {
+      if (!staged.held.contains(name)) hold(name, "not identified: no shear test with a visible peak");
+    }
   } else {
     if (positive_levels.size() < 2) {
       // One positive level fixes one point of the power law: m and n cannot both be read from it.
@@ -161,8 +175,13 @@ StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) 
 BaseLawModel make_base_model(const StagedFit& staged, const CalibrationOptions& options) {
   BaseLawModel model(staged.parameters);
   for (const auto& [name, why] : staged.held) {
+    if (options.tie.contains(name)) continue;
     model.fix(name, cl::get_parameter(staged.parameters, name));
     model.parameter(name).note = why;
+  }
+  for (const auto& [name, tie] : options.tie) {
+    model.tie(name, tie.first, tie.second);
+    model.parameter(name).note = staged.held.at(name);
   }
   for (const auto& name : options.free) model.free(name);
   // An infinite value cannot be fitted (R_cb = inf: never crushes): it stays fixed.

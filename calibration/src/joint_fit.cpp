@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <stdexcept>
 
@@ -32,9 +33,14 @@ struct Scaling {
   std::vector<double> scale, lower, upper;  // per parameter, in x units
   std::vector<bool> free;
   std::vector<double> fixed_value;  // θ of fixed parameters, exactly (it may be inf: R_cb)
+  std::vector<std::size_t> tie;     // index of the parameter a tied one follows, or size() if none
+  std::vector<double> tie_factor;
   [[nodiscard]] std::vector<double> theta(const double* x) const {
     std::vector<double> t(scale.size());
     for (std::size_t j = 0; j < t.size(); ++j) t[j] = free[j] ? x[j] * scale[j] : fixed_value[j];
+    for (std::size_t j = 0; j < t.size(); ++j) {
+      if (tie[j] < t.size()) t[j] = tie_factor[j] * t[tie[j]];
+    }
     return t;
   }
 };
@@ -175,8 +181,11 @@ Scaling make_scaling(const LawModel& model) {
     s.scale.push_back(scale);
     s.lower.push_back(spec.lower / scale);
     s.upper.push_back(spec.upper / scale);
-    s.free.push_back(!spec.fixed && std::isfinite(spec.initial));
+    const bool tied = !spec.tied_to.empty();
+    s.free.push_back(!spec.fixed && !tied && std::isfinite(spec.initial));
     s.fixed_value.push_back(spec.initial);
+    s.tie.push_back(tied ? model.index(spec.tied_to) : model.size());
+    s.tie_factor.push_back(spec.tie_factor);
   }
   return s;
 }
@@ -480,6 +489,26 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
       for (std::size_t a = 0; a < p; ++a) {
         for (std::size_t b = 0; b < p; ++b) result.covariance[a * p + b] *= inflate[a] * inflate[b];
       }
+    }
+  }
+
+  // A tied parameter (R_s0 = 1.66 R_tb) carries the uncertainty of the one it follows, scaled.
+  for (std::size_t j = 0; j < p; ++j) {
+    const std::size_t o = scaling.tie[j];
+    if (o >= p) continue;
+    const double f = scaling.tie_factor[j];
+    result.identified[j] = result.identified[o];
+    if (j < result.informing_tests.size()) result.informing_tests[j] = result.informing_tests[o];
+    for (std::size_t b = 0; b < p; ++b) {
+      result.covariance[j * p + b] = f * result.covariance[o * p + b];
+      result.covariance[b * p + j] = f * result.covariance[b * p + o];
+    }
+    result.covariance[j * p + j] = f * f * result.covariance[o * p + o];
+    if (result.parameters[j].note.empty()) {
+      char note[96];
+      std::snprintf(note, sizeof note, "tied: %s = %g %s", result.parameters[j].name.c_str(), f,
+                    result.parameters[o].name.c_str());
+      result.parameters[j].note = note;
     }
   }
 

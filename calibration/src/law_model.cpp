@@ -34,7 +34,22 @@ void LawModel::fix(std::string_view name, double value) {
 void LawModel::free(std::string_view name) {
   auto& spec = parameter(name);
   spec.fixed = false;
+  spec.tied_to.clear();
   spec.note.clear();
+}
+
+void LawModel::tie(std::string_view name, std::string_view other, double factor) {
+  const std::size_t o = index(other);
+  auto& spec = parameter(name);
+  if (spec.name == specs_[o].name) throw std::invalid_argument("a parameter cannot be tied to itself");
+  if (!specs_[o].tied_to.empty())
+    throw std::invalid_argument("cannot tie to '" + specs_[o].name + "', which is tied itself");
+  if (!(factor > 0.0) || !std::isfinite(factor))
+    throw std::invalid_argument("tie factor must be positive and finite");
+  spec.tied_to = specs_[o].name;
+  spec.tie_factor = factor;
+  spec.fixed = false;
+  spec.initial = factor * specs_[o].initial;
 }
 
 std::vector<double> LawModel::initial_values() const {

@@ -171,7 +171,8 @@ void print_summary(std::ostream& out, const Dataset& dataset, const CalibrationR
       << format(j.curve_scale * j.curve_scale, 3) << ", peaks " << format(j.peak_scale * j.peak_scale, 3)
       << "; log L = " << format(j.log_likelihood, 8) << ", AIC = " << format(j.aic, 8)
       << ", BIC = " << format(j.bic, 8) << "\n";
-  out << "\nparameters (standard error: the larger of ceres::Covariance, scaled by the residual variances, and the "
+  out << "\nparameters (standard error: the larger of ceres::Covariance, scaled by the residual variances, "
+         "and the "
          "test-clustered sandwich; 95 % interval with a t quantile over the informing tests)\n";
   out << "  name   value         stderr       95 % interval               \n";
   for (const auto& e : result.uncertainty.parameters) {

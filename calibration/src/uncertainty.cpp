@@ -48,7 +48,10 @@ Uncertainty summarise_uncertainty(const JointFitResult& fit, double strong_corre
       const std::size_t i = estimated[a], j = estimated[b];
       const double rho = fit.cov(i, j) / std::sqrt(fit.cov(i, i) * fit.cov(j, j));
       out.correlation[a * k + b] = std::clamp(rho, -1.0, 1.0);
-      if (b > a && std::fabs(rho) >= strong_correlation) {
+      // A tied pair is correlated by construction; naming it would tell the user nothing.
+      const bool tied = fit.parameters[i].tied_to == fit.parameters[j].name ||
+                        fit.parameters[j].tied_to == fit.parameters[i].name;
+      if (b > a && !tied && std::fabs(rho) >= strong_correlation) {
         out.strongly_correlated.push_back(
             {fit.parameters[i].name, fit.parameters[j].name, std::clamp(rho, -1.0, 1.0)});
       }

@@ -172,6 +172,24 @@ TEST(CalibrationRecovery, FixingMGivesTheEq2Form) {
   EXPECT_EQ(result.joint.free_count, 7u);  // 9 minus m minus R_cb
 }
 
+TEST(CalibrationRecovery, TiesRs0ToRtbAsInEq2) {
+  cal::SyntheticOptions options;
+  options.seed = 2;
+  cal::CalibrationOptions fit;
+  fit.fix["m"] = 1.0;
+  fit.tie["R_s0"] = {"R_tb", paper::eq2_R_s0_over_R_tb};
+  const auto result = cal::calibrate(cal::make_base_dataset(options), fit);
+  ASSERT_TRUE(result.joint.converged);
+  EXPECT_NEAR(result.parameters.R_s0 / result.parameters.R_tb, 1.66, 1e-12);
+  EXPECT_EQ(result.joint.free_count, 6u);  // m, R_cb held; R_s0 follows R_tb
+  const auto& e = result.uncertainty.parameters[result.joint.index("R_s0")];
+  const auto& tb = result.uncertainty.parameters[result.joint.index("R_tb")];
+  ASSERT_TRUE(e.standard_error && tb.standard_error);
+  EXPECT_NEAR(*e.standard_error, 1.66 * *tb.standard_error, 1e-9 * *e.standard_error);
+  // The paper's rod values happen to satisfy Eq. 2 closely (3.5 / 2.1 = 1.667), so n comes back.
+  EXPECT_LT(relative_error(result.parameters.n, paper::eq1_n), 0.05);
+}
+
 TEST(CalibrationRobustness, MissingTestsHoldWhatTheyWouldIdentify) {
   cal::SyntheticOptions options;
   options.seed = 3;

@@ -30,6 +30,8 @@ namespace bondlab::calibration {
 struct CalibrationOptions {
   std::map<std::string, double> fix;  // NAME -> value (SI): held at that value
   std::set<std::string> free;         // NAME: fitted even where the calibration would hold it
+  // NAME -> (OTHER, factor): NAME = factor × OTHER, e.g. Eq. 2's R_s0 = 1.66 R_tb.
+  std::map<std::string, std::pair<std::string, double>> tie;
   // Values for parameters the data do not identify: the paper's rod law (R_cb = 64 kN, ...).
   contactlaw::BondParameters defaults = contactlaw::paper_rod();
   JointFitOptions joint;

@@ -23,6 +23,10 @@ struct ParameterSpec {
   double upper = std::numeric_limits<double>::infinity();
   double initial = 0.0;  // start value (and the value if fixed)
   bool fixed = false;
+  // A tied parameter is not fitted: its value is tie_factor × the value of `tied_to` (Eq. 2's
+  // R_s0 = 1.66 R_tb). Empty: not tied.
+  std::string tied_to;
+  double tie_factor = 0.0;
   // Why the parameter is fixed when the calibration fixed it itself (e.g. "no compression test"),
   // empty otherwise. Shown in reports.
   std::string note;
@@ -40,6 +44,8 @@ class LawModel {
   [[nodiscard]] const ParameterSpec& parameter(std::string_view name) const { return specs_[index(name)]; }
   void fix(std::string_view name, double value);
   void free(std::string_view name);
+  // value(name) = factor × value(other) throughout the fit.
+  void tie(std::string_view name, std::string_view other, double factor);
   [[nodiscard]] std::vector<double> initial_values() const;
 
   // Model forces at the test's measured displacements (test.curve.displacement). Must not throw for
