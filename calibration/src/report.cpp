@@ -32,6 +32,10 @@ json report_json(const Dataset& dataset, const CalibrationResult& result) {
     p["value"] = std::isfinite(e.value) ? json(e.value) : json("inf");
     p["unit"] = e.unit;
     p["stderr"] = number_or_null(e.standard_error);
+    const std::size_t i = result.joint.index(e.name);
+    p["stderr_test_clustered"] =
+        e.standard_error ? json(result.joint.sandwich_standard_error[i]) : json(nullptr);
+    p["ci95_dof"] = e.standard_error ? json(e.degrees_of_freedom) : json(nullptr);
     p["ci95"] = e.ci95_low ? json::array({*e.ci95_low, *e.ci95_high}) : json(nullptr);
     p["at_bound"] = e.at_bound;
     p["fixed"] = e.fixed;

@@ -79,8 +79,6 @@ void analyse_compression(const cl::RodCurve& curve, const std::vector<double>& s
   const double denominator = count * suu - su * su;
   if (!(denominator > 0.0)) return;
   const double k = (count * suf - su * sf) / denominator;
-  const double a = (sf - k * su) / count;
-  (void)a;
   // Crushing is a sudden drop of the *local* slope (least squares over a window of w samples) below
   // half the initial stiffness, held over several windows. Comparing slopes rather than the
   // distance from the initial line keeps a slight global non-linearity from passing for crushing.

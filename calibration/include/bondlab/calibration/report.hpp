@@ -3,7 +3,8 @@
 //
 // report.json:
 //   {"parameters": {NAME: {"value", "unit", "stderr", "ci95": [lo, hi], "at_bound", "fixed",
-//                          "identified", "note"}},            stderr/ci95 null when not estimated
+//                          "identified", "note", "stderr_test_clustered", "ci95_dof"}},
+//                                                              stderr/ci95 null when not estimated
 //    "correlation": {"names": [...], "matrix": [[...]], "strongly_correlated": [{"pair", "rho"}]},
 //    "rmse_N": {"overall": x, "per_test": {test_id: x}},
 //    "noise_N": {test_id: σ}, "stages": {...}, "fit": {log_likelihood, aic, bic, ...},
