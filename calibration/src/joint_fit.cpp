@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <stdexcept>
 
@@ -32,9 +33,14 @@ struct Scaling {
   std::vector<double> scale, lower, upper;  // per parameter, in x units
   std::vector<bool> free;
   std::vector<double> fixed_value;  // θ of fixed parameters, exactly (it may be inf: R_cb)
+  std::vector<std::size_t> tie;     // index of the parameter a tied one follows, or size() if none
+  std::vector<double> tie_factor;
   [[nodiscard]] std::vector<double> theta(const double* x) const {
     std::vector<double> t(scale.size());
     for (std::size_t j = 0; j < t.size(); ++j) t[j] = free[j] ? x[j] * scale[j] : fixed_value[j];
+    for (std::size_t j = 0; j < t.size(); ++j) {
+      if (tie[j] < t.size()) t[j] = tie_factor[j] * t[tie[j]];
+    }
     return t;
   }
 };
@@ -175,8 +181,11 @@ Scaling make_scaling(const LawModel& model) {
     s.scale.push_back(scale);
     s.lower.push_back(spec.lower / scale);
     s.upper.push_back(spec.upper / scale);
-    s.free.push_back(!spec.fixed && std::isfinite(spec.initial));
+    const bool tied = !spec.tied_to.empty();
+    s.free.push_back(!spec.fixed && !tied && std::isfinite(spec.initial));
     s.fixed_value.push_back(spec.initial);
+    s.tie.push_back(tied ? model.index(spec.tied_to) : model.size());
+    s.tie_factor.push_back(spec.tie_factor);
   }
   return s;
 }
@@ -423,6 +432,83 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
         result.message += "; covariance could not be computed";
         std::fill(result.identified.begin(), result.identified.end(), false);
       }
+    }
+  }
+
+  // Test-clustered (sandwich) covariance: the samples of one curve are not independent when the
+  // specimens differ (a stiffer rod shifts all its samples the same way), so the covariance above,
+  // which counts every sample as information, is too narrow for the stiffnesses. The sandwich
+  // A⁻¹ (Σ_tests g_t g_tᵀ) A⁻¹ · T/(T−1), g_t = J_tᵀ r_t, treats tests as the independent units.
+  // Each standard error is the larger of the two; the correlations stay those of ceres::Covariance.
+  result.sandwich_standard_error.assign(p, 0.0);
+  result.informing_tests.assign(p, 0);
+  if (options.covariance && setups.size() >= 2) {
+    std::vector<std::size_t> columns;
+    for (std::size_t j = 0; j < p; ++j) {
+      if (result.identified[j]) columns.push_back(j);
+    }
+    const auto q = static_cast<Eigen::Index>(columns.size());
+    if (q > 0) {
+      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(q, q);
+      Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(q, q);
+      for (const auto& setup : setups) {
+        const TestCost cost(model, scaling, setup, 1.0 / (setup.sigma * curve_scale),
+                            1.0 / (setup.sigma * peak_scale));
+        const auto rows = static_cast<std::size_t>(cost.num_residuals());
+        std::vector<double> r(rows), Jt(rows * p);
+        const double* parameters[] = {x.data()};
+        double* jac[] = {Jt.data()};
+        if (!cost.Evaluate(parameters, r.data(), jac)) continue;
+        Eigen::MatrixXd J(static_cast<Eigen::Index>(rows), q);
+        Eigen::VectorXd rv(static_cast<Eigen::Index>(rows));
+        for (std::size_t k = 0; k < rows; ++k) {
+          rv(static_cast<Eigen::Index>(k)) = r[k];
+          for (Eigen::Index c = 0; c < q; ++c)
+            J(static_cast<Eigen::Index>(k), c) = Jt[k * p + columns[static_cast<std::size_t>(c)]];
+        }
+        for (Eigen::Index c = 0; c < q; ++c) {
+          if (J.col(c).norm() > 0.0) ++result.informing_tests[columns[static_cast<std::size_t>(c)]];
+        }
+        A += J.transpose() * J;
+        const Eigen::VectorXd g = J.transpose() * rv;
+        meat += g * g.transpose();
+      }
+      const double clusters = static_cast<double>(setups.size());
+      meat *= clusters / (clusters - 1.0);
+      const Eigen::MatrixXd bread =
+          Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(A).pseudoInverse();
+      const Eigen::MatrixXd sandwich = bread * meat * bread;
+      std::vector<double> inflate(p, 1.0);
+      for (Eigen::Index c = 0; c < q; ++c) {
+        const std::size_t j = columns[static_cast<std::size_t>(c)];
+        const double se = std::sqrt(std::max(sandwich(c, c), 0.0)) * scaling.scale[j];
+        result.sandwich_standard_error[j] = se;
+        const double wald = std::sqrt(std::max(result.covariance[j * p + j], 0.0));
+        if (wald > 0.0 && se > wald) inflate[j] = se / wald;
+      }
+      for (std::size_t a = 0; a < p; ++a) {
+        for (std::size_t b = 0; b < p; ++b) result.covariance[a * p + b] *= inflate[a] * inflate[b];
+      }
+    }
+  }
+
+  // A tied parameter (R_s0 = 1.66 R_tb) carries the uncertainty of the one it follows, scaled.
+  for (std::size_t j = 0; j < p; ++j) {
+    const std::size_t o = scaling.tie[j];
+    if (o >= p) continue;
+    const double f = scaling.tie_factor[j];
+    result.identified[j] = result.identified[o];
+    if (j < result.informing_tests.size()) result.informing_tests[j] = result.informing_tests[o];
+    for (std::size_t b = 0; b < p; ++b) {
+      result.covariance[j * p + b] = f * result.covariance[o * p + b];
+      result.covariance[b * p + j] = f * result.covariance[b * p + o];
+    }
+    result.covariance[j * p + j] = f * f * result.covariance[o * p + o];
+    if (result.parameters[j].note.empty()) {
+      char note[96];
+      std::snprintf(note, sizeof note, "tied: %s = %g %s", result.parameters[j].name.c_str(), f,
+                    result.parameters[o].name.c_str());
+      result.parameters[j].note = note;
     }
   }
 

@@ -32,6 +32,10 @@ json report_json(const Dataset& dataset, const CalibrationResult& result) {
     p["value"] = std::isfinite(e.value) ? json(e.value) : json("inf");
     p["unit"] = e.unit;
     p["stderr"] = number_or_null(e.standard_error);
+    const std::size_t i = result.joint.index(e.name);
+    p["stderr_test_clustered"] =
+        e.standard_error ? json(result.joint.sandwich_standard_error[i]) : json(nullptr);
+    p["ci95_dof"] = e.standard_error ? json(e.degrees_of_freedom) : json(nullptr);
     p["ci95"] = e.ci95_low ? json::array({*e.ci95_low, *e.ci95_high}) : json(nullptr);
     p["at_bound"] = e.at_bound;
     p["fixed"] = e.fixed;
@@ -171,7 +175,9 @@ void print_summary(std::ostream& out, const Dataset& dataset, const CalibrationR
       << format(j.curve_scale * j.curve_scale, 3) << ", peaks " << format(j.peak_scale * j.peak_scale, 3)
       << "; log L = " << format(j.log_likelihood, 8) << ", AIC = " << format(j.aic, 8)
       << ", BIC = " << format(j.bic, 8) << "\n";
-  out << "\nparameters (95 % interval from the covariance, scaled by the residual variance)\n";
+  out << "\nparameters (standard error: the larger of ceres::Covariance, scaled by the residual variances, "
+         "and the "
+         "test-clustered sandwich; 95 % interval with a t quantile over the informing tests)\n";
   out << "  name   value         stderr       95 % interval               \n";
   for (const auto& e : result.uncertainty.parameters) {
     char line[256];
