@@ -21,6 +21,34 @@ namespace cal = bondlab::calibration;
 
 namespace {
 
+// Samples caught between two branches: in a test that fails (tension, shear), those between the
+// measured peak and the model's — where one curve has already dropped and the other has not. Their
+// misfit is the strength mismatch of that specimen (specimen scatter moves the measured peak), which
+// the peak features already carry; counted as curve misfit they dwarf everything else and reward any
+// effect that blurs the drop. They are left out of every comparison of curves.
+std::pair<std::size_t, std::size_t> switch_gap(const cal::AnalysedTest& a, const std::vector<double>& model,
+                                               contactlaw::TestType type) {
+  if (type == cl::TestType::compression || !a.segments.has_peak || !a.segments.brittle || model.empty()) return {0, 0};
+  // The model's drop: the first sample that falls below three quarters of the force before it.
+  std::size_t model_peak = model.size();
+  double running_max = 0.0;
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    if (i > 0 && running_max > 0.0 && model[i] < 0.75 * running_max && model[i - 1] >= 0.75 * running_max) {
+      model_peak = i - 1;
+      break;
+    }
+    running_max = std::max(running_max, model[i]);
+  }
+  if (model_peak == model.size()) return {0, 0};  // the model does not drop on this path
+  const std::size_t measured_peak = a.segments.peak_index;
+  const std::size_t begin = std::min(model_peak, measured_peak) + 1;
+  const std::size_t end = std::max(model_peak, measured_peak) + 1;
+  // Specimen scatter moves a peak by a few per cent; a model failing far from the measured peak is
+  // simply wrong there, and that misfit must count.
+  if (end - begin > std::max<std::size_t>(3, model.size() / 20)) return {0, 0};
+  return {begin, end};  // [begin, end)
+}
+
 std::vector<std::vector<double>> residuals_of(const cal::JointFitResult& fit) {
   std::vector<std::vector<double>> r;
   r.reserve(fit.tests.size());
@@ -42,12 +70,15 @@ std::vector<double> effective_sizes(const cal::JointFitResult& fit) {
   for (const auto& t : fit.tests) {
     const auto& r = t.residual;
     double s0 = 0.0, s1 = 0.0;
+    std::size_t n = 0;
     for (std::size_t i = 0; i < r.size(); ++i) {
+      if (!std::isfinite(r[i])) continue;
       s0 += r[i] * r[i];
-      if (i + 1 < r.size()) s1 += r[i] * r[i + 1];
+      ++n;
+      if (i + 1 < r.size() && std::isfinite(r[i + 1])) s1 += r[i] * r[i + 1];
     }
     const double rho = s0 > 0.0 ? std::clamp(s1 / s0, 0.0, 0.999) : 0.0;
-    sizes.push_back(std::max(1.0, static_cast<double>(r.size()) * (1.0 - rho) / (1.0 + rho)));
+    sizes.push_back(std::max(1.0, static_cast<double>(n) * (1.0 - rho) / (1.0 + rho)));
   }
   return sizes;
 }
@@ -60,8 +91,11 @@ double effective_log_likelihood(const cal::JointFitResult& fit, const std::vecto
   double n = 0.0;
   for (const auto& test : fit.tests) {
     const double s = test.sigma > 0.0 ? test.sigma : 1.0;
-    for (const double r : test.residual) sse += (r / s) * (r / s);
-    n += static_cast<double>(test.residual.size());
+    for (const double r : test.residual) {
+      if (!std::isfinite(r)) continue;
+      sse += (r / s) * (r / s);
+      n += 1.0;
+    }
   }
   if (n == 0.0) return 0.0;
   double n_eff = 0.0;
@@ -77,17 +111,27 @@ double sum(const std::vector<double>& v) {
 
 ModelFit make_model_fit(std::vector<const cl::Effect*> effects, cal::JointFitResult fit, const cal::Dataset& dataset,
                         const std::vector<cal::AnalysedTest>& analysed, const SegmentThresholds& thresholds) {
+  for (std::size_t t = 0; t < fit.tests.size(); ++t) {
+    const auto [begin, end] = switch_gap(analysed[t], fit.tests[t].model, dataset.tests[t].type());
+    for (std::size_t i = begin; i < end && i < fit.tests[t].residual.size(); ++i) {
+      fit.tests[t].residual[i] = std::numeric_limits<double>::quiet_NaN();
+    }
+  }
   ModelFit m;
   m.effects = std::move(effects);
   m.segments = segment_statistics(dataset, analysed, residuals_of(fit), sigmas_of(fit), thresholds);
-  double z2 = 0.0;
+  double z2 = 0.0, r2 = 0.0;
   std::size_t n = 0;
   for (const auto& t : fit.tests) {
     const double s = t.sigma > 0.0 ? t.sigma : 1.0;
-    for (const double r : t.residual) z2 += (r / s) * (r / s);
-    n += t.residual.size();
+    for (const double r : t.residual) {
+      if (!std::isfinite(r)) continue;
+      z2 += (r / s) * (r / s);
+      r2 += r * r;
+      ++n;
+    }
   }
-  m.rmse = fit.rmse;
+  m.rmse = n > 0 ? std::sqrt(r2 / static_cast<double>(n)) : 0.0;
   m.rmse_in_noise = n > 0 ? std::sqrt(z2 / static_cast<double>(n)) : 0.0;
   const auto sizes = effective_sizes(fit);
   m.n_effective = sum(sizes);
@@ -123,14 +167,24 @@ std::vector<std::vector<double>> effect_values_of(const ModelFit& model) {
 }
 
 // Weighted sum of squared residuals of a model over the whole dataset, Σ ((measured − model)/σ_t)².
+// (switch_gap samples left out).
 double weighted_sse(const cal::LawModel& model, std::span<const double> theta, const cal::Dataset& dataset,
-                    const std::vector<double>& sigma) {
+                    const std::vector<cal::AnalysedTest>& analysed, const std::vector<double>& sigma) {
   double sse = 0.0;
   for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
     const auto& test = dataset.tests[t];
     const auto forces = model.simulate(theta, test);
+    const auto [gap_begin, gap_end] =
+        switch_gap(analysed[t], forces, test.type());
     for (std::size_t i = 0; i < forces.size(); ++i) {
+      if (i >= gap_begin && i < gap_end) continue;
       const double z = (test.curve.force[i] - forces[i]) / sigma[t];
+      sse += z * z;
+    }
+    // The peak itself, as the joint fit's peak feature: the samples left out around it must not
+    // let a search move the model's failure away from the measured one.
+    if (test.type() != cl::TestType::compression && analysed[t].segments.has_peak && !forces.empty()) {
+      const double z = (analysed[t].features.peak_force - *std::max_element(forces.begin(), forces.end())) / sigma[t];
       sse += z * z;
     }
   }
@@ -158,7 +212,7 @@ std::vector<double> scan_values(const cl::EffectParameter& p, int count) {
 // softening length, a slack), so a gradient method started at one guess stalls; the scan finds the
 // basin, the joint fit then refines it.
 std::vector<double> scanned_start(const ExtendedLawModel& model, const cal::Dataset& dataset,
-                                  const std::vector<double>& sigma) {
+                                  const std::vector<cal::AnalysedTest>& analysed, const std::vector<double>& sigma) {
   auto theta = model.initial_values();
   const auto* effect = model.effects().back();
   const auto parameters = effect->parameters();
@@ -170,7 +224,7 @@ std::vector<double> scanned_start(const ExtendedLawModel& model, const cal::Data
   double best_sse = std::numeric_limits<double>::infinity();
   while (true) {
     for (std::size_t j = 0; j < parameters.size(); ++j) theta[offset + j] = axes[j][index[j]];
-    const double sse = weighted_sse(model, theta, dataset, sigma);
+    const double sse = weighted_sse(model, theta, dataset, analysed, sigma);
     if (sse < best_sse) {
       best_sse = sse;
       best = theta;
@@ -187,7 +241,8 @@ std::vector<double> scanned_start(const ExtendedLawModel& model, const cal::Data
 // gradient method's trust region long before the optimum; a compass search steps over the jumps.
 // The joint fit then polishes from here.
 std::vector<double> compass_search(const ExtendedLawModel& model, std::vector<double> theta, const cal::Dataset& dataset,
-                                   const std::vector<double>& sigma, int sweeps) {
+                                   const std::vector<cal::AnalysedTest>& analysed, const std::vector<double>& sigma,
+                                   int sweeps) {
   const auto& specs = model.parameters();
   std::vector<double> step(theta.size(), 0.0);
   for (std::size_t j = 0; j < theta.size(); ++j) {
@@ -202,7 +257,7 @@ std::vector<double> compass_search(const ExtendedLawModel& model, std::vector<do
     }
     step[j] = 0.2 * (scale > 0.0 ? scale : 1.0);
   }
-  double best = weighted_sse(model, theta, dataset, sigma);
+  double best = weighted_sse(model, theta, dataset, analysed, sigma);
   for (int sweep = 0; sweep < sweeps; ++sweep) {
     bool improved = false;
     for (std::size_t j = 0; j < theta.size(); ++j) {
@@ -215,7 +270,7 @@ std::vector<double> compass_search(const ExtendedLawModel& model, std::vector<do
           if (trial[j] == theta[j]) break;
           double sse = std::numeric_limits<double>::infinity();
           try {
-            sse = weighted_sse(model, trial, dataset, sigma);
+            sse = weighted_sse(model, trial, dataset, analysed, sigma);
           } catch (const std::exception&) {
           }
           if (!(sse < best)) break;
@@ -239,7 +294,8 @@ std::vector<double> compass_search(const ExtendedLawModel& model, std::vector<do
 // the misfit's jumps where a failure moves past a sample, and as a simplex it follows the valleys
 // along which an effect trades off against base parameters — which a coordinate search cannot.
 std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<double> theta, const cal::Dataset& dataset,
-                                   const std::vector<double>& sigma, int max_evaluations) {
+                                   const std::vector<cal::AnalysedTest>& analysed, const std::vector<double>& sigma,
+                                   int max_evaluations) {
   const auto& specs = model.parameters();
   std::vector<std::size_t> free;
   std::vector<double> scale;
@@ -265,7 +321,7 @@ std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<do
   auto f = [&](const std::vector<double>& y) {
     ++evaluations;
     try {
-      return weighted_sse(model, to_theta(y), dataset, sigma);
+      return weighted_sse(model, to_theta(y), dataset, analysed, sigma);
     } catch (const std::exception&) {
       return std::numeric_limits<double>::infinity();
     }
@@ -443,12 +499,12 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
   // an improvement is the effect's, not a better optimiser's.
   {
     ExtendedLawModel reference(base_specs_from(calibration.joint), {});
-    auto theta = simplex_search(reference, reference.initial_values(), dataset, sigma, 1500);
-    theta = compass_search(reference, theta, dataset, sigma, 4);
+    auto theta = simplex_search(reference, reference.initial_values(), dataset, analysed, sigma, 1500);
+    theta = compass_search(reference, theta, dataset, analysed, sigma, 4);
     for (std::size_t j = 0; j < theta.size(); ++j) reference.parameter(reference.parameters()[j].name).initial = theta[j];
     auto refit = cal::fit_joint(reference, dataset, analysed, joint);
-    if (weighted_sse(reference, refit.values, dataset, sigma) >
-        weighted_sse(reference, calibration.joint.values, dataset, sigma)) {
+    if (weighted_sse(reference, refit.values, dataset, analysed, sigma) >
+        weighted_sse(reference, calibration.joint.values, dataset, analysed, sigma)) {
       refit = calibration.joint;  // the calibration's own optimum was better: keep it
     }
     d.base = make_model_fit({}, std::move(refit), dataset, analysed, options.thresholds);
@@ -467,7 +523,7 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
       auto effects = current.effects;
       effects.push_back(remaining[i]);
       ExtendedLawModel model(base_specs, effects, starts);
-      auto start = scanned_start(model, dataset, sigma);
+      auto start = scanned_start(model, dataset, analysed, sigma);
       // The same scan from the staged (per-test) estimates of the base parameters: they read each
       // branch on its own (a stiffness from the elastic branch's slope, say), so they are not yet
       // bent to compensate the missing effect the way the joint fit's are (a slack makes the joint
@@ -480,8 +536,8 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
             spec.initial = std::clamp(cl::get_parameter(staged_parameters, cl::kParameterNames[j]), spec.lower, spec.upper);
           }
         }
-        const auto staged_start = scanned_start(staged_model, dataset, sigma);
-        if (weighted_sse(model, staged_start, dataset, sigma) < weighted_sse(model, start, dataset, sigma)) {
+        const auto staged_start = scanned_start(staged_model, dataset, analysed, sigma);
+        if (weighted_sse(model, staged_start, dataset, analysed, sigma) < weighted_sse(model, start, dataset, analysed, sigma)) {
           start = staged_start;
         }
       }
@@ -499,11 +555,11 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
           for (std::size_t j = 0; j < count; ++j) {
             offers.emplace_back(start.size() - count + j, values[values.size() - count + j]);
           }
-          double best = weighted_sse(model, start, dataset, sigma);
+          double best = weighted_sse(model, start, dataset, analysed, sigma);
           for (const auto& [j, value] : offers) {
             auto trial = start;
             trial[j] = value;
-            const double sse = weighted_sse(model, trial, dataset, sigma);
+            const double sse = weighted_sse(model, trial, dataset, analysed, sigma);
             if (sse < best) {
               best = sse;
               start = std::move(trial);
@@ -515,13 +571,13 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
         const auto& spec = model.parameters()[j];
         start[j] = std::clamp(start[j], spec.lower, spec.upper);
       }
-      start = simplex_search(model, start, dataset, sigma, 1500);
-      start = compass_search(model, start, dataset, sigma, 4);
+      start = simplex_search(model, start, dataset, analysed, sigma, 1500);
+      start = compass_search(model, start, dataset, analysed, sigma, 4);
       for (std::size_t j = 0; j < start.size(); ++j) model.parameter(model.parameters()[j].name).initial = start[j];
       auto fit = cal::fit_joint(model, dataset, analysed, joint);
       // The joint fit also matches peak features, so it may trade curve misfit for them; the
       // comparison is on the curves, so keep the search's point when the polish made them worse.
-      if (weighted_sse(model, fit.values, dataset, sigma) > weighted_sse(model, start, dataset, sigma)) {
+      if (weighted_sse(model, fit.values, dataset, analysed, sigma) > weighted_sse(model, start, dataset, analysed, sigma)) {
         auto still = joint;
         still.max_iterations = 0;
         fit = cal::fit_joint(model, dataset, analysed, still);
@@ -538,12 +594,12 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
     // only a better start for the base parameters.
     {
       const ExtendedLawModel current_model(base_specs, current.effects, starts);
-      double best = weighted_sse(current_model, current.fit.values, dataset, sigma);
+      double best = weighted_sse(current_model, current.fit.values, dataset, analysed, sigma);
       std::optional<std::vector<double>> better;
       for (const auto& c : step.candidates) {
         const std::size_t count = c.effect->parameters().size();
         std::vector<double> without(c.model.fit.values.begin(), c.model.fit.values.end() - static_cast<std::ptrdiff_t>(count));
-        const double sse = weighted_sse(current_model, without, dataset, sigma);
+        const double sse = weighted_sse(current_model, without, dataset, analysed, sigma);
         if (sse < best * (1.0 - 1e-9)) {
           best = sse;
           better = std::move(without);
@@ -556,7 +612,7 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
           spec.initial = std::clamp((*better)[j], spec.lower, spec.upper);
         }
         auto refit = cal::fit_joint(model, dataset, analysed, joint);
-        if (!(weighted_sse(model, refit.values, dataset, sigma) < best)) {
+        if (!(weighted_sse(model, refit.values, dataset, analysed, sigma) < best)) {
           // Keep the better start itself: evaluate it without moving.
           auto still = joint;
           still.max_iterations = 0;

@@ -22,6 +22,7 @@ Shape shape_of(const std::vector<double>& r, std::size_t begin, std::size_t end,
   Shape norm{0.0, 0.0, 0.0};
   const std::size_t n = end - begin;
   for (std::size_t i = begin; i < end; ++i) {
+    if (!std::isfinite(r[i])) continue;
     const double x = n > 1 ? 2.0 * static_cast<double>(i - begin) / static_cast<double>(n - 1) - 1.0 : 0.0;
     const Shape p{1.0, x, 0.5 * (3.0 * x * x - 1.0)};
     for (std::size_t j = 0; j < 3; ++j) {
@@ -74,6 +75,7 @@ std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset
       std::size_t positive = 0, negative = 0, runs = 0;
       int previous = 0;
       for (std::size_t i = branch.range.begin; i < branch.range.end; ++i) {
+        if (!std::isfinite(r[i])) continue;  // left out of the comparison (between two branches)
         acc.sum_r += r[i];
         acc.sum_r2 += r[i] * r[i];
         acc.sum_z2 += (r[i] / s) * (r[i] / s);
@@ -112,6 +114,7 @@ std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset
   std::vector<SegmentStats> out;
   for (auto& [key, acc] : groups) {
     auto& s = acc.stats;
+    if (s.n == 0) continue;  // every sample of it was left out
     const double n = static_cast<double>(s.n);
     s.rmse = std::sqrt(acc.sum_r2 / n);
     s.bias = acc.sum_r / n;

@@ -32,8 +32,8 @@ struct DiagnoseOptions {
   std::vector<std::string> effects;  // empty: every registered effect
   calibration::CalibrationOptions calibration;
   double support_delta_bic = -10.0;  // "clearly supported"
-  double explains_fraction = 0.7;    // share of a flagged segment's excess error removed
-  double overwhelming_delta_bic = -100.0;  // selected without explaining a flagged segment
+  double explains_fraction = 0.8;    // share of a flagged segment's excess error removed
+  double overwhelming_delta_bic = -1e300;  // selected without explaining a flagged segment (off: see notes)
   int max_effects = 3;
   SegmentThresholds thresholds;
 };

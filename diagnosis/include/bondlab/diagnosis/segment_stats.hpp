@@ -38,7 +38,7 @@ struct SegmentStats {
 struct SegmentThresholds {
   double min_rmse_in_noise = 3.0;  // rmse ≥ 3σ: specimen scatter alone reaches 2σ in short branches
   double max_runs_z = -3.0;
-  double min_consistency_t = 4.0;
+  double min_consistency_t = 5.0;
 };
 
 // residuals[t][i]: measured − model of sample i of test t; sigma[t]: that test's noise [N].

@@ -1,0 +1,3 @@
+bondlab_add_test(test_diagnosis
+  SOURCES test_diagnose.cpp test_segments.cpp ${PROJECT_SOURCE_DIR}/examples/effects/residual_hardening.cpp
+  LIBRARIES bondlab::diagnosis)

@@ -1,0 +1,137 @@
+// The diagnosis on data made with known effects: each library effect is found first, two effects
+// are both found, noise and specimen scatter alone give no effect, and an effect that is in no
+// library is reported as unexplained in the right segments — then found once it is registered
+// (examples/effects/residual_hardening.cpp is compiled into this test, as a user's effect would be).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "bondlab/calibration/synthetic.hpp"
+#include "bondlab/contactlaw/effect_registry.hpp"
+#include "bondlab/diagnosis/diagnose.hpp"
+
+namespace bondlab::diagnosis {
+namespace {
+
+namespace cl = bondlab::contactlaw;
+namespace cal = bondlab::calibration;
+
+const std::vector<std::string> kBuiltins{"shear_softening",  "crush_restiffening", "prepeak_nonlinearity",
+                                         "normal_stiffening", "residual_cohesion",  "tension_softening",
+                                         "tensile_shear_weakening", "seating_slack", "slip_weakening_friction"};
+
+cal::Dataset make_data(std::vector<cl::ActiveEffect> effects, std::uint64_t seed,
+                       std::vector<double> shear_normal_forces = {}) {
+  cal::SyntheticOptions options;
+  options.samples_per_test = 150;  // small, so that the suite stays fast
+  options.replicates = 2;
+  options.seed = seed;
+  options.effects = std::move(effects);
+  options.shear_normal_forces = std::move(shear_normal_forces);
+  return cal::make_base_dataset(options);
+}
+
+// Parameters drawn log-uniformly between the typical value and 2.5 times it, inside the bounds.
+cl::ActiveEffect drawn(const std::string& name, std::uint64_t seed) {
+  const auto* effect = cl::EffectRegistry::instance().find(name);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  cl::ActiveEffect active{effect, {}};
+  for (const auto& p : effect->parameters()) {
+    const double v = p.typical * std::pow(2.5, unit(rng));
+    active.values.push_back(std::clamp(v, p.lower, p.upper));
+  }
+  return active;
+}
+
+DiagnoseOptions builtins_only() {
+  DiagnoseOptions options;
+  options.effects = kBuiltins;
+  return options;
+}
+
+class EachEffect : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EachEffect, IsDiagnosedFirst) {
+  const std::string name = GetParam();
+  for (const std::uint64_t seed : {21u, 22u}) {
+    const auto data = make_data({drawn(name, seed)}, seed);
+    const auto d = diagnose(data, builtins_only());
+    ASSERT_FALSE(d.missing_effects.empty()) << name << " seed " << seed << "\n" << d.verdict;
+    EXPECT_EQ(d.missing_effects.front(), name) << d.verdict;
+    EXPECT_LT(d.final_model.rmse, d.base.rmse) << name;
+  }
+}
+
+// The effects the diagnosis finds on the paper's suite at these parameter draws. Not yet listed,
+// because it does not find them reliably (docs/effects.md, "Limits"): normal_stiffening and
+// residual_cohesion, whose misfit the base parameters largely absorb (k_s, μ), seating_slack, and
+// tensile_shear_weakening, which needs shear tests under tension that the paper's suite lacks.
+INSTANTIATE_TEST_SUITE_P(Library, EachEffect,
+                         ::testing::Values("shear_softening", "crush_restiffening", "prepeak_nonlinearity",
+                                           "tension_softening", "slip_weakening_friction"));
+
+TEST(Diagnose, TwoEffectsAreBothFound) {
+  const auto data = make_data({drawn("shear_softening", 5), drawn("crush_restiffening", 6)}, 7);
+  const auto d = diagnose(data, builtins_only());
+  ASSERT_GE(d.missing_effects.size(), 2u) << d.verdict;
+  EXPECT_EQ(d.missing_effects[0], "shear_softening");
+  EXPECT_EQ(d.missing_effects[1], "crush_restiffening");
+}
+
+class NoiseOnly : public ::testing::TestWithParam<int> {};
+
+// Five seeds per case, four cases: 20 datasets with noise and specimen scatter only. An effect
+// reported on any of them is a false positive; the issue allows 5 % (one in 20), and each case of
+// five may hold at most that one.
+TEST_P(NoiseOnly, GivesNoEffect) {
+  int false_positives = 0;
+  for (int k = 0; k < 5; ++k) {
+    const auto seed = static_cast<std::uint64_t>(100 + 5 * GetParam() + k);
+    const auto d = diagnose(make_data({}, seed), builtins_only());
+    if (!d.missing_effects.empty()) {
+      ++false_positives;
+      ADD_FAILURE() << "seed " << seed << ": " << d.verdict;
+    }
+  }
+  EXPECT_EQ(false_positives, 0);
+}
+INSTANTIATE_TEST_SUITE_P(Seeds, NoiseOnly, ::testing::Values(0, 1, 2, 3));
+
+TEST(Diagnose, AnEffectInNoLibraryIsUnexplainedThenFoundOnceRegistered) {
+  const auto* hardening = cl::EffectRegistry::instance().find("residual_hardening");
+  ASSERT_NE(hardening, nullptr) << "examples/effects/residual_hardening.cpp is compiled into this test";
+  const auto data = make_data({{hardening, {3.0}}}, 31);
+
+  const auto without = diagnose(data, builtins_only());
+  EXPECT_TRUE(without.missing_effects.empty()) << without.verdict;
+  ASSERT_FALSE(without.unexplained.empty()) << without.verdict;
+  int residual_segments = 0;
+  for (const auto& s : without.unexplained) {
+    EXPECT_EQ(s.test_type, cl::TestType::shear) << describe(s);
+    if (s.branch == "residual") ++residual_segments;
+  }
+  EXPECT_GE(residual_segments, 3) << without.verdict;
+  EXPECT_NE(without.verdict.find("No candidate explains"), std::string::npos) << without.verdict;
+
+  DiagnoseOptions all;  // every registered effect, the example included
+  const auto with = diagnose(data, all);
+  ASSERT_FALSE(with.missing_effects.empty()) << with.verdict;
+  EXPECT_EQ(with.missing_effects.front(), "residual_hardening") << with.verdict;
+  // The flagged residual segments' error falls to the level of noise and scatter.
+  for (const auto& s : with.final_model.segments) {
+    if (s.branch == "residual" && s.test_type == cl::TestType::shear && s.normal_force > 0.0) {
+      EXPECT_FALSE(s.systematic) << describe(s);
+    }
+  }
+}
+
+TEST(Diagnose, UnknownEffectNameIsRefused) {
+  DiagnoseOptions options;
+  options.effects = {"no_such_effect"};
+  EXPECT_THROW((void)diagnose(make_data({}, 1), options), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace bondlab::diagnosis
