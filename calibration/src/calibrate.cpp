@@ -86,7 +86,7 @@ StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) 
       case cl::TestType::shear:
         if (f.stiffness > 0.0) k_s.push_back(f.stiffness);
         if (f.has_peak) {
-          staged.shear_peaks.push_back({test.normal_force(), f.peak_force, f.sigma});
+          staged.shear_peaks.push_back({test.normal_force(), f.peak_force, f.peak_stderr});
           if (test.normal_force() > 0.0) positive_levels.insert(test.normal_force());
         }
         if (f.has_residual && test.normal_force() > 0.0)

@@ -93,7 +93,44 @@ AnalysedTest analyse_test(const MeasuredTest& test) {
   ft.intercept = line.intercept;
   ft.has_peak = s.has_peak;
   ft.peak_force = curve.force[s.peak_index];
+  ft.peak_stderr = ft.sigma;
   ft.peak_displacement = curve.displacement[s.peak_index];
+  if (s.has_peak && s.brittle && curve.type != contactlaw::TestType::compression) {
+    // Local line over the last (up to) 20 samples up to and including the peak sample.
+    constexpr std::size_t kWindow = 20;
+    const std::size_t end = s.peak_index + 1;
+    const std::size_t begin = end > kWindow ? end - kWindow : 0;
+    if (end - begin >= 5) {
+      const auto& u = curve.displacement;
+      const auto& f = curve.force;
+      const auto count = static_cast<double>(end - begin);
+      double mean_u = 0, mean_f = 0;
+      for (std::size_t i = begin; i < end; ++i) {
+        mean_u += u[i];
+        mean_f += f[i];
+      }
+      mean_u /= count;
+      mean_f /= count;
+      double s_uu = 0, s_uf = 0;
+      for (std::size_t i = begin; i < end; ++i) {
+        s_uu += (u[i] - mean_u) * (u[i] - mean_u);
+        s_uf += (u[i] - mean_u) * (f[i] - mean_f);
+      }
+      if (s_uu > 0.0) {
+        const double slope = s_uf / s_uu;
+        const double at = u[s.peak_index];
+        double ss = 0.0;
+        for (std::size_t i = begin; i < end; ++i) {
+          const double r = f[i] - (mean_f + slope * (u[i] - mean_u));
+          ss += r * r;
+        }
+        const double s2 = ss / (count - 2.0);
+        ft.peak_force = mean_f + slope * (at - mean_u);
+        ft.peak_stderr = std::max(std::sqrt(s2 * (1.0 / count + (at - mean_u) * (at - mean_u) / s_uu)),
+                                  weighting_noise(curve, 0.0));
+      }
+    }
+  }
   if (s.has_residual) {
     ft.has_residual = true;
     ft.residual_force = median_of({curve.force.begin() + static_cast<std::ptrdiff_t>(s.residual.begin),

@@ -51,8 +51,9 @@ struct TestSetup {
   bool peak = false;                 // peak feature used
   bool compression_peak = false;     // ... from crush_force
   double measured_peak = 0.0;
-  double sigma = 1.0;
-  double jump = 0.0;  // a finite-difference change larger than this is a branch switch [N]
+  double sigma = 1.0;       // noise of the curve samples [N]
+  double peak_sigma = 1.0;  // standard error of the measured peak [N]
+  double jump = 0.0;        // a finite-difference change larger than this is a branch switch [N]
   // Huber loss by iteratively reweighted least squares: sqrt of min(1, c/|r|) per curve residual,
   // updated between solves. (A Ceres LossFunction acts on a whole residual block, here a whole
   // curve, so it cannot down-weight single samples.)
@@ -200,7 +201,7 @@ void build(ceres::Problem& problem, std::vector<double>& x, const LawModel& mode
            std::vector<TestCost*>* costs, const std::vector<bool>& extra_fixed) {
   for (const auto& setup : setups) {
     auto* cost = new TestCost(model, scaling, setup, 1.0 / (setup.sigma * curve_scale),
-                              1.0 / (setup.sigma * peak_scale));
+                              1.0 / (setup.peak_sigma * peak_scale));
     if (costs) costs->push_back(cost);
     problem.AddResidualBlock(cost, nullptr, x.data());
   }
@@ -264,6 +265,7 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
       if (initial_peak) {
         setup.peak = true;
         setup.measured_peak = a.features.peak_force;
+        setup.peak_sigma = a.features.peak_stderr > 0.0 ? a.features.peak_stderr : setup.sigma;
       }
     }
     for (std::size_t i = 0; i < test.size(); ++i) {
@@ -453,7 +455,7 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
       Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(q, q);
       for (const auto& setup : setups) {
         const TestCost cost(model, scaling, setup, 1.0 / (setup.sigma * curve_scale),
-                            1.0 / (setup.sigma * peak_scale));
+                            1.0 / (setup.peak_sigma * peak_scale));
         const auto rows = static_cast<std::size_t>(cost.num_residuals());
         std::vector<double> r(rows), Jt(rows * p);
         const double* parameters[] = {x.data()};

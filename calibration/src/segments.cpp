@@ -83,7 +83,7 @@ void analyse_compression(const cl::RodCurve& curve, const std::vector<double>& s
   // half the initial stiffness, held over several windows. Comparing slopes rather than the
   // distance from the initial line keeps a slight global non-linearity from passing for crushing.
   const std::size_t w = std::clamp<std::size_t>(n / 30, 5, 25);
-  auto slope = [&](std::size_t i) {
+  auto softened = [&](std::size_t i) {
     double mean_u = 0, mean_f = 0;
     for (std::size_t j = i; j < i + w; ++j) {
       mean_u += u[j];
@@ -96,7 +96,11 @@ void analyse_compression(const cl::RodCurve& curve, const std::vector<double>& s
       s_uu += (u[j] - mean_u) * (u[j] - mean_u);
       s_uf += (u[j] - mean_u) * (smooth[j] - mean_f);
     }
-    return s_uu > 0.0 ? s_uf / s_uu : k;
+    // Below half the initial stiffness, and by more than three standard errors of the local slope
+    // (σ/sqrt(Σ(u-ū)²)), so that heavy noise does not fake a knee.
+    if (!(s_uu > 0.0)) return false;
+    const double local = s_uf / s_uu;
+    return local < 0.5 * k && k - local > 3.0 * s.noise / std::sqrt(s_uu);
   };
   constexpr std::size_t kRun = 4;
   const auto maximum = [&] {
@@ -109,7 +113,7 @@ void analyse_compression(const cl::RodCurve& curve, const std::vector<double>& s
   }
   for (std::size_t i = last + 1; i + w + kRun <= n; ++i) {
     bool run = true;
-    for (std::size_t j = i; j < i + kRun && run; ++j) run = slope(j) < 0.5 * k;
+    for (std::size_t j = i; j < i + kRun && run; ++j) run = softened(j);
     if (!run) continue;
     // The knee: the sample farthest above the chord from w samples before to 2w after (the curve is
     // concave there).
@@ -159,7 +163,16 @@ void analyse_peaked(const cl::RodCurve& curve, const std::vector<double>& smooth
     return;
   }
   s.has_peak = true;
-  s.brittle = f[p] - f[p + 1] > 0.5 * drop;
+  // A brittle failure is located by its drop, not by the largest sample: under noise the largest of
+  // the samples just before the drop is biased upwards, while the last sample before the drop is the
+  // one at the failure.
+  std::size_t d = p;
+  for (std::size_t j = (smooth_max >= 3 ? smooth_max - 3 : 0); j + 1 < std::min(n, smooth_max + 4); ++j) {
+    if (f[j] - f[j + 1] > f[d] - f[std::min(d + 1, n - 1)]) d = j;
+  }
+  if (d + 1 < n && f[d] - f[d + 1] > 0.5 * (f[d] - level)) p = d;
+  s.peak_index = p;
+  s.brittle = f[p] - f[p + 1] > 0.5 * (f[p] - level);
   // Residual plateau: walk back from the end while the smoothed force stays within a band of the
   // end level.
   const double band = std::max(4.0 * s.noise, 0.02 * std::fabs(peak));
@@ -172,12 +185,13 @@ void analyse_peaked(const cl::RodCurve& curve, const std::vector<double>& smooth
     r = n;
   }
   // The peak: the peak sample and its neighbours within the noise of it (a rounded peak has several).
-  const double near = std::max(3.0 * s.noise, 0.005 * std::fabs(peak));
+  const double top = f[p];
+  const double near = std::max(3.0 * s.noise, 0.005 * std::fabs(top));
   std::size_t lo = p;
-  while (lo > 0 && smooth[lo - 1] >= peak - near && f[lo - 1] >= peak - near) --lo;
+  while (lo > 0 && smooth[lo - 1] >= top - near && f[lo - 1] >= top - near) --lo;
   std::size_t hi = p + 1;
   if (!s.brittle) {
-    while (hi < r && smooth[hi] >= peak - near && f[hi] >= peak - near) ++hi;
+    while (hi < r && smooth[hi] >= top - near && f[hi] >= top - near) ++hi;
   }
   s.pre_peak = {0, lo};
   s.peak = {lo, hi};
