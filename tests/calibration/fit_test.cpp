@@ -217,6 +217,25 @@ TEST(CalibrationRobustness, MissingTestsHoldWhatTheyWouldIdentify) {
   EXPECT_LT(relative_error(b.parameters.R_s0, paper::eq1_R_s0), 0.1);
 }
 
+TEST(CalibrationRobustness, AParameterOnABoundIsNotIdentified) {
+  // A flat envelope (m = 0: the peak does not grow with F_n) puts m on its lower bound; n then has
+  // no effect at all. Both must be flagged, with no standard error, and the fit must still work.
+  cal::SyntheticOptions options;
+  options.law.m = 0.0;
+  options.noise_free = true;
+  const auto result = cal::calibrate(cal::make_base_dataset(options));
+  ASSERT_TRUE(result.joint.converged);
+  const auto& m = result.uncertainty.parameters[result.joint.index("m")];
+  const auto& n = result.uncertainty.parameters[result.joint.index("n")];
+  EXPECT_TRUE(m.at_bound);
+  EXPECT_FALSE(m.identified);
+  EXPECT_FALSE(m.standard_error.has_value());
+  EXPECT_NE(m.note.find("bound"), std::string::npos) << m.note;
+  EXPECT_FALSE(n.identified);
+  EXPECT_LT(relative_error(result.parameters.R_s0, paper::eq1_R_s0), 1e-3);
+  EXPECT_TRUE(result.uncertainty.parameters[result.joint.index("R_s0")].identified);
+}
+
 TEST(CalibrationRobustness, OtherValuesAndNoiseLevels) {
   cal::SyntheticOptions options;
   options.law = cl::paper_rod();
