@@ -306,7 +306,11 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
       std::vector<double> r(rows), J(rows * p);
       const double* parameters[] = {x.data()};
       double* jac[] = {J.data()};
-      if (!costs[t]->Evaluate(parameters, r.data(), jac)) continue;
+      if (!costs[t]->Evaluate(parameters, r.data(), jac)) {
+        // Cannot happen at an accepted point; zeros keep the rows aligned with the setups.
+        std::fill(r.begin(), r.end(), 0.0);
+        std::fill(J.begin(), J.end(), 0.0);
+      }
       for (std::size_t k = 0; k < rows; ++k) {
         const bool peak_row = setups[t].peak && k + 1 == rows;
         residual_rows.push_back(r[k] * (peak_row ? peak_scale : curve_scale));
