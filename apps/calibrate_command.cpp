@@ -79,7 +79,9 @@ void draw_plots(const std::filesystem::path& dir, const cal::Dataset& data) {
   const std::size_t rows = (n + columns - 1) / columns;
   const std::string curves = gnuplot_quote(dir / "fitted_curves.csv");
   std::string script = "set multiplot layout " + std::to_string(rows) + "," + std::to_string(columns) + "\n";
-  script += "set xlabel 'displacement [mm]'\nset ylabel 'force [kN]'\nset key top right font ',8'\n";
+  script +=
+      "set xlabel 'displacement [mm]'\nset ylabel 'force [kN]'\nset key top right font ',8'\nset format x "
+      "'%.2g'\nset xtics rotate by -30\n";
   for (const auto& test : data.tests) {
     const std::string id = test.id();
     script += "set title '" + id + " (" + std::string(cl::to_string(test.type())) +
@@ -88,9 +90,9 @@ void draw_plots(const std::filesystem::path& dir, const cal::Dataset& data) {
                    : "") +
               ")' noenhanced\n";
     const std::string select = "(strcol(1) eq '" + id + "' ? ";
-    script += "plot " + curves + " skip 1 using ($2*1e3):" + select +
+    script += "plot " + curves + " skip 1 using " + select + "$2*1e3 : 1/0):" + select +
               "$3/1e3 : 1/0) with points pt 7 ps 0.3 lc rgb '#808080' title 'measured', " + curves +
-              " skip 1 using ($2*1e3):" + select +
+              " skip 1 using " + select + "$2*1e3 : 1/0):" + select +
               "$4/1e3 : 1/0) with lines lw 2 lc rgb '#c00000' title 'fitted'\n";
   }
   script += "unset multiplot\n";
