@@ -34,8 +34,15 @@ if ((${#missing[@]} > 0)); then
   sudo_cmd=()
   if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
   export DEBIAN_FRONTEND=noninteractive
-  "${sudo_cmd[@]}" apt-get update -qq >/dev/null
-  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  log="$(mktemp)"
+  if ! { "${sudo_cmd[@]}" apt-get update -qq && \
+         "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"; } >"$log" 2>&1; then
+    cat "$log" >&2
+    rm -f "$log"
+    echo "bondlab setup: installing packages failed" >&2
+    exit 1
+  fi
+  rm -f "$log"
 fi
 
 if [[ "${BONDLAB_SKIP_BUILD:-0}" == 1 ]]; then exit 0; fi
@@ -44,5 +51,6 @@ jobs="$(nproc 2>/dev/null || echo 2)"
 if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
   cmake -S "$repo_root" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release >/dev/null
 fi
-cmake --build "$build_dir" --parallel "$jobs" -- --no-print-directory >/dev/null \
-  || cmake --build "$build_dir" --parallel 1   # rerun serially so the first error is readable
+if ! cmake --build "$build_dir" --parallel "$jobs" >/dev/null 2>&1; then
+  cmake --build "$build_dir" --parallel 1  # rerun serially so the first error is readable
+fi
