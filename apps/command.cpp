@@ -1,8 +1,9 @@
-#include "bondlab/common/input_error.hpp"
-#include "bondlab/contactlaw/effect_registry.hpp"
 #include "command.hpp"
 
 #include <algorithm>
+
+#include "bondlab/common/input_error.hpp"
+#include "bondlab/contactlaw/effect_registry.hpp"
 
 namespace bondlab::app {
 
@@ -28,9 +29,11 @@ CLI::Option* add_quantity(CLI::App* app, const std::string& name, std::optional<
         return {};
       },
       std::string(units::name(dimension)) + " [" + units::accepted_symbols(dimension) + "]", "quantity");
-  return app->add_option_function<std::string>(
-                name, [&target, dimension](const std::string& text) { target = units::parse_quantity(text, dimension); },
-                description)
+  return app
+      ->add_option_function<std::string>(
+          name,
+          [&target, dimension](const std::string& text) { target = units::parse_quantity(text, dimension); },
+          description)
       ->check(quantity);
 }
 
@@ -53,9 +56,11 @@ void add_effect_settings(std::map<std::string, std::map<std::string, double>>& t
     if (equals == std::string::npos) throw InputError("--effect " + setting + ": expected NAME.PARAM=VALUE");
     const std::string parameter = setting.substr(dot + 1, equals - dot - 1);
     const auto parameters = effect->parameters();
-    const auto it = std::find_if(parameters.begin(), parameters.end(), [&](const auto& p) { return p.name == parameter; });
-    if (it == parameters.end()) throw InputError("--effect " + setting + ": " + name + " has no parameter '" + parameter + "'");
-    const auto dimension = it->unit == "m" ? units::Dimension::length
+    const auto it = std::find_if(parameters.begin(), parameters.end(),
+                                 [&](const auto& p) { return p.name == parameter; });
+    if (it == parameters.end())
+      throw InputError("--effect " + setting + ": " + name + " has no parameter '" + parameter + "'");
+    const auto dimension = it->unit == "m"   ? units::Dimension::length
                            : it->unit == "N" ? units::Dimension::force
                                              : units::Dimension::dimensionless;
     entry[parameter] = units::parse_quantity(setting.substr(equals + 1), dimension);

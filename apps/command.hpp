@@ -22,8 +22,8 @@ struct Command {
 
 // Exit codes shared by all subcommands.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;    // a computation failed
-inline constexpr int kExitBadInput = 2;   // bad arguments or malformed input files
+inline constexpr int kExitFailure = 1;   // a computation failed
+inline constexpr int kExitBadInput = 2;  // bad arguments or malformed input files
 
 // Subcommands register themselves from their own source file (apps/<name>_command.cpp), so adding
 // a command touches no shared file:

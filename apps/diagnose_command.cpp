@@ -50,33 +50,37 @@ std::vector<std::string> parse_effect_list(const std::string& text) {
 
 void print_report(std::ostream& out, const cal::Dataset& data, const dg::Diagnosis& d) {
   char line[400];
-  std::snprintf(line, sizeof line, "bondlab diagnose %s — %zu tests, %zu samples (%.2f s)\n\n", data.source.c_str(),
-                data.tests.size(), data.sample_count(), d.seconds);
+  std::snprintf(line, sizeof line, "bondlab diagnose %s — %zu tests, %zu samples (%.2f s)\n\n",
+                data.source.c_str(), data.tests.size(), data.sample_count(), d.seconds);
   out << line;
-  std::snprintf(line, sizeof line,
-                "1. How far: the base law misses by rmse %.4g N = %.2f σ, measurement noise σ = %.4g N (rms, from the "
-                "data)\n",
-                d.base.rmse, d.base.rmse_in_noise, d.noise_rms);
+  std::snprintf(
+      line, sizeof line,
+      "1. How far: the base law misses by rmse %.4g N = %.2f σ, measurement noise σ = %.4g N (rms, from the "
+      "data)\n",
+      d.base.rmse, d.base.rmse_in_noise, d.noise_rms);
   out << line;
-  std::snprintf(line, sizeof line, "   %-12s %-12s %9s %10s %9s %8s\n", "test", "type", "F_n[kN]", "rmse[N]", "noise[N]",
-                "rmse/σ");
+  std::snprintf(line, sizeof line, "   %-12s %-12s %9s %10s %9s %8s\n", "test", "type", "F_n[kN]", "rmse[N]",
+                "noise[N]", "rmse/σ");
   out << line;
   for (std::size_t t = 0; t < data.tests.size(); ++t) {
     const auto& fit = d.base.fit.tests[t];
     std::snprintf(line, sizeof line, "   %-12s %-12s %9.3f %10.4g %9.4g %8.2f\n", fit.test_id.c_str(),
-                  std::string(cl::to_string(data.tests[t].type())).c_str(), data.tests[t].normal_force() / 1e3,
-                  fit.rmse, d.noise[t], fit.sigma > 0 ? fit.rmse / fit.sigma : 0.0);
+                  std::string(cl::to_string(data.tests[t].type())).c_str(),
+                  data.tests[t].normal_force() / 1e3, fit.rmse, d.noise[t],
+                  fit.sigma > 0 ? fit.rmse / fit.sigma : 0.0);
     out << line;
   }
-  out << "\n2. Where (segments, worst first; * = systematic: ≥ 3σ, runs z ≤ -3, consistent across specimens)\n";
-  std::snprintf(line, sizeof line, "   %-36s %6s %10s %8s %10s %8s %8s\n", "segment", "n", "rmse[N]", "rmse/σ",
-                "bias[N]", "runs z", "agree t");
+  out << "\n2. Where (segments, worst first; * = systematic: ≥ 3σ, runs z ≤ -3, consistent across "
+         "specimens)\n";
+  std::snprintf(line, sizeof line, "   %-36s %6s %10s %8s %10s %8s %8s\n", "segment", "n", "rmse[N]",
+                "rmse/σ", "bias[N]", "runs z", "agree t");
   out << line;
   std::size_t shown = 0;
   for (const auto& s : d.base.segments) {
     if (++shown > 20 && !s.systematic) continue;
-    std::snprintf(line, sizeof line, " %s %-36s %6zu %10.4g %8.2f %+10.4g %8.1f %8.1f\n", s.systematic ? "*" : " ",
-                  dg::segment_label(s).c_str(), s.n, s.rmse, s.rmse_in_noise(), s.bias, s.runs_z, s.consistency_t);
+    std::snprintf(line, sizeof line, " %s %-36s %6zu %10.4g %8.2f %+10.4g %8.1f %8.1f\n",
+                  s.systematic ? "*" : " ", dg::segment_label(s).c_str(), s.n, s.rmse, s.rmse_in_noise(),
+                  s.bias, s.runs_z, s.consistency_t);
     out << line;
   }
   bool any = false;
@@ -93,8 +97,8 @@ void print_report(std::ostream& out, const cal::Dataset& data, const dg::Diagnos
   for (std::size_t k = 0; k < d.steps.size(); ++k) {
     const auto& step = d.steps[k];
     out << "   step " << k + 1 << (k == 0 ? " (on the base law)" : " (on the selection so far)") << ":\n";
-    std::snprintf(line, sizeof line, "   %-26s %10s %10s %10s %8s %9s  %s\n", "effect", "ΔBIC", "ΔAIC", "rmse[N]", "rmse/σ",
-                  "explains", "");
+    std::snprintf(line, sizeof line, "   %-26s %10s %10s %10s %8s %9s  %s\n", "effect", "ΔBIC", "ΔAIC",
+                  "rmse[N]", "rmse/σ", "explains", "");
     out << line;
     for (std::size_t i = 0; i < step.candidates.size(); ++i) {
       const auto& c = step.candidates[i];
@@ -108,7 +112,8 @@ void print_report(std::ostream& out, const cal::Dataset& data, const dg::Diagnos
   out << "\nVerdict: " << d.verdict << "\n";
 }
 
-void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, const dg::Diagnosis& d, bool plots) {
+void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, const dg::Diagnosis& d,
+                   bool plots) {
   std::filesystem::create_directories(dir);
   std::set<std::pair<std::size_t, std::size_t>> flagged;  // (test, sample)
   std::vector<std::string> branch_of_sample;
@@ -123,14 +128,15 @@ void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, c
     }
   }
   write_file_atomically(dir / "diagnosis_curves.csv", [&](std::ostream& out) {
-    out << "test_id,test_type,normal_force_N,displacement_m,measured_N,base_model_N,final_model_N,branch,flagged\n";
+    out << "test_id,test_type,normal_force_N,displacement_m,measured_N,base_model_N,final_model_N,branch,"
+           "flagged\n";
     char line[256];
     for (std::size_t t = 0; t < data.tests.size(); ++t) {
       const auto& c = data.tests[t].curve;
       for (std::size_t i = 0; i < c.force.size(); ++i) {
         std::snprintf(line, sizeof line, ",%s,%.10g,%.10g,%.10g,%.10g,%.10g,%s,%d\n",
-                      std::string(cl::to_string(c.type)).c_str(), c.normal_force, c.displacement[i], c.force[i],
-                      d.base.fit.tests[t].model[i], d.final_model.fit.tests[t].model[i],
+                      std::string(cl::to_string(c.type)).c_str(), c.normal_force, c.displacement[i],
+                      c.force[i], d.base.fit.tests[t].model[i], d.final_model.fit.tests[t].model[i],
                       std::string(staged[t].segments.branch_at(i)).c_str(), flagged.contains({t, i}) ? 1 : 0);
         out << c.test_id << line;
       }
@@ -151,11 +157,13 @@ void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, c
   const std::size_t rows = (n + columns - 1) / columns;
   const std::string final_label = d.missing_effects.empty() ? "" : "base + selected effects";
   auto grid = [&](const std::string& title, const std::string& body) {
-    std::string script = "set multiplot layout " + std::to_string(rows) + "," + std::to_string(columns) + " title '" +
-                         title + "'\nset key top right font ',7'\nset xlabel 'displacement [mm]' font ',8'\n";
+    std::string script = "set multiplot layout " + std::to_string(rows) + "," + std::to_string(columns) +
+                         " title '" + title +
+                         "'\nset key top right font ',7'\nset xlabel 'displacement [mm]' font ',8'\n";
     for (const auto& test : data.tests) {
       std::string b = body;
-      for (std::size_t at = b.find("@ID@"); at != std::string::npos; at = b.find("@ID@")) b.replace(at, 4, test.id());
+      for (std::size_t at = b.find("@ID@"); at != std::string::npos; at = b.find("@ID@"))
+        b.replace(at, 4, test.id());
       char label[96];
       std::snprintf(label, sizeof label, "%s (%s, F_n = %g kN)", test.id().c_str(),
                     std::string(cl::to_string(test.type())).c_str(), test.normal_force() / 1e3);
@@ -164,13 +172,15 @@ void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, c
     return script + "unset multiplot\n";
   };
   const std::string sel = "strcol(1) eq '@ID@'";
-  std::string body = "set ylabel 'force [kN]' font ',8'\nplot " + curves + " skip 1 using ($4*1e3):(" + sel +
-                     " ? $5/1e3 : NaN) with points pt 7 ps 0.2 lc rgb '#999999' title 'measured', " + curves +
-                     " skip 1 using ($4*1e3):(" + sel + " && $9 == 1 ? $5/1e3 : NaN) with points pt 7 ps 0.3 lc rgb '#d62728' title 'flagged', " +
-                     curves + " skip 1 using ($4*1e3):(" + sel + " ? $6/1e3 : NaN) with lines lw 2 lc rgb '#1f77b4' title 'base law'";
+  std::string body =
+      "set ylabel 'force [kN]' font ',8'\nplot " + curves + " skip 1 using ($4*1e3):(" + sel +
+      " ? $5/1e3 : NaN) with points pt 7 ps 0.2 lc rgb '#999999' title 'measured', " + curves +
+      " skip 1 using ($4*1e3):(" + sel +
+      " && $9 == 1 ? $5/1e3 : NaN) with points pt 7 ps 0.3 lc rgb '#d62728' title 'flagged', " + curves +
+      " skip 1 using ($4*1e3):(" + sel + " ? $6/1e3 : NaN) with lines lw 2 lc rgb '#1f77b4' title 'base law'";
   if (!final_label.empty()) {
-    body += ", " + curves + " skip 1 using ($4*1e3):(" + sel + " ? $7/1e3 : NaN) with lines lw 2 dt 2 lc rgb '#2ca02c' title '" +
-            final_label + "'";
+    body += ", " + curves + " skip 1 using ($4*1e3):(" + sel +
+            " ? $7/1e3 : NaN) with lines lw 2 dt 2 lc rgb '#2ca02c' title '" + final_label + "'";
   }
   render_png(dir / "curves.png", grid("measured vs model; flagged segments in red", body),
              350 * static_cast<int>(columns), 280 * static_cast<int>(rows) + 40);
@@ -178,33 +188,43 @@ void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, c
              grid("residual (measured - base law) vs displacement",
                   "set ylabel 'residual [N]' font ',8'\nplot " + curves + " skip 1 using ($4*1e3):(" + sel +
                       " ? $5-$6 : NaN) with points pt 7 ps 0.2 lc rgb '#1f77b4' title 'base', " + curves +
-                      " skip 1 using ($4*1e3):(" + sel + " && $9 == 1 ? $5-$6 : NaN) with points pt 7 ps 0.3 lc rgb '#d62728' title 'flagged'" +
-                      (final_label.empty() ? std::string() :
-                       ", " + curves + " skip 1 using ($4*1e3):(" + sel + " ? $5-$7 : NaN) with points pt 7 ps 0.2 lc rgb '#2ca02c' title 'final'")),
+                      " skip 1 using ($4*1e3):(" + sel +
+                      " && $9 == 1 ? $5-$6 : NaN) with points pt 7 ps 0.3 lc rgb '#d62728' title 'flagged'" +
+                      (final_label.empty()
+                           ? std::string()
+                           : ", " + curves + " skip 1 using ($4*1e3):(" + sel +
+                                 " ? $5-$7 : NaN) with points pt 7 ps 0.2 lc rgb '#2ca02c' title 'final'")),
              350 * static_cast<int>(columns), 280 * static_cast<int>(rows) + 40);
   const std::string ranking = gnuplot_quote(dir / "ranking.csv");
-  render_png(dir / "ranking.png",
-             "set title 'candidate effects on the base law: ΔBIC (negative = supported; clipped at ±1e4)'\n"
-             "set style fill solid 0.7\nset boxwidth 0.6\nset xtics rotate by -35 font ',9'\nset grid y\n"
-             "set ylabel 'ΔBIC'\nplot " + ranking + " skip 1 using 0:($2 < -1e4 ? -1e4 : ($2 > 1e4 ? 1e4 : $2)):xtic(1) "
-             "with boxes lc rgb '#1f77b4' notitle, -10 with lines dt 2 lc rgb '#d62728' title 'ΔBIC = -10'\n",
-             1000, 600);
+  render_png(
+      dir / "ranking.png",
+      "set title 'candidate effects on the base law: ΔBIC (negative = supported; clipped at ±1e4)'\n"
+      "set style fill solid 0.7\nset boxwidth 0.6\nset xtics rotate by -35 font ',9'\nset grid y\n"
+      "set ylabel 'ΔBIC'\nplot " +
+          ranking +
+          " skip 1 using 0:($2 < -1e4 ? -1e4 : ($2 > 1e4 ? 1e4 : $2)):xtic(1) "
+          "with boxes lc rgb '#1f77b4' notitle, -10 with lines dt 2 lc rgb '#d62728' title 'ΔBIC = -10'\n",
+      1000, 600);
   write_file_atomically(dir / "before_after.csv", [&](std::ostream& out) {
     out << "test_id,base_rmse_in_noise,final_rmse_in_noise\n";
     for (std::size_t t = 0; t < data.tests.size(); ++t) {
       const auto& b = d.base.fit.tests[t];
       const auto& f = d.final_model.fit.tests[t];
-      out << b.test_id << "," << (b.sigma > 0 ? b.rmse / b.sigma : 0.0) << "," << (f.sigma > 0 ? f.rmse / f.sigma : 0.0) << "\n";
+      out << b.test_id << "," << (b.sigma > 0 ? b.rmse / b.sigma : 0.0) << ","
+          << (f.sigma > 0 ? f.rmse / f.sigma : 0.0) << "\n";
     }
   });
   const std::string before_after = gnuplot_quote(dir / "before_after.csv");
-  render_png(dir / "before_after.png",
-             "set title 'rmse per test in units of the noise: base law vs " +
-                 (final_label.empty() ? std::string("base law (no effect selected)") : final_label) +
-                 "'\nset style data histograms\nset style histogram cluster gap 1\nset style fill solid 0.7\n"
-                 "set xtics rotate by -45 font ',8'\nset grid y\nset logscale y\nset ylabel 'rmse / σ'\nplot " +
-                 before_after + " skip 1 using 2:xtic(1) title 'base', '' skip 1 using 3 title 'final', 1 with lines dt 2 lc rgb 'black' title 'noise'\n",
-             1100, 600);
+  render_png(
+      dir / "before_after.png",
+      "set title 'rmse per test in units of the noise: base law vs " +
+          (final_label.empty() ? std::string("base law (no effect selected)") : final_label) +
+          "'\nset style data histograms\nset style histogram cluster gap 1\nset style fill solid 0.7\n"
+          "set xtics rotate by -45 font ',8'\nset grid y\nset logscale y\nset ylabel 'rmse / σ'\nplot " +
+          before_after +
+          " skip 1 using 2:xtic(1) title 'base', '' skip 1 using 3 title 'final', 1 with lines dt 2 lc rgb "
+          "'black' title 'noise'\n",
+      1100, 600);
 }
 
 int run_diagnose(const DiagnoseCommandOptions& options) {
@@ -229,12 +249,16 @@ int run_diagnose(const DiagnoseCommandOptions& options) {
 Command make_diagnose_command(CLI::App& parent) {
   auto options = std::make_shared<DiagnoseCommandOptions>();
   auto* app = parent.add_subcommand(
-      "diagnose", "Compare the base law with measured rod curves: how far, where, and which effect is missing");
-  app->add_option("DATA", options->data, "rod CSV file (see DESIGN.md: test_id,test_type,normal_force_N,...)")->required();
-  app->add_option("--effects", options->effects, "candidate effects: all, or a comma-separated list (bondlab effects)")
+      "diagnose",
+      "Compare the base law with measured rod curves: how far, where, and which effect is missing");
+  app->add_option("DATA", options->data, "rod CSV file (see DESIGN.md: test_id,test_type,normal_force_N,...)")
+      ->required();
+  app->add_option("--effects", options->effects,
+                  "candidate effects: all, or a comma-separated list (bondlab effects)")
       ->capture_default_str();
   app->add_option("--json", options->json, "write the diagnosis as JSON to this file");
-  app->add_option("--out", options->out, "directory for plots and CSV (curves, residuals, ranking, before/after)");
+  app->add_option("--out", options->out,
+                  "directory for plots and CSV (curves, residuals, ranking, before/after)");
   app->add_option("--max-effects", options->max_effects, "most effects the forward selection may add")
       ->check(CLI::Range(0, 10))
       ->capture_default_str();

@@ -9,8 +9,9 @@ namespace bondlab::app {
 namespace {
 
 Command make_effects_command(CLI::App& parent) {
-  auto* app = parent.add_subcommand("effects", "List the effects that can extend the bond law (for diagnose, "
-                                               "calibrate --effects, rodtest --effect)");
+  auto* app = parent.add_subcommand("effects",
+                                    "List the effects that can extend the bond law (for diagnose, "
+                                    "calibrate --effects, rodtest --effect)");
   return {app, [] {
             for (const auto* effect : contactlaw::EffectRegistry::instance().all()) {
               std::cout << effect->name() << "\n  " << effect->description() << "\n  acts on:";
@@ -20,9 +21,10 @@ Command make_effects_command(CLI::App& parent) {
               std::cout << "\n";
               for (const auto& p : effect->parameters()) {
                 char line[256];
-                std::snprintf(line, sizeof line, "    %-12s [%s]  bounds [%g, %g]  zero %g  typical %g  — %s\n",
-                              p.name.c_str(), p.unit.empty() ? "-" : p.unit.c_str(), p.lower, p.upper, p.zero,
-                              p.typical, p.description.c_str());
+                std::snprintf(line, sizeof line,
+                              "    %-12s [%s]  bounds [%g, %g]  zero %g  typical %g  — %s\n", p.name.c_str(),
+                              p.unit.empty() ? "-" : p.unit.c_str(), p.lower, p.upper, p.zero, p.typical,
+                              p.description.c_str());
                 std::cout << line;
               }
             }

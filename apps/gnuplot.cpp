@@ -1,18 +1,21 @@
 #include "gnuplot.hpp"
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <system_error>
-#include <unistd.h>
 
 namespace bondlab::app {
 
 std::string gnuplot_quote(const std::filesystem::path& path) {
   std::string out = "'";
   for (const char c : path.string()) {
-    if (c == '\'') out += "''";
-    else out += c;
+    if (c == '\'')
+      out += "''";
+    else
+      out += c;
   }
   return out + "'";
 }

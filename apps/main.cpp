@@ -13,13 +13,15 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "bondlab 0.1.0");
   std::vector<Command> commands;
   auto registry = command_registry();
-  std::stable_sort(registry.begin(), registry.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(registry.begin(), registry.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
   for (const auto& entry : registry) commands.push_back(entry.second(app));
 
   // CLI11 reports an unknown first word only as "a subcommand is required"; name it instead.
   const auto subcommands = app.get_subcommands({});
   const auto is_command = [&](const std::string& word) {
-    return std::any_of(subcommands.begin(), subcommands.end(), [&](const auto* sub) { return sub->get_name() == word; });
+    return std::any_of(subcommands.begin(), subcommands.end(),
+                       [&](const auto* sub) { return sub->get_name() == word; });
   };
   if (argc > 1 && argv[1][0] != '-' && !is_command(argv[1])) {
     std::cerr << "bondlab: unknown command '" << argv[1] << "'; commands:";

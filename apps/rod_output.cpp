@@ -12,7 +12,8 @@
 namespace bondlab::app {
 namespace cl = bondlab::contactlaw;
 
-void print_rod_summary_table(std::ostream& out, const cl::LawFile& law, const std::vector<cl::RodTestRun>& runs) {
+void print_rod_summary_table(std::ostream& out, const cl::LawFile& law,
+                             const std::vector<cl::RodTestRun>& runs) {
   out << "law: " << law.name << (law.description.empty() ? "" : " — " + law.description) << "\n";
   char line[200];
   std::snprintf(line, sizeof line, "%-8s %-12s %9s %13s %11s %10s %12s  %s\n", "test", "type", "F_n[kN]",
@@ -21,8 +22,8 @@ void print_rod_summary_table(std::ostream& out, const cl::LawFile& law, const st
   for (const auto& run : runs) {
     const auto s = cl::summarize(run);
     std::snprintf(line, sizeof line, "%-8s %-12s %9.3f %13.4e %11.4f %10.5f %12.4f  %s\n", s.test_id.c_str(),
-                  std::string(cl::to_string(s.type)).c_str(), s.normal_force / 1e3, s.stiffness, s.peak_force / 1e3,
-                  s.peak_displacement * 1e3, s.residual_force / 1e3,
+                  std::string(cl::to_string(s.type)).c_str(), s.normal_force / 1e3, s.stiffness,
+                  s.peak_force / 1e3, s.peak_displacement * 1e3, s.residual_force / 1e3,
                   s.failure ? std::string(cl::to_string(*s.failure)).c_str() : "-");
     out << line;
   }
@@ -32,14 +33,15 @@ nlohmann::json summary_json(const std::vector<cl::RodTestRun>& runs) {
   auto list = nlohmann::json::array();
   for (const auto& run : runs) {
     const auto s = cl::summarize(run);
-    list.push_back({{"test_id", s.test_id},
-                    {"test_type", cl::to_string(s.type)},
-                    {"normal_force_N", s.normal_force},
-                    {"stiffness_N_per_m", s.stiffness},
-                    {"peak_force_N", s.peak_force},
-                    {"peak_displacement_m", s.peak_displacement},
-                    {"residual_force_N", s.residual_force},
-                    {"failure", s.failure ? nlohmann::json(cl::to_string(*s.failure)) : nlohmann::json(nullptr)}});
+    list.push_back(
+        {{"test_id", s.test_id},
+         {"test_type", cl::to_string(s.type)},
+         {"normal_force_N", s.normal_force},
+         {"stiffness_N_per_m", s.stiffness},
+         {"peak_force_N", s.peak_force},
+         {"peak_displacement_m", s.peak_displacement},
+         {"residual_force_N", s.residual_force},
+         {"failure", s.failure ? nlohmann::json(cl::to_string(*s.failure)) : nlohmann::json(nullptr)}});
   }
   return list;
 }
@@ -77,18 +79,22 @@ void write_rod_outputs(const std::filesystem::path& directory, const cl::LawFile
     const std::string name(cl::to_string(type));
     double u_max = 0.0;
     for (const auto& curve : curves) {
-      if (curve.type == type && !curve.displacement.empty()) u_max = std::max(u_max, curve.displacement.back());
+      if (curve.type == type && !curve.displacement.empty())
+        u_max = std::max(u_max, curve.displacement.back());
     }
-    script += "set title '" + name + "'\nset xlabel 'displacement [mm]'\nset ylabel 'force [kN]'\nset xrange [0:" +
+    script += "set title '" + name +
+              "'\nset xlabel 'displacement [mm]'\nset ylabel 'force [kN]'\nset xrange [0:" +
               std::to_string(u_max * 1e3) + "]\nplot ";
     bool first = true;
     for (const auto& curve : curves) {
       if (curve.type != type) continue;
       char label[64];
-      if (type == cl::TestType::shear) std::snprintf(label, sizeof label, "F_n = %.3g kN", curve.normal_force / 1e3);
-      else std::snprintf(label, sizeof label, "%s", curve.test_id.c_str());
-      script += std::string(first ? "" : ", ") + data + " skip 1 using ($4*1e3):(strcol(1) eq '" + curve.test_id +
-                "' ? $5/1e3 : NaN) with lines lw 2 title '" + label + "'";
+      if (type == cl::TestType::shear)
+        std::snprintf(label, sizeof label, "F_n = %.3g kN", curve.normal_force / 1e3);
+      else
+        std::snprintf(label, sizeof label, "%s", curve.test_id.c_str());
+      script += std::string(first ? "" : ", ") + data + " skip 1 using ($4*1e3):(strcol(1) eq '" +
+                curve.test_id + "' ? $5/1e3 : NaN) with lines lw 2 title '" + label + "'";
       first = false;
     }
     script += "\n";
@@ -99,8 +105,10 @@ void write_rod_outputs(const std::filesystem::path& directory, const cl::LawFile
   const std::string envelope = gnuplot_quote(directory / "envelope.csv");
   render_png(directory / "envelope.png",
              "set title 'shear strength envelope (cf. paper Fig. 11): " + law.name +
-                 "'\nset grid\nset xlabel 'normal force F_n [kN] (compression +)'\nset ylabel 'shear strength [kN]'\n"
-                 "set key top left\nplot " + envelope + " skip 1 using ($1/1e3):($2/1e3) with lines lw 2 title 'peak R_{sb}', " +
+                 "'\nset grid\nset xlabel 'normal force F_n [kN] (compression +)'\nset ylabel 'shear "
+                 "strength [kN]'\n"
+                 "set key top left\nplot " +
+                 envelope + " skip 1 using ($1/1e3):($2/1e3) with lines lw 2 title 'peak R_{sb}', " +
                  envelope + " skip 1 using ($1/1e3):($3/1e3) with lines lw 2 dt 2 title 'residual R_{sbr}'\n",
              900, 600);
 }

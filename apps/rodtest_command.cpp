@@ -65,7 +65,8 @@ int run_rodtest(const RodtestOptions& options) {
   std::vector<cl::RodTestRun> runs;
   runs.reserve(specs.size());
   for (const auto& spec : specs) {
-    runs.push_back(extended.effects().empty() ? cl::run_rod_test(law, spec) : cl::run_rod_test(extended, spec));
+    runs.push_back(extended.effects().empty() ? cl::run_rod_test(law, spec)
+                                              : cl::run_rod_test(extended, spec));
   }
 
   print_rod_summary_table(std::cout, law_file, runs);
@@ -82,12 +83,14 @@ int run_rodtest(const RodtestOptions& options) {
 namespace {
 Command make_rodtest_command(CLI::App& parent) {
   auto options = std::make_shared<RodtestOptions>();
-  auto* app = parent.add_subcommand("rodtest", "Virtual bonded-rod tests: tension, compression, shear under a held normal force");
+  auto* app = parent.add_subcommand(
+      "rodtest", "Virtual bonded-rod tests: tension, compression, shear under a held normal force");
   app->add_option("--law", options->law, "paper-rod, paper-dem or a law file (TOML)")->capture_default_str();
   add_quantity(app, "--rtb", options->R_tb, units::Dimension::force,
                "tensile strength R_tb, e.g. 1kN (required by paper-dem; overrides R_tb otherwise)");
-  auto* suite = app->add_option("--suite", options->suite, "run a suite of tests: 'paper' (tension, compression, "
-                                                            "shear at F_n = 0, 2, 4, 6, 8 kN)")
+  auto* suite = app->add_option("--suite", options->suite,
+                                "run a suite of tests: 'paper' (tension, compression, "
+                                "shear at F_n = 0, 2, 4, 6, 8 kN)")
                     ->check(CLI::IsMember({"paper"}));
   auto* test = app->add_option("--test", options->test, "run one test: tension, compression or shear")
                    ->check(CLI::IsMember({"tension", "compression", "shear"}));
@@ -101,8 +104,11 @@ Command make_rodtest_command(CLI::App& parent) {
   app->add_option("--effect", options->effects,
                   "extend the law by an effect: NAME (typical values) or NAME.PARAM=VALUE in SI, repeatable; "
                   "see 'bondlab effects'");
-  app->add_option("--samples", options->samples, "increments per test")->check(CLI::Range(10, 10000000))->capture_default_str();
-  app->add_option("--out", options->out, "output directory (rod_tests.csv, summary.json, envelope.csv, PNG plots)");
+  app->add_option("--samples", options->samples, "increments per test")
+      ->check(CLI::Range(10, 10000000))
+      ->capture_default_str();
+  app->add_option("--out", options->out,
+                  "output directory (rod_tests.csv, summary.json, envelope.csv, PNG plots)");
   app->add_flag("!--no-plots", options->plots, "do not draw PNG plots");
   return {app, [options] {
             if (options->suite.empty() && options->test.empty()) options->suite = "paper";

@@ -28,7 +28,8 @@ void mixed_path(benchmark::State& bench, const BondParameters& p) {
   for (auto& s : initial) {
     const double f_n = normal_force(rng);
     s = law.bonded_state(f_n >= 0 ? f_n / p.k_c : f_n / p.k_t);
-    s.f_s = 0.85 * peak_shear_strength(p, f_n) * (jitter(rng) > 0 ? 1.0 : -1.0) * std::min(1.0, std::fabs(jitter(rng)));
+    s.f_s = 0.85 * peak_shear_strength(p, f_n) * (jitter(rng) > 0 ? 1.0 : -1.0) *
+            std::min(1.0, std::fabs(jitter(rng)));
   }
   // Increments sized so that a contact travels ~10 % of its elastic range per sweep.
   std::vector<Increment> path(contacts * 8);

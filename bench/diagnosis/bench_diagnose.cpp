@@ -13,7 +13,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) files.emplace_back(argv[i]);
   if (files.empty()) {
-    for (const char* name : {"base_law_paper_values.csv", "paper_like_synthetic.csv", "unknown_effect_synthetic.csv"}) {
+    for (const char* name :
+         {"base_law_paper_values.csv", "paper_like_synthetic.csv", "unknown_effect_synthetic.csv"}) {
       files.push_back(std::string(BONDLAB_SOURCE_DIR) + "/data/rod/" + name);
     }
   }

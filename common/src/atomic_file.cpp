@@ -1,9 +1,10 @@
 #include "bondlab/common/atomic_file.hpp"
 
+#include <unistd.h>
+
 #include <atomic>
 #include <stdexcept>
 #include <system_error>
-#include <unistd.h>
 
 namespace bondlab {
 namespace {

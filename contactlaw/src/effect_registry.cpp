@@ -15,7 +15,8 @@ void EffectRegistry::add(std::unique_ptr<const Effect> effect) {
   if (!effect) throw std::invalid_argument("null effect");
   const std::string name(effect->name());
   if (name.empty() || name.find_first_of(" ,=.\"") != std::string::npos) {
-    throw std::invalid_argument("effect name '" + name + "' must be non-empty without spaces, commas, dots or '='");
+    throw std::invalid_argument("effect name '" + name +
+                                "' must be non-empty without spaces, commas, dots or '='");
   }
   if (find(name) != nullptr) throw std::invalid_argument("effect '" + name + "' registered twice");
   for (const auto& parameter : effect->parameters()) {

@@ -1,7 +1,7 @@
+#include "bondlab/contactlaw/envelope.hpp"
+
 #include <algorithm>
 #include <cmath>
-
-#include "bondlab/contactlaw/envelope.hpp"
 
 namespace bondlab::contactlaw {
 
@@ -22,7 +22,8 @@ std::vector<EnvelopePoint> sample_envelope(const BondParameters& p, int points) 
   forces.erase(std::unique(forces.begin(), forces.end()), forces.end());
   std::vector<EnvelopePoint> out;
   out.reserve(forces.size());
-  for (const double f_n : forces) out.push_back({f_n, peak_shear_strength(p, f_n), residual_shear_strength(p, f_n)});
+  for (const double f_n : forces)
+    out.push_back({f_n, peak_shear_strength(p, f_n), residual_shear_strength(p, f_n)});
   return out;
 }
 

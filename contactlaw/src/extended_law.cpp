@@ -22,9 +22,10 @@ ExtendedLaw::ExtendedLaw(const BondParameters& base, std::vector<ActiveEffect> e
     for (std::size_t i = 0; i < table.size(); ++i) {
       const double v = active.values[i];
       if (!(v >= table[i].lower && v <= table[i].upper)) {
-        throw std::invalid_argument("effect " + std::string(active.effect->name()) + ": " + table[i].name + " = " +
-                                    std::to_string(v) + " lies outside [" + std::to_string(table[i].lower) + ", " +
-                                    std::to_string(table[i].upper) + "]");
+        throw std::invalid_argument("effect " + std::string(active.effect->name()) + ": " + table[i].name +
+                                    " = " + std::to_string(v) + " lies outside [" +
+                                    std::to_string(table[i].lower) + ", " + std::to_string(table[i].upper) +
+                                    "]");
       }
     }
   }
@@ -83,9 +84,7 @@ ContactForces ExtendedLaw::update(State& s, double du_n, double du_s) const {
       }
       break;
     case BondStatus::broken_shear:
-    case BondStatus::unbonded:
-      f_n = u_n > 0.0 ? p_.k_c * u_n : 0.0;
-      break;
+    case BondStatus::unbonded: f_n = u_n > 0.0 ? p_.k_c * u_n : 0.0; break;
   }
 
   // ---- shear
@@ -149,12 +148,14 @@ std::vector<ActiveEffect> effects_from(const std::map<std::string, std::map<std:
       if (i == parameters.size()) {
         std::string known;
         for (const auto& parameter : parameters) known += (known.empty() ? "" : ", ") + parameter.name;
-        throw InputError({source, 0, 0}, "effect " + name + " has no parameter '" + key + "' (it has " + known + ")");
+        throw InputError({source, 0, 0},
+                         "effect " + name + " has no parameter '" + key + "' (it has " + known + ")");
       }
       if (!(value >= parameters[i].lower && value <= parameters[i].upper)) {
         throw InputError({source, 0, 0}, "effect " + name + ": " + key + " = " + std::to_string(value) +
-                                             " lies outside its bounds [" + std::to_string(parameters[i].lower) +
-                                             ", " + std::to_string(parameters[i].upper) + "] " + parameters[i].unit);
+                                             " lies outside its bounds [" +
+                                             std::to_string(parameters[i].lower) + ", " +
+                                             std::to_string(parameters[i].upper) + "] " + parameters[i].unit);
       }
       active.values[i] = value;
     }

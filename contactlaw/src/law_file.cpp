@@ -93,10 +93,12 @@ LawFile from_toml(const toml::value& root, const std::string& source) {
       }
       for (const auto name : kParameterNames) {
         if (!seen.contains(name)) {
-          throw InputError(where(value, source), "[parameters] lacks " + std::string(name) +
-                                                     (parameter_unit(name).empty() ? "" : " (with a unit suffix, e.g. " +
-                                                      std::string(name) +
-                                                      (parameter_unit(name) == "N" ? "_N" : "_N_per_m") + ")"));
+          throw InputError(where(value, source),
+                           "[parameters] lacks " + std::string(name) +
+                               (parameter_unit(name).empty()
+                                    ? ""
+                                    : " (with a unit suffix, e.g. " + std::string(name) +
+                                          (parameter_unit(name) == "N" ? "_N" : "_N_per_m") + ")"));
         }
       }
       if (const auto problem = check(law.parameters)) throw InputError(where(value, source), *problem);
@@ -166,8 +168,9 @@ std::string toml_float(double value) {
 }
 
 std::string bare_or_quoted_key(const std::string& key) {
-  const bool bare = !key.empty() && key.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
-                                                          "0123456789_-") == std::string::npos;
+  const bool bare = !key.empty() && key.find_first_not_of(
+                                        "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                        "0123456789_-") == std::string::npos;
   return bare ? key : quoted(key);
 }
 
@@ -223,7 +226,8 @@ std::string format_law(const LawFile& law) {
   }
   if (!law.provenance.empty()) {
     out << "\n[provenance]\n";
-    for (const auto& [key, value] : law.provenance) out << bare_or_quoted_key(key) << " = " << quoted(value) << "\n";
+    for (const auto& [key, value] : law.provenance)
+      out << bare_or_quoted_key(key) << " = " << quoted(value) << "\n";
   }
   return out.str();
 }
@@ -244,7 +248,8 @@ LawFile resolve_law(const std::string& name_or_path, std::optional<double> R_tb)
     return law;
   }
   if (name_or_path == "paper-dem") {
-    if (!R_tb) throw InputError("law paper-dem needs the bond strength: add --rtb (0, 1kN or 2kN in the paper)");
+    if (!R_tb)
+      throw InputError("law paper-dem needs the bond strength: add --rtb (0, 1kN or 2kN in the paper)");
     LawFile law{"paper-dem", "Table 1 stiffnesses with the Eq. 2 envelope", paper_dem(*R_tb), {}, {}};
     validate(law.parameters);
     return law;

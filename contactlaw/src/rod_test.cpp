@@ -28,8 +28,9 @@ void check_spec(const RodTestSpec& spec) {
     throw std::invalid_argument("rod test " + spec.test_id + ": the maximum displacement must be positive");
   }
   if (!(spec.increment > 0.0) || spec.increment > spec.max_displacement) {
-    throw std::invalid_argument("rod test " + spec.test_id +
-                                ": the increment must be positive and no larger than the maximum displacement");
+    throw std::invalid_argument(
+        "rod test " + spec.test_id +
+        ": the increment must be positive and no larger than the maximum displacement");
   }
   if (spec.max_displacement / spec.increment > 1e7) {
     throw std::invalid_argument("rod test " + spec.test_id + ": more than 1e7 increments requested");
@@ -82,8 +83,8 @@ RodTestSummary summarize_with_peak(const RodCurve& curve, std::size_t peak_index
   if (end >= 3) {
     summary.stiffness = fitted_slope(curve, end);
   } else if (summary.peak_displacement > curve.displacement.front()) {
-    summary.stiffness = (summary.peak_force - force_offset) /
-                        (summary.peak_displacement - curve.displacement.front());
+    summary.stiffness =
+        (summary.peak_force - force_offset) / (summary.peak_displacement - curve.displacement.front());
   }
   // Residual: median over the last 10 % of the displacement range after the peak.
   const double u_end = curve.displacement.back();

@@ -5,8 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <exception>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -28,7 +28,8 @@ namespace {
 // effect that blurs the drop. They are left out of every comparison of curves.
 std::pair<std::size_t, std::size_t> switch_gap(const cal::AnalysedTest& a, const std::vector<double>& model,
                                                contactlaw::TestType type) {
-  if (type == cl::TestType::compression || !a.segments.has_peak || !a.segments.brittle || model.empty()) return {0, 0};
+  if (type == cl::TestType::compression || !a.segments.has_peak || !a.segments.brittle || model.empty())
+    return {0, 0};
   // The model's drop: the first sample that falls below three quarters of the force before it.
   std::size_t model_peak = model.size();
   double running_max = 0.0;
@@ -109,8 +110,9 @@ double sum(const std::vector<double>& v) {
   return s;
 }
 
-ModelFit make_model_fit(std::vector<const cl::Effect*> effects, cal::JointFitResult fit, const cal::Dataset& dataset,
-                        const std::vector<cal::AnalysedTest>& analysed, const SegmentThresholds& thresholds) {
+ModelFit make_model_fit(std::vector<const cl::Effect*> effects, cal::JointFitResult fit,
+                        const cal::Dataset& dataset, const std::vector<cal::AnalysedTest>& analysed,
+                        const SegmentThresholds& thresholds) {
   for (std::size_t t = 0; t < fit.tests.size(); ++t) {
     const auto [begin, end] = switch_gap(analysed[t], fit.tests[t].model, dataset.tests[t].type());
     for (std::size_t i = begin; i < end && i < fit.tests[t].residual.size(); ++i) {
@@ -148,9 +150,11 @@ std::string effect_list(const std::vector<const cl::Effect*>& effects) {
 
 // Base-parameter specs for extended fits: start at the current fit's values, keep held ones held.
 std::vector<cal::ParameterSpec> base_specs_from(const cal::JointFitResult& fit) {
-  std::vector<cal::ParameterSpec> specs(fit.parameters.begin(),
-                                        fit.parameters.begin() + static_cast<std::ptrdiff_t>(cl::kParameterNames.size()));
-  for (std::size_t i = 0; i < specs.size(); ++i) specs[i].initial = std::clamp(fit.values[i], specs[i].lower, specs[i].upper);
+  std::vector<cal::ParameterSpec> specs(
+      fit.parameters.begin(),
+      fit.parameters.begin() + static_cast<std::ptrdiff_t>(cl::kParameterNames.size()));
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    specs[i].initial = std::clamp(fit.values[i], specs[i].lower, specs[i].upper);
   return specs;
 }
 
@@ -174,8 +178,7 @@ double weighted_sse(const cal::LawModel& model, std::span<const double> theta, c
   for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
     const auto& test = dataset.tests[t];
     const auto forces = model.simulate(theta, test);
-    const auto [gap_begin, gap_end] =
-        switch_gap(analysed[t], forces, test.type());
+    const auto [gap_begin, gap_end] = switch_gap(analysed[t], forces, test.type());
     for (std::size_t i = 0; i < forces.size(); ++i) {
       if (i >= gap_begin && i < gap_end) continue;
       const double z = (test.curve.force[i] - forces[i]) / sigma[t];
@@ -184,7 +187,8 @@ double weighted_sse(const cal::LawModel& model, std::span<const double> theta, c
     // The peak itself, as the joint fit's peak feature: the samples left out around it must not
     // let a search move the model's failure away from the measured one.
     if (test.type() != cl::TestType::compression && analysed[t].segments.has_peak && !forces.empty()) {
-      const double z = (analysed[t].features.peak_force - *std::max_element(forces.begin(), forces.end())) / sigma[t];
+      const double z =
+          (analysed[t].features.peak_force - *std::max_element(forces.begin(), forces.end())) / sigma[t];
       sse += z * z;
     }
   }
@@ -197,7 +201,8 @@ std::vector<double> scan_values(const cl::EffectParameter& p, int count) {
   std::vector<double> values{p.zero, p.typical};
   if (p.lower >= 0.0) {
     const double lo = std::max(p.lower, std::max(std::fabs(p.typical), 1e-300) / 30.0);
-    for (int i = 0; i < count; ++i) values.push_back(lo * std::pow(p.upper / lo, static_cast<double>(i) / (count - 1)));
+    for (int i = 0; i < count; ++i)
+      values.push_back(lo * std::pow(p.upper / lo, static_cast<double>(i) / (count - 1)));
   } else {
     for (int i = 0; i < count; ++i) values.push_back(p.lower + (p.upper - p.lower) * i / (count - 1));
   }
@@ -212,7 +217,8 @@ std::vector<double> scan_values(const cl::EffectParameter& p, int count) {
 // softening length, a slack), so a gradient method started at one guess stalls; the scan finds the
 // basin, the joint fit then refines it.
 std::vector<double> scanned_start(const ExtendedLawModel& model, const cal::Dataset& dataset,
-                                  const std::vector<cal::AnalysedTest>& analysed, const std::vector<double>& sigma) {
+                                  const std::vector<cal::AnalysedTest>& analysed,
+                                  const std::vector<double>& sigma) {
   auto theta = model.initial_values();
   const auto* effect = model.effects().back();
   const auto parameters = effect->parameters();
@@ -240,9 +246,10 @@ std::vector<double> scanned_start(const ExtendedLawModel& model, const cal::Data
 // brittle switches make the misfit jump wherever a failure moves past a sample, which stalls a
 // gradient method's trust region long before the optimum; a compass search steps over the jumps.
 // The joint fit then polishes from here.
-std::vector<double> compass_search(const ExtendedLawModel& model, std::vector<double> theta, const cal::Dataset& dataset,
-                                   const std::vector<cal::AnalysedTest>& analysed, const std::vector<double>& sigma,
-                                   int sweeps) {
+std::vector<double> compass_search(const ExtendedLawModel& model, std::vector<double> theta,
+                                   const cal::Dataset& dataset,
+                                   const std::vector<cal::AnalysedTest>& analysed,
+                                   const std::vector<double>& sigma, int sweeps) {
   const auto& specs = model.parameters();
   std::vector<double> step(theta.size(), 0.0);
   for (std::size_t j = 0; j < theta.size(); ++j) {
@@ -293,18 +300,21 @@ std::vector<double> compass_search(const ExtendedLawModel& model, std::vector<do
 // adaptive coefficients of Gao & Han 2012 for a dozen dimensions). Derivative-free, so it steps over
 // the misfit's jumps where a failure moves past a sample, and as a simplex it follows the valleys
 // along which an effect trades off against base parameters — which a coordinate search cannot.
-std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<double> theta, const cal::Dataset& dataset,
-                                   const std::vector<cal::AnalysedTest>& analysed, const std::vector<double>& sigma,
-                                   int max_evaluations) {
+std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<double> theta,
+                                   const cal::Dataset& dataset,
+                                   const std::vector<cal::AnalysedTest>& analysed,
+                                   const std::vector<double>& sigma, int max_evaluations) {
   const auto& specs = model.parameters();
   std::vector<std::size_t> free;
   std::vector<double> scale;
-  const std::size_t newest = model.effects().empty() ? theta.size() : theta.size() - model.effects().back()->parameters().size();
+  const std::size_t newest =
+      model.effects().empty() ? theta.size() : theta.size() - model.effects().back()->parameters().size();
   for (std::size_t j = 0; j < theta.size(); ++j) {
     if (specs[j].fixed) continue;
     double s = std::fabs(theta[j]);
     if (j >= newest) s = std::max(s, std::fabs(model.effects().back()->parameters()[j - newest].typical));
-    if (j >= cl::kParameterNames.size() && s == 0.0) s = std::max(std::fabs(specs[j].upper - specs[j].lower) * 0.01, 1e-12);
+    if (j >= cl::kParameterNames.size() && s == 0.0)
+      s = std::max(std::fabs(specs[j].upper - specs[j].lower) * 0.01, 1e-12);
     free.push_back(j);
     scale.push_back(s > 0.0 ? s : 1.0);
   }
@@ -335,7 +345,8 @@ std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<do
     // Base parameters: 10 % of their value. The newest effect's: half its typical value, whatever it
     // starts at, so that the simplex explores the effect's scale from the start.
     const bool effect_parameter = free[i - 1] >= newest;
-    simplex[i][i - 1] += effect_parameter ? 0.5 : (simplex[0][i - 1] != 0.0 ? 0.1 * std::fabs(simplex[0][i - 1]) : 0.5);
+    simplex[i][i - 1] +=
+        effect_parameter ? 0.5 : (simplex[0][i - 1] != 0.0 ? 0.1 * std::fabs(simplex[0][i - 1]) : 0.5);
   }
   std::vector<double> value(n + 1);
   for (std::size_t i = 0; i <= n; ++i) value[i] = f(simplex[i]);
@@ -376,7 +387,8 @@ std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<do
       } else {
         for (std::size_t i = 0; i <= n; ++i) {
           if (i == best) continue;
-          for (std::size_t k = 0; k < n; ++k) simplex[i][k] = simplex[best][k] + delta * (simplex[i][k] - simplex[best][k]);
+          for (std::size_t k = 0; k < n; ++k)
+            simplex[i][k] = simplex[best][k] + delta * (simplex[i][k] - simplex[best][k]);
           value[i] = f(simplex[i]);
         }
       }
@@ -388,7 +400,8 @@ std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<do
 
 template <class Job>
 void run_parallel(std::size_t count, const Job& job) {
-  const std::size_t threads = std::max<std::size_t>(1, std::min<std::size_t>(count, std::thread::hardware_concurrency()));
+  const std::size_t threads =
+      std::max<std::size_t>(1, std::min<std::size_t>(count, std::thread::hardware_concurrency()));
   std::atomic<std::size_t> next{0};
   std::vector<std::thread> pool;
   std::exception_ptr failure;
@@ -421,8 +434,8 @@ void score(Candidate& c, const ModelFit& current, const DiagnoseOptions& options
   const double n_eff = sum(sizes);
   // A nested model cannot be worse than the one it extends (its zero values give that one back); a
   // fit that ended worse stalled, and counts as no improvement.
-  const double delta_log_l =
-      std::max(effective_log_likelihood(c.model.fit, sizes) - effective_log_likelihood(current.fit, sizes), 0.0);
+  const double delta_log_l = std::max(
+      effective_log_likelihood(c.model.fit, sizes) - effective_log_likelihood(current.fit, sizes), 0.0);
   const double delta_k =
       static_cast<double>(c.model.fit.free_count) - static_cast<double>(current.fit.free_count);
   c.delta_bic = -2.0 * delta_log_l + delta_k * std::log(std::max(n_eff, 2.0));
@@ -442,7 +455,8 @@ void score(Candidate& c, const ModelFit& current, const DiagnoseOptions& options
   // that no segment stands out (a residual cohesion taken up by a larger μ, a weaker peak under
   // tension taken up by m and n) — the evidence is overwhelming and no flagged segment gets worse.
   const bool explains = c.explained >= options.explains_fraction && c.flagged_after < c.flagged_before;
-  const bool overwhelming = c.delta_bic <= options.overwhelming_delta_bic && c.flagged_after <= c.flagged_before * 1.001;
+  const bool overwhelming =
+      c.delta_bic <= options.overwhelming_delta_bic && c.flagged_after <= c.flagged_before * 1.001;
   c.supported = c.delta_bic <= options.support_delta_bic && (explains || overwhelming);
 }
 
@@ -487,7 +501,7 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
     d.noise_rms = n > 0 ? std::sqrt(s2 / static_cast<double>(n)) : 0.0;
   }
   cal::JointFitOptions joint = options.calibration.joint;
-  joint.covariance = false;  // candidates are compared, not reported with error bars
+  joint.covariance = false;   // candidates are compared, not reported with error bars
   joint.variance_rounds = 0;  // one weighted solve: enough to rank nested models
   joint.huber = 0.0;          // least squares, as the comparison criterion
   joint.max_iterations = std::min(joint.max_iterations, 60);
@@ -501,7 +515,8 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
     ExtendedLawModel reference(base_specs_from(calibration.joint), {});
     auto theta = simplex_search(reference, reference.initial_values(), dataset, analysed, sigma, 1500);
     theta = compass_search(reference, theta, dataset, analysed, sigma, 4);
-    for (std::size_t j = 0; j < theta.size(); ++j) reference.parameter(reference.parameters()[j].name).initial = theta[j];
+    for (std::size_t j = 0; j < theta.size(); ++j)
+      reference.parameter(reference.parameters()[j].name).initial = theta[j];
     auto refit = cal::fit_joint(reference, dataset, analysed, joint);
     if (weighted_sse(reference, refit.values, dataset, analysed, sigma) >
         weighted_sse(reference, calibration.joint.values, dataset, analysed, sigma)) {
@@ -533,11 +548,13 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
         for (std::size_t j = 0; j < cl::kParameterNames.size(); ++j) {
           auto& spec = staged_model.parameter(staged_model.parameters()[j].name);
           if (!spec.fixed) {
-            spec.initial = std::clamp(cl::get_parameter(staged_parameters, cl::kParameterNames[j]), spec.lower, spec.upper);
+            spec.initial = std::clamp(cl::get_parameter(staged_parameters, cl::kParameterNames[j]),
+                                      spec.lower, spec.upper);
           }
         }
         const auto staged_start = scanned_start(staged_model, dataset, analysed, sigma);
-        if (weighted_sse(model, staged_start, dataset, analysed, sigma) < weighted_sse(model, start, dataset, analysed, sigma)) {
+        if (weighted_sse(model, staged_start, dataset, analysed, sigma) <
+            weighted_sse(model, start, dataset, analysed, sigma)) {
           start = staged_start;
         }
       }
@@ -573,11 +590,13 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
       }
       start = simplex_search(model, start, dataset, analysed, sigma, 1500);
       start = compass_search(model, start, dataset, analysed, sigma, 4);
-      for (std::size_t j = 0; j < start.size(); ++j) model.parameter(model.parameters()[j].name).initial = start[j];
+      for (std::size_t j = 0; j < start.size(); ++j)
+        model.parameter(model.parameters()[j].name).initial = start[j];
       auto fit = cal::fit_joint(model, dataset, analysed, joint);
       // The joint fit also matches peak features, so it may trade curve misfit for them; the
       // comparison is on the curves, so keep the search's point when the polish made them worse.
-      if (weighted_sse(model, fit.values, dataset, analysed, sigma) > weighted_sse(model, start, dataset, analysed, sigma)) {
+      if (weighted_sse(model, fit.values, dataset, analysed, sigma) >
+          weighted_sse(model, start, dataset, analysed, sigma)) {
         auto still = joint;
         still.max_iterations = 0;
         fit = cal::fit_joint(model, dataset, analysed, still);
@@ -598,7 +617,8 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
       std::optional<std::vector<double>> better;
       for (const auto& c : step.candidates) {
         const std::size_t count = c.effect->parameters().size();
-        std::vector<double> without(c.model.fit.values.begin(), c.model.fit.values.end() - static_cast<std::ptrdiff_t>(count));
+        std::vector<double> without(c.model.fit.values.begin(),
+                                    c.model.fit.values.end() - static_cast<std::ptrdiff_t>(count));
         const double sse = weighted_sse(current_model, without, dataset, analysed, sigma);
         if (sse < best * (1.0 - 1e-9)) {
           best = sse;
@@ -657,7 +677,8 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
     }
     d.steps.push_back(std::move(step));
     if (!chose) break;
-    if (std::none_of(current.segments.begin(), current.segments.end(), [](auto& s) { return s.systematic; })) break;
+    if (std::none_of(current.segments.begin(), current.segments.end(), [](auto& s) { return s.systematic; }))
+      break;
   }
   d.final_model = current;
   for (const auto* e : current.effects) d.missing_effects.emplace_back(e->name());
@@ -667,17 +688,19 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
 
   // 3. The verdict, in words.
   char text[512];
-  const bool base_flagged = std::any_of(d.base.segments.begin(), d.base.segments.end(), [](auto& s) { return s.systematic; });
+  const bool base_flagged =
+      std::any_of(d.base.segments.begin(), d.base.segments.end(), [](auto& s) { return s.systematic; });
   std::string verdict;
   if (!d.missing_effects.empty()) {
     verdict = "Missing effect" + std::string(d.missing_effects.size() > 1 ? "s, in order: " : ": ");
     for (std::size_t i = 0; i < d.steps.size(); ++i) {
       if (!d.steps[i].chosen) continue;
       const auto& c = d.steps[i].candidates[*d.steps[i].chosen];
-      std::snprintf(text, sizeof text, "%s%s (ΔBIC %.1f, removes %s of the flagged error) — %s", i > 0 ? "; then " : "",
-                    std::string(c.effect->name()).c_str(), c.delta_bic,
-                    format_share(c.flagged_before > 0 ? 1.0 - c.flagged_after / c.flagged_before : 0.0).c_str(),
-                    std::string(c.effect->description()).c_str());
+      std::snprintf(
+          text, sizeof text, "%s%s (ΔBIC %.1f, removes %s of the flagged error) — %s", i > 0 ? "; then " : "",
+          std::string(c.effect->name()).c_str(), c.delta_bic,
+          format_share(c.flagged_before > 0 ? 1.0 - c.flagged_after / c.flagged_before : 0.0).c_str(),
+          std::string(c.effect->description()).c_str());
       verdict += text;
     }
     std::snprintf(text, sizeof text, ". With %s the rmse falls from %.4g N (%.2f σ) to %.4g N (%.2f σ).",
@@ -686,24 +709,28 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
     verdict += text;
     if (!d.unexplained.empty()) {
       verdict += " Still beyond noise and not explained by any candidate: ";
-      for (std::size_t i = 0; i < d.unexplained.size(); ++i) verdict += (i ? "; " : "") + describe(d.unexplained[i]);
+      for (std::size_t i = 0; i < d.unexplained.size(); ++i)
+        verdict += (i ? "; " : "") + describe(d.unexplained[i]);
       verdict += ".";
     }
   } else if (!base_flagged) {
-    std::snprintf(text, sizeof text,
-                  "No missing effect is supported: the base law's misfit (rmse %.4g N, %.2f σ of the measurement "
-                  "noise) is measurement noise and specimen scatter; no segment shows a systematic, consistent error.",
-                  d.base.rmse, d.base.rmse_in_noise);
+    std::snprintf(
+        text, sizeof text,
+        "No missing effect is supported: the base law's misfit (rmse %.4g N, %.2f σ of the measurement "
+        "noise) is measurement noise and specimen scatter; no segment shows a systematic, consistent error.",
+        d.base.rmse, d.base.rmse_in_noise);
     verdict = text;
   } else {
     verdict = "No candidate explains the systematic misfit. Flagged: ";
-    for (std::size_t i = 0; i < d.unexplained.size(); ++i) verdict += (i ? "; " : "") + describe(d.unexplained[i]);
+    for (std::size_t i = 0; i < d.unexplained.size(); ++i)
+      verdict += (i ? "; " : "") + describe(d.unexplained[i]);
     verdict += ".";
     if (!d.steps.empty() && !d.steps.front().candidates.empty()) {
       const auto& best = d.steps.front().candidates.front();
-      std::snprintf(text, sizeof text, " The best candidate, %s, removes at most %s of a flagged segment's error (ΔBIC %.1f).",
-                    std::string(best.effect->name()).c_str(), format_share(std::max(best.explained, 0.0)).c_str(),
-                    best.delta_bic);
+      std::snprintf(text, sizeof text,
+                    " The best candidate, %s, removes at most %s of a flagged segment's error (ΔBIC %.1f).",
+                    std::string(best.effect->name()).c_str(),
+                    format_share(std::max(best.explained, 0.0)).c_str(), best.delta_bic);
       verdict += text;
     }
     if (!d.patterns.empty()) {

@@ -23,7 +23,8 @@ nlohmann::json to_json(const SegmentStats& s) {
 namespace {
 nlohmann::json params_of(const ModelFit& model) {
   nlohmann::json params = nlohmann::json::object();
-  for (std::size_t i = 0; i < model.fit.parameters.size(); ++i) params[model.fit.parameters[i].name] = model.fit.values[i];
+  for (std::size_t i = 0; i < model.fit.parameters.size(); ++i)
+    params[model.fit.parameters[i].name] = model.fit.values[i];
   return params;
 }
 
@@ -64,8 +65,10 @@ nlohmann::json to_json(const Diagnosis& d) {
                  {"per_test", nlohmann::json::object()}};
   for (std::size_t t = 0; t < d.base.fit.tests.size(); ++t) {
     const auto& test = d.base.fit.tests[t];
-    out["base"]["per_test"][test.test_id] = {{"rmse_N", test.rmse}, {"noise_N", d.noise[t]},
-                                             {"rmse_in_noise", test.sigma > 0 ? test.rmse / test.sigma : 0.0}};
+    out["base"]["per_test"][test.test_id] = {
+        {"rmse_N", test.rmse},
+        {"noise_N", d.noise[t]},
+        {"rmse_in_noise", test.sigma > 0 ? test.rmse / test.sigma : 0.0}};
   }
   out["segments"] = nlohmann::json::array();
   for (const auto& s : d.base.segments) out["segments"].push_back(to_json(s));
@@ -75,7 +78,8 @@ nlohmann::json to_json(const Diagnosis& d) {
   }
   out["steps"] = nlohmann::json::array();
   for (const auto& step : d.steps) {
-    nlohmann::json s = {{"chosen", step.chosen ? nlohmann::json(step.candidates[*step.chosen].effect->name()) : nlohmann::json(nullptr)},
+    nlohmann::json s = {{"chosen", step.chosen ? nlohmann::json(step.candidates[*step.chosen].effect->name())
+                                               : nlohmann::json(nullptr)},
                         {"candidates", nlohmann::json::array()}};
     for (const auto& c : step.candidates) s["candidates"].push_back(candidate_json(c));
     out["steps"].push_back(s);
@@ -83,9 +87,12 @@ nlohmann::json to_json(const Diagnosis& d) {
   out["patterns"] = d.patterns;
   nlohmann::json unexplained = nlohmann::json::array();
   for (const auto& s : d.unexplained) unexplained.push_back(to_json(s));
-  out["final"] = {{"effects", d.missing_effects}, {"rmse_N", d.final_model.rmse},
-                  {"rmse_in_noise", d.final_model.rmse_in_noise}, {"params", params_of(d.final_model)}};
-  out["verdict"] = {{"missing_effects", d.missing_effects}, {"unexplained_segments", unexplained}, {"text", d.verdict}};
+  out["final"] = {{"effects", d.missing_effects},
+                  {"rmse_N", d.final_model.rmse},
+                  {"rmse_in_noise", d.final_model.rmse_in_noise},
+                  {"params", params_of(d.final_model)}};
+  out["verdict"] = {
+      {"missing_effects", d.missing_effects}, {"unexplained_segments", unexplained}, {"text", d.verdict}};
   out["seconds"] = d.seconds;
   return out;
 }

@@ -34,8 +34,9 @@ std::vector<cl::ActiveEffect> ExtendedLawModel::active_effects(std::span<const d
   active.reserve(effects_.size());
   for (std::size_t e = 0; e < effects_.size(); ++e) {
     const std::size_t count = effects_[e]->parameters().size();
-    active.push_back({effects_[e], std::vector<double>(theta.begin() + static_cast<std::ptrdiff_t>(offsets_[e]),
-                                                       theta.begin() + static_cast<std::ptrdiff_t>(offsets_[e] + count))});
+    active.push_back(
+        {effects_[e], std::vector<double>(theta.begin() + static_cast<std::ptrdiff_t>(offsets_[e]),
+                                          theta.begin() + static_cast<std::ptrdiff_t>(offsets_[e] + count))});
   }
   return active;
 }

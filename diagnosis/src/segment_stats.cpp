@@ -65,7 +65,8 @@ std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset
     const double s = sigma[t] > 0.0 ? sigma[t] : 1.0;
     for (const auto& branch : analysed[t].segments.branches()) {
       if (branch.range.empty()) continue;
-      const std::tuple key{static_cast<int>(test.type()), rounded(test.normal_force()), std::string(branch.name)};
+      const std::tuple key{static_cast<int>(test.type()), rounded(test.normal_force()),
+                           std::string(branch.name)};
       auto& acc = groups[key];
       acc.stats.test_type = test.type();
       acc.stats.normal_force = rounded(test.normal_force());
@@ -99,7 +100,8 @@ std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset
         acc.runs_mean += n / 2.0 + 1.0;
         acc.runs_var += n / 4.0;
       }
-      acc.pieces.push_back({t, branch.range.begin, branch.range.end, shape_of(r, branch.range.begin, branch.range.end, s)});
+      acc.pieces.push_back(
+          {t, branch.range.begin, branch.range.end, shape_of(r, branch.range.begin, branch.range.end, s)});
     }
   }
 
@@ -153,7 +155,8 @@ std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset
       }
       const double a = members[0]->shape[j];
       const double b = members[1]->shape[j];
-      s.consistent = a * b > 0.0 && std::min(std::fabs(a), std::fabs(b)) >= 0.3 * std::max(std::fabs(a), std::fabs(b));
+      s.consistent =
+          a * b > 0.0 && std::min(std::fabs(a), std::fabs(b)) >= 0.3 * std::max(std::fabs(a), std::fabs(b));
       s.consistency_t = s.consistent ? thresholds.min_consistency_t : 0.0;
     } else {
       // A single specimen of its kind: the fit already adapted the parameters it alone determines,
@@ -165,14 +168,15 @@ std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset
                    s.consistent;
     out.push_back(std::move(s));
   }
-  std::sort(out.begin(), out.end(), [](const SegmentStats& a, const SegmentStats& b) { return a.excess() > b.excess(); });
+  std::sort(out.begin(), out.end(),
+            [](const SegmentStats& a, const SegmentStats& b) { return a.excess() > b.excess(); });
   return out;
 }
 
 std::string segment_label(const SegmentStats& s) {
   char text[128];
-  std::snprintf(text, sizeof text, "%s/%s/F_n=%gkN", std::string(cl::to_string(s.test_type)).c_str(), s.branch.c_str(),
-                s.normal_force / 1e3);
+  std::snprintf(text, sizeof text, "%s/%s/F_n=%gkN", std::string(cl::to_string(s.test_type)).c_str(),
+                s.branch.c_str(), s.normal_force / 1e3);
   return text;
 }
 
@@ -182,26 +186,45 @@ std::string describe(const SegmentStats& s) {
   const auto& b = s.branch;
   switch (s.test_type) {
     case cl::TestType::shear:
-      if (b == "pre_peak") what = above ? "the measured branch is stiffer than the model's" : "the measured branch is softer than the model's (it bends over or starts late)";
-      else if (b == "peak") what = above ? "the measured peak is above the model's strength" : "the measured peak is below the model's strength";
-      else if (b == "post_peak") what = above ? "the model drops to the residual too early" : "the model stays above the measured force after the peak";
-      else if (b == "residual") what = above ? "the measured residual plateau lies above the model's" : "the measured residual plateau lies below the model's";
+      if (b == "pre_peak")
+        what = above ? "the measured branch is stiffer than the model's"
+                     : "the measured branch is softer than the model's (it bends over or starts late)";
+      else if (b == "peak")
+        what = above ? "the measured peak is above the model's strength"
+                     : "the measured peak is below the model's strength";
+      else if (b == "post_peak")
+        what = above ? "the model drops to the residual too early"
+                     : "the model stays above the measured force after the peak";
+      else if (b == "residual")
+        what = above ? "the measured residual plateau lies above the model's"
+                     : "the measured residual plateau lies below the model's";
       break;
     case cl::TestType::tension:
-      if (b == "pre_peak") what = above ? "the measured tension branch is stiffer than the model's" : "the measured tension branch is softer than the model's";
-      else if (b == "post_peak" || b == "residual") what = above ? "the measured force persists after the tensile peak; the model drops at once" : "the model carries force the specimen no longer does";
-      else what = above ? "the measured tensile peak is above the model's" : "the measured tensile peak is below the model's";
+      if (b == "pre_peak")
+        what = above ? "the measured tension branch is stiffer than the model's"
+                     : "the measured tension branch is softer than the model's";
+      else if (b == "post_peak" || b == "residual")
+        what = above ? "the measured force persists after the tensile peak; the model drops at once"
+                     : "the model carries force the specimen no longer does";
+      else
+        what = above ? "the measured tensile peak is above the model's"
+                     : "the measured tensile peak is below the model's";
       break;
     case cl::TestType::compression:
-      if (b == "post_crush") what = above ? "after crushing the measured force rises faster than the model's" : "after crushing the measured force falls behind the model's (stiffness drop)";
-      else what = above ? "the measured elastic branch is stiffer than the model's" : "the measured elastic branch is softer than the model's";
+      if (b == "post_crush")
+        what = above ? "after crushing the measured force rises faster than the model's"
+                     : "after crushing the measured force falls behind the model's (stiffness drop)";
+      else
+        what = above ? "the measured elastic branch is stiffer than the model's"
+                     : "the measured elastic branch is softer than the model's";
       break;
   }
-  if (std::fabs(s.bias) < 0.3 * s.rmse) what = "the misfit changes sign along the branch (wrong shape, not a level)";
+  if (std::fabs(s.bias) < 0.3 * s.rmse)
+    what = "the misfit changes sign along the branch (wrong shape, not a level)";
   char text[320];
   std::snprintf(text, sizeof text, "%s, %s, F_n = %g kN: %s (rmse %.4g N = %.1f σ, bias %+.4g N, %zu test%s)",
-                std::string(cl::to_string(s.test_type)).c_str(), s.branch.c_str(), s.normal_force / 1e3, what.c_str(),
-                s.rmse, s.rmse_in_noise(), s.bias, s.tests, s.tests == 1 ? "" : "s");
+                std::string(cl::to_string(s.test_type)).c_str(), s.branch.c_str(), s.normal_force / 1e3,
+                what.c_str(), s.rmse, s.rmse_in_noise(), s.bias, s.tests, s.tests == 1 ? "" : "s");
   return text;
 }
 
@@ -214,13 +237,15 @@ std::vector<std::string> describe_patterns(const std::vector<SegmentStats>& segm
     for (const auto* s : list) {
       if (s->normal_force > 0.0) positive.push_back(s);
     }
-    std::sort(positive.begin(), positive.end(), [](auto* a, auto* b) { return a->normal_force < b->normal_force; });
-    const std::string where = std::string(cl::to_string(static_cast<cl::TestType>(key.first))) + ", " + key.second;
+    std::sort(positive.begin(), positive.end(),
+              [](auto* a, auto* b) { return a->normal_force < b->normal_force; });
+    const std::string where =
+        std::string(cl::to_string(static_cast<cl::TestType>(key.first))) + ", " + key.second;
     if (positive.size() >= 2 && std::all_of(positive.begin(), positive.end(), [&](auto* s) {
           return s->systematic && (s->bias > 0.0) == (positive.front()->bias > 0.0);
         })) {
-      patterns.push_back(where + ", every F_n > 0: the model is " + (positive.front()->bias > 0.0 ? "below" : "above") +
-                         " the measurements");
+      patterns.push_back(where + ", every F_n > 0: the model is " +
+                         (positive.front()->bias > 0.0 ? "below" : "above") + " the measurements");
     }
     if (positive.size() >= 3) {
       // Does the error grow with F_n? Pearson correlation of rmse with F_n.
@@ -238,10 +263,11 @@ std::vector<std::string> describe_patterns(const std::vector<SegmentStats>& segm
         see += (s->rmse - me) * (s->rmse - me);
       }
       const double r = sff > 0.0 && see > 0.0 ? sfe / std::sqrt(sff * see) : 0.0;
-      const bool any_flagged = std::any_of(positive.begin(), positive.end(), [](auto* s) { return s->systematic; });
+      const bool any_flagged =
+          std::any_of(positive.begin(), positive.end(), [](auto* s) { return s->systematic; });
       if (any_flagged && std::fabs(r) >= 0.9) {
-        patterns.push_back(where + ": the error " + (r > 0 ? "grows" : "shrinks") + " with F_n (r = " +
-                           std::to_string(r).substr(0, 5) + ")");
+        patterns.push_back(where + ": the error " + (r > 0 ? "grows" : "shrinks") +
+                           " with F_n (r = " + std::to_string(r).substr(0, 5) + ")");
       }
     }
   }

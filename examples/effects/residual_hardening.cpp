@@ -12,7 +12,8 @@ class ResidualHardening final : public Effect {
  public:
   std::string_view name() const override { return "residual_hardening"; }
   std::string_view description() const override {
-    return "the residual shear force rises with slip, mu F_n (1 + h slip / 1 mm), as broken cement interlocks";
+    return "the residual shear force rises with slip, mu F_n (1 + h slip / 1 mm), as broken cement "
+           "interlocks";
   }
   std::vector<EffectParameter> parameters() const override {
     // name, unit, lower, upper, zero (gives back the base law), typical (a visible amount), meaning
@@ -21,7 +22,8 @@ class ResidualHardening final : public Effect {
   std::vector<CurveBranch> acts_on() const override { return {{TestType::shear, "residual"}}; }
 
   // The one hook this effect needs: the residual strength after `slip` metres of sliding.
-  double residual_shear(double r_sbr, double, double slip, const BondParameters&, EffectValues v) const override {
+  double residual_shear(double r_sbr, double, double slip, const BondParameters&,
+                        EffectValues v) const override {
     return r_sbr * (1.0 + v[0] * slip / 1e-3);
   }
 };

@@ -41,14 +41,15 @@ TEST(RodtestCli, PaperSuiteWritesEveryOutput) {
 
 TEST(RodtestCli, SingleShearTestWithUnits) {
   ScratchDirectory out("rodtest_single");
-  const auto result = run_bondlab("rodtest --test shear --normal-force 4kN --max-displacement 0.3mm --no-plots --out " +
-                                  out.str());
+  const auto result = run_bondlab(
+      "rodtest --test shear --normal-force 4kN --max-displacement 0.3mm --no-plots --out " + out.str());
   ASSERT_EQ(result.exit_code, 0) << result.output;
   std::ifstream in(out.path() / "summary.json");
   const auto summary = nlohmann::json::parse(in);
   ASSERT_EQ(summary.size(), 1u);
   EXPECT_EQ(summary[0]["normal_force_N"].get<double>(), 4000.0);
-  EXPECT_NEAR(summary[0]["peak_force_N"].get<double>(), 3500.0 * std::pow(1.0 + 4000.0 / 2100.0, 0.216), 1e-6);
+  EXPECT_NEAR(summary[0]["peak_force_N"].get<double>(), 3500.0 * std::pow(1.0 + 4000.0 / 2100.0, 0.216),
+              1e-6);
   EXPECT_FALSE(std::filesystem::exists(out.path() / "rod_tests.png"));
 }
 

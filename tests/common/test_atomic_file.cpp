@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
-#include <unistd.h>
 
 #include "bondlab/common/atomic_file.hpp"
 
@@ -11,7 +11,8 @@ namespace bondlab {
 namespace {
 
 std::filesystem::path fresh_directory(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("bondlab_test_" + name + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("bondlab_test_" + name + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -39,7 +39,8 @@ std::vector<RodTestSpec> suite_with_tension_shear() {
 double max_difference(const RodCurve& a, const RodCurve& b) {
   EXPECT_EQ(a.force.size(), b.force.size());
   double d = 0.0;
-  for (std::size_t i = 0; i < std::min(a.force.size(), b.force.size()); ++i) d = std::fmax(d, std::fabs(a.force[i] - b.force[i]));
+  for (std::size_t i = 0; i < std::min(a.force.size(), b.force.size()); ++i)
+    d = std::fmax(d, std::fabs(a.force[i] - b.force[i]));
   return d;
 }
 
@@ -99,7 +100,8 @@ TEST(Effects, EveryEffectAtItsTypicalValueChangesTheTestsItActsOn) {
       double change = 0.0;
       for (const auto& spec : suite_with_tension_shear()) {
         if (spec.type != branch.test) continue;
-        change = std::fmax(change, max_difference(run_rod_test(base, spec).curve, run_rod_test(extended, spec).curve));
+        change = std::fmax(
+            change, max_difference(run_rod_test(base, spec).curve, run_rod_test(extended, spec).curve));
       }
       EXPECT_GT(change, 20.0) << effect->name() << " on " << to_string(branch.test) << " " << branch.branch;
     }
@@ -203,7 +205,8 @@ TEST(Effects, BoundsAreEnforced) {
 }
 
 TEST(Effects, LawFileTableLooksEffectsUp) {
-  const auto effects = effects_from({{"shear_softening", {{"delta_soft", 2e-5}}}, {"crush_restiffening", {}}}, "law.toml");
+  const auto effects =
+      effects_from({{"shear_softening", {{"delta_soft", 2e-5}}}, {"crush_restiffening", {}}}, "law.toml");
   ASSERT_EQ(effects.size(), 2u);
   const auto table = effects_table(effects);
   EXPECT_EQ(table.at("shear_softening").at("delta_soft"), 2e-5);

@@ -27,7 +27,7 @@ TEST(Envelope, Eq1PeaksAtThePapersNormalForces) {
 
 TEST(Envelope, TensionSideOfEq1) {
   const auto p = paper_rod();
-  EXPECT_EQ(peak_shear_strength(p, -p.R_tb), 0.0);       // F_n <= -R_tb: nothing left
+  EXPECT_EQ(peak_shear_strength(p, -p.R_tb), 0.0);  // F_n <= -R_tb: nothing left
   EXPECT_EQ(peak_shear_strength(p, -2.0 * p.R_tb), 0.0);
   EXPECT_EQ(peak_shear_strength(p, -0.5 * p.R_tb), p.R_s0);  // -R_tb < F_n <= 0: R_s0
   EXPECT_EQ(peak_shear_strength(p, 0.0), p.R_s0);

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
-#include <unistd.h>
 
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
@@ -37,7 +37,10 @@ TEST(LawFile, ReadsUnitsFromKeyNames) {
 }
 
 TEST(LawFile, RoundTripIsExact) {
-  LawFile law{"round", "trip \"quoted\"", paper_rod(), {{"softening", {{"delta_m", 1.234567890123e-5}}}},
+  LawFile law{"round",
+              "trip \"quoted\"",
+              paper_rod(),
+              {{"softening", {{"delta_m", 1.234567890123e-5}}}},
               {{"fitted", "yes"}}};
   law.parameters.n = 0.21600000000000003;
   law.parameters.R_s0 = 3499.9999999999995;
@@ -68,12 +71,14 @@ void expect_error(const std::string& text, std::size_t line, const std::string& 
 
 TEST(LawFile, ErrorsNameTheLineAndTheProblem) {
   std::string text = kValid;
-  expect_error(std::string(kValid).replace(text.find("R_tb_kN"), 7, "R_tb_kg"), 7, "unknown parameter key 'R_tb_kg'");
+  expect_error(std::string(kValid).replace(text.find("R_tb_kN"), 7, "R_tb_kg"), 7,
+               "unknown parameter key 'R_tb_kg'");
   expect_error(std::string(kValid).replace(text.find("n = 0.216"), 9, "n = 2.0"), 0, "n must lie in [0, 1]");
   expect_error(std::string(kValid).replace(text.find("mu = 0.2"), 8, "mu = \"x\""), 12, "expected a number");
   expect_error(std::string(kValid).replace(text.find("m = 1.0\n"), 8, ""), 0, "lacks m");
   expect_error(std::string(kValid).replace(text.find("bondlab-law/1"), 13, "other/2"), 1, "format");
-  expect_error(std::string(kValid).replace(text.find("m = 1.0\n"), 0, "R_s0_kN = 3.5\n"), 0, "R_s0 given twice");
+  expect_error(std::string(kValid).replace(text.find("m = 1.0\n"), 0, "R_s0_kN = 3.5\n"), 0,
+               "R_s0 given twice");
   expect_error(std::string(kValid).replace(text.find("[parameters]"), 12, "[parameters"), 3, "syntax");
   expect_error("name = \"x\"\n", 0, "format");
   expect_error("colour = \"red\"\n" + std::string(kValid), 1, "unknown key 'colour'");

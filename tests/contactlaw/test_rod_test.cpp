@@ -137,7 +137,10 @@ TEST(RodTest, CsvFollowsTheContract) {
 }
 
 TEST(RodTest, SummaryOfAMeasuredCurveUsesTheMaximum) {
-  RodCurve c{"S", TestType::shear, 2000.0, {0, 1e-5, 2e-5, 3e-5, 4e-5, 5e-5, 6e-5, 7e-5},
+  RodCurve c{"S",
+             TestType::shear,
+             2000.0,
+             {0, 1e-5, 2e-5, 3e-5, 4e-5, 5e-5, 6e-5, 7e-5},
              {0, 600, 1200, 1800, 400, 410, 390, 400}};
   const auto s = summarize(c);
   EXPECT_EQ(s.peak_force, 1800.0);

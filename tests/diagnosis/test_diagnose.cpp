@@ -17,9 +17,10 @@ namespace {
 namespace cl = bondlab::contactlaw;
 namespace cal = bondlab::calibration;
 
-const std::vector<std::string> kBuiltins{"shear_softening",  "crush_restiffening", "prepeak_nonlinearity",
-                                         "normal_stiffening", "residual_cohesion",  "tension_softening",
-                                         "tensile_shear_weakening", "seating_slack", "slip_weakening_friction"};
+const std::vector<std::string> kBuiltins{
+    "shear_softening",         "crush_restiffening", "prepeak_nonlinearity",
+    "normal_stiffening",       "residual_cohesion",  "tension_softening",
+    "tensile_shear_weakening", "seating_slack",      "slip_weakening_friction"};
 
 cal::Dataset make_data(std::vector<cl::ActiveEffect> effects, std::uint64_t seed,
                        std::vector<double> shear_normal_forces = {}) {

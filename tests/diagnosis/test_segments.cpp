@@ -76,7 +76,8 @@ TEST(Segments, AConsistentMisfitIsFlaggedAndDescribed) {
   ASSERT_NE(residual, nullptr);
   EXPECT_TRUE(residual->systematic);
   EXPECT_GT(residual->bias, 70.0);
-  EXPECT_NE(describe(*residual).find("residual plateau lies above"), std::string::npos) << describe(*residual);
+  EXPECT_NE(describe(*residual).find("residual plateau lies above"), std::string::npos)
+      << describe(*residual);
   EXPECT_EQ(stats.front().branch, "residual");  // worst first
 }
 

@@ -11,7 +11,8 @@ class CrushRestiffening final : public Effect {
  public:
   std::string_view name() const override { return "crush_restiffening"; }
   std::string_view description() const override {
-    return "after crushing, the compressive stiffness drops by a fraction 'drop' over a closure delta_r while the "
+    return "after crushing, the compressive stiffness drops by a fraction 'drop' over a closure delta_r "
+           "while the "
            "crushed cement is squeezed out, then recovers k_c";
   }
   std::vector<EffectParameter> parameters() const override {
@@ -19,7 +20,8 @@ class CrushRestiffening final : public Effect {
             {"delta_r", "m", 0.0, 3e-3, 0.0, 1e-4, "closure after crushing until k_c is recovered"}};
   }
   std::vector<CurveBranch> acts_on() const override { return {{TestType::compression, "post_crush"}}; }
-  double post_crush_normal(double f_linear, double closure, const BondParameters& p, EffectValues v) const override {
+  double post_crush_normal(double f_linear, double closure, const BondParameters& p,
+                           EffectValues v) const override {
     return f_linear - v[0] * p.k_c * std::clamp(closure, 0.0, v[1]);
   }
 };

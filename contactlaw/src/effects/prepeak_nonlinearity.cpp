@@ -17,7 +17,8 @@ class PrepeakNonlinearity final : public Effect {
  public:
   std::string_view name() const override { return "prepeak_nonlinearity"; }
   std::string_view description() const override {
-    return "the elastic branches bend over before the peak: the tangent stiffness falls as the force approaches "
+    return "the elastic branches bend over before the peak: the tangent stiffness falls as the force "
+           "approaches "
            "the strength (micro-cracking of the cement)";
   }
   std::vector<EffectParameter> parameters() const override {
@@ -25,7 +26,8 @@ class PrepeakNonlinearity final : public Effect {
             {"beta_n", "", 0.0, 0.24, 0.0, 0.1, "curvature of the tension and compression branches"}};
   }
   std::vector<CurveBranch> acts_on() const override {
-    return {{TestType::shear, "pre_peak"}, {TestType::tension, "pre_peak"}, {TestType::compression, "elastic"}};
+    return {
+        {TestType::shear, "pre_peak"}, {TestType::tension, "pre_peak"}, {TestType::compression, "elastic"}};
   }
   double elastic_shear(double f_linear, double, double, double peak, const BondParameters&,
                        EffectValues v) const override {

@@ -15,7 +15,8 @@ class ResidualCohesion final : public Effect {
     return {{"c_r", "N", 0.0, 5e3, 0.0, 200.0, "residual cohesion under compression"}};
   }
   std::vector<CurveBranch> acts_on() const override { return {{TestType::shear, "residual"}}; }
-  double residual_shear(double r_sbr, double f_n, double, const BondParameters&, EffectValues v) const override {
+  double residual_shear(double r_sbr, double f_n, double, const BondParameters&,
+                        EffectValues v) const override {
     return f_n > 0.0 ? r_sbr + v[0] : r_sbr;
   }
 };

@@ -15,14 +15,16 @@ class SeatingSlack final : public Effect {
  public:
   std::string_view name() const override { return "seating_slack"; }
   std::string_view description() const override {
-    return "every test starts with a slack u0 that the rig takes up before the bond carries load (seating, play "
+    return "every test starts with a slack u0 that the rig takes up before the bond carries load (seating, "
+           "play "
            "in the grips)";
   }
   std::vector<EffectParameter> parameters() const override {
     return {{"u0", "m", 0.0, 2e-4, 0.0, 5e-6, "displacement taken up before the elastic branch"}};
   }
   std::vector<CurveBranch> acts_on() const override {
-    return {{TestType::shear, "pre_peak"}, {TestType::tension, "pre_peak"}, {TestType::compression, "elastic"}};
+    return {
+        {TestType::shear, "pre_peak"}, {TestType::tension, "pre_peak"}, {TestType::compression, "elastic"}};
   }
   double elastic_normal(double f_linear, double u_n, const BondParameters&, EffectValues v) const override {
     return take_up(f_linear, u_n, v[0]);

@@ -18,7 +18,8 @@ class SlipWeakeningFriction final : public Effect {
             {"lambda", "m", 1e-6, 5e-3, 1e-4, 1e-4, "slip scale of the decay"}};
   }
   std::vector<CurveBranch> acts_on() const override { return {{TestType::shear, "residual"}}; }
-  double residual_shear(double r_sbr, double, double slip, const BondParameters&, EffectValues v) const override {
+  double residual_shear(double r_sbr, double, double slip, const BondParameters&,
+                        EffectValues v) const override {
     return r_sbr * (1.0 - v[0] * (1.0 - std::exp(-slip / v[1])));
   }
 };

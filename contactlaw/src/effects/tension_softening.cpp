@@ -17,7 +17,8 @@ class TensionSoftening final : public Effect {
     return {{"delta_t", "m", 0.0, 1e-3, 0.0, 1e-5, "opening over which the tensile force vanishes"}};
   }
   std::vector<CurveBranch> acts_on() const override { return {{TestType::tension, "post_peak"}}; }
-  double post_break_tension(double tension, double opening, const BondParameters& p, EffectValues v) const override {
+  double post_break_tension(double tension, double opening, const BondParameters& p,
+                            EffectValues v) const override {
     if (v[0] <= 0.0 || opening >= v[0]) return tension;
     return std::fmax(tension, p.R_tb * (1.0 - opening / v[0]));
   }

@@ -10,9 +10,9 @@
 namespace bondlab {
 
 struct SourceLocation {
-  std::string file;         // empty when the input is not a file (a command-line value)
-  std::size_t line = 0;     // 1-based; 0 when unknown
-  std::size_t column = 0;   // 1-based; 0 when unknown
+  std::string file;        // empty when the input is not a file (a command-line value)
+  std::size_t line = 0;    // 1-based; 0 when unknown
+  std::size_t column = 0;  // 1-based; 0 when unknown
 };
 
 // Thrown for malformed input. Applications map it to exit code 2.

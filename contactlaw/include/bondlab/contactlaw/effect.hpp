@@ -64,7 +64,8 @@ class Effect {
     return f_linear;
   }
   // Peak shear strength R_sb of an intact bond at normal force f_n.
-  [[nodiscard]] virtual double peak_shear(double r_sb, double f_n, const BondParameters&, EffectValues) const {
+  [[nodiscard]] virtual double peak_shear(double r_sb, double f_n, const BondParameters&,
+                                          EffectValues) const {
     (void)f_n;
     return r_sb;
   }
@@ -76,8 +77,8 @@ class Effect {
   }
   // Shear strength of a bond that broke in shear, `slip` after the break, given the limit so far
   // (the residual in the base law: the drop is instantaneous) and the peak it broke at.
-  [[nodiscard]] virtual double post_peak_shear(double limit, double peak, double residual, double slip, double f_n,
-                                               const BondParameters&, EffectValues) const {
+  [[nodiscard]] virtual double post_peak_shear(double limit, double peak, double residual, double slip,
+                                               double f_n, const BondParameters&, EffectValues) const {
     (void)peak, (void)residual, (void)slip, (void)f_n;
     return limit;
   }

@@ -57,8 +57,8 @@ namespace bondlab::contactlaw {
 #include <vector>
 namespace bondlab::contactlaw {
 struct EnvelopePoint {
-  double f_n = 0.0;     // [N]
-  double peak = 0.0;    // R_sb [N]
+  double f_n = 0.0;       // [N]
+  double peak = 0.0;      // R_sb [N]
   double residual = 0.0;  // R_sbr [N]
 };
 // The envelope from -1.25 R_tb to 1.25 R_cb (or to 1.25 × the crossover/40 kN when R_cb is

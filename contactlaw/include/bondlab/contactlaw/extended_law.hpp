@@ -24,12 +24,12 @@ struct ActiveEffect {
 };
 
 struct ExtendedState {
-  double u_n = 0.0;           // normal displacement, compression positive [m]
-  double u_e = 0.0;           // elastic shear displacement of the intact bond [m]
-  double f_s = 0.0;           // shear force [N]
-  double slip = 0.0;          // slip path length since the bond broke in shear [m]
-  double u_n_at_event = 0.0;  // normal displacement at the tensile break or at crushing [m]
-  double peak_at_break = 0.0; // shear strength the bond broke at [N]
+  double u_n = 0.0;            // normal displacement, compression positive [m]
+  double u_e = 0.0;            // elastic shear displacement of the intact bond [m]
+  double f_s = 0.0;            // shear force [N]
+  double slip = 0.0;           // slip path length since the bond broke in shear [m]
+  double u_n_at_event = 0.0;   // normal displacement at the tensile break or at crushing [m]
+  double peak_at_break = 0.0;  // shear strength the bond broke at [N]
   BondStatus status = BondStatus::intact;
 };
 
@@ -59,8 +59,9 @@ class ExtendedLaw {
 
 // Effects named in a law file's [effects] table, looked up in the registry. Parameters not given
 // take their zero value. Throws InputError for unknown effects or parameters, values out of bounds.
-[[nodiscard]] std::vector<ActiveEffect> effects_from(const std::map<std::string, std::map<std::string, double>>& table,
-                                                     const std::string& source);
-[[nodiscard]] std::map<std::string, std::map<std::string, double>> effects_table(const std::vector<ActiveEffect>& effects);
+[[nodiscard]] std::vector<ActiveEffect> effects_from(
+    const std::map<std::string, std::map<std::string, double>>& table, const std::string& source);
+[[nodiscard]] std::map<std::string, std::map<std::string, double>> effects_table(
+    const std::vector<ActiveEffect>& effects);
 
 }  // namespace bondlab::contactlaw

@@ -20,12 +20,12 @@ inline constexpr std::array<double, 5> rod_shear_normal_forces{0.0, 2.0e3, 4.0e3
 inline constexpr double rod_loading_rate = 0.1e-3 / 60.0;  // 0.1 mm/min [m/s]
 
 // ---- Eq. 1: strength envelope fitted to the rod tests
-inline constexpr double eq1_R_s0 = 3.5e3;  // R_s0, peak shear strength at F_n = 0 [N]
-inline constexpr double eq1_R_tb = 2.1e3;  // R_tb, tensile strength [N]
-inline constexpr double eq1_R_cb = 64.0e3; // R_cb, compressive strength [N]
-inline constexpr double eq1_mu = 0.2;      // μ, friction coefficient between the rods
-inline constexpr double eq1_m = 1.0;       // m, fitting parameter
-inline constexpr double eq1_n = 0.216;     // n, fitting parameter
+inline constexpr double eq1_R_s0 = 3.5e3;   // R_s0, peak shear strength at F_n = 0 [N]
+inline constexpr double eq1_R_tb = 2.1e3;   // R_tb, tensile strength [N]
+inline constexpr double eq1_R_cb = 64.0e3;  // R_cb, compressive strength [N]
+inline constexpr double eq1_mu = 0.2;       // μ, friction coefficient between the rods
+inline constexpr double eq1_m = 1.0;        // m, fitting parameter
+inline constexpr double eq1_n = 0.216;      // n, fitting parameter
 
 // ---- Eq. 2: the DEM form of the envelope
 inline constexpr double eq2_R_s0_over_R_tb = 1.66;  // R_s0 = 1.66 R_tb
@@ -37,20 +37,20 @@ inline constexpr double dem_mu = 0.5;  // μ, inter-grain friction coefficient (
 inline constexpr double dem_k_n = 1.5e8;  // normal stiffness, tension and compression [N/m]
 inline constexpr double dem_k_s = 1.0e8;  // shear stiffness [N/m]
 inline constexpr double dem_R_cb = std::numeric_limits<double>::infinity();  // "no failure"
-inline constexpr std::array<double, 3> dem_R_tb_values{0.0, 1.0e3, 2.0e3};  // R_tb [N]
-inline constexpr double dem_wall_mu = 0.0;           // walls rigid and frictionless
-inline constexpr double dem_sample_width = 0.400;    // [m]
-inline constexpr double dem_sample_height = 0.700;   // [m]
+inline constexpr std::array<double, 3> dem_R_tb_values{0.0, 1.0e3, 2.0e3};   // R_tb [N]
+inline constexpr double dem_wall_mu = 0.0;                                   // walls rigid and frictionless
+inline constexpr double dem_sample_width = 0.400;                            // [m]
+inline constexpr double dem_sample_height = 0.700;                           // [m]
 inline constexpr int dem_disc_count = 5000;
 inline constexpr int dem_size_classes = 10;
-inline constexpr double dem_d_min = 6.0e-3;          // [m]
-inline constexpr double dem_d_max = 9.0e-3;          // [m]
-inline constexpr double dem_d50 = 7.6e-3;            // [m]
-inline constexpr double dem_C_u = 1.3;               // C_u = d60 / d10
-inline constexpr double dem_density = 2650.0;        // ρ [kg/m³]
+inline constexpr double dem_d_min = 6.0e-3;    // [m]
+inline constexpr double dem_d_max = 9.0e-3;    // [m]
+inline constexpr double dem_d50 = 7.6e-3;      // [m]
+inline constexpr double dem_C_u = 1.3;         // C_u = d60 / d10
+inline constexpr double dem_density = 2650.0;  // ρ [kg/m³]
 inline constexpr double dem_planar_void_ratio = 0.28;
-inline constexpr double dem_preparation_pressure = 12.5e3;        // 1D compression [Pa]
+inline constexpr double dem_preparation_pressure = 12.5e3;                     // 1D compression [Pa]
 inline constexpr std::array<double, 3> dem_sigma3_values{50e3, 100e3, 200e3};  // σ3 [Pa]
-inline constexpr double dem_axial_strain_rate = 0.001 / 60.0;     // 0.1 %/min [1/s]
+inline constexpr double dem_axial_strain_rate = 0.001 / 60.0;                  // 0.1 %/min [1/s]
 
 }  // namespace bondlab::paper

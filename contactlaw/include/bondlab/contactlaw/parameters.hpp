@@ -16,17 +16,17 @@ struct BondParameters {
   double k_s = 0.0;   // k_s, shear stiffness [N/m]
   double R_tb = 0.0;  // R_tb, tensile strength [N]; 0 means "no bond" (frictional contact)
   double R_cb = std::numeric_limits<double>::infinity();  // R_cb, crushing strength [N]; inf = never
-  double R_s0 = 0.0;  // R_s0, peak shear strength at F_n = 0 [N]
-  double m = 1.0;     // m, envelope fitting parameter [-]
-  double n = 1.0;     // n, envelope exponent [-], 0 <= n <= 1
-  double mu = 0.0;    // μ, Coulomb friction coefficient (residual and broken contacts) [-]
+  double R_s0 = 0.0;                                      // R_s0, peak shear strength at F_n = 0 [N]
+  double m = 1.0;                                         // m, envelope fitting parameter [-]
+  double n = 1.0;                                         // n, envelope exponent [-], 0 <= n <= 1
+  double mu = 0.0;  // μ, Coulomb friction coefficient (residual and broken contacts) [-]
 
   friend bool operator==(const BondParameters&, const BondParameters&) = default;
 };
 
 // The parameter names used in files, reports and command lines, in a fixed order.
 inline constexpr std::array<std::string_view, 9> kParameterNames{"k_t",  "k_c", "k_s", "R_tb", "R_cb",
-                                                                  "R_s0", "m",   "n",   "mu"};
+                                                                 "R_s0", "m",   "n",   "mu"};
 // SI unit of each named parameter ("" for dimensionless).
 [[nodiscard]] std::string_view parameter_unit(std::string_view name);
 // Access by name; nullptr/throws std::out_of_range for an unknown name.

@@ -37,7 +37,7 @@ struct RodTestSpec {
 struct RodCurve {
   std::string test_id;
   TestType type = TestType::shear;
-  double normal_force = 0.0;  // [N]
+  double normal_force = 0.0;         // [N]
   std::vector<double> displacement;  // [m], non-decreasing
   std::vector<double> force;         // [N]
 };
@@ -61,11 +61,11 @@ struct RodTestRun {
 struct RodTestSummary {
   std::string test_id;
   TestType type = TestType::shear;
-  double normal_force = 0.0;       // [N]
-  double stiffness = 0.0;          // initial slope [N/m]
-  double peak_force = 0.0;         // failure force, or the maximum force if it did not fail [N]
-  double peak_displacement = 0.0;  // [m]
-  double residual_force = 0.0;     // median force over the last 10 % of the post-peak path [N]
+  double normal_force = 0.0;          // [N]
+  double stiffness = 0.0;             // initial slope [N/m]
+  double peak_force = 0.0;            // failure force, or the maximum force if it did not fail [N]
+  double peak_displacement = 0.0;     // [m]
+  double residual_force = 0.0;        // median force over the last 10 % of the post-peak path [N]
   std::optional<BondStatus> failure;  // how the bond failed, if it did
 };
 
@@ -91,7 +91,9 @@ class RodPathDriver {
  public:
   using State = typename Law::State;
   RodPathDriver(const Law& law, TestType type, double normal_force)
-      : law_(law), type_(type), target_(type == TestType::shear ? normal_force : 0.0),
+      : law_(law),
+        type_(type),
+        target_(type == TestType::shear ? normal_force : 0.0),
         tolerance_(1e-9 * std::max(1.0, std::fabs(target_))) {}
 
   // Initial state with the held normal force applied, and the forces it carries.

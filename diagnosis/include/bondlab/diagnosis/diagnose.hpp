@@ -12,9 +12,9 @@
 // smooth, strongly autocorrelated residuals in every test; a likelihood that counts each sample as
 // independent would "find" an effect in any dataset. The criteria therefore use an effective sample
 // size per test, n_eff = n (1 − ρ)/(1 + ρ) with ρ the lag-1 autocorrelation of the richer model's
-// normalised residuals, in a Gaussian likelihood of the noise-weighted residuals. An effect is selected only when it is clearly
-// supported (ΔBIC ≤ −10) *and* explains a flagged segment (removes ≥ 70 % of its excess error over
-// noise) without making the flagged error as a whole worse — or, for effects that the base
+// normalised residuals, in a Gaussian likelihood of the noise-weighted residuals. An effect is selected only
+// when it is clearly supported (ΔBIC ≤ −10) *and* explains a flagged segment (removes ≥ 70 % of its excess
+// error over noise) without making the flagged error as a whole worse — or, for effects that the base
 // parameters partly absorb so that no segment stands out, when the evidence is overwhelming
 // (ΔBIC ≤ −100) and no flagged segment gets worse.
 
@@ -31,8 +31,8 @@ namespace bondlab::diagnosis {
 struct DiagnoseOptions {
   std::vector<std::string> effects;  // empty: every registered effect
   calibration::CalibrationOptions calibration;
-  double support_delta_bic = -10.0;  // "clearly supported"
-  double explains_fraction = 0.8;    // share of a flagged segment's excess error removed
+  double support_delta_bic = -10.0;        // "clearly supported"
+  double explains_fraction = 0.8;          // share of a flagged segment's excess error removed
   double overwhelming_delta_bic = -1e300;  // selected without explaining a flagged segment (off: see notes)
   int max_effects = 3;
   SegmentThresholds thresholds;
@@ -42,18 +42,18 @@ struct ModelFit {
   std::vector<const contactlaw::Effect*> effects;  // empty: the base law
   calibration::JointFitResult fit;
   std::vector<SegmentStats> segments;
-  double rmse = 0.0;          // [N]
-  double rmse_in_noise = 0.0; // rms of residual/σ
+  double rmse = 0.0;            // [N]
+  double rmse_in_noise = 0.0;   // rms of residual/σ
   double log_likelihood = 0.0;  // effective-sample-size likelihood (see above)
   double n_effective = 0.0;
 };
 
 struct Candidate {
   const contactlaw::Effect* effect = nullptr;
-  ModelFit model;           // base (or the selected set) + this effect
-  double delta_bic = 0.0;   // vs the model it extends (< 0: supported)
+  ModelFit model;          // base (or the selected set) + this effect
+  double delta_bic = 0.0;  // vs the model it extends (< 0: supported)
   double delta_aic = 0.0;
-  double explained = 0.0;   // best share of a flagged segment's excess removed
+  double explained = 0.0;                            // best share of a flagged segment's excess removed
   double flagged_before = 0.0, flagged_after = 0.0;  // excess error over the flagged segments
   bool supported = false;
   std::vector<std::pair<std::string, double>> removed;  // flagged segment label -> share removed
@@ -66,9 +66,9 @@ struct SelectionStep {
 
 struct Diagnosis {
   ModelFit base;
-  std::vector<double> noise;           // per test [N]
-  double noise_rms = 0.0;              // [N]
-  std::vector<SelectionStep> steps;    // forward selection, step 0 ranks every candidate on the base
+  std::vector<double> noise;         // per test [N]
+  double noise_rms = 0.0;            // [N]
+  std::vector<SelectionStep> steps;  // forward selection, step 0 ranks every candidate on the base
   ModelFit final_model;
   std::vector<std::string> missing_effects;
   std::vector<SegmentStats> unexplained;  // still flagged in the final model

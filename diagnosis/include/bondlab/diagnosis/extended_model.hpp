@@ -14,7 +14,8 @@ class ExtendedLawModel : public calibration::LawModel {
  public:
   // `base` carries the base parameters' bounds, start values and fixed flags (e.g. from a fit);
   // each effect's parameters start at `starts[i]` (its typical values when `starts` is empty).
-  ExtendedLawModel(std::vector<calibration::ParameterSpec> base, std::vector<const contactlaw::Effect*> effects,
+  ExtendedLawModel(std::vector<calibration::ParameterSpec> base,
+                   std::vector<const contactlaw::Effect*> effects,
                    const std::vector<std::vector<double>>& starts = {});
 
   [[nodiscard]] const std::vector<const contactlaw::Effect*>& effects() const noexcept { return effects_; }

@@ -20,16 +20,16 @@ struct SegmentStats {
   contactlaw::TestType test_type = contactlaw::TestType::shear;
   double normal_force = 0.0;  // [N] (replicates at the same normal force share a segment)
   std::string branch;
-  std::size_t n = 0;          // samples
-  std::size_t tests = 0;      // tests contributing
-  double rmse = 0.0;          // [N]
-  double bias = 0.0;          // mean of measured − model [N]; > 0: the model is below the data
-  double noise = 0.0;         // rms measurement noise of these samples [N]
-  double mean_square = 0.0;   // mean of (residual/σ)²: 1 for a perfect model
-  double runs_z = 0.0;        // Wald–Wolfowitz z of the residual signs (≤ -3: systematic)
-  double consistency_t = 0.0; // largest |t| of the shape coefficients across specimens
-  bool consistent = false;    // the specimens agree on the misfit's shape
-  bool systematic = false;    // flagged: beyond noise, structured and consistent
+  std::size_t n = 0;                      // samples
+  std::size_t tests = 0;                  // tests contributing
+  double rmse = 0.0;                      // [N]
+  double bias = 0.0;                      // mean of measured − model [N]; > 0: the model is below the data
+  double noise = 0.0;                     // rms measurement noise of these samples [N]
+  double mean_square = 0.0;               // mean of (residual/σ)²: 1 for a perfect model
+  double runs_z = 0.0;                    // Wald–Wolfowitz z of the residual signs (≤ -3: systematic)
+  double consistency_t = 0.0;             // largest |t| of the shape coefficients across specimens
+  bool consistent = false;                // the specimens agree on the misfit's shape
+  bool systematic = false;                // flagged: beyond noise, structured and consistent
   std::vector<std::size_t> test_indices;  // into the dataset
   [[nodiscard]] double rmse_in_noise() const { return noise > 0.0 ? rmse / noise : 0.0; }
   [[nodiscard]] double excess() const { return static_cast<double>(n) * std::max(mean_square - 1.0, 0.0); }
@@ -42,11 +42,10 @@ struct SegmentThresholds {
 };
 
 // residuals[t][i]: measured − model of sample i of test t; sigma[t]: that test's noise [N].
-[[nodiscard]] std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset,
-                                                           const std::vector<calibration::AnalysedTest>& analysed,
-                                                           const std::vector<std::vector<double>>& residuals,
-                                                           const std::vector<double>& sigma,
-                                                           const SegmentThresholds& thresholds = {});
+[[nodiscard]] std::vector<SegmentStats> segment_statistics(
+    const calibration::Dataset& dataset, const std::vector<calibration::AnalysedTest>& analysed,
+    const std::vector<std::vector<double>>& residuals, const std::vector<double>& sigma,
+    const SegmentThresholds& thresholds = {});
 
 // A plain sentence for a flagged segment ("shear, post-peak, F_n = 4 kN: the model drops to the
 // residual too early (measured above the model by 412 N, 9.3 σ)").
