@@ -65,13 +65,23 @@ TEST_P(EachEffect, IsDiagnosedFirst) {
   }
 }
 
-// The effects the diagnosis finds on the paper's suite at these parameter draws. Not yet listed,
-// because it does not find them reliably (docs/effects.md, "Limits"): normal_stiffening and
-// residual_cohesion, whose misfit the base parameters largely absorb (k_s, μ), seating_slack, and
-// tensile_shear_weakening, which needs shear tests under tension that the paper's suite lacks.
+// Every built-in effect but tensile_shear_weakening, which needs shear tests under tension (below).
 INSTANTIATE_TEST_SUITE_P(Library, EachEffect,
                          ::testing::Values("shear_softening", "crush_restiffening", "prepeak_nonlinearity",
-                                           "tension_softening", "slip_weakening_friction"));
+                                           "tension_softening", "slip_weakening_friction",
+                                           "normal_stiffening", "residual_cohesion", "seating_slack"));
+
+// The weaker shear peak under tension shows only in shear tests under a held tension, which the
+// paper's suite does not have: this dataset adds two.
+TEST(Diagnose, TensileShearWeakeningWithShearTestsUnderTension) {
+  for (const std::uint64_t seed : {21u, 22u}) {
+    const auto data = make_data({drawn("tensile_shear_weakening", seed)}, seed,
+                                {-1500.0, -1000.0, 0.0, 2000.0, 4000.0, 8000.0});
+    const auto d = diagnose(data, builtins_only());
+    ASSERT_FALSE(d.missing_effects.empty()) << d.verdict;
+    EXPECT_EQ(d.missing_effects.front(), "tensile_shear_weakening") << d.verdict;
+  }
+}
 
 TEST(Diagnose, TwoEffectsAreBothFound) {
   const auto data = make_data({drawn("shear_softening", 5), drawn("crush_restiffening", 6)}, 7);

@@ -33,7 +33,7 @@ struct DiagnoseOptions {
   calibration::CalibrationOptions calibration;
   double support_delta_bic = -10.0;        // "clearly supported"
   double explains_fraction = 0.8;          // share of a flagged segment's excess error removed
-  double overwhelming_delta_bic = -1e300;  // selected without explaining a flagged segment (off: see notes)
+  double overwhelming_delta_bic = -100.0;  // selected without explaining a flagged segment
   int max_effects = 3;
   SegmentThresholds thresholds;
 };
