@@ -4,6 +4,7 @@
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "bondlab/calibration/calibrate.hpp"
 #include "bondlab/calibration/dataset.hpp"
@@ -11,8 +12,10 @@
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/units.hpp"
+#include "bondlab/contactlaw/effect_registry.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/contactlaw/parameters.hpp"
+#include "bondlab/diagnosis/diagnose.hpp"
 #include "command.hpp"
 #include "gnuplot.hpp"
 #include "rod_output.hpp"
@@ -29,6 +32,7 @@ struct CalibrateOptions {
   std::vector<std::string> fix;
   std::vector<std::string> free;
   int bootstrap = 0;
+  std::string effects;  // comma-separated effect names
   std::uint64_t seed = 1;
   bool plots = true;
 };
@@ -144,13 +148,55 @@ int run_calibrate(const CalibrateOptions& options) {
 
   // Everything is read and checked before anything is written: bad input leaves no output behind.
   const auto dataset = cal::load_rod_csv(options.data);
+  std::vector<const cl::Effect*> effects;
+  if (!options.effects.empty()) {
+    std::stringstream list(options.effects);
+    std::string name;
+    const auto& registry = cl::EffectRegistry::instance();
+    while (std::getline(list, name, ',')) {
+      const auto* effect = registry.find(name);
+      if (effect == nullptr)
+        throw InputError("--effects: unknown effect '" + name + "'; known: " + registry.names());
+      effects.push_back(effect);
+    }
+  }
   const auto result = cal::calibrate(dataset, calibration);
   cal::print_summary(std::cout, dataset, result);
+  auto law = cal::fitted_law_file(dataset, result);
+  auto report = cal::report_json(dataset, result);
+  if (!effects.empty()) {
+    // The base law extended by the named effects, refitted together (docs/effects.md).
+    const auto extended = diagnosis::fit_with_effects(dataset, result, effects);
+    const auto uncertainty = cal::summarise_uncertainty(extended.fit);
+    std::cout << "\nwith effects (base parameters refitted with them): rmse " << result.joint.rmse << " N -> "
+              << extended.fit.rmse << " N\n";
+    nlohmann::json effect_json = nlohmann::json::object();
+    for (const auto& p : uncertainty.parameters) {
+      char line[200];
+      if (p.standard_error) {
+        std::snprintf(line, sizeof line, "  %-34s %-14.6g ± %.3g\n", p.name.c_str(), p.value,
+                      *p.standard_error);
+      } else {
+        std::snprintf(line, sizeof line, "  %-34s %-14.6g (not estimated)\n", p.name.c_str(), p.value);
+      }
+      std::cout << line;
+      if (p.name.find('.') != std::string::npos) {
+        effect_json[p.name] = {
+            {"value", p.value},
+            {"stderr", p.standard_error ? nlohmann::json(*p.standard_error) : nlohmann::json(nullptr)}};
+      }
+    }
+    law.parameters = extended.parameters;
+    law.effects = cl::effects_table(extended.effects);
+    law.description += " + effects: " + options.effects;
+    report["effects"] = effect_json;
+    report["rmse_N"]["with_effects"] = extended.fit.rmse;
+  }
   if (!options.out.empty()) {
     const std::filesystem::path dir(options.out);
     std::filesystem::create_directories(dir);
-    cl::write_law_file(dir / "law.toml", cal::fitted_law_file(dataset, result));
-    write_json_file(dir / "report.json", cal::report_json(dataset, result));
+    cl::write_law_file(dir / "law.toml", law);
+    write_json_file(dir / "report.json", report);
     write_curves(dir, dataset, result);
     if (options.plots) draw_plots(dir, dataset);
     std::cout << "wrote " << options.out
@@ -177,6 +223,9 @@ Command make_calibrate_command(CLI::App& parent) {
                   "resample tests N times as a second uncertainty estimate")
       ->check(CLI::Range(0, 100000));
   app->add_option("--seed", options->seed, "seed of the bootstrap")->capture_default_str();
+  app->add_option("--effects", options->effects,
+                  "also fit the law extended by these effects (comma-separated, see 'bondlab effects'); "
+                  "law.toml then carries them");
   app->add_flag("!--no-plots", options->plots, "do not draw PNG plots");
   return {app, [options] { return run_calibrate(*options); }};
 }

@@ -745,4 +745,55 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
   return d;
 }
 
+ExtendedCalibration fit_with_effects(const cal::Dataset& dataset, const cal::CalibrationResult& base,
+                                     const std::vector<const cl::Effect*>& effects,
+                                     const cal::JointFitOptions& options) {
+  const auto& analysed = base.staged.tests;
+  const auto sigma = sigmas_of(base.joint);
+  cal::JointFitOptions search = options;
+  search.covariance = false;
+  search.variance_rounds = 0;
+  search.huber = 0.0;
+  search.max_iterations = std::min(options.max_iterations, 60);
+  cal::JointFitResult current = base.joint;
+  std::vector<const cl::Effect*> so_far;
+  std::vector<std::vector<double>> starts;
+  for (std::size_t k = 0; k < effects.size(); ++k) {
+    so_far.push_back(effects[k]);
+    ExtendedLawModel model(base_specs_from(current), so_far, starts);
+    // Effects fitted so far keep their values as starting point (the model's first entries).
+    for (std::size_t j = cl::kParameterNames.size(); j < current.values.size(); ++j) {
+      model.parameter(model.parameters()[j].name).initial = current.values[j];
+    }
+    auto start = scanned_start(model, dataset, analysed, sigma);
+    start = simplex_search(model, start, dataset, analysed, sigma, 1500);
+    start = compass_search(model, start, dataset, analysed, sigma, 4);
+    for (std::size_t j = 0; j < start.size(); ++j)
+      model.parameter(model.parameters()[j].name).initial = start[j];
+    const bool last = k + 1 == effects.size();
+    auto fit = cal::fit_joint(model, dataset, analysed, last ? options : search);
+    if (weighted_sse(model, fit.values, dataset, analysed, sigma) >
+        weighted_sse(model, start, dataset, analysed, sigma)) {
+      auto still = last ? options : search;
+      still.max_iterations = 0;
+      fit = cal::fit_joint(model, dataset, analysed, still);
+    }
+    current = std::move(fit);
+    starts.clear();
+    std::size_t j = cl::kParameterNames.size();
+    for (const auto* e : so_far) {
+      std::vector<double> v;
+      for (std::size_t i = 0; i < e->parameters().size(); ++i) v.push_back(current.values[j++]);
+      starts.push_back(std::move(v));
+    }
+  }
+  ExtendedCalibration out;
+  const ExtendedLawModel final_model(base_specs_from(current), so_far, starts);
+  out.parameters =
+      cal::to_bond_parameters(std::span<const double>(current.values).first(cl::kParameterNames.size()));
+  out.effects = final_model.active_effects(current.values);
+  out.fit = std::move(current);
+  return out;
+}
+
 }  // namespace bondlab::diagnosis
