@@ -101,9 +101,10 @@ Command make_rodtest_command(CLI::App& parent) {
                "maximum displacement of a single test (e.g. 0.3mm)");
   add_quantity(app, "--increment", options->increment, units::Dimension::length,
                "displacement increment (default: max displacement / samples)");
-  app->add_option("--effect", options->effects,
-                  "extend the law by an effect: NAME (typical values) or NAME.PARAM=VALUE in SI, repeatable; "
-                  "see 'bondlab effects'");
+  app->add_option("--effect,--effects", options->effects,
+                  "extend the law by effects: NAME (typical values) or NAME.PARAM=VALUE in SI; repeatable or "
+                  "comma-separated; see 'bondlab effects'")
+      ->delimiter(',');
   app->add_option("--samples", options->samples, "increments per test")
       ->check(CLI::Range(10, 10000000))
       ->capture_default_str();
