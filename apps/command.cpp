@@ -64,7 +64,7 @@ void add_effect_settings(std::map<std::string, std::map<std::string, double>>& t
                            : it->unit == "N" ? units::Dimension::force
                                              : units::Dimension::dimensionless;
     entry[parameter] = units::parse_quantity(setting.substr(equals + 1), dimension);
-    for (const auto& p : parameters) entry.try_emplace(p.name, p.zero);
+    for (const auto& p : parameters) entry.try_emplace(p.name, p.typical);  // the others: typical
   }
 }
 

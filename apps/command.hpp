@@ -38,7 +38,8 @@ CLI::Option* add_quantity(CLI::App* app, const std::string& name, std::optional<
                           units::Dimension dimension, const std::string& description);
 
 // Adds "--effect" settings to a law's effect table: "NAME" switches an effect on at its typical
-// values, "NAME.PARAM=VALUE" (VALUE in SI, units allowed) sets one parameter. Throws InputError.
+// values, "NAME.PARAM=VALUE" (VALUE in SI, units allowed) sets one parameter (the others of that
+// effect take their typical values). Throws InputError.
 void add_effect_settings(std::map<std::string, std::map<std::string, double>>& table,
                          const std::vector<std::string>& settings);
 
