@@ -1,0 +1,241 @@
+// bondlab biaxial — drained biaxial compression of a prepared sample (paper Section 3.3).
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/input_error.hpp"
+#include "bondlab/contactlaw/law_file.hpp"
+#include "bondlab/dem/biaxial.hpp"
+#include "bondlab/dem/results.hpp"
+#include "bondlab/dem/setup.hpp"
+#include "command.hpp"
+#include "gnuplot.hpp"
+
+namespace bondlab::app {
+namespace {
+
+namespace cl = bondlab::contactlaw;
+
+struct BiaxialOptions {
+  std::string sample;
+  std::optional<double> sigma3;
+  std::optional<double> R_tb;
+  std::string law;
+  std::string envelope_from;
+  std::string config;
+  std::vector<std::string> overrides;
+  std::string out;
+  bool resume = false;
+  bool plots = true;
+  bool progress = true;
+  std::int64_t kill_at_step = -1;
+};
+
+// The test's law and a sentence saying where it came from (recorded in every output).
+std::pair<cl::LawFile, std::string> choose_law(const BiaxialOptions& o, const dem::Config& config) {
+  char text[512];
+  if (!o.law.empty()) {
+    auto law = cl::read_law_file(o.law);
+    std::string origin = "law file " + o.law + " (as written";
+    if (o.R_tb) {
+      law.parameters.R_tb = *o.R_tb;
+      cl::validate(law.parameters);
+      std::snprintf(text, sizeof text, "; R_tb replaced by --rtb = %g N", *o.R_tb);
+      origin += text;
+    }
+    return {law, origin + ")"};
+  }
+  if (!o.R_tb) throw InputError("--rtb is required (0, 1kN or 2kN in the paper) unless --law gives the whole law");
+  auto p = dem::dem_parameters(config, *o.R_tb);
+  if (!o.envelope_from.empty()) {
+    const auto rod = cl::read_law_file(o.envelope_from);
+    if (!(rod.parameters.R_tb > 0.0)) {
+      throw InputError({o.envelope_from, 0, 0}, "--envelope-from needs a bonded law (R_tb > 0) to take R_s0/R_tb from");
+    }
+    const double ratio = rod.parameters.R_s0 / rod.parameters.R_tb;
+    p.R_s0 = ratio * p.R_tb;
+    p.m = rod.parameters.m;
+    p.n = rod.parameters.n;
+    cl::validate(p);
+    std::snprintf(text, sizeof text,
+                  "envelope shape from %s (R_s0/R_tb = %.6g, m = %.6g, n = %.6g) with the DEM's stiffnesses "
+                  "(k_n %g N/m, k_s %g N/m), mu %g and R_tb = %g N (paper Eq. 1 -> Eq. 2)",
+                  o.envelope_from.c_str(), ratio, p.m, p.n, p.k_c, p.k_s, p.mu, p.R_tb);
+    return {cl::LawFile{"dem-envelope-from-rod", text, p, {}, {{"envelope_from", o.envelope_from}}}, text};
+  }
+  cl::validate(p);
+  std::snprintf(text, sizeof text, "paper-dem: Table 1 stiffnesses (k_n %g N/m, k_s %g N/m), mu %g, Eq. 2 envelope, R_tb = %g N",
+                p.k_c, p.k_s, p.mu, p.R_tb);
+  return {cl::LawFile{"paper-dem", text, p, {}, {}}, text};
+}
+
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool enabled) : enabled_(enabled), tty_(::isatty(STDERR_FILENO) != 0) {}
+  void update(const dem::BiaxialProgress& p) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (p.consolidating) {
+      if (tty_ && now - last_ < std::chrono::milliseconds(200)) return;
+      last_ = now;
+      std::fprintf(stderr, tty_ ? "\rconsolidating: step %lld, worst wall stress error %.2f%%   " :
+                                  "consolidating: step %lld, worst wall stress error %.2f%%\n",
+                   static_cast<long long>(p.steps), 100.0 * p.sigma3_error);
+      return;
+    }
+    if (!shear_started_) {
+      shear_started_ = true;
+      shear_start_ = now;
+      start_strain_ = p.axial_strain;
+      if (tty_) std::fputc('\n', stderr);
+    }
+    const double fraction = std::clamp(p.axial_strain / p.target_strain, 0.0, 1.0);
+    const bool final = fraction >= 1.0;
+    if (tty_ ? (now - last_ < std::chrono::milliseconds(200) && !final) : (fraction < next_line_ && !final)) return;
+    last_ = now;
+    next_line_ = std::floor(fraction * 10.0 + 1.0) / 10.0;
+    const double elapsed = std::chrono::duration<double>(now - shear_start_).count();
+    const double done = (p.axial_strain - start_strain_) / std::max(p.target_strain - start_strain_, 1e-12);
+    const double eta = done > 1e-6 ? elapsed * (1.0 - done) / done : 0.0;
+    char bar[31];
+    const int filled = static_cast<int>(fraction * 30.0);
+    for (int k = 0; k < 30; ++k) bar[k] = k < filled ? '#' : '.';
+    bar[30] = '\0';
+    std::fprintf(stderr, "%s[%s] eps_a %5.2f%%  q %8.2f kPa  bonds broken %6lld  ETA %4.0f s%s",
+                 tty_ ? "\r" : "", bar, 100.0 * p.axial_strain, p.q / 1e3, static_cast<long long>(p.broken), eta,
+                 tty_ ? (final ? "\n" : "") : "\n");
+  }
+
+ private:
+  bool enabled_, tty_;
+  bool shear_started_ = false;
+  double start_strain_ = 0.0, next_line_ = 0.0;
+  std::chrono::steady_clock::time_point last_{}, shear_start_{};
+};
+
+void write_plots(const std::filesystem::path& dir) {
+  const std::string csv = gnuplot_quote(dir / "series.csv");
+  render_png(dir / "q_axial_strain.png",
+             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'q = ({/Symbol s}_1 - {/Symbol s}_3)/2 [kPa]'\n"
+             "set grid\nplot " + csv + " every ::1 using ($3*100):($8/1000) with lines lw 2 title 'q'");
+  render_png(dir / "volumetric_axial_strain.png",
+             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'volumetric strain {/Symbol e}_v [%] "
+             "(dilation > 0)'\nset grid\nplot " + csv + " every ::1 using ($3*100):($4*100) with lines lw 2 title '{/Symbol e}_v'");
+  render_png(dir / "bonds_axial_strain.png",
+             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'bonds broken'\nset grid\nset key left top\nplot " +
+                 csv + " every ::1 using ($3*100):12 with lines lw 2 title 'tension', " + csv +
+                 " every ::1 using ($3*100):13 with lines lw 2 title 'shear', " + csv +
+                 " every ::1 using ($3*100):($12+$13) with lines lw 2 title 'total'");
+}
+
+int run_biaxial_command(const BiaxialOptions& o) {
+  const auto sample = dem::read_sample(o.sample);
+  auto config = dem::load_config(sample.config, o.config, o.overrides);
+  if (o.sigma3) config.sigma3 = *o.sigma3;
+  const auto [law, origin] = choose_law(o, config);
+  const std::filesystem::path dir(o.out);
+  std::filesystem::create_directories(dir);
+
+  dem::BiaxialRun run;
+  run.config = config;
+  run.law = law;
+  run.law_origin = origin;
+  run.sample_name = std::filesystem::path(o.sample).filename().string();
+  run.checkpoint = dir / "checkpoint.h5";
+  run.resume = o.resume;
+  run.kill_at_step = o.kill_at_step;
+  ProgressBar bar(o.progress);
+  run.progress = [&bar](const dem::BiaxialProgress& p) { bar.update(p); };
+  if (o.resume && !std::filesystem::exists(run.checkpoint)) {
+    std::cerr << "bondlab biaxial: no checkpoint in " << dir.string() << "; starting from the sample\n";
+  }
+  std::cout << "bondlab biaxial: " << sample.state.particles.size() << " discs, sigma3 " << config.sigma3 / 1e3
+            << " kPa, law: " << origin << "\n";
+
+  const auto result = dem::run_biaxial(sample, run);
+  dem::write_results(dir, result, config, run.sample_name);
+  if (o.plots) write_plots(dir);
+
+  const auto [q_peak, strain_peak] = dem::peak_q(result.series);
+  double max_error = 0.0, mean_error = 0.0;
+  for (const auto& row : result.series) {
+    max_error = std::max(max_error, std::fabs(row.sigma3_error));
+    mean_error += std::fabs(row.sigma3_error);
+  }
+  mean_error /= static_cast<double>(std::max<std::size_t>(result.series.size(), 1));
+  const auto& info = result.info;
+  const auto& last = result.series.back();
+  nlohmann::json summary{
+      {"sample", run.sample_name},
+      {"discs", sample.state.particles.size()},
+      {"law_origin", origin},
+      {"law", cl::format_law(law)},
+      {"sigma3_Pa", config.sigma3},
+      {"strain_rate_per_s", info.strain_rate},
+      {"inertial_number", info.inertial_number},
+      {"time_step_s", info.time_step},
+      {"critical_time_step_s", info.critical_time_step},
+      {"bond_gap_tolerance_m", info.bond_gap},
+      {"bonds_formed", info.bonds_formed},
+      {"consolidation_steps", info.consolidation_steps},
+      {"peak_q_Pa", q_peak},
+      {"axial_strain_at_peak", strain_peak},
+      {"final_q_Pa", last.q},
+      {"final_volumetric_strain", last.volumetric_strain},
+      {"bonds_broken_tension", last.bonds_broken_tension},
+      {"bonds_broken_shear", last.bonds_broken_shear},
+      {"sigma3_error_max", max_error},
+      {"sigma3_error_mean", mean_error},
+      {"wall_seconds_this_process", result.wall_seconds},
+      {"particle_steps_per_second", static_cast<double>(result.particle_steps) / std::max(result.wall_seconds, 1e-9)},
+  };
+  write_file_atomically(dir / "summary.json", [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
+  std::error_code ignored;
+  std::filesystem::remove(run.checkpoint, ignored);  // the test is complete; results hold everything
+
+  std::printf("peak q %.2f kPa at eps_a %.2f%%; final q %.2f kPa, eps_v %.2f%%; bonds formed %lld, broken %lld "
+              "tension + %lld shear\n",
+              q_peak / 1e3, 100.0 * strain_peak, last.q / 1e3, 100.0 * last.volumetric_strain,
+              static_cast<long long>(info.bonds_formed), static_cast<long long>(last.bonds_broken_tension),
+              static_cast<long long>(last.bonds_broken_shear));
+  std::printf("sigma3 servo error: max %.3f%%, mean %.3f%%; I = %.2e (strain rate %.3g 1/s, dt %.3g s); %.1f s wall\n",
+              100.0 * max_error, 100.0 * mean_error, info.inertial_number, info.strain_rate, info.time_step,
+              result.wall_seconds);
+  std::printf("wrote %s/{results.h5, results.xdmf, series.csv, summary.json%s}\n", dir.string().c_str(),
+              o.plots ? ", q_axial_strain.png, volumetric_axial_strain.png, bonds_axial_strain.png" : "");
+  return kExitOk;
+}
+
+Command make_biaxial_command(CLI::App& parent) {
+  auto o = std::make_shared<BiaxialOptions>();
+  auto* app = parent.add_subcommand("biaxial", "Drained biaxial compression of a prepared DEM sample");
+  app->add_option("--sample", o->sample, "sample file from `bondlab prepare`")->required();
+  add_quantity(app, "--sigma3", o->sigma3, units::Dimension::pressure, "confining stress, e.g. 100kPa");
+  add_quantity(app, "--rtb", o->R_tb, units::Dimension::force, "bond tensile strength R_tb, e.g. 1kN (0: unbonded)");
+  auto* law = app->add_option("--law", o->law, "law file used as written (from `bondlab calibrate` or by hand)")
+                  ->check(CLI::ExistingFile);
+  auto* envelope = app->add_option("--envelope-from", o->envelope_from,
+                                   "rod law file: take only R_s0/R_tb, m, n; DEM stiffnesses, mu and --rtb")
+                       ->check(CLI::ExistingFile);
+  law->excludes(envelope);
+  app->add_option("--config", o->config, "TOML applied over the sample's configuration ([biaxial], [dem], ...)")
+      ->check(CLI::ExistingFile);
+  app->add_option("--set", o->overrides, "override a configuration value: section.key=value (repeatable)");
+  app->add_option("--out", o->out, "output directory")->required();
+  app->add_flag("--resume", o->resume, "continue from the checkpoint in the output directory");
+  app->add_flag("!--no-plots", o->plots, "do not draw PNG plots");
+  app->add_flag("!--no-progress", o->progress, "no progress bar");
+  app->add_option("--kill-at-step", o->kill_at_step, "testing aid: the process kills itself after this step")
+      ->group("");
+  return {app, [o] { return run_biaxial_command(*o); }};
+}
+
+const bool registered = register_command(50, make_biaxial_command);
+}  // namespace
+}  // namespace bondlab::app

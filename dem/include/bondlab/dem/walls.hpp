@@ -1,0 +1,62 @@
+#pragma once
+// Four rigid, frictionless walls bounding the sample: left (x = pos[0]), right (x = pos[1]),
+// bottom (y = pos[2]) and top (y = pos[3]). Each moves at its own velocity, set by the protocol
+// before every step (strain control) or by a StressServo.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace bondlab::dem {
+
+enum WallId : int { kLeft = 0, kRight = 1, kBottom = 2, kTop = 3 };
+
+struct Walls {
+  bool active = true;
+  std::array<double, 4> pos{0.0, 1.0, 0.0, 1.0};  // [m]
+  std::array<double, 4> vel{0.0, 0.0, 0.0, 0.0};  // [m/s]
+  // Measured at the last step: normal force the discs exert on each wall (compression positive)
+  // and the number of discs touching it.
+  std::array<double, 4> force{0.0, 0.0, 0.0, 0.0};
+  std::array<int, 4> contacts{0, 0, 0, 0};
+
+  [[nodiscard]] double width() const noexcept { return pos[kRight] - pos[kLeft]; }
+  [[nodiscard]] double height() const noexcept { return pos[kTop] - pos[kBottom]; }
+  // Wall stress = force / (wall length · thickness), compression positive.
+  [[nodiscard]] double stress(int wall, double thickness) const noexcept {
+    const double length = wall <= kRight ? height() : width();
+    return force[wall] / (length * thickness);
+  }
+  // σ_xx and σ_yy as the mean of the two opposite walls.
+  [[nodiscard]] double sigma_x(double thickness) const noexcept {
+    return 0.5 * (stress(kLeft, thickness) + stress(kRight, thickness));
+  }
+  [[nodiscard]] double sigma_y(double thickness) const noexcept {
+    return 0.5 * (stress(kBottom, thickness) + stress(kTop, thickness));
+  }
+};
+
+// Outward unit direction of each wall along its axis: moving a wall by +outward·v opens the box.
+[[nodiscard]] inline double outward(int wall) noexcept { return wall == kLeft || wall == kBottom ? -1.0 : 1.0; }
+
+// Stress servo as in PFC and YADE: v = G·(σ_measured − σ_target) along the wall's outward normal,
+// with G = α·A / (k_wall_sum·Δt) where A is the wall area (length·thickness) and k_wall_sum the
+// summed normal stiffness of the disc-wall contacts, so that a wall closes a fraction α of its
+// stress error in one step at most; the speed is capped at v_max.
+struct StressServo {
+  double alpha = 0.5;   // fraction of the stress error corrected per step [-]
+  double v_max = 0.05;  // speed cap [m/s]
+
+  [[nodiscard]] double velocity(const Walls& walls, int wall, double target, double thickness,
+                                double k_wall, double dt) const noexcept {
+    const double length = wall <= kRight ? walls.height() : walls.width();
+    const double area = length * thickness;
+    // A wall touching nothing approaches as if one contact carried its load, at capped speed.
+    const double k_sum = k_wall * std::max(walls.contacts[wall], 1);
+    const double gain = alpha * area / (k_sum * dt);
+    const double v = std::clamp(gain * (walls.stress(wall, thickness) - target), -v_max, v_max);
+    return outward(wall) * v;
+  }
+};
+
+}  // namespace bondlab::dem

@@ -1,0 +1,285 @@
+#include "bondlab/dem/biaxial.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/input_error.hpp"
+#include "bondlab/dem/setup.hpp"
+#include "h5.hpp"
+#include "results_h5.hpp"
+#include "state_h5.hpp"
+
+namespace bondlab::dem {
+
+namespace cl = bondlab::contactlaw;
+
+namespace {
+
+constexpr const char* kCheckpointFormat = "bondlab-checkpoint/1";
+
+// Everything of the protocol that is not in the engine.
+struct ProtocolState {
+  int stage = 0;  // 0: consolidation, 1: shearing, 2: done
+  BiaxialInfo info;
+  double next_record = 0.0, next_snapshot = 0.0;
+  std::vector<SeriesRow> series;
+  std::vector<Snapshot> snapshots;
+};
+
+// Identifies a run, so that --resume refuses a checkpoint of another test.
+std::string signature(const BiaxialRun& run) {
+  return run.sample_name + "\n" + to_toml(run.config) + "\n" + cl::format_law(run.law) + "\n" + run.law_origin;
+}
+
+void write_checkpoint(const std::filesystem::path& path, const std::string& sig, const Engine& engine,
+                      const ProtocolState& ps) {
+  AtomicOutputFile out(path);
+  {
+    H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC);
+    auto root = file.openGroup("/");
+    h5::attr(root, "format", std::string(kCheckpointFormat));
+    h5::attr(root, "signature", sig);
+    h5::attr(root, "stage", static_cast<std::int64_t>(ps.stage));
+    h5::attr(root, "next_record", ps.next_record);
+    h5::attr(root, "next_snapshot", ps.next_snapshot);
+    const auto& i = ps.info;
+    h5::attr(root, "H0", i.H0);
+    h5::attr(root, "W0", i.W0);
+    h5::attr(root, "A0", i.A0);
+    h5::attr(root, "bonds_formed", i.bonds_formed);
+    h5::attr(root, "consolidation_steps", i.consolidation_steps);
+    h5::attr(root, "shear_start_step", i.shear_start_step);
+    auto state = file.createGroup("state");
+    write_state(state, capture(engine));
+    auto series = file.createGroup("series");
+    write_series(series, ps.series);
+    auto snaps = file.createGroup("snapshots");
+    h5::attr(snaps, "count", static_cast<std::int64_t>(ps.snapshots.size()));
+    for (std::size_t k = 0; k < ps.snapshots.size(); ++k) {
+      auto g = snaps.createGroup(std::to_string(k));
+      write_snapshot(g, ps.snapshots[k], false);
+    }
+  }
+  out.commit();
+}
+
+EngineState read_checkpoint(const std::filesystem::path& path, const std::string& sig, ProtocolState& ps) {
+  const SourceLocation where{path.string(), 0, 0};
+  H5::Exception::dontPrint();
+  try {
+    H5::H5File file(path.string(), H5F_ACC_RDONLY);
+    const auto root = file.openGroup("/");
+    if (h5::read_string(root, "format") != kCheckpointFormat) throw InputError(where, "not a bondlab checkpoint");
+    if (h5::read_string(root, "signature") != sig) {
+      throw InputError(where, "checkpoint belongs to another test (sample, configuration or law differ); "
+                              "remove it or run without --resume");
+    }
+    ps.stage = static_cast<int>(h5::read_int(root, "stage"));
+    ps.next_record = h5::read_double(root, "next_record");
+    ps.next_snapshot = h5::read_double(root, "next_snapshot");
+    ps.info.H0 = h5::read_double(root, "H0");
+    ps.info.W0 = h5::read_double(root, "W0");
+    ps.info.A0 = h5::read_double(root, "A0");
+    ps.info.bonds_formed = h5::read_int(root, "bonds_formed");
+    ps.info.consolidation_steps = h5::read_int(root, "consolidation_steps");
+    ps.info.shear_start_step = h5::read_int(root, "shear_start_step");
+    ps.series = read_series(file.openGroup("series"));
+    const auto snaps = file.openGroup("snapshots");
+    const auto count = h5::read_int(snaps, "count");
+    for (std::int64_t k = 0; k < count; ++k) ps.snapshots.push_back(read_snapshot(snaps.openGroup(std::to_string(k))));
+    return read_state(file.openGroup("state"));
+  } catch (const H5::Exception& error) {
+    throw InputError(where, "unreadable checkpoint: " + error.getDetailMsg());
+  }
+}
+
+SeriesRow measure(const Engine& engine, const BiaxialInfo& info, const Config& c) {
+  const auto& w = engine.walls();
+  SeriesRow row;
+  row.step = engine.steps_done();
+  row.time = engine.time();
+  row.axial_strain = (info.H0 - w.height()) / info.H0;
+  const double area = w.width() * w.height();
+  row.volumetric_strain = (area - info.A0) / info.A0;  // dilation positive
+  row.sigma1 = w.sigma_y(c.thickness);
+  row.sigma3 = w.sigma_x(c.thickness);
+  row.p = 0.5 * (row.sigma1 + row.sigma3);
+  row.q = 0.5 * (row.sigma1 - row.sigma3);
+  row.void_ratio = (area - info.solid_area) / info.solid_area;
+  row.coordination = engine.coordination_number();
+  const auto counts = engine.bond_counts();
+  row.bonds_intact = counts.intact;
+  row.bonds_broken_tension = counts.broken_tension;
+  row.bonds_broken_shear = counts.broken_shear;
+  row.kinetic_energy = engine.kinetic_energy();
+  row.unbalanced_force_ratio = engine.unbalanced_force_ratio();
+  row.inertial_number = row.sigma3 > 0.0 ? info.strain_rate * c.d50 * std::sqrt(c.density / row.sigma3) : 0.0;
+  row.sigma3_error = (row.sigma3 - info.sigma3) / info.sigma3;
+  return row;
+}
+
+Snapshot snapshot(const Engine& engine, double axial_strain) {
+  Snapshot s;
+  s.step = engine.steps_done();
+  s.time = engine.time();
+  s.axial_strain = axial_strain;
+  const auto& p = engine.particles();
+  s.particles.x = p.x;
+  s.particles.y = p.y;
+  s.particles.r = p.r;
+  s.particles.vx = p.vx;
+  s.particles.vy = p.vy;
+  s.particles.theta = p.theta;
+  s.particles.omega = p.omega;
+  s.contacts = engine.contact_records();
+  return s;
+}
+
+}  // namespace
+
+std::pair<double, double> peak_q(const std::vector<SeriesRow>& series) {
+  double q = 0.0, strain = 0.0;
+  for (const auto& row : series) {
+    if (row.q > q) {
+      q = row.q;
+      strain = row.axial_strain;
+    }
+  }
+  return {q, strain};
+}
+
+BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
+  const auto started = std::chrono::steady_clock::now();
+  const Config& c = run.config;
+  if (!(c.sigma3 > 0.0)) throw std::invalid_argument("biaxial.sigma3 must be positive");
+  if (!(c.max_axial_strain > 0.0 && c.max_axial_strain < 0.9)) {
+    throw std::invalid_argument("biaxial.max_axial_strain must lie in (0, 0.9)");
+  }
+  if (!(c.record_every > 0.0) || !(c.snapshot_every > 0.0)) {
+    throw std::invalid_argument("biaxial.record_every and biaxial.snapshot_every must be positive");
+  }
+  apply_threads(c);
+  const cl::BondLaw law(run.law.parameters);
+
+  ProtocolState ps;
+  auto& info = ps.info;
+  info.law_origin = run.law_origin;
+  info.law = run.law;
+  info.sigma3 = c.sigma3;
+  info.solid_area = sample.state.particles.solid_area();
+  // ε̇ from the inertial number: I = ε̇ d50 √(ρ/σ3).
+  const double inertia_scale = c.d50 * std::sqrt(c.density / c.sigma3);
+  info.strain_rate = c.strain_rate > 0.0 ? c.strain_rate : c.inertial_number / inertia_scale;
+  info.inertial_number = info.strain_rate * inertia_scale;
+  if (info.inertial_number > c.max_inertial_number) {
+    std::ostringstream message;
+    message << "axial strain rate " << info.strain_rate << " 1/s gives the inertial number I = "
+            << info.inertial_number << " > biaxial.max_inertial_number = " << c.max_inertial_number
+            << ": the test would not be quasi-static (lower biaxial.strain_rate)";
+    throw std::invalid_argument(message.str());
+  }
+  const std::string sig = signature(run);
+  const EngineSettings settings = engine_settings(c);
+
+  double d_min = std::numeric_limits<double>::infinity();
+  for (const double r : sample.state.particles.r) d_min = std::min(d_min, 2.0 * r);
+  info.bond_gap = c.bond_gap_tolerance * d_min;
+
+  const bool have_checkpoint = run.resume && !run.checkpoint.empty() && std::filesystem::exists(run.checkpoint);
+  Engine engine = [&] {
+    if (have_checkpoint) return restore_engine(read_checkpoint(run.checkpoint, sig, ps), law, settings);
+    Engine fresh = restore_engine(sample.state, law, settings);
+    fresh.walls().vel = {0.0, 0.0, 0.0, 0.0};
+    info.bonds_formed = fresh.bond_contacts(info.bond_gap);
+    return fresh;
+  }();
+  info.time_step = engine.time_step();
+  info.critical_time_step = engine.critical_time_step();
+  const StressServo servo{c.servo_alpha, c.servo_max_speed};
+  const double dt = engine.time_step();
+  const double k_wall = engine.wall_stiffness();
+  const std::int64_t start_steps = engine.steps_done();
+  const std::size_t n = engine.particles().size();
+
+  const auto report = [&](bool consolidating, double strain, double q, double error) {
+    if (!run.progress) return;
+    const auto counts = engine.bond_counts();
+    run.progress({consolidating, strain, c.max_axial_strain, q, error, counts.broken_tension + counts.broken_shear,
+                  engine.steps_done()});
+  };
+  const auto after_step = [&] {
+    const std::int64_t s = engine.steps_done();
+    if (c.checkpoint_every > 0 && !run.checkpoint.empty() && s % c.checkpoint_every == 0) {
+      write_checkpoint(run.checkpoint, sig, engine, ps);
+    }
+    if (s == run.kill_at_step) std::raise(SIGKILL);  // testing aid: dies like a killed process
+  };
+
+  // ---- consolidation: all four walls servo-controlled to σ3
+  while (ps.stage == 0) {
+    auto& walls = engine.walls();
+    for (int w = 0; w < 4; ++w) walls.vel[w] = servo.velocity(walls, w, c.sigma3, c.thickness, k_wall, dt);
+    engine.step();
+    ++info.consolidation_steps;
+    if (info.consolidation_steps % 100 == 0) {
+      double worst = 0.0;
+      for (int w = 0; w < 4; ++w) worst = std::max(worst, std::fabs(walls.stress(w, c.thickness) / c.sigma3 - 1.0));
+      if (info.consolidation_steps % 1000 == 0) report(true, 0.0, 0.0, worst);
+      if (worst < c.stress_tolerance && engine.unbalanced_force_ratio() < c.unbalanced_force_ratio) {
+        ps.stage = 1;
+        walls.vel = {0.0, 0.0, 0.0, 0.0};
+        info.H0 = walls.height();
+        info.W0 = walls.width();
+        info.A0 = info.H0 * info.W0;
+        info.shear_start_step = engine.steps_done();
+        ps.series.push_back(measure(engine, info, c));
+        ps.snapshots.push_back(snapshot(engine, 0.0));
+        ps.next_record = c.record_every;
+        ps.next_snapshot = c.snapshot_every;
+      } else if (info.consolidation_steps >= c.max_steps) {
+        throw std::runtime_error("consolidation did not reach equilibrium within equilibrium.max_steps");
+      }
+    }
+    after_step();
+  }
+
+  // ---- drained compression at constant ε̇, lateral walls servo-controlled to σ3
+  const double v_axial = 0.5 * info.strain_rate * info.H0;
+  while (ps.stage == 1) {
+    auto& walls = engine.walls();
+    walls.vel[kTop] = -v_axial;
+    walls.vel[kBottom] = v_axial;
+    for (const int w : {kLeft, kRight}) walls.vel[w] = servo.velocity(walls, w, c.sigma3, c.thickness, k_wall, dt);
+    engine.step();
+    const double strain = (info.H0 - walls.height()) / info.H0;
+    const bool done = strain >= c.max_axial_strain;
+    if (strain >= ps.next_record || done) {
+      ps.series.push_back(measure(engine, info, c));
+      while (ps.next_record <= strain) ps.next_record += c.record_every;
+      const auto& row = ps.series.back();
+      report(false, strain, row.q, row.sigma3_error);
+    }
+    if (strain >= ps.next_snapshot || done) {
+      ps.snapshots.push_back(snapshot(engine, strain));
+      while (ps.next_snapshot <= strain) ps.next_snapshot += c.snapshot_every;
+    }
+    if (done) ps.stage = 2;
+    after_step();
+  }
+
+  BiaxialResult result;
+  result.info = info;
+  result.series = std::move(ps.series);
+  result.snapshots = std::move(ps.snapshots);
+  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  result.particle_steps = static_cast<std::int64_t>(n) * (engine.steps_done() - start_steps);
+  return result;
+}
+
+}  // namespace bondlab::dem

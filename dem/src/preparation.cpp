@@ -1,0 +1,194 @@
+#include "bondlab/dem/preparation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include "bondlab/dem/setup.hpp"
+
+namespace bondlab::dem {
+namespace {
+
+// Uniform [0, 1) from the 53 high bits: the mapping is ours, so streams are portable.
+double uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+double void_ratio(const Walls& walls, double solid_area) {
+  return (walls.width() * walls.height() - solid_area) / solid_area;
+}
+
+// Places discs of the given radii without overlap in [0, W] × [base, top] by random sequential
+// addition; the band is raised by 10 % whenever a disc finds no room in 2000 draws.
+std::vector<std::pair<double, double>> place_layer(const std::vector<double>& radii, double width, double base,
+                                                   double& top, std::mt19937_64& rng) {
+  const double rmax = *std::max_element(radii.begin(), radii.end());
+  const double cell = 2.0 * rmax;
+  for (;;) {
+    const int nx = std::max(1, static_cast<int>(width / cell));
+    const int ny = std::max(1, static_cast<int>((top - base) / cell));
+    const double cw = width / nx, ch = (top - base) / ny;
+    std::vector<std::vector<int>> grid(static_cast<std::size_t>(nx) * ny);
+    std::vector<std::pair<double, double>> placed;
+    placed.reserve(radii.size());
+    bool ok = true;
+    for (std::size_t a = 0; a < radii.size() && ok; ++a) {
+      const double r = radii[a];
+      bool found = false;
+      for (int attempt = 0; attempt < 2000 && !found; ++attempt) {
+        const double x = r + uniform(rng) * (width - 2.0 * r);
+        const double y = base + r + uniform(rng) * (top - base - 2.0 * r);
+        const int cx = std::min(nx - 1, static_cast<int>(x / cw));
+        const int cy = std::min(ny - 1, static_cast<int>((y - base) / ch));
+        bool free = true;
+        for (int gy = std::max(0, cy - 1); gy <= std::min(ny - 1, cy + 1) && free; ++gy) {
+          for (int gx = std::max(0, cx - 1); gx <= std::min(nx - 1, cx + 1) && free; ++gx) {
+            for (const int b : grid[static_cast<std::size_t>(gy) * nx + gx]) {
+              const double dx = placed[b].first - x, dy = placed[b].second - y, rs = radii[b] + r;
+              if (dx * dx + dy * dy < rs * rs) {
+                free = false;
+                break;
+              }
+            }
+          }
+        }
+        if (free) {
+          grid[static_cast<std::size_t>(cy) * nx + cx].push_back(static_cast<int>(placed.size()));
+          placed.emplace_back(x, y);
+          found = true;
+        }
+      }
+      ok = found;
+    }
+    if (ok) return placed;
+    top = base + 1.1 * (top - base);
+  }
+}
+
+}  // namespace
+
+Sample prepare_sample(const Config& c, const LogFunction& log) {
+  const auto started = std::chrono::steady_clock::now();
+  const auto say = [&](const std::string& line) {
+    if (log) log(line);
+  };
+  if (c.n_discs < 2) throw std::invalid_argument("sample.n_discs must be at least 2");
+  if (c.layers < 1) throw std::invalid_argument("preparation.layers must be at least 1");
+  if (!(c.void_ratio > 0.0)) throw std::invalid_argument("sample.void_ratio must be positive");
+  if (!(c.width > 0.0)) throw std::invalid_argument("sample.width must be positive");
+  if (!(c.compaction_rate > 0.0)) throw std::invalid_argument("preparation.compaction_rate must be positive");
+  if (!(c.pressure > 0.0)) throw std::invalid_argument("preparation.pressure must be positive");
+  apply_threads(c);
+
+  const GradingTarget target{c.size_classes, c.d_min, c.d_max, c.d50, c.C_u};
+  const auto diameters = generate_diameters(target, c.n_discs, c.seed);
+  PreparationReport report;
+  report.grading = grading_stats(diameters);
+  std::ostringstream line;
+  line << "grading: " << report.grading.classes << " classes, d10 " << report.grading.d10 * 1e3 << " mm, d50 "
+       << report.grading.d50 * 1e3 << " mm (target " << c.d50 * 1e3 << "), d60 " << report.grading.d60 * 1e3
+       << " mm, C_u " << report.grading.C_u << " (target " << c.C_u << ")";
+  say(line.str());
+
+  const contactlaw::BondLaw law(frictional_parameters(c));
+  const EngineSettings settings = engine_settings(c);
+  const double W = c.width;
+  std::mt19937_64 rng(c.seed * 0x9E3779B97F4A7C15ull + 1);
+
+  EngineState state;
+  state.walls.pos = {0.0, W, 0.0, 0.0};
+  double solid_before = 0.0;
+  std::int64_t total_steps = 0;
+  const int L = std::min(c.layers, c.n_discs);
+  for (int k = 1; k <= L; ++k) {
+    const std::size_t first = static_cast<std::size_t>(c.n_discs) * (k - 1) / L;
+    const std::size_t last = static_cast<std::size_t>(c.n_discs) * k / L;
+    std::vector<double> radii;
+    double layer_area = 0.0;
+    for (std::size_t a = first; a < last; ++a) {
+      radii.push_back(0.5 * diameters[a]);
+      layer_area += std::numbers::pi * radii.back() * radii.back();
+    }
+    double base = 0.0;
+    for (std::size_t a = 0; a < state.particles.size(); ++a) {
+      base = std::max(base, state.particles.y[a] + state.particles.r[a]);
+    }
+    // Loose placement at a solid fraction of about 0.4 (random sequential addition jams at 0.55).
+    double top = base + layer_area / (W * 0.4);
+    const auto placed = place_layer(radii, W, base, top, rng);
+    for (std::size_t a = 0; a < radii.size(); ++a) {
+      state.particles.add(placed[a].first, placed[a].second, radii[a], c.density, c.thickness);
+    }
+    state.walls.pos[kTop] = top;
+    state.walls.vel = {0.0, 0.0, 0.0, 0.0};
+    const double solid = solid_before + layer_area;
+    const double U_k = L > 1 ? c.under_compaction * static_cast<double>(L - k) / (L - 1) : 0.0;
+    const double e_k = c.void_ratio * (1.0 + U_k);
+    const double H_k = (1.0 + e_k) * solid / W;
+    Engine engine = restore_engine(state, law, settings);
+    const double dt = engine.time_step();
+    // Compact: the top wall moves down at a constant speed and stops exactly at H_k.
+    const double speed = c.compaction_rate * (top - H_k > 0.0 ? top - base : 0.0);
+    std::int64_t steps = 0;
+    while (engine.walls().pos[kTop] > H_k) {
+      const double remaining = engine.walls().pos[kTop] - H_k;
+      engine.walls().vel[kTop] = -std::min(speed, remaining / dt);
+      engine.step();
+      if (++steps > c.max_steps) throw std::runtime_error("layer compaction did not reach its height");
+    }
+    engine.walls().vel[kTop] = 0.0;
+    engine.walls().pos[kTop] = H_k;
+    // Let the layer settle (lighter criterion between layers, the full one at the end).
+    const double ratio_goal = k == L ? c.unbalanced_force_ratio : 10.0 * c.unbalanced_force_ratio;
+    for (std::int64_t s = 0; s < c.max_steps; s += 100) {
+      engine.run(100);
+      steps += 100;
+      if (engine.unbalanced_force_ratio() < ratio_goal) break;
+    }
+    total_steps += steps;
+    state = capture(engine);
+    solid_before = solid;
+    std::ostringstream msg;
+    msg << "layer " << k << "/" << L << ": " << radii.size() << " discs, void ratio of layers 1-" << k << " "
+        << void_ratio(engine.walls(), solid) << " (target " << e_k << "), " << steps << " steps";
+    say(msg.str());
+  }
+  report.void_ratio_ucm = void_ratio(state.walls, solid_before);
+
+  // 1D compression: top wall servo-controlled at `pressure`, bottom and lateral walls fixed.
+  Engine engine = restore_engine(state, law, settings);
+  const StressServo servo{c.servo_alpha, c.servo_max_speed};
+  std::int64_t steps = 0;
+  bool settled = false;
+  while (steps < c.max_steps && !settled) {
+    for (int s = 0; s < 100; ++s) {
+      engine.walls().vel[kTop] =
+          servo.velocity(engine.walls(), kTop, c.pressure, c.thickness, engine.wall_stiffness(), engine.time_step());
+      engine.step();
+    }
+    steps += 100;
+    const double error = std::fabs(engine.walls().stress(kTop, c.thickness) / c.pressure - 1.0);
+    settled = error < c.stress_tolerance && engine.unbalanced_force_ratio() < c.unbalanced_force_ratio;
+  }
+  if (!settled) throw std::runtime_error("1D compression did not reach equilibrium within equilibrium.max_steps");
+  engine.walls().vel = {0.0, 0.0, 0.0, 0.0};
+  total_steps += steps;
+  report.height = engine.walls().height();
+  report.void_ratio = void_ratio(engine.walls(), solid_before);
+  report.sigma_y = engine.walls().stress(kTop, c.thickness);
+  report.unbalanced_force_ratio = engine.unbalanced_force_ratio();
+  report.coordination = engine.coordination_number();
+  report.steps = total_steps;
+  std::ostringstream msg;
+  msg << "1D compression at " << c.pressure / 1e3 << " kPa: sigma_y " << report.sigma_y / 1e3 << " kPa, void ratio "
+      << report.void_ratio << " (after under-compaction " << report.void_ratio_ucm << ", target " << c.void_ratio
+      << "), height " << report.height * 1e3 << " mm, coordination " << report.coordination << ", " << steps
+      << " steps";
+  say(msg.str());
+  report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return {c, capture(engine), report};
+}
+
+}  // namespace bondlab::dem

@@ -1,0 +1,238 @@
+#include "bondlab/dem/results.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "bondlab/common/atomic_file.hpp"
+#include "h5.hpp"
+#include "results_h5.hpp"
+
+namespace bondlab::dem {
+
+namespace cl = bondlab::contactlaw;
+
+namespace {
+// One accessor per column keeps the CSV, the HDF5 datasets and the checkpoint in step.
+struct Column {
+  const char* name;
+  double (*get)(const SeriesRow&);
+  void (*set)(SeriesRow&, double);
+};
+#define COLUMN(NAME, FIELD, TYPE)                                                        \
+  Column {                                                                               \
+    NAME, [](const SeriesRow& r) { return static_cast<double>(r.FIELD); },               \
+        [](SeriesRow& r, double v) { r.FIELD = static_cast<TYPE>(v); }                   \
+  }
+const std::vector<Column>& columns() {
+  static const std::vector<Column> table{
+      COLUMN("step", step, std::int64_t),
+      COLUMN("time_s", time, double),
+      COLUMN("axial_strain", axial_strain, double),
+      COLUMN("volumetric_strain", volumetric_strain, double),
+      COLUMN("sigma1_Pa", sigma1, double),
+      COLUMN("sigma3_Pa", sigma3, double),
+      COLUMN("p_Pa", p, double),
+      COLUMN("q_Pa", q, double),
+      COLUMN("void_ratio", void_ratio, double),
+      COLUMN("coordination_number", coordination, double),
+      COLUMN("bonds_intact", bonds_intact, std::int64_t),
+      COLUMN("bonds_broken_tension", bonds_broken_tension, std::int64_t),
+      COLUMN("bonds_broken_shear", bonds_broken_shear, std::int64_t),
+      COLUMN("kinetic_energy_J", kinetic_energy, double),
+      COLUMN("unbalanced_force_ratio", unbalanced_force_ratio, double),
+      COLUMN("inertial_number", inertial_number, double),
+      COLUMN("sigma3_error", sigma3_error, double),
+  };
+  return table;
+}
+#undef COLUMN
+
+std::string number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.10g", v);
+  return text;
+}
+}  // namespace
+
+const std::vector<std::string>& series_columns() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const auto& c : columns()) out.emplace_back(c.name);
+    return out;
+  }();
+  return names;
+}
+
+std::string series_csv(const std::vector<SeriesRow>& series) {
+  std::ostringstream out;
+  for (std::size_t c = 0; c < columns().size(); ++c) out << (c ? "," : "") << columns()[c].name;
+  out << "\n";
+  for (const auto& row : series) {
+    for (std::size_t c = 0; c < columns().size(); ++c) out << (c ? "," : "") << number(columns()[c].get(row));
+    out << "\n";
+  }
+  return out.str();
+}
+
+void write_series(H5::Group& g, const std::vector<SeriesRow>& series) {
+  for (const auto& c : columns()) {
+    std::vector<double> v;
+    v.reserve(series.size());
+    for (const auto& row : series) v.push_back(c.get(row));
+    h5::write(g, c.name, v);
+  }
+}
+
+std::vector<SeriesRow> read_series(const H5::Group& g) {
+  std::vector<SeriesRow> out;
+  for (const auto& c : columns()) {
+    const auto v = h5::read<double>(g, c.name);
+    if (out.empty()) out.resize(v.size());
+    if (v.size() != out.size()) throw H5::Exception("read", "series columns differ in length");
+    for (std::size_t k = 0; k < v.size(); ++k) c.set(out[k], v[k]);
+  }
+  return out;
+}
+
+void write_snapshot(H5::Group& g, const Snapshot& s, bool with_xdmf_arrays) {
+  const auto& p = s.particles;
+  h5::attr(g, "step", s.step);
+  h5::attr(g, "time", s.time);
+  h5::attr(g, "axial_strain", s.axial_strain);
+  h5::write(g, "x", p.x);
+  h5::write(g, "y", p.y);
+  h5::write(g, "r", p.r);
+  h5::write(g, "vx", p.vx);
+  h5::write(g, "vy", p.vy);
+  h5::write(g, "theta", p.theta);
+  h5::write(g, "omega", p.omega);
+  if (with_xdmf_arrays) {  // interleaved vectors, as XDMF wants them
+    std::vector<double> xyz, v3;
+    xyz.reserve(3 * p.size());
+    v3.reserve(3 * p.size());
+    for (std::size_t a = 0; a < p.size(); ++a) {
+      xyz.insert(xyz.end(), {p.x[a], p.y[a], 0.0});
+      v3.insert(v3.end(), {p.vx[a], p.vy[a], 0.0});
+    }
+    h5::write(g, "xyz", xyz, 3);
+    h5::write(g, "velocity", v3, 3);
+  }
+  std::vector<std::int32_t> ci, cj;
+  std::vector<double> fn, fs, u_n, spring, gap0;
+  std::vector<std::uint8_t> status;
+  for (const auto& c : s.contacts) {
+    ci.push_back(c.i);
+    cj.push_back(c.j);
+    fn.push_back(c.f_n);
+    fs.push_back(c.f_s);
+    u_n.push_back(c.state.u_n);
+    spring.push_back(c.state.f_s);
+    gap0.push_back(c.gap0);
+    status.push_back(static_cast<std::uint8_t>(c.state.status));
+  }
+  h5::write(g, "contact_i", ci);
+  h5::write(g, "contact_j", cj);
+  h5::write(g, "contact_f_n", fn);
+  h5::write(g, "contact_f_s", fs);
+  h5::write(g, "contact_u_n", u_n);
+  h5::write(g, "contact_spring_f_s", spring);
+  h5::write(g, "contact_gap0", gap0);
+  h5::write(g, "contact_status", status);
+}
+
+Snapshot read_snapshot(const H5::Group& g) {
+  Snapshot s;
+  s.step = h5::read_int(g, "step");
+  s.time = h5::read_double(g, "time");
+  s.axial_strain = h5::read_double(g, "axial_strain");
+  auto& p = s.particles;
+  p.x = h5::read<double>(g, "x");
+  p.y = h5::read<double>(g, "y");
+  p.r = h5::read<double>(g, "r");
+  p.vx = h5::read<double>(g, "vx");
+  p.vy = h5::read<double>(g, "vy");
+  p.theta = h5::read<double>(g, "theta");
+  p.omega = h5::read<double>(g, "omega");
+  const auto ci = h5::read<std::int32_t>(g, "contact_i");
+  const auto cj = h5::read<std::int32_t>(g, "contact_j");
+  const auto fn = h5::read<double>(g, "contact_f_n");
+  const auto fs = h5::read<double>(g, "contact_f_s");
+  const auto u_n = h5::read<double>(g, "contact_u_n");
+  const auto spring = h5::read<double>(g, "contact_spring_f_s");
+  const auto gap0 = h5::read<double>(g, "contact_gap0");
+  const auto status = h5::read<std::uint8_t>(g, "contact_status");
+  for (std::size_t k = 0; k < ci.size(); ++k) {
+    s.contacts.push_back({ci[k], cj[k], {u_n[k], spring[k], static_cast<cl::BondStatus>(status[k])}, gap0[k],
+                          fn[k], fs[k]});
+  }
+  return s;
+}
+
+void write_results(const std::filesystem::path& dir, const BiaxialResult& result, const Config& config,
+                   const std::string& sample_name) {
+  std::filesystem::create_directories(dir);
+  const auto& info = result.info;
+  {
+    AtomicOutputFile out(dir / "results.h5");
+    {
+      H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC);
+      auto root = file.openGroup("/");
+      h5::attr(root, "format", std::string("bondlab-biaxial/1"));
+      h5::attr(root, "sample", sample_name);
+      h5::attr(root, "config", to_toml(config));
+      h5::attr(root, "law_origin", info.law_origin);
+      h5::attr(root, "law", cl::format_law(info.law));
+      h5::attr(root, "sigma3_target_Pa", info.sigma3);
+      h5::attr(root, "strain_rate_per_s", info.strain_rate);
+      h5::attr(root, "inertial_number", info.inertial_number);
+      h5::attr(root, "time_step_s", info.time_step);
+      h5::attr(root, "critical_time_step_s", info.critical_time_step);
+      h5::attr(root, "bonds_formed", info.bonds_formed);
+      h5::attr(root, "bond_gap_tolerance_m", info.bond_gap);
+      h5::attr(root, "consolidation_steps", info.consolidation_steps);
+      h5::attr(root, "H0_m", info.H0);
+      h5::attr(root, "W0_m", info.W0);
+      auto series = file.createGroup("series");
+      write_series(series, result.series);
+      auto snaps = file.createGroup("snapshots");
+      for (std::size_t k = 0; k < result.snapshots.size(); ++k) {
+        char name[32];
+        std::snprintf(name, sizeof name, "%04zu", k);
+        auto g = snaps.createGroup(name);
+        write_snapshot(g, result.snapshots[k], true);
+      }
+    }
+    out.commit();
+  }
+  write_file_atomically(dir / "results.xdmf", [&](std::ostream& x) {
+    x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+      << "  <Grid Name=\"discs\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (std::size_t k = 0; k < result.snapshots.size(); ++k) {
+      const auto& s = result.snapshots[k];
+      const std::size_t n = s.particles.size();
+      char group[64];
+      std::snprintf(group, sizeof group, "results.h5:/snapshots/%04zu/", k);
+      const auto item = [&](const char* dataset, bool vector) {
+        std::ostringstream d;
+        d << "<DataItem Dimensions=\"" << n << (vector ? " 3" : "")
+          << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << group << dataset << "</DataItem>";
+        return d.str();
+      };
+      x << "   <Grid Name=\"snapshot " << k << "\" GridType=\"Uniform\">\n"
+        << "    <Time Value=\"" << s.axial_strain << "\"/>\n"
+        << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
+        << "    <Geometry GeometryType=\"XYZ\">" << item("xyz", true) << "</Geometry>\n";
+      for (const char* scalar : {"r", "theta", "omega"}) {
+        x << "    <Attribute Name=\"" << scalar << "\" AttributeType=\"Scalar\" Center=\"Node\">" << item(scalar, false)
+          << "</Attribute>\n";
+      }
+      x << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">" << item("velocity", true)
+        << "</Attribute>\n   </Grid>\n";
+    }
+    x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  });
+  write_file_atomically(dir / "series.csv", [&](std::ostream& out) { out << series_csv(result.series); });
+}
+
+}  // namespace bondlab::dem

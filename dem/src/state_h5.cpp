@@ -1,0 +1,117 @@
+#include "state_h5.hpp"
+
+#include "h5.hpp"
+
+namespace bondlab::dem {
+
+namespace cl = bondlab::contactlaw;
+
+void write_state(H5::Group& g, const EngineState& s) {
+  const auto& p = s.particles;
+  h5::write(g, "x", p.x);
+  h5::write(g, "y", p.y);
+  h5::write(g, "vx", p.vx);
+  h5::write(g, "vy", p.vy);
+  h5::write(g, "theta", p.theta);
+  h5::write(g, "omega", p.omega);
+  h5::write(g, "r", p.r);
+  h5::write(g, "inv_mass", p.inv_mass);
+  h5::write(g, "inv_inertia", p.inv_inertia);
+  const std::vector<double> wall_pos(s.walls.pos.begin(), s.walls.pos.end());
+  const std::vector<double> wall_vel(s.walls.vel.begin(), s.walls.vel.end());
+  const std::vector<double> wall_force(s.walls.force.begin(), s.walls.force.end());
+  const std::vector<std::int32_t> wall_contacts(s.walls.contacts.begin(), s.walls.contacts.end());
+  h5::write(g, "wall_position", wall_pos);
+  h5::write(g, "wall_velocity", wall_vel);
+  h5::write(g, "wall_force", wall_force);
+  h5::write(g, "wall_contacts", wall_contacts);
+  std::vector<std::int32_t> ci, cj;
+  std::vector<double> u_n, f_s, gap0, fn, fs_out;
+  std::vector<std::uint8_t> status;
+  for (const auto& c : s.contacts) {
+    ci.push_back(c.i);
+    cj.push_back(c.j);
+    u_n.push_back(c.state.u_n);
+    f_s.push_back(c.state.f_s);
+    status.push_back(static_cast<std::uint8_t>(c.state.status));
+    gap0.push_back(c.gap0);
+    fn.push_back(c.f_n);
+    fs_out.push_back(c.f_s);
+  }
+  h5::write(g, "contact_i", ci);
+  h5::write(g, "contact_j", cj);
+  h5::write(g, "contact_u_n", u_n);
+  h5::write(g, "contact_spring_f_s", f_s);
+  h5::write(g, "contact_status", status);
+  h5::write(g, "contact_gap0", gap0);
+  h5::write(g, "contact_f_n", fn);
+  h5::write(g, "contact_f_s", fs_out);
+  h5::attr(g, "walls_active", static_cast<std::int64_t>(s.walls.active));
+  h5::attr(g, "bonds_formed", s.counts.formed);
+  h5::attr(g, "bonds_broken_tension", s.counts.broken_tension);
+  h5::attr(g, "bonds_broken_shear", s.counts.broken_shear);
+  h5::attr(g, "bonds_crushed", s.counts.crushed);
+  h5::attr(g, "time", s.time);
+  h5::attr(g, "steps", s.steps);
+}
+
+EngineState read_state(const H5::Group& g) {
+  EngineState s;
+  auto& p = s.particles;
+  p.x = h5::read<double>(g, "x");
+  p.y = h5::read<double>(g, "y");
+  p.vx = h5::read<double>(g, "vx");
+  p.vy = h5::read<double>(g, "vy");
+  p.theta = h5::read<double>(g, "theta");
+  p.omega = h5::read<double>(g, "omega");
+  p.r = h5::read<double>(g, "r");
+  p.inv_mass = h5::read<double>(g, "inv_mass");
+  p.inv_inertia = h5::read<double>(g, "inv_inertia");
+  const std::size_t n = p.x.size();
+  for (const auto* v : {&p.y, &p.vx, &p.vy, &p.theta, &p.omega, &p.r, &p.inv_mass, &p.inv_inertia}) {
+    if (v->size() != n) throw H5::Exception("read", "particle arrays differ in length");
+  }
+  const auto pos = h5::read<double>(g, "wall_position");
+  const auto vel = h5::read<double>(g, "wall_velocity");
+  const auto force = h5::read<double>(g, "wall_force");
+  const auto contacts = h5::read<std::int32_t>(g, "wall_contacts");
+  if (pos.size() != 4 || vel.size() != 4 || force.size() != 4 || contacts.size() != 4) {
+    throw H5::Exception("read", "wall arrays must have 4 entries");
+  }
+  for (int w = 0; w < 4; ++w) {
+    s.walls.pos[w] = pos[w];
+    s.walls.vel[w] = vel[w];
+    s.walls.force[w] = force[w];
+    s.walls.contacts[w] = contacts[w];
+  }
+  s.walls.active = h5::read_int(g, "walls_active") != 0;
+  const auto ci = h5::read<std::int32_t>(g, "contact_i");
+  const auto cj = h5::read<std::int32_t>(g, "contact_j");
+  const auto u_n = h5::read<double>(g, "contact_u_n");
+  const auto f_s = h5::read<double>(g, "contact_spring_f_s");
+  const auto status = h5::read<std::uint8_t>(g, "contact_status");
+  const auto gap0 = h5::read<double>(g, "contact_gap0");
+  const auto fn = h5::read<double>(g, "contact_f_n");
+  const auto fs = h5::read<double>(g, "contact_f_s");
+  const std::size_t m = ci.size();
+  if (cj.size() != m || u_n.size() != m || f_s.size() != m || status.size() != m || gap0.size() != m ||
+      fn.size() != m || fs.size() != m) {
+    throw H5::Exception("read", "contact arrays differ in length");
+  }
+  for (std::size_t k = 0; k < m; ++k) {
+    if (ci[k] < 0 || cj[k] <= ci[k] || static_cast<std::size_t>(cj[k]) >= n || status[k] > 4) {
+      throw H5::Exception("read", "contact " + std::to_string(k) + " is not a valid pair");
+    }
+    s.contacts.push_back({ci[k], cj[k], {u_n[k], f_s[k], static_cast<cl::BondStatus>(status[k])}, gap0[k], fn[k],
+                          fs[k]});
+  }
+  s.counts.formed = h5::read_int(g, "bonds_formed");
+  s.counts.broken_tension = h5::read_int(g, "bonds_broken_tension");
+  s.counts.broken_shear = h5::read_int(g, "bonds_broken_shear");
+  s.counts.crushed = h5::read_int(g, "bonds_crushed");
+  s.time = h5::read_double(g, "time");
+  s.steps = h5::read_int(g, "steps");
+  return s;
+}
+
+}  // namespace bondlab::dem
