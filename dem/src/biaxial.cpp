@@ -196,12 +196,13 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
     if (have_checkpoint) return restore_engine(read_checkpoint(run.checkpoint, sig, ps), law, settings);
     Engine fresh = restore_engine(sample.state, law, settings);
     fresh.walls().vel = {0.0, 0.0, 0.0, 0.0};
+    fresh.walls().servo_integral = {0.0, 0.0, 0.0, 0.0};
     info.bonds_formed = fresh.bond_contacts(info.bond_gap);
     return fresh;
   }();
   info.time_step = engine.time_step();
   info.critical_time_step = engine.critical_time_step();
-  const StressServo servo{c.servo_alpha, c.servo_max_speed};
+  const StressServo servo{c.servo_alpha, c.servo_max_speed, c.servo_integral};
   const double dt = engine.time_step();
   const double k_wall = engine.wall_stiffness();
   const std::int64_t start_steps = engine.steps_done();

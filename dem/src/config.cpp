@@ -73,6 +73,7 @@ const std::vector<Key>& keys() {
       REAL("biaxial.max_inertial_number", max_inertial_number, Dimension::dimensionless),
       REAL("biaxial.strain_rate", strain_rate, Dimension::strain_rate),
       REAL("biaxial.servo_alpha", servo_alpha, Dimension::dimensionless),
+      REAL("biaxial.servo_integral", servo_integral, Dimension::dimensionless),
       REAL("biaxial.servo_max_speed", servo_max_speed, Dimension::dimensionless),
       REAL("biaxial.record_every", record_every, Dimension::dimensionless),
       REAL("biaxial.snapshot_every", snapshot_every, Dimension::dimensionless),
@@ -186,6 +187,7 @@ Config default_config() {
   c.max_inertial_number = 1e-3;
   c.strain_rate = 0.0;
   c.servo_alpha = 0.5;
+  c.servo_integral = 1e-3;
   c.servo_max_speed = 0.1;
   c.record_every = 5e-4;
   c.snapshot_every = 0.01;

@@ -159,7 +159,7 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
 
   // 1D compression: top wall servo-controlled at `pressure`, bottom and lateral walls fixed.
   Engine engine = restore_engine(state, law, settings);
-  const StressServo servo{c.servo_alpha, c.servo_max_speed};
+  const StressServo servo{c.servo_alpha, c.servo_max_speed, c.servo_integral};
   std::int64_t steps = 0;
   bool settled = false;
   while (steps < c.max_steps && !settled) {
@@ -174,6 +174,7 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
   }
   if (!settled) throw std::runtime_error("1D compression did not reach equilibrium within equilibrium.max_steps");
   engine.walls().vel = {0.0, 0.0, 0.0, 0.0};
+  engine.walls().servo_integral = {0.0, 0.0, 0.0, 0.0};
   total_steps += steps;
   report.height = engine.walls().height();
   report.void_ratio = void_ratio(engine.walls(), solid_before);

@@ -21,6 +21,8 @@ void write_state(H5::Group& g, const EngineState& s) {
   const std::vector<double> wall_vel(s.walls.vel.begin(), s.walls.vel.end());
   const std::vector<double> wall_force(s.walls.force.begin(), s.walls.force.end());
   const std::vector<std::int32_t> wall_contacts(s.walls.contacts.begin(), s.walls.contacts.end());
+  const std::vector<double> wall_integral(s.walls.servo_integral.begin(), s.walls.servo_integral.end());
+  h5::write(g, "wall_servo_integral", wall_integral);
   h5::write(g, "wall_position", wall_pos);
   h5::write(g, "wall_velocity", wall_vel);
   h5::write(g, "wall_force", wall_force);
@@ -75,7 +77,8 @@ EngineState read_state(const H5::Group& g) {
   const auto vel = h5::read<double>(g, "wall_velocity");
   const auto force = h5::read<double>(g, "wall_force");
   const auto contacts = h5::read<std::int32_t>(g, "wall_contacts");
-  if (pos.size() != 4 || vel.size() != 4 || force.size() != 4 || contacts.size() != 4) {
+  const auto integral = h5::read<double>(g, "wall_servo_integral");
+  if (pos.size() != 4 || vel.size() != 4 || force.size() != 4 || contacts.size() != 4 || integral.size() != 4) {
     throw H5::Exception("read", "wall arrays must have 4 entries");
   }
   for (int w = 0; w < 4; ++w) {
@@ -83,6 +86,7 @@ EngineState read_state(const H5::Group& g) {
     s.walls.vel[w] = vel[w];
     s.walls.force[w] = force[w];
     s.walls.contacts[w] = contacts[w];
+    s.walls.servo_integral[w] = integral[w];
   }
   s.walls.active = h5::read_int(g, "walls_active") != 0;
   const auto ci = h5::read<std::int32_t>(g, "contact_i");

@@ -49,6 +49,7 @@ struct Config {
   double max_inertial_number = 0;  // refused above
   double strain_rate = 0;          // [1/s]; 0: from inertial_number
   double servo_alpha = 0;
+  double servo_integral = 0;  // κ (0: proportional servo as PFC/YADE)
   double servo_max_speed = 0;  // [m/s]
   double record_every = 0;     // axial strain between time-series records
   double snapshot_every = 0;   // axial strain between snapshots

@@ -19,6 +19,8 @@ struct Walls {
   // and the number of discs touching it.
   std::array<double, 4> force{0.0, 0.0, 0.0, 0.0};
   std::array<int, 4> contacts{0, 0, 0, 0};
+  // Integral part of each wall's servo velocity [m/s] (StressServo), part of the saved state.
+  std::array<double, 4> servo_integral{0.0, 0.0, 0.0, 0.0};
 
   [[nodiscard]] double width() const noexcept { return pos[kRight] - pos[kLeft]; }
   [[nodiscard]] double height() const noexcept { return pos[kTop] - pos[kBottom]; }
@@ -43,18 +45,27 @@ struct Walls {
 // with G = α·A / (k_wall_sum·Δt) where A is the wall area (length·thickness) and k_wall_sum the
 // summed normal stiffness of the disc-wall contacts, so that a wall closes a fraction α of its
 // stress error in one step at most; the speed is capped at v_max.
+// A purely proportional servo lags behind a wall that must keep moving (the lateral walls while
+// the sample dilates): its stress error is v/G. An integral term, adding κ·G·(σ − σ_target) per
+// step to a stored velocity (capped at v_max), removes that lag; κ = 0 gives the PFC/YADE servo.
+// κ is kept far below 1 so that the integral acts over thousands of steps, much longer than the
+// time a stress wave needs to cross the sample.
 struct StressServo {
-  double alpha = 0.5;   // fraction of the stress error corrected per step [-]
-  double v_max = 0.05;  // speed cap [m/s]
+  double alpha = 0.5;      // fraction of the stress error corrected per step [-]
+  double v_max = 0.05;     // speed cap [m/s]
+  double integral = 0.0;   // κ, integral gain per step [-]
 
-  [[nodiscard]] double velocity(const Walls& walls, int wall, double target, double thickness,
-                                double k_wall, double dt) const noexcept {
+  [[nodiscard]] double velocity(Walls& walls, int wall, double target, double thickness, double k_wall,
+                                double dt) const noexcept {
     const double length = wall <= kRight ? walls.height() : walls.width();
     const double area = length * thickness;
     // A wall touching nothing approaches as if one contact carried its load, at capped speed.
     const double k_sum = k_wall * std::max(walls.contacts[wall], 1);
     const double gain = alpha * area / (k_sum * dt);
-    const double v = std::clamp(gain * (walls.stress(wall, thickness) - target), -v_max, v_max);
+    const double error = walls.stress(wall, thickness) - target;
+    double& stored = walls.servo_integral[wall];
+    stored = std::clamp(stored + integral * gain * error, -v_max, v_max);
+    const double v = std::clamp(gain * error + stored, -v_max, v_max);
     return outward(wall) * v;
   }
 };

@@ -1,0 +1,112 @@
+// End to end: bondlab prepare / biaxial, kill + --resume, bad input.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kWork = fs::path(BONDLAB_BINARY_DIR) / "tests" / "dem" / "cli_work";
+
+struct Outcome {
+  int status = 0;   // exit code, or 128 + signal
+  std::string out;  // stdout + stderr
+};
+
+Outcome run(const std::string& arguments) {
+  const fs::path log = kWork / ("log." + std::to_string(::getpid()));
+  const std::string command = std::string("OMP_NUM_THREADS=1 ") + BONDLAB_EXECUTABLE + " " + arguments + " >" +
+                              log.string() + " 2>&1";
+  const int raw = std::system(command.c_str());
+  Outcome o;
+  if (WIFEXITED(raw)) o.status = WEXITSTATUS(raw);
+  else if (WIFSIGNALED(raw)) o.status = 128 + WTERMSIG(raw);
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  o.out = text.str();
+  return o;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+const std::string kSmall = std::string("--config ") + BONDLAB_SOURCE_DIR +
+                           "/data/dem/paper.toml --set sample.n_discs=200 --set sample.width=0.08 "
+                           "--set preparation.layers=2";
+
+class DemCli : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fs::remove_all(kWork);
+    fs::create_directories(kWork);
+  }
+};
+
+TEST_F(DemCli, ResumeAfterKillMatchesTheUninterruptedRun) {
+  const fs::path sample = kWork / "resume_sample.h5";
+  auto o = run("prepare " + kSmall + " --out " + sample.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  const std::string test = "biaxial --sample " + sample.string() +
+                           " --sigma3 100kPa --rtb 1kN --no-plots --no-progress --set biaxial.max_axial_strain=0.01 "
+                           "--set biaxial.checkpoint_every=1000 --set biaxial.snapshot_every=0.004";
+  o = run(test + " --out " + (kWork / "whole").string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  const std::string whole = read(kWork / "whole" / "series.csv");
+  ASSERT_GT(whole.size(), 100u);
+  // Kill between two checkpoints, during the shearing: halfway through the recorded steps.
+  std::istringstream rows(whole);
+  std::string line;
+  std::getline(rows, line);
+  std::vector<long long> steps;
+  while (std::getline(rows, line)) steps.push_back(std::stoll(line.substr(0, line.find(','))));
+  ASSERT_GT(steps.size(), 4u);
+  long long kill = (steps.front() + steps.back()) / 2;
+  if (kill % 1000 == 0) ++kill;
+  ASSERT_GT(kill - steps.front(), 1000) << "the kill must come after a checkpoint";
+  const fs::path dir = kWork / "killed";
+  o = run(test + " --out " + dir.string() + " --kill-at-step " + std::to_string(kill));
+  EXPECT_EQ(o.status, 128 + SIGKILL) << o.out;
+  EXPECT_TRUE(fs::exists(dir / "checkpoint.h5"));
+  EXPECT_FALSE(fs::exists(dir / "series.csv"));
+  o = run(test + " --out " + dir.string() + " --resume");
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_EQ(read(dir / "series.csv"), whole);
+  EXPECT_TRUE(fs::exists(dir / "results.h5"));
+  EXPECT_TRUE(fs::exists(dir / "results.xdmf"));
+  EXPECT_FALSE(fs::exists(dir / "checkpoint.h5"));
+  EXPECT_NE(read(dir / "summary.json").find("paper-dem"), std::string::npos);
+}
+
+TEST_F(DemCli, BadInputIsExitCodeTwoAndLeavesNothingBehind) {
+  const fs::path out = kWork / "never.h5";
+  auto o = run("prepare --set sample.colour=red --out " + out.string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.out.find("sample.colour"), std::string::npos) << o.out;
+  o = run("prepare --set dem.time_step=1e-3 --set sample.n_discs=20 --set sample.width=0.05 --out " + out.string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.out.find("critical time step"), std::string::npos) << o.out;
+  const fs::path bad = kWork / "bad.toml";
+  std::ofstream(bad) << "[sample]\nn_discs = \"many\"\n";
+  o = run("prepare --config " + bad.string() + " --out " + out.string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.out.find("bad.toml:2"), std::string::npos) << o.out;
+  EXPECT_FALSE(fs::exists(out));
+  const fs::path not_sample = kWork / "not_a_sample.h5";
+  std::ofstream(not_sample) << "hello\n";
+  o = run("biaxial --sample " + not_sample.string() + " --rtb 1kN --out " + (kWork / "nothing").string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.out.find("not a bondlab sample"), std::string::npos) << o.out;
+  EXPECT_FALSE(fs::exists(kWork / "nothing"));
+}
+
+}  // namespace

@@ -1,0 +1,283 @@
+// Engine physics on two-disc and cloud problems with analytic or conserved answers.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "bondlab/contactlaw/paper_values.hpp"
+#include "bondlab/dem/engine.hpp"
+
+namespace bondlab::dem {
+namespace {
+
+namespace cl = bondlab::contactlaw;
+
+constexpr double kRho = 2650.0;
+constexpr double kR = 4.0e-3;
+
+cl::BondLaw frictional(double mu = bondlab::paper::dem_mu) {
+  auto p = cl::paper_dem(0.0);
+  p.mu = mu;
+  return cl::BondLaw(p);
+}
+
+Walls no_walls() {
+  Walls w;
+  w.active = false;
+  return w;
+}
+
+struct Collision {
+  double contact_time = 0.0;
+  double restitution = 0.0;
+};
+
+// Two equal discs approaching head-on at ±v0; measures how long they overlap and the ratio of
+// the relative speeds after and before.
+Collision collide(const EngineSettings& settings) {
+  Particles p;
+  p.add(0.0, 0.0, kR, kRho, 1.0);
+  p.add(2.0 * kR + 1e-6, 0.0, kR, kRho, 1.0);
+  const double v0 = 0.1;
+  p.vx[0] = v0;
+  p.vx[1] = -v0;
+  Engine e(p, no_walls(), frictional(), settings);
+  bool touched = false;
+  std::int64_t touching_steps = 0;
+  for (int s = 0; s < 200000; ++s) {
+    e.step();
+    const auto& q = e.particles();
+    const bool touching = q.x[1] - q.x[0] < 2.0 * kR;
+    if (touching) {
+      touched = true;
+      ++touching_steps;
+    } else if (touched) {
+      break;
+    }
+  }
+  const auto& q = e.particles();
+  return {static_cast<double>(touching_steps) * e.time_step(), (q.vx[1] - q.vx[0]) / (2.0 * v0)};
+}
+
+double omega0() {
+  const double m = kRho * std::numbers::pi * kR * kR;
+  return std::sqrt(bondlab::paper::dem_k_n / (0.5 * m));
+}
+
+TEST(DemEngine, NormalCollisionWithViscousDampingMatchesTheDampedOscillator) {
+  EngineSettings s;
+  s.time_step = 2e-8;
+  s.contact_damping = 0.1;  // ζ
+  const auto c = collide(s);
+  const double zeta = 0.1;
+  const double t_expected = std::numbers::pi / (omega0() * std::sqrt(1.0 - zeta * zeta));
+  const double e_expected = std::exp(-zeta * std::numbers::pi / std::sqrt(1.0 - zeta * zeta));
+  EXPECT_NEAR(c.contact_time, t_expected, 2e-3 * t_expected);
+  EXPECT_NEAR(c.restitution, e_expected, 2e-3);
+}
+
+TEST(DemEngine, NormalCollisionWithLocalDampingMatchesItsPiecewiseStiffness) {
+  EngineSettings s;
+  s.time_step = 2e-8;
+  s.local_damping = 0.3;  // loading at k(1+α), unloading at k(1−α)
+  const auto c = collide(s);
+  const double a = 0.3;
+  const double t_expected = 0.5 * std::numbers::pi / omega0() * (1.0 / std::sqrt(1.0 + a) + 1.0 / std::sqrt(1.0 - a));
+  EXPECT_NEAR(c.contact_time, t_expected, 2e-3 * t_expected);
+  EXPECT_NEAR(c.restitution, std::sqrt((1.0 - a) / (1.0 + a)), 2e-3);
+}
+
+TEST(DemEngine, UndampedCollisionIsElastic) {
+  EngineSettings s;
+  s.time_step = 2e-8;
+  const auto c = collide(s);
+  EXPECT_NEAR(c.contact_time, std::numbers::pi / omega0(), 2e-3 * std::numbers::pi / omega0());
+  EXPECT_NEAR(c.restitution, 1.0, 1e-3);
+}
+
+TEST(DemEngine, ObliqueContactSlidesAtMu) {
+  Particles p;
+  p.add(0.0, 0.0, kR, kRho, 1.0);
+  p.add(2.0 * kR + 1e-7, 0.0, kR, kRho, 1.0);
+  p.vx[1] = -0.1;  // normal approach
+  p.vy[1] = 1.0;   // fast tangential motion: the contact slides throughout
+  EngineSettings s;
+  s.time_step = 2e-8;
+  Engine e(p, no_walls(), frictional(0.5), s);
+  int loaded = 0, at_limit = 0;
+  for (int step = 0; step < 20000; ++step) {
+    e.step();
+    for (const auto& c : e.contact_records()) {
+      if (c.f_n <= 0.0) continue;
+      ++loaded;
+      EXPECT_LE(std::fabs(c.f_s), 0.5 * c.f_n * (1.0 + 1e-12));
+      at_limit += std::fabs(std::fabs(c.f_s) - 0.5 * c.f_n) <= 1e-9 * c.f_n;
+    }
+  }
+  ASSERT_GT(loaded, 100);
+  EXPECT_EQ(at_limit, loaded);
+  EXPECT_LT(e.particles().vy[1], 1.0);       // friction slowed the tangential motion
+  EXPECT_GT(std::fabs(e.particles().omega[1]), 0.0);  // and spun the discs
+}
+
+// Disc 0 held in place, disc 1 driven at a prescribed velocity; returns the records over time.
+struct Driven {
+  std::vector<double> f_n, f_s;
+  std::vector<cl::BondStatus> status;
+};
+Driven drive_bonded_pair(double R_tb, double overlap, double vx, double vy, int steps) {
+  Particles p;
+  p.add(0.0, 0.0, kR, kRho, 1.0);
+  p.add(2.0 * kR - overlap, 0.0, kR, kRho, 1.0);
+  p.fix(0);
+  p.fix(1);
+  p.vx[1] = vx;
+  p.vy[1] = vy;
+  EngineSettings s;
+  s.time_step = 1e-7;
+  Engine e(p, no_walls(), cl::BondLaw(cl::paper_dem(R_tb)), s);
+  EXPECT_EQ(e.bond_contacts(1e-9), 1);
+  Driven d;
+  for (int step = 0; step < steps; ++step) {
+    e.step();
+    const auto records = e.contact_records();
+    EXPECT_EQ(records.size(), 1u);
+    if (records.empty()) break;
+    d.f_n.push_back(records[0].f_n);
+    d.f_s.push_back(records[0].f_s);
+    d.status.push_back(records[0].state.status);
+  }
+  return d;
+}
+
+TEST(DemEngine, BondedPairBreaksInTensionAtExactlyRtb) {
+  const double R_tb = 1000.0, v = 1e-2;  // 1e-9 m per step: 0.15 N per step
+  const auto d = drive_bonded_pair(R_tb, 0.0, v, 0.0, 10000);
+  double max_tension = 0.0;
+  std::size_t broke = d.status.size();
+  for (std::size_t k = 0; k < d.status.size(); ++k) {
+    if (d.status[k] == cl::BondStatus::intact) max_tension = std::max(max_tension, -d.f_n[k]);
+    else if (broke == d.status.size()) broke = k;
+  }
+  ASSERT_LT(broke, d.status.size());
+  EXPECT_EQ(d.status[broke], cl::BondStatus::broken_tension);
+  EXPECT_LE(max_tension, R_tb);
+  EXPECT_GE(max_tension, R_tb - bondlab::paper::dem_k_n * v * 1e-7 * 1.001);
+  EXPECT_EQ(d.f_n[broke], 0.0);
+  EXPECT_EQ(d.status.back(), cl::BondStatus::broken_tension);  // stays broken
+}
+
+TEST(DemEngine, BondedPairBreaksInShearAtPeakStrengthForItsNormalForce) {
+  const double R_tb = 1000.0;
+  const double overlap = 2000.0 / bondlab::paper::dem_k_n;  // F_n = 2 kN
+  const cl::BondLaw law(cl::paper_dem(R_tb));
+  const auto d = drive_bonded_pair(R_tb, overlap, 0.0, 1e-2, 40000);
+  double max_shear = 0.0, f_n_at_max = 0.0;
+  std::size_t broke = d.status.size();
+  for (std::size_t k = 0; k < d.status.size(); ++k) {
+    if (d.status[k] == cl::BondStatus::intact) {
+      if (std::fabs(d.f_s[k]) > max_shear) {
+        max_shear = std::fabs(d.f_s[k]);
+        f_n_at_max = d.f_n[k];
+      }
+    } else if (broke == d.status.size()) {
+      broke = k;
+    }
+  }
+  ASSERT_LT(broke, d.status.size());
+  EXPECT_EQ(d.status[broke], cl::BondStatus::broken_shear);
+  EXPECT_NEAR(f_n_at_max, 2000.0, 10.0);  // the pair's distance grows by u_s²/(2d)
+  const double R_sb = law.peak_strength(f_n_at_max);  // Eq. 2: 1.66 R_tb (1 + F_n/R_tb)^0.216
+  EXPECT_NEAR(R_sb, 1.66 * R_tb * std::pow(3.0, 0.216), 2.0);
+  EXPECT_LE(max_shear, R_sb);
+  EXPECT_GE(max_shear, R_sb - 0.2);  // one step adds k_s·v·Δt = 0.1 N
+  EXPECT_NEAR(std::fabs(d.f_s[broke]), 0.5 * d.f_n[broke], 1e-9);  // residual: μ F_n
+}
+
+// A cloud of discs on a jittered lattice with random velocities, many collisions.
+Particles cloud(int n_side, std::uint64_t seed) {
+  Particles p;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int a = 0; a < n_side; ++a) {
+    for (int b = 0; b < n_side; ++b) {
+      const double r = 3.0e-3 + 1.5e-3 * (0.5 + 0.5 * u(rng));
+      p.add(a * 9.2e-3 + 1e-4 * u(rng), b * 9.2e-3 + 1e-4 * u(rng), r, kRho, 1.0);
+      p.vx.back() = u(rng);
+      p.vy.back() = u(rng);
+      p.omega.back() = 100.0 * u(rng);
+    }
+  }
+  return p;
+}
+
+TEST(DemEngine, MomentumIsConservedWithoutWallsAndDamping) {
+  Engine e(cloud(14, 7), no_walls(), frictional(0.5), EngineSettings{});
+  const auto momentum = [&] {
+    double px = 0.0, py = 0.0, scale = 0.0;
+    const auto& p = e.particles();
+    for (std::size_t a = 0; a < p.size(); ++a) {
+      px += p.vx[a] * p.mass(a);
+      py += p.vy[a] * p.mass(a);
+      scale += std::hypot(p.vx[a], p.vy[a]) * p.mass(a);
+    }
+    return std::array<double, 3>{px, py, scale};
+  };
+  const auto before = momentum();
+  e.run(5000);
+  const auto after = momentum();
+  ASSERT_GT(e.list_builds(), 1);  // discs moved and met new neighbours
+  EXPECT_NEAR(after[0], before[0], 1e-12 * before[2]);
+  EXPECT_NEAR(after[1], before[1], 1e-12 * before[2]);
+  EXPECT_LT(after[2], before[2]);  // friction took energy: collisions did happen
+}
+
+TEST(DemEngine, EnergyDriftIsSmallWithoutDamping) {
+  // Frictionless, undamped: the only energy is kinetic plus the normal springs.
+  EngineSettings s;
+  s.time_step_safety = 0.05;
+  Engine e(cloud(14, 11), no_walls(), frictional(0.0), s);
+  const double e0 = e.kinetic_energy() + e.elastic_energy();
+  double worst = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    e.run(500);
+    worst = std::max(worst, std::fabs(e.kinetic_energy() + e.elastic_energy() - e0) / e0);
+  }
+  EXPECT_LT(worst, 2e-3);
+}
+
+TEST(DemEngine, TimeStepAboveCriticalIsRefused) {
+  EngineSettings s;
+  const Engine probe(cloud(3, 1), no_walls(), frictional(), s);
+  const double critical = probe.critical_time_step();
+  const double m_min = kRho * std::numbers::pi * 3.0e-3 * 3.0e-3;  // smallest radius in cloud() >= 3 mm
+  EXPECT_LE(critical, 2.0 / std::sqrt(6.0 * bondlab::paper::dem_k_s / m_min) * 1.5);
+  s.time_step = critical * 1.001;
+  EXPECT_THROW(Engine(cloud(3, 1), no_walls(), frictional(), s), std::invalid_argument);
+  s.time_step = critical;
+  EXPECT_NO_THROW(Engine(cloud(3, 1), no_walls(), frictional(), s));
+  EXPECT_DOUBLE_EQ(probe.time_step(), 0.2 * critical);
+}
+
+TEST(DemEngine, ResultsDoNotDependOnTheThreadCount) {
+  const auto run = [](int threads) {
+    omp_set_num_threads(threads);
+    EngineSettings s;
+    s.local_damping = 0.2;
+    Engine e(cloud(50, 3), no_walls(), cl::BondLaw(cl::paper_dem(1000.0)), s);  // 2,500 discs
+    e.run(50);
+    e.bond_contacts(1e-5);
+    e.run(300);
+    return e.particles().x;
+  };
+  const auto one = run(1);
+  const auto two = run(2);
+  omp_set_num_threads(1);
+  ASSERT_EQ(one.size(), 2500u);
+  EXPECT_EQ(one, two);
+}
+
+}  // namespace
+}  // namespace bondlab::dem
