@@ -54,6 +54,8 @@ const std::vector<Key>& keys() {
       REAL("preparation.compaction_rate", compaction_rate, Dimension::strain_rate),
       REAL("preparation.pressure", pressure, Dimension::pressure),
       REAL("preparation.bond_gap_tolerance", bond_gap_tolerance, Dimension::dimensionless),
+      REAL("preparation.friction", friction, Dimension::dimensionless),
+      REAL("preparation.void_ratio_tolerance", void_ratio_tolerance, Dimension::dimensionless),
       REAL("contact.k_n", k_n, Dimension::stiffness),
       REAL("contact.k_s", k_s, Dimension::stiffness),
       REAL("contact.mu", mu, Dimension::dimensionless),
@@ -168,6 +170,8 @@ Config default_config() {
   c.compaction_rate = 2.0;
   c.pressure = p::dem_preparation_pressure;
   c.bond_gap_tolerance = 1e-3;
+  c.friction = -1.0;
+  c.void_ratio_tolerance = 0.0025;
   c.k_n = p::dem_k_n;
   c.k_s = p::dem_k_s;
   c.mu = p::dem_mu;

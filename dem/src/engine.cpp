@@ -6,6 +6,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace bondlab::dem {
 
 namespace cl = bondlab::contactlaw;
@@ -65,6 +69,7 @@ Engine::Engine(Particles particles, Walls walls, const cl::BondLaw& law, EngineS
   fwy_.assign(n, 0.0);
   fx_.assign(n, 0.0);
   fy_.assign(n, 0.0);
+  tq_.assign(n, 0.0);
   build_list();
 }
 
@@ -241,12 +246,62 @@ void Engine::wall_forces() {
   }
 }
 
-void Engine::contact_forces() {
+// Force on j from contact k (i gets the opposite): fn along n (from i to j), −fs along
+// t = (−n_y, n_x). Returns false when the pair is open and has no bond (zero force).
+template <bool kDamped>
+inline bool pair_force(const cl::BondLaw& law, std::int64_t k, const std::int32_t* ci, const std::int32_t* cj,
+                       const double* x, const double* y, const double* vx, const double* vy, const double* w,
+                       const double* r, const double* im, cl::BondState* state, double* gap0, double dt,
+                       double damping_factor, double& fx, double& fy, double& fn, double& fs, std::int64_t& bt,
+                       std::int64_t& bs, std::int64_t& cr) {
+  const std::int32_t i = ci[k], j = cj[k];
+  const double dx = x[j] - x[i], dy = y[j] - y[i];
+  const double d2 = dx * dx + dy * dy;
+  const double rs = r[i] + r[j];
+  cl::BondState& s = state[k];
+  if (s.status != cl::BondStatus::intact && d2 >= rs * rs) {
+    // Open and without a bond: the law would return zero forces and reset the spring. Both
+    // history values are reset so that the state does not depend on when the list was built.
+    if (s.u_n != 0.0 || s.f_s != 0.0) {
+      s.u_n = 0.0;
+      s.f_s = 0.0;
+    }
+    return false;
+  }
+  const double d = std::sqrt(d2);
+  const double nx = dx / d, ny = dy / d;
+  const double overlap = rs - d;
+  const bool was_intact = s.status == cl::BondStatus::intact;
+  const double target = was_intact ? overlap - gap0[k] : overlap;
+  const double dvx = vx[j] - vx[i], dvy = vy[j] - vy[i];
+  const double vt = -dvx * ny + dvy * nx - (w[i] * r[i] + w[j] * r[j]);
+  const cl::ContactForces f = law.update(s, target - s.u_n, vt * dt);
+  if (was_intact && s.status != cl::BondStatus::intact) [[unlikely]] {
+    bt += s.status == cl::BondStatus::broken_tension;
+    bs += s.status == cl::BondStatus::broken_shear;
+    cr += s.status == cl::BondStatus::crushed;
+    gap0[k] = 0.0;
+  }
+  fn = f.f_n;
+  if constexpr (kDamped) {
+    if (overlap > 0.0 || s.status == cl::BondStatus::intact) {
+      const double inv_sum = im[i] + im[j];
+      if (inv_sum > 0.0) fn += damping_factor * std::sqrt(1.0 / inv_sum) * -(dvx * nx + dvy * ny);
+    }
+  }
+  fs = f.f_s;
+  fx = fn * nx + fs * ny;
+  fy = fn * ny - fs * nx;
+  return true;
+}
+
+template <bool kDamped>
+void Engine::contact_forces_impl() {
   const cl::BondLaw law = law_;  // local copy: the update inlines against registers
   const std::int64_t m = static_cast<std::int64_t>(ci_.size());
+  const auto n = static_cast<std::int64_t>(p_.size());
   const double dt = dt_;
-  const double beta = s_.contact_damping;
-  const double k_n = std::max(law.parameters().k_t, law.parameters().k_c);
+  const double damping_factor = 2.0 * s_.contact_damping * std::sqrt(std::max(law.parameters().k_t, law.parameters().k_c));
   const std::int32_t* ci = ci_.data();
   const std::int32_t* cj = cj_.data();
   const double* x = p_.x.data();
@@ -258,55 +313,85 @@ void Engine::contact_forces() {
   const double* im = p_.inv_mass.data();
   cl::BondState* state = state_.data();
   double* gap0 = gap0_.data();
-  double* cfx = cfx_.data();
-  double* cfy = cfy_.data();
   double* cfs = cfs_.data();
   double* cfn = cfn_.data();
+  double* fx = fx_.data();
+  double* fy = fy_.data();
+  double* tq = tq_.data();
   std::int64_t bt = 0, bs = 0, cr = 0;
-#pragma omp parallel for schedule(static) reduction(+ : bt, bs, cr) if (m >= kParallelMinimum)
-  for (std::int64_t k = 0; k < m; ++k) {
-    const std::int32_t i = ci[k], j = cj[k];
-    const double dx = x[j] - x[i], dy = y[j] - y[i];
-    const double d2 = dx * dx + dy * dy;
-    const double rs = r[i] + r[j];
-    cl::BondState& s = state[k];
-    if (s.status != cl::BondStatus::intact && d2 >= rs * rs) {
-      // Open and without a bond: the law would return zero forces and reset the spring. Both
-      // history values are reset so that the state does not depend on when the list was built.
-      s.u_n = 0.0;
-      s.f_s = 0.0;
-      cfx[k] = cfy[k] = cfs[k] = cfn[k] = 0.0;
-      continue;
+  // Start each disc's sum from its wall force (the two paths add in the same order).
+  std::copy(fwx_.begin(), fwx_.end(), fx_.begin());
+  std::copy(fwy_.begin(), fwy_.end(), fy_.begin());
+  std::fill(tq_.begin(), tq_.end(), 0.0);
+#ifdef _OPENMP
+  const bool parallel = m >= kParallelMinimum && omp_get_max_threads() > 1;
+#else
+  const bool parallel = false;
+#endif
+  if (!parallel) {
+    // One pass: each contact adds its force to both discs. For disc a the contacts where it is j
+    // come first in list order (their i < a), then those where it is i: exactly the order of the
+    // two-pass gather below, so both paths give bit-identical sums.
+    for (std::int64_t k = 0; k < m; ++k) {
+      double fkx, fky, fkn, fks;
+      if (!pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, im, state, gap0, dt, damping_factor, fkx, fky, fkn,
+                               fks, bt, bs, cr)) {
+        if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
+        continue;
+      }
+      const std::int32_t i = ci[k], j = cj[k];
+      fx[i] -= fkx;
+      fy[i] -= fky;
+      tq[i] += fks;
+      fx[j] += fkx;
+      fy[j] += fky;
+      tq[j] += fks;
+      cfn[k] = fkn;
+      cfs[k] = fks;
     }
-    const double d = std::sqrt(d2);
-    const double nx = dx / d, ny = dy / d;
-    const double overlap = rs - d;
-    const bool was_intact = s.status == cl::BondStatus::intact;
-    const double target = was_intact ? overlap - gap0[k] : overlap;
-    const double dvx = vx[j] - vx[i], dvy = vy[j] - vy[i];
-    const double vt = -dvx * ny + dvy * nx - (w[i] * r[i] + w[j] * r[j]);
-    const cl::ContactForces f = law.update(s, target - s.u_n, vt * dt);
-    if (was_intact && s.status != cl::BondStatus::intact) [[unlikely]] {
-      bt += s.status == cl::BondStatus::broken_tension;
-      bs += s.status == cl::BondStatus::broken_shear;
-      cr += s.status == cl::BondStatus::crushed;
-      gap0[k] = 0.0;
+  } else {
+    double* cfx = cfx_.data();
+    double* cfy = cfy_.data();
+#pragma omp parallel for schedule(static) reduction(+ : bt, bs, cr)
+    for (std::int64_t k = 0; k < m; ++k) {
+      double fkx = 0.0, fky = 0.0, fkn = 0.0, fks = 0.0;
+      pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, im, state, gap0, dt, damping_factor, fkx, fky, fkn, fks,
+                          bt, bs, cr);
+      cfx[k] = fkx;
+      cfy[k] = fky;
+      cfn[k] = fkn;
+      cfs[k] = fks;
     }
-    double fn = f.f_n;
-    if (beta > 0.0 && (overlap > 0.0 || s.status == cl::BondStatus::intact)) {
-      const double inv_sum = im[i] + im[j];
-      if (inv_sum > 0.0) fn += 2.0 * beta * std::sqrt(k_n / inv_sum) * -(dvx * nx + dvy * ny);
+    const std::int32_t* ib = i_begin_.data();
+    const std::int32_t* jb = j_begin_.data();
+    const std::int32_t* jx = j_index_.data();
+#pragma omp parallel for schedule(static)
+    for (std::int64_t a = 0; a < n; ++a) {
+      double sx = fx[a], sy = fy[a], t = 0.0;
+      for (std::int32_t q = jb[a]; q < jb[a + 1]; ++q) {
+        const std::int32_t k = jx[q];
+        sx += cfx[k];
+        sy += cfy[k];
+        t += cfs[k];
+      }
+      for (std::int32_t q = ib[a]; q < ib[a + 1]; ++q) {
+        sx -= cfx[q];
+        sy -= cfy[q];
+        t += cfs[q];
+      }
+      fx[a] = sx;
+      fy[a] = sy;
+      tq[a] = t;
     }
-    const double fs = f.f_s;
-    // Force on j: fn along n (from i to j), −fs along t = (−n_y, n_x); i gets the opposite.
-    cfx[k] = fn * nx + fs * ny;
-    cfy[k] = fn * ny - fs * nx;
-    cfs[k] = fs;
-    cfn[k] = fn;
   }
   broken_tension_ += bt;
   broken_shear_ += bs;
   crushed_ += cr;
+}
+
+void Engine::contact_forces() {
+  if (s_.contact_damping > 0.0) contact_forces_impl<true>();
+  else contact_forces_impl<false>();
 }
 
 void Engine::integrate() {
@@ -314,12 +399,6 @@ void Engine::integrate() {
   const double dt = dt_;
   const double alpha = s_.local_damping;
   const double g = s_.gravity_y;
-  const std::int32_t* ib = i_begin_.data();
-  const std::int32_t* jb = j_begin_.data();
-  const std::int32_t* jx = j_index_.data();
-  const double* cfx = cfx_.data();
-  const double* cfy = cfy_.data();
-  const double* cfs = cfs_.data();
   double* x = p_.x.data();
   double* y = p_.y.data();
   double* vx = p_.vx.data();
@@ -331,29 +410,18 @@ void Engine::integrate() {
   const double* ii = p_.inv_inertia.data();
   const double* xr = x_ref_.data();
   const double* yr = y_ref_.data();
-  const double* fwx = fwx_.data();
-  const double* fwy = fwy_.data();
-  double* fxo = fx_.data();
-  double* fyo = fy_.data();
+  double* fxa = fx_.data();
+  double* fya = fy_.data();
+  const double* tq = tq_.data();
   double max_d2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= kParallelMinimum)
   for (std::int64_t a = 0; a < n; ++a) {
-    double fx = fwx[a], fy = fwy[a], t = 0.0;
-    for (std::int32_t q = ib[a]; q < ib[a + 1]; ++q) {
-      fx -= cfx[q];
-      fy -= cfy[q];
-      t += cfs[q];
+    double fx = fxa[a], fy = fya[a];
+    double torque = r[a] * tq[a];
+    if (g != 0.0 && im[a] > 0.0) {
+      fy += g / im[a];
+      fya[a] = fy;  // the net force, kept for the unbalanced-force ratio
     }
-    for (std::int32_t q = jb[a]; q < jb[a + 1]; ++q) {
-      const std::int32_t k = jx[q];
-      fx += cfx[k];
-      fy += cfy[k];
-      t += cfs[k];
-    }
-    double torque = r[a] * t;
-    if (g != 0.0 && im[a] > 0.0) fy += g / im[a];
-    fxo[a] = fx;
-    fyo[a] = fy;
     // PFC local damping: a force opposing the velocity of each degree of freedom, proportional
     // to the unbalanced force there; it vanishes in equilibrium and in steady motion.
     fx -= alpha * std::fabs(fx) * sign_of(vx[a]);
@@ -427,7 +495,7 @@ double Engine::unbalanced_force_ratio() const {
   }
   for (std::size_t k = 0; k < ci_.size(); ++k) {
     if (cfn_[k] == 0.0 && cfs_[k] == 0.0) continue;
-    contact += std::hypot(cfx_[k], cfy_[k]);
+    contact += std::hypot(cfn_[k], cfs_[k]);
     ++touching;
   }
   for (int w = 0; w < 4; ++w) {
@@ -492,7 +560,7 @@ std::size_t Engine::memory_bytes() const {
   b += bytes(ci_) + bytes(cj_) + bytes(state_) + bytes(gap0_) + bytes(cfx_) + bytes(cfy_) + bytes(cfs_) +
        bytes(cfn_) + bytes(i_begin_) + bytes(j_begin_) + bytes(j_index_);
   for (const auto& v : near_wall_) b += bytes(v);
-  b += bytes(fwx_) + bytes(fwy_) + bytes(fx_) + bytes(fy_) + bytes(x_ref_) + bytes(y_ref_);
+  b += bytes(fwx_) + bytes(fwy_) + bytes(fx_) + bytes(fy_) + bytes(tq_) + bytes(x_ref_) + bytes(y_ref_);
   b += bytes(cell_start_) + bytes(cell_items_) + bytes(scratch_) + bytes(new_i_) + bytes(new_j_) +
        bytes(new_state_) + bytes(new_gap0_);
   return b + sizeof(*this);

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -92,7 +94,9 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
        << " mm, C_u " << report.grading.C_u << " (target " << c.C_u << ")";
   say(line.str());
 
-  const contactlaw::BondLaw law(frictional_parameters(c));
+  auto parameters = frictional_parameters(c);
+  if (c.friction >= 0.0) parameters.mu = c.friction;
+  const contactlaw::BondLaw law(parameters);
   const EngineSettings settings = engine_settings(c);
   const double W = c.width;
   std::mt19937_64 rng(c.seed * 0x9E3779B97F4A7C15ull + 1);
@@ -158,24 +162,59 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
   report.void_ratio_ucm = void_ratio(state.walls, solid_before);
 
   // 1D compression: top wall servo-controlled at `pressure`, bottom and lateral walls fixed.
-  Engine engine = restore_engine(state, law, settings);
+  // How far a packing at e settles under the pressure depends on its friction; with
+  // preparation.void_ratio_tolerance > 0 the friction of this stage is calibrated by bisection
+  // (each try restarts from the under-compacted state) until the settled sample has the target
+  // void ratio: looser than the target -> less friction, denser -> more. The tests then run with
+  // contact.mu. This is the friction-controlled target-porosity technique of DEM practice.
   const StressServo servo{c.servo_alpha, c.servo_max_speed, c.servo_integral};
-  std::int64_t steps = 0;
-  bool settled = false;
-  while (steps < c.max_steps && !settled) {
-    for (int s = 0; s < 100; ++s) {
-      engine.walls().vel[kTop] =
-          servo.velocity(engine.walls(), kTop, c.pressure, c.thickness, engine.wall_stiffness(), engine.time_step());
-      engine.step();
+  const auto compress = [&](double mu, std::int64_t& steps) {
+    auto p = law.parameters();
+    p.mu = mu;
+    Engine engine = restore_engine(state, contactlaw::BondLaw(p), settings);
+    steps = 0;
+    bool settled = false;
+    while (steps < c.max_steps && !settled) {
+      for (int s = 0; s < 100; ++s) {
+        engine.walls().vel[kTop] =
+            servo.velocity(engine.walls(), kTop, c.pressure, c.thickness, engine.wall_stiffness(), engine.time_step());
+        engine.step();
+      }
+      steps += 100;
+      const double error = std::fabs(engine.walls().stress(kTop, c.thickness) / c.pressure - 1.0);
+      settled = error < c.stress_tolerance && engine.unbalanced_force_ratio() < c.unbalanced_force_ratio;
     }
-    steps += 100;
-    const double error = std::fabs(engine.walls().stress(kTop, c.thickness) / c.pressure - 1.0);
-    settled = error < c.stress_tolerance && engine.unbalanced_force_ratio() < c.unbalanced_force_ratio;
+    if (!settled) throw std::runtime_error("1D compression did not reach equilibrium within equilibrium.max_steps");
+    engine.walls().vel = {0.0, 0.0, 0.0, 0.0};
+    engine.walls().servo_integral = {0.0, 0.0, 0.0, 0.0};
+    return engine;
+  };
+  double mu = law.parameters().mu;
+  double mu_lo = 0.0, mu_hi = -1.0;  // -1: no upper bound found yet
+  std::optional<Engine> best;
+  double best_error = std::numeric_limits<double>::infinity();
+  const int tries = c.void_ratio_tolerance > 0.0 ? 10 : 1;
+  for (int attempt = 0; attempt < tries; ++attempt) {
+    std::int64_t steps = 0;
+    Engine engine = compress(mu, steps);
+    total_steps += steps;
+    const double e = void_ratio(engine.walls(), solid_before);
+    std::ostringstream msg;
+    msg << "1D compression at " << c.pressure / 1e3 << " kPa with mu " << mu << ": void ratio " << e << ", "
+        << steps << " steps";
+    say(msg.str());
+    const double error = e - c.void_ratio;
+    if (std::fabs(error) < best_error) {
+      best_error = std::fabs(error);
+      best.emplace(std::move(engine));
+      report.friction_1d = mu;
+    }
+    if (best_error <= c.void_ratio_tolerance) break;
+    if (error < 0.0) mu_lo = mu;  // settled too dense: more friction
+    else mu_hi = mu;
+    mu = mu_hi < 0.0 ? 2.0 * std::max(mu, 0.05) : 0.5 * (mu_lo + mu_hi);
   }
-  if (!settled) throw std::runtime_error("1D compression did not reach equilibrium within equilibrium.max_steps");
-  engine.walls().vel = {0.0, 0.0, 0.0, 0.0};
-  engine.walls().servo_integral = {0.0, 0.0, 0.0, 0.0};
-  total_steps += steps;
+  Engine& engine = *best;
   report.height = engine.walls().height();
   report.void_ratio = void_ratio(engine.walls(), solid_before);
   report.sigma_y = engine.walls().stress(kTop, c.thickness);
@@ -183,10 +222,9 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
   report.coordination = engine.coordination_number();
   report.steps = total_steps;
   std::ostringstream msg;
-  msg << "1D compression at " << c.pressure / 1e3 << " kPa: sigma_y " << report.sigma_y / 1e3 << " kPa, void ratio "
-      << report.void_ratio << " (after under-compaction " << report.void_ratio_ucm << ", target " << c.void_ratio
-      << "), height " << report.height * 1e3 << " mm, coordination " << report.coordination << ", " << steps
-      << " steps";
+  msg << "prepared: sigma_y " << report.sigma_y / 1e3 << " kPa, void ratio " << report.void_ratio
+      << " (after under-compaction " << report.void_ratio_ucm << ", target " << c.void_ratio << "), 1D friction "
+      << report.friction_1d << ", height " << report.height * 1e3 << " mm, coordination " << report.coordination;
   say(msg.str());
   report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return {c, capture(engine), report};

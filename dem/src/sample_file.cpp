@@ -19,6 +19,7 @@ void write_sample(const std::filesystem::path& path, const Sample& sample) {
     h5::attr(root, "void_ratio_ucm", r.void_ratio_ucm);
     h5::attr(root, "void_ratio", r.void_ratio);
     h5::attr(root, "sigma_y", r.sigma_y);
+    h5::attr(root, "friction_1d", r.friction_1d);
     h5::attr(root, "unbalanced_force_ratio", r.unbalanced_force_ratio);
     h5::attr(root, "coordination", r.coordination);
     h5::attr(root, "preparation_steps", r.steps);
@@ -53,6 +54,7 @@ Sample read_sample(const std::filesystem::path& path) {
     r.void_ratio_ucm = h5::read_double(root, "void_ratio_ucm");
     r.void_ratio = h5::read_double(root, "void_ratio");
     r.sigma_y = h5::read_double(root, "sigma_y");
+    r.friction_1d = h5::read_double(root, "friction_1d");
     r.unbalanced_force_ratio = h5::read_double(root, "unbalanced_force_ratio");
     r.coordination = h5::read_double(root, "coordination");
     r.steps = h5::read_int(root, "preparation_steps");

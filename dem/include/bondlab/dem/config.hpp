@@ -29,6 +29,8 @@ struct Config {
   double compaction_rate = 0;   // wall strain rate while compacting a layer [1/s]
   double pressure = 0;          // 1D compression pressure [Pa]
   double bond_gap_tolerance = 0;  // a gap <= tolerance·d_min counts as a contact when bonding
+  double friction = 0;  // μ between discs during preparation (negative: contact.mu)
+  double void_ratio_tolerance = 0;  // calibrate the 1D-compression friction to e ± this (0: off)
   // [contact] — Table 1
   double k_n = 0, k_s = 0, mu = 0;  // [N/m], [N/m], [-]
   double wall_k_n = 0;              // [N/m]; 0: k_n

@@ -12,9 +12,10 @@
 // intact bond is kept even if its discs drift beyond the list's cutoff. A pair that appears in
 // the list for the first time starts unbonded with zero shear force.
 //
-// Determinism: forces are computed per contact (pass 1) and then summed per disc in a fixed order
-// (pass 2, contacts of a disc in list order), so results do not depend on the number of OpenMP
-// threads: the same input gives bit-identical output on 1 or 16 threads.
+// Determinism: on several threads, forces are computed per contact (pass 1) and then summed per
+// disc in a fixed order (pass 2); on one thread, one pass adds each contact's force to both discs
+// in list order, which is the same order of additions. Results therefore do not depend on the
+// number of OpenMP threads: the same input gives bit-identical output on 1 or 16 threads.
 
 #include <array>
 #include <cstddef>
@@ -110,6 +111,8 @@ class Engine {
  private:
   void build_list();
   void contact_forces();
+  template <bool kDamped>
+  void contact_forces_impl();
   void wall_forces();
   void integrate();
 
@@ -132,7 +135,7 @@ class Engine {
   // Discs within reach of each wall at the last build.
   std::array<std::vector<std::int32_t>, 4> near_wall_;
   std::vector<double> fwx_, fwy_;  // wall force on each disc of the current step
-  std::vector<double> fx_, fy_;    // net force on each disc (before damping), for diagnostics
+  std::vector<double> fx_, fy_, tq_;  // net force and Σ f_s on each disc (before damping)
   std::vector<double> x_ref_, y_ref_;
   std::array<double, 4> wall_ref_{};
   // Scratch for the build (kept to avoid allocation).
