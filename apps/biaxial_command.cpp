@@ -51,12 +51,14 @@ std::pair<cl::LawFile, std::string> choose_law(const BiaxialOptions& o, const de
     }
     return {law, origin + ")"};
   }
-  if (!o.R_tb) throw InputError("--rtb is required (0, 1kN or 2kN in the paper) unless --law gives the whole law");
+  if (!o.R_tb)
+    throw InputError("--rtb is required (0, 1kN or 2kN in the paper) unless --law gives the whole law");
   auto p = dem::dem_parameters(config, *o.R_tb);
   if (!o.envelope_from.empty()) {
     const auto rod = cl::read_law_file(o.envelope_from);
     if (!(rod.parameters.R_tb > 0.0)) {
-      throw InputError({o.envelope_from, 0, 0}, "--envelope-from needs a bonded law (R_tb > 0) to take R_s0/R_tb from");
+      throw InputError({o.envelope_from, 0, 0},
+                       "--envelope-from needs a bonded law (R_tb > 0) to take R_s0/R_tb from");
     }
     const double ratio = rod.parameters.R_s0 / rod.parameters.R_tb;
     p.R_s0 = ratio * p.R_tb;
@@ -70,7 +72,8 @@ std::pair<cl::LawFile, std::string> choose_law(const BiaxialOptions& o, const de
     return {cl::LawFile{"dem-envelope-from-rod", text, p, {}, {{"envelope_from", o.envelope_from}}}, text};
   }
   cl::validate(p);
-  std::snprintf(text, sizeof text, "paper-dem: Table 1 stiffnesses (k_n %g N/m, k_s %g N/m), mu %g, Eq. 2 envelope, R_tb = %g N",
+  std::snprintf(text, sizeof text,
+                "paper-dem: Table 1 stiffnesses (k_n %g N/m, k_s %g N/m), mu %g, Eq. 2 envelope, R_tb = %g N",
                 p.k_c, p.k_s, p.mu, p.R_tb);
   return {cl::LawFile{"paper-dem", text, p, {}, {}}, text};
 }
@@ -84,8 +87,9 @@ class ProgressBar {
     if (p.consolidating) {
       if (tty_ && now - last_ < std::chrono::milliseconds(200)) return;
       last_ = now;
-      std::fprintf(stderr, tty_ ? "\rconsolidating: step %lld, worst wall stress error %.2f%%   " :
-                                  "consolidating: step %lld, worst wall stress error %.2f%%\n",
+      std::fprintf(stderr,
+                   tty_ ? "\rconsolidating: step %lld, worst wall stress error %.2f%%   "
+                        : "consolidating: step %lld, worst wall stress error %.2f%%\n",
                    static_cast<long long>(p.steps), 100.0 * p.sigma3_error);
       return;
     }
@@ -97,7 +101,8 @@ class ProgressBar {
     }
     const double fraction = std::clamp(p.axial_strain / p.target_strain, 0.0, 1.0);
     const bool final = fraction >= 1.0;
-    if (tty_ ? (now - last_ < std::chrono::milliseconds(200) && !final) : (fraction < next_line_ && !final)) return;
+    if (tty_ ? (now - last_ < std::chrono::milliseconds(200) && !final) : (fraction < next_line_ && !final))
+      return;
     last_ = now;
     next_line_ = std::floor(fraction * 10.0 + 1.0) / 10.0;
     const double elapsed = std::chrono::duration<double>(now - shear_start_).count();
@@ -108,8 +113,8 @@ class ProgressBar {
     for (int k = 0; k < 30; ++k) bar[k] = k < filled ? '#' : '.';
     bar[30] = '\0';
     std::fprintf(stderr, "%s[%s] eps_a %5.2f%%  q %8.2f kPa  bonds broken %6lld  ETA %4.0f s%s",
-                 tty_ ? "\r" : "", bar, 100.0 * p.axial_strain, p.q / 1e3, static_cast<long long>(p.broken), eta,
-                 tty_ ? (final ? "\n" : "") : "\n");
+                 tty_ ? "\r" : "", bar, 100.0 * p.axial_strain, p.q / 1e3, static_cast<long long>(p.broken),
+                 eta, tty_ ? (final ? "\n" : "") : "\n");
   }
 
  private:
@@ -122,13 +127,17 @@ class ProgressBar {
 void write_plots(const std::filesystem::path& dir) {
   const std::string csv = gnuplot_quote(dir / "series.csv");
   render_png(dir / "q_axial_strain.png",
-             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'q = ({/Symbol s}_1 - {/Symbol s}_3)/2 [kPa]'\n"
-             "set grid\nplot " + csv + " every ::1 using ($3*100):($8/1000) with lines lw 2 title 'q'");
+             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'q = ({/Symbol s}_1 - {/Symbol s}_3)/2 "
+             "[kPa]'\n"
+             "set grid\nplot " +
+                 csv + " every ::1 using ($3*100):($8/1000) with lines lw 2 title 'q'");
   render_png(dir / "volumetric_axial_strain.png",
              "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'volumetric strain {/Symbol e}_v [%] "
-             "(dilation > 0)'\nset grid\nplot " + csv + " every ::1 using ($3*100):($4*100) with lines lw 2 title '{/Symbol e}_v'");
+             "(dilation > 0)'\nset grid\nplot " +
+                 csv + " every ::1 using ($3*100):($4*100) with lines lw 2 title '{/Symbol e}_v'");
   render_png(dir / "bonds_axial_strain.png",
-             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'bonds broken'\nset grid\nset key left top\nplot " +
+             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'bonds broken'\nset grid\nset key left "
+             "top\nplot " +
                  csv + " every ::1 using ($3*100):12 with lines lw 2 title 'tension', " + csv +
                  " every ::1 using ($3*100):13 with lines lw 2 title 'shear', " + csv +
                  " every ::1 using ($3*100):($12+$13) with lines lw 2 title 'total'");
@@ -155,8 +164,8 @@ int run_biaxial_command(const BiaxialOptions& o) {
   if (o.resume && !std::filesystem::exists(run.checkpoint)) {
     std::cerr << "bondlab biaxial: no checkpoint in " << dir.string() << "; starting from the sample\n";
   }
-  std::cout << "bondlab biaxial: " << sample.state.particles.size() << " discs, sigma3 " << config.sigma3 / 1e3
-            << " kPa, law: " << origin << "\n";
+  std::cout << "bondlab biaxial: " << sample.state.particles.size() << " discs, sigma3 "
+            << config.sigma3 / 1e3 << " kPa, law: " << origin << "\n";
 
   const auto result = dem::run_biaxial(sample, run);
   dem::write_results(dir, result, config, run.sample_name);
@@ -193,20 +202,24 @@ int run_biaxial_command(const BiaxialOptions& o) {
       {"sigma3_error_max", max_error},
       {"sigma3_error_mean", mean_error},
       {"wall_seconds_this_process", result.wall_seconds},
-      {"particle_steps_per_second", static_cast<double>(result.particle_steps) / std::max(result.wall_seconds, 1e-9)},
+      {"particle_steps_per_second",
+       static_cast<double>(result.particle_steps) / std::max(result.wall_seconds, 1e-9)},
   };
   write_file_atomically(dir / "summary.json", [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
   std::error_code ignored;
   std::filesystem::remove(run.checkpoint, ignored);  // the test is complete; results hold everything
 
-  std::printf("peak q %.2f kPa at eps_a %.2f%%; final q %.2f kPa, eps_v %.2f%%; bonds formed %lld, broken %lld "
-              "tension + %lld shear\n",
-              q_peak / 1e3, 100.0 * strain_peak, last.q / 1e3, 100.0 * last.volumetric_strain,
-              static_cast<long long>(info.bonds_formed), static_cast<long long>(last.bonds_broken_tension),
-              static_cast<long long>(last.bonds_broken_shear));
-  std::printf("sigma3 servo error: max %.3f%%, mean %.3f%%; I = %.2e (strain rate %.3g 1/s, dt %.3g s); %.1f s wall\n",
-              100.0 * max_error, 100.0 * mean_error, info.inertial_number, info.strain_rate, info.time_step,
-              result.wall_seconds);
+  std::printf(
+      "peak q %.2f kPa at eps_a %.2f%%; final q %.2f kPa, eps_v %.2f%%; bonds formed %lld, broken %lld "
+      "tension + %lld shear\n",
+      q_peak / 1e3, 100.0 * strain_peak, last.q / 1e3, 100.0 * last.volumetric_strain,
+      static_cast<long long>(info.bonds_formed), static_cast<long long>(last.bonds_broken_tension),
+      static_cast<long long>(last.bonds_broken_shear));
+  std::printf(
+      "sigma3 servo error: max %.3f%%, mean %.3f%%; I = %.2e (strain rate %.3g 1/s, dt %.3g s); %.1f s "
+      "wall\n",
+      100.0 * max_error, 100.0 * mean_error, info.inertial_number, info.strain_rate, info.time_step,
+      result.wall_seconds);
   std::printf("wrote %s/{results.h5, results.xdmf, series.csv, summary.json%s}\n", dir.string().c_str(),
               o.plots ? ", q_axial_strain.png, volumetric_axial_strain.png, bonds_axial_strain.png" : "");
   return kExitOk;
@@ -217,14 +230,17 @@ Command make_biaxial_command(CLI::App& parent) {
   auto* app = parent.add_subcommand("biaxial", "Drained biaxial compression of a prepared DEM sample");
   app->add_option("--sample", o->sample, "sample file from `bondlab prepare`")->required();
   add_quantity(app, "--sigma3", o->sigma3, units::Dimension::pressure, "confining stress, e.g. 100kPa");
-  add_quantity(app, "--rtb", o->R_tb, units::Dimension::force, "bond tensile strength R_tb, e.g. 1kN (0: unbonded)");
-  auto* law = app->add_option("--law", o->law, "law file used as written (from `bondlab calibrate` or by hand)")
-                  ->check(CLI::ExistingFile);
+  add_quantity(app, "--rtb", o->R_tb, units::Dimension::force,
+               "bond tensile strength R_tb, e.g. 1kN (0: unbonded)");
+  auto* law =
+      app->add_option("--law", o->law, "law file used as written (from `bondlab calibrate` or by hand)")
+          ->check(CLI::ExistingFile);
   auto* envelope = app->add_option("--envelope-from", o->envelope_from,
                                    "rod law file: take only R_s0/R_tb, m, n; DEM stiffnesses, mu and --rtb")
                        ->check(CLI::ExistingFile);
   law->excludes(envelope);
-  app->add_option("--config", o->config, "TOML applied over the sample's configuration ([biaxial], [dem], ...)")
+  app->add_option("--config", o->config,
+                  "TOML applied over the sample's configuration ([biaxial], [dem], ...)")
       ->check(CLI::ExistingFile);
   app->add_option("--set", o->overrides, "override a configuration value: section.key=value (repeatable)");
   app->add_option("--out", o->out, "output directory")->required();

@@ -25,12 +25,13 @@ int run_prepare(const PrepareOptions& options) {
   std::cout << "bondlab prepare: " << config.n_discs << " discs, " << config.size_classes << " classes "
             << config.d_min * 1e3 << "-" << config.d_max * 1e3 << " mm, width " << config.width * 1e3
             << " mm, target void ratio " << config.void_ratio << ", " << config.layers << " layers\n";
-  const auto sample = dem::prepare_sample(config, [](const std::string& line) { std::cout << "  " << line << "\n"; });
+  const auto sample =
+      dem::prepare_sample(config, [](const std::string& line) { std::cout << "  " << line << std::endl; });
   dem::write_sample(out, sample);
   const auto& r = sample.report;
   std::cout << "wrote " << out.string() << ": " << sample.state.particles.size() << " discs, height "
-            << r.height * 1e3 << " mm, void ratio " << r.void_ratio << ", sigma_y " << r.sigma_y / 1e3 << " kPa, "
-            << r.steps << " steps in " << r.wall_seconds << " s\n";
+            << r.height * 1e3 << " mm, void ratio " << r.void_ratio << ", sigma_y " << r.sigma_y / 1e3
+            << " kPa, " << r.steps << " steps in " << r.wall_seconds << " s\n";
   return kExitOk;
 }
 
@@ -39,7 +40,8 @@ Command make_prepare_command(CLI::App& parent) {
   auto* app = parent.add_subcommand("prepare", "Prepare a 2D DEM sample (under-compaction + 1D compression)");
   app->add_option("--config", options->config, "DEM configuration (TOML), e.g. data/dem/paper.toml")
       ->check(CLI::ExistingFile);
-  app->add_option("--set", options->overrides, "override a configuration value: section.key=value (repeatable)");
+  app->add_option("--set", options->overrides,
+                  "override a configuration value: section.key=value (repeatable)");
   app->add_option("--out", options->out, "sample file to write (HDF5)")->required();
   return {app, [options] { return run_prepare(*options); }};
 }

@@ -19,6 +19,8 @@ target_include_directories(bondlab_dem PUBLIC
 # HDF5 stays private: the public headers do not include it.
 target_include_directories(bondlab_dem SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(bondlab_dem PRIVATE ${HDF5_DEFINITIONS})
+# sqrt() of a distance is never negative: no errno branch in the contact loop.
+target_compile_options(bondlab_dem PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 target_link_libraries(bondlab_dem
   PUBLIC bondlab::contactlaw OpenMP::OpenMP_CXX
   PRIVATE ${HDF5_LIBRARIES} toml11::toml11 bondlab_warnings)

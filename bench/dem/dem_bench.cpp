@@ -41,7 +41,9 @@ struct Timing {
   double seconds = 0.0;
   std::int64_t steps = 0;
   std::size_t discs = 0, memory = 0;
-  [[nodiscard]] double rate() const { return static_cast<double>(discs) * static_cast<double>(steps) / seconds; }
+  [[nodiscard]] double rate() const {
+    return static_cast<double>(discs) * static_cast<double>(steps) / seconds;
+  }
 };
 
 // The LAMMPS script's normal damping is a rate γ_n: F = m_eff·γ_n·v_n. bondlab's is a fraction of
@@ -91,8 +93,8 @@ Timing lammps_problem(std::int64_t steps_a, std::int64_t steps_b, std::int64_t s
   const auto t0 = std::chrono::steady_clock::now();
   c.run(steps_c);
   Timing t{seconds_since(t0), steps_c, c.particles().size(), c.memory_bytes()};
-  std::fprintf(stderr, "  phase C (%d thread%s): top wall at %.4f m, force %.1f N, %lld list builds\n", threads,
-               threads == 1 ? "" : "s", c.walls().pos[dem::kTop], c.walls().force[dem::kTop],
+  std::fprintf(stderr, "  phase C (%d thread%s): top wall at %.4f m, force %.1f N, %lld list builds\n",
+               threads, threads == 1 ? "" : "s", c.walls().pos[dem::kTop], c.walls().force[dem::kTop],
                static_cast<long long>(c.list_builds()));
   return t;
 }
@@ -128,13 +130,20 @@ int main(int argc, char** argv) {
   for (int k = 1; k + 1 < argc; k += 2) {
     const std::string key = argv[k];
     const std::int64_t value = std::atoll(argv[k + 1]);
-    if (key == "--steps-a") steps_a = value;
-    else if (key == "--steps-b") steps_b = value;
-    else if (key == "--steps-c") steps_c = value;
-    else if (key == "--sample") sample_path = argv[k + 1];
-    else if (key == "--threads") max_threads = static_cast<int>(value);
+    if (key == "--steps-a")
+      steps_a = value;
+    else if (key == "--steps-b")
+      steps_b = value;
+    else if (key == "--steps-c")
+      steps_c = value;
+    else if (key == "--sample")
+      sample_path = argv[k + 1];
+    else if (key == "--threads")
+      max_threads = static_cast<int>(value);
     else {
-      std::fprintf(stderr, "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads 1|2]\n");
+      std::fprintf(
+          stderr,
+          "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads 1|2]\n");
       return 2;
     }
   }
@@ -147,7 +156,8 @@ int main(int argc, char** argv) {
     std::printf("bondlab_shear_1thread_particle_steps_per_s %.4g\n", one.rate());
     std::printf("bondlab_shear_2threads_particle_steps_per_s %.4g\n", two.rate());
     std::printf("bondlab_shear_speedup_1_to_2_threads %.3f\n", two.rate() / one.rate());
-    std::printf("bondlab_engine_bytes_per_disc %.1f\n", static_cast<double>(one.memory) / static_cast<double>(one.discs));
+    std::printf("bondlab_engine_bytes_per_disc %.1f\n",
+                static_cast<double>(one.memory) / static_cast<double>(one.discs));
     return 0;
   }
   const auto one = lammps_problem(steps_a, steps_b, steps_c, 1);
@@ -158,7 +168,9 @@ int main(int argc, char** argv) {
   std::printf("bondlab_1thread_particle_steps_per_s %.4g\n", one.rate());
   std::printf("bondlab_2threads_particle_steps_per_s %.4g\n", two.rate());
   std::printf("bondlab_speedup_1_to_2_threads %.3f\n", two.rate() / one.rate());
-  std::printf("bondlab_engine_bytes_per_disc %.1f\n", static_cast<double>(one.memory) / static_cast<double>(one.discs));
-  std::printf("bondlab_peak_rss_bytes_per_disc %.1f\n", static_cast<double>(peak_rss_kb()) * 1024.0 / static_cast<double>(one.discs));
+  std::printf("bondlab_engine_bytes_per_disc %.1f\n",
+              static_cast<double>(one.memory) / static_cast<double>(one.discs));
+  std::printf("bondlab_peak_rss_bytes_per_disc %.1f\n",
+              static_cast<double>(peak_rss_kb()) * 1024.0 / static_cast<double>(one.discs));
   return 0;
 }

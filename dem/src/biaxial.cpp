@@ -34,7 +34,8 @@ struct ProtocolState {
 
 // Identifies a run, so that --resume refuses a checkpoint of another test.
 std::string signature(const BiaxialRun& run) {
-  return run.sample_name + "\n" + to_toml(run.config) + "\n" + cl::format_law(run.law) + "\n" + run.law_origin;
+  return run.sample_name + "\n" + to_toml(run.config) + "\n" + cl::format_law(run.law) + "\n" +
+         run.law_origin;
 }
 
 void write_checkpoint(const std::filesystem::path& path, const std::string& sig, const Engine& engine,
@@ -75,10 +76,12 @@ EngineState read_checkpoint(const std::filesystem::path& path, const std::string
   try {
     H5::H5File file(path.string(), H5F_ACC_RDONLY);
     const auto root = file.openGroup("/");
-    if (h5::read_string(root, "format") != kCheckpointFormat) throw InputError(where, "not a bondlab checkpoint");
+    if (h5::read_string(root, "format") != kCheckpointFormat)
+      throw InputError(where, "not a bondlab checkpoint");
     if (h5::read_string(root, "signature") != sig) {
-      throw InputError(where, "checkpoint belongs to another test (sample, configuration or law differ); "
-                              "remove it or run without --resume");
+      throw InputError(where,
+                       "checkpoint belongs to another test (sample, configuration or law differ); "
+                       "remove it or run without --resume");
     }
     ps.stage = static_cast<int>(h5::read_int(root, "stage"));
     ps.next_record = h5::read_double(root, "next_record");
@@ -92,7 +95,8 @@ EngineState read_checkpoint(const std::filesystem::path& path, const std::string
     ps.series = read_series(file.openGroup("series"));
     const auto snaps = file.openGroup("snapshots");
     const auto count = h5::read_int(snaps, "count");
-    for (std::int64_t k = 0; k < count; ++k) ps.snapshots.push_back(read_snapshot(snaps.openGroup(std::to_string(k))));
+    for (std::int64_t k = 0; k < count; ++k)
+      ps.snapshots.push_back(read_snapshot(snaps.openGroup(std::to_string(k))));
     return read_state(file.openGroup("state"));
   } catch (const H5::Exception& error) {
     throw InputError(where, "unreadable checkpoint: " + error.getDetailMsg());
@@ -179,8 +183,9 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
   info.inertial_number = info.strain_rate * inertia_scale;
   if (info.inertial_number > c.max_inertial_number) {
     std::ostringstream message;
-    message << "axial strain rate " << info.strain_rate << " 1/s gives the inertial number I = "
-            << info.inertial_number << " > biaxial.max_inertial_number = " << c.max_inertial_number
+    message << "axial strain rate " << info.strain_rate
+            << " 1/s gives the inertial number I = " << info.inertial_number
+            << " > biaxial.max_inertial_number = " << c.max_inertial_number
             << ": the test would not be quasi-static (lower biaxial.strain_rate)";
     throw std::invalid_argument(message.str());
   }
@@ -191,7 +196,8 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
   for (const double r : sample.state.particles.r) d_min = std::min(d_min, 2.0 * r);
   info.bond_gap = c.bond_gap_tolerance * d_min;
 
-  const bool have_checkpoint = run.resume && !run.checkpoint.empty() && std::filesystem::exists(run.checkpoint);
+  const bool have_checkpoint =
+      run.resume && !run.checkpoint.empty() && std::filesystem::exists(run.checkpoint);
   Engine engine = [&] {
     if (have_checkpoint) return restore_engine(read_checkpoint(run.checkpoint, sig, ps), law, settings);
     Engine fresh = restore_engine(sample.state, law, settings);
@@ -211,8 +217,8 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
   const auto report = [&](bool consolidating, double strain, double q, double error) {
     if (!run.progress) return;
     const auto counts = engine.bond_counts();
-    run.progress({consolidating, strain, c.max_axial_strain, q, error, counts.broken_tension + counts.broken_shear,
-                  engine.steps_done()});
+    run.progress({consolidating, strain, c.max_axial_strain, q, error,
+                  counts.broken_tension + counts.broken_shear, engine.steps_done()});
   };
   const auto after_step = [&] {
     const std::int64_t s = engine.steps_done();
@@ -230,7 +236,8 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
     ++info.consolidation_steps;
     if (info.consolidation_steps % 100 == 0) {
       double worst = 0.0;
-      for (int w = 0; w < 4; ++w) worst = std::max(worst, std::fabs(walls.stress(w, c.thickness) / c.sigma3 - 1.0));
+      for (int w = 0; w < 4; ++w)
+        worst = std::max(worst, std::fabs(walls.stress(w, c.thickness) / c.sigma3 - 1.0));
       if (info.consolidation_steps % 1000 == 0) report(true, 0.0, 0.0, worst);
       if (worst < c.stress_tolerance && engine.unbalanced_force_ratio() < c.unbalanced_force_ratio) {
         ps.stage = 1;
@@ -256,7 +263,8 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
     auto& walls = engine.walls();
     walls.vel[kTop] = -v_axial;
     walls.vel[kBottom] = v_axial;
-    for (const int w : {kLeft, kRight}) walls.vel[w] = servo.velocity(walls, w, c.sigma3, c.thickness, k_wall, dt);
+    for (const int w : {kLeft, kRight})
+      walls.vel[w] = servo.velocity(walls, w, c.sigma3, c.thickness, k_wall, dt);
     engine.step();
     const double strain = (info.H0 - walls.height()) / info.H0;
     const bool done = strain >= c.max_axial_strain;

@@ -27,13 +27,15 @@ struct Key {
   std::function<double(const Config&)> get_int;
 };
 
-#define REAL(NAME, FIELD, DIM) \
-  Key { NAME, Kind::real, DIM, [](Config& c) -> double& { return c.FIELD; }, nullptr, nullptr }
-#define INT(NAME, FIELD)                                                                       \
-  Key {                                                                                        \
-    NAME, Kind::integer, Dimension::dimensionless, nullptr,                                    \
-        [](Config& c, double v) { c.FIELD = static_cast<decltype(c.FIELD)>(v); },              \
-        [](const Config& c) { return static_cast<double>(c.FIELD); }                           \
+#define REAL(NAME, FIELD, DIM)                                                            \
+  Key {                                                                                   \
+    NAME, Kind::real, DIM, [](Config& c) -> double& { return c.FIELD; }, nullptr, nullptr \
+  }
+#define INT(NAME, FIELD)                                                          \
+  Key {                                                                           \
+    NAME, Kind::integer, Dimension::dimensionless, nullptr,                       \
+        [](Config& c, double v) { c.FIELD = static_cast<decltype(c.FIELD)>(v); }, \
+        [](const Config& c) { return static_cast<double>(c.FIELD); }              \
   }
 
 const std::vector<Key>& keys() {
@@ -132,18 +134,23 @@ void apply_table(Config& config, const toml::value& root, const std::string& sou
   if (!root.is_table()) throw InputError({source, 1, 1}, "expected a TOML table");
   for (const auto& [section, table] : root.as_table()) {
     if (!table.is_table()) {
-      throw InputError(where(table), "'" + section + "' must be a table ([sample], [preparation], [contact], "
-                                                     "[dem], [equilibrium], [biaxial])");
+      throw InputError(where(table), "'" + section +
+                                         "' must be a table ([sample], [preparation], [contact], "
+                                         "[dem], [equilibrium], [biaxial])");
     }
     for (const auto& [name, value] : table.as_table()) {
       const std::string full = section + "." + name;
       const Key* key = find_key(full);
       if (key == nullptr) throw InputError(where(value), unknown_key_message(full));
       double si;
-      if (value.is_floating()) si = value.as_floating();
-      else if (value.is_integer()) si = static_cast<double>(value.as_integer());
-      else if (value.is_string()) si = value_from_text(*key, value.as_string().str, where(value));
-      else throw InputError(where(value), full + ": expected a number or a quantity string such as \"7.6mm\"");
+      if (value.is_floating())
+        si = value.as_floating();
+      else if (value.is_integer())
+        si = static_cast<double>(value.as_integer());
+      else if (value.is_string())
+        si = value_from_text(*key, value.as_string().str, where(value));
+      else
+        throw InputError(where(value), full + ": expected a number or a quantity string such as \"7.6mm\"");
       store(config, *key, si, where(value));
     }
   }
@@ -233,7 +240,8 @@ Config parse_config(const std::string& text, const std::string& source_name) {
   return config;
 }
 
-Config load_config(const Config& base, const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+Config load_config(const Config& base, const std::filesystem::path& path,
+                   const std::vector<std::string>& overrides) {
   Config config = base;
   if (!path.empty()) {
     std::ifstream in(path, std::ios::binary);
@@ -272,7 +280,8 @@ std::string to_toml(const Config& config) {
     }
     const double value = key.kind == Kind::integer ? key.get_int(copy) : key.real(copy);
     out << name.substr(dot + 1) << " = ";
-    if (key.kind == Kind::integer) out << static_cast<std::int64_t>(value);
+    if (key.kind == Kind::integer)
+      out << static_cast<std::int64_t>(value);
     else {
       std::ostringstream number;
       number << std::setprecision(17) << value;

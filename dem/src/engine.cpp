@@ -252,8 +252,8 @@ template <bool kDamped>
 inline bool pair_force(const cl::BondLaw& law, std::int64_t k, const std::int32_t* ci, const std::int32_t* cj,
                        const double* x, const double* y, const double* vx, const double* vy, const double* w,
                        const double* r, const double* im, cl::BondState* state, double* gap0, double dt,
-                       double damping_factor, double& fx, double& fy, double& fn, double& fs, std::int64_t& bt,
-                       std::int64_t& bs, std::int64_t& cr) {
+                       double damping_factor, double& fx, double& fy, double& fn, double& fs,
+                       std::int64_t& bt, std::int64_t& bs, std::int64_t& cr) {
   const std::int32_t i = ci[k], j = cj[k];
   const double dx = x[j] - x[i], dy = y[j] - y[i];
   const double d2 = dx * dx + dy * dy;
@@ -269,7 +269,8 @@ inline bool pair_force(const cl::BondLaw& law, std::int64_t k, const std::int32_
     return false;
   }
   const double d = std::sqrt(d2);
-  const double nx = dx / d, ny = dy / d;
+  const double inv_d = 1.0 / d;
+  const double nx = dx * inv_d, ny = dy * inv_d;
   const double overlap = rs - d;
   const bool was_intact = s.status == cl::BondStatus::intact;
   const double target = was_intact ? overlap - gap0[k] : overlap;
@@ -301,7 +302,8 @@ void Engine::contact_forces_impl() {
   const std::int64_t m = static_cast<std::int64_t>(ci_.size());
   const auto n = static_cast<std::int64_t>(p_.size());
   const double dt = dt_;
-  const double damping_factor = 2.0 * s_.contact_damping * std::sqrt(std::max(law.parameters().k_t, law.parameters().k_c));
+  const double damping_factor =
+      2.0 * s_.contact_damping * std::sqrt(std::max(law.parameters().k_t, law.parameters().k_c));
   const std::int32_t* ci = ci_.data();
   const std::int32_t* cj = cj_.data();
   const double* x = p_.x.data();
@@ -329,25 +331,34 @@ void Engine::contact_forces_impl() {
   const bool parallel = false;
 #endif
   if (!parallel) {
-    // One pass: each contact adds its force to both discs. For disc a the contacts where it is j
-    // come first in list order (their i < a), then those where it is i: exactly the order of the
-    // two-pass gather below, so both paths give bit-identical sums.
-    for (std::int64_t k = 0; k < m; ++k) {
-      double fkx, fky, fkn, fks;
-      if (!pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, im, state, gap0, dt, damping_factor, fkx, fky, fkn,
-                               fks, bt, bs, cr)) {
-        if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
-        continue;
+    // One pass: each contact adds its force to both discs. The list is sorted by i, so disc i's
+    // own contacts are a block whose sum stays in registers; the contacts where disc a is j come
+    // earlier in the list (their i < a). Disc a thus receives its j-contacts first, then its
+    // i-contacts, in list order: exactly the order of the two-pass gather below, so both paths
+    // give bit-identical sums.
+    const std::int32_t* ib = i_begin_.data();
+    for (std::int64_t i = 0; i < n; ++i) {
+      double sx = fx[i], sy = fy[i], st = tq[i];
+      for (std::int64_t k = ib[i]; k < ib[i + 1]; ++k) {
+        double fkx, fky, fkn, fks;
+        if (!pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, im, state, gap0, dt, damping_factor, fkx,
+                                 fky, fkn, fks, bt, bs, cr)) {
+          if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
+          continue;
+        }
+        const std::int32_t j = cj[k];
+        sx -= fkx;
+        sy -= fky;
+        st += fks;
+        fx[j] += fkx;
+        fy[j] += fky;
+        tq[j] += fks;
+        cfn[k] = fkn;
+        cfs[k] = fks;
       }
-      const std::int32_t i = ci[k], j = cj[k];
-      fx[i] -= fkx;
-      fy[i] -= fky;
-      tq[i] += fks;
-      fx[j] += fkx;
-      fy[j] += fky;
-      tq[j] += fks;
-      cfn[k] = fkn;
-      cfs[k] = fks;
+      fx[i] = sx;
+      fy[i] = sy;
+      tq[i] = st;
     }
   } else {
     double* cfx = cfx_.data();
@@ -355,8 +366,8 @@ void Engine::contact_forces_impl() {
 #pragma omp parallel for schedule(static) reduction(+ : bt, bs, cr)
     for (std::int64_t k = 0; k < m; ++k) {
       double fkx = 0.0, fky = 0.0, fkn = 0.0, fks = 0.0;
-      pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, im, state, gap0, dt, damping_factor, fkx, fky, fkn, fks,
-                          bt, bs, cr);
+      pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, im, state, gap0, dt, damping_factor, fkx, fky,
+                          fkn, fks, bt, bs, cr);
       cfx[k] = fkx;
       cfy[k] = fky;
       cfn[k] = fkn;
@@ -390,8 +401,10 @@ void Engine::contact_forces_impl() {
 }
 
 void Engine::contact_forces() {
-  if (s_.contact_damping > 0.0) contact_forces_impl<true>();
-  else contact_forces_impl<false>();
+  if (s_.contact_damping > 0.0)
+    contact_forces_impl<true>();
+  else
+    contact_forces_impl<false>();
 }
 
 void Engine::integrate() {

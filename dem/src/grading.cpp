@@ -85,8 +85,10 @@ std::vector<double> generate_diameters(const GradingTarget& t, int count, std::u
   const bool increasing = discrete_cu(hi) > discrete_cu(lo);
   for (int it = 0; it < 60; ++it) {
     const double mid = 0.5 * (lo + hi);
-    if ((discrete_cu(mid) < t.C_u) == increasing) lo = mid;
-    else hi = mid;
+    if ((discrete_cu(mid) < t.C_u) == increasing)
+      lo = mid;
+    else
+      hi = mid;
   }
   const auto P = class_cumulative(dc, t, 0.5 * (lo + hi));
 

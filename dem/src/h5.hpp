@@ -13,13 +13,21 @@ namespace bondlab::dem::h5 {
 template <class T>
 H5::PredType type_of();
 template <>
-inline H5::PredType type_of<double>() { return H5::PredType::NATIVE_DOUBLE; }
+inline H5::PredType type_of<double>() {
+  return H5::PredType::NATIVE_DOUBLE;
+}
 template <>
-inline H5::PredType type_of<std::int32_t>() { return H5::PredType::NATIVE_INT32; }
+inline H5::PredType type_of<std::int32_t>() {
+  return H5::PredType::NATIVE_INT32;
+}
 template <>
-inline H5::PredType type_of<std::int64_t>() { return H5::PredType::NATIVE_INT64; }
+inline H5::PredType type_of<std::int64_t>() {
+  return H5::PredType::NATIVE_INT64;
+}
 template <>
-inline H5::PredType type_of<std::uint8_t>() { return H5::PredType::NATIVE_UINT8; }
+inline H5::PredType type_of<std::uint8_t>() {
+  return H5::PredType::NATIVE_UINT8;
+}
 
 template <class T>
 void write(H5::Group& g, const std::string& name, const std::vector<T>& v, std::size_t columns = 1) {

@@ -24,8 +24,8 @@ double void_ratio(const Walls& walls, double solid_area) {
 
 // Places discs of the given radii without overlap in [0, W] × [base, top] by random sequential
 // addition; the band is raised by 10 % whenever a disc finds no room in 2000 draws.
-std::vector<std::pair<double, double>> place_layer(const std::vector<double>& radii, double width, double base,
-                                                   double& top, std::mt19937_64& rng) {
+std::vector<std::pair<double, double>> place_layer(const std::vector<double>& radii, double width,
+                                                   double base, double& top, std::mt19937_64& rng) {
   const double rmax = *std::max_element(radii.begin(), radii.end());
   const double cell = 2.0 * rmax;
   for (;;) {
@@ -176,15 +176,16 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
     bool settled = false;
     while (steps < c.max_steps && !settled) {
       for (int s = 0; s < 100; ++s) {
-        engine.walls().vel[kTop] =
-            servo.velocity(engine.walls(), kTop, c.pressure, c.thickness, engine.wall_stiffness(), engine.time_step());
+        engine.walls().vel[kTop] = servo.velocity(engine.walls(), kTop, c.pressure, c.thickness,
+                                                  engine.wall_stiffness(), engine.time_step());
         engine.step();
       }
       steps += 100;
       const double error = std::fabs(engine.walls().stress(kTop, c.thickness) / c.pressure - 1.0);
       settled = error < c.stress_tolerance && engine.unbalanced_force_ratio() < c.unbalanced_force_ratio;
     }
-    if (!settled) throw std::runtime_error("1D compression did not reach equilibrium within equilibrium.max_steps");
+    if (!settled)
+      throw std::runtime_error("1D compression did not reach equilibrium within equilibrium.max_steps");
     engine.walls().vel = {0.0, 0.0, 0.0, 0.0};
     engine.walls().servo_integral = {0.0, 0.0, 0.0, 0.0};
     return engine;
@@ -210,8 +211,10 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
       report.friction_1d = mu;
     }
     if (best_error <= c.void_ratio_tolerance) break;
-    if (error < 0.0) mu_lo = mu;  // settled too dense: more friction
-    else mu_hi = mu;
+    if (error < 0.0)
+      mu_lo = mu;  // settled too dense: more friction
+    else
+      mu_hi = mu;
     mu = mu_hi < 0.0 ? 2.0 * std::max(mu, 0.05) : 0.5 * (mu_lo + mu_hi);
   }
   Engine& engine = *best;
@@ -223,8 +226,9 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
   report.steps = total_steps;
   std::ostringstream msg;
   msg << "prepared: sigma_y " << report.sigma_y / 1e3 << " kPa, void ratio " << report.void_ratio
-      << " (after under-compaction " << report.void_ratio_ucm << ", target " << c.void_ratio << "), 1D friction "
-      << report.friction_1d << ", height " << report.height * 1e3 << " mm, coordination " << report.coordination;
+      << " (after under-compaction " << report.void_ratio_ucm << ", target " << c.void_ratio
+      << "), 1D friction " << report.friction_1d << ", height " << report.height * 1e3 << " mm, coordination "
+      << report.coordination;
   say(msg.str());
   report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return {c, capture(engine), report};

@@ -19,10 +19,10 @@ struct Column {
   double (*get)(const SeriesRow&);
   void (*set)(SeriesRow&, double);
 };
-#define COLUMN(NAME, FIELD, TYPE)                                                        \
-  Column {                                                                               \
-    NAME, [](const SeriesRow& r) { return static_cast<double>(r.FIELD); },               \
-        [](SeriesRow& r, double v) { r.FIELD = static_cast<TYPE>(v); }                   \
+#define COLUMN(NAME, FIELD, TYPE)                                          \
+  Column {                                                                 \
+    NAME, [](const SeriesRow& r) { return static_cast<double>(r.FIELD); }, \
+        [](SeriesRow& r, double v) { r.FIELD = static_cast<TYPE>(v); }     \
   }
 const std::vector<Column>& columns() {
   static const std::vector<Column> table{
@@ -163,8 +163,8 @@ Snapshot read_snapshot(const H5::Group& g) {
   const auto gap0 = h5::read<double>(g, "contact_gap0");
   const auto status = h5::read<std::uint8_t>(g, "contact_status");
   for (std::size_t k = 0; k < ci.size(); ++k) {
-    s.contacts.push_back({ci[k], cj[k], {u_n[k], spring[k], static_cast<cl::BondStatus>(status[k])}, gap0[k],
-                          fn[k], fs[k]});
+    s.contacts.push_back(
+        {ci[k], cj[k], {u_n[k], spring[k], static_cast<cl::BondStatus>(status[k])}, gap0[k], fn[k], fs[k]});
   }
   return s;
 }
@@ -224,11 +224,11 @@ void write_results(const std::filesystem::path& dir, const BiaxialResult& result
         << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
         << "    <Geometry GeometryType=\"XYZ\">" << item("xyz", true) << "</Geometry>\n";
       for (const char* scalar : {"r", "theta", "omega"}) {
-        x << "    <Attribute Name=\"" << scalar << "\" AttributeType=\"Scalar\" Center=\"Node\">" << item(scalar, false)
-          << "</Attribute>\n";
+        x << "    <Attribute Name=\"" << scalar << "\" AttributeType=\"Scalar\" Center=\"Node\">"
+          << item(scalar, false) << "</Attribute>\n";
       }
-      x << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">" << item("velocity", true)
-        << "</Attribute>\n   </Grid>\n";
+      x << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">"
+        << item("velocity", true) << "</Attribute>\n   </Grid>\n";
     }
     x << "  </Grid>\n </Domain>\n</Xdmf>\n";
   });

@@ -45,7 +45,8 @@ Sample read_sample(const std::filesystem::path& path) {
     H5::H5File file(path.string(), H5F_ACC_RDONLY);
     const auto root = file.openGroup("/");
     if (!root.attrExists("format") || h5::read_string(root, "format") != kSampleFormat) {
-      throw InputError(where, std::string("not a bondlab sample (attribute format != \"") + kSampleFormat + "\")");
+      throw InputError(where,
+                       std::string("not a bondlab sample (attribute format != \"") + kSampleFormat + "\")");
     }
     Sample s;
     s.config = parse_config(h5::read_string(root, "config"), path.string() + ":config");

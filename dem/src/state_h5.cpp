@@ -78,7 +78,8 @@ EngineState read_state(const H5::Group& g) {
   const auto force = h5::read<double>(g, "wall_force");
   const auto contacts = h5::read<std::int32_t>(g, "wall_contacts");
   const auto integral = h5::read<double>(g, "wall_servo_integral");
-  if (pos.size() != 4 || vel.size() != 4 || force.size() != 4 || contacts.size() != 4 || integral.size() != 4) {
+  if (pos.size() != 4 || vel.size() != 4 || force.size() != 4 || contacts.size() != 4 ||
+      integral.size() != 4) {
     throw H5::Exception("read", "wall arrays must have 4 entries");
   }
   for (int w = 0; w < 4; ++w) {
@@ -106,8 +107,8 @@ EngineState read_state(const H5::Group& g) {
     if (ci[k] < 0 || cj[k] <= ci[k] || static_cast<std::size_t>(cj[k]) >= n || status[k] > 4) {
       throw H5::Exception("read", "contact " + std::to_string(k) + " is not a valid pair");
     }
-    s.contacts.push_back({ci[k], cj[k], {u_n[k], f_s[k], static_cast<cl::BondStatus>(status[k])}, gap0[k], fn[k],
-                          fs[k]});
+    s.contacts.push_back(
+        {ci[k], cj[k], {u_n[k], f_s[k], static_cast<cl::BondStatus>(status[k])}, gap0[k], fn[k], fs[k]});
   }
   s.counts.formed = h5::read_int(g, "bonds_formed");
   s.counts.broken_tension = h5::read_int(g, "bonds_broken_tension");

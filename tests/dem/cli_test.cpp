@@ -20,12 +20,14 @@ struct Outcome {
 
 Outcome run(const std::string& arguments) {
   const fs::path log = kWork / ("log." + std::to_string(::getpid()));
-  const std::string command = std::string("OMP_NUM_THREADS=1 ") + BONDLAB_EXECUTABLE + " " + arguments + " >" +
-                              log.string() + " 2>&1";
+  const std::string command = std::string("OMP_NUM_THREADS=1 ") + BONDLAB_EXECUTABLE + " " + arguments +
+                              " >" + log.string() + " 2>&1";
   const int raw = std::system(command.c_str());
   Outcome o;
-  if (WIFEXITED(raw)) o.status = WEXITSTATUS(raw);
-  else if (WIFSIGNALED(raw)) o.status = 128 + WTERMSIG(raw);
+  if (WIFEXITED(raw))
+    o.status = WEXITSTATUS(raw);
+  else if (WIFSIGNALED(raw))
+    o.status = 128 + WTERMSIG(raw);
   std::ifstream in(log);
   std::stringstream text;
   text << in.rdbuf();
@@ -56,9 +58,10 @@ TEST_F(DemCli, ResumeAfterKillMatchesTheUninterruptedRun) {
   const fs::path sample = kWork / "resume_sample.h5";
   auto o = run("prepare " + kSmall + " --out " + sample.string());
   ASSERT_EQ(o.status, 0) << o.out;
-  const std::string test = "biaxial --sample " + sample.string() +
-                           " --sigma3 100kPa --rtb 1kN --no-plots --no-progress --set biaxial.max_axial_strain=0.01 "
-                           "--set biaxial.checkpoint_every=1000 --set biaxial.snapshot_every=0.004";
+  const std::string test =
+      "biaxial --sample " + sample.string() +
+      " --sigma3 100kPa --rtb 1kN --no-plots --no-progress --set biaxial.max_axial_strain=0.01 "
+      "--set biaxial.checkpoint_every=1000 --set biaxial.snapshot_every=0.004";
   o = run(test + " --out " + (kWork / "whole").string());
   ASSERT_EQ(o.status, 0) << o.out;
   const std::string whole = read(kWork / "whole" / "series.csv");
@@ -92,7 +95,8 @@ TEST_F(DemCli, BadInputIsExitCodeTwoAndLeavesNothingBehind) {
   auto o = run("prepare --set sample.colour=red --out " + out.string());
   EXPECT_EQ(o.status, 2);
   EXPECT_NE(o.out.find("sample.colour"), std::string::npos) << o.out;
-  o = run("prepare --set dem.time_step=1e-3 --set sample.n_discs=20 --set sample.width=0.05 --out " + out.string());
+  o = run("prepare --set dem.time_step=1e-3 --set sample.n_discs=20 --set sample.width=0.05 --out " +
+          out.string());
   EXPECT_EQ(o.status, 2);
   EXPECT_NE(o.out.find("critical time step"), std::string::npos) << o.out;
   const fs::path bad = kWork / "bad.toml";

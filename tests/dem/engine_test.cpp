@@ -1,4 +1,6 @@
 // Engine physics on two-disc and cloud problems with analytic or conserved answers.
+#include "bondlab/dem/engine.hpp"
+
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -7,7 +9,6 @@
 #include <random>
 
 #include "bondlab/contactlaw/paper_values.hpp"
-#include "bondlab/dem/engine.hpp"
 
 namespace bondlab::dem {
 namespace {
@@ -84,7 +85,8 @@ TEST(DemEngine, NormalCollisionWithLocalDampingMatchesItsPiecewiseStiffness) {
   s.local_damping = 0.3;  // loading at k(1+α), unloading at k(1−α)
   const auto c = collide(s);
   const double a = 0.3;
-  const double t_expected = 0.5 * std::numbers::pi / omega0() * (1.0 / std::sqrt(1.0 + a) + 1.0 / std::sqrt(1.0 - a));
+  const double t_expected =
+      0.5 * std::numbers::pi / omega0() * (1.0 / std::sqrt(1.0 + a) + 1.0 / std::sqrt(1.0 - a));
   EXPECT_NEAR(c.contact_time, t_expected, 2e-3 * t_expected);
   EXPECT_NEAR(c.restitution, std::sqrt((1.0 - a) / (1.0 + a)), 2e-3);
 }
@@ -118,7 +120,7 @@ TEST(DemEngine, ObliqueContactSlidesAtMu) {
   }
   ASSERT_GT(loaded, 100);
   EXPECT_EQ(at_limit, loaded);
-  EXPECT_LT(e.particles().vy[1], 1.0);       // friction slowed the tangential motion
+  EXPECT_LT(e.particles().vy[1], 1.0);                // friction slowed the tangential motion
   EXPECT_GT(std::fabs(e.particles().omega[1]), 0.0);  // and spun the discs
 }
 
@@ -158,8 +160,10 @@ TEST(DemEngine, BondedPairBreaksInTensionAtExactlyRtb) {
   double max_tension = 0.0;
   std::size_t broke = d.status.size();
   for (std::size_t k = 0; k < d.status.size(); ++k) {
-    if (d.status[k] == cl::BondStatus::intact) max_tension = std::max(max_tension, -d.f_n[k]);
-    else if (broke == d.status.size()) broke = k;
+    if (d.status[k] == cl::BondStatus::intact)
+      max_tension = std::max(max_tension, -d.f_n[k]);
+    else if (broke == d.status.size())
+      broke = k;
   }
   ASSERT_LT(broke, d.status.size());
   EXPECT_EQ(d.status[broke], cl::BondStatus::broken_tension);
@@ -188,11 +192,11 @@ TEST(DemEngine, BondedPairBreaksInShearAtPeakStrengthForItsNormalForce) {
   }
   ASSERT_LT(broke, d.status.size());
   EXPECT_EQ(d.status[broke], cl::BondStatus::broken_shear);
-  EXPECT_NEAR(f_n_at_max, 2000.0, 10.0);  // the pair's distance grows by u_s²/(2d)
+  EXPECT_NEAR(f_n_at_max, 2000.0, 10.0);              // the pair's distance grows by u_s²/(2d)
   const double R_sb = law.peak_strength(f_n_at_max);  // Eq. 2: 1.66 R_tb (1 + F_n/R_tb)^0.216
   EXPECT_NEAR(R_sb, 1.66 * R_tb * std::pow(3.0, 0.216), 2.0);
   EXPECT_LE(max_shear, R_sb);
-  EXPECT_GE(max_shear, R_sb - 0.2);  // one step adds k_s·v·Δt = 0.1 N
+  EXPECT_GE(max_shear, R_sb - 0.2);                                // one step adds k_s·v·Δt = 0.1 N
   EXPECT_NEAR(std::fabs(d.f_s[broke]), 0.5 * d.f_n[broke], 1e-9);  // residual: μ F_n
 }
 

@@ -69,7 +69,7 @@ struct BiaxialRun {
   Config config;            // the sample's config with the test's overrides (biaxial.*, dem.*)
   contactlaw::LawFile law;  // the test's law
   std::string law_origin;
-  std::string sample_name;        // recorded, and checked on resume
+  std::string sample_name;           // recorded, and checked on resume
   std::filesystem::path checkpoint;  // empty: no checkpoints
   bool resume = false;
   std::int64_t kill_at_step = -1;  // testing aid: SIGKILL itself after this engine step

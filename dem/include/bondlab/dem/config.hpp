@@ -18,18 +18,18 @@ struct Config {
   int n_discs = 0;
   int size_classes = 0;
   double d_min = 0, d_max = 0, d50 = 0, C_u = 0;  // [m], [-]
-  double density = 0;                              // ρ [kg/m³]
-  double width = 0;                                // [m]; the height follows from n, grading, e
-  double thickness = 0;                            // [m]
-  double void_ratio = 0;                           // planar void ratio after under-compaction
+  double density = 0;                             // ρ [kg/m³]
+  double width = 0;                               // [m]; the height follows from n, grading, e
+  double thickness = 0;                           // [m]
+  double void_ratio = 0;                          // planar void ratio after under-compaction
   std::uint64_t seed = 0;
   // [preparation]
   int layers = 0;
-  double under_compaction = 0;  // U of the bottom layer (Jiang et al. 2003), linear to 0 at the top
-  double compaction_rate = 0;   // wall strain rate while compacting a layer [1/s]
-  double pressure = 0;          // 1D compression pressure [Pa]
-  double bond_gap_tolerance = 0;  // a gap <= tolerance·d_min counts as a contact when bonding
-  double friction = 0;  // μ between discs during preparation (negative: contact.mu)
+  double under_compaction = 0;      // U of the bottom layer (Jiang et al. 2003), linear to 0 at the top
+  double compaction_rate = 0;       // wall strain rate while compacting a layer [1/s]
+  double pressure = 0;              // 1D compression pressure [Pa]
+  double bond_gap_tolerance = 0;    // a gap <= tolerance·d_min counts as a contact when bonding
+  double friction = 0;              // μ between discs during preparation (negative: contact.mu)
   double void_ratio_tolerance = 0;  // calibrate the 1D-compression friction to e ± this (0: off)
   // [contact] — Table 1
   double k_n = 0, k_s = 0, mu = 0;  // [N/m], [N/m], [-]
@@ -45,23 +45,24 @@ struct Config {
   double stress_tolerance = 0;        // ... and every servo-held wall within this relative error
   std::int64_t max_steps = 0;         // per stage
   // [biaxial] — paper Section 3.3
-  double sigma3 = 0;           // [Pa]
+  double sigma3 = 0;  // [Pa]
   double max_axial_strain = 0;
   double inertial_number = 0;      // target I = ε̇ d50 √(ρ/σ3) when strain_rate is 0
   double max_inertial_number = 0;  // refused above
   double strain_rate = 0;          // [1/s]; 0: from inertial_number
   double servo_alpha = 0;
-  double servo_integral = 0;  // κ (0: proportional servo as PFC/YADE)
-  double servo_max_speed = 0;  // [m/s]
-  double record_every = 0;     // axial strain between time-series records
-  double snapshot_every = 0;   // axial strain between snapshots
+  double servo_integral = 0;          // κ (0: proportional servo as PFC/YADE)
+  double servo_max_speed = 0;         // [m/s]
+  double record_every = 0;            // axial strain between time-series records
+  double snapshot_every = 0;          // axial strain between snapshots
   std::int64_t checkpoint_every = 0;  // steps between checkpoints (0: none)
 };
 
 // The defaults (the paper's sample and Table 1).
 [[nodiscard]] Config default_config();
 // Reads a TOML file (empty path: defaults only), then applies `overrides` ("key=value").
-[[nodiscard]] Config load_config(const std::filesystem::path& path, const std::vector<std::string>& overrides);
+[[nodiscard]] Config load_config(const std::filesystem::path& path,
+                                 const std::vector<std::string>& overrides);
 // The same on top of `base` instead of the defaults (a test's settings over its sample's).
 [[nodiscard]] Config load_config(const Config& base, const std::filesystem::path& path,
                                  const std::vector<std::string>& overrides);

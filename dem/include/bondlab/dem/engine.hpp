@@ -29,14 +29,14 @@
 namespace bondlab::dem {
 
 struct EngineSettings {
-  double time_step = 0.0;          // requested Δt [s]; 0: safety·Δt_crit. Above Δt_crit is refused.
-  double time_step_safety = 0.2;   // fraction of Δt_crit used when time_step is 0
-  double skin = 1.0e-3;            // Verlet skin [m]
-  double local_damping = 0.0;      // α of PFC's local non-viscous damping, 0 <= α < 1
-  double contact_damping = 0.0;    // β, normal viscous damping as a fraction of critical (m_eff)
-  double wall_k_n = 0.0;           // disc-wall normal stiffness [N/m]; 0: the law's k_c
-  double gravity_y = 0.0;          // body acceleration along y [m/s²] (negative: down)
-  double thickness = 1.0;          // disc thickness [m]
+  double time_step = 0.0;         // requested Δt [s]; 0: safety·Δt_crit. Above Δt_crit is refused.
+  double time_step_safety = 0.2;  // fraction of Δt_crit used when time_step is 0
+  double skin = 1.0e-3;           // Verlet skin [m]
+  double local_damping = 0.0;     // α of PFC's local non-viscous damping, 0 <= α < 1
+  double contact_damping = 0.0;   // β, normal viscous damping as a fraction of critical (m_eff)
+  double wall_k_n = 0.0;          // disc-wall normal stiffness [N/m]; 0: the law's k_c
+  double gravity_y = 0.0;         // body acceleration along y [m/s²] (negative: down)
+  double thickness = 1.0;         // disc thickness [m]
 };
 
 // One contact as stored in files (snapshots, checkpoints): the pair, its law state and the
@@ -44,12 +44,12 @@ struct EngineSettings {
 struct ContactRecord {
   std::int32_t i = 0, j = 0;
   contactlaw::BondState state;
-  double gap0 = 0.0;  // overlap at bond formation when negative (a bond formed across a gap)
+  double gap0 = 0.0;            // overlap at bond formation when negative (a bond formed across a gap)
   double f_n = 0.0, f_s = 0.0;  // last forces (output only)
 };
 
 struct BondCounts {
-  std::int64_t formed = 0;          // bonds formed by bond_contacts()
+  std::int64_t formed = 0;  // bonds formed by bond_contacts()
   std::int64_t intact = 0;
   std::int64_t broken_tension = 0;  // cumulative since bonding
   std::int64_t broken_shear = 0;
@@ -99,7 +99,7 @@ class Engine {
   [[nodiscard]] std::int64_t disc_contacts() const;  // disc-disc pairs in contact (or bonded)
   [[nodiscard]] double coordination_number() const;  // 2·contacts / discs
   [[nodiscard]] BondCounts bond_counts() const;
-  [[nodiscard]] double elastic_energy() const;  // ½k u_n² + f_s²/(2k_s) at disc-disc and wall contacts
+  [[nodiscard]] double elastic_energy() const;     // ½k u_n² + f_s²/(2k_s) at disc-disc and wall contacts
   [[nodiscard]] std::size_t memory_bytes() const;  // capacity of every array the engine holds
 
   // Contacts that carry force or an intact bond, in list order (files, analysis).
@@ -134,7 +134,7 @@ class Engine {
   std::vector<std::int32_t> i_begin_, j_begin_, j_index_;
   // Discs within reach of each wall at the last build.
   std::array<std::vector<std::int32_t>, 4> near_wall_;
-  std::vector<double> fwx_, fwy_;  // wall force on each disc of the current step
+  std::vector<double> fwx_, fwy_;     // wall force on each disc of the current step
   std::vector<double> fx_, fy_, tq_;  // net force and Σ f_s on each disc (before damping)
   std::vector<double> x_ref_, y_ref_;
   std::array<double, 4> wall_ref_{};

@@ -10,8 +10,8 @@ namespace bondlab::dem {
 struct GradingTarget {
   int classes = 10;
   double d_min = 0.0, d_max = 0.0;  // [m]
-  double d50 = 0.0;                  // [m]
-  double C_u = 1.0;                  // d60 / d10
+  double d50 = 0.0;                 // [m]
+  double C_u = 1.0;                 // d60 / d10
 };
 
 // Mass-passing (area-passing in 2D) statistics of a set of diameters. The curve passes through
@@ -26,6 +26,7 @@ struct GradingStats {
 // `count` diameters in `classes` equally spaced classes from d_min to d_max, with class masses
 // chosen so that the mass-passing curve hits d10, d50 and d60 (see grading.cpp), shuffled with
 // `seed`. Deterministic for a given seed.
-[[nodiscard]] std::vector<double> generate_diameters(const GradingTarget& target, int count, std::uint64_t seed);
+[[nodiscard]] std::vector<double> generate_diameters(const GradingTarget& target, int count,
+                                                     std::uint64_t seed);
 
 }  // namespace bondlab::dem

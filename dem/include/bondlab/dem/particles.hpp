@@ -10,12 +10,12 @@
 namespace bondlab::dem {
 
 struct Particles {
-  std::vector<double> x, y;       // centre [m]
-  std::vector<double> vx, vy;     // velocity [m/s] (leapfrog: at the half step)
-  std::vector<double> theta;      // rotation [rad], counter-clockwise positive
-  std::vector<double> omega;      // angular velocity [rad/s]
-  std::vector<double> r;          // radius [m]
-  std::vector<double> inv_mass;   // 1/m [1/kg]; 0 holds the disc's velocity fixed (tests, drivers)
+  std::vector<double> x, y;         // centre [m]
+  std::vector<double> vx, vy;       // velocity [m/s] (leapfrog: at the half step)
+  std::vector<double> theta;        // rotation [rad], counter-clockwise positive
+  std::vector<double> omega;        // angular velocity [rad/s]
+  std::vector<double> r;            // radius [m]
+  std::vector<double> inv_mass;     // 1/m [1/kg]; 0 holds the disc's velocity fixed (tests, drivers)
   std::vector<double> inv_inertia;  // 1/I, I = m r²/2 for a disc [1/(kg m²)]
 
   [[nodiscard]] std::size_t size() const noexcept { return x.size(); }

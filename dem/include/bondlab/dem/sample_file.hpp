@@ -15,11 +15,11 @@ namespace bondlab::dem {
 
 struct PreparationReport {
   GradingStats grading;
-  double height = 0.0;           // sample height after the 1D compression [m]
-  double void_ratio_ucm = 0.0;   // planar void ratio after under-compaction
-  double void_ratio = 0.0;       // after the 1D compression at `pressure`
-  double sigma_y = 0.0;          // vertical stress reached [Pa]
-  double friction_1d = 0.0;      // μ used during the 1D compression (calibrated, see preparation.hpp)
+  double height = 0.0;          // sample height after the 1D compression [m]
+  double void_ratio_ucm = 0.0;  // planar void ratio after under-compaction
+  double void_ratio = 0.0;      // after the 1D compression at `pressure`
+  double sigma_y = 0.0;         // vertical stress reached [Pa]
+  double friction_1d = 0.0;     // μ used during the 1D compression (calibrated, see preparation.hpp)
   double unbalanced_force_ratio = 0.0;
   double coordination = 0.0;
   std::int64_t steps = 0;

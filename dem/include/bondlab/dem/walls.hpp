@@ -39,7 +39,9 @@ struct Walls {
 };
 
 // Outward unit direction of each wall along its axis: moving a wall by +outward·v opens the box.
-[[nodiscard]] inline double outward(int wall) noexcept { return wall == kLeft || wall == kBottom ? -1.0 : 1.0; }
+[[nodiscard]] inline double outward(int wall) noexcept {
+  return wall == kLeft || wall == kBottom ? -1.0 : 1.0;
+}
 
 // Stress servo as in PFC and YADE: v = G·(σ_measured − σ_target) along the wall's outward normal,
 // with G = α·A / (k_wall_sum·Δt) where A is the wall area (length·thickness) and k_wall_sum the
@@ -51,9 +53,9 @@ struct Walls {
 // κ is kept far below 1 so that the integral acts over thousands of steps, much longer than the
 // time a stress wave needs to cross the sample.
 struct StressServo {
-  double alpha = 0.5;      // fraction of the stress error corrected per step [-]
-  double v_max = 0.05;     // speed cap [m/s]
-  double integral = 0.0;   // κ, integral gain per step [-]
+  double alpha = 0.5;     // fraction of the stress error corrected per step [-]
+  double v_max = 0.05;    // speed cap [m/s]
+  double integral = 0.0;  // κ, integral gain per step [-]
 
   [[nodiscard]] double velocity(Walls& walls, int wall, double target, double thickness, double k_wall,
                                 double dt) const noexcept {
