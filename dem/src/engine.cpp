@@ -174,6 +174,15 @@ void Engine::build_list() {
   state_.swap(new_state_);
   gap0_.swap(new_gap0_);
   const std::size_t m = ci_.size();
+  // Normal viscous damping coefficient of each pair, 2β√(k_n m_eff): constant between builds.
+  damping_.assign(s_.contact_damping > 0.0 ? m : 0, 0.0);
+  if (s_.contact_damping > 0.0) {
+    const double k_n = std::max(law_.parameters().k_t, law_.parameters().k_c);
+    for (std::size_t k = 0; k < m; ++k) {
+      const double inv_sum = p_.inv_mass[ci_[k]] + p_.inv_mass[cj_[k]];
+      damping_[k] = inv_sum > 0.0 ? 2.0 * s_.contact_damping * std::sqrt(k_n / inv_sum) : 0.0;
+    }
+  }
   cfx_.assign(m, 0.0);
   cfy_.assign(m, 0.0);
   cfs_.assign(m, 0.0);
@@ -251,8 +260,8 @@ void Engine::wall_forces() {
 template <bool kDamped>
 inline bool pair_force(const cl::BondLaw& law, std::int64_t k, const std::int32_t* ci, const std::int32_t* cj,
                        const double* x, const double* y, const double* vx, const double* vy, const double* w,
-                       const double* r, const double* im, cl::BondState* state, double* gap0, double dt,
-                       double damping_factor, double& fx, double& fy, double& fn, double& fs,
+                       const double* r, const double* damping, cl::BondState* state, double* gap0, double dt,
+                       double& fx, double& fy, double& fn, double& fs,
                        std::int64_t& bt, std::int64_t& bs, std::int64_t& cr) {
   const std::int32_t i = ci[k], j = cj[k];
   const double dx = x[j] - x[i], dy = y[j] - y[i];
@@ -285,10 +294,7 @@ inline bool pair_force(const cl::BondLaw& law, std::int64_t k, const std::int32_
   }
   fn = f.f_n;
   if constexpr (kDamped) {
-    if (overlap > 0.0 || s.status == cl::BondStatus::intact) {
-      const double inv_sum = im[i] + im[j];
-      if (inv_sum > 0.0) fn += damping_factor * std::sqrt(1.0 / inv_sum) * -(dvx * nx + dvy * ny);
-    }
+    if (overlap > 0.0 || s.status == cl::BondStatus::intact) fn += damping[k] * -(dvx * nx + dvy * ny);
   }
   fs = f.f_s;
   fx = fn * nx + fs * ny;
@@ -302,8 +308,6 @@ void Engine::contact_forces_impl() {
   const std::int64_t m = static_cast<std::int64_t>(ci_.size());
   const auto n = static_cast<std::int64_t>(p_.size());
   const double dt = dt_;
-  const double damping_factor =
-      2.0 * s_.contact_damping * std::sqrt(std::max(law.parameters().k_t, law.parameters().k_c));
   const std::int32_t* ci = ci_.data();
   const std::int32_t* cj = cj_.data();
   const double* x = p_.x.data();
@@ -312,7 +316,7 @@ void Engine::contact_forces_impl() {
   const double* vy = p_.vy.data();
   const double* w = p_.omega.data();
   const double* r = p_.r.data();
-  const double* im = p_.inv_mass.data();
+  const double* damping = damping_.data();
   cl::BondState* state = state_.data();
   double* gap0 = gap0_.data();
   double* cfs = cfs_.data();
@@ -341,7 +345,7 @@ void Engine::contact_forces_impl() {
       double sx = fx[i], sy = fy[i], st = tq[i];
       for (std::int64_t k = ib[i]; k < ib[i + 1]; ++k) {
         double fkx, fky, fkn, fks;
-        if (!pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, im, state, gap0, dt, damping_factor, fkx,
+        if (!pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx,
                                  fky, fkn, fks, bt, bs, cr)) {
           if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
           continue;
@@ -366,7 +370,7 @@ void Engine::contact_forces_impl() {
 #pragma omp parallel for schedule(static) reduction(+ : bt, bs, cr)
     for (std::int64_t k = 0; k < m; ++k) {
       double fkx = 0.0, fky = 0.0, fkn = 0.0, fks = 0.0;
-      pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, im, state, gap0, dt, damping_factor, fkx, fky,
+      pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx, fky,
                           fkn, fks, bt, bs, cr);
       cfx[k] = fkx;
       cfy[k] = fky;
@@ -570,7 +574,7 @@ double Engine::elastic_energy() const {
 std::size_t Engine::memory_bytes() const {
   std::size_t b = bytes(p_.x) + bytes(p_.y) + bytes(p_.vx) + bytes(p_.vy) + bytes(p_.theta) +
                   bytes(p_.omega) + bytes(p_.r) + bytes(p_.inv_mass) + bytes(p_.inv_inertia);
-  b += bytes(ci_) + bytes(cj_) + bytes(state_) + bytes(gap0_) + bytes(cfx_) + bytes(cfy_) + bytes(cfs_) +
+  b += bytes(ci_) + bytes(cj_) + bytes(state_) + bytes(gap0_) + bytes(damping_) + bytes(cfx_) + bytes(cfy_) + bytes(cfs_) +
        bytes(cfn_) + bytes(i_begin_) + bytes(j_begin_) + bytes(j_index_);
   for (const auto& v : near_wall_) b += bytes(v);
   b += bytes(fwx_) + bytes(fwy_) + bytes(fx_) + bytes(fy_) + bytes(tq_) + bytes(x_ref_) + bytes(y_ref_);

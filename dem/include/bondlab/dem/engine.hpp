@@ -77,7 +77,10 @@ class Engine {
   // most `gap_tolerance` [m]; a bond across a gap is stress-free at formation. Returns the count.
   std::int64_t bond_contacts(double gap_tolerance);
   // Replaces the law (e.g. from frictional preparation to the bonded test). Keeps contact states.
-  void set_law(const contactlaw::BondLaw& law) { law_ = law; }
+  void set_law(const contactlaw::BondLaw& law) {
+    law_ = law;
+    build_list();  // the damping coefficients depend on the law's k_n
+  }
 
   [[nodiscard]] const contactlaw::BondLaw& law() const noexcept { return law_; }
   [[nodiscard]] Particles& particles() noexcept { return p_; }
@@ -129,6 +132,7 @@ class Engine {
   std::vector<std::int32_t> ci_, cj_;
   std::vector<contactlaw::BondState> state_;
   std::vector<double> gap0_;
+  std::vector<double> damping_;  // per-pair viscous coefficient (empty without contact damping)
   std::vector<double> cfx_, cfy_, cfs_, cfn_;  // force on j (x, y), shear and normal force
   // Disc -> its contacts: as i a contiguous range [i_begin_[a], i_begin_[a+1]); as j via CSR.
   std::vector<std::int32_t> i_begin_, j_begin_, j_index_;
