@@ -178,7 +178,7 @@ Config default_config() {
   c.pressure = p::dem_preparation_pressure;
   c.bond_gap_tolerance = 1e-3;
   c.friction = -1.0;
-  c.void_ratio_tolerance = 0.0025;
+  c.void_ratio_tolerance = 0.0;
   c.k_n = p::dem_k_n;
   c.k_s = p::dem_k_s;
   c.mu = p::dem_mu;

@@ -194,7 +194,7 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
   double mu_lo = 0.0, mu_hi = -1.0;  // -1: no upper bound found yet
   std::optional<Engine> best;
   double best_error = std::numeric_limits<double>::infinity();
-  const int tries = c.void_ratio_tolerance > 0.0 ? 10 : 1;
+  const int tries = c.void_ratio_tolerance > 0.0 ? 8 : 1;
   for (int attempt = 0; attempt < tries; ++attempt) {
     std::int64_t steps = 0;
     Engine engine = compress(mu, steps);

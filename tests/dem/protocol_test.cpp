@@ -21,6 +21,7 @@ Config small_config() {
   c.width = 0.1;
   c.layers = 3;
   c.threads = 1;
+  c.void_ratio_tolerance = 0.0025;  // calibrate the 1D-compression friction (reachable at this size)
   return c;
 }
 
