@@ -259,12 +259,16 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
 
   // ---- drained compression at constant ε̇, lateral walls servo-controlled to σ3
   const double v_axial = 0.5 * info.strain_rate * info.H0;
+  // While shearing, the lateral walls must follow the sample's lateral expansion, ε̇·W0 and more
+  // when it dilates: the servo's speed cap is raised to at least twice that.
+  StressServo lateral = servo;
+  lateral.v_max = std::max(servo.v_max, 2.0 * info.strain_rate * info.W0);
   while (ps.stage == 1) {
     auto& walls = engine.walls();
     walls.vel[kTop] = -v_axial;
     walls.vel[kBottom] = v_axial;
     for (const int w : {kLeft, kRight})
-      walls.vel[w] = servo.velocity(walls, w, c.sigma3, c.thickness, k_wall, dt);
+      walls.vel[w] = lateral.velocity(walls, w, c.sigma3, c.thickness, k_wall, dt);
     engine.step();
     const double strain = (info.H0 - walls.height()) / info.H0;
     const bool done = strain >= c.max_axial_strain;
