@@ -411,7 +411,8 @@ void Engine::contact_forces() {
     contact_forces_impl<false>();
 }
 
-void Engine::integrate() {
+template <bool kLocalDamping, bool kGravity>
+void Engine::integrate_impl() {
   const auto n = static_cast<std::int64_t>(p_.size());
   const double dt = dt_;
   const double alpha = s_.local_damping;
@@ -435,15 +436,19 @@ void Engine::integrate() {
   for (std::int64_t a = 0; a < n; ++a) {
     double fx = fxa[a], fy = fya[a];
     double torque = r[a] * tq[a];
-    if (g != 0.0 && im[a] > 0.0) {
-      fy += g / im[a];
-      fya[a] = fy;  // the net force, kept for the unbalanced-force ratio
+    if constexpr (kGravity) {
+      if (im[a] > 0.0) {
+        fy += g / im[a];
+        fya[a] = fy;  // the net force, kept for the unbalanced-force ratio
+      }
     }
     // PFC local damping: a force opposing the velocity of each degree of freedom, proportional
     // to the unbalanced force there; it vanishes in equilibrium and in steady motion.
-    fx -= alpha * std::fabs(fx) * sign_of(vx[a]);
-    fy -= alpha * std::fabs(fy) * sign_of(vy[a]);
-    torque -= alpha * std::fabs(torque) * sign_of(w[a]);
+    if constexpr (kLocalDamping) {
+      fx -= alpha * std::fabs(fx) * sign_of(vx[a]);
+      fy -= alpha * std::fabs(fy) * sign_of(vy[a]);
+      torque -= alpha * std::fabs(torque) * sign_of(w[a]);
+    }
     vx[a] += dt * fx * im[a];
     vy[a] += dt * fy * im[a];
     w[a] += dt * torque * ii[a];
@@ -460,6 +465,14 @@ void Engine::integrate() {
   }
   const double half = 0.5 * s_.skin;
   if (max_d2 > half * half || (walls_.active && wall_move > half)) build_list();
+}
+
+void Engine::integrate() {
+  const bool local = s_.local_damping > 0.0, gravity = s_.gravity_y != 0.0;
+  if (local && gravity) integrate_impl<true, true>();
+  else if (local) integrate_impl<true, false>();
+  else if (gravity) integrate_impl<false, true>();
+  else integrate_impl<false, false>();
 }
 
 void Engine::step() {

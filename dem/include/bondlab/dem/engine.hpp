@@ -118,6 +118,8 @@ class Engine {
   void contact_forces_impl();
   void wall_forces();
   void integrate();
+  template <bool kLocalDamping, bool kGravity>
+  void integrate_impl();
 
   Particles p_;
   Walls walls_;
