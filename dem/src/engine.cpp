@@ -261,8 +261,8 @@ template <bool kDamped>
 inline bool pair_force(const cl::BondLaw& law, std::int64_t k, const std::int32_t* ci, const std::int32_t* cj,
                        const double* x, const double* y, const double* vx, const double* vy, const double* w,
                        const double* r, const double* damping, cl::BondState* state, double* gap0, double dt,
-                       double& fx, double& fy, double& fn, double& fs,
-                       std::int64_t& bt, std::int64_t& bs, std::int64_t& cr) {
+                       double& fx, double& fy, double& fn, double& fs, std::int64_t& bt, std::int64_t& bs,
+                       std::int64_t& cr) {
   const std::int32_t i = ci[k], j = cj[k];
   const double dx = x[j] - x[i], dy = y[j] - y[i];
   const double d2 = dx * dx + dy * dy;
@@ -345,8 +345,8 @@ void Engine::contact_forces_impl() {
       double sx = fx[i], sy = fy[i], st = tq[i];
       for (std::int64_t k = ib[i]; k < ib[i + 1]; ++k) {
         double fkx, fky, fkn, fks;
-        if (!pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx,
-                                 fky, fkn, fks, bt, bs, cr)) {
+        if (!pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx, fky, fkn,
+                                 fks, bt, bs, cr)) {
           if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
           continue;
         }
@@ -370,8 +370,8 @@ void Engine::contact_forces_impl() {
 #pragma omp parallel for schedule(static) reduction(+ : bt, bs, cr)
     for (std::int64_t k = 0; k < m; ++k) {
       double fkx = 0.0, fky = 0.0, fkn = 0.0, fks = 0.0;
-      pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx, fky,
-                          fkn, fks, bt, bs, cr);
+      pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx, fky, fkn, fks,
+                          bt, bs, cr);
       cfx[k] = fkx;
       cfy[k] = fky;
       cfn[k] = fkn;
@@ -469,10 +469,14 @@ void Engine::integrate_impl() {
 
 void Engine::integrate() {
   const bool local = s_.local_damping > 0.0, gravity = s_.gravity_y != 0.0;
-  if (local && gravity) integrate_impl<true, true>();
-  else if (local) integrate_impl<true, false>();
-  else if (gravity) integrate_impl<false, true>();
-  else integrate_impl<false, false>();
+  if (local && gravity)
+    integrate_impl<true, true>();
+  else if (local)
+    integrate_impl<true, false>();
+  else if (gravity)
+    integrate_impl<false, true>();
+  else
+    integrate_impl<false, false>();
 }
 
 void Engine::step() {
@@ -587,8 +591,8 @@ double Engine::elastic_energy() const {
 std::size_t Engine::memory_bytes() const {
   std::size_t b = bytes(p_.x) + bytes(p_.y) + bytes(p_.vx) + bytes(p_.vy) + bytes(p_.theta) +
                   bytes(p_.omega) + bytes(p_.r) + bytes(p_.inv_mass) + bytes(p_.inv_inertia);
-  b += bytes(ci_) + bytes(cj_) + bytes(state_) + bytes(gap0_) + bytes(damping_) + bytes(cfx_) + bytes(cfy_) + bytes(cfs_) +
-       bytes(cfn_) + bytes(i_begin_) + bytes(j_begin_) + bytes(j_index_);
+  b += bytes(ci_) + bytes(cj_) + bytes(state_) + bytes(gap0_) + bytes(damping_) + bytes(cfx_) + bytes(cfy_) +
+       bytes(cfs_) + bytes(cfn_) + bytes(i_begin_) + bytes(j_begin_) + bytes(j_index_);
   for (const auto& v : near_wall_) b += bytes(v);
   b += bytes(fwx_) + bytes(fwy_) + bytes(fx_) + bytes(fy_) + bytes(tq_) + bytes(x_ref_) + bytes(y_ref_);
   b += bytes(cell_start_) + bytes(cell_items_) + bytes(scratch_) + bytes(new_i_) + bytes(new_j_) +

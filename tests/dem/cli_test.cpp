@@ -113,4 +113,33 @@ TEST_F(DemCli, BadInputIsExitCodeTwoAndLeavesNothingBehind) {
   EXPECT_FALSE(fs::exists(kWork / "nothing"));
 }
 
+TEST_F(DemCli, LawFileAndEnvelopeFromAreRecorded) {
+  const fs::path sample = kWork / "law_sample.h5";
+  auto o =
+      run("prepare " + kSmall + " --set sample.n_discs=100 --set sample.width=0.06 --out " + sample.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  const fs::path rod = kWork / "rod_law.toml";  // the paper's Eq. 1 rod law, written by hand
+  std::ofstream(rod) << "format = \"bondlab-law/1\"\nname = \"rod\"\n[parameters]\nk_t_N_per_m = 8.0e7\n"
+                        "k_c_N_per_m = 2.1e8\nk_s_N_per_m = 6.0e7\nR_tb_N = 2100.0\nR_cb_N = 64000.0\n"
+                        "R_s0_N = 3500.0\nm = 1.0\nn = 0.216\nmu = 0.2\n";
+  const std::string test = "biaxial --sample " + sample.string() +
+                           " --sigma3 50kPa --no-plots --no-progress --set biaxial.max_axial_strain=0.002";
+  o = run(test + " --rtb 1kN --envelope-from " + rod.string() + " --out " + (kWork / "envelope").string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  const std::string envelope = read(kWork / "envelope" / "summary.json");
+  EXPECT_NE(envelope.find("envelope shape from"), std::string::npos) << envelope;
+  EXPECT_NE(envelope.find("R_s0_N = 1666.66"), std::string::npos) << envelope;       // (3.5/2.1)·1 kN
+  EXPECT_NE(envelope.find("k_t_N_per_m = 1.5e+08"), std::string::npos) << envelope;  // the DEM's stiffness
+  EXPECT_NE(envelope.find("mu = 0.5"), std::string::npos) << envelope;
+  o = run(test + " --law " + rod.string() + " --out " + (kWork / "lawfile").string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  const std::string as_written = read(kWork / "lawfile" / "summary.json");
+  EXPECT_NE(as_written.find("law file"), std::string::npos) << as_written;
+  EXPECT_NE(as_written.find("k_t_N_per_m = 8e+07"), std::string::npos) << as_written;
+  EXPECT_NE(as_written.find("R_tb_N = 2100.0"), std::string::npos) << as_written;
+  o = run(test + " --out " + (kWork / "nolaw").string());  // neither --rtb nor --law
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.out.find("--rtb is required"), std::string::npos) << o.out;
+}
+
 }  // namespace

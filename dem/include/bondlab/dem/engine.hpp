@@ -134,7 +134,7 @@ class Engine {
   std::vector<std::int32_t> ci_, cj_;
   std::vector<contactlaw::BondState> state_;
   std::vector<double> gap0_;
-  std::vector<double> damping_;  // per-pair viscous coefficient (empty without contact damping)
+  std::vector<double> damping_;                // per-pair viscous coefficient (empty without contact damping)
   std::vector<double> cfx_, cfy_, cfs_, cfn_;  // force on j (x, y), shear and normal force
   // Disc -> its contacts: as i a contiguous range [i_begin_[a], i_begin_[a+1]); as j via CSR.
   std::vector<std::int32_t> i_begin_, j_begin_, j_index_;
