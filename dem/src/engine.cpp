@@ -622,17 +622,14 @@ void Engine::restore(const std::vector<ContactRecord>& records, const BondCounts
     state_.push_back(c.state);
     gap0_.push_back(c.gap0);
   }
-  // Records come in list order; the build merges them as the previous list. Unbonded contacts
-  // that touch are inside the cutoff, so the build finds them again.
-  std::vector<std::size_t> order(ci_.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  if (!std::is_sorted(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-        return pair_key(ci_[a], cj_[a]) < pair_key(ci_[b], cj_[b]);
-      })) {
-    throw std::invalid_argument("checkpoint contacts are not in (i, j) order");
+  // Records come in list order and the build merges them as the previous list, so they must be
+  // strictly increasing in (i, j). Unbonded records touch, hence lie within the cutoff, and the
+  // build finds them again; bond histories are kept whatever the distance.
+  for (std::size_t k = 1; k < ci_.size(); ++k) {
+    if (pair_key(ci_[k - 1], cj_[k - 1]) >= pair_key(ci_[k], cj_[k])) {
+      throw std::invalid_argument("saved contacts are not in strictly increasing (i, j) order");
+    }
   }
-  // An unbonded record must survive the merge even if it is now beyond the cutoff: mark nothing,
-  // the build keeps every touching pair because touching implies within the cutoff.
   formed_ = counts.formed;
   broken_tension_ = counts.broken_tension;
   broken_shear_ = counts.broken_shear;
