@@ -377,27 +377,7 @@ void Engine::contact_forces_impl() {
       cfn[k] = fkn;
       cfs[k] = fks;
     }
-    const std::int32_t* ib = i_begin_.data();
-    const std::int32_t* jb = j_begin_.data();
-    const std::int32_t* jx = j_index_.data();
-#pragma omp parallel for schedule(static)
-    for (std::int64_t a = 0; a < n; ++a) {
-      double sx = fx[a], sy = fy[a], t = 0.0;
-      for (std::int32_t q = jb[a]; q < jb[a + 1]; ++q) {
-        const std::int32_t k = jx[q];
-        sx += cfx[k];
-        sy += cfy[k];
-        t += cfs[k];
-      }
-      for (std::int32_t q = ib[a]; q < ib[a + 1]; ++q) {
-        sx -= cfx[q];
-        sy -= cfy[q];
-        t += cfs[q];
-      }
-      fx[a] = sx;
-      fy[a] = sy;
-      tq[a] = t;
-    }
+    gather_pending_ = true;  // integrate() sums the stored forces per disc
   }
   broken_tension_ += bt;
   broken_shear_ += bs;
@@ -430,11 +410,38 @@ void Engine::integrate_impl() {
   const double* yr = y_ref_.data();
   double* fxa = fx_.data();
   double* fya = fy_.data();
-  const double* tq = tq_.data();
+  double* tq = tq_.data();
+  // After the parallel contact pass each disc gathers its contacts' forces here, in the order of
+  // the one-thread pass: contacts where it is j (list order), then those where it is i.
+  const bool gather = gather_pending_;
+  gather_pending_ = false;
+  const std::int32_t* ib = i_begin_.data();
+  const std::int32_t* jb = j_begin_.data();
+  const std::int32_t* jx = j_index_.data();
+  const double* cfx = cfx_.data();
+  const double* cfy = cfy_.data();
+  const double* cfs = cfs_.data();
   double max_d2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= kParallelMinimum)
   for (std::int64_t a = 0; a < n; ++a) {
     double fx = fxa[a], fy = fya[a];
+    if (gather) {
+      double t = 0.0;
+      for (std::int32_t q = jb[a]; q < jb[a + 1]; ++q) {
+        const std::int32_t k = jx[q];
+        fx += cfx[k];
+        fy += cfy[k];
+        t += cfs[k];
+      }
+      for (std::int32_t q = ib[a]; q < ib[a + 1]; ++q) {
+        fx -= cfx[q];
+        fy -= cfy[q];
+        t += cfs[q];
+      }
+      fxa[a] = fx;  // the net force, kept for the unbalanced-force ratio
+      fya[a] = fy;
+      tq[a] = t;
+    }
     double torque = r[a] * tq[a];
     if constexpr (kGravity) {
       if (im[a] > 0.0) {

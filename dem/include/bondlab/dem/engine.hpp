@@ -13,9 +13,9 @@
 // the list for the first time starts unbonded with zero shear force.
 //
 // Determinism: on several threads, forces are computed per contact (pass 1) and then summed per
-// disc in a fixed order (pass 2); on one thread, one pass adds each contact's force to both discs
-// in list order, which is the same order of additions. Results therefore do not depend on the
-// number of OpenMP threads: the same input gives bit-identical output on 1 or 16 threads.
+// disc in a fixed order (pass 2, fused with the integration); on one thread, one pass adds each contact's
+// force to both discs in list order, which is the same order of additions. Results therefore do not depend on
+// the number of OpenMP threads: the same input gives bit-identical output on 1 or 16 threads.
 
 #include <array>
 #include <cstddef>
@@ -141,6 +141,7 @@ class Engine {
   // Discs within reach of each wall at the last build.
   std::array<std::vector<std::int32_t>, 4> near_wall_;
   std::vector<double> fwx_, fwy_;     // wall force on each disc of the current step
+  bool gather_pending_ = false;       // parallel pass stored per-contact forces, not yet summed
   std::vector<double> fx_, fy_, tq_;  // net force and Σ f_s on each disc (before damping)
   std::vector<double> x_ref_, y_ref_;
   std::array<double, 4> wall_ref_{};
