@@ -231,7 +231,7 @@ Command make_biaxial_command(CLI::App& parent) {
   app->add_option("--sample", o->sample, "sample file from `bondlab prepare`")->required();
   add_quantity(app, "--sigma3", o->sigma3, units::Dimension::pressure, "confining stress, e.g. 100kPa");
   add_quantity(app, "--rtb", o->R_tb, units::Dimension::force,
-               "bond tensile strength R_tb, e.g. 1kN (0: unbonded)");
+               "bond tensile strength R_tb, e.g. 1kN (0kN: unbonded)");
   auto* law =
       app->add_option("--law", o->law, "law file used as written (from `bondlab calibrate` or by hand)")
           ->check(CLI::ExistingFile);

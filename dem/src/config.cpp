@@ -156,6 +156,16 @@ void apply_table(Config& config, const toml::value& root, const std::string& sou
   }
 }
 
+toml::value parse_toml(const std::string& text, const std::string& source) {
+  std::istringstream stream(text);
+  try {
+    return toml::parse(stream, source);
+  } catch (const toml::syntax_error& error) {
+    const auto l = error.location();
+    throw InputError({source, l.line(), l.column()}, "TOML syntax error");
+  }
+}
+
 }  // namespace
 
 Config default_config() {
@@ -228,15 +238,7 @@ void apply_override(Config& config, const std::string& assignment) {
 
 Config parse_config(const std::string& text, const std::string& source_name) {
   Config config = default_config();
-  std::istringstream stream(text);
-  toml::value root;
-  try {
-    root = toml::parse(stream, source_name);
-  } catch (const toml::syntax_error& error) {
-    const auto l = error.location();
-    throw InputError({source_name, l.line(), l.column()}, "TOML syntax error");
-  }
-  apply_table(config, root, source_name);
+  apply_table(config, parse_toml(text, source_name), source_name);
   return config;
 }
 
@@ -248,15 +250,7 @@ Config load_config(const Config& base, const std::filesystem::path& path,
     if (!in) throw InputError({path.string(), 0, 0}, "cannot open the configuration file");
     std::stringstream buffer;
     buffer << in.rdbuf();
-    std::istringstream stream(buffer.str());
-    toml::value root;
-    try {
-      root = toml::parse(stream, path.string());
-    } catch (const toml::syntax_error& error) {
-      const auto l = error.location();
-      throw InputError({path.string(), l.line(), l.column()}, "TOML syntax error");
-    }
-    apply_table(config, root, path.string());
+    apply_table(config, parse_toml(buffer.str(), path.string()), path.string());
   }
   for (const auto& assignment : overrides) apply_override(config, assignment);
   return config;

@@ -7,6 +7,7 @@
 #include "bondlab/common/atomic_file.hpp"
 #include "h5.hpp"
 #include "results_h5.hpp"
+#include "state_h5.hpp"
 
 namespace bondlab::dem {
 
@@ -118,27 +119,7 @@ void write_snapshot(H5::Group& g, const Snapshot& s, bool with_xdmf_arrays) {
     h5::write(g, "xyz", xyz, 3);
     h5::write(g, "velocity", v3, 3);
   }
-  std::vector<std::int32_t> ci, cj;
-  std::vector<double> fn, fs, u_n, spring, gap0;
-  std::vector<std::uint8_t> status;
-  for (const auto& c : s.contacts) {
-    ci.push_back(c.i);
-    cj.push_back(c.j);
-    fn.push_back(c.f_n);
-    fs.push_back(c.f_s);
-    u_n.push_back(c.state.u_n);
-    spring.push_back(c.state.f_s);
-    gap0.push_back(c.gap0);
-    status.push_back(static_cast<std::uint8_t>(c.state.status));
-  }
-  h5::write(g, "contact_i", ci);
-  h5::write(g, "contact_j", cj);
-  h5::write(g, "contact_f_n", fn);
-  h5::write(g, "contact_f_s", fs);
-  h5::write(g, "contact_u_n", u_n);
-  h5::write(g, "contact_spring_f_s", spring);
-  h5::write(g, "contact_gap0", gap0);
-  h5::write(g, "contact_status", status);
+  write_contacts(g, s.contacts);
 }
 
 Snapshot read_snapshot(const H5::Group& g) {
@@ -154,18 +135,7 @@ Snapshot read_snapshot(const H5::Group& g) {
   p.vy = h5::read<double>(g, "vy");
   p.theta = h5::read<double>(g, "theta");
   p.omega = h5::read<double>(g, "omega");
-  const auto ci = h5::read<std::int32_t>(g, "contact_i");
-  const auto cj = h5::read<std::int32_t>(g, "contact_j");
-  const auto fn = h5::read<double>(g, "contact_f_n");
-  const auto fs = h5::read<double>(g, "contact_f_s");
-  const auto u_n = h5::read<double>(g, "contact_u_n");
-  const auto spring = h5::read<double>(g, "contact_spring_f_s");
-  const auto gap0 = h5::read<double>(g, "contact_gap0");
-  const auto status = h5::read<std::uint8_t>(g, "contact_status");
-  for (std::size_t k = 0; k < ci.size(); ++k) {
-    s.contacts.push_back(
-        {ci[k], cj[k], {u_n[k], spring[k], static_cast<cl::BondStatus>(status[k])}, gap0[k], fn[k], fs[k]});
-  }
+  s.contacts = read_contacts(g, p.size());
   return s;
 }
 

@@ -6,6 +6,56 @@ namespace bondlab::dem {
 
 namespace cl = bondlab::contactlaw;
 
+void write_contacts(H5::Group& g, const std::vector<ContactRecord>& contacts) {
+  std::vector<std::int32_t> ci, cj;
+  std::vector<double> u_n, spring, gap0, fn, fs;
+  std::vector<std::uint8_t> status;
+  for (const auto& c : contacts) {
+    ci.push_back(c.i);
+    cj.push_back(c.j);
+    u_n.push_back(c.state.u_n);
+    spring.push_back(c.state.f_s);
+    status.push_back(static_cast<std::uint8_t>(c.state.status));
+    gap0.push_back(c.gap0);
+    fn.push_back(c.f_n);
+    fs.push_back(c.f_s);
+  }
+  h5::write(g, "contact_i", ci);
+  h5::write(g, "contact_j", cj);
+  h5::write(g, "contact_u_n", u_n);
+  h5::write(g, "contact_spring_f_s", spring);
+  h5::write(g, "contact_status", status);
+  h5::write(g, "contact_gap0", gap0);
+  h5::write(g, "contact_f_n", fn);
+  h5::write(g, "contact_f_s", fs);
+}
+
+std::vector<ContactRecord> read_contacts(const H5::Group& g, std::size_t discs) {
+  const auto ci = h5::read<std::int32_t>(g, "contact_i");
+  const auto cj = h5::read<std::int32_t>(g, "contact_j");
+  const auto u_n = h5::read<double>(g, "contact_u_n");
+  const auto spring = h5::read<double>(g, "contact_spring_f_s");
+  const auto status = h5::read<std::uint8_t>(g, "contact_status");
+  const auto gap0 = h5::read<double>(g, "contact_gap0");
+  const auto fn = h5::read<double>(g, "contact_f_n");
+  const auto fs = h5::read<double>(g, "contact_f_s");
+  const std::size_t m = ci.size();
+  if (cj.size() != m || u_n.size() != m || spring.size() != m || status.size() != m || gap0.size() != m ||
+      fn.size() != m || fs.size() != m) {
+    throw H5::Exception("read", "contact arrays differ in length");
+  }
+  std::vector<ContactRecord> out;
+  out.reserve(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    if (ci[k] < 0 || cj[k] <= ci[k] || static_cast<std::size_t>(cj[k]) >= discs || status[k] > 4) {
+      throw H5::Exception("read", "contact " + std::to_string(k) + " is not a valid pair");
+    }
+    out.push_back(
+        {ci[k], cj[k], {u_n[k], spring[k], static_cast<cl::BondStatus>(status[k])}, gap0[k], fn[k], fs[k]});
+  }
+  return out;
+}
+
 void write_state(H5::Group& g, const EngineState& s) {
   const auto& p = s.particles;
   h5::write(g, "x", p.x);
@@ -27,27 +77,7 @@ void write_state(H5::Group& g, const EngineState& s) {
   h5::write(g, "wall_velocity", wall_vel);
   h5::write(g, "wall_force", wall_force);
   h5::write(g, "wall_contacts", wall_contacts);
-  std::vector<std::int32_t> ci, cj;
-  std::vector<double> u_n, f_s, gap0, fn, fs_out;
-  std::vector<std::uint8_t> status;
-  for (const auto& c : s.contacts) {
-    ci.push_back(c.i);
-    cj.push_back(c.j);
-    u_n.push_back(c.state.u_n);
-    f_s.push_back(c.state.f_s);
-    status.push_back(static_cast<std::uint8_t>(c.state.status));
-    gap0.push_back(c.gap0);
-    fn.push_back(c.f_n);
-    fs_out.push_back(c.f_s);
-  }
-  h5::write(g, "contact_i", ci);
-  h5::write(g, "contact_j", cj);
-  h5::write(g, "contact_u_n", u_n);
-  h5::write(g, "contact_spring_f_s", f_s);
-  h5::write(g, "contact_status", status);
-  h5::write(g, "contact_gap0", gap0);
-  h5::write(g, "contact_f_n", fn);
-  h5::write(g, "contact_f_s", fs_out);
+  write_contacts(g, s.contacts);
   h5::attr(g, "walls_active", static_cast<std::int64_t>(s.walls.active));
   h5::attr(g, "bonds_formed", s.counts.formed);
   h5::attr(g, "bonds_broken_tension", s.counts.broken_tension);
@@ -90,26 +120,7 @@ EngineState read_state(const H5::Group& g) {
     s.walls.servo_integral[w] = integral[w];
   }
   s.walls.active = h5::read_int(g, "walls_active") != 0;
-  const auto ci = h5::read<std::int32_t>(g, "contact_i");
-  const auto cj = h5::read<std::int32_t>(g, "contact_j");
-  const auto u_n = h5::read<double>(g, "contact_u_n");
-  const auto f_s = h5::read<double>(g, "contact_spring_f_s");
-  const auto status = h5::read<std::uint8_t>(g, "contact_status");
-  const auto gap0 = h5::read<double>(g, "contact_gap0");
-  const auto fn = h5::read<double>(g, "contact_f_n");
-  const auto fs = h5::read<double>(g, "contact_f_s");
-  const std::size_t m = ci.size();
-  if (cj.size() != m || u_n.size() != m || f_s.size() != m || status.size() != m || gap0.size() != m ||
-      fn.size() != m || fs.size() != m) {
-    throw H5::Exception("read", "contact arrays differ in length");
-  }
-  for (std::size_t k = 0; k < m; ++k) {
-    if (ci[k] < 0 || cj[k] <= ci[k] || static_cast<std::size_t>(cj[k]) >= n || status[k] > 4) {
-      throw H5::Exception("read", "contact " + std::to_string(k) + " is not a valid pair");
-    }
-    s.contacts.push_back(
-        {ci[k], cj[k], {u_n[k], f_s[k], static_cast<cl::BondStatus>(status[k])}, gap0[k], fn[k], fs[k]});
-  }
+  s.contacts = read_contacts(g, n);
   s.counts.formed = h5::read_int(g, "bonds_formed");
   s.counts.broken_tension = h5::read_int(g, "bonds_broken_tension");
   s.counts.broken_shear = h5::read_int(g, "bonds_broken_shear");

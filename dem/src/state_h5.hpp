@@ -7,5 +7,9 @@
 
 namespace bondlab::dem {
 void write_state(H5::Group& group, const EngineState& state);
+// Contact records as datasets contact_* (states, snapshots); reading checks the pairs against
+// the number of discs.
+void write_contacts(H5::Group& group, const std::vector<ContactRecord>& contacts);
+[[nodiscard]] std::vector<ContactRecord> read_contacts(const H5::Group& group, std::size_t discs);
 [[nodiscard]] EngineState read_state(const H5::Group& group);
 }  // namespace bondlab::dem
