@@ -398,6 +398,28 @@ std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<do
   return to_theta(simplex[best]);
 }
 
+// From a start: the derivative-free searches, then the least-squares polish. The joint fit also
+// matches peak features, so it may trade curve misfit for them; the comparison is on the curves, so
+// the search's point is kept when the polish made them worse.
+cal::JointFitResult search_and_polish(ExtendedLawModel& model, std::vector<double> start, const cal::Dataset& dataset,
+                                      const std::vector<cal::AnalysedTest>& analysed, const std::vector<double>& sigma,
+                                      const cal::JointFitOptions& joint) {
+  for (std::size_t j = 0; j < start.size(); ++j) {
+    const auto& spec = model.parameters()[j];
+    start[j] = std::clamp(start[j], spec.lower, spec.upper);
+  }
+  start = simplex_search(model, start, dataset, analysed, sigma, 1500);
+  start = compass_search(model, start, dataset, analysed, sigma, 4);
+  for (std::size_t j = 0; j < start.size(); ++j) model.parameter(model.parameters()[j].name).initial = start[j];
+  auto fit = cal::fit_joint(model, dataset, analysed, joint);
+  if (weighted_sse(model, fit.values, dataset, analysed, sigma) > weighted_sse(model, start, dataset, analysed, sigma)) {
+    auto still = joint;
+    still.max_iterations = 0;
+    fit = cal::fit_joint(model, dataset, analysed, still);
+  }
+  return fit;
+}
+
 template <class Job>
 void run_parallel(std::size_t count, const Job& job) {
   const std::size_t threads =
@@ -513,11 +535,7 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
   // an improvement is the effect's, not a better optimiser's.
   {
     ExtendedLawModel reference(base_specs_from(calibration.joint), {});
-    auto theta = simplex_search(reference, reference.initial_values(), dataset, analysed, sigma, 1500);
-    theta = compass_search(reference, theta, dataset, analysed, sigma, 4);
-    for (std::size_t j = 0; j < theta.size(); ++j)
-      reference.parameter(reference.parameters()[j].name).initial = theta[j];
-    auto refit = cal::fit_joint(reference, dataset, analysed, joint);
+    auto refit = search_and_polish(reference, reference.initial_values(), dataset, analysed, sigma, joint);
     if (weighted_sse(reference, refit.values, dataset, analysed, sigma) >
         weighted_sse(reference, calibration.joint.values, dataset, analysed, sigma)) {
       refit = calibration.joint;  // the calibration's own optimum was better: keep it
@@ -584,23 +602,7 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
           }
         }
       }
-      for (std::size_t j = 0; j < start.size(); ++j) {
-        const auto& spec = model.parameters()[j];
-        start[j] = std::clamp(start[j], spec.lower, spec.upper);
-      }
-      start = simplex_search(model, start, dataset, analysed, sigma, 1500);
-      start = compass_search(model, start, dataset, analysed, sigma, 4);
-      for (std::size_t j = 0; j < start.size(); ++j)
-        model.parameter(model.parameters()[j].name).initial = start[j];
-      auto fit = cal::fit_joint(model, dataset, analysed, joint);
-      // The joint fit also matches peak features, so it may trade curve misfit for them; the
-      // comparison is on the curves, so keep the search's point when the polish made them worse.
-      if (weighted_sse(model, fit.values, dataset, analysed, sigma) >
-          weighted_sse(model, start, dataset, analysed, sigma)) {
-        auto still = joint;
-        still.max_iterations = 0;
-        fit = cal::fit_joint(model, dataset, analysed, still);
-      }
+      auto fit = search_and_polish(model, std::move(start), dataset, analysed, sigma, joint);
       Candidate c;
       c.effect = remaining[i];
       c.model = make_model_fit(std::move(effects), std::move(fit), dataset, analysed, options.thresholds);
@@ -765,19 +767,9 @@ ExtendedCalibration fit_with_effects(const cal::Dataset& dataset, const cal::Cal
     for (std::size_t j = cl::kParameterNames.size(); j < current.values.size(); ++j) {
       model.parameter(model.parameters()[j].name).initial = current.values[j];
     }
-    auto start = scanned_start(model, dataset, analysed, sigma);
-    start = simplex_search(model, start, dataset, analysed, sigma, 1500);
-    start = compass_search(model, start, dataset, analysed, sigma, 4);
-    for (std::size_t j = 0; j < start.size(); ++j)
-      model.parameter(model.parameters()[j].name).initial = start[j];
     const bool last = k + 1 == effects.size();
-    auto fit = cal::fit_joint(model, dataset, analysed, last ? options : search);
-    if (weighted_sse(model, fit.values, dataset, analysed, sigma) >
-        weighted_sse(model, start, dataset, analysed, sigma)) {
-      auto still = last ? options : search;
-      still.max_iterations = 0;
-      fit = cal::fit_joint(model, dataset, analysed, still);
-    }
+    auto fit = search_and_polish(model, scanned_start(model, dataset, analysed, sigma), dataset, analysed, sigma,
+                                 last ? options : search);
     current = std::move(fit);
     starts.clear();
     std::size_t j = cl::kParameterNames.size();
