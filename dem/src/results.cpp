@@ -128,14 +128,7 @@ Snapshot read_snapshot(const H5::Group& g) {
   s.time = h5::read_double(g, "time");
   s.axial_strain = h5::read_double(g, "axial_strain");
   auto& p = s.particles;
-  p.x = h5::read<double>(g, "x");
-  p.y = h5::read<double>(g, "y");
-  p.r = h5::read<double>(g, "r");
-  p.vx = h5::read<double>(g, "vx");
-  p.vy = h5::read<double>(g, "vy");
-  p.theta = h5::read<double>(g, "theta");
-  p.omega = h5::read<double>(g, "omega");
-  s.contacts = read_contacts(g, p.size());
+  s.contacts = read_contacts(g, read_kinematics(g, p));
   return s;
 }
 

@@ -87,9 +87,7 @@ void write_state(H5::Group& g, const EngineState& s) {
   h5::attr(g, "steps", s.steps);
 }
 
-EngineState read_state(const H5::Group& g) {
-  EngineState s;
-  auto& p = s.particles;
+std::size_t read_kinematics(const H5::Group& g, Particles& p) {
   p.x = h5::read<double>(g, "x");
   p.y = h5::read<double>(g, "y");
   p.vx = h5::read<double>(g, "vx");
@@ -97,11 +95,21 @@ EngineState read_state(const H5::Group& g) {
   p.theta = h5::read<double>(g, "theta");
   p.omega = h5::read<double>(g, "omega");
   p.r = h5::read<double>(g, "r");
+  const std::size_t n = p.x.size();
+  for (const auto* v : {&p.y, &p.vx, &p.vy, &p.theta, &p.omega, &p.r}) {
+    if (v->size() != n) throw H5::Exception("read", "particle arrays differ in length");
+  }
+  return n;
+}
+
+EngineState read_state(const H5::Group& g) {
+  EngineState s;
+  auto& p = s.particles;
+  const std::size_t n = read_kinematics(g, p);
   p.inv_mass = h5::read<double>(g, "inv_mass");
   p.inv_inertia = h5::read<double>(g, "inv_inertia");
-  const std::size_t n = p.x.size();
-  for (const auto* v : {&p.y, &p.vx, &p.vy, &p.theta, &p.omega, &p.r, &p.inv_mass, &p.inv_inertia}) {
-    if (v->size() != n) throw H5::Exception("read", "particle arrays differ in length");
+  if (p.inv_mass.size() != n || p.inv_inertia.size() != n) {
+    throw H5::Exception("read", "particle arrays differ in length");
   }
   const auto pos = h5::read<double>(g, "wall_position");
   const auto vel = h5::read<double>(g, "wall_velocity");

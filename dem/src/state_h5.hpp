@@ -11,5 +11,8 @@ void write_state(H5::Group& group, const EngineState& state);
 // the number of discs.
 void write_contacts(H5::Group& group, const std::vector<ContactRecord>& contacts);
 [[nodiscard]] std::vector<ContactRecord> read_contacts(const H5::Group& group, std::size_t discs);
+// Reads x, y, r, vx, vy, theta, omega (the arrays every state and snapshot holds) into `p` and checks
+// that they have one length; returns it. Throws H5::Exception otherwise.
+std::size_t read_kinematics(const H5::Group& group, Particles& p);
 [[nodiscard]] EngineState read_state(const H5::Group& group);
 }  // namespace bondlab::dem
