@@ -66,8 +66,8 @@ void print_report(std::ostream& out, const cal::Dataset& data, const dg::Diagnos
     const auto& fit = d.base.fit.tests[t];
     std::snprintf(line, sizeof line, "   %-12s %-12s %9.3f %10.4g %9.4g %8.2f\n", fit.test_id.c_str(),
                   std::string(cl::to_string(data.tests[t].type())).c_str(),
-                  data.tests[t].normal_force() / 1e3, fit.rmse, d.noise[t],
-                  fit.sigma > 0 ? fit.rmse / fit.sigma : 0.0);
+                  data.tests[t].normal_force() / 1e3, d.base.test_rmse[t], d.noise[t],
+                  fit.sigma > 0 ? d.base.test_rmse[t] / fit.sigma : 0.0);
     out << line;
   }
   out << "\n2. Where (segments, worst first; * = systematic: ≥ 3σ, runs z ≤ -3, consistent across "
@@ -199,7 +199,7 @@ void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, c
   render_png(
       dir / "ranking.png",
       "set title 'candidate effects on the base law: ΔBIC (negative = supported; clipped at ±1e4)'\n"
-      "set style fill solid 0.7\nset boxwidth 0.6\nset xtics rotate by -35 font ',9'\nset grid y\n"
+      "set style fill solid 0.7\nset boxwidth 0.6\nset xtics rotate by -35 font ',9' noenhanced\nset grid y\n"
       "set ylabel 'ΔBIC'\nplot " +
           ranking +
           " skip 1 using 0:($2 < -1e4 ? -1e4 : ($2 > 1e4 ? 1e4 : $2)):xtic(1) "
@@ -210,8 +210,8 @@ void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, c
     for (std::size_t t = 0; t < data.tests.size(); ++t) {
       const auto& b = d.base.fit.tests[t];
       const auto& f = d.final_model.fit.tests[t];
-      out << b.test_id << "," << (b.sigma > 0 ? b.rmse / b.sigma : 0.0) << ","
-          << (f.sigma > 0 ? f.rmse / f.sigma : 0.0) << "\n";
+      out << b.test_id << "," << (b.sigma > 0 ? d.base.test_rmse[t] / b.sigma : 0.0) << ","
+          << (f.sigma > 0 ? d.final_model.test_rmse[t] / f.sigma : 0.0) << "\n";
     }
   });
   const std::string before_after = gnuplot_quote(dir / "before_after.csv");
@@ -220,7 +220,8 @@ void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, c
       "set title 'rmse per test in units of the noise: base law vs " +
           (final_label.empty() ? std::string("base law (no effect selected)") : final_label) +
           "'\nset style data histograms\nset style histogram cluster gap 1\nset style fill solid 0.7\n"
-          "set xtics rotate by -45 font ',8'\nset grid y\nset logscale y\nset ylabel 'rmse / σ'\nplot " +
+          "set xtics rotate by -45 font ',8' noenhanced\nset grid y\nset logscale y\nset ylabel 'rmse / "
+          "σ'\nplot " +
           before_after +
           " skip 1 using 2:xtic(1) title 'base', '' skip 1 using 3 title 'final', 1 with lines dt 2 lc rgb "
           "'black' title 'noise'\n",

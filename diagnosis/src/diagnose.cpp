@@ -126,12 +126,17 @@ ModelFit make_model_fit(std::vector<const cl::Effect*> effects, cal::JointFitRes
   std::size_t n = 0;
   for (const auto& t : fit.tests) {
     const double s = t.sigma > 0.0 ? t.sigma : 1.0;
+    double test_r2 = 0.0;
+    std::size_t test_n = 0;
     for (const double r : t.residual) {
       if (!std::isfinite(r)) continue;
       z2 += (r / s) * (r / s);
-      r2 += r * r;
-      ++n;
+      test_r2 += r * r;
+      ++test_n;
     }
+    r2 += test_r2;
+    n += test_n;
+    m.test_rmse.push_back(test_n > 0 ? std::sqrt(test_r2 / static_cast<double>(test_n)) : 0.0);
   }
   m.rmse = n > 0 ? std::sqrt(r2 / static_cast<double>(n)) : 0.0;
   m.rmse_in_noise = n > 0 ? std::sqrt(z2 / static_cast<double>(n)) : 0.0;
@@ -401,18 +406,21 @@ std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<do
 // From a start: the derivative-free searches, then the least-squares polish. The joint fit also
 // matches peak features, so it may trade curve misfit for them; the comparison is on the curves, so
 // the search's point is kept when the polish made them worse.
-cal::JointFitResult search_and_polish(ExtendedLawModel& model, std::vector<double> start, const cal::Dataset& dataset,
-                                      const std::vector<cal::AnalysedTest>& analysed, const std::vector<double>& sigma,
-                                      const cal::JointFitOptions& joint) {
+cal::JointFitResult search_and_polish(ExtendedLawModel& model, std::vector<double> start,
+                                      const cal::Dataset& dataset,
+                                      const std::vector<cal::AnalysedTest>& analysed,
+                                      const std::vector<double>& sigma, const cal::JointFitOptions& joint) {
   for (std::size_t j = 0; j < start.size(); ++j) {
     const auto& spec = model.parameters()[j];
     start[j] = std::clamp(start[j], spec.lower, spec.upper);
   }
   start = simplex_search(model, start, dataset, analysed, sigma, 1500);
   start = compass_search(model, start, dataset, analysed, sigma, 4);
-  for (std::size_t j = 0; j < start.size(); ++j) model.parameter(model.parameters()[j].name).initial = start[j];
+  for (std::size_t j = 0; j < start.size(); ++j)
+    model.parameter(model.parameters()[j].name).initial = start[j];
   auto fit = cal::fit_joint(model, dataset, analysed, joint);
-  if (weighted_sse(model, fit.values, dataset, analysed, sigma) > weighted_sse(model, start, dataset, analysed, sigma)) {
+  if (weighted_sse(model, fit.values, dataset, analysed, sigma) >
+      weighted_sse(model, start, dataset, analysed, sigma)) {
     auto still = joint;
     still.max_iterations = 0;
     fit = cal::fit_joint(model, dataset, analysed, still);
@@ -768,8 +776,8 @@ ExtendedCalibration fit_with_effects(const cal::Dataset& dataset, const cal::Cal
       model.parameter(model.parameters()[j].name).initial = current.values[j];
     }
     const bool last = k + 1 == effects.size();
-    auto fit = search_and_polish(model, scanned_start(model, dataset, analysed, sigma), dataset, analysed, sigma,
-                                 last ? options : search);
+    auto fit = search_and_polish(model, scanned_start(model, dataset, analysed, sigma), dataset, analysed,
+                                 sigma, last ? options : search);
     current = std::move(fit);
     starts.clear();
     std::size_t j = cl::kParameterNames.size();

@@ -65,10 +65,10 @@ nlohmann::json to_json(const Diagnosis& d) {
                  {"per_test", nlohmann::json::object()}};
   for (std::size_t t = 0; t < d.base.fit.tests.size(); ++t) {
     const auto& test = d.base.fit.tests[t];
-    out["base"]["per_test"][test.test_id] = {
-        {"rmse_N", test.rmse},
-        {"noise_N", d.noise[t]},
-        {"rmse_in_noise", test.sigma > 0 ? test.rmse / test.sigma : 0.0}};
+    const double rmse = d.base.test_rmse[t];
+    out["base"]["per_test"][test.test_id] = {{"rmse_N", rmse},
+                                             {"noise_N", d.noise[t]},
+                                             {"rmse_in_noise", test.sigma > 0 ? rmse / test.sigma : 0.0}};
   }
   out["segments"] = nlohmann::json::array();
   for (const auto& s : d.base.segments) out["segments"].push_back(to_json(s));

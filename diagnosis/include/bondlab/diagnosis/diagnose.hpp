@@ -42,9 +42,10 @@ struct ModelFit {
   std::vector<const contactlaw::Effect*> effects;  // empty: the base law
   calibration::JointFitResult fit;
   std::vector<SegmentStats> segments;
-  double rmse = 0.0;            // [N]
-  double rmse_in_noise = 0.0;   // rms of residual/σ
-  double log_likelihood = 0.0;  // effective-sample-size likelihood (see above)
+  double rmse = 0.0;              // [N], over the samples compared (those caught between branches left out)
+  double rmse_in_noise = 0.0;     // rms of residual/σ
+  std::vector<double> test_rmse;  // per test, over the same samples [N]
+  double log_likelihood = 0.0;    // effective-sample-size likelihood (see above)
   double n_effective = 0.0;
 };
 
