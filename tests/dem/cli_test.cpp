@@ -1,6 +1,7 @@
 // End to end: bondlab prepare / biaxial, kill + --resume, bad input.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -11,7 +12,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kWork = fs::path(BONDLAB_BINARY_DIR) / "tests" / "dem" / "cli_work";
+// One directory per test process: CTest runs each test case as its own process, several at once,
+// and a shared directory would be wiped by one case's set-up while another uses it.
+const fs::path kWork =
+    fs::path(BONDLAB_BINARY_DIR) / "tests" / "dem" / ("cli_work." + std::to_string(::getpid()));
 
 struct Outcome {
   int status = 0;   // exit code, or 128 + signal
@@ -51,6 +55,10 @@ class DemCli : public testing::Test {
   static void SetUpTestSuite() {
     fs::remove_all(kWork);
     fs::create_directories(kWork);
+  }
+  static void TearDownTestSuite() {
+    std::error_code ignored;
+    fs::remove_all(kWork, ignored);
   }
 };
 
