@@ -17,6 +17,7 @@ option(BONDLAB_WERROR "Treat compiler warnings as errors" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/BondlabLibrary.cmake)
 
 # Warnings for our own targets only (third-party headers are included as SYSTEM by their targets).
 add_library(bondlab_warnings INTERFACE)
