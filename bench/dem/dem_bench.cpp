@@ -4,17 +4,22 @@
 //    1.5 mm): settle under 50 g frictionless (phase A), 1 g with friction (phase B), then compress
 //    the bed with the top wall moving down at 0.1 m/s (phase C, the timed phase);
 //  * "--sample FILE": drained biaxial shearing of a prepared sample with bonds (R_tb = 1 kN).
-// Phase C / shearing is timed on 1 thread and on 2 threads from the same state; the figures are
-// particle-steps per second (discs × steps / wall seconds) and bytes per disc.
+// Phase C / shearing is timed from the same state on one thread pinned to each CPU, on one unpinned
+// thread and on --threads threads (default 2); the figures are particle-steps per second
+// (discs × steps / wall seconds) and bytes per disc.
 #include <omp.h>
+#include <sched.h>
 #include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "bondlab/contactlaw/paper_values.hpp"
 #include "bondlab/dem/sample_file.hpp"
@@ -37,6 +42,22 @@ long peak_rss_kb() {
   return usage.ru_maxrss;
 }
 
+// A hash of the final positions: equal fingerprints mean bit-identical trajectories (the engine's
+// results do not depend on the thread count, and an optimisation must not change them either).
+std::string fingerprint(const dem::Engine& e) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the bytes of x and y
+  for (const auto* v : {&e.particles().x, &e.particles().y}) {
+    for (const double d : *v) {
+      std::uint64_t bits = 0;
+      std::memcpy(&bits, &d, sizeof bits);
+      for (int b = 0; b < 8; ++b) h = (h ^ ((bits >> (8 * b)) & 0xffU)) * 1099511628211ULL;
+    }
+  }
+  char text[32];
+  std::snprintf(text, sizeof text, "positions %016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
 struct Timing {
   double seconds = 0.0;
   std::int64_t steps = 0;
@@ -53,8 +74,8 @@ double matched_beta(double gamma_n) {
   return gamma_n * std::sqrt(0.5 * m) / (2.0 * std::sqrt(paper::dem_k_n));
 }
 
-Timing lammps_problem(std::int64_t steps_a, std::int64_t steps_b, std::int64_t steps_c, int threads) {
-  omp_set_num_threads(threads);  // phases A and B too: a busy machine makes idle threads costly
+// Phases A and B of the LAMMPS script; returns the state at the start of phase C and its settings.
+std::pair<dem::EngineState, dem::EngineSettings> lammps_bed(std::int64_t steps_a, std::int64_t steps_b) {
   const int nx = 70, ny = 72;
   const double sp = 0.0095, W = nx * sp, H = ny * sp * 1.05;
   dem::Particles p;
@@ -89,18 +110,24 @@ Timing lammps_problem(std::int64_t steps_a, std::int64_t steps_b, std::int64_t s
   state = dem::capture(b);
   state.walls.pos[dem::kTop] = ymax + 0.0045;
   state.walls.vel = {0.0, 0.0, 0.0, -0.1};
-  dem::Engine c = dem::restore_engine(state, cl::BondLaw(cl::paper_dem(0.0)), s);
+  return {state, s};
+}
+
+// Phase C from its start state. Results do not depend on the thread count, so every timing runs
+// exactly the same trajectory (the fingerprints printed on stderr show it).
+Timing lammps_phase_c(const dem::EngineState& start, const dem::EngineSettings& s, std::int64_t steps,
+                      const std::string& label) {
+  dem::Engine c = dem::restore_engine(start, cl::BondLaw(cl::paper_dem(0.0)), s);
   const auto t0 = std::chrono::steady_clock::now();
-  c.run(steps_c);
-  Timing t{seconds_since(t0), steps_c, c.particles().size(), c.memory_bytes()};
-  std::fprintf(stderr, "  phase C (%d thread%s): top wall at %.4f m, force %.1f N, %lld list builds\n",
-               threads, threads == 1 ? "" : "s", c.walls().pos[dem::kTop], c.walls().force[dem::kTop],
-               static_cast<long long>(c.list_builds()));
+  c.run(steps);
+  Timing t{seconds_since(t0), steps, c.particles().size(), c.memory_bytes()};
+  std::fprintf(stderr, "  phase C (%s): top wall at %.4f m, force %.10g N, %lld list builds, %s\n",
+               label.c_str(), c.walls().pos[dem::kTop], c.walls().force[dem::kTop],
+               static_cast<long long>(c.list_builds()), fingerprint(c).c_str());
   return t;
 }
 
-Timing shear_sample(const dem::Sample& sample, std::int64_t steps, int threads) {
-  omp_set_num_threads(threads);
+Timing shear_sample(const dem::Sample& sample, std::int64_t steps, const std::string& label) {
   const auto& c = sample.config;
   const cl::BondLaw law(dem::dem_parameters(c, 1000.0));
   dem::Engine e = dem::restore_engine(sample.state, law, dem::engine_settings(c));
@@ -118,7 +145,55 @@ Timing shear_sample(const dem::Sample& sample, std::int64_t steps, int threads) 
     }
     e.step();
   }
-  return {seconds_since(t0), steps, e.particles().size(), e.memory_bytes()};
+  const double seconds = seconds_since(t0);
+  std::fprintf(stderr, "  shearing (%s): %lld list builds, %lld bonds broken, %s\n", label.c_str(),
+               static_cast<long long>(e.list_builds()),
+               static_cast<long long>(e.bond_counts().broken_tension + e.bond_counts().broken_shear),
+               fingerprint(e).c_str());
+  return {seconds, steps, e.particles().size(), e.memory_bytes()};
+}
+
+// Times `run` on one thread pinned to each CPU this process may use, then on one unpinned thread
+// and on `threads` threads. A virtual machine's CPUs need not be equally fast (another guest may
+// load the core behind one of them); the per-CPU figures show it, and the two-thread rate is also
+// given as a fraction of the sum of the per-CPU rates, the most two threads could reach there.
+template <class Run>
+void thread_scaling(const std::string& prefix, int threads, Run run) {
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  sched_getaffinity(0, sizeof allowed, &allowed);
+  omp_set_num_threads(1);
+  std::vector<double> per_cpu;
+  if (threads > 1) {
+    for (int cpu = 0; cpu < CPU_SETSIZE && per_cpu.size() < static_cast<std::size_t>(threads); ++cpu) {
+      if (!CPU_ISSET(cpu, &allowed)) continue;
+      cpu_set_t one;
+      CPU_ZERO(&one);
+      CPU_SET(cpu, &one);
+      sched_setaffinity(0, sizeof one, &one);
+      const double rate = run("1 thread on cpu " + std::to_string(cpu)).rate();
+      std::printf("%s_1thread_cpu%d_particle_steps_per_s %.4g\n", prefix.c_str(), cpu, rate);
+      per_cpu.push_back(rate);
+    }
+    sched_setaffinity(0, sizeof allowed, &allowed);  // threads created later inherit the mask
+  }
+  const Timing one = run("1 thread");
+  std::printf("%s_1thread_seconds %.4f\n", prefix.c_str(), one.seconds);
+  std::printf("%s_1thread_particle_steps_per_s %.4g\n", prefix.c_str(), one.rate());
+  if (threads > 1) {
+    omp_set_num_threads(threads);
+    const Timing many = run(std::to_string(threads) + " threads");
+    omp_set_num_threads(1);
+    double sum = 0.0;
+    for (const double r : per_cpu) sum += r;
+    std::printf("%s_%dthreads_particle_steps_per_s %.4g\n", prefix.c_str(), threads, many.rate());
+    std::printf("%s_speedup_1_to_%d_threads %.3f\n", prefix.c_str(), threads, many.rate() / one.rate());
+    if (per_cpu.size() == static_cast<std::size_t>(threads)) {
+      std::printf("%s_%dthreads_fraction_of_per_cpu_sum %.3f\n", prefix.c_str(), threads, many.rate() / sum);
+    }
+  }
+  std::printf("%s_engine_bytes_per_disc %.1f\n", prefix.c_str(),
+              static_cast<double>(one.memory) / static_cast<double>(one.discs));
 }
 
 }  // namespace
@@ -127,6 +202,11 @@ int main(int argc, char** argv) {
   std::int64_t steps_a = 30000, steps_b = 40000, steps_c = 40000;
   std::string sample_path;
   int max_threads = 2;
+  if (argc % 2 == 0) {
+    std::fprintf(
+        stderr, "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads N]\n");
+    return 2;
+  }
   for (int k = 1; k + 1 < argc; k += 2) {
     const std::string key = argv[k];
     const std::int64_t value = std::atoll(argv[k + 1]);
@@ -149,28 +229,19 @@ int main(int argc, char** argv) {
   }
   if (!sample_path.empty()) {
     const auto sample = dem::read_sample(sample_path);
-    const auto one = shear_sample(sample, steps_c, 1);
-    const auto two = max_threads > 1 ? shear_sample(sample, steps_c, 2) : one;
-    std::printf("bondlab biaxial shearing, bonded (R_tb 1 kN): %zu discs, %lld steps\n", one.discs,
-                static_cast<long long>(one.steps));
-    std::printf("bondlab_shear_1thread_particle_steps_per_s %.4g\n", one.rate());
-    std::printf("bondlab_shear_2threads_particle_steps_per_s %.4g\n", two.rate());
-    std::printf("bondlab_shear_speedup_1_to_2_threads %.3f\n", two.rate() / one.rate());
-    std::printf("bondlab_engine_bytes_per_disc %.1f\n",
-                static_cast<double>(one.memory) / static_cast<double>(one.discs));
+    std::printf("bondlab biaxial shearing, bonded (R_tb 1 kN): %zu discs, %lld steps\n",
+                sample.state.particles.size(), static_cast<long long>(steps_c));
+    thread_scaling("bondlab_shear", max_threads,
+                   [&](const std::string& label) { return shear_sample(sample, steps_c, label); });
     return 0;
   }
-  const auto one = lammps_problem(steps_a, steps_b, steps_c, 1);
-  const auto two = max_threads > 1 ? lammps_problem(steps_a, steps_b, steps_c, 2) : one;
-  std::printf("bondlab lammps_biax2d problem: %zu discs, phase C %lld steps\n", one.discs,
-              static_cast<long long>(one.steps));
-  std::printf("bondlab_1thread_seconds %.4f\n", one.seconds);
-  std::printf("bondlab_1thread_particle_steps_per_s %.4g\n", one.rate());
-  std::printf("bondlab_2threads_particle_steps_per_s %.4g\n", two.rate());
-  std::printf("bondlab_speedup_1_to_2_threads %.3f\n", two.rate() / one.rate());
-  std::printf("bondlab_engine_bytes_per_disc %.1f\n",
-              static_cast<double>(one.memory) / static_cast<double>(one.discs));
-  std::printf("bondlab_peak_rss_bytes_per_disc %.1f\n",
-              static_cast<double>(peak_rss_kb()) * 1024.0 / static_cast<double>(one.discs));
+  omp_set_num_threads(1);
+  const auto [start, settings] = lammps_bed(steps_a, steps_b);
+  std::printf("bondlab lammps_biax2d problem: %zu discs, phase C %lld steps\n", start.particles.size(),
+              static_cast<long long>(steps_c));
+  thread_scaling("bondlab", max_threads,
+                 [&](const std::string& label) { return lammps_phase_c(start, settings, steps_c, label); });
+  const double discs = static_cast<double>(start.particles.size());
+  std::printf("bondlab_peak_rss_bytes_per_disc %.1f\n", static_cast<double>(peak_rss_kb()) * 1024.0 / discs);
   return 0;
 }

@@ -1,6 +1,7 @@
 #include "bondlab/dem/engine.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -18,6 +19,15 @@ namespace {
 // sign(v) with sign(±0) = 0, so a disc at rest receives no damping force.
 // Below this many items a loop runs on one thread: fork/join costs more than it saves.
 constexpr std::int64_t kParallelMinimum = 2048;
+inline double now_seconds() noexcept {
+#ifdef _OPENMP
+  return omp_get_wtime();
+#else
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+#endif
+}
+// Steps between two updates of the threads' work shares from their measured times.
+constexpr int kBalanceSteps = 200;
 inline double sign_of(double v) noexcept { return static_cast<double>((v > 0.0) - (v < 0.0)); }
 inline std::int64_t pair_key(std::int32_t i, std::int32_t j) noexcept {
   return (static_cast<std::int64_t>(i) << 32) | static_cast<std::int64_t>(static_cast<std::uint32_t>(j));
@@ -65,8 +75,6 @@ Engine::Engine(Particles particles, Walls walls, const cl::BondLaw& law, EngineS
     dt_ = s_.time_step_safety * dt_crit_;
   }
   const std::size_t n = p_.size();
-  fwx_.assign(n, 0.0);
-  fwy_.assign(n, 0.0);
   fx_.assign(n, 0.0);
   fy_.assign(n, 0.0);
   tq_.assign(n, 0.0);
@@ -183,30 +191,17 @@ void Engine::build_list() {
       damping_[k] = inv_sum > 0.0 ? 2.0 * s_.contact_damping * std::sqrt(k_n / inv_sum) : 0.0;
     }
   }
-  cfx_.assign(m, 0.0);
-  cfy_.assign(m, 0.0);
   cfs_.assign(m, 0.0);
   cfn_.assign(m, 0.0);
 
-  // Disc -> contacts: as i, a range of the sorted list; as j, a CSR index in list order.
+  // Disc -> its contacts as i: a range of the sorted list.
   i_begin_.assign(static_cast<std::size_t>(n) + 1, 0);
-  j_begin_.assign(static_cast<std::size_t>(n) + 1, 0);
-  for (std::size_t k = 0; k < m; ++k) {
-    ++i_begin_[ci_[k] + 1];
-    ++j_begin_[cj_[k] + 1];
-  }
-  for (std::int32_t a = 0; a < n; ++a) {
-    i_begin_[a + 1] += i_begin_[a];
-    j_begin_[a + 1] += j_begin_[a];
-  }
-  j_index_.resize(m);
-  scratch_.assign(j_begin_.begin(), j_begin_.end() - 1);
-  for (std::size_t k = 0; k < m; ++k) j_index_[scratch_[cj_[k]]++] = static_cast<std::int32_t>(k);
+  for (std::size_t k = 0; k < m; ++k) ++i_begin_[ci_[k] + 1];
+  for (std::int32_t a = 0; a < n; ++a) i_begin_[a + 1] += i_begin_[a];
+  partitioned_for_ = 0;  // the ranges' cross contacts are those of the old list
 
   // Discs that may reach a wall before the next build.
   for (int w = 0; w < 4; ++w) near_wall_[w].clear();
-  std::fill(fwx_.begin(), fwx_.end(), 0.0);
-  std::fill(fwy_.begin(), fwy_.end(), 0.0);
   if (walls_.active) {
     for (std::int32_t a = 0; a < n; ++a) {
       const double reach = p_.r[a] + s_.skin;
@@ -218,36 +213,17 @@ void Engine::build_list() {
   }
 }
 
-void Engine::wall_forces() {
-  for (int w = 0; w < 4; ++w) {
-    for (const std::int32_t a : near_wall_[w]) {
-      fwx_[a] = 0.0;
-      fwy_[a] = 0.0;
-    }
-  }
+void Engine::sum_wall_forces() {
+  // In list order on one thread, so that the totals do not depend on the thread count.
   walls_.force = {0.0, 0.0, 0.0, 0.0};
   walls_.contacts = {0, 0, 0, 0};
   if (!walls_.active) return;
-  const double k = k_wall_;
-  const double beta = s_.contact_damping;
   for (int w = 0; w < 4; ++w) {
-    const bool vertical = w <= kRight;  // left/right walls push along x
-    const double out = outward(w);
     double total = 0.0;
     int touching = 0;
-    for (const std::int32_t a : near_wall_[w]) {
-      const double c = vertical ? p_.x[a] : p_.y[a];
-      // Penetration of the disc beyond the wall plane.
-      const double pen = out * (c - walls_.pos[w]) + p_.r[a];
-      if (pen <= 0.0) continue;
-      double f = k * pen;
-      if (beta > 0.0 && p_.inv_mass[a] > 0.0) {
-        const double v = vertical ? p_.vx[a] : p_.vy[a];
-        const double approach = out * (v - walls_.vel[w]);
-        f += 2.0 * beta * std::sqrt(k / p_.inv_mass[a]) * approach;
-      }
-      (vertical ? fwx_[a] : fwy_[a]) -= out * f;
-      total += f;
+    for (std::size_t e = 0; e < near_wall_[w].size(); ++e) {
+      if (!wall_touch_[w][e]) continue;
+      total += wall_f_[w][e];
       ++touching;
     }
     walls_.force[w] = total;
@@ -302,101 +278,113 @@ inline bool pair_force(const cl::BondLaw& law, std::int64_t k, const std::int32_
   return true;
 }
 
-template <bool kDamped>
-void Engine::contact_forces_impl() {
+void Engine::partition(int ranges) {
+  const auto n = static_cast<std::int32_t>(p_.size());
+  const std::int32_t* ib = i_begin_.data();
+  // Split the work by the ranges' shares: a disc's contacts as i (the law) plus its integration,
+  // worth about half a contact. The cost up to disc a, ib[a] + a/2, grows with a, so each split is
+  // a binary search. The shares start equal and follow the measured speed of each thread.
+  const auto cost = [&](std::int32_t a) { return static_cast<double>(ib[a]) + 0.5 * static_cast<double>(a); };
+  if (range_share_.size() != static_cast<std::size_t>(ranges)) {
+    range_share_.assign(static_cast<std::size_t>(ranges), 1.0 / ranges);
+    range_clock_.assign(static_cast<std::size_t>(ranges), RangeClock{});
+    balance_steps_ = 0;
+  }
+  range_begin_.assign(static_cast<std::size_t>(ranges) + 1, n);
+  range_begin_[0] = 0;
+  double share_before = 0.0;
+  for (int t = 1; t < ranges; ++t) {
+    share_before += range_share_[t - 1];
+    const double target = cost(n) * share_before;
+    std::int32_t lo = range_begin_[t - 1], hi = n;
+    while (lo < hi) {
+      const std::int32_t mid = lo + (hi - lo) / 2;
+      if (cost(mid) < target)
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    range_begin_[t] = lo;
+  }
+  cross_.clear();
+  cross_begin_.assign(static_cast<std::size_t>(ranges) + 1, 0);
+  for (int t = 0; t < ranges; ++t) {
+    cross_begin_[t] = static_cast<std::int32_t>(cross_.size());
+    const std::int32_t end = range_begin_[t + 1];
+    for (std::int32_t k = ib[range_begin_[t]]; k < ib[end]; ++k) {
+      if (cj_[k] >= end) cross_.push_back(k);
+    }
+  }
+  const auto crossing = static_cast<std::int32_t>(cross_.size());
+  cross_begin_[ranges] = crossing;
+  cross_by_j_.resize(static_cast<std::size_t>(crossing));
+  for (std::int32_t q = 0; q < crossing; ++q) cross_by_j_[q] = q;
+  std::stable_sort(cross_by_j_.begin(), cross_by_j_.end(),
+                   [&](std::int32_t a, std::int32_t b) { return cj_[cross_[a]] < cj_[cross_[b]]; });
+  cross_in_begin_.assign(static_cast<std::size_t>(ranges) + 1, crossing);
+  for (int t = 0; t < ranges; ++t) {
+    const auto first = std::partition_point(cross_by_j_.begin(), cross_by_j_.end(),
+                                            [&](std::int32_t q) { return cj_[cross_[q]] < range_begin_[t]; });
+    cross_in_begin_[t] = static_cast<std::int32_t>(first - cross_by_j_.begin());
+  }
+  // Each range computes the wall forces of its own discs (the lists are in ascending disc order).
+  for (int w = 0; w < 4; ++w) {
+    const auto& list = near_wall_[w];
+    near_wall_begin_[w].resize(static_cast<std::size_t>(ranges) + 1);
+    for (int t = 0; t <= ranges; ++t) {
+      near_wall_begin_[w][t] = static_cast<std::int32_t>(
+          std::lower_bound(list.begin(), list.end(), range_begin_[t]) - list.begin());
+    }
+    wall_f_[w].assign(list.size(), 0.0);
+    wall_touch_[w].assign(list.size(), 0);
+  }
+  cross_fx_.assign(static_cast<std::size_t>(crossing), 0.0);
+  cross_fy_.assign(static_cast<std::size_t>(crossing), 0.0);
+  cross_fs_.assign(static_cast<std::size_t>(crossing), 0.0);
+  cross_active_.assign(static_cast<std::size_t>(crossing), 0);
+  partitioned_for_ = ranges;
+}
+
+void Engine::rebalance() {
+  // Each range's speed (work share per second) over the last kBalanceSteps; the new shares are
+  // proportional to it, half-way from the old ones so that timing noise does not make them swing.
+  // Threads on equal cores keep equal shares; a core slowed by other load gets less work.
+  // The partition does not change any result (see the class comment), only the wall time.
+  const auto ranges = range_share_.size();
+  std::vector<double> speed(ranges);
+  double total = 0.0;
+  for (std::size_t t = 0; t < ranges; ++t) {
+    if (!(range_clock_[t].seconds > 0.0)) return;  // no timing (e.g. no work): keep the shares
+    speed[t] = range_share_[t] / range_clock_[t].seconds;
+    total += speed[t];
+  }
+  double change = 0.0;
+  for (std::size_t t = 0; t < ranges; ++t) {
+    const double share = 0.5 * range_share_[t] + 0.5 * speed[t] / total;
+    change = std::max(change, std::fabs(share - range_share_[t]));
+    range_share_[t] = share;
+    range_clock_[t].seconds = 0.0;
+  }
+  balance_steps_ = 0;
+  if (change > 0.005) partitioned_for_ = 0;  // new splits at the next step
+}
+
+template <bool kDamped, bool kLocalDamping, bool kGravity>
+void Engine::advance_impl() {
   const cl::BondLaw law = law_;  // local copy: the update inlines against registers
   const std::int64_t m = static_cast<std::int64_t>(ci_.size());
-  const auto n = static_cast<std::int64_t>(p_.size());
-  const double dt = dt_;
-  const std::int32_t* ci = ci_.data();
-  const std::int32_t* cj = cj_.data();
-  const double* x = p_.x.data();
-  const double* y = p_.y.data();
-  const double* vx = p_.vx.data();
-  const double* vy = p_.vy.data();
-  const double* w = p_.omega.data();
-  const double* r = p_.r.data();
-  const double* damping = damping_.data();
-  cl::BondState* state = state_.data();
-  double* gap0 = gap0_.data();
-  double* cfs = cfs_.data();
-  double* cfn = cfn_.data();
-  double* fx = fx_.data();
-  double* fy = fy_.data();
-  double* tq = tq_.data();
-  std::int64_t bt = 0, bs = 0, cr = 0;
-  // Start each disc's sum from its wall force (the two paths add in the same order).
-  std::copy(fwx_.begin(), fwx_.end(), fx_.begin());
-  std::copy(fwy_.begin(), fwy_.end(), fy_.begin());
-  std::fill(tq_.begin(), tq_.end(), 0.0);
 #ifdef _OPENMP
-  const bool parallel = m >= kParallelMinimum && omp_get_max_threads() > 1;
+  const int ranges = m >= kParallelMinimum ? std::max(1, omp_get_max_threads()) : 1;
 #else
-  const bool parallel = false;
+  const int ranges = 1;
 #endif
-  if (!parallel) {
-    // One pass: each contact adds its force to both discs. The list is sorted by i, so disc i's
-    // own contacts are a block whose sum stays in registers; the contacts where disc a is j come
-    // earlier in the list (their i < a). Disc a thus receives its j-contacts first, then its
-    // i-contacts, in list order: exactly the order of the two-pass gather below, so both paths
-    // give bit-identical sums.
-    const std::int32_t* ib = i_begin_.data();
-    for (std::int64_t i = 0; i < n; ++i) {
-      double sx = fx[i], sy = fy[i], st = tq[i];
-      for (std::int64_t k = ib[i]; k < ib[i + 1]; ++k) {
-        double fkx, fky, fkn, fks;
-        if (!pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx, fky, fkn,
-                                 fks, bt, bs, cr)) {
-          if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
-          continue;
-        }
-        const std::int32_t j = cj[k];
-        sx -= fkx;
-        sy -= fky;
-        st += fks;
-        fx[j] += fkx;
-        fy[j] += fky;
-        tq[j] += fks;
-        cfn[k] = fkn;
-        cfs[k] = fks;
-      }
-      fx[i] = sx;
-      fy[i] = sy;
-      tq[i] = st;
-    }
-  } else {
-    double* cfx = cfx_.data();
-    double* cfy = cfy_.data();
-#pragma omp parallel for schedule(static) reduction(+ : bt, bs, cr)
-    for (std::int64_t k = 0; k < m; ++k) {
-      double fkx = 0.0, fky = 0.0, fkn = 0.0, fks = 0.0;
-      pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx, fky, fkn, fks,
-                          bt, bs, cr);
-      cfx[k] = fkx;
-      cfy[k] = fky;
-      cfn[k] = fkn;
-      cfs[k] = fks;
-    }
-    gather_pending_ = true;  // integrate() sums the stored forces per disc
-  }
-  broken_tension_ += bt;
-  broken_shear_ += bs;
-  crushed_ += cr;
-}
-
-void Engine::contact_forces() {
-  if (s_.contact_damping > 0.0)
-    contact_forces_impl<true>();
-  else
-    contact_forces_impl<false>();
-}
-
-template <bool kLocalDamping, bool kGravity>
-void Engine::integrate_impl() {
-  const auto n = static_cast<std::int64_t>(p_.size());
+  if (ranges != partitioned_for_) partition(ranges);
   const double dt = dt_;
   const double alpha = s_.local_damping;
   const double g = s_.gravity_y;
+  const std::int32_t* ci = ci_.data();
+  const std::int32_t* cj = cj_.data();
+  const std::int32_t* ib = i_begin_.data();
   double* x = p_.x.data();
   double* y = p_.y.data();
   double* vx = p_.vx.data();
@@ -408,63 +396,150 @@ void Engine::integrate_impl() {
   const double* ii = p_.inv_inertia.data();
   const double* xr = x_ref_.data();
   const double* yr = y_ref_.data();
-  double* fxa = fx_.data();
-  double* fya = fy_.data();
+  const bool walls_active = walls_.active;
+  const double k_wall = k_wall_;
+  const double beta = s_.contact_damping;
+  const double* damping = damping_.data();
+  cl::BondState* state = state_.data();
+  double* gap0 = gap0_.data();
+  double* cfs = cfs_.data();
+  double* cfn = cfn_.data();
+  double* fx = fx_.data();
+  double* fy = fy_.data();
   double* tq = tq_.data();
-  // After the parallel contact pass each disc gathers its contacts' forces here, in the order of
-  // the one-thread pass: contacts where it is j (list order), then those where it is i.
-  const bool gather = gather_pending_;
-  gather_pending_ = false;
-  const std::int32_t* ib = i_begin_.data();
-  const std::int32_t* jb = j_begin_.data();
-  const std::int32_t* jx = j_index_.data();
-  const double* cfx = cfx_.data();
-  const double* cfy = cfy_.data();
-  const double* cfs = cfs_.data();
+  const std::int32_t* range_begin = range_begin_.data();
+  const std::int32_t* cross = cross_.data();
+  const std::int32_t* cross_begin = cross_begin_.data();
+  const std::int32_t* cross_by_j = cross_by_j_.data();
+  const std::int32_t* cross_in_begin = cross_in_begin_.data();
+  double* cross_fx = cross_fx_.data();
+  double* cross_fy = cross_fy_.data();
+  double* cross_fs = cross_fs_.data();
+  unsigned char* cross_active = cross_active_.data();
+  RangeClock* range_clock = range_clock_.data();
+  std::int64_t bt = 0, bs = 0, cr = 0;
   double max_d2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= kParallelMinimum)
-  for (std::int64_t a = 0; a < n; ++a) {
-    double fx = fxa[a], fy = fya[a];
-    if (gather) {
-      double t = 0.0;
-      for (std::int32_t q = jb[a]; q < jb[a + 1]; ++q) {
-        const std::int32_t k = jx[q];
-        fx += cfx[k];
-        fy += cfy[k];
-        t += cfs[k];
-      }
-      for (std::int32_t q = ib[a]; q < ib[a + 1]; ++q) {
-        fx -= cfx[q];
-        fy -= cfy[q];
-        t += cfs[q];
-      }
-      fxa[a] = fx;  // the net force, kept for the unbalanced-force ratio
-      fya[a] = fy;
-      tq[a] = t;
-    }
-    double torque = r[a] * tq[a];
-    if constexpr (kGravity) {
-      if (im[a] > 0.0) {
-        fy += g / im[a];
-        fya[a] = fy;  // the net force, kept for the unbalanced-force ratio
+#pragma omp parallel num_threads(ranges) if (ranges > 1)
+  {
+    // Pre-pass: the cross contacts, whose two discs belong to different ranges.
+#pragma omp for schedule(static, 1) reduction(+ : bt, bs, cr)
+    for (int t = 0; t < ranges; ++t) {
+      for (std::int32_t q = cross_begin[t]; q < cross_begin[t + 1]; ++q) {
+        const std::int32_t k = cross[q];
+        double fkx = 0.0, fky = 0.0, fkn = 0.0, fks = 0.0;
+        const bool touching = pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0,
+                                                  dt, fkx, fky, fkn, fks, bt, bs, cr);
+        cross_active[q] = touching;
+        cross_fx[q] = fkx;
+        cross_fy[q] = fky;
+        cross_fs[q] = fks;
+        cfn[k] = fkn;
+        cfs[k] = fks;
       }
     }
-    // PFC local damping: a force opposing the velocity of each degree of freedom, proportional
-    // to the unbalanced force there; it vanishes in equilibrium and in steady motion.
-    if constexpr (kLocalDamping) {
-      fx -= alpha * std::fabs(fx) * sign_of(vx[a]);
-      fy -= alpha * std::fabs(fy) * sign_of(vy[a]);
-      torque -= alpha * std::fabs(torque) * sign_of(w[a]);
+    // The walk (the implicit barrier above has every cross force stored).
+#pragma omp for schedule(static, 1) reduction(+ : bt, bs, cr) reduction(max : max_d2)
+    for (int t = 0; t < ranges; ++t) {
+      const double started = ranges > 1 ? now_seconds() : 0.0;
+      const std::int32_t begin = range_begin[t], end = range_begin[t + 1];
+      for (std::int32_t a = begin; a < end; ++a) {
+        fx[a] = 0.0;
+        fy[a] = 0.0;
+        tq[a] = 0.0;
+      }
+      // Wall forces first: frictionless linear springs (and dashpots with contact damping).
+      for (int wl = 0; walls_active && wl < 4; ++wl) {
+        const bool vertical = wl <= kRight;  // left/right walls push along x
+        const double out = outward(wl);
+        const double plane = walls_.pos[wl], plane_velocity = walls_.vel[wl];
+        const std::int32_t* list = near_wall_[wl].data();
+        double* wall_f = wall_f_[wl].data();
+        unsigned char* wall_touch = wall_touch_[wl].data();
+        for (std::int32_t e = near_wall_begin_[wl][t]; e < near_wall_begin_[wl][t + 1]; ++e) {
+          const std::int32_t a = list[e];
+          // Penetration of the disc beyond the wall plane.
+          const double pen = out * ((vertical ? x[a] : y[a]) - plane) + r[a];
+          wall_touch[e] = pen > 0.0;
+          if (pen <= 0.0) continue;
+          double f = k_wall * pen;
+          if (beta > 0.0 && im[a] > 0.0) {
+            const double approach = out * ((vertical ? vx[a] : vy[a]) - plane_velocity);
+            f += 2.0 * beta * std::sqrt(k_wall / im[a]) * approach;
+          }
+          (vertical ? fx[a] : fy[a]) -= out * f;
+          wall_f[e] = f;
+        }
+      }
+      for (std::int32_t e = cross_in_begin[t]; e < cross_in_begin[t + 1]; ++e) {
+        const std::int32_t q = cross_by_j[e];
+        if (!cross_active[q]) continue;
+        const std::int32_t j = cj[cross[q]];
+        fx[j] += cross_fx[q];
+        fy[j] += cross_fy[q];
+        tq[j] += cross_fs[q];
+      }
+      std::int32_t next_cross = cross_begin[t];
+      for (std::int32_t i = begin; i < end; ++i) {
+        // Disc i's contacts as j were all added before (their i is smaller); now its own.
+        double sx = fx[i], sy = fy[i], st = tq[i];
+        for (std::int32_t k = ib[i]; k < ib[i + 1]; ++k) {
+          const std::int32_t j = cj[k];
+          if (j >= end) [[unlikely]] {
+            const std::int32_t q = next_cross++;  // cross contacts of this range come in list order
+            if (cross_active[q]) {
+              sx -= cross_fx[q];
+              sy -= cross_fy[q];
+              st += cross_fs[q];
+            }
+            continue;
+          }
+          double fkx, fky, fkn, fks;
+          if (!pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx, fky,
+                                   fkn, fks, bt, bs, cr)) {
+            if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
+            continue;
+          }
+          sx -= fkx;
+          sy -= fky;
+          st += fks;
+          fx[j] += fkx;
+          fy[j] += fky;
+          tq[j] += fks;
+          cfn[k] = fkn;
+          cfs[k] = fks;
+        }
+        // Integrate disc i: no contact processed after this one reads it in this step.
+        double torque = r[i] * st;
+        if constexpr (kGravity) {
+          if (im[i] > 0.0) sy += g / im[i];
+        }
+        fx[i] = sx;  // the net force, kept for the unbalanced-force ratio
+        fy[i] = sy;
+        tq[i] = st;
+        // PFC local damping: a force opposing the velocity of each degree of freedom, proportional
+        // to the unbalanced force there; it vanishes in equilibrium and in steady motion.
+        if constexpr (kLocalDamping) {
+          sx -= alpha * std::fabs(sx) * sign_of(vx[i]);
+          sy -= alpha * std::fabs(sy) * sign_of(vy[i]);
+          torque -= alpha * std::fabs(torque) * sign_of(w[i]);
+        }
+        vx[i] += dt * sx * im[i];
+        vy[i] += dt * sy * im[i];
+        w[i] += dt * torque * ii[i];
+        x[i] += dt * vx[i];
+        y[i] += dt * vy[i];
+        th[i] += dt * w[i];
+        const double ex = x[i] - xr[i], ey = y[i] - yr[i];
+        max_d2 = std::max(max_d2, ex * ex + ey * ey);
+      }
+      if (ranges > 1) range_clock[t].seconds += now_seconds() - started;
     }
-    vx[a] += dt * fx * im[a];
-    vy[a] += dt * fy * im[a];
-    w[a] += dt * torque * ii[a];
-    x[a] += dt * vx[a];
-    y[a] += dt * vy[a];
-    th[a] += dt * w[a];
-    const double ex = x[a] - xr[a], ey = y[a] - yr[a];
-    max_d2 = std::max(max_d2, ex * ex + ey * ey);
   }
+  if (ranges > 1 && ++balance_steps_ >= kBalanceSteps) rebalance();
+  broken_tension_ += bt;
+  broken_shear_ += bs;
+  crushed_ += cr;
+  sum_wall_forces();
   double wall_move = 0.0;
   for (int wl = 0; wl < 4; ++wl) {
     walls_.pos[wl] += dt * walls_.vel[wl];
@@ -474,22 +549,24 @@ void Engine::integrate_impl() {
   if (max_d2 > half * half || (walls_.active && wall_move > half)) build_list();
 }
 
-void Engine::integrate() {
-  const bool local = s_.local_damping > 0.0, gravity = s_.gravity_y != 0.0;
-  if (local && gravity)
-    integrate_impl<true, true>();
-  else if (local)
-    integrate_impl<true, false>();
-  else if (gravity)
-    integrate_impl<false, true>();
-  else
-    integrate_impl<false, false>();
+void Engine::advance() {
+  const bool damped = s_.contact_damping > 0.0, local = s_.local_damping > 0.0, gravity = s_.gravity_y != 0.0;
+  // One instantiation per combination, so that the walk carries no branch on settings.
+  if (damped) {
+    if (local)
+      gravity ? advance_impl<true, true, true>() : advance_impl<true, true, false>();
+    else
+      gravity ? advance_impl<true, false, true>() : advance_impl<true, false, false>();
+  } else {
+    if (local)
+      gravity ? advance_impl<false, true, true>() : advance_impl<false, true, false>();
+    else
+      gravity ? advance_impl<false, false, true>() : advance_impl<false, false, false>();
+  }
 }
 
 void Engine::step() {
-  wall_forces();
-  contact_forces();
-  integrate();
+  advance();
   time_ += dt_;
   ++steps_;
 }
@@ -598,10 +675,13 @@ double Engine::elastic_energy() const {
 std::size_t Engine::memory_bytes() const {
   std::size_t b = bytes(p_.x) + bytes(p_.y) + bytes(p_.vx) + bytes(p_.vy) + bytes(p_.theta) +
                   bytes(p_.omega) + bytes(p_.r) + bytes(p_.inv_mass) + bytes(p_.inv_inertia);
-  b += bytes(ci_) + bytes(cj_) + bytes(state_) + bytes(gap0_) + bytes(damping_) + bytes(cfx_) + bytes(cfy_) +
-       bytes(cfs_) + bytes(cfn_) + bytes(i_begin_) + bytes(j_begin_) + bytes(j_index_);
+  b += bytes(ci_) + bytes(cj_) + bytes(state_) + bytes(gap0_) + bytes(damping_) + bytes(cfs_) + bytes(cfn_) +
+       bytes(i_begin_) + bytes(range_begin_) + bytes(cross_) + bytes(cross_begin_) + bytes(cross_by_j_) +
+       bytes(cross_in_begin_) + bytes(cross_fx_) + bytes(cross_fy_) + bytes(cross_fs_) +
+       bytes(cross_active_) + bytes(range_share_) + bytes(range_clock_);
   for (const auto& v : near_wall_) b += bytes(v);
-  b += bytes(fwx_) + bytes(fwy_) + bytes(fx_) + bytes(fy_) + bytes(tq_) + bytes(x_ref_) + bytes(y_ref_);
+  for (int w = 0; w < 4; ++w) b += bytes(near_wall_begin_[w]) + bytes(wall_f_[w]) + bytes(wall_touch_[w]);
+  b += bytes(fx_) + bytes(fy_) + bytes(tq_) + bytes(x_ref_) + bytes(y_ref_);
   b += bytes(cell_start_) + bytes(cell_items_) + bytes(scratch_) + bytes(new_i_) + bytes(new_j_) +
        bytes(new_state_) + bytes(new_gap0_);
   return b + sizeof(*this);

@@ -231,7 +231,8 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
       << report.coordination;
   say(msg.str());
   report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  return {c, capture(engine), report};
+  // Renumbered so that neighbours have nearby numbers (cache, thread ranges); see spatially_ordered.
+  return {c, spatially_ordered(capture(engine)), report};
 }
 
 }  // namespace bondlab::dem

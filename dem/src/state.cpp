@@ -1,5 +1,11 @@
 #include "bondlab/dem/state.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <utility>
+
 namespace bondlab::dem {
 
 EngineState capture(const Engine& engine) {
@@ -12,6 +18,47 @@ Engine restore_engine(const EngineState& state, const contactlaw::BondLaw& law,
   Engine engine(state.particles, state.walls, law, settings);
   engine.restore(state.contacts, state.counts, state.time, state.steps);
   return engine;
+}
+
+EngineState spatially_ordered(const EngineState& state) {
+  const Particles& p = state.particles;
+  const std::size_t n = p.size();
+  if (n == 0) return state;
+  const double ymin = *std::min_element(p.y.begin(), p.y.end());
+  const double strip = 2.0 * *std::max_element(p.r.begin(), p.r.end());
+  std::vector<std::int64_t> band(n);
+  for (std::size_t a = 0; a < n; ++a) {
+    band[a] = strip > 0.0 ? static_cast<std::int64_t>(std::floor((p.y[a] - ymin) / strip)) : 0;
+  }
+  std::vector<std::int32_t> order(n);  // order[new] = old
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
+    return band[a] != band[b] ? band[a] < band[b] : p.x[a] < p.x[b];
+  });
+  std::vector<std::int32_t> renamed(n);  // renamed[old] = new
+  for (std::size_t k = 0; k < n; ++k) renamed[order[k]] = static_cast<std::int32_t>(k);
+
+  EngineState out = state;
+  const auto permute = [&](std::vector<double> Particles::*field) {
+    const auto& from = p.*field;
+    auto& to = out.particles.*field;
+    for (std::size_t k = 0; k < n; ++k) to[k] = from[order[k]];
+  };
+  for (auto field : {&Particles::x, &Particles::y, &Particles::vx, &Particles::vy, &Particles::theta,
+                     &Particles::omega, &Particles::r, &Particles::inv_mass, &Particles::inv_inertia}) {
+    permute(field);
+  }
+  // A pair keeps its state when i and j trade places: the normal and the tangent both flip, and so
+  // do the relative velocity and the force on j, so u_n, f_s and the reference gap are unchanged.
+  for (auto& c : out.contacts) {
+    c.i = renamed[c.i];
+    c.j = renamed[c.j];
+    if (c.i > c.j) std::swap(c.i, c.j);
+  }
+  std::sort(out.contacts.begin(), out.contacts.end(), [](const ContactRecord& a, const ContactRecord& b) {
+    return a.i != b.i ? a.i < b.i : a.j < b.j;
+  });
+  return out;
 }
 
 }  // namespace bondlab::dem

@@ -4,11 +4,17 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
+#include <numeric>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "bondlab/contactlaw/paper_values.hpp"
+#include "bondlab/dem/state.hpp"
 
 namespace bondlab::dem {
 namespace {
@@ -278,9 +284,118 @@ TEST(DemEngine, ResultsDoNotDependOnTheThreadCount) {
   };
   const auto one = run(1);
   const auto two = run(2);
+  const auto three = run(3);
   omp_set_num_threads(1);
   ASSERT_EQ(one.size(), 2500u);
   EXPECT_EQ(one, two);
+  EXPECT_EQ(one, three);
+}
+
+// A square lattice of nearly touching discs (gaps below 0.08 mm, so a bond tolerance of 0.1 mm
+// bonds every lattice neighbour) numbered in random order, with small random velocities.
+Particles packed_shuffled(int n_side, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Particles lattice;
+  for (int a = 0; a < n_side; ++a) {
+    for (int b = 0; b < n_side; ++b) {
+      lattice.add(a * 8.0e-3, b * 8.0e-3, 4.0e-3 - 0.02e-3 * (1.0 + u(rng)), kRho, 1.0);
+      lattice.vx.back() = 0.05 * u(rng);
+      lattice.vy.back() = 0.05 * u(rng);
+      lattice.omega.back() = 5.0 * u(rng);
+    }
+  }
+  std::vector<std::size_t> order(lattice.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::shuffle(order.begin(), order.end(), rng);
+  Particles shuffled;
+  for (const std::size_t a : order) {
+    shuffled.add(lattice.x[a], lattice.y[a], lattice.r[a], kRho, 1.0);
+    shuffled.vx.back() = lattice.vx[a];
+    shuffled.vy.back() = lattice.vy[a];
+    shuffled.omega.back() = lattice.omega[a];
+  }
+  return shuffled;
+}
+
+// Discs numbered at random (most contacts join two threads' ranges), closing walls that touch
+// discs of every range, contact damping and gravity: still bit-identical on 1 to 4 threads.
+TEST(DemEngine, ResultsDoNotDependOnTheThreadCountWithWallsAndRandomNumbering) {
+  const Particles shuffled = packed_shuffled(48, 5);  // 2,304 discs, 4,512 bonds
+  Walls walls;
+  const double edge = 47 * 8.0e-3;
+  walls.pos = {-4.0e-3, edge + 4.0e-3, -4.0e-3, edge + 4.0e-3};  // about touching the outer discs
+  walls.vel = {0.2, -0.2, 0.2, -0.2};                            // closing
+  const auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    EngineSettings s;
+    s.contact_damping = 0.05;
+    s.gravity_y = -9.81;
+    Engine e(shuffled, walls, cl::BondLaw(cl::paper_dem(1000.0)), s);
+    e.run(40);
+    EXPECT_GT(e.bond_contacts(1e-4), 4000);
+    e.run(260);
+    std::vector<double> out = e.particles().x;
+    out.insert(out.end(), e.particles().omega.begin(), e.particles().omega.end());
+    for (int w = 0; w < 4; ++w) out.push_back(e.walls().force[w]);
+    return std::pair{out, e.walls().contacts};
+  };
+  const auto one = run(1);
+  omp_set_num_threads(1);
+  for (const int w : {kLeft, kRight, kBottom, kTop}) ASSERT_GT(one.second[w], 10) << "wall " << w;
+  for (const int threads : {2, 3, 4}) {
+    const auto other = run(threads);
+    omp_set_num_threads(1);
+    EXPECT_EQ(one.first, other.first) << threads << " threads";
+    EXPECT_EQ(one.second, other.second) << threads << " threads";
+  }
+}
+
+// Renumbering the discs of a state changes nothing physical: the same run from both numberings
+// ends at the same positions, to round-off (the sums run in another order).
+TEST(DemEngine, SpatialRenumberingKeepsThePhysics) {
+  const Particles shuffled = packed_shuffled(30, 9);  // 900 discs, 1,740 bonds
+  EngineSettings s;
+  s.local_damping = 0.3;
+  Engine e(shuffled, no_walls(), cl::BondLaw(cl::paper_dem(1000.0)), s);
+  e.run(20);
+  e.bond_contacts(1e-4);
+  e.run(100);
+  const EngineState state = capture(e);
+  const EngineState sorted = spatially_ordered(state);
+  ASSERT_EQ(sorted.particles.size(), state.particles.size());
+  ASSERT_EQ(sorted.contacts.size(), state.contacts.size());
+  ASSERT_GT(e.bond_counts().intact, 1500);
+  // Neighbours now have nearby numbers: a strip holds about 30 discs here.
+  std::int64_t spread = 0, spread_before = 0;
+  for (const auto& c : sorted.contacts) spread = std::max<std::int64_t>(spread, c.j - c.i);
+  for (const auto& c : state.contacts) spread_before = std::max<std::int64_t>(spread_before, c.j - c.i);
+  EXPECT_LT(spread, 100);
+  EXPECT_GT(spread_before, 300);
+  for (std::size_t k = 1; k < sorted.contacts.size(); ++k) {
+    const auto& a = sorted.contacts[k - 1];
+    const auto& b = sorted.contacts[k];
+    ASSERT_LT(a.i, a.j);
+    ASSERT_TRUE(a.i < b.i || (a.i == b.i && a.j < b.j));
+  }
+  Engine from_state = restore_engine(state, e.law(), s);
+  Engine from_sorted = restore_engine(sorted, e.law(), s);
+  from_state.run(400);
+  from_sorted.run(400);
+  EXPECT_EQ(from_state.bond_counts().intact, from_sorted.bond_counts().intact);
+  // Match each disc by its (unique) initial position.
+  std::map<std::pair<double, double>, std::size_t> where;
+  for (std::size_t a = 0; a < sorted.particles.size(); ++a)
+    where[{sorted.particles.x[a], sorted.particles.y[a]}] = a;
+  double worst = 0.0;
+  for (std::size_t a = 0; a < state.particles.size(); ++a) {
+    const auto found = where.find({state.particles.x[a], state.particles.y[a]});
+    ASSERT_NE(found, where.end());
+    const std::size_t b = found->second;
+    worst = std::max({worst, std::fabs(from_state.particles().x[a] - from_sorted.particles().x[b]),
+                      std::fabs(from_state.particles().y[a] - from_sorted.particles().y[b])});
+  }
+  EXPECT_LT(worst, 1e-12);  // metres: round-off only
 }
 
 }  // namespace

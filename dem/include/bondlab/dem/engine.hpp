@@ -12,10 +12,17 @@
 // intact bond is kept even if its discs drift beyond the list's cutoff. A pair that appears in
 // the list for the first time starts unbonded with zero shear force.
 //
-// Determinism: on several threads, forces are computed per contact (pass 1) and then summed per
-// disc in a fixed order (pass 2, fused with the integration); on one thread, one pass adds each contact's
-// force to both discs in list order, which is the same order of additions. Results therefore do not depend on
-// the number of OpenMP threads: the same input gives bit-identical output on 1 or 16 threads.
+// One pass per step: the discs are split into contiguous index ranges, one per thread. Each range
+// walks its discs in order; for disc i it computes the forces of i's contacts (i, j > i), adds them
+// to i and to j, and, since every contact of i has now been added, integrates i at once. A contact
+// whose j lies in a later range ("cross" contact) is computed first, in a short parallel pre-pass,
+// and stored; j's range adds it before its own walk. The index order of the discs is spatial in
+// prepared samples (layers), so cross contacts are few.
+//
+// Determinism: every disc sums its forces in one fixed order whatever the ranges are — its wall
+// force, then its contacts as j in list order (cross contacts come first because the list is sorted
+// by i), then its contacts as i in list order. Results therefore do not depend on the number of
+// OpenMP threads: the same input gives bit-identical output on 1 or 16 threads.
 
 #include <array>
 #include <cstddef>
@@ -113,13 +120,12 @@ class Engine {
 
  private:
   void build_list();
-  void contact_forces();
-  template <bool kDamped>
-  void contact_forces_impl();
-  void wall_forces();
-  void integrate();
-  template <bool kLocalDamping, bool kGravity>
-  void integrate_impl();
+  void partition(int ranges);  // disc ranges and their cross contacts for `ranges` threads
+  void rebalance();            // new work shares from the measured time of each range
+  void sum_wall_forces();      // walls_.force and walls_.contacts from the step's per-disc wall forces
+  void advance();              // contact forces and integration, one pass
+  template <bool kDamped, bool kLocalDamping, bool kGravity>
+  void advance_impl();
 
   Particles p_;
   Walls walls_;
@@ -134,14 +140,31 @@ class Engine {
   std::vector<std::int32_t> ci_, cj_;
   std::vector<contactlaw::BondState> state_;
   std::vector<double> gap0_;
-  std::vector<double> damping_;                // per-pair viscous coefficient (empty without contact damping)
-  std::vector<double> cfx_, cfy_, cfs_, cfn_;  // force on j (x, y), shear and normal force
-  // Disc -> its contacts: as i a contiguous range [i_begin_[a], i_begin_[a+1]); as j via CSR.
-  std::vector<std::int32_t> i_begin_, j_begin_, j_index_;
+  std::vector<double> damping_;    // per-pair viscous coefficient (empty without contact damping)
+  std::vector<double> cfs_, cfn_;  // last shear and normal force of each pair
+  // Disc -> its contacts as i: the contiguous range [i_begin_[a], i_begin_[a+1]) of the list.
+  std::vector<std::int32_t> i_begin_;
+  // Threads' disc ranges [range_begin_[t], range_begin_[t+1]); valid while partitioned_for_ > 0.
+  int partitioned_for_ = 0;
+  std::vector<std::int32_t> range_begin_;
+  std::vector<double> range_share_;  // fraction of the work given to each range (sums to 1)
+  struct alignas(64) RangeClock {    // one cache line each: every thread writes its own
+    double seconds = 0.0;
+  };
+  std::vector<RangeClock> range_clock_;  // walk time of each range since the last rebalance
+  int balance_steps_ = 0;
+  // Cross contacts in list order (those of range t from cross_begin_[t]), their stored force on j
+  // and whether they touch; cross_by_j_ orders them by j (stable), range t's from cross_in_begin_[t].
+  std::vector<std::int32_t> cross_, cross_begin_, cross_by_j_, cross_in_begin_;
+  std::vector<double> cross_fx_, cross_fy_, cross_fs_;
+  std::vector<unsigned char> cross_active_;
   // Discs within reach of each wall at the last build.
   std::array<std::vector<std::int32_t>, 4> near_wall_;
-  std::vector<double> fwx_, fwy_;     // wall force on each disc of the current step
-  bool gather_pending_ = false;       // parallel pass stored per-contact forces, not yet summed
+  // Per near-wall disc: the normal force of the current step and whether it touches; each
+  // thread's entries are [near_wall_begin_[w][t], near_wall_begin_[w][t+1]).
+  std::array<std::vector<std::int32_t>, 4> near_wall_begin_;
+  std::array<std::vector<double>, 4> wall_f_;
+  std::array<std::vector<unsigned char>, 4> wall_touch_;
   std::vector<double> fx_, fy_, tq_;  // net force and Σ f_s on each disc (before damping)
   std::vector<double> x_ref_, y_ref_;
   std::array<double, 4> wall_ref_{};

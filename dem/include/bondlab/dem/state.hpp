@@ -24,4 +24,11 @@ struct EngineState {
 [[nodiscard]] Engine restore_engine(const EngineState& state, const contactlaw::BondLaw& law,
                                     const EngineSettings& settings);
 
+// The same state with its discs renumbered in strips one largest diameter high, bottom to top,
+// each strip left to right, and the contacts renumbered with them (the physics is unchanged: a
+// contact's history does not depend on which disc is i). Neighbours then have nearby numbers, which
+// keeps the contact loop in cache and makes the engine's thread ranges meet at few contacts
+// (random numbering within a layer made one contact in ten cross between two threads).
+[[nodiscard]] EngineState spatially_ordered(const EngineState& state);
+
 }  // namespace bondlab::dem
