@@ -1,14 +1,21 @@
 #include "bondlab/dem/engine.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #ifdef _OPENMP
 #include <omp.h>
+#else
+// Without OpenMP the engine runs one range on the calling thread.
+inline int omp_get_max_threads() { return 1; }
+inline int omp_get_thread_num() { return 0; }
+inline int omp_get_num_threads() { return 1; }
 #endif
 
 namespace bondlab::dem {
@@ -143,35 +150,56 @@ void Engine::build_list() {
         ++old;
       }
     };
-    for (std::int32_t i = 0; i < n; ++i) {
-      int cx, cy;
-      cell_of(i, cx, cy);
-      scratch_.clear();
-      const double xi = p_.x[i], yi = p_.y[i], ri = p_.r[i] + s_.skin;
-      for (int gy = std::max(0, cy - 1); gy <= std::min(ny - 1, cy + 1); ++gy) {
-        for (int gx = std::max(0, cx - 1); gx <= std::min(nx - 1, cx + 1); ++gx) {
-          const std::size_t c = static_cast<std::size_t>(gy) * nx + gx;
-          for (std::int32_t q = cell_start_[c]; q < cell_start_[c + 1]; ++q) {
-            const std::int32_t j = cell_items_[q];
-            if (j <= i) continue;
-            const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, cut = ri + p_.r[j];
-            if (dx * dx + dy * dy < cut * cut) scratch_.push_back(j);
+    // The search for candidates runs on all threads, each over a contiguous block of discs i with
+    // its own list; the merge below reads the lists in block order, i.e. in (i, j) order.
+    const int blocks = n >= kParallelMinimum ? std::max(1, omp_get_max_threads()) : 1;
+    candidates_.resize(static_cast<std::size_t>(blocks));
+    candidate_count_.resize(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static, 1) num_threads(blocks) if (blocks > 1)
+    for (int b = 0; b < blocks; ++b) {
+      auto& found = candidates_[b];
+      found.clear();
+      const auto first = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * b / blocks);
+      const auto last = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * (b + 1) / blocks);
+      for (std::int32_t i = first; i < last; ++i) {
+        int cx, cy;
+        cell_of(i, cx, cy);
+        const std::size_t start = found.size();
+        const double xi = p_.x[i], yi = p_.y[i], ri = p_.r[i] + s_.skin;
+        for (int gy = std::max(0, cy - 1); gy <= std::min(ny - 1, cy + 1); ++gy) {
+          for (int gx = std::max(0, cx - 1); gx <= std::min(nx - 1, cx + 1); ++gx) {
+            const std::size_t c = static_cast<std::size_t>(gy) * nx + gx;
+            for (std::int32_t q = cell_start_[c]; q < cell_start_[c + 1]; ++q) {
+              const std::int32_t j = cell_items_[q];
+              if (j <= i) continue;
+              const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, cut = ri + p_.r[j];
+              if (dx * dx + dy * dy < cut * cut) found.push_back(j);
+            }
           }
         }
+        std::sort(found.begin() + static_cast<std::ptrdiff_t>(start), found.end());
+        candidate_count_[i] = static_cast<std::int32_t>(found.size() - start);
       }
-      std::sort(scratch_.begin(), scratch_.end());
-      for (const std::int32_t j : scratch_) {
-        const std::int64_t key = pair_key(i, j);
-        emit_old_until(key);
-        new_i_.push_back(i);
-        new_j_.push_back(j);
-        if (old < old_size && pair_key(ci_[old], cj_[old]) == key) {
-          new_state_.push_back(state_[old]);
-          new_gap0_.push_back(gap0_[old]);
-          ++old;
-        } else {
-          new_state_.push_back(fresh);
-          new_gap0_.push_back(0.0);
+    }
+    for (int b = 0; b < blocks; ++b) {
+      const std::int32_t* j_of = candidates_[b].data();
+      const auto first = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * b / blocks);
+      const auto last = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * (b + 1) / blocks);
+      for (std::int32_t i = first; i < last; ++i) {
+        for (std::int32_t c = 0; c < candidate_count_[i]; ++c) {
+          const std::int32_t j = *j_of++;
+          const std::int64_t key = pair_key(i, j);
+          emit_old_until(key);
+          new_i_.push_back(i);
+          new_j_.push_back(j);
+          if (old < old_size && pair_key(ci_[old], cj_[old]) == key) {
+            new_state_.push_back(state_[old]);
+            new_gap0_.push_back(gap0_[old]);
+            ++old;
+          } else {
+            new_state_.push_back(fresh);
+            new_gap0_.push_back(0.0);
+          }
         }
       }
     }
@@ -338,6 +366,15 @@ void Engine::partition(int ranges) {
     wall_f_[w].assign(list.size(), 0.0);
     wall_touch_[w].assign(list.size(), 0);
   }
+  cross_owner_.resize(static_cast<std::size_t>(crossing));
+  for (std::int32_t q = 0; q < crossing; ++q) {
+    cross_owner_[q] =
+        static_cast<std::int32_t>(std::upper_bound(range_begin_.begin(), range_begin_.end(), cj_[cross_[q]]) -
+                                  range_begin_.begin() - 1);
+  }
+  range_tally_.assign(static_cast<std::size_t>(ranges), RangeTally{});
+  if (cross_ready_.size() != static_cast<std::size_t>(ranges))
+    cross_ready_.assign(static_cast<std::size_t>(ranges), ReadyFlag{});
   cross_fx_.assign(static_cast<std::size_t>(crossing), 0.0);
   cross_fy_.assign(static_cast<std::size_t>(crossing), 0.0);
   cross_fs_.assign(static_cast<std::size_t>(crossing), 0.0);
@@ -373,11 +410,7 @@ template <bool kDamped, bool kLocalDamping, bool kGravity>
 void Engine::advance_impl() {
   const cl::BondLaw law = law_;  // local copy: the update inlines against registers
   const std::int64_t m = static_cast<std::int64_t>(ci_.size());
-#ifdef _OPENMP
   const int ranges = m >= kParallelMinimum ? std::max(1, omp_get_max_threads()) : 1;
-#else
-  const int ranges = 1;
-#endif
   if (ranges != partitioned_for_) partition(ranges);
   const double dt = dt_;
   const double alpha = s_.local_damping;
@@ -416,124 +449,164 @@ void Engine::advance_impl() {
   double* cross_fy = cross_fy_.data();
   double* cross_fs = cross_fs_.data();
   unsigned char* cross_active = cross_active_.data();
+  const std::int32_t* cross_owner = cross_owner_.data();
   RangeClock* range_clock = range_clock_.data();
-  std::int64_t bt = 0, bs = 0, cr = 0;
-  double max_d2 = 0.0;
-#pragma omp parallel num_threads(ranges) if (ranges > 1)
-  {
-    // Pre-pass: the cross contacts, whose two discs belong to different ranges.
-#pragma omp for schedule(static, 1) reduction(+ : bt, bs, cr)
-    for (int t = 0; t < ranges; ++t) {
-      for (std::int32_t q = cross_begin[t]; q < cross_begin[t + 1]; ++q) {
-        const std::int32_t k = cross[q];
-        double fkx = 0.0, fky = 0.0, fkn = 0.0, fks = 0.0;
-        const bool touching = pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0,
-                                                  dt, fkx, fky, fkn, fks, bt, bs, cr);
-        cross_active[q] = touching;
-        cross_fx[q] = fkx;
-        cross_fy[q] = fky;
-        cross_fs[q] = fks;
+  RangeTally* tally = range_tally_.data();
+  std::int64_t* cross_ready = &cross_ready_[0].pass;
+  constexpr std::size_t kReadyStride = sizeof(ReadyFlag) / sizeof(std::int64_t);
+  const std::int64_t token = ++pass_;
+
+  // Range t's prologue: its discs' wall forces, then the cross contacts whose j it owns, added to
+  // j at once and stored for the range that owns i; then it tells that range they are ready.
+  const auto prologue = [&](int t) {
+    RangeTally& c = tally[t];
+    const std::int32_t begin = range_begin[t], end = range_begin[t + 1];
+    for (std::int32_t a = begin; a < end; ++a) {
+      fx[a] = 0.0;
+      fy[a] = 0.0;
+      tq[a] = 0.0;
+    }
+    // Frictionless linear springs (and dashpots with contact damping).
+    for (int wl = 0; walls_active && wl < 4; ++wl) {
+      const bool vertical = wl <= kRight;  // left/right walls push along x
+      const double out = outward(wl);
+      const double plane = walls_.pos[wl], plane_velocity = walls_.vel[wl];
+      const std::int32_t* list = near_wall_[wl].data();
+      double* wall_f = wall_f_[wl].data();
+      unsigned char* wall_touch = wall_touch_[wl].data();
+      for (std::int32_t e = near_wall_begin_[wl][t]; e < near_wall_begin_[wl][t + 1]; ++e) {
+        const std::int32_t a = list[e];
+        // Penetration of the disc beyond the wall plane.
+        const double pen = out * ((vertical ? x[a] : y[a]) - plane) + r[a];
+        wall_touch[e] = pen > 0.0;
+        if (pen <= 0.0) continue;
+        double f = k_wall * pen;
+        if (beta > 0.0 && im[a] > 0.0) {
+          const double approach = out * ((vertical ? vx[a] : vy[a]) - plane_velocity);
+          f += 2.0 * beta * std::sqrt(k_wall / im[a]) * approach;
+        }
+        (vertical ? fx[a] : fy[a]) -= out * f;
+        wall_f[e] = f;
+      }
+    }
+    // By j, then in list order: the order of the one-range walk.
+    for (std::int32_t e = cross_in_begin[t]; e < cross_in_begin[t + 1]; ++e) {
+      const std::int32_t q = cross_by_j[e];
+      const std::int32_t k = cross[q];
+      double fkx = 0.0, fky = 0.0, fkn = 0.0, fks = 0.0;
+      const bool touching =
+          pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx, fky, fkn,
+                              fks, c.broken_tension, c.broken_shear, c.crushed);
+      cross_active[q] = touching;
+      cross_fx[q] = fkx;
+      cross_fy[q] = fky;
+      cross_fs[q] = fks;
+      cfn[k] = fkn;
+      cfs[k] = fks;
+      if (!touching) continue;
+      const std::int32_t j = cj[k];
+      fx[j] += fkx;
+      fy[j] += fky;
+      tq[j] += fks;
+    }
+    std::atomic_ref<std::int64_t>(cross_ready[t * kReadyStride]).store(token, std::memory_order_release);
+  };
+
+  // Range t's walk: disc by disc, its contacts' forces, then its integration.
+  const auto walk = [&](int t) {
+    RangeTally& c = tally[t];
+    const std::int32_t end = range_begin[t + 1];
+    std::int32_t next_cross = cross_begin[t];
+    for (std::int32_t i = range_begin[t]; i < end; ++i) {
+      // Disc i's contacts as j were all added before (their i is smaller); now its own.
+      double sx = fx[i], sy = fy[i], st = tq[i];
+      for (std::int32_t k = ib[i]; k < ib[i + 1]; ++k) {
+        const std::int32_t j = cj[k];
+        if (j >= end) [[unlikely]] {
+          // A cross contact: computed by the range that owns j, whose prologue reads disc i, so
+          // disc i waits for it (it is long done: i's cross contacts sit at the end of the range).
+          const std::int32_t q = next_cross++;  // this range's cross contacts come in list order
+          const std::atomic_ref<std::int64_t> ready(cross_ready[cross_owner[q] * kReadyStride]);
+          for (int spin = 0; ready.load(std::memory_order_acquire) != token; ++spin) {
+            if (spin > 1000) std::this_thread::yield();
+          }
+          if (cross_active[q]) {
+            sx -= cross_fx[q];
+            sy -= cross_fy[q];
+            st += cross_fs[q];
+          }
+          continue;
+        }
+        double fkx, fky, fkn, fks;
+        if (!pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx, fky, fkn,
+                                 fks, c.broken_tension, c.broken_shear, c.crushed)) {
+          if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
+          continue;
+        }
+        sx -= fkx;
+        sy -= fky;
+        st += fks;
+        fx[j] += fkx;
+        fy[j] += fky;
+        tq[j] += fks;
         cfn[k] = fkn;
         cfs[k] = fks;
       }
+      // Integrate disc i: no contact processed after this one reads it in this step.
+      double torque = r[i] * st;
+      if constexpr (kGravity) {
+        if (im[i] > 0.0) sy += g / im[i];
+      }
+      fx[i] = sx;  // the net force, kept for the unbalanced-force ratio
+      fy[i] = sy;
+      tq[i] = st;
+      // PFC local damping: a force opposing the velocity of each degree of freedom, proportional
+      // to the unbalanced force there; it vanishes in equilibrium and in steady motion.
+      if constexpr (kLocalDamping) {
+        sx -= alpha * std::fabs(sx) * sign_of(vx[i]);
+        sy -= alpha * std::fabs(sy) * sign_of(vy[i]);
+        torque -= alpha * std::fabs(torque) * sign_of(w[i]);
+      }
+      vx[i] += dt * sx * im[i];
+      vy[i] += dt * sy * im[i];
+      w[i] += dt * torque * ii[i];
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+      th[i] += dt * w[i];
+      const double ex = x[i] - xr[i], ey = y[i] - yr[i];
+      c.max_d2 = std::max(c.max_d2, ex * ex + ey * ey);
     }
-    // The walk (the implicit barrier above has every cross force stored).
-#pragma omp for schedule(static, 1) reduction(+ : bt, bs, cr) reduction(max : max_d2)
-    for (int t = 0; t < ranges; ++t) {
-      const double started = ranges > 1 ? now_seconds() : 0.0;
-      const std::int32_t begin = range_begin[t], end = range_begin[t + 1];
-      for (std::int32_t a = begin; a < end; ++a) {
-        fx[a] = 0.0;
-        fy[a] = 0.0;
-        tq[a] = 0.0;
+  };
+
+  for (int t = 0; t < ranges; ++t) tally[t] = RangeTally{};
+  if (ranges == 1) {
+    prologue(0);
+    walk(0);
+  } else {
+    // One range per thread; the only waits are a walk's for the prologues it needs, which never
+    // wait themselves. A team smaller than asked for (OMP_DYNAMIC, thread limits) runs all
+    // prologues, then all walks, on one thread: the same sums, in the same order.
+#pragma omp parallel num_threads(ranges)
+    {
+      const int t = omp_get_thread_num();
+      if (omp_get_num_threads() == ranges) {
+        const double started = now_seconds();
+        prologue(t);
+        walk(t);
+        range_clock[t].seconds += now_seconds() - started;
+      } else if (t == 0) {
+        for (int u = 0; u < ranges; ++u) prologue(u);
+        for (int u = 0; u < ranges; ++u) walk(u);
       }
-      // Wall forces first: frictionless linear springs (and dashpots with contact damping).
-      for (int wl = 0; walls_active && wl < 4; ++wl) {
-        const bool vertical = wl <= kRight;  // left/right walls push along x
-        const double out = outward(wl);
-        const double plane = walls_.pos[wl], plane_velocity = walls_.vel[wl];
-        const std::int32_t* list = near_wall_[wl].data();
-        double* wall_f = wall_f_[wl].data();
-        unsigned char* wall_touch = wall_touch_[wl].data();
-        for (std::int32_t e = near_wall_begin_[wl][t]; e < near_wall_begin_[wl][t + 1]; ++e) {
-          const std::int32_t a = list[e];
-          // Penetration of the disc beyond the wall plane.
-          const double pen = out * ((vertical ? x[a] : y[a]) - plane) + r[a];
-          wall_touch[e] = pen > 0.0;
-          if (pen <= 0.0) continue;
-          double f = k_wall * pen;
-          if (beta > 0.0 && im[a] > 0.0) {
-            const double approach = out * ((vertical ? vx[a] : vy[a]) - plane_velocity);
-            f += 2.0 * beta * std::sqrt(k_wall / im[a]) * approach;
-          }
-          (vertical ? fx[a] : fy[a]) -= out * f;
-          wall_f[e] = f;
-        }
-      }
-      for (std::int32_t e = cross_in_begin[t]; e < cross_in_begin[t + 1]; ++e) {
-        const std::int32_t q = cross_by_j[e];
-        if (!cross_active[q]) continue;
-        const std::int32_t j = cj[cross[q]];
-        fx[j] += cross_fx[q];
-        fy[j] += cross_fy[q];
-        tq[j] += cross_fs[q];
-      }
-      std::int32_t next_cross = cross_begin[t];
-      for (std::int32_t i = begin; i < end; ++i) {
-        // Disc i's contacts as j were all added before (their i is smaller); now its own.
-        double sx = fx[i], sy = fy[i], st = tq[i];
-        for (std::int32_t k = ib[i]; k < ib[i + 1]; ++k) {
-          const std::int32_t j = cj[k];
-          if (j >= end) [[unlikely]] {
-            const std::int32_t q = next_cross++;  // cross contacts of this range come in list order
-            if (cross_active[q]) {
-              sx -= cross_fx[q];
-              sy -= cross_fy[q];
-              st += cross_fs[q];
-            }
-            continue;
-          }
-          double fkx, fky, fkn, fks;
-          if (!pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx, fky,
-                                   fkn, fks, bt, bs, cr)) {
-            if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
-            continue;
-          }
-          sx -= fkx;
-          sy -= fky;
-          st += fks;
-          fx[j] += fkx;
-          fy[j] += fky;
-          tq[j] += fks;
-          cfn[k] = fkn;
-          cfs[k] = fks;
-        }
-        // Integrate disc i: no contact processed after this one reads it in this step.
-        double torque = r[i] * st;
-        if constexpr (kGravity) {
-          if (im[i] > 0.0) sy += g / im[i];
-        }
-        fx[i] = sx;  // the net force, kept for the unbalanced-force ratio
-        fy[i] = sy;
-        tq[i] = st;
-        // PFC local damping: a force opposing the velocity of each degree of freedom, proportional
-        // to the unbalanced force there; it vanishes in equilibrium and in steady motion.
-        if constexpr (kLocalDamping) {
-          sx -= alpha * std::fabs(sx) * sign_of(vx[i]);
-          sy -= alpha * std::fabs(sy) * sign_of(vy[i]);
-          torque -= alpha * std::fabs(torque) * sign_of(w[i]);
-        }
-        vx[i] += dt * sx * im[i];
-        vy[i] += dt * sy * im[i];
-        w[i] += dt * torque * ii[i];
-        x[i] += dt * vx[i];
-        y[i] += dt * vy[i];
-        th[i] += dt * w[i];
-        const double ex = x[i] - xr[i], ey = y[i] - yr[i];
-        max_d2 = std::max(max_d2, ex * ex + ey * ey);
-      }
-      if (ranges > 1) range_clock[t].seconds += now_seconds() - started;
     }
+  }
+  std::int64_t bt = 0, bs = 0, cr = 0;
+  double max_d2 = 0.0;
+  for (int t = 0; t < ranges; ++t) {
+    bt += tally[t].broken_tension;
+    bs += tally[t].broken_shear;
+    cr += tally[t].crushed;
+    max_d2 = std::max(max_d2, tally[t].max_d2);
   }
   if (ranges > 1 && ++balance_steps_ >= kBalanceSteps) rebalance();
   broken_tension_ += bt;
@@ -678,7 +751,9 @@ std::size_t Engine::memory_bytes() const {
   b += bytes(ci_) + bytes(cj_) + bytes(state_) + bytes(gap0_) + bytes(damping_) + bytes(cfs_) + bytes(cfn_) +
        bytes(i_begin_) + bytes(range_begin_) + bytes(cross_) + bytes(cross_begin_) + bytes(cross_by_j_) +
        bytes(cross_in_begin_) + bytes(cross_fx_) + bytes(cross_fy_) + bytes(cross_fs_) +
-       bytes(cross_active_) + bytes(range_share_) + bytes(range_clock_);
+       bytes(cross_active_) + bytes(range_share_) + bytes(range_clock_) + bytes(range_tally_) +
+       bytes(cross_ready_) + bytes(cross_owner_) + bytes(candidate_count_);
+  for (const auto& v : candidates_) b += bytes(v);
   for (const auto& v : near_wall_) b += bytes(v);
   for (int w = 0; w < 4; ++w) b += bytes(near_wall_begin_[w]) + bytes(wall_f_[w]) + bytes(wall_touch_[w]);
   b += bytes(fx_) + bytes(fy_) + bytes(tq_) + bytes(x_ref_) + bytes(y_ref_);

@@ -15,9 +15,10 @@
 // One pass per step: the discs are split into contiguous index ranges, one per thread. Each range
 // walks its discs in order; for disc i it computes the forces of i's contacts (i, j > i), adds them
 // to i and to j, and, since every contact of i has now been added, integrates i at once. A contact
-// whose j lies in a later range ("cross" contact) is computed first, in a short parallel pre-pass,
-// and stored; j's range adds it before its own walk. The index order of the discs is spatial in
-// prepared samples (layers), so cross contacts are few.
+// whose j lies in a later range ("cross" contact) is computed by j's range first thing in the step
+// and handed to i's range through a ready flag, so the threads meet only at the end of the step.
+// Prepared samples are numbered in spatial strips (spatially_ordered), so cross contacts are few,
+// and the ranges' sizes follow the threads' measured speed.
 //
 // Determinism: every disc sums its forces in one fixed order whatever the ranges are — its wall
 // force, then its contacts as j in list order (cross contacts come first because the list is sorted
@@ -152,6 +153,17 @@ class Engine {
     double seconds = 0.0;
   };
   std::vector<RangeClock> range_clock_;  // walk time of each range since the last rebalance
+  struct alignas(64) RangeTally {        // what a range counts in one step
+    std::int64_t broken_tension = 0, broken_shear = 0, crushed = 0;
+    double max_d2 = 0.0;  // largest squared displacement since the last build
+  };
+  std::vector<RangeTally> range_tally_;
+  struct alignas(64) ReadyFlag {  // the pass whose cross contacts a range has computed
+    std::int64_t pass = 0;
+  };
+  std::vector<ReadyFlag> cross_ready_;
+  std::int64_t pass_ = 0;                  // advance() calls, the token of the ready flags
+  std::vector<std::int32_t> cross_owner_;  // range that computes each cross contact (owns its j)
   int balance_steps_ = 0;
   // Cross contacts in list order (those of range t from cross_begin_[t]), their stored force on j
   // and whether they touch; cross_by_j_ orders them by j (stable), range t's from cross_in_begin_[t].
@@ -171,6 +183,8 @@ class Engine {
   // Scratch for the build (kept to avoid allocation).
   std::vector<std::int32_t> cell_start_, cell_items_, scratch_;
   std::vector<std::int32_t> new_i_, new_j_;
+  std::vector<std::vector<std::int32_t>> candidates_;  // per thread block: candidate j of each i, sorted
+  std::vector<std::int32_t> candidate_count_;          // candidates of each disc i
   std::vector<contactlaw::BondState> new_state_;
   std::vector<double> new_gap0_;
 };
