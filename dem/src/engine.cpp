@@ -513,33 +513,30 @@ void Engine::advance_impl() {
   };
 
   // Range t's walk: disc by disc, its contacts' forces, then its integration.
-  const auto walk = [&](int t) {
-    RangeTally& c = tally[t];
+  // kCross: the range may have cross contacts (not with a single range: that walk has no
+  // cross-contact code at all, which the compiler rewards with a tighter contact loop).
+  const auto walk = [&]<bool kCross>(int t) {
+    // Local copies: the compiler then knows that no store in the loop changes them (through a
+    // captured reference it must assume any double store might), and keeps them in registers.
+    const cl::BondLaw local_law = law;
+    const double step = dt, alpha_local = alpha, gravity = g;
+    RangeTally c{};
     const std::int32_t end = range_begin[t + 1];
     std::int32_t next_cross = cross_begin[t];
     for (std::int32_t i = range_begin[t]; i < end; ++i) {
-      // Disc i's contacts as j were all added before (their i is smaller); now its own.
+      // Disc i's contacts as j were all added before (their i is smaller); now its own. They are
+      // sorted by j, so its cross contacts (j in a later range) are the last ones.
       double sx = fx[i], sy = fy[i], st = tq[i];
-      for (std::int32_t k = ib[i]; k < ib[i + 1]; ++k) {
+      const std::int32_t first = ib[i], last = ib[i + 1];
+      std::int32_t first_cross = last;
+      if constexpr (kCross) {
+        while (first_cross > first && cj[first_cross - 1] >= end) --first_cross;
+      }
+      for (std::int32_t k = first; k < first_cross; ++k) {
         const std::int32_t j = cj[k];
-        if (j >= end) [[unlikely]] {
-          // A cross contact: computed by the range that owns j, whose prologue reads disc i, so
-          // disc i waits for it (it is long done: i's cross contacts sit at the end of the range).
-          const std::int32_t q = next_cross++;  // this range's cross contacts come in list order
-          const std::atomic_ref<std::int64_t> ready(cross_ready[cross_owner[q] * kReadyStride]);
-          for (int spin = 0; ready.load(std::memory_order_acquire) != token; ++spin) {
-            if (spin > 1000) std::this_thread::yield();
-          }
-          if (cross_active[q]) {
-            sx -= cross_fx[q];
-            sy -= cross_fy[q];
-            st += cross_fs[q];
-          }
-          continue;
-        }
         double fkx, fky, fkn, fks;
-        if (!pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx, fky, fkn,
-                                 fks, c.broken_tension, c.broken_shear, c.crushed)) {
+        if (!pair_force<kDamped>(local_law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, step, fkx,
+                                 fky, fkn, fks, c.broken_tension, c.broken_shear, c.crushed)) {
           if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
           continue;
         }
@@ -552,36 +549,62 @@ void Engine::advance_impl() {
         cfn[k] = fkn;
         cfs[k] = fks;
       }
-      // Integrate disc i: no contact processed after this one reads it in this step.
-      double torque = r[i] * st;
-      if constexpr (kGravity) {
-        if (im[i] > 0.0) sy += g / im[i];
+      for (std::int32_t k = first_cross; kCross && k < last; ++k) {
+        // Computed by the range that owns j, whose prologue reads disc i, so disc i waits for it
+        // (it is long done: discs with cross contacts sit at the end of the range).
+        const std::int32_t q = next_cross++;  // this range's cross contacts come in list order
+        const std::atomic_ref<std::int64_t> ready(cross_ready[cross_owner[q] * kReadyStride]);
+        for (int spin = 0; ready.load(std::memory_order_acquire) != token; ++spin) {
+          if (spin > 1000) std::this_thread::yield();
+        }
+        if (cross_active[q]) {
+          sx -= cross_fx[q];
+          sy -= cross_fy[q];
+          st += cross_fs[q];
+        }
       }
-      fx[i] = sx;  // the net force, kept for the unbalanced-force ratio
+      fx[i] = sx;
       fy[i] = sy;
       tq[i] = st;
+    }
+    // Integrate the range: its discs are read by no other range from here on (a later range's
+    // prologue, which reads this range's discs of cross contacts, was waited for above). A loop
+    // of its own, because inside the contact loop it ran out of registers.
+    for (std::int32_t i = range_begin[t]; i < end; ++i) {
+      double sx = fx[i], sy = fy[i];
+      double torque = r[i] * tq[i];
+      if constexpr (kGravity) {
+        if (im[i] > 0.0) {
+          sy += gravity / im[i];
+          fy[i] = sy;  // the net force, kept for the unbalanced-force ratio
+        }
+      }
       // PFC local damping: a force opposing the velocity of each degree of freedom, proportional
       // to the unbalanced force there; it vanishes in equilibrium and in steady motion.
       if constexpr (kLocalDamping) {
-        sx -= alpha * std::fabs(sx) * sign_of(vx[i]);
-        sy -= alpha * std::fabs(sy) * sign_of(vy[i]);
-        torque -= alpha * std::fabs(torque) * sign_of(w[i]);
+        sx -= alpha_local * std::fabs(sx) * sign_of(vx[i]);
+        sy -= alpha_local * std::fabs(sy) * sign_of(vy[i]);
+        torque -= alpha_local * std::fabs(torque) * sign_of(w[i]);
       }
-      vx[i] += dt * sx * im[i];
-      vy[i] += dt * sy * im[i];
-      w[i] += dt * torque * ii[i];
-      x[i] += dt * vx[i];
-      y[i] += dt * vy[i];
-      th[i] += dt * w[i];
+      vx[i] += step * sx * im[i];
+      vy[i] += step * sy * im[i];
+      w[i] += step * torque * ii[i];
+      x[i] += step * vx[i];
+      y[i] += step * vy[i];
+      th[i] += step * w[i];
       const double ex = x[i] - xr[i], ey = y[i] - yr[i];
       c.max_d2 = std::max(c.max_d2, ex * ex + ey * ey);
     }
+    tally[t].broken_tension += c.broken_tension;
+    tally[t].broken_shear += c.broken_shear;
+    tally[t].crushed += c.crushed;
+    tally[t].max_d2 = std::max(tally[t].max_d2, c.max_d2);
   };
 
   for (int t = 0; t < ranges; ++t) tally[t] = RangeTally{};
   if (ranges == 1) {
     prologue(0);
-    walk(0);
+    walk.template operator()<false>(0);
   } else {
     // One range per thread; the only waits are a walk's for the prologues it needs, which never
     // wait themselves. A team smaller than asked for (OMP_DYNAMIC, thread limits) runs all
@@ -592,11 +615,11 @@ void Engine::advance_impl() {
       if (omp_get_num_threads() == ranges) {
         const double started = now_seconds();
         prologue(t);
-        walk(t);
+        walk.template operator()<true>(t);
         range_clock[t].seconds += now_seconds() - started;
       } else if (t == 0) {
         for (int u = 0; u < ranges; ++u) prologue(u);
-        for (int u = 0; u < ranges; ++u) walk(u);
+        for (int u = 0; u < ranges; ++u) walk.template operator()<true>(u);
       }
     }
   }

@@ -28,6 +28,7 @@
 // The update is inline and branch-light: the DEM calls it at every contact of every step. The
 // power law of Eq. 1 is evaluated only when |F_s| lies between two cheap bounds of R_sb.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string_view>
@@ -104,7 +105,8 @@ class BondLaw {
     const double friction = f_n > 0.0 ? p_.mu * f_n : 0.0;
     if (s.status == BondStatus::intact) {
       // R_s0 <= R_sb and μF_n <= R_sb, so below both the bond is certainly elastic.
-      const double lower = std::fmax(f_n > -p_.R_tb ? p_.R_s0 : 0.0, friction);
+      // (std::max, not std::fmax: both operands are finite, and fmax is a library call.)
+      const double lower = std::max(f_n > -p_.R_tb ? p_.R_s0 : 0.0, friction);
       if (magnitude > lower) [[unlikely]] {
         if (!within_peak(f_n, magnitude)) {
           s.status = BondStatus::broken_shear;
