@@ -1,7 +1,9 @@
 // Grading, configuration, preparation and the biaxial protocol on small samples.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/paper_values.hpp"
@@ -70,6 +72,13 @@ TEST(DemPreparation, ReachesTheTargetVoidRatioAndIsReproducible) {
   EXPECT_NEAR(a.report.sigma_y, c.pressure, c.stress_tolerance * c.pressure);
   EXPECT_LT(a.report.unbalanced_force_ratio, c.unbalanced_force_ratio);
   EXPECT_EQ(a.state.particles.size(), 300u);
+  // Numbered in strips (about 12 discs across this box): contacts join nearby numbers, and the
+  // numbers rise with height. The layers' random placement order spread them over a layer (100).
+  std::int32_t spread = 0;
+  for (const auto& contact : a.state.contacts) spread = std::max(spread, contact.j - contact.i);
+  EXPECT_GT(spread, 0);
+  EXPECT_LT(spread, 40);
+  EXPECT_LT(a.state.particles.y[10], a.state.particles.y[290]);
   // Same seed: bit-identical sample; another seed: another sample.
   const auto b = prepare_sample(c);
   EXPECT_EQ(a.state.particles.x, b.state.particles.x);
