@@ -153,45 +153,58 @@ Timing shear_sample(const dem::Sample& sample, std::int64_t steps, const std::st
   return {seconds, steps, e.particles().size(), e.memory_bytes()};
 }
 
-// Times `run` on one thread pinned to each CPU this process may use, then on one unpinned thread
-// and on `threads` threads. A virtual machine's CPUs need not be equally fast (another guest may
-// load the core behind one of them); the per-CPU figures show it, and the two-thread rate is also
-// given as a fraction of the sum of the per-CPU rates, the most two threads could reach there.
+// Times `run` on one thread pinned to each CPU this process may use, on one unpinned thread and
+// on `threads` threads, `repeat` rounds of all of them in turn, and keeps each one's best (the
+// machine's speed varies; a round-robin gives every configuration the same chances). A virtual
+// machine's CPUs need not be equally fast (another guest may load the core behind one of them);
+// the per-CPU figures show it, and the N-thread rate is also given as a fraction of the sum of
+// the per-CPU rates, the most N threads could reach there.
 template <class Run>
-void thread_scaling(const std::string& prefix, int threads, Run run) {
+void thread_scaling(const std::string& prefix, int threads, int repeat, Run run) {
   cpu_set_t allowed;
   CPU_ZERO(&allowed);
   sched_getaffinity(0, sizeof allowed, &allowed);
-  omp_set_num_threads(1);
-  std::vector<double> per_cpu;
-  if (threads > 1) {
-    for (int cpu = 0; cpu < CPU_SETSIZE && per_cpu.size() < static_cast<std::size_t>(threads); ++cpu) {
-      if (!CPU_ISSET(cpu, &allowed)) continue;
-      cpu_set_t one;
-      CPU_ZERO(&one);
-      CPU_SET(cpu, &one);
-      sched_setaffinity(0, sizeof one, &one);
-      const double rate = run("1 thread on cpu " + std::to_string(cpu)).rate();
-      std::printf("%s_1thread_cpu%d_particle_steps_per_s %.4g\n", prefix.c_str(), cpu, rate);
-      per_cpu.push_back(rate);
+  std::vector<int> cpus;
+  for (int cpu = 0; threads > 1 && cpu < CPU_SETSIZE && cpus.size() < static_cast<std::size_t>(threads);
+       ++cpu) {
+    if (CPU_ISSET(cpu, &allowed)) cpus.push_back(cpu);
+  }
+  std::vector<double> per_cpu(cpus.size(), 0.0);
+  Timing one, many;
+  for (int round = 0; round < repeat; ++round) {
+    omp_set_num_threads(1);
+    for (std::size_t c = 0; c < cpus.size(); ++c) {
+      cpu_set_t pinned;
+      CPU_ZERO(&pinned);
+      CPU_SET(cpus[c], &pinned);
+      sched_setaffinity(0, sizeof pinned, &pinned);
+      per_cpu[c] = std::max(per_cpu[c], run("1 thread on cpu " + std::to_string(cpus[c])).rate());
     }
     sched_setaffinity(0, sizeof allowed, &allowed);  // threads created later inherit the mask
+    const Timing t1 = run("1 thread");
+    if (one.steps == 0 || t1.rate() > one.rate()) one = t1;
+    if (threads > 1) {
+      omp_set_num_threads(threads);
+      const Timing tn = run(std::to_string(threads) + " threads");
+      if (many.steps == 0 || tn.rate() > many.rate()) many = tn;
+      omp_set_num_threads(1);
+    }
   }
-  const Timing one = run("1 thread");
+  double sum = 0.0;
+  for (std::size_t c = 0; c < cpus.size(); ++c) {
+    std::printf("%s_1thread_cpu%d_particle_steps_per_s %.4g\n", prefix.c_str(), cpus[c], per_cpu[c]);
+    sum += per_cpu[c];
+  }
   std::printf("%s_1thread_seconds %.4f\n", prefix.c_str(), one.seconds);
   std::printf("%s_1thread_particle_steps_per_s %.4g\n", prefix.c_str(), one.rate());
   if (threads > 1) {
-    omp_set_num_threads(threads);
-    const Timing many = run(std::to_string(threads) + " threads");
-    omp_set_num_threads(1);
-    double sum = 0.0;
-    for (const double r : per_cpu) sum += r;
     std::printf("%s_%dthreads_particle_steps_per_s %.4g\n", prefix.c_str(), threads, many.rate());
     std::printf("%s_speedup_1_to_%d_threads %.3f\n", prefix.c_str(), threads, many.rate() / one.rate());
-    if (per_cpu.size() == static_cast<std::size_t>(threads)) {
+    if (cpus.size() == static_cast<std::size_t>(threads)) {
       std::printf("%s_%dthreads_fraction_of_per_cpu_sum %.3f\n", prefix.c_str(), threads, many.rate() / sum);
     }
   }
+  if (repeat > 1) std::printf("%s_rounds %d (best of each)\n", prefix.c_str(), repeat);
   std::printf("%s_engine_bytes_per_disc %.1f\n", prefix.c_str(),
               static_cast<double>(one.memory) / static_cast<double>(one.discs));
 }
@@ -202,9 +215,12 @@ int main(int argc, char** argv) {
   std::int64_t steps_a = 30000, steps_b = 40000, steps_c = 40000;
   std::string sample_path;
   int max_threads = 2;
+  int repeat = 1;
+  constexpr const char* kUsage =
+      "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads N] [--repeat "
+      "R]\n";
   if (argc % 2 == 0) {
-    std::fprintf(
-        stderr, "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads N]\n");
+    std::fputs(kUsage, stderr);
     return 2;
   }
   for (int k = 1; k + 1 < argc; k += 2) {
@@ -220,18 +236,22 @@ int main(int argc, char** argv) {
       sample_path = argv[k + 1];
     else if (key == "--threads")
       max_threads = static_cast<int>(value);
+    else if (key == "--repeat")
+      repeat = static_cast<int>(value);
     else {
-      std::fprintf(
-          stderr,
-          "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads 1|2]\n");
+      std::fputs(kUsage, stderr);
       return 2;
     }
+  }
+  if (max_threads < 1 || repeat < 1 || steps_c < 1 || steps_a < 0 || steps_b < 0) {
+    std::fputs(kUsage, stderr);
+    return 2;
   }
   if (!sample_path.empty()) {
     const auto sample = dem::read_sample(sample_path);
     std::printf("bondlab biaxial shearing, bonded (R_tb 1 kN): %zu discs, %lld steps\n",
                 sample.state.particles.size(), static_cast<long long>(steps_c));
-    thread_scaling("bondlab_shear", max_threads,
+    thread_scaling("bondlab_shear", max_threads, repeat,
                    [&](const std::string& label) { return shear_sample(sample, steps_c, label); });
     return 0;
   }
@@ -239,7 +259,7 @@ int main(int argc, char** argv) {
   const auto [start, settings] = lammps_bed(steps_a, steps_b);
   std::printf("bondlab lammps_biax2d problem: %zu discs, phase C %lld steps\n", start.particles.size(),
               static_cast<long long>(steps_c));
-  thread_scaling("bondlab", max_threads,
+  thread_scaling("bondlab", max_threads, repeat,
                  [&](const std::string& label) { return lammps_phase_c(start, settings, steps_c, label); });
   const double discs = static_cast<double>(start.particles.size());
   std::printf("bondlab_peak_rss_bytes_per_disc %.1f\n", static_cast<double>(peak_rss_kb()) * 1024.0 / discs);

@@ -372,6 +372,11 @@ void Engine::partition(int ranges) {
         static_cast<std::int32_t>(std::upper_bound(range_begin_.begin(), range_begin_.end(), cj_[cross_[q]]) -
                                   range_begin_.begin() - 1);
   }
+  cross_disc_begin_.resize(static_cast<std::size_t>(ranges));
+  for (int t = 0; t < ranges; ++t) {  // the first disc of each range with a cross contact
+    cross_disc_begin_[t] =
+        cross_begin_[t] < cross_begin_[t + 1] ? ci_[cross_[cross_begin_[t]]] : range_begin_[t + 1];
+  }
   range_tally_.assign(static_cast<std::size_t>(ranges), RangeTally{});
   if (cross_ready_.size() != static_cast<std::size_t>(ranges))
     cross_ready_.assign(static_cast<std::size_t>(ranges), ReadyFlag{});
@@ -450,6 +455,7 @@ void Engine::advance_impl() {
   double* cross_fs = cross_fs_.data();
   unsigned char* cross_active = cross_active_.data();
   const std::int32_t* cross_owner = cross_owner_.data();
+  const std::int32_t* cross_disc_begin = cross_disc_begin_.data();
   RangeClock* range_clock = range_clock_.data();
   RangeTally* tally = range_tally_.data();
   std::int64_t* cross_ready = &cross_ready_[0].pass;
@@ -513,17 +519,16 @@ void Engine::advance_impl() {
   };
 
   // Range t's walk: disc by disc, its contacts' forces, then its integration.
-  // kCross: the range may have cross contacts (not with a single range: that walk has no
-  // cross-contact code at all, which the compiler rewards with a tighter contact loop).
-  const auto walk = [&]<bool kCross>(int t) {
+  // The contact loop over discs [from, to) of a range ending at `end`. kCross: the discs may have
+  // cross contacts. Only the last discs of a range have any (the numbering is spatial), so the
+  // others run the loop without cross-contact code, which the compiler rewards with tighter code.
+  const auto contact_loop = [&]<bool kCross>(std::int32_t from, std::int32_t to, std::int32_t end,
+                                             std::int32_t& next_cross, RangeTally& c) {
     // Local copies: the compiler then knows that no store in the loop changes them (through a
     // captured reference it must assume any double store might), and keeps them in registers.
     const cl::BondLaw local_law = law;
-    const double step = dt, alpha_local = alpha, gravity = g;
-    RangeTally c{};
-    const std::int32_t end = range_begin[t + 1];
-    std::int32_t next_cross = cross_begin[t];
-    for (std::int32_t i = range_begin[t]; i < end; ++i) {
+    const double step = dt;
+    for (std::int32_t i = from; i < to; ++i) {
       // Disc i's contacts as j were all added before (their i is smaller); now its own. They are
       // sorted by j, so its cross contacts (j in a later range) are the last ones.
       double sx = fx[i], sy = fy[i], st = tq[i];
@@ -567,10 +572,21 @@ void Engine::advance_impl() {
       fy[i] = sy;
       tq[i] = st;
     }
+  };
+
+  // Range t's walk: its discs' contacts, then their integration. kCross: there are other ranges.
+  const auto walk = [&]<bool kCross>(int t) {
+    const double step = dt, alpha_local = alpha, gravity = g;
+    RangeTally c{};
+    const std::int32_t begin = range_begin[t], end = range_begin[t + 1];
+    std::int32_t next_cross = cross_begin[t];
+    const std::int32_t split = kCross ? cross_disc_begin[t] : end;
+    contact_loop.template operator()<false>(begin, split, end, next_cross, c);
+    if constexpr (kCross) contact_loop.template operator()<true>(split, end, end, next_cross, c);
     // Integrate the range: its discs are read by no other range from here on (a later range's
     // prologue, which reads this range's discs of cross contacts, was waited for above). A loop
     // of its own, because inside the contact loop it ran out of registers.
-    for (std::int32_t i = range_begin[t]; i < end; ++i) {
+    for (std::int32_t i = begin; i < end; ++i) {
       double sx = fx[i], sy = fy[i];
       double torque = r[i] * tq[i];
       if constexpr (kGravity) {
@@ -609,14 +625,15 @@ void Engine::advance_impl() {
     // One range per thread; the only waits are a walk's for the prologues it needs, which never
     // wait themselves. A team smaller than asked for (OMP_DYNAMIC, thread limits) runs all
     // prologues, then all walks, on one thread: the same sums, in the same order.
+    // Each range's time runs from the fork, so that a thread that wakes late gets less work.
+    const double forked = now_seconds();
 #pragma omp parallel num_threads(ranges)
     {
       const int t = omp_get_thread_num();
       if (omp_get_num_threads() == ranges) {
-        const double started = now_seconds();
         prologue(t);
         walk.template operator()<true>(t);
-        range_clock[t].seconds += now_seconds() - started;
+        range_clock[t].seconds += now_seconds() - forked;
       } else if (t == 0) {
         for (int u = 0; u < ranges; ++u) prologue(u);
         for (int u = 0; u < ranges; ++u) walk.template operator()<true>(u);
@@ -775,7 +792,7 @@ std::size_t Engine::memory_bytes() const {
        bytes(i_begin_) + bytes(range_begin_) + bytes(cross_) + bytes(cross_begin_) + bytes(cross_by_j_) +
        bytes(cross_in_begin_) + bytes(cross_fx_) + bytes(cross_fy_) + bytes(cross_fs_) +
        bytes(cross_active_) + bytes(range_share_) + bytes(range_clock_) + bytes(range_tally_) +
-       bytes(cross_ready_) + bytes(cross_owner_) + bytes(candidate_count_);
+       bytes(cross_ready_) + bytes(cross_owner_) + bytes(cross_disc_begin_) + bytes(candidate_count_);
   for (const auto& v : candidates_) b += bytes(v);
   for (const auto& v : near_wall_) b += bytes(v);
   for (int w = 0; w < 4; ++w) b += bytes(near_wall_begin_[w]) + bytes(wall_f_[w]) + bytes(wall_touch_[w]);

@@ -162,8 +162,9 @@ class Engine {
     std::int64_t pass = 0;
   };
   std::vector<ReadyFlag> cross_ready_;
-  std::int64_t pass_ = 0;                  // advance() calls, the token of the ready flags
-  std::vector<std::int32_t> cross_owner_;  // range that computes each cross contact (owns its j)
+  std::int64_t pass_ = 0;                       // advance() calls, the token of the ready flags
+  std::vector<std::int32_t> cross_owner_;       // range that computes each cross contact (owns its j)
+  std::vector<std::int32_t> cross_disc_begin_;  // per range: its first disc with a cross contact
   int balance_steps_ = 0;
   // Cross contacts in list order (those of range t from cross_begin_[t]), their stored force on j
   // and whether they touch; cross_by_j_ orders them by j (stable), range t's from cross_in_begin_[t].
