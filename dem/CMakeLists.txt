@@ -15,8 +15,12 @@ bondlab_add_library(dem
 # HDF5 stays private: the public headers do not include it.
 target_include_directories(bondlab_dem SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(bondlab_dem PRIVATE ${HDF5_DEFINITIONS})
-# sqrt() of a distance is never negative: no errno branch in the contact loop.
-target_compile_options(bondlab_dem PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+# sqrt() of a distance is never negative: no errno branch in the contact loop. No contraction of
+# a*b+c into fused multiply-adds: the engine inlines the contact law in three places (one-range
+# walk, multi-range walk, cross contacts) and its results are bit-identical on any thread count
+# only if all three round alike, which -ffp-contract=fast (GNU dialect default) does not promise
+# on FMA machines (-march=native, aarch64).
+target_compile_options(bondlab_dem PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -ffp-contract=off>)
 target_link_libraries(bondlab_dem
   PUBLIC bondlab::contactlaw OpenMP::OpenMP_CXX
   PRIVATE ${HDF5_LIBRARIES} toml11::toml11)

@@ -23,7 +23,6 @@ namespace bondlab::dem {
 namespace cl = bondlab::contactlaw;
 
 namespace {
-// sign(v) with sign(±0) = 0, so a disc at rest receives no damping force.
 // Below this many items a loop runs on one thread: fork/join costs more than it saves.
 constexpr std::int64_t kParallelMinimum = 2048;
 inline double now_seconds() noexcept {
@@ -35,6 +34,7 @@ inline double now_seconds() noexcept {
 }
 // Steps between two updates of the threads' work shares from their measured times.
 constexpr int kBalanceSteps = 200;
+// sign(v) with sign(±0) = 0, so a disc at rest receives no damping force.
 inline double sign_of(double v) noexcept { return static_cast<double>((v > 0.0) - (v < 0.0)); }
 inline std::int64_t pair_key(std::int32_t i, std::int32_t j) noexcept {
   return (static_cast<std::int64_t>(i) << 32) | static_cast<std::int64_t>(static_cast<std::uint32_t>(j));
@@ -227,6 +227,7 @@ void Engine::build_list() {
   for (std::size_t k = 0; k < m; ++k) ++i_begin_[ci_[k] + 1];
   for (std::int32_t a = 0; a < n; ++a) i_begin_[a + 1] += i_begin_[a];
   partitioned_for_ = 0;  // the ranges' cross contacts are those of the old list
+  thread_cap_ = 0;
 
   // Discs that may reach a wall before the next build.
   for (int w = 0; w < 4; ++w) near_wall_[w].clear();
@@ -388,34 +389,47 @@ void Engine::partition(int ranges) {
 }
 
 void Engine::rebalance() {
-  // Each range's speed (work share per second) over the last kBalanceSteps; the new shares are
-  // proportional to it, half-way from the old ones so that timing noise does not make them swing.
-  // Threads on equal cores keep equal shares; a core slowed by other load gets less work.
-  // The partition does not change any result (see the class comment), only the wall time.
+  // Each range's speed (its work fraction per second) over the last kBalanceSteps; the new shares
+  // are proportional to it, half-way from the applied ones so that timing noise does not make them
+  // swing. Threads on equal cores keep equal shares; a core slowed by other load gets less work.
+  // The fractions are those of the splits in use (not the targets they were cut from), so shares
+  // below the repartition threshold do not drift. The partition changes no result, only the time.
   const auto ranges = range_share_.size();
-  std::vector<double> speed(ranges);
+  const std::int32_t* ib = i_begin_.data();
+  const auto cost = [&](std::int32_t a) { return static_cast<double>(ib[a]) + 0.5 * static_cast<double>(a); };
+  const double whole = cost(static_cast<std::int32_t>(p_.size()));
+  std::vector<double> applied(ranges), speed(ranges);
   double total = 0.0;
-  for (std::size_t t = 0; t < ranges; ++t) {
-    if (!(range_clock_[t].seconds > 0.0)) return;  // no timing (e.g. no work): keep the shares
-    speed[t] = range_share_[t] / range_clock_[t].seconds;
+  bool timed = whole > 0.0;
+  for (std::size_t t = 0; t < ranges && timed; ++t) {
+    applied[t] = (cost(range_begin_[t + 1]) - cost(range_begin_[t])) / whole;
+    timed = range_clock_[t].seconds > 0.0;
+    if (timed) speed[t] = applied[t] / range_clock_[t].seconds;
     total += speed[t];
   }
-  double change = 0.0;
-  for (std::size_t t = 0; t < ranges; ++t) {
-    const double share = 0.5 * range_share_[t] + 0.5 * speed[t] / total;
-    change = std::max(change, std::fabs(share - range_share_[t]));
-    range_share_[t] = share;
-    range_clock_[t].seconds = 0.0;
-  }
   balance_steps_ = 0;
-  if (change > 0.005) partitioned_for_ = 0;  // new splits at the next step
+  for (auto& clock : range_clock_) clock.seconds = 0.0;
+  if (!timed || !(total > 0.0)) return;  // no timing (e.g. the serial fallback ran): keep the shares
+  double change = 0.0;
+  std::vector<double> proposed(ranges);
+  for (std::size_t t = 0; t < ranges; ++t) {
+    proposed[t] = 0.5 * applied[t] + 0.5 * speed[t] / total;
+    change = std::max(change, std::fabs(proposed[t] - applied[t]));
+  }
+  if (change > 0.005) {  // new splits at the next step
+    range_share_ = proposed;
+    partitioned_for_ = 0;
+  }
 }
 
 template <bool kDamped, bool kLocalDamping, bool kGravity>
 void Engine::advance_impl() {
   const cl::BondLaw law = law_;  // local copy: the update inlines against registers
   const std::int64_t m = static_cast<std::int64_t>(ci_.size());
-  const int ranges = m >= kParallelMinimum ? std::max(1, omp_get_max_threads()) : 1;
+  // thread_cap_: the team OpenMP actually gave at the last step, if smaller than asked for
+  // (OMP_DYNAMIC, thread limits, nesting); reset at each list build to try the full count again.
+  int ranges = m >= kParallelMinimum ? std::max(1, omp_get_max_threads()) : 1;
+  if (thread_cap_ > 0) ranges = std::min(ranges, thread_cap_);
   if (ranges != partitioned_for_) partition(ranges);
   const double dt = dt_;
   const double alpha = s_.local_damping;
@@ -458,8 +472,7 @@ void Engine::advance_impl() {
   const std::int32_t* cross_disc_begin = cross_disc_begin_.data();
   RangeClock* range_clock = range_clock_.data();
   RangeTally* tally = range_tally_.data();
-  std::int64_t* cross_ready = &cross_ready_[0].pass;
-  constexpr std::size_t kReadyStride = sizeof(ReadyFlag) / sizeof(std::int64_t);
+  ReadyFlag* cross_ready = cross_ready_.data();
   const std::int64_t token = ++pass_;
 
   // Range t's prologue: its discs' wall forces, then the cross contacts whose j it owns, added to
@@ -515,7 +528,7 @@ void Engine::advance_impl() {
       fy[j] += fky;
       tq[j] += fks;
     }
-    std::atomic_ref<std::int64_t>(cross_ready[t * kReadyStride]).store(token, std::memory_order_release);
+    std::atomic_ref<std::int64_t>(cross_ready[t].pass).store(token, std::memory_order_release);
   };
 
   // Range t's walk: disc by disc, its contacts' forces, then its integration.
@@ -558,9 +571,12 @@ void Engine::advance_impl() {
         // Computed by the range that owns j, whose prologue reads disc i, so disc i waits for it
         // (it is long done: discs with cross contacts sit at the end of the range).
         const std::int32_t q = next_cross++;  // this range's cross contacts come in list order
-        const std::atomic_ref<std::int64_t> ready(cross_ready[cross_owner[q] * kReadyStride]);
-        for (int spin = 0; ready.load(std::memory_order_acquire) != token; ++spin) {
-          if (spin > 1000) std::this_thread::yield();
+        const std::atomic_ref<std::int64_t> ready(cross_ready[cross_owner[q]].pass);
+        for (int spin = 0; ready.load(std::memory_order_acquire) != token;) {
+          if (spin < 1000)
+            ++spin;
+          else
+            std::this_thread::yield();  // the owner was descheduled
         }
         if (cross_active[q]) {
           sx -= cross_fx[q];
@@ -627,9 +643,11 @@ void Engine::advance_impl() {
     // prologues, then all walks, on one thread: the same sums, in the same order.
     // Each range's time runs from the fork, so that a thread that wakes late gets less work.
     const double forked = now_seconds();
+    int team = ranges;
 #pragma omp parallel num_threads(ranges)
     {
       const int t = omp_get_thread_num();
+      if (t == 0) team = omp_get_num_threads();
       if (omp_get_num_threads() == ranges) {
         prologue(t);
         walk.template operator()<true>(t);
@@ -639,6 +657,7 @@ void Engine::advance_impl() {
         for (int u = 0; u < ranges; ++u) walk.template operator()<true>(u);
       }
     }
+    if (team < ranges) thread_cap_ = team;  // the next step splits for the team it gets
   }
   std::int64_t bt = 0, bs = 0, cr = 0;
   double max_d2 = 0.0;
@@ -827,6 +846,12 @@ void Engine::restore(const std::vector<ContactRecord>& records, const BondCounts
   // Records come in list order and the build merges them as the previous list, so they must be
   // strictly increasing in (i, j). Unbonded records touch, hence lie within the cutoff, and the
   // build finds them again; bond histories are kept whatever the distance.
+  const auto n = static_cast<std::int32_t>(p_.size());
+  for (std::size_t k = 0; k < ci_.size(); ++k) {
+    if (!(0 <= ci_[k] && ci_[k] < cj_[k] && cj_[k] < n)) {
+      throw std::invalid_argument("a saved contact does not join two discs i < j of the state");
+    }
+  }
   for (std::size_t k = 1; k < ci_.size(); ++k) {
     if (pair_key(ci_[k - 1], cj_[k - 1]) >= pair_key(ci_[k], cj_[k])) {
       throw std::invalid_argument("saved contacts are not in strictly increasing (i, j) order");

@@ -21,6 +21,8 @@ Engine restore_engine(const EngineState& state, const contactlaw::BondLaw& law,
 }
 
 EngineState spatially_ordered(const EngineState& state) {
+  // The nine per-disc arrays are permuted below; a field added to Particles must be added there.
+  static_assert(sizeof(Particles) == 9 * sizeof(std::vector<double>), "permute every field of Particles");
   const Particles& p = state.particles;
   const std::size_t n = p.size();
   if (n == 0) return state;

@@ -349,6 +349,20 @@ TEST(DemEngine, ResultsDoNotDependOnTheThreadCountWithWallsAndRandomNumbering) {
     EXPECT_EQ(one.first, other.first) << threads << " threads";
     EXPECT_EQ(one.second, other.second) << threads << " threads";
   }
+  // Inside an outer parallel region, with nesting off, the engine asks for 3 threads and gets a
+  // team of 1: it runs its ranges one after the other on that thread, then splits for the team.
+  const int levels = omp_get_max_active_levels();
+  omp_set_max_active_levels(1);
+  std::pair<std::vector<double>, std::array<int, 4>> nested;
+#pragma omp parallel num_threads(2)
+  {
+#pragma omp single
+    nested = run(3);
+  }
+  omp_set_max_active_levels(levels);
+  omp_set_num_threads(1);
+  EXPECT_EQ(one.first, nested.first);
+  EXPECT_EQ(one.second, nested.second);
 }
 
 // Renumbering the discs of a state changes nothing physical: the same run from both numberings
@@ -396,6 +410,23 @@ TEST(DemEngine, SpatialRenumberingKeepsThePhysics) {
                       std::fabs(from_state.particles().y[a] - from_sorted.particles().y[b])});
   }
   EXPECT_LT(worst, 1e-12);  // metres: round-off only
+}
+
+TEST(DemEngine, RestoreRefusesContactsThatDoNotJoinTwoDiscs) {
+  Particles p;
+  p.add(0.0, 0.0, kR, kRho, 1.0);
+  p.add(2.0 * kR, 0.0, kR, kRho, 1.0);
+  Engine e(p, no_walls(), frictional(), EngineSettings{});
+  const auto record = [](std::int32_t i, std::int32_t j) {
+    ContactRecord c;
+    c.i = i;
+    c.j = j;
+    return c;
+  };
+  EXPECT_NO_THROW(e.restore({record(0, 1)}, BondCounts{}, 0.0, 0));
+  EXPECT_THROW(e.restore({record(1, 0)}, BondCounts{}, 0.0, 0), std::invalid_argument);
+  EXPECT_THROW(e.restore({record(0, 2)}, BondCounts{}, 0.0, 0), std::invalid_argument);
+  EXPECT_THROW(e.restore({record(-1, 1)}, BondCounts{}, 0.0, 0), std::invalid_argument);
 }
 
 }  // namespace

@@ -14,9 +14,10 @@
 //
 // One pass per step: the discs are split into contiguous index ranges, one per thread. Each range
 // walks its discs in order; for disc i it computes the forces of i's contacts (i, j > i), adds them
-// to i and to j, and, since every contact of i has now been added, integrates i at once. A contact
-// whose j lies in a later range ("cross" contact) is computed by j's range first thing in the step
-// and handed to i's range through a ready flag, so the threads meet only at the end of the step.
+// to i and to j; then it integrates its discs. A contact whose j lies in a later range ("cross"
+// contact) is computed by j's range first thing in the step and handed to i's range through a
+// ready flag, which i's range finds set long before it needs it (cross contacts join the last
+// discs of a range); apart from that the threads meet only at the end of the step.
 // Prepared samples are numbered in spatial strips (spatially_ordered), so cross contacts are few,
 // and the ranges' sizes follow the threads' measured speed.
 //
@@ -152,7 +153,7 @@ class Engine {
   struct alignas(64) RangeClock {    // one cache line each: every thread writes its own
     double seconds = 0.0;
   };
-  std::vector<RangeClock> range_clock_;  // walk time of each range since the last rebalance
+  std::vector<RangeClock> range_clock_;  // per range: time from fork to its end, since the last rebalance
   struct alignas(64) RangeTally {        // what a range counts in one step
     std::int64_t broken_tension = 0, broken_shear = 0, crushed = 0;
     double max_d2 = 0.0;  // largest squared displacement since the last build
@@ -166,6 +167,7 @@ class Engine {
   std::vector<std::int32_t> cross_owner_;       // range that computes each cross contact (owns its j)
   std::vector<std::int32_t> cross_disc_begin_;  // per range: its first disc with a cross contact
   int balance_steps_ = 0;
+  int thread_cap_ = 0;  // > 0: the smaller team OpenMP gave at the last step (reset at each build)
   // Cross contacts in list order (those of range t from cross_begin_[t]), their stored force on j
   // and whether they touch; cross_by_j_ orders them by j (stable), range t's from cross_in_begin_[t].
   std::vector<std::int32_t> cross_, cross_begin_, cross_by_j_, cross_in_begin_;
