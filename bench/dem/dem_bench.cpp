@@ -110,7 +110,10 @@ std::pair<dem::EngineState, dem::EngineSettings> lammps_bed(std::int64_t steps_a
   state = dem::capture(b);
   state.walls.pos[dem::kTop] = ymax + 0.0045;
   state.walls.vel = {0.0, 0.0, 0.0, -0.1};
-  return {state, s};
+  // The discs fell from a lattice into a bed and no longer lie in their lattice order; renumber
+  // them in space, as bondlab prepare does for its samples and LAMMPS does for its atoms by
+  // default (atom_modify sort, every 1000 steps).
+  return {dem::spatially_ordered(state), s};
 }
 
 // Phase C from its start state. Results do not depend on the thread count, so every timing runs

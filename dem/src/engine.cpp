@@ -381,6 +381,9 @@ void Engine::partition(int ranges) {
   range_tally_.assign(static_cast<std::size_t>(ranges), RangeTally{});
   if (cross_ready_.size() != static_cast<std::size_t>(ranges))
     cross_ready_.assign(static_cast<std::size_t>(ranges), ReadyFlag{});
+  cross_fn_.assign(static_cast<std::size_t>(crossing), 0.0);
+  cross_gap0_.assign(static_cast<std::size_t>(crossing), 0.0);
+  cross_state_.resize(static_cast<std::size_t>(crossing));
   cross_fx_.assign(static_cast<std::size_t>(crossing), 0.0);
   cross_fy_.assign(static_cast<std::size_t>(crossing), 0.0);
   cross_fs_.assign(static_cast<std::size_t>(crossing), 0.0);
@@ -467,6 +470,9 @@ void Engine::advance_impl() {
   double* cross_fx = cross_fx_.data();
   double* cross_fy = cross_fy_.data();
   double* cross_fs = cross_fs_.data();
+  double* cross_fn = cross_fn_.data();
+  double* cross_gap0 = cross_gap0_.data();
+  cl::BondState* cross_state = cross_state_.data();
   unsigned char* cross_active = cross_active_.data();
   const std::int32_t* cross_owner = cross_owner_.data();
   const std::int32_t* cross_disc_begin = cross_disc_begin_.data();
@@ -508,20 +514,27 @@ void Engine::advance_impl() {
         wall_f[e] = f;
       }
     }
-    // By j, then in list order: the order of the one-range walk.
+    // By j, then in list order: the order of the one-range walk. The contact's new state and
+    // forces go to the cross arrays; i's range copies them into the list when it adds the force.
+    // (The list's entries of a cross contact share cache lines with entries i's range writes
+    // during its walk: writing them here made the two cores fight over those lines.)
     for (std::int32_t e = cross_in_begin[t]; e < cross_in_begin[t + 1]; ++e) {
       const std::int32_t q = cross_by_j[e];
       const std::int32_t k = cross[q];
+      const std::int32_t pair_i[1] = {ci[k]}, pair_j[1] = {cj[k]};
+      cl::BondState pair_state = state[k];
+      double pair_gap0 = gap0[k];
       double fkx = 0.0, fky = 0.0, fkn = 0.0, fks = 0.0;
-      const bool touching =
-          pair_force<kDamped>(law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, dt, fkx, fky, fkn,
-                              fks, c.broken_tension, c.broken_shear, c.crushed);
+      const bool touching = pair_force<kDamped>(
+          law, 0, pair_i, pair_j, x, y, vx, vy, w, r, kDamped ? damping + k : damping, &pair_state,
+          &pair_gap0, dt, fkx, fky, fkn, fks, c.broken_tension, c.broken_shear, c.crushed);
       cross_active[q] = touching;
       cross_fx[q] = fkx;
       cross_fy[q] = fky;
       cross_fs[q] = fks;
-      cfn[k] = fkn;
-      cfs[k] = fks;
+      cross_fn[q] = fkn;
+      cross_state[q] = pair_state;
+      cross_gap0[q] = pair_gap0;
       if (!touching) continue;
       const std::int32_t j = cj[k];
       fx[j] += fkx;
@@ -583,6 +596,10 @@ void Engine::advance_impl() {
           sy -= cross_fy[q];
           st += cross_fs[q];
         }
+        state[k] = cross_state[q];
+        gap0[k] = cross_gap0[q];
+        cfn[k] = cross_fn[q];
+        cfs[k] = cross_fs[q];
       }
       fx[i] = sx;
       fy[i] = sy;
@@ -811,7 +828,8 @@ std::size_t Engine::memory_bytes() const {
        bytes(i_begin_) + bytes(range_begin_) + bytes(cross_) + bytes(cross_begin_) + bytes(cross_by_j_) +
        bytes(cross_in_begin_) + bytes(cross_fx_) + bytes(cross_fy_) + bytes(cross_fs_) +
        bytes(cross_active_) + bytes(range_share_) + bytes(range_clock_) + bytes(range_tally_) +
-       bytes(cross_ready_) + bytes(cross_owner_) + bytes(cross_disc_begin_) + bytes(candidate_count_);
+       bytes(cross_ready_) + bytes(cross_owner_) + bytes(cross_disc_begin_) + bytes(cross_fn_) +
+       bytes(cross_gap0_) + bytes(cross_state_) + bytes(candidate_count_);
   for (const auto& v : candidates_) b += bytes(v);
   for (const auto& v : near_wall_) b += bytes(v);
   for (int w = 0; w < 4; ++w) b += bytes(near_wall_begin_[w]) + bytes(wall_f_[w]) + bytes(wall_touch_[w]);

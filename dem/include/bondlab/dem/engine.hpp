@@ -171,7 +171,8 @@ class Engine {
   // Cross contacts in list order (those of range t from cross_begin_[t]), their stored force on j
   // and whether they touch; cross_by_j_ orders them by j (stable), range t's from cross_in_begin_[t].
   std::vector<std::int32_t> cross_, cross_begin_, cross_by_j_, cross_in_begin_;
-  std::vector<double> cross_fx_, cross_fy_, cross_fs_;
+  std::vector<double> cross_fx_, cross_fy_, cross_fs_, cross_fn_, cross_gap0_;
+  std::vector<contactlaw::BondState> cross_state_;  // a cross contact's state after its update
   std::vector<unsigned char> cross_active_;
   // Discs within reach of each wall at the last build.
   std::array<std::vector<std::int32_t>, 4> near_wall_;
