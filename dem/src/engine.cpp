@@ -32,6 +32,11 @@ inline double now_seconds() noexcept {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 #endif
 }
+// The work of discs 0..a−1 in a step: their contacts as i (the law) plus their integration,
+// worth about half a contact each. i_begin is the list's start index of each disc's contacts.
+inline double work_before(const std::int32_t* i_begin, std::int32_t a) noexcept {
+  return static_cast<double>(i_begin[a]) + 0.5 * static_cast<double>(a);
+}
 // Steps between two updates of the threads' work shares from their measured times.
 constexpr int kBalanceSteps = 200;
 // sign(v) with sign(±0) = 0, so a disc at rest receives no damping force.
@@ -310,10 +315,9 @@ inline bool pair_force(const cl::BondLaw& law, std::int64_t k, const std::int32_
 void Engine::partition(int ranges) {
   const auto n = static_cast<std::int32_t>(p_.size());
   const std::int32_t* ib = i_begin_.data();
-  // Split the work by the ranges' shares: a disc's contacts as i (the law) plus its integration,
-  // worth about half a contact. The cost up to disc a, ib[a] + a/2, grows with a, so each split is
-  // a binary search. The shares start equal and follow the measured speed of each thread.
-  const auto cost = [&](std::int32_t a) { return static_cast<double>(ib[a]) + 0.5 * static_cast<double>(a); };
+  // Split the work by the ranges' shares; the work before disc a grows with a, so each split is a
+  // binary search. The shares start equal and follow the measured speed of each thread.
+  const auto cost = [&](std::int32_t a) { return work_before(ib, a); };
   if (range_share_.size() != static_cast<std::size_t>(ranges)) {
     range_share_.assign(static_cast<std::size_t>(ranges), 1.0 / ranges);
     range_clock_.assign(static_cast<std::size_t>(ranges), RangeClock{});
@@ -399,7 +403,7 @@ void Engine::rebalance() {
   // below the repartition threshold do not drift. The partition changes no result, only the time.
   const auto ranges = range_share_.size();
   const std::int32_t* ib = i_begin_.data();
-  const auto cost = [&](std::int32_t a) { return static_cast<double>(ib[a]) + 0.5 * static_cast<double>(a); };
+  const auto cost = [&](std::int32_t a) { return work_before(ib, a); };
   const double whole = cost(static_cast<std::int32_t>(p_.size()));
   std::vector<double> applied(ranges), speed(ranges);
   double total = 0.0;
