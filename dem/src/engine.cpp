@@ -377,11 +377,6 @@ void Engine::partition(int ranges) {
         static_cast<std::int32_t>(std::upper_bound(range_begin_.begin(), range_begin_.end(), cj_[cross_[q]]) -
                                   range_begin_.begin() - 1);
   }
-  cross_disc_begin_.resize(static_cast<std::size_t>(ranges));
-  for (int t = 0; t < ranges; ++t) {  // the first disc of each range with a cross contact
-    cross_disc_begin_[t] =
-        cross_begin_[t] < cross_begin_[t + 1] ? ci_[cross_[cross_begin_[t]]] : range_begin_[t + 1];
-  }
   range_tally_.assign(static_cast<std::size_t>(ranges), RangeTally{});
   if (cross_ready_.size() != static_cast<std::size_t>(ranges))
     cross_ready_.assign(static_cast<std::size_t>(ranges), ReadyFlag{});
@@ -479,7 +474,6 @@ void Engine::advance_impl() {
   cl::BondState* cross_state = cross_state_.data();
   unsigned char* cross_active = cross_active_.data();
   const std::int32_t* cross_owner = cross_owner_.data();
-  const std::int32_t* cross_disc_begin = cross_disc_begin_.data();
   RangeClock* range_clock = range_clock_.data();
   RangeTally* tally = range_tally_.data();
   ReadyFlag* cross_ready = cross_ready_.data();
@@ -617,7 +611,9 @@ void Engine::advance_impl() {
     RangeTally c{};
     const std::int32_t begin = range_begin[t], end = range_begin[t + 1];
     std::int32_t next_cross = cross_begin[t];
-    const std::int32_t split = kCross ? cross_disc_begin[t] : end;
+    // The first disc with a cross contact: the i of the range's first one (they are in list order).
+    const std::int32_t split =
+        kCross && cross_begin[t] < cross_begin[t + 1] ? ci[cross[cross_begin[t]]] : end;
     contact_loop.template operator()<false>(begin, split, end, next_cross, c);
     if constexpr (kCross) contact_loop.template operator()<true>(split, end, end, next_cross, c);
     // Integrate the range: its discs are read by no other range from here on (a later range's
@@ -832,8 +828,8 @@ std::size_t Engine::memory_bytes() const {
        bytes(i_begin_) + bytes(range_begin_) + bytes(cross_) + bytes(cross_begin_) + bytes(cross_by_j_) +
        bytes(cross_in_begin_) + bytes(cross_fx_) + bytes(cross_fy_) + bytes(cross_fs_) +
        bytes(cross_active_) + bytes(range_share_) + bytes(range_clock_) + bytes(range_tally_) +
-       bytes(cross_ready_) + bytes(cross_owner_) + bytes(cross_disc_begin_) + bytes(cross_fn_) +
-       bytes(cross_gap0_) + bytes(cross_state_) + bytes(candidate_count_);
+       bytes(cross_ready_) + bytes(cross_owner_) + bytes(cross_fn_) + bytes(cross_gap0_) +
+       bytes(cross_state_) + bytes(candidate_count_);
   for (const auto& v : candidates_) b += bytes(v);
   for (const auto& v : near_wall_) b += bytes(v);
   for (int w = 0; w < 4; ++w) b += bytes(near_wall_begin_[w]) + bytes(wall_f_[w]) + bytes(wall_touch_[w]);

@@ -163,9 +163,8 @@ class Engine {
     std::int64_t pass = 0;
   };
   std::vector<ReadyFlag> cross_ready_;
-  std::int64_t pass_ = 0;                       // advance() calls, the token of the ready flags
-  std::vector<std::int32_t> cross_owner_;       // range that computes each cross contact (owns its j)
-  std::vector<std::int32_t> cross_disc_begin_;  // per range: its first disc with a cross contact
+  std::int64_t pass_ = 0;                  // advance() calls, the token of the ready flags
+  std::vector<std::int32_t> cross_owner_;  // range that computes each cross contact (owns its j)
   int balance_steps_ = 0;
   int thread_cap_ = 0;  // > 0: the smaller team OpenMP gave at the last step (reset at each build)
   // Cross contacts in list order (those of range t from cross_begin_[t]), their stored force on j
