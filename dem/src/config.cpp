@@ -67,6 +67,7 @@ const std::vector<Key>& keys() {
       REAL("dem.skin", skin, Dimension::length),
       REAL("dem.local_damping", local_damping, Dimension::dimensionless),
       REAL("dem.contact_damping", contact_damping, Dimension::dimensionless),
+      INT("dem.damp_fluctuation", damp_fluctuation),
       INT("dem.threads", threads),
       REAL("equilibrium.unbalanced_force_ratio", unbalanced_force_ratio, Dimension::dimensionless),
       REAL("equilibrium.stress_tolerance", stress_tolerance, Dimension::dimensionless),
@@ -198,6 +199,7 @@ Config default_config() {
   c.skin = 1.0e-3;
   c.local_damping = 0.7;
   c.contact_damping = 0.0;
+  c.damp_fluctuation = 1;
   c.threads = 0;
   c.unbalanced_force_ratio = 1e-3;
   c.stress_tolerance = 0.01;

@@ -606,8 +606,20 @@ void Engine::advance_impl() {
   };
 
   // Range t's walk: its discs' contacts, then their integration. kCross: there are other ranges.
+  // The walls' affine velocity field, v_affine = (ax + gx·x, ay + gy·y): local damping acts on the
+  // velocity relative to it (EngineSettings::damp_fluctuation).
+  double ax = 0.0, gx = 0.0, ay = 0.0, gy = 0.0;
+  if (kLocalDamping && s_.damp_fluctuation && walls_active) {
+    const auto& wp = walls_.pos;
+    const auto& wv = walls_.vel;
+    if (wp[kRight] > wp[kLeft]) gx = (wv[kRight] - wv[kLeft]) / (wp[kRight] - wp[kLeft]);
+    if (wp[kTop] > wp[kBottom]) gy = (wv[kTop] - wv[kBottom]) / (wp[kTop] - wp[kBottom]);
+    ax = wv[kLeft] - gx * wp[kLeft];
+    ay = wv[kBottom] - gy * wp[kBottom];
+  }
   const auto walk = [&]<bool kCross>(int t) {
     const double step = dt, alpha_local = alpha, gravity = g;
+    const double affine_x0 = ax, affine_gx = gx, affine_y0 = ay, affine_gy = gy;
     RangeTally c{};
     const std::int32_t begin = range_begin[t], end = range_begin[t + 1];
     std::int32_t next_cross = cross_begin[t];
@@ -628,11 +640,12 @@ void Engine::advance_impl() {
           fy[i] = sy;  // the net force, kept for the unbalanced-force ratio
         }
       }
-      // PFC local damping: a force opposing the velocity of each degree of freedom, proportional
-      // to the unbalanced force there; it vanishes in equilibrium and in steady motion.
+      // PFC local damping: a force opposing the velocity of each degree of freedom (relative to
+      // the walls' affine field), proportional to the unbalanced force there; it vanishes in
+      // equilibrium and in steady motion.
       if constexpr (kLocalDamping) {
-        sx -= alpha_local * std::fabs(sx) * sign_of(vx[i]);
-        sy -= alpha_local * std::fabs(sy) * sign_of(vy[i]);
+        sx -= alpha_local * std::fabs(sx) * sign_of(vx[i] - (affine_x0 + affine_gx * x[i]));
+        sy -= alpha_local * std::fabs(sy) * sign_of(vy[i] - (affine_y0 + affine_gy * y[i]));
         torque -= alpha_local * std::fabs(torque) * sign_of(w[i]);
       }
       vx[i] += step * sx * im[i];

@@ -39,7 +39,8 @@ struct Config {
   double time_step_safety = 0;
   double skin = 0;  // [m]
   double local_damping = 0, contact_damping = 0;
-  int threads = 0;  // 0: OpenMP default
+  int damp_fluctuation = 1;  // 1: local damping on the velocity about the walls' affine field; 0: absolute
+  int threads = 0;           // 0: OpenMP default
   // [equilibrium]
   double unbalanced_force_ratio = 0;  // equilibrium when below this ...
   double stress_tolerance = 0;        // ... and every servo-held wall within this relative error
