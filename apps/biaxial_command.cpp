@@ -12,6 +12,7 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/dem/biaxial.hpp"
+#include "bondlab/dem/biaxial_summary.hpp"
 #include "bondlab/dem/results.hpp"
 #include "bondlab/dem/setup.hpp"
 #include "command.hpp"
@@ -124,28 +125,112 @@ class ProgressBar {
   std::chrono::steady_clock::time_point last_{}, shear_start_{};
 };
 
-void write_plots(const std::filesystem::path& dir) {
+// The three plots of a test, titled with sigma3, R_tb and the sample; axes end where the data end.
+void write_plots(const std::filesystem::path& dir, const std::string& title, std::int64_t bonds_formed) {
   const std::string csv = gnuplot_quote(dir / "series.csv");
+  const std::string head = "set title " + gnuplot_quote(title) +
+                           " noenhanced\nset autoscale xfix\nset grid\n" +
+                           "set xlabel 'axial strain {/Symbol e}_a [%]'\n";
   render_png(dir / "q_axial_strain.png",
-             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'q = ({/Symbol s}_1 - {/Symbol s}_3)/2 "
-             "[kPa]'\n"
-             "set grid\nplot " +
-                 csv + " every ::1 using ($3*100):($8/1000) with lines lw 2 title 'q'");
+             head + "set ylabel 'q = ({/Symbol s}_1 - {/Symbol s}_3)/2 [kPa]'\nplot " + csv +
+                 " every ::1 using ($3*100):($8/1000) with lines lw 2 title 'q = ({/Symbol s}_1 - {/Symbol "
+                 "s}_3)/2'");
   render_png(dir / "volumetric_axial_strain.png",
-             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'volumetric strain {/Symbol e}_v [%] "
-             "(dilation > 0)'\nset grid\nplot " +
-                 csv + " every ::1 using ($3*100):($4*100) with lines lw 2 title '{/Symbol e}_v'");
+             head + "set ylabel 'volumetric strain {/Symbol e}_v [%] (dilation > 0)'\nplot " + csv +
+                 " every ::1 using ($3*100):($4*100) with lines lw 2 title '{/Symbol e}_v'");
+  const std::string formed = std::to_string(std::max<std::int64_t>(bonds_formed, 1));
   render_png(dir / "bonds_axial_strain.png",
-             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'bonds broken'\nset grid\nset key left "
-             "top\nplot " +
-                 csv + " every ::1 using ($3*100):12 with lines lw 2 title 'tension', " + csv +
-                 " every ::1 using ($3*100):13 with lines lw 2 title 'shear', " + csv +
-                 " every ::1 using ($3*100):($12+$13) with lines lw 2 title 'total'");
+             head + "set ylabel 'bonds broken / bonds formed (" + std::to_string(bonds_formed) +
+                 ") [%]'\nset key left top\nplot " + csv + " every ::1 using ($3*100):(100.0*$12/" + formed +
+                 ") with lines lw 2 title 'tension', " + csv + " every ::1 using ($3*100):(100.0*$13/" +
+                 formed + ") with lines lw 2 title 'shear', " + csv +
+                 " every ::1 using ($3*100):(100.0*($12+$13)/" + formed + ") with lines lw 2 title 'total'");
+}
+
+// summary.json: every figure with its unit in the key and its definition under "definitions".
+nlohmann::json summary_json(const dem::BiaxialSummary& f, const dem::BiaxialResult& result,
+                            const dem::Config& config, const std::string& sample_name,
+                            const std::string& origin, const cl::LawFile& law, std::size_t discs) {
+  const auto& info = result.info;
+  nlohmann::json j{
+      {"sample", sample_name},
+      {"discs", discs},
+      {"law_origin", origin},
+      {"law", cl::format_law(law)},
+      {"sigma3_Pa", config.sigma3},
+      {"R_tb_N", law.parameters.R_tb},
+      {"strain_rate_per_s", info.strain_rate},
+      {"inertial_number_nominal", f.inertial_number_nominal},
+      {"inertial_number_measured_median", f.inertial_number_median},
+      {"inertial_number_measured_max", f.inertial_number_max},
+      {"unbalanced_force_ratio_median", f.unbalanced_force_ratio_median},
+      {"fluctuation_ratio_median", f.fluctuation_ratio_median},
+      {"quasi_static", f.quasi_static},
+      {"quasi_static_violations", f.quasi_static_violations},
+      {"time_step_s", info.time_step},
+      {"critical_time_step_s", info.critical_time_step},
+      {"local_damping", config.local_damping},
+      {"damp_fluctuation", config.damp_fluctuation != 0},
+      {"bond_gap_tolerance_m", info.bond_gap},
+      {"consolidation_steps", info.consolidation_steps},
+      {"peak_q_Pa", f.peak_q},
+      {"axial_strain_at_peak", f.axial_strain_at_peak},
+      {"peak_is_distinct", f.peak_is_distinct},
+      {"sigma1_at_peak_Pa", f.sigma1_at_peak},
+      {"p_at_peak_Pa", f.p_at_peak},
+      {"raw_peak_q_Pa", f.raw_peak_q},
+      {"axial_strain_at_raw_peak", f.axial_strain_at_raw_peak},
+      {"residual_q_Pa", f.residual_q},
+      {"final_q_Pa", result.series.back().q},
+      {"min_volumetric_strain", f.min_volumetric_strain},
+      {"axial_strain_at_min_volumetric_strain", f.axial_strain_at_min_volumetric},
+      {"max_volumetric_strain", f.max_volumetric_strain},
+      {"max_dilation", f.max_dilation},
+      {"final_volumetric_strain", f.final_volumetric_strain},
+      {"max_axial_strain", f.max_axial_strain},
+      {"bonds_formed", f.bonds_formed},
+      {"bonds_broken_tension", f.bonds_broken_tension},
+      {"bonds_broken_shear", f.bonds_broken_shear},
+      {"bonds_crushed", f.bonds_crushed},
+      {"bonds_broken_fraction", f.bonds_broken_fraction},
+      {"sigma3_error_max", f.sigma3_error_max},
+      {"sigma3_error_mean", f.sigma3_error_mean},
+      {"wall_seconds_this_process", result.wall_seconds},
+      {"particle_steps_per_second",
+       static_cast<double>(result.particle_steps) / std::max(result.wall_seconds, 1e-9)},
+  };
+  char window[64];
+  std::snprintf(window, sizeof window, "%g", dem::kPeakWindow);
+  j["definitions"] = {
+      {"q",
+       "q = (sigma1 - sigma3)/2 and p = (sigma1 + sigma3)/2 (paper Section 3.3); sigma1, sigma3 are wall "
+       "stresses (force / (wall length x thickness)) averaged over the steps of each record interval"},
+      {"peak_q_Pa", std::string("largest q of the curve smoothed by a centred moving average over ") +
+                        window + " axial strain; raw_peak_q_Pa is the largest recorded q"},
+      {"peak_is_distinct",
+       "the smoothed curve falls by more than 5 % of its peak after it (softening); false: "
+       "a hardening curve whose peak_q_Pa is only its highest smoothed value"},
+      {"residual_q_Pa", "mean q over the last 0.02 of axial strain"},
+      {"volumetric_strain",
+       "(A - A0)/A0 of the walls' box, dilation positive; max_dilation is the largest "
+       "rise of the volumetric strain after its minimum"},
+      {"inertial_number_measured",
+       "I = (eps1_rate - eps3_rate) d50 sqrt(rho/p) from the walls' motion over "
+       "each record interval, median and maximum after 0.005 axial strain"},
+      {"inertial_number_nominal", "eps_rate d50 sqrt(rho/sigma3) of the imposed axial rate"},
+      {"quasi_static",
+       "median measured I <= biaxial.max_inertial_number and median unbalanced-force ratio <= "
+       "biaxial.max_unbalanced_force_ratio after 0.005 axial strain"},
+      {"fluctuation_ratio", "rms disc velocity about the walls' affine field / (shear rate x d50)"},
+      {"sigma3_error", "|sigma3 - target| / target over the records after 0.005 axial strain"},
+      {"bonds_broken_fraction", "(bonds broken in tension + in shear) / bonds formed"},
+  };
+  return j;
 }
 
 int run_biaxial_command(const BiaxialOptions& o) {
   const auto sample = dem::read_sample(o.sample);
-  auto config = dem::load_config(sample.config, o.config, o.overrides);
+  auto config = dem::load_config(dem::test_config(sample.config), o.config, o.overrides);
   if (o.sigma3) config.sigma3 = *o.sigma3;
   const auto [law, origin] = choose_law(o, config);
   const std::filesystem::path dir(o.out);
@@ -169,57 +254,46 @@ int run_biaxial_command(const BiaxialOptions& o) {
 
   const auto result = dem::run_biaxial(sample, run);
   dem::write_results(dir, result, config, run.sample_name);
-  if (o.plots) write_plots(dir);
 
-  const auto [q_peak, strain_peak] = dem::peak_q(result.series);
-  double max_error = 0.0, mean_error = 0.0;
-  for (const auto& row : result.series) {
-    max_error = std::max(max_error, std::fabs(row.sigma3_error));
-    mean_error += std::fabs(row.sigma3_error);
-  }
-  mean_error /= static_cast<double>(std::max<std::size_t>(result.series.size(), 1));
   const auto& info = result.info;
-  const auto& last = result.series.back();
-  nlohmann::json summary{
-      {"sample", run.sample_name},
-      {"discs", sample.state.particles.size()},
-      {"law_origin", origin},
-      {"law", cl::format_law(law)},
-      {"sigma3_Pa", config.sigma3},
-      {"strain_rate_per_s", info.strain_rate},
-      {"inertial_number", info.inertial_number},
-      {"time_step_s", info.time_step},
-      {"critical_time_step_s", info.critical_time_step},
-      {"bond_gap_tolerance_m", info.bond_gap},
-      {"bonds_formed", info.bonds_formed},
-      {"consolidation_steps", info.consolidation_steps},
-      {"peak_q_Pa", q_peak},
-      {"axial_strain_at_peak", strain_peak},
-      {"final_q_Pa", last.q},
-      {"final_volumetric_strain", last.volumetric_strain},
-      {"bonds_broken_tension", last.bonds_broken_tension},
-      {"bonds_broken_shear", last.bonds_broken_shear},
-      {"sigma3_error_max", max_error},
-      {"sigma3_error_mean", mean_error},
-      {"wall_seconds_this_process", result.wall_seconds},
-      {"particle_steps_per_second",
-       static_cast<double>(result.particle_steps) / std::max(result.wall_seconds, 1e-9)},
-  };
+  const auto figures = dem::summarize(result, config.max_inertial_number, config.max_unbalanced_force_ratio);
+  const nlohmann::json summary =
+      summary_json(figures, result, config, run.sample_name, origin, law, sample.state.particles.size());
   write_file_atomically(dir / "summary.json", [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
+  if (o.plots) {
+    char title[256];
+    std::snprintf(title, sizeof title,
+                  "drained biaxial: sigma3 = %g kPa, R_tb = %g kN, sample %s (%zu discs)",
+                  config.sigma3 / 1e3, law.parameters.R_tb / 1e3, run.sample_name.c_str(),
+                  sample.state.particles.size());
+    write_plots(dir, title, figures.bonds_formed);
+  }
   std::error_code ignored;
   std::filesystem::remove(run.checkpoint, ignored);  // the test is complete; results hold everything
 
   std::printf(
-      "peak q %.2f kPa at eps_a %.2f%%; final q %.2f kPa, eps_v %.2f%%; bonds formed %lld, broken %lld "
-      "tension + %lld shear\n",
-      q_peak / 1e3, 100.0 * strain_peak, last.q / 1e3, 100.0 * last.volumetric_strain,
-      static_cast<long long>(info.bonds_formed), static_cast<long long>(last.bonds_broken_tension),
-      static_cast<long long>(last.bonds_broken_shear));
+      "peak q = (s1-s3)/2 %.2f kPa at eps_a %.2f%%%s; residual q %.2f kPa; eps_v min %.2f%%, final %.2f%%\n",
+      figures.peak_q / 1e3, 100.0 * figures.axial_strain_at_peak,
+      figures.peak_is_distinct ? "" : " (no distinct peak: the curve does not soften)",
+      figures.residual_q / 1e3, 100.0 * figures.min_volumetric_strain,
+      100.0 * figures.final_volumetric_strain);
   std::printf(
-      "sigma3 servo error: max %.3f%%, mean %.3f%%; I = %.2e (strain rate %.3g 1/s, dt %.3g s); %.1f s "
-      "wall\n",
-      100.0 * max_error, 100.0 * mean_error, info.inertial_number, info.strain_rate, info.time_step,
-      result.wall_seconds);
+      "bonds formed %lld, broken %lld tension + %lld shear, %lld crushed\n",
+      static_cast<long long>(figures.bonds_formed), static_cast<long long>(figures.bonds_broken_tension),
+      static_cast<long long>(figures.bonds_broken_shear), static_cast<long long>(figures.bonds_crushed));
+  std::printf(
+      "sigma3 servo error after %.1f%% strain: max %.3f%%, mean %.3f%%; inertial number nominal %.2e, "
+      "measured "
+      "median %.2e (max %.2e); unbalanced-force ratio median %.2e; dt %.3g s; %.1f s wall\n",
+      100.0 * dem::kSettleStrain, 100.0 * figures.sigma3_error_max, 100.0 * figures.sigma3_error_mean,
+      info.inertial_number, figures.inertial_number_median, figures.inertial_number_max,
+      figures.unbalanced_force_ratio_median, info.time_step, result.wall_seconds);
+  for (const auto& violation : figures.quasi_static_violations) {
+    std::fprintf(
+        stderr,
+        "bondlab biaxial: WARNING: the test was not quasi-static: %s; lower biaxial.inertial_number\n",
+        violation.c_str());
+  }
   std::printf("wrote %s/{results.h5, results.xdmf, series.csv, summary.json%s}\n", dir.string().c_str(),
               o.plots ? ", q_axial_strain.png, volumetric_axial_strain.png, bonds_axial_strain.png" : "");
   return kExitOk;

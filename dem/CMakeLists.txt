@@ -11,6 +11,7 @@ bondlab_add_library(dem
   src/sample_file.cpp
   src/preparation.cpp
   src/biaxial.cpp
+  src/biaxial_summary.cpp
   src/results.cpp)
 # HDF5 stays private: the public headers do not include it.
 target_include_directories(bondlab_dem SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})

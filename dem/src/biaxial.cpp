@@ -1,6 +1,7 @@
 #include "bondlab/dem/biaxial.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -22,12 +23,40 @@ namespace cl = bondlab::contactlaw;
 namespace {
 
 constexpr const char* kCheckpointFormat = "bondlab-checkpoint/1";
+// Steps over which the lateral walls' servo velocity is averaged for the affine field of local
+// damping: far longer than the servo's own response (a few steps, whose jitter must not reach the
+// damping reference), far shorter than a change of the dilation rate (thousands of steps per 0.1 %).
+constexpr double kAffineSmoothingSteps = 1000.0;
+
+// What the walls did since the previous record: the stresses summed over its steps and where the
+// interval began (for the measured rates).
+struct RecordInterval {
+  double sum_sigma_x = 0.0, sum_sigma_y = 0.0;
+  std::int64_t steps = 0;
+  double start_time = 0.0, start_height = 0.0, start_width = 0.0;
+
+  void add(const Walls& walls, double thickness) {
+    sum_sigma_x += walls.sigma_x(thickness);
+    sum_sigma_y += walls.sigma_y(thickness);
+    ++steps;
+  }
+  void restart(const Engine& engine) {
+    *this = RecordInterval{};
+    start_time = engine.time();
+    start_height = engine.walls().height();
+    start_width = engine.walls().width();
+  }
+};
 
 // Everything of the protocol that is not in the engine.
 struct ProtocolState {
   int stage = 0;  // 0: consolidation, 1: shearing, 2: done
   BiaxialInfo info;
   double next_record = 0.0, next_snapshot = 0.0;
+  // The lateral walls' servo velocities averaged over kAffineSmoothingSteps (exponentially): the
+  // reference of the affine field for local damping (Walls::affine_vel) while shearing.
+  std::array<double, 2> lateral_mean_velocity{0.0, 0.0};
+  RecordInterval interval;  // while shearing: the steps since the last record
   std::vector<SeriesRow> series;
   std::vector<Snapshot> snapshots;
 };
@@ -49,6 +78,14 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& sig,
     h5::attr(root, "stage", static_cast<std::int64_t>(ps.stage));
     h5::attr(root, "next_record", ps.next_record);
     h5::attr(root, "next_snapshot", ps.next_snapshot);
+    h5::attr(root, "lateral_mean_velocity_left", ps.lateral_mean_velocity[0]);
+    h5::attr(root, "lateral_mean_velocity_right", ps.lateral_mean_velocity[1]);
+    h5::attr(root, "interval_sum_sigma_x", ps.interval.sum_sigma_x);
+    h5::attr(root, "interval_sum_sigma_y", ps.interval.sum_sigma_y);
+    h5::attr(root, "interval_steps", ps.interval.steps);
+    h5::attr(root, "interval_start_time", ps.interval.start_time);
+    h5::attr(root, "interval_start_height", ps.interval.start_height);
+    h5::attr(root, "interval_start_width", ps.interval.start_width);
     const auto& i = ps.info;
     h5::attr(root, "H0", i.H0);
     h5::attr(root, "W0", i.W0);
@@ -86,6 +123,14 @@ EngineState read_checkpoint(const std::filesystem::path& path, const std::string
     ps.stage = static_cast<int>(h5::read_int(root, "stage"));
     ps.next_record = h5::read_double(root, "next_record");
     ps.next_snapshot = h5::read_double(root, "next_snapshot");
+    ps.lateral_mean_velocity[0] = h5::read_double(root, "lateral_mean_velocity_left");
+    ps.lateral_mean_velocity[1] = h5::read_double(root, "lateral_mean_velocity_right");
+    ps.interval.sum_sigma_x = h5::read_double(root, "interval_sum_sigma_x");
+    ps.interval.sum_sigma_y = h5::read_double(root, "interval_sum_sigma_y");
+    ps.interval.steps = h5::read_int(root, "interval_steps");
+    ps.interval.start_time = h5::read_double(root, "interval_start_time");
+    ps.interval.start_height = h5::read_double(root, "interval_start_height");
+    ps.interval.start_width = h5::read_double(root, "interval_start_width");
     ps.info.H0 = h5::read_double(root, "H0");
     ps.info.W0 = h5::read_double(root, "W0");
     ps.info.A0 = h5::read_double(root, "A0");
@@ -103,7 +148,27 @@ EngineState read_checkpoint(const std::filesystem::path& path, const std::string
   }
 }
 
-SeriesRow measure(const Engine& engine, const BiaxialInfo& info, const Config& c) {
+// RMS of the discs' velocity about the walls' affine field (Walls::affine_vel).
+double velocity_fluctuation(const Engine& engine) {
+  const auto& p = engine.particles();
+  const auto& w = engine.walls();
+  const double gx = (w.affine_vel[kRight] - w.affine_vel[kLeft]) / w.width();
+  const double gy = (w.affine_vel[kTop] - w.affine_vel[kBottom]) / w.height();
+  double sum = 0.0;
+  std::size_t moving = 0;
+  for (std::size_t a = 0; a < p.size(); ++a) {
+    if (!(p.inv_mass[a] > 0.0)) continue;
+    const double ux = p.vx[a] - (w.affine_vel[kLeft] + gx * (p.x[a] - w.pos[kLeft]));
+    const double uy = p.vy[a] - (w.affine_vel[kBottom] + gy * (p.y[a] - w.pos[kBottom]));
+    sum += ux * ux + uy * uy;
+    ++moving;
+  }
+  return moving > 0 ? std::sqrt(sum / static_cast<double>(moving)) : 0.0;
+}
+
+// A record of the engine's state; with an interval of steps, its mean wall stresses and rates.
+SeriesRow measure(const Engine& engine, const BiaxialInfo& info, const Config& c,
+                  const RecordInterval* interval = nullptr) {
   const auto& w = engine.walls();
   SeriesRow row;
   row.step = engine.steps_done();
@@ -111,8 +176,11 @@ SeriesRow measure(const Engine& engine, const BiaxialInfo& info, const Config& c
   row.axial_strain = (info.H0 - w.height()) / info.H0;
   const double area = w.width() * w.height();
   row.volumetric_strain = (area - info.A0) / info.A0;  // dilation positive
-  row.sigma1 = w.sigma_y(c.thickness);
-  row.sigma3 = w.sigma_x(c.thickness);
+  const bool averaged = interval != nullptr && interval->steps > 0;
+  row.sigma1 =
+      averaged ? interval->sum_sigma_y / static_cast<double>(interval->steps) : w.sigma_y(c.thickness);
+  row.sigma3 =
+      averaged ? interval->sum_sigma_x / static_cast<double>(interval->steps) : w.sigma_x(c.thickness);
   row.p = 0.5 * (row.sigma1 + row.sigma3);
   row.q = 0.5 * (row.sigma1 - row.sigma3);
   row.void_ratio = (area - info.solid_area) / info.solid_area;
@@ -121,9 +189,18 @@ SeriesRow measure(const Engine& engine, const BiaxialInfo& info, const Config& c
   row.bonds_intact = counts.intact;
   row.bonds_broken_tension = counts.broken_tension;
   row.bonds_broken_shear = counts.broken_shear;
+  row.bonds_crushed = counts.crushed;
   row.kinetic_energy = engine.kinetic_energy();
   row.unbalanced_force_ratio = engine.unbalanced_force_ratio();
-  row.inertial_number = row.sigma3 > 0.0 ? info.strain_rate * c.d50 * std::sqrt(c.density / row.sigma3) : 0.0;
+  row.velocity_fluctuation = velocity_fluctuation(engine);
+  if (averaged && engine.time() > interval->start_time && row.p > 0.0) {
+    const double dt = engine.time() - interval->start_time;
+    const double rate_1 = (interval->start_height - w.height()) / (interval->start_height * dt);
+    const double rate_3 = (interval->start_width - w.width()) / (interval->start_width * dt);
+    const double shear_rate = std::fabs(rate_1 - rate_3);
+    row.inertial_number = shear_rate * c.d50 * std::sqrt(c.density / row.p);
+    row.fluctuation_ratio = shear_rate > 0.0 ? row.velocity_fluctuation / (shear_rate * c.d50) : 0.0;
+  }
   row.sigma3_error = (row.sigma3 - info.sigma3) / info.sigma3;
   return row;
 }
@@ -250,6 +327,7 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
         ps.snapshots.push_back(snapshot(engine, 0.0));
         ps.next_record = c.record_every;
         ps.next_snapshot = c.snapshot_every;
+        ps.interval.restart(engine);
       } else if (info.consolidation_steps >= c.max_steps) {
         throw std::runtime_error("consolidation did not reach equilibrium within equilibrium.max_steps");
       }
@@ -269,11 +347,20 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
     walls.vel[kBottom] = v_axial;
     for (const int w : {kLeft, kRight})
       walls.vel[w] = lateral.velocity(walls, w, c.sigma3, c.thickness, k_wall, dt);
+    if (c.damp_fluctuation != 0) {
+      for (int side = 0; side < 2; ++side) {
+        double& mean = ps.lateral_mean_velocity[side];
+        mean += (walls.vel[side == 0 ? kLeft : kRight] - mean) / kAffineSmoothingSteps;
+      }
+      walls.affine_vel = {ps.lateral_mean_velocity[0], ps.lateral_mean_velocity[1], v_axial, -v_axial};
+    }
     engine.step();
+    ps.interval.add(walls, c.thickness);
     const double strain = (info.H0 - walls.height()) / info.H0;
     const bool done = strain >= c.max_axial_strain;
     if (strain >= ps.next_record || done) {
-      ps.series.push_back(measure(engine, info, c));
+      ps.series.push_back(measure(engine, info, c, &ps.interval));
+      ps.interval.restart(engine);
       while (ps.next_record <= strain) ps.next_record += c.record_every;
       const auto& row = ps.series.back();
       report(false, strain, row.q, row.sigma3_error);

@@ -76,6 +76,7 @@ const std::vector<Key>& keys() {
       REAL("biaxial.max_axial_strain", max_axial_strain, Dimension::dimensionless),
       REAL("biaxial.inertial_number", inertial_number, Dimension::dimensionless),
       REAL("biaxial.max_inertial_number", max_inertial_number, Dimension::dimensionless),
+      REAL("biaxial.max_unbalanced_force_ratio", max_unbalanced_force_ratio, Dimension::dimensionless),
       REAL("biaxial.strain_rate", strain_rate, Dimension::strain_rate),
       REAL("biaxial.servo_alpha", servo_alpha, Dimension::dimensionless),
       REAL("biaxial.servo_integral", servo_integral, Dimension::dimensionless),
@@ -206,11 +207,12 @@ Config default_config() {
   c.max_steps = 2'000'000;
   c.sigma3 = p::dem_sigma3_values[1];
   c.max_axial_strain = 0.15;
-  c.inertial_number = 5e-4;
+  c.inertial_number = 1e-4;
   c.max_inertial_number = 1e-3;
+  c.max_unbalanced_force_ratio = 0.02;
   c.strain_rate = 0.0;
   c.servo_alpha = 0.5;
-  c.servo_integral = 1e-3;
+  c.servo_integral = 1e-2;
   c.servo_max_speed = 0.1;
   c.record_every = 5e-4;
   c.snapshot_every = 0.01;
@@ -293,6 +295,25 @@ std::string to_toml(const Config& config) {
 std::vector<std::string> config_keys() {
   std::vector<std::string> out;
   for (const auto& key : keys()) out.emplace_back(key.name);
+  return out;
+}
+
+}  // namespace bondlab::dem
+
+namespace bondlab::dem {
+
+Config test_config(const Config& sample_config) {
+  Config out = default_config();
+  Config sample = sample_config;
+  for (const auto& key : keys()) {
+    const std::string name = key.name;
+    const std::string section = name.substr(0, name.find('.'));
+    if (section != "sample" && section != "preparation" && section != "contact") continue;
+    if (key.kind == Kind::integer)
+      key.set_int(out, key.get_int(sample));
+    else
+      key.real(out) = key.real(sample);
+  }
   return out;
 }
 

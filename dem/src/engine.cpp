@@ -607,11 +607,11 @@ void Engine::advance_impl() {
 
   // Range t's walk: its discs' contacts, then their integration. kCross: there are other ranges.
   // The walls' affine velocity field, v_affine = (ax + gx·x, ay + gy·y): local damping acts on the
-  // velocity relative to it (EngineSettings::damp_fluctuation).
+  // velocity relative to it (Walls::affine_vel; all zero: the absolute velocity).
   double ax = 0.0, gx = 0.0, ay = 0.0, gy = 0.0;
-  if (kLocalDamping && s_.damp_fluctuation && walls_active) {
+  if (kLocalDamping && walls_active) {
     const auto& wp = walls_.pos;
-    const auto& wv = walls_.vel;
+    const auto& wv = walls_.affine_vel;
     if (wp[kRight] > wp[kLeft]) gx = (wv[kRight] - wv[kLeft]) / (wp[kRight] - wp[kLeft]);
     if (wp[kTop] > wp[kBottom]) gy = (wv[kTop] - wv[kBottom]) / (wp[kTop] - wp[kBottom]);
     ax = wv[kLeft] - gx * wp[kLeft];

@@ -97,13 +97,7 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
   auto parameters = frictional_parameters(c);
   if (c.friction >= 0.0) parameters.mu = c.friction;
   const contactlaw::BondLaw law(parameters);
-  // Preparation damps absolute velocities: while a layer is compacted the top wall moves far above
-  // material at rest, so the walls' affine field is no reference for the discs' motion.
-  const EngineSettings settings = [&] {
-    auto s = engine_settings(c);
-    s.damp_fluctuation = false;
-    return s;
-  }();
+  const EngineSettings settings = engine_settings(c);
   const double W = c.width;
   std::mt19937_64 rng(c.seed * 0x9E3779B97F4A7C15ull + 1);
 

@@ -40,9 +40,12 @@ const std::vector<Column>& columns() {
       COLUMN("bonds_intact", bonds_intact, std::int64_t),
       COLUMN("bonds_broken_tension", bonds_broken_tension, std::int64_t),
       COLUMN("bonds_broken_shear", bonds_broken_shear, std::int64_t),
+      COLUMN("bonds_crushed", bonds_crushed, std::int64_t),
       COLUMN("kinetic_energy_J", kinetic_energy, double),
       COLUMN("unbalanced_force_ratio", unbalanced_force_ratio, double),
       COLUMN("inertial_number", inertial_number, double),
+      COLUMN("velocity_fluctuation_m_per_s", velocity_fluctuation, double),
+      COLUMN("fluctuation_ratio", fluctuation_ratio, double),
       COLUMN("sigma3_error", sigma3_error, double),
   };
   return table;
@@ -118,6 +121,18 @@ void write_snapshot(H5::Group& g, const Snapshot& s, bool with_xdmf_arrays) {
     }
     h5::write(g, "xyz", xyz, 3);
     h5::write(g, "velocity", v3, 3);
+    // The contact network as line cells joining disc centres, with the bond status as an integer
+    // (0 intact, 1 broken in tension, 2 broken in shear, 3 crushed, 4 unbonded).
+    std::vector<std::int32_t> pairs;
+    std::vector<std::int32_t> status;
+    pairs.reserve(2 * s.contacts.size());
+    status.reserve(s.contacts.size());
+    for (const auto& c : s.contacts) {
+      pairs.insert(pairs.end(), {c.i, c.j});
+      status.push_back(static_cast<std::int32_t>(c.state.status));
+    }
+    h5::write(g, "contact_pairs", pairs, 2);
+    h5::write(g, "contact_bond_status", status);
   }
   write_contacts(g, s.contacts);
 }
@@ -131,6 +146,56 @@ Snapshot read_snapshot(const H5::Group& g) {
   s.contacts = read_contacts(g, read_kinematics(g, p));
   return s;
 }
+
+namespace {
+// results.xdmf: per snapshot, the discs as points (r, theta, omega, velocity) and the contact
+// network as line cells between disc centres (f_n, f_s, bond status), both on the same points.
+void write_xdmf(std::ostream& x, const std::vector<Snapshot>& snapshots) {
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+    << "  <Grid Name=\"sample\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t k = 0; k < snapshots.size(); ++k) {
+    const auto& s = snapshots[k];
+    const std::size_t n = s.particles.size(), m = s.contacts.size();
+    char group[64];
+    std::snprintf(group, sizeof group, "results.h5:/snapshots/%04zu/", k);
+    const auto item = [&](const char* dataset, std::size_t rows, int columns, const char* type, int bytes) {
+      std::ostringstream d;
+      d << "<DataItem Dimensions=\"" << rows;
+      if (columns > 1) d << " " << columns;
+      d << "\" NumberType=\"" << type << "\" Precision=\"" << bytes << "\" Format=\"HDF\">" << group
+        << dataset << "</DataItem>";
+      return d.str();
+    };
+    const std::string geometry =
+        "<Geometry GeometryType=\"XYZ\">" + item("xyz", n, 3, "Float", 8) + "</Geometry>";
+    x << "   <Grid Name=\"snapshot " << k << "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
+      << "    <Time Value=\"" << s.axial_strain << "\"/>\n"
+      << "    <Grid Name=\"discs\" GridType=\"Uniform\">\n"
+      << "     <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
+      << "     " << geometry << "\n";
+    for (const char* scalar : {"r", "theta", "omega"}) {
+      x << "     <Attribute Name=\"" << scalar << "\" AttributeType=\"Scalar\" Center=\"Node\">"
+        << item(scalar, n, 1, "Float", 8) << "</Attribute>\n";
+    }
+    x << "     <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">"
+      << item("velocity", n, 3, "Float", 8) << "</Attribute>\n    </Grid>\n";
+    if (m > 0) {
+      x << "    <Grid Name=\"contacts\" GridType=\"Uniform\">\n"
+        << "     <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"" << m << "\">"
+        << item("contact_pairs", m, 2, "Int", 4) << "</Topology>\n"
+        << "     " << geometry << "\n";
+      for (const char* scalar : {"contact_f_n", "contact_f_s"}) {
+        x << "     <Attribute Name=\"" << (scalar + 8) << "\" AttributeType=\"Scalar\" Center=\"Cell\">"
+          << item(scalar, m, 1, "Float", 8) << "</Attribute>\n";
+      }
+      x << "     <Attribute Name=\"bond_status\" AttributeType=\"Scalar\" Center=\"Cell\">"
+        << item("contact_bond_status", m, 1, "Int", 4) << "</Attribute>\n    </Grid>\n";
+    }
+    x << "   </Grid>\n";
+  }
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+}
+}  // namespace
 
 void write_results(const std::filesystem::path& dir, const BiaxialResult& result, const Config& config,
                    const std::string& sample_name) {
@@ -168,33 +233,7 @@ void write_results(const std::filesystem::path& dir, const BiaxialResult& result
     }
     out.commit();
   }
-  write_file_atomically(dir / "results.xdmf", [&](std::ostream& x) {
-    x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-      << "  <Grid Name=\"discs\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-    for (std::size_t k = 0; k < result.snapshots.size(); ++k) {
-      const auto& s = result.snapshots[k];
-      const std::size_t n = s.particles.size();
-      char group[64];
-      std::snprintf(group, sizeof group, "results.h5:/snapshots/%04zu/", k);
-      const auto item = [&](const char* dataset, bool vector) {
-        std::ostringstream d;
-        d << "<DataItem Dimensions=\"" << n << (vector ? " 3" : "")
-          << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << group << dataset << "</DataItem>";
-        return d.str();
-      };
-      x << "   <Grid Name=\"snapshot " << k << "\" GridType=\"Uniform\">\n"
-        << "    <Time Value=\"" << s.axial_strain << "\"/>\n"
-        << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
-        << "    <Geometry GeometryType=\"XYZ\">" << item("xyz", true) << "</Geometry>\n";
-      for (const char* scalar : {"r", "theta", "omega"}) {
-        x << "    <Attribute Name=\"" << scalar << "\" AttributeType=\"Scalar\" Center=\"Node\">"
-          << item(scalar, false) << "</Attribute>\n";
-      }
-      x << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">"
-        << item("velocity", true) << "</Attribute>\n   </Grid>\n";
-    }
-    x << "  </Grid>\n </Domain>\n</Xdmf>\n";
-  });
+  write_file_atomically(dir / "results.xdmf", [&](std::ostream& x) { write_xdmf(x, result.snapshots); });
   write_file_atomically(dir / "series.csv", [&](std::ostream& out) { out << series_csv(result.series); });
 }
 

@@ -15,7 +15,6 @@ EngineSettings engine_settings(const Config& c) {
   s.skin = c.skin;
   s.local_damping = c.local_damping;
   s.contact_damping = c.contact_damping;
-  s.damp_fluctuation = c.damp_fluctuation != 0;
   s.wall_k_n = c.wall_k_n;
   s.thickness = c.thickness;
   return s;

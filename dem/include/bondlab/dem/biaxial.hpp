@@ -25,13 +25,23 @@
 
 namespace bondlab::dem {
 
+// One record of the test. While shearing, σ1 and σ3 are the wall stresses averaged over every step
+// since the previous record (the instantaneous force of a few dozen wall contacts fluctuates with
+// each rearrangement of the contact network, as a load cell's raw signal does), and the rates are
+// measured from the walls' motion over that interval.
 struct SeriesRow {
   std::int64_t step = 0;
   double time = 0, axial_strain = 0, volumetric_strain = 0;  // ε_v > 0: dilation
   double sigma1 = 0, sigma3 = 0, p = 0, q = 0;               // [Pa], p = (σ1+σ3)/2, q = (σ1−σ3)/2
   double void_ratio = 0, coordination = 0;
-  std::int64_t bonds_intact = 0, bonds_broken_tension = 0, bonds_broken_shear = 0;
-  double kinetic_energy = 0, unbalanced_force_ratio = 0, inertial_number = 0;
+  std::int64_t bonds_intact = 0, bonds_broken_tension = 0, bonds_broken_shear = 0, bonds_crushed = 0;
+  double kinetic_energy = 0, unbalanced_force_ratio = 0;
+  // Measured inertial number I = γ̇·d50·√(ρ/p), γ̇ = ε̇_1 − ε̇_3 from the walls' motion over the
+  // interval (compression positive), p the measured mean stress.
+  double inertial_number = 0;
+  // Root mean square of the discs' velocity about the walls' affine field [m/s], and that over
+  // γ̇·d50 (the fluctuation relative to the mean shear, of order 1–10 in slow dense flow).
+  double velocity_fluctuation = 0, fluctuation_ratio = 0;
   double sigma3_error = 0;  // (σ3 measured − σ3 target) / σ3 target
 };
 

@@ -49,8 +49,9 @@ struct Config {
   double sigma3 = 0;  // [Pa]
   double max_axial_strain = 0;
   double inertial_number = 0;      // target I = ε̇ d50 √(ρ/σ3) when strain_rate is 0
-  double max_inertial_number = 0;  // refused above
-  double strain_rate = 0;          // [1/s]; 0: from inertial_number
+  double max_inertial_number = 0;  // refused above (nominal); quasi-static limit of the measured median
+  double max_unbalanced_force_ratio = 0;  // quasi-static limit of the median while shearing
+  double strain_rate = 0;                 // [1/s]; 0: from inertial_number
   double servo_alpha = 0;
   double servo_integral = 0;          // κ (0: proportional servo as PFC/YADE)
   double servo_max_speed = 0;         // [m/s]
@@ -67,6 +68,11 @@ struct Config {
 // The same on top of `base` instead of the defaults (a test's settings over its sample's).
 [[nodiscard]] Config load_config(const Config& base, const std::filesystem::path& path,
                                  const std::vector<std::string>& overrides);
+// The configuration of a test on a prepared sample: the sample's [sample], [preparation] and [contact]
+// sections (what the sample is made of) with today's defaults of [dem], [equilibrium] and [biaxial]
+// (how it is tested), so that a sample prepared by an older version is tested with the current,
+// converged protocol. --config and --set go on top.
+[[nodiscard]] Config test_config(const Config& sample_config);
 // Applies one "section.key=value" override.
 void apply_override(Config& config, const std::string& assignment);
 // All keys with their SI values as TOML (recorded in every output file).

@@ -42,12 +42,6 @@ struct EngineSettings {
   double time_step_safety = 0.2;  // fraction of Δt_crit used when time_step is 0
   double skin = 1.0e-3;           // Verlet skin [m]
   double local_damping = 0.0;     // α of PFC's local non-viscous damping, 0 <= α < 1
-  // Local damping opposes the velocity fluctuation about the affine field that the walls impose
-  // (x-velocity interpolated linearly between the left and right walls, y between bottom and top),
-  // not the absolute velocity. With the absolute velocity the damping force of a disc carried by
-  // the imposed deformation points against that deformation whatever the sign of its unbalanced
-  // force, a drag that adds to the measured strength and grows with the loading rate.
-  bool damp_fluctuation = true;
   double contact_damping = 0.0;  // β, normal viscous damping as a fraction of critical (m_eff)
   double wall_k_n = 0.0;         // disc-wall normal stiffness [N/m]; 0: the law's k_c
   double gravity_y = 0.0;        // body acceleration along y [m/s²] (negative: down)

@@ -21,6 +21,14 @@ struct Walls {
   std::array<int, 4> contacts{0, 0, 0, 0};
   // Integral part of each wall's servo velocity [m/s] (StressServo), part of the saved state.
   std::array<double, 4> servo_integral{0.0, 0.0, 0.0, 0.0};
+  // Velocities of the mean deformation the walls impose [m/s]: the engine's local damping acts on
+  // each disc's velocity relative to the affine field they define (x-velocity interpolated linearly
+  // between the left and right walls, y between bottom and top). Zero: damping of the absolute
+  // velocity (PFC). A protocol that deforms the sample sets them (the imposed axial rate, the
+  // lateral walls' smoothed servo rate): damping the absolute velocity of discs carried by an
+  // imposed deformation makes a drag against that deformation whatever the sign of their
+  // unbalanced force, which adds to the measured strength and grows with the loading rate.
+  std::array<double, 4> affine_vel{0.0, 0.0, 0.0, 0.0};
 
   [[nodiscard]] double width() const noexcept { return pos[kRight] - pos[kLeft]; }
   [[nodiscard]] double height() const noexcept { return pos[kTop] - pos[kBottom]; }

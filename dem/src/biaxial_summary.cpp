@@ -1,0 +1,129 @@
+#include "bondlab/dem/biaxial_summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace bondlab::dem {
+
+namespace {
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2 == 1) return *mid;
+  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+std::string format(const char* pattern, double a, double b) {
+  char text[160];
+  std::snprintf(text, sizeof text, pattern, a, b);
+  return text;
+}
+}  // namespace
+
+std::vector<double> smoothed_q(const std::vector<SeriesRow>& series, double window) {
+  std::vector<double> out(series.size(), 0.0);
+  const double half = 0.5 * window;
+  std::size_t lo = 0, hi = 0;
+  double sum = 0.0;
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const double centre = series[k].axial_strain;
+    while (hi < series.size() && series[hi].axial_strain <= centre + half) sum += series[hi++].q;
+    while (series[lo].axial_strain < centre - half) sum -= series[lo++].q;
+    out[k] = sum / static_cast<double>(hi - lo);
+  }
+  return out;
+}
+
+BiaxialSummary summarize(const BiaxialResult& result, double max_inertial_number,
+                         double max_unbalanced_force_ratio) {
+  BiaxialSummary s;
+  const auto& series = result.series;
+  s.bonds_formed = result.info.bonds_formed;
+  s.inertial_number_nominal = result.info.inertial_number;
+  if (series.empty()) return s;
+  const auto& last = series.back();
+  s.max_axial_strain = last.axial_strain;
+
+  // Peak: of the smoothed curve, and the raw one.
+  const auto smooth = smoothed_q(series, kPeakWindow);
+  std::size_t peak = 0, raw = 0;
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    if (smooth[k] > smooth[peak]) peak = k;
+    if (series[k].q > series[raw].q) raw = k;
+  }
+  s.peak_q = smooth[peak];
+  s.axial_strain_at_peak = series[peak].axial_strain;
+  s.sigma1_at_peak = series[peak].sigma1;
+  s.p_at_peak = series[peak].p;
+  s.raw_peak_q = series[raw].q;
+  s.axial_strain_at_raw_peak = series[raw].axial_strain;
+  double lowest_after = smooth[peak];
+  for (std::size_t k = peak; k < series.size(); ++k) lowest_after = std::min(lowest_after, smooth[k]);
+  s.peak_is_distinct = s.peak_q > 0.0 && lowest_after < (1.0 - kDistinctDrop) * s.peak_q;
+
+  // Residual: mean over the last kResidualWindow of strain.
+  double sum = 0.0;
+  int count = 0;
+  for (const auto& row : series) {
+    if (row.axial_strain >= last.axial_strain - kResidualWindow) {
+      sum += row.q;
+      ++count;
+    }
+  }
+  s.residual_q = count > 0 ? sum / count : 0.0;
+
+  // Volumetric response.
+  std::size_t lowest = 0;
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    if (series[k].volumetric_strain < series[lowest].volumetric_strain) lowest = k;
+    s.max_volumetric_strain = std::max(s.max_volumetric_strain, series[k].volumetric_strain);
+  }
+  s.min_volumetric_strain = series[lowest].volumetric_strain;
+  s.axial_strain_at_min_volumetric = series[lowest].axial_strain;
+  s.final_volumetric_strain = last.volumetric_strain;
+  double highest_after = s.min_volumetric_strain;
+  for (std::size_t k = lowest; k < series.size(); ++k)
+    highest_after = std::max(highest_after, series[k].volumetric_strain);
+  s.max_dilation = highest_after - s.min_volumetric_strain;
+
+  // Bonds.
+  s.bonds_broken_tension = last.bonds_broken_tension;
+  s.bonds_broken_shear = last.bonds_broken_shear;
+  s.bonds_crushed = last.bonds_crushed;
+  s.bonds_broken_fraction = s.bonds_formed > 0
+                                ? static_cast<double>(s.bonds_broken_tension + s.bonds_broken_shear) /
+                                      static_cast<double>(s.bonds_formed)
+                                : 0.0;
+
+  // Quasi-static state and the servo, over the records after the transition.
+  std::vector<double> inertial, unbalanced, fluctuation;
+  double error_sum = 0.0;
+  for (const auto& row : series) {
+    if (row.axial_strain < kSettleStrain) continue;
+    inertial.push_back(row.inertial_number);
+    unbalanced.push_back(row.unbalanced_force_ratio);
+    fluctuation.push_back(row.fluctuation_ratio);
+    s.inertial_number_max = std::max(s.inertial_number_max, row.inertial_number);
+    s.sigma3_error_max = std::max(s.sigma3_error_max, std::fabs(row.sigma3_error));
+    error_sum += std::fabs(row.sigma3_error);
+  }
+  s.sigma3_error_mean = inertial.empty() ? 0.0 : error_sum / static_cast<double>(inertial.size());
+  s.inertial_number_median = median(inertial);
+  s.unbalanced_force_ratio_median = median(unbalanced);
+  s.fluctuation_ratio_median = median(fluctuation);
+  if (s.inertial_number_median > max_inertial_number) {
+    s.quasi_static_violations.push_back(
+        format("median measured inertial number %.3g exceeds biaxial.max_inertial_number %.3g",
+               s.inertial_number_median, max_inertial_number));
+  }
+  if (s.unbalanced_force_ratio_median > max_unbalanced_force_ratio) {
+    s.quasi_static_violations.push_back(
+        format("median unbalanced-force ratio %.3g exceeds biaxial.max_unbalanced_force_ratio %.3g",
+               s.unbalanced_force_ratio_median, max_unbalanced_force_ratio));
+  }
+  s.quasi_static = s.quasi_static_violations.empty();
+  return s;
+}
+
+}  // namespace bondlab::dem

@@ -1,0 +1,143 @@
+#!/usr/bin/env python3
+"""Convergence study of the drained biaxial protocol (docs/dem.md, "Convergence").
+
+Runs `bondlab biaxial` on one prepared sample for R_tb = 0 and 2 kN at sigma3 = 50 and 200 kPa with
+the default protocol, with half the loading rate (inertial number) and with half the local damping,
+plus the unbonded test at 100 kPa for the Mohr-Coulomb envelope of the unbonded sample, and prints
+Markdown tables: the figures of every run, their changes against the default, whether each change
+is within tolerance (peak and residual q: 3 %; maximum dilation: 0.1 % strain), and the unbonded
+envelope t = c cos(phi) + s sin(phi) fitted by least squares to the peak and the residual strengths.
+
+    scripts/dem_convergence.py [--sample out/paper_sample.h5] [--out out/convergence] [--jobs 2]
+
+A missing sample is prepared first (`bondlab prepare --config data/dem/paper.toml`). Runs already
+complete in OUT (summary.json present) are reused, so an interrupted study continues where it
+stopped. Uses only the Python standard library.
+"""
+import argparse
+import concurrent.futures
+import json
+import math
+import os
+import subprocess
+import sys
+
+TOLERANCE_Q = 0.03  # relative change of peak and residual q
+TOLERANCE_DILATION = 0.001  # absolute change of the maximum dilation (strain)
+
+
+def run(cmd, log):
+    with open(log, "w") as out:
+        return subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT).returncode
+
+
+def biaxial(bondlab, sample, out_dir, name, sigma3_kpa, rtb_kn, sets):
+    directory = os.path.join(out_dir, name)
+    summary = os.path.join(directory, "summary.json")
+    if not os.path.exists(summary):
+        cmd = [bondlab, "biaxial", "--sample", sample, "--sigma3", f"{sigma3_kpa}kPa", "--rtb", f"{rtb_kn}kN",
+               "--out", directory, "--no-progress", "--no-plots", "--set", "dem.threads=1"]
+        for s in sets:
+            cmd += ["--set", s]
+        code = run(cmd, os.path.join(out_dir, name + ".log"))
+        if code != 0:
+            raise RuntimeError(f"{name}: bondlab biaxial exited with {code} (see {name}.log)")
+    with open(summary) as f:
+        return json.load(f)
+
+
+def fit_envelope(points):
+    """Least squares t = a + b s; c = a / cos(phi), phi = asin(b). Returns (c, phi_deg)."""
+    n = len(points)
+    ms = sum(s for s, _ in points) / n
+    mt = sum(t for _, t in points) / n
+    sxx = sum((s - ms) ** 2 for s, _ in points)
+    sxt = sum((s - ms) * (t - mt) for s, t in points)
+    b = sxt / sxx
+    a = mt - b * ms
+    phi = math.asin(max(-1.0, min(1.0, b)))
+    return a / math.cos(phi), math.degrees(phi)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    parser.add_argument("--bondlab", default=os.path.join(root, "build", "bondlab"))
+    parser.add_argument("--sample", default=os.path.join(root, "out", "paper_sample.h5"))
+    parser.add_argument("--out", default=os.path.join(root, "out", "convergence"))
+    parser.add_argument("--jobs", type=int, default=2, help="runs at once (each on one thread)")
+    parser.add_argument("--set", action="append", default=[], help="extra override for every run")
+    args = parser.parse_args()
+    os.makedirs(args.out, exist_ok=True)
+    if not os.path.exists(args.sample):
+        print(f"preparing {args.sample} ...", file=sys.stderr)
+        code = run([args.bondlab, "prepare", "--config", os.path.join(root, "data", "dem", "paper.toml"),
+                    "--out", args.sample], os.path.join(args.out, "prepare.log"))
+        if code != 0:
+            sys.exit(f"bondlab prepare exited with {code}")
+
+    cases = [(0, 50), (0, 200), (2, 50), (2, 200)]
+    results = {}
+
+    def run_all(jobs):
+        with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+            futures = {pool.submit(biaxial, args.bondlab, args.sample, args.out, name, s3, rtb, sets): name
+                       for name, s3, rtb, sets in jobs}
+            for future in concurrent.futures.as_completed(futures):
+                results[futures[future]] = future.result()
+                print(f"done: {futures[future]}", file=sys.stderr)
+
+    # The default protocol first; the halved rate and damping are read back from its record.
+    defaults = [(f"rtb{rtb}_s{s3}_default", s3, rtb, args.set) for rtb, s3 in cases]
+    defaults.append(("rtb0_s100_default", 100, 0, args.set))
+    run_all(defaults)
+    reference = results["rtb0_s50_default"]
+    inertial, damping = reference["inertial_number_nominal"], reference["local_damping"]
+    variants = {
+        "half_rate": [f"biaxial.inertial_number={inertial / 2}"],
+        "half_damping": [f"dem.local_damping={damping / 2}"],
+    }
+    halved = [(f"rtb{rtb}_s{s3}_{v}", s3, rtb, sets + args.set) for rtb, s3 in cases for v, sets in variants.items()]
+    run_all(halved)
+    print(f"default protocol: inertial number {inertial:g}, local damping {damping:g} "
+          f"(on the velocity about the walls' affine field: {reference['damp_fluctuation']})\n")
+    jobs = sorted(defaults + halved, key=lambda j: (j[2], j[1], j[0]))
+    print("| R_tb | sigma3 | run | peak q [kPa] | distinct | eps_a at peak | residual q [kPa] | max dilation | "
+          "final eps_v | I measured | UFR | sigma3 err max | wall [s] |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, s3, rtb, _ in jobs:
+        r = results[name]
+        print(f"| {rtb} kN | {s3} kPa | {name.split('_', 2)[2]} | {r['peak_q_Pa'] / 1e3:.2f} | "
+              f"{'yes' if r['peak_is_distinct'] else 'no'} | {100 * r['axial_strain_at_peak']:.2f} % | "
+              f"{r['residual_q_Pa'] / 1e3:.2f} | {100 * r['max_dilation']:.3f} % | "
+              f"{100 * r['final_volumetric_strain']:.3f} % | {r['inertial_number_measured_median']:.2e} | "
+              f"{r['unbalanced_force_ratio_median']:.1e} | {100 * r['sigma3_error_max']:.2f} % | "
+              f"{r['wall_seconds_this_process']:.0f} |")
+    print()
+    print("| R_tb | sigma3 | change | peak q | residual q | max dilation | within tolerance |")
+    print("|---|---|---|---|---|---|---|")
+    all_ok = True
+    for rtb, s3 in cases:
+        base = results[f"rtb{rtb}_s{s3}_default"]
+        for variant in ("half_rate", "half_damping"):
+            r = results[f"rtb{rtb}_s{s3}_{variant}"]
+            dp = r["peak_q_Pa"] / base["peak_q_Pa"] - 1.0
+            dr = r["residual_q_Pa"] / base["residual_q_Pa"] - 1.0
+            dd = r["max_dilation"] - base["max_dilation"]
+            ok = abs(dp) < TOLERANCE_Q and abs(dr) < TOLERANCE_Q and abs(dd) < TOLERANCE_DILATION
+            all_ok &= ok
+            print(f"| {rtb} kN | {s3} kPa | {variant.replace('_', ' ')} | {100 * dp:+.2f} % | {100 * dr:+.2f} % | "
+                  f"{100 * dd:+.3f} % | {'yes' if ok else 'NO'} |")
+    print()
+    for label, key in (("peak", "peak_q_Pa"), ("residual", "residual_q_Pa")):
+        points = []
+        for s3 in (50, 100, 200):
+            q = results[f"rtb0_s{s3}_default"][key]
+            points.append((s3 * 1e3 + q, q))  # s = p = sigma3 + q, t = q
+        c, phi = fit_envelope(points)
+        print(f"unbonded {label} envelope over sigma3 = 50/100/200 kPa: c = {c / 1e3:.2f} kPa, phi = {phi:.2f} deg")
+    print(f"\nall changes within tolerance: {'yes' if all_ok else 'NO'}")
+
+
+if __name__ == "__main__":
+    main()
