@@ -2,7 +2,8 @@
 """Convergence study of the drained biaxial protocol (docs/dem.md, "Convergence").
 
 Runs `bondlab biaxial` on one prepared sample for R_tb = 0 and 2 kN at sigma3 = 50 and 200 kPa with
-the default protocol, with half the loading rate (inertial number) and with half the local damping,
+the default protocol, with half the loading rate (inertial number), with half the local damping and
+with half the time step (which changes no physics: it measures the scatter between two runs),
 plus the unbonded test at 100 kPa for the Mohr-Coulomb envelope of the unbonded sample, and prints
 Markdown tables: the figures of every run, their changes against the default, whether each change
 is within tolerance (peak and residual q: 3 %; maximum dilation: 0.1 % strain), and the unbonded
@@ -93,9 +94,13 @@ def main():
     run_all(defaults)
     reference = results["rtb0_s50_default"]
     inertial, damping = reference["inertial_number_nominal"], reference["local_damping"]
+    safety = reference["time_step_s"] / reference["critical_time_step_s"]
+    # Halving the time step changes no physics, only the trajectory of a chaotic system: its change
+    # measures how far two runs of the same test scatter, the floor under any convergence check.
     variants = {
         "half_rate": [f"biaxial.inertial_number={inertial / 2}"],
         "half_damping": [f"dem.local_damping={damping / 2}"],
+        "half_time_step": [f"dem.time_step_safety={safety / 2}"],
     }
     halved = [(f"rtb{rtb}_s{s3}_{v}", s3, rtb, sets + args.set) for rtb, s3 in cases for v, sets in variants.items()]
     run_all(halved)
@@ -119,7 +124,7 @@ def main():
     all_ok = True
     for rtb, s3 in cases:
         base = results[f"rtb{rtb}_s{s3}_default"]
-        for variant in ("half_rate", "half_damping"):
+        for variant in variants:
             r = results[f"rtb{rtb}_s{s3}_{variant}"]
             dp = r["peak_q_Pa"] / base["peak_q_Pa"] - 1.0
             dr = r["residual_q_Pa"] / base["residual_q_Pa"] - 1.0

@@ -337,10 +337,11 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
 
   // ---- drained compression at constant ε̇, lateral walls servo-controlled to σ3
   const double v_axial = 0.5 * info.strain_rate * info.H0;
-  // While shearing, the lateral walls must follow the sample's lateral expansion, ε̇·W0 and more
-  // when it dilates: the servo's speed cap is raised to at least twice that.
+  // While shearing, a lateral wall must follow the sample's lateral expansion (ε̇·W0/2 and more when
+  // it dilates) and, once a shear band has formed, the block that slides on it towards one wall (up
+  // to the axial walls' closing speed ε̇·H0): the servo's speed cap is raised to twice their sum.
   StressServo lateral = servo;
-  lateral.v_max = std::max(servo.v_max, 2.0 * info.strain_rate * info.W0);
+  lateral.v_max = std::max(servo.v_max, 2.0 * info.strain_rate * (info.W0 + info.H0));
   while (ps.stage == 1) {
     auto& walls = engine.walls();
     walls.vel[kTop] = -v_axial;
