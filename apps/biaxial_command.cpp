@@ -8,14 +8,13 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "biaxial_output.hpp"
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/dem/biaxial.hpp"
-#include "bondlab/dem/results.hpp"
 #include "bondlab/dem/setup.hpp"
 #include "command.hpp"
-#include "gnuplot.hpp"
 
 namespace bondlab::app {
 namespace {
@@ -124,25 +123,6 @@ class ProgressBar {
   std::chrono::steady_clock::time_point last_{}, shear_start_{};
 };
 
-void write_plots(const std::filesystem::path& dir) {
-  const std::string csv = gnuplot_quote(dir / "series.csv");
-  render_png(dir / "q_axial_strain.png",
-             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'q = ({/Symbol s}_1 - {/Symbol s}_3)/2 "
-             "[kPa]'\n"
-             "set grid\nplot " +
-                 csv + " every ::1 using ($3*100):($8/1000) with lines lw 2 title 'q'");
-  render_png(dir / "volumetric_axial_strain.png",
-             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'volumetric strain {/Symbol e}_v [%] "
-             "(dilation > 0)'\nset grid\nplot " +
-                 csv + " every ::1 using ($3*100):($4*100) with lines lw 2 title '{/Symbol e}_v'");
-  render_png(dir / "bonds_axial_strain.png",
-             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'bonds broken'\nset grid\nset key left "
-             "top\nplot " +
-                 csv + " every ::1 using ($3*100):12 with lines lw 2 title 'tension', " + csv +
-                 " every ::1 using ($3*100):13 with lines lw 2 title 'shear', " + csv +
-                 " every ::1 using ($3*100):($12+$13) with lines lw 2 title 'total'");
-}
-
 int run_biaxial_command(const BiaxialOptions& o) {
   const auto sample = dem::read_sample(o.sample);
   auto config = dem::load_config(sample.config, o.config, o.overrides);
@@ -168,47 +148,12 @@ int run_biaxial_command(const BiaxialOptions& o) {
             << config.sigma3 / 1e3 << " kPa, law: " << origin << "\n";
 
   const auto result = dem::run_biaxial(sample, run);
-  dem::write_results(dir, result, config, run.sample_name);
-  if (o.plots) write_plots(dir);
-
-  const auto [q_peak, strain_peak] = dem::peak_q(result.series);
-  double max_error = 0.0, mean_error = 0.0;
-  for (const auto& row : result.series) {
-    max_error = std::max(max_error, std::fabs(row.sigma3_error));
-    mean_error += std::fabs(row.sigma3_error);
-  }
-  mean_error /= static_cast<double>(std::max<std::size_t>(result.series.size(), 1));
+  const auto summary = write_biaxial_outputs(dir, result, config, run.sample_name,
+                                             sample.state.particles.size(), o.plots, run.checkpoint);
+  const double q_peak = summary.at("peak_q_Pa"), strain_peak = summary.at("axial_strain_at_peak");
+  const double max_error = summary.at("sigma3_error_max"), mean_error = summary.at("sigma3_error_mean");
   const auto& info = result.info;
   const auto& last = result.series.back();
-  nlohmann::json summary{
-      {"sample", run.sample_name},
-      {"discs", sample.state.particles.size()},
-      {"law_origin", origin},
-      {"law", cl::format_law(law)},
-      {"sigma3_Pa", config.sigma3},
-      {"strain_rate_per_s", info.strain_rate},
-      {"inertial_number", info.inertial_number},
-      {"time_step_s", info.time_step},
-      {"critical_time_step_s", info.critical_time_step},
-      {"bond_gap_tolerance_m", info.bond_gap},
-      {"bonds_formed", info.bonds_formed},
-      {"consolidation_steps", info.consolidation_steps},
-      {"peak_q_Pa", q_peak},
-      {"axial_strain_at_peak", strain_peak},
-      {"final_q_Pa", last.q},
-      {"final_volumetric_strain", last.volumetric_strain},
-      {"bonds_broken_tension", last.bonds_broken_tension},
-      {"bonds_broken_shear", last.bonds_broken_shear},
-      {"sigma3_error_max", max_error},
-      {"sigma3_error_mean", mean_error},
-      {"wall_seconds_this_process", result.wall_seconds},
-      {"particle_steps_per_second",
-       static_cast<double>(result.particle_steps) / std::max(result.wall_seconds, 1e-9)},
-  };
-  write_file_atomically(dir / "summary.json", [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
-  std::error_code ignored;
-  std::filesystem::remove(run.checkpoint, ignored);  // the test is complete; results hold everything
-
   std::printf(
       "peak q %.2f kPa at eps_a %.2f%%; final q %.2f kPa, eps_v %.2f%%; bonds formed %lld, broken %lld "
       "tension + %lld shear\n",

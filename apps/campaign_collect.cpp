@@ -1,0 +1,686 @@
+#include "campaign_collect.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <set>
+#include <sstream>
+
+#include "bondlab/common/atomic_file.hpp"
+#include "bondlab/dem/analysis.hpp"
+#include "bondlab/dem/campaign_file.hpp"
+#include "campaign_runner.hpp"
+#include "gnuplot.hpp"
+
+namespace bondlab::app::campaign {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct RunRow {
+  const RunSpec* spec = nullptr;
+  bool ok = false;
+  std::string reason;
+  double wall_time_s = kNaN;
+  dem::SeriesScalars scalars;
+  std::vector<dem::SeriesRow> series;
+};
+
+std::string number(double v) {
+  if (!std::isfinite(v)) return "";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.10g", v);
+  return text;
+}
+
+std::string csv_text(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (const char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+  return out + "\"";
+}
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return kNaN;
+  double s = 0.0;
+  for (const double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+double standard_deviation(const std::vector<double>& v) {
+  if (v.size() < 2) return kNaN;
+  const double m = mean(v);
+  double s = 0.0;
+  for (const double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+
+// The per-run scalars of campaign.csv, in order, with their accessors.
+struct Scalar {
+  const char* column;
+  double (*get)(const RunRow&);
+};
+const std::vector<Scalar>& scalars() {
+  static const std::vector<Scalar> table{
+      {"peak_q_Pa", [](const RunRow& r) { return r.scalars.peak_q; }},
+      {"axial_strain_at_peak", [](const RunRow& r) { return r.scalars.axial_strain_at_peak; }},
+      {"p_at_peak_Pa", [](const RunRow& r) { return r.scalars.p_at_peak; }},
+      {"residual_q_Pa", [](const RunRow& r) { return r.scalars.residual_q; }},
+      {"residual_p_Pa", [](const RunRow& r) { return r.scalars.residual_p; }},
+      {"min_volumetric_strain", [](const RunRow& r) { return r.scalars.min_volumetric_strain; }},
+      {"final_volumetric_strain", [](const RunRow& r) { return r.scalars.final_volumetric_strain; }},
+      {"final_axial_strain", [](const RunRow& r) { return r.scalars.final_axial_strain; }},
+      {"bonds_formed", [](const RunRow& r) { return static_cast<double>(r.scalars.bonds_formed); }},
+      {"bonds_broken_fraction", [](const RunRow& r) { return r.scalars.bonds_broken_fraction; }},
+      {"wall_time_s", [](const RunRow& r) { return r.wall_time_s; }},
+  };
+  return table;
+}
+
+// A family of runs that differ only in σ3 (and, for replicate statistics, in seed and law sample).
+struct Family {
+  std::vector<std::size_t> values;  // value index per non-σ3 axis (σ3 position: 0)
+  std::size_t seed_index = 0;
+  std::size_t law = 0;
+  auto operator<=>(const Family&) const = default;
+};
+
+Family family_of(const Plan& plan, const RunSpec& run, bool with_replicate) {
+  Family f;
+  f.values = run.values;
+  if (const auto s = plan.axis_index("biaxial.sigma3")) f.values[*s] = 0;
+  if (with_replicate) {
+    f.seed_index = run.seed_index;
+    f.law = run.law_sample.value_or(0);
+  }
+  return f;
+}
+
+std::string family_label(const Plan& plan, const Family& f, bool with_replicate) {
+  std::string label;
+  for (std::size_t a = 0; a < plan.axes.size(); ++a) {
+    if (plan.axes[a].is_sigma3()) continue;
+    label += (label.empty() ? "" : " ") + plan.axes[a].label + " " + plan.axes[a].values[f.values[a]].text;
+  }
+  if (with_replicate && plan.seeds.size() > 1)
+    label += (label.empty() ? "" : " ") + std::string("seed ") + std::to_string(plan.seeds[f.seed_index]);
+  if (with_replicate && !plan.law_samples.empty())
+    label += (label.empty() ? "" : " ") + std::string("law ") + std::to_string(f.law);
+  return label.empty() ? "all" : label;
+}
+
+struct FamilyFit {
+  Family family;
+  dem::EnvelopeFit peak, residual;
+};
+
+std::vector<FamilyFit> fit_families(const Plan& plan, const std::vector<RunRow>& rows) {
+  std::map<Family, std::vector<const RunRow*>> families;
+  for (const auto& row : rows)
+    if (row.ok) families[family_of(plan, *row.spec, true)].push_back(&row);
+  std::vector<FamilyFit> fits;
+  for (const auto& [family, members] : families) {
+    std::vector<double> s_peak, t_peak, s_res, t_res;
+    for (const auto* r : members) {
+      s_peak.push_back(r->scalars.p_at_peak);
+      t_peak.push_back(r->scalars.peak_q);
+      s_res.push_back(r->scalars.residual_p);
+      t_res.push_back(r->scalars.residual_q);
+    }
+    fits.push_back({family, dem::fit_envelope(s_peak, t_peak), dem::fit_envelope(s_res, t_res)});
+  }
+  return fits;
+}
+
+void write_campaign_csv(const Plan& plan, const std::filesystem::path& path,
+                        const std::vector<RunRow>& rows) {
+  std::ostringstream out;
+  out << "index,name";
+  for (const auto& axis : plan.axes) out << "," << axis.column;
+  out << ",seed";
+  if (!plan.law_samples.empty()) out << ",law_sample";
+  for (const auto& s : scalars()) out << "," << s.column;
+  out << ",status,reason\n";
+  for (const auto& row : rows) {
+    const auto& run = *row.spec;
+    out << run.index << "," << run.name;
+    for (std::size_t a = 0; a < plan.axes.size(); ++a)
+      out << "," << number(plan.axes[a].values[run.values[a]].si);
+    out << "," << run.seed;
+    if (!plan.law_samples.empty()) out << "," << run.law_sample.value_or(0);
+    for (const auto& s : scalars())
+      out << "," << (row.ok || s.get == scalars().back().get ? number(s.get(row)) : "");
+    out << "," << (row.ok ? "done" : "failed") << "," << csv_text(row.reason) << "\n";
+  }
+  write_file_atomically(path, [&](std::ostream& o) { o << out.str(); });
+}
+
+void fit_columns(std::ostream& out, const dem::EnvelopeFit& f) {
+  out << "," << f.points << "," << number(f.c) << "," << number(f.c_low) << "," << number(f.c_high) << ","
+      << number(f.phi_deg) << "," << number(f.phi_low_deg) << "," << number(f.phi_high_deg) << ","
+      << number(f.a) << "," << number(f.b) << "," << csv_text(f.note);
+}
+
+void write_envelopes_csv(const Plan& plan, const std::filesystem::path& path,
+                         const std::vector<FamilyFit>& fits) {
+  std::ostringstream out;
+  for (const auto& axis : plan.axes)
+    if (!axis.is_sigma3()) out << axis.column << ",";
+  out << "seed,";
+  if (!plan.law_samples.empty()) out << "law_sample,";
+  out << "strength,points,c_Pa,c_low_Pa,c_high_Pa,phi_deg,phi_low_deg,phi_high_deg,a_Pa,b,note\n";
+  for (const auto& fit : fits) {
+    for (const auto* kind : {"peak", "residual"}) {
+      for (std::size_t a = 0; a < plan.axes.size(); ++a)
+        if (!plan.axes[a].is_sigma3()) out << number(plan.axes[a].values[fit.family.values[a]].si) << ",";
+      out << (plan.seeds.empty() ? 0 : plan.seeds[fit.family.seed_index]) << ",";
+      if (!plan.law_samples.empty()) out << fit.family.law << ",";
+      out << kind;
+      fit_columns(out, std::string(kind) == "peak" ? fit.peak : fit.residual);
+      out << "\n";
+    }
+  }
+  write_file_atomically(path, [&](std::ostream& o) { o << out.str(); });
+}
+
+// Mean and standard deviation over seeds and law samples: of every scalar per axis point, and
+// of c and φ per family.
+void write_replicates(const Plan& plan, const std::filesystem::path& out, const std::vector<RunRow>& rows,
+                      const std::vector<FamilyFit>& fits) {
+  std::map<std::vector<std::size_t>, std::vector<const RunRow*>> points;
+  for (const auto& row : rows)
+    if (row.ok) points[row.spec->values].push_back(&row);
+  std::ostringstream csv;
+  for (const auto& axis : plan.axes) csv << axis.column << ",";
+  csv << "replicates";
+  for (const auto& s : scalars()) csv << "," << s.column << "_mean," << s.column << "_sd";
+  csv << "\n";
+  for (const auto& [values, members] : points) {
+    for (std::size_t a = 0; a < plan.axes.size(); ++a)
+      csv << number(plan.axes[a].values[values[a]].si) << ",";
+    csv << members.size();
+    for (const auto& s : scalars()) {
+      std::vector<double> v;
+      for (const auto* r : members) v.push_back(s.get(*r));
+      csv << "," << number(mean(v)) << "," << number(standard_deviation(v));
+    }
+    csv << "\n";
+  }
+  write_file_atomically(out / "campaign_replicates.csv", [&](std::ostream& o) { o << csv.str(); });
+
+  std::map<std::vector<std::size_t>, std::vector<const FamilyFit*>> families;
+  for (const auto& fit : fits) families[fit.family.values].push_back(&fit);
+  std::ostringstream env;
+  for (const auto& axis : plan.axes)
+    if (!axis.is_sigma3()) env << axis.column << ",";
+  env << "strength,replicates,c_mean_Pa,c_sd_Pa,phi_mean_deg,phi_sd_deg\n";
+  for (const auto& [values, members] : families) {
+    for (const bool peak : {true, false}) {
+      std::vector<double> c, phi;
+      for (const auto* f : members) {
+        const auto& e = peak ? f->peak : f->residual;
+        if (e.valid) {
+          c.push_back(e.c);
+          phi.push_back(e.phi_deg);
+        }
+      }
+      for (std::size_t a = 0; a < plan.axes.size(); ++a)
+        if (!plan.axes[a].is_sigma3()) env << number(plan.axes[a].values[values[a]].si) << ",";
+      env << (peak ? "peak" : "residual") << "," << c.size() << "," << number(mean(c)) << ","
+          << number(standard_deviation(c)) << "," << number(mean(phi)) << ","
+          << number(standard_deviation(phi)) << "\n";
+    }
+  }
+  write_file_atomically(out / "envelopes_replicates.csv", [&](std::ostream& o) { o << env.str(); });
+}
+
+// ---- trends (paper Section 3.3 findings), on the mean over every run at each (R_tb, σ3)
+
+struct Cell {
+  bool present = false;
+  double peak_q = 0, residual_q = 0, min_ev = 0, final_ev = 0;
+};
+
+nlohmann::json trend(const std::string& id, const std::string& claim, const std::string& tolerance,
+                     nlohmann::json numbers, std::optional<bool> pass, const std::string& note = "") {
+  nlohmann::json j{{"id", id}, {"claim", claim}, {"tolerance", tolerance}, {"numbers", std::move(numbers)}};
+  j["pass"] = pass ? nlohmann::json(*pass) : nlohmann::json(nullptr);
+  if (!note.empty()) j["note"] = note;
+  return j;
+}
+
+nlohmann::json evaluate_trends(const Plan& plan, const std::vector<RunRow>& rows,
+                               const std::vector<FamilyFit>& fits) {
+  constexpr double kHardening = 0.95;  // residual/peak >= this: no softening (T1); <= this: softening (T2)
+  constexpr double kDilation = 1e-3;   // ε_v must rise by this after its minimum (T2)
+  constexpr double kResidual = 0.15;   // T4: |bonded residual − unbonded peak| / unbonded peak
+  constexpr double kCohesion = 3.0;    // T6: relative rise of c at least this × that of φ
+  nlohmann::json out = nlohmann::json::array();
+  const auto rtb_axis = plan.axis_index("rtb");
+  const auto s3_axis = plan.axis_index("biaxial.sigma3");
+  if (!rtb_axis || !s3_axis) {
+    for (const char* id : {"T1", "T2", "T3", "T4", "T5", "T6"})
+      out.push_back(
+          trend(id, "", "", nlohmann::json::object(), std::nullopt, "needs an rtb axis and a sigma3 axis"));
+    return out;
+  }
+  const auto& rtb = plan.axes[*rtb_axis].values;
+  const auto& s3 = plan.axes[*s3_axis].values;
+  // Axis values in increasing order.
+  std::vector<std::size_t> ri(rtb.size()), si(s3.size());
+  for (std::size_t k = 0; k < ri.size(); ++k) ri[k] = k;
+  for (std::size_t k = 0; k < si.size(); ++k) si[k] = k;
+  std::sort(ri.begin(), ri.end(), [&](auto a, auto b) { return rtb[a].si < rtb[b].si; });
+  std::sort(si.begin(), si.end(), [&](auto a, auto b) { return s3[a].si < s3[b].si; });
+  std::vector<std::vector<Cell>> cell(rtb.size(), std::vector<Cell>(s3.size()));
+  {
+    std::vector<std::vector<std::vector<const RunRow*>>> members(
+        rtb.size(), std::vector<std::vector<const RunRow*>>(s3.size()));
+    for (const auto& row : rows)
+      if (row.ok) members[row.spec->values[*rtb_axis]][row.spec->values[*s3_axis]].push_back(&row);
+    for (std::size_t r = 0; r < rtb.size(); ++r)
+      for (std::size_t s = 0; s < s3.size(); ++s) {
+        std::vector<double> pq, rq, mn, fn;
+        for (const auto* m : members[r][s]) {
+          pq.push_back(m->scalars.peak_q);
+          rq.push_back(m->scalars.residual_q);
+          mn.push_back(m->scalars.min_volumetric_strain);
+          fn.push_back(m->scalars.final_volumetric_strain);
+        }
+        cell[r][s] = {!pq.empty(), mean(pq), mean(rq), mean(mn), mean(fn)};
+      }
+  }
+  const auto point = [&](std::size_t r, std::size_t s) {
+    const auto& c = cell[r][s];
+    return nlohmann::json{{"rtb_N", rtb[r].si},
+                          {"sigma3_Pa", s3[s].si},
+                          {"peak_q_Pa", c.peak_q},
+                          {"residual_q_Pa", c.residual_q},
+                          {"residual_over_peak", c.residual_q / c.peak_q},
+                          {"min_volumetric_strain", c.min_ev},
+                          {"final_volumetric_strain", c.final_ev}};
+  };
+  bool complete = true;
+  for (const auto& row : cell)
+    for (const auto& c : row) complete = complete && c.present;
+  const std::string incomplete = "some (R_tb, sigma3) runs failed or are missing";
+  const bool has_unbonded = rtb[ri.front()].si == 0.0;
+  const bool has_bonded = rtb[ri.back()].si > 0.0;
+
+  // T1
+  {
+    nlohmann::json numbers = nlohmann::json::array();
+    std::optional<bool> pass;
+    std::string note;
+    if (!has_unbonded)
+      note = "no R_tb = 0 runs";
+    else if (!complete)
+      note = incomplete;
+    else {
+      pass = true;
+      for (const auto s : si) {
+        const auto& c = cell[ri.front()][s];
+        numbers.push_back(point(ri.front(), s));
+        pass = *pass && c.residual_q >= kHardening * c.peak_q && c.final_ev < 0.0;
+      }
+    }
+    out.push_back(trend("T1", "unbonded (R_tb = 0): hardening (no softening after the peak) and contraction",
+                        "residual q >= 0.95 peak q and final eps_v < 0 at every sigma3", numbers, pass,
+                        note));
+  }
+  // T2
+  {
+    nlohmann::json numbers = nlohmann::json::array();
+    std::optional<bool> pass;
+    std::string note;
+    if (!has_bonded)
+      note = "no bonded runs";
+    else if (!complete)
+      note = incomplete;
+    else {
+      pass = true;
+      for (const auto s : si) {
+        double previous_drop = -1.0;
+        for (const auto r : ri) {
+          const auto& c = cell[r][s];
+          const double drop = 1.0 - c.residual_q / c.peak_q;
+          auto p = point(r, s);
+          p["softening"] = drop;
+          numbers.push_back(p);
+          if (rtb[r].si > 0.0) {
+            pass = *pass && c.residual_q <= kHardening * c.peak_q && c.min_ev < 0.0 &&
+                   c.final_ev >= c.min_ev + kDilation && drop > previous_drop;
+          }
+          previous_drop = drop;
+        }
+      }
+    }
+    out.push_back(trend(
+        "T2", "bonded: softening after a peak, stronger with R_tb, and dilation after an initial contraction",
+        "residual q <= 0.95 peak q; softening 1 - residual/peak increases with R_tb at every sigma3; "
+        "min eps_v < 0 and final eps_v >= min eps_v + 0.001",
+        numbers, pass, note));
+  }
+  // T3 and T5: monotone in R_tb (increasing) and in sigma3 (T3 increasing, T5 decreasing).
+  const auto monotone = [&](const char* id, const char* claim, const char* tolerance, auto value,
+                            bool rises_with_s3) {
+    nlohmann::json numbers = nlohmann::json::array();
+    std::optional<bool> pass;
+    std::string note;
+    if (!complete)
+      note = incomplete;
+    else if (rtb.size() < 2 || s3.size() < 2)
+      note = "needs two or more values of R_tb and of sigma3";
+    else {
+      pass = true;
+      for (std::size_t a = 0; a < ri.size(); ++a)
+        for (std::size_t b = 0; b < si.size(); ++b) {
+          const double v = value(cell[ri[a]][si[b]]);
+          numbers.push_back(point(ri[a], si[b]));
+          if (a > 0) pass = *pass && v > value(cell[ri[a - 1]][si[b]]);
+          if (b > 0) {
+            const double before = value(cell[ri[a]][si[b - 1]]);
+            pass = *pass && (rises_with_s3 ? v > before : v < before);
+          }
+        }
+    }
+    out.push_back(trend(id, claim, tolerance, numbers, pass, note));
+  };
+  monotone(
+      "T3", "peak strength rises with R_tb and with sigma3",
+      "peak q strictly increasing in R_tb at every sigma3 and in sigma3 at every R_tb",
+      [](const Cell& c) { return c.peak_q; }, true);
+  // T4
+  {
+    nlohmann::json numbers = nlohmann::json::array();
+    std::optional<bool> pass;
+    std::string note;
+    if (!has_unbonded || !has_bonded)
+      note = "needs R_tb = 0 and bonded runs";
+    else if (!complete)
+      note = incomplete;
+    else {
+      pass = true;
+      for (const auto s : si) {
+        const double unbonded = cell[ri.front()][s].peak_q;
+        for (const auto r : ri) {
+          if (rtb[r].si == 0.0) continue;
+          const double difference = (cell[r][s].residual_q - unbonded) / unbonded;
+          numbers.push_back({{"rtb_N", rtb[r].si},
+                             {"sigma3_Pa", s3[s].si},
+                             {"bonded_residual_q_Pa", cell[r][s].residual_q},
+                             {"unbonded_peak_q_Pa", unbonded},
+                             {"relative_difference", difference}});
+          pass = *pass && std::fabs(difference) <= kResidual;
+        }
+      }
+    }
+    out.push_back(trend("T4", "bonded residual strength = unbonded peak strength at the same sigma3",
+                        "|bonded residual q - unbonded peak q| <= 15 % of the unbonded peak q", numbers, pass,
+                        note));
+  }
+  monotone(
+      "T5", "dilation rises with R_tb and falls with sigma3",
+      "final eps_v (dilation > 0) strictly increasing in R_tb and strictly decreasing in sigma3",
+      [](const Cell& c) { return c.final_ev; }, false);
+  // T6: on the peak envelopes, averaged per R_tb over the other axes, seeds and law samples.
+  {
+    nlohmann::json numbers = nlohmann::json::array();
+    std::optional<bool> pass;
+    std::string note;
+    std::vector<double> c_of(rtb.size(), kNaN), phi_of(rtb.size(), kNaN);
+    for (std::size_t r = 0; r < rtb.size(); ++r) {
+      std::vector<double> c, phi;
+      for (const auto& f : fits)
+        if (f.family.values[*rtb_axis] == r && f.peak.valid) {
+          c.push_back(f.peak.c);
+          phi.push_back(f.peak.phi_deg);
+        }
+      c_of[r] = mean(c);
+      phi_of[r] = mean(phi);
+    }
+    bool all_fitted = rtb.size() >= 2;
+    for (const auto r : ri) {
+      all_fitted = all_fitted && std::isfinite(c_of[r]);
+      numbers.push_back(
+          {{"rtb_N", rtb[r].si},
+           {"c_Pa", std::isfinite(c_of[r]) ? nlohmann::json(c_of[r]) : nlohmann::json(nullptr)},
+           {"phi_deg", std::isfinite(phi_of[r]) ? nlohmann::json(phi_of[r]) : nlohmann::json(nullptr)}});
+    }
+    if (!all_fitted)
+      note = "needs a peak envelope (two or more sigma3) at two or more R_tb";
+    else {
+      pass = true;
+      for (std::size_t k = 1; k < ri.size(); ++k)
+        pass = *pass && c_of[ri[k]] > c_of[ri[k - 1]] && phi_of[ri[k]] > phi_of[ri[k - 1]];
+      const double c_rise = (c_of[ri.back()] - c_of[ri.front()]) / std::fabs(c_of[ri.back()]);
+      const double phi_rise = (phi_of[ri.back()] - phi_of[ri.front()]) / std::fabs(phi_of[ri.back()]);
+      numbers.push_back({{"relative_rise_c", c_rise}, {"relative_rise_phi", phi_rise}});
+      pass = *pass && c_rise >= kCohesion * phi_rise;
+    }
+    out.push_back(
+        trend("T6", "c and phi rise with R_tb, c far more than phi",
+              "c and phi strictly increasing in R_tb; (c_max - c_min)/c_max >= 3 (phi_max - phi_min)/phi_max "
+              "over the R_tb range (peak envelopes)",
+              numbers, pass, note));
+  }
+  return out;
+}
+
+// ---- figures
+
+std::string datablock(const std::string& name, const std::string& rows) {
+  return "$" + name + " << EOD\n" + rows + "EOD\n";
+}
+
+void write_figures(const Plan& plan, const std::filesystem::path& out, const std::vector<RunRow>& rows,
+                   const std::vector<FamilyFit>& fits) {
+  const auto dir = out / "figures";
+  std::filesystem::create_directories(dir);
+  const auto s3_axis = plan.axis_index("biaxial.sigma3");
+  const std::size_t panels = s3_axis ? plan.axes[*s3_axis].values.size() : 1;
+  for (const bool volumetric : {false, true}) {
+    std::ostringstream script;
+    script << "set multiplot layout 1," << panels << "\nset grid\nset key top left font ',9'\n";
+    for (std::size_t p = 0; p < panels; ++p) {
+      script << "set title '"
+             << (s3_axis ? "sigma3 = " + plan.axes[*s3_axis].values[p].text : std::string("all runs"))
+             << "'\nset xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel '"
+             << (volumetric ? "volumetric strain {/Symbol e}_v [%] (dilation > 0)"
+                            : "q = ({/Symbol s}_1 - {/Symbol s}_3)/2 [kPa]")
+             << "'\nplot ";
+      bool first = true;
+      for (const auto& row : rows) {
+        if (!row.ok || (s3_axis && row.spec->values[*s3_axis] != p)) continue;
+        script << (first ? "" : ", ") << gnuplot_quote(run_directory(out, *row.spec) / "series.csv")
+               << " every ::1 using ($3*100):" << (volumetric ? "($4*100)" : "($8/1000)")
+               << " with lines lw 2 title '" << family_label(plan, family_of(plan, *row.spec, true), true)
+               << "'";
+        first = false;
+      }
+      if (first) script << "NaN notitle";
+      script << "\n";
+    }
+    script << "unset multiplot\n";
+    render_png(dir / (volumetric ? "volumetric_axial_strain.png" : "q_axial_strain.png"), script.str(),
+               static_cast<int>(500 * panels + 100), 600);
+  }
+  if (!s3_axis) return;
+  // Envelopes in s–t space (points and fitted lines), peak and residual.
+  std::ostringstream script;
+  script << "set multiplot layout 1,2\nset grid\nset key top left font ',9'\n"
+            "set xlabel 's = ({/Symbol s}_1 + {/Symbol s}_3)/2 [kPa]'\nset ylabel 't = ({/Symbol s}_1 - "
+            "{/Symbol s}_3)/2 [kPa]'\n";
+  for (const bool peak : {true, false}) {
+    std::string plot;
+    std::size_t k = 0;
+    for (const auto& fit : fits) {
+      std::ostringstream data;
+      for (const auto& row : rows)
+        if (row.ok && family_of(plan, *row.spec, true) == fit.family)
+          data << (peak ? row.scalars.p_at_peak : row.scalars.residual_p) / 1e3 << ","
+               << (peak ? row.scalars.peak_q : row.scalars.residual_q) / 1e3 << "\n";
+      const std::string name = (peak ? "peak" : "residual") + std::to_string(k);
+      script << datablock(name, data.str());
+      const auto& e = peak ? fit.peak : fit.residual;
+      const std::string label = family_label(plan, fit.family, true);
+      plot += (plot.empty() ? "" : ", ") + std::string("$") + name + " using 1:2 with points pt 7 lc " +
+              std::to_string(k + 1) + " title '" + label + "'";
+      if (e.valid) {
+        char line[256];
+        std::snprintf(line, sizeof line,
+                      ", %.10g + %.10g*x with lines lc %zu title 'c %.1f kPa, {/Symbol f} %.1f deg'",
+                      e.a / 1e3, e.b, k + 1, e.c / 1e3, e.phi_deg);
+        plot += line;
+      }
+      ++k;
+    }
+    script << "set title '" << (peak ? "peak" : "residual")
+           << " strength envelopes'\nset xrange [0:*]\nset yrange [0:*]\n"
+           << "plot " << (plot.empty() ? "NaN notitle" : plot) << "\n";
+  }
+  script << "unset multiplot\n";
+  render_png(dir / "envelopes.png", script.str(), 1300, 600);
+  // c and φ against R_tb (peak and residual, with the regression's 95 % intervals).
+  const auto rtb_axis = plan.axis_index("rtb");
+  if (!rtb_axis) return;
+  std::ostringstream data_peak, data_residual;
+  for (const auto& fit : fits) {
+    const double rtb = plan.axes[*rtb_axis].values[fit.family.values[*rtb_axis]].si / 1e3;
+    for (const bool peak : {true, false}) {
+      const auto& e = peak ? fit.peak : fit.residual;
+      if (!e.valid) continue;
+      const auto or_value = [](double v, double fallback) { return std::isfinite(v) ? v : fallback; };
+      (peak ? data_peak : data_residual)
+          << rtb << "," << e.c / 1e3 << "," << or_value(e.c_low, e.c) / 1e3 << ","
+          << or_value(e.c_high, e.c) / 1e3 << "," << e.phi_deg << "," << or_value(e.phi_low_deg, e.phi_deg)
+          << "," << or_value(e.phi_high_deg, e.phi_deg) << "\n";
+    }
+  }
+  std::ostringstream cphi;
+  cphi << datablock("peak", data_peak.str()) << datablock("residual", data_residual.str())
+       << "set multiplot layout 1,2\nset grid\nset key top left\nset xlabel 'R_{tb} [kN]'\nset offsets "
+          "0.2,0.2,0,0\n"
+          "set ylabel 'cohesion c [kPa]'\nplot $peak using 1:2:3:4 with yerrorlines lw 2 pt 7 title 'peak', "
+          "$residual using 1:2:3:4 with yerrorlines lw 2 pt 5 title 'residual'\n"
+          "set ylabel 'friction angle {/Symbol f} [deg]'\nplot $peak using 1:5:6:7 with yerrorlines lw 2 pt "
+          "7 title 'peak', "
+          "$residual using 1:5:6:7 with yerrorlines lw 2 pt 5 title 'residual'\nunset multiplot\n";
+  render_png(dir / "strength_parameters.png", cphi.str(), 1200, 500);
+}
+
+}  // namespace
+
+CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool plots, std::ostream& report) {
+  std::vector<RunRow> rows;
+  CollectSummary summary;
+  for (const auto& run : plan.runs) {
+    RunRow row;
+    row.spec = &run;
+    const auto dir = run_directory(out, run);
+    const auto marker = read_marker(dir);
+    row.wall_time_s = marker.state == RunState::missing ? kNaN : marker.wall_time_s;
+    if (marker.state == RunState::done) {
+      try {
+        row.series = dem::read_result_series(dir / "results.h5");
+        row.scalars = dem::analyse_series(row.series, plan.residual_window);
+        row.ok = true;
+      } catch (const std::exception& error) {
+        row.reason = error.what();
+      }
+    } else {
+      row.reason = marker.state == RunState::failed ? marker.reason : "not run";
+    }
+    (row.ok ? summary.done : summary.failed) += 1;
+    rows.push_back(std::move(row));
+  }
+  const auto fits = fit_families(plan, rows);
+  write_campaign_csv(plan, out / "campaign.csv", rows);
+  write_envelopes_csv(plan, out / "envelopes.csv", fits);
+  const bool replicated = plan.seeds.size() > 1 || plan.law_samples.size() > 1;
+  if (replicated) write_replicates(plan, out, rows, fits);
+
+  std::vector<dem::CampaignRunRecord> records;
+  for (const auto& row : rows) {
+    dem::CampaignRunRecord record;
+    record.name = row.spec->name;
+    for (std::size_t a = 0; a < plan.axes.size(); ++a)
+      record.numbers[plan.axes[a].column] = plan.axes[a].values[row.spec->values[a]].si;
+    record.numbers["seed"] = static_cast<double>(row.spec->seed);
+    record.numbers["index"] = static_cast<double>(row.spec->index);
+    if (row.ok)
+      for (const auto& s : scalars()) record.numbers[s.column] = s.get(row);
+    record.texts["status"] = row.ok ? "done" : "failed";
+    if (!row.ok) record.texts["reason"] = row.reason.empty() ? " " : row.reason;
+    record.series = row.series;
+    records.push_back(std::move(record));
+  }
+  dem::write_campaign_file(out / "campaign.h5", plan.text, records);
+
+  auto trends = evaluate_trends(plan, rows, fits);
+  const nlohmann::json trends_file{
+      {"format", "bondlab-trends/1"},
+      {"basis",
+       "means over every run at each (R_tb, sigma3); residual q = mean q over the last " +
+           number(plan.residual_window) +
+           " of axial strain; envelopes: least squares t = c cos(phi) + s sin(phi), s = (sigma1+sigma3)/2, "
+           "t = (sigma1-sigma3)/2"},
+      {"runs_done", summary.done},
+      {"runs_failed", summary.failed},
+      {"trends", trends}};
+  write_file_atomically(out / "trends.json", [&](std::ostream& o) { o << trends_file.dump(2) << "\n"; });
+  if (plots) write_figures(plan, out, rows, fits);
+
+  // ---- the printed summary
+  char line[512];
+  report << "\nruns (" << summary.done << " done, " << summary.failed << " failed):\n";
+  std::snprintf(line, sizeof line, "  %-36s %10s %9s %10s %9s %9s %8s %8s\n", "run", "peak q kPa", "eps_a pk",
+                "resid kPa", "min eps_v", "fin eps_v", "broken", "wall s");
+  report << line;
+  for (const auto& row : rows) {
+    if (!row.ok) {
+      report << "  " << row.spec->name << ": FAILED: " << row.reason << "\n";
+      continue;
+    }
+    const auto& s = row.scalars;
+    std::snprintf(line, sizeof line, "  %-36s %10.2f %8.3f%% %10.2f %8.3f%% %8.3f%% %7.1f%% %8.1f\n",
+                  row.spec->name.c_str(), s.peak_q / 1e3, 100 * s.axial_strain_at_peak, s.residual_q / 1e3,
+                  100 * s.min_volumetric_strain, 100 * s.final_volumetric_strain,
+                  100 * s.bonds_broken_fraction, row.wall_time_s);
+    report << line;
+  }
+  report << "envelopes (least squares t = c cos phi + s sin phi; 95 % intervals: Student t, n-2 dof, delta "
+            "method):\n";
+  for (const auto& fit : fits) {
+    for (const bool peak : {true, false}) {
+      const auto& e = peak ? fit.peak : fit.residual;
+      if (e.valid && e.has_interval)
+        std::snprintf(line, sizeof line,
+                      "  %-28s %-8s c %8.2f kPa [%.2f, %.2f]  phi %6.2f deg [%.2f, %.2f]\n",
+                      family_label(plan, fit.family, true).c_str(), peak ? "peak" : "residual", e.c / 1e3,
+                      e.c_low / 1e3, e.c_high / 1e3, e.phi_deg, e.phi_low_deg, e.phi_high_deg);
+      else if (e.valid)
+        std::snprintf(line, sizeof line, "  %-28s %-8s c %8.2f kPa  phi %6.2f deg  (%s)\n",
+                      family_label(plan, fit.family, true).c_str(), peak ? "peak" : "residual", e.c / 1e3,
+                      e.phi_deg, e.note.c_str());
+      else
+        std::snprintf(line, sizeof line, "  %-28s %-8s %s\n", family_label(plan, fit.family, true).c_str(),
+                      peak ? "peak" : "residual", e.note.c_str());
+      report << line;
+    }
+  }
+  report << "paper trends (trends.json):\n";
+  for (const auto& t : trends) {
+    const std::string verdict = t["pass"].is_null() ? "n/a " : (t["pass"].get<bool>() ? "PASS" : "FAIL");
+    report << "  " << t["id"].get<std::string>() << "  " << verdict << "  " << t["claim"].get<std::string>();
+    if (t.contains("note")) report << " (" << t["note"].get<std::string>() << ")";
+    report << "\n";
+  }
+  return summary;
+}
+
+}  // namespace bondlab::app::campaign

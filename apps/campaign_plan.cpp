@@ -1,0 +1,393 @@
+#include "campaign_plan.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <toml.hpp>
+
+#include "bondlab/common/input_error.hpp"
+#include "bondlab/dem/config.hpp"
+
+namespace bondlab::app::campaign {
+namespace {
+
+using units::Dimension;
+
+struct Source {
+  std::string name;
+  [[nodiscard]] SourceLocation at(const toml::value& v) const {
+    const auto l = v.location();
+    return {name, l.line(), l.column()};
+  }
+};
+
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError({file.string(), 0, 0}, "cannot open the file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+toml::value parse_toml(const std::string& text, const std::string& name) {
+  std::istringstream stream(text);
+  try {
+    return toml::parse(stream, name);
+  } catch (const toml::syntax_error& error) {
+    const auto l = error.location();
+    throw InputError({name, l.line(), l.column()}, "TOML syntax error");
+  }
+}
+
+void only_keys(const toml::value& table, const std::set<std::string>& allowed, const std::string& where,
+               const Source& src) {
+  if (!table.is_table()) throw InputError(src.at(table), where + " must be a table");
+  for (const auto& [key, value] : table.as_table()) {
+    if (allowed.count(key) == 0) {
+      std::string known;
+      for (const auto& k : allowed) known += " " + k;
+      throw InputError(src.at(value), "unknown key '" + key + "' in " + where + "; known:" + known);
+    }
+  }
+}
+
+std::string as_string(const toml::value& v, const std::string& what, const Source& src) {
+  if (!v.is_string()) throw InputError(src.at(v), what + ": expected a string");
+  return v.as_string().str;
+}
+
+std::vector<std::string> string_array(const toml::value& v, const std::string& what, const Source& src) {
+  if (!v.is_array()) throw InputError(src.at(v), what + ": expected an array of strings");
+  std::vector<std::string> out;
+  for (const auto& item : v.as_array()) out.push_back(as_string(item, what, src));
+  return out;
+}
+
+// A value written as a number or a quantity string, as text for --set and run names.
+std::string value_text(const toml::value& v, const std::string& what, const Source& src) {
+  if (v.is_string()) return v.as_string().str;
+  if (v.is_integer()) return std::to_string(v.as_integer());
+  if (v.is_floating()) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.10g", v.as_floating());
+    return text;
+  }
+  throw InputError(src.at(v), what + ": expected a number or a quantity string such as \"100kPa\"");
+}
+
+std::filesystem::path relative_to(const std::filesystem::path& base, const std::string& path) {
+  const std::filesystem::path p(path);
+  return p.is_absolute() ? p : base / p;
+}
+
+std::string normalised_key(const std::string& key) { return key == "sigma3" ? "biaxial.sigma3" : key; }
+
+// The SI value of `key` after `key=text` is applied (read back from the configuration's TOML).
+double config_value_si(const std::string& key, const std::string& text) {
+  dem::Config config = dem::default_config();
+  dem::apply_override(config, key + "=" + text);
+  const auto root = parse_toml(dem::to_toml(config), "configuration");
+  const auto dot = key.find('.');
+  const auto& value = toml::find(root, key.substr(0, dot), key.substr(dot + 1));
+  return value.is_integer() ? static_cast<double>(value.as_integer()) : value.as_floating();
+}
+
+// Unit suffix of a column from the unit written in a value ("7.6mm" -> "_m"); "" for bare numbers.
+std::string unit_suffix(const std::string& text) {
+  if (units::parse_number(text)) return "";
+  static const std::vector<std::pair<Dimension, const char*>> suffixes{
+      {Dimension::pressure, "_Pa"},       {Dimension::force, "_N"}, {Dimension::length, "_m"},
+      {Dimension::stiffness, "_N_per_m"}, {Dimension::time, "_s"},  {Dimension::strain_rate, "_per_s"},
+      {Dimension::density, "_kg_per_m3"}};
+  for (const auto& [dimension, suffix] : suffixes) {
+    try {
+      (void)units::parse_quantity(text, dimension);
+      return suffix;
+    } catch (const InputError&) {
+    }
+  }
+  return "";
+}
+
+std::string sanitised(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                      c == '.' || c == '+' || c == '-';
+    out += keep ? c : '_';
+  }
+  return out;
+}
+
+Axis parse_axis(const toml::value& table, const Source& src) {
+  only_keys(table, {"key", "values"}, "[[axis]]", src);
+  if (!table.contains("key") || !table.contains("values"))
+    throw InputError(src.at(table), "[[axis]] needs key and values");
+  Axis axis;
+  const auto& key_value = table.at("key");
+  axis.key = normalised_key(as_string(key_value, "axis key", src));
+  const auto& values = table.at("values");
+  if (!values.is_array() || values.as_array().empty())
+    throw InputError(src.at(values), "axis " + axis.key + ": values must be a non-empty array");
+  for (const auto& v : values.as_array()) {
+    AxisValue value;
+    value.text = value_text(v, "axis " + axis.key, src);
+    try {
+      value.si = axis.is_rtb() ? units::parse_quantity(value.text, Dimension::force)
+                               : config_value_si(axis.key, value.text);
+    } catch (const InputError& error) {
+      throw InputError(src.at(v), "axis " + axis.key + ": " + error.message());
+    }
+    axis.values.push_back(value);
+  }
+  if (axis.is_rtb()) {
+    axis.label = "rtb";
+    axis.column = "rtb_N";
+  } else if (axis.is_sigma3()) {
+    axis.label = "sigma3";
+    axis.column = "sigma3_Pa";
+  } else {
+    axis.label = axis.key.substr(axis.key.find('.') + 1);
+    axis.column = axis.key + unit_suffix(axis.values.front().text);
+  }
+  return axis;
+}
+
+}  // namespace
+
+const Axis* Plan::axis(const std::string& key) const {
+  for (const auto& a : axes)
+    if (a.key == key) return &a;
+  return nullptr;
+}
+
+std::optional<std::size_t> Plan::axis_index(const std::string& key) const {
+  for (std::size_t k = 0; k < axes.size(); ++k)
+    if (axes[k].key == key) return k;
+  return std::nullopt;
+}
+
+std::vector<contactlaw::LawFile> read_law_samples(const std::filesystem::path& file) {
+  const Source src{file.string()};
+  const auto root = parse_toml(read_text(file), src.name);
+  only_keys(root, {"format", "description", "law", "provenance"}, "the law-samples file", src);
+  if (!root.contains("format") || as_string(root.at("format"), "format", src) != kLawSamplesFormat)
+    throw InputError({src.name, 1, 1}, std::string("expected format = \"") + kLawSamplesFormat + "\"");
+  if (!root.contains("law") || !root.at("law").is_array() || root.at("law").as_array().empty())
+    throw InputError({src.name, 1, 1}, "expected one or more [[law]] tables");
+  std::vector<contactlaw::LawFile> laws;
+  for (const auto& table : root.at("law").as_array()) {
+    // Each [[law]] is a law file without its format line: parse it with the law-file reader.
+    toml::value law = table;
+    law.as_table()["format"] = "bondlab-law/1";
+    std::ostringstream text;
+    text << law;
+    const auto at = src.at(table);
+    laws.push_back(
+        contactlaw::parse_law(text.str(), src.name + " ([[law]] at line " + std::to_string(at.line) + ")"));
+  }
+  return laws;
+}
+
+Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>& cli_set,
+               const std::filesystem::path& law_samples) {
+  Plan plan;
+  plan.source = file;
+  plan.text = read_text(file);
+  const Source src{file.string()};
+  const auto root = parse_toml(plan.text, src.name);
+  const auto base = file.parent_path();
+  only_keys(root, {"format", "name", "description", "sample", "run", "analysis", "axis", "override"},
+            "the campaign file", src);
+  if (!root.contains("format") || as_string(root.at("format"), "format", src) != kCampaignFormat)
+    throw InputError({src.name, 1, 1}, std::string("expected format = \"") + kCampaignFormat + "\"");
+
+  if (!root.contains("sample"))
+    throw InputError({src.name, 1, 1}, "missing [sample] (file, or config + seeds)");
+  const auto& sample = root.at("sample");
+  only_keys(sample, {"file", "config", "set", "seeds"}, "[sample]", src);
+  if (sample.contains("file")) {
+    if (sample.contains("config") || sample.contains("seeds") || sample.contains("set"))
+      throw InputError(src.at(sample.at("file")), "[sample]: give either file or config/set/seeds, not both");
+    plan.sample_file = relative_to(base, as_string(sample.at("file"), "sample.file", src));
+    if (!std::filesystem::exists(plan.sample_file))
+      throw InputError(src.at(sample.at("file")),
+                       "sample file " + plan.sample_file.string() + " does not exist");
+  } else {
+    if (sample.contains("config")) {
+      plan.sample_config = relative_to(base, as_string(sample.at("config"), "sample.config", src));
+      if (!std::filesystem::exists(plan.sample_config))
+        throw InputError(src.at(sample.at("config")),
+                         "configuration " + plan.sample_config.string() + " does not exist");
+    }
+    if (sample.contains("set")) plan.sample_set = string_array(sample.at("set"), "sample.set", src);
+    if (sample.contains("seeds")) {
+      const auto& seeds = sample.at("seeds");
+      if (!seeds.is_array() || seeds.as_array().empty())
+        throw InputError(src.at(seeds), "sample.seeds: expected a non-empty array of integers");
+      for (const auto& s : seeds.as_array()) {
+        if (!s.is_integer() || s.as_integer() < 0)
+          throw InputError(src.at(s), "sample.seeds: expected non-negative integers");
+        const auto seed = static_cast<std::uint64_t>(s.as_integer());
+        for (const auto other : plan.seeds)
+          if (other == seed)
+            throw InputError(src.at(s), "sample.seeds: seed " + std::to_string(seed) + " twice");
+        plan.seeds.push_back(seed);
+      }
+    } else {
+      std::vector<std::string> all = plan.sample_set;
+      all.insert(all.end(), cli_set.begin(), cli_set.end());
+      plan.seeds.push_back(dem::load_config(plan.sample_config, all).seed);
+    }
+  }
+
+  if (root.contains("run")) {
+    const auto& run = root.at("run");
+    only_keys(run, {"config", "set", "rtb", "threads"}, "[run]", src);
+    if (run.contains("config")) {
+      plan.run_config = relative_to(base, as_string(run.at("config"), "run.config", src));
+      if (!std::filesystem::exists(plan.run_config))
+        throw InputError(src.at(run.at("config")),
+                         "configuration " + plan.run_config.string() + " does not exist");
+    }
+    if (run.contains("set")) plan.run_set = string_array(run.at("set"), "run.set", src);
+    if (run.contains("rtb")) {
+      try {
+        plan.run_rtb = units::parse_quantity(value_text(run.at("rtb"), "run.rtb", src), Dimension::force);
+      } catch (const InputError& error) {
+        throw InputError(src.at(run.at("rtb")), "run.rtb: " + error.message());
+      }
+    }
+    if (run.contains("threads")) {
+      const auto& t = run.at("threads");
+      if (!t.is_integer() || t.as_integer() < 1)
+        throw InputError(src.at(t), "run.threads: expected a positive integer");
+      plan.threads_per_run = static_cast<int>(t.as_integer());
+    }
+  }
+  if (root.contains("analysis")) {
+    const auto& analysis = root.at("analysis");
+    only_keys(analysis, {"residual_strain_window"}, "[analysis]", src);
+    if (analysis.contains("residual_strain_window")) {
+      const auto& w = analysis.at("residual_strain_window");
+      if (!(w.is_floating() || w.is_integer()))
+        throw InputError(src.at(w), "analysis.residual_strain_window: expected a number");
+      plan.residual_window = w.is_floating() ? w.as_floating() : static_cast<double>(w.as_integer());
+      if (!(plan.residual_window > 0.0))
+        throw InputError(src.at(w), "analysis.residual_strain_window must be positive");
+    }
+  }
+  if (root.contains("axis")) {
+    const auto& axes = root.at("axis");
+    if (!axes.is_array()) throw InputError(src.at(axes), "axes are written as [[axis]] tables");
+    for (const auto& table : axes.as_array()) {
+      auto axis = parse_axis(table, src);
+      if (plan.axis(axis.key)) throw InputError(src.at(table), "axis " + axis.key + " given twice");
+      plan.axes.push_back(std::move(axis));
+    }
+  }
+  if (root.contains("override")) {
+    const auto& overrides = root.at("override");
+    if (!overrides.is_array())
+      throw InputError(src.at(overrides), "overrides are written as [[override]] tables");
+    for (const auto& table : overrides.as_array()) {
+      only_keys(table, {"when", "set"}, "[[override]]", src);
+      Override o;
+      if (!table.contains("set")) throw InputError(src.at(table), "[[override]] needs set = [...]");
+      o.set = string_array(table.at("set"), "override.set", src);
+      if (table.contains("when")) {
+        const auto& when = table.at("when");
+        if (!when.is_table())
+          throw InputError(src.at(when), "override.when: expected a table { axis = value }");
+        for (const auto& [key, value] : when.as_table()) {
+          const auto axis_index = plan.axis_index(normalised_key(key));
+          if (!axis_index) throw InputError(src.at(value), "override.when: '" + key + "' is not an axis");
+          const auto& axis = plan.axes[*axis_index];
+          const std::string text = value_text(value, "override.when." + key, src);
+          double si = 0.0;
+          try {
+            si = axis.is_rtb() ? units::parse_quantity(text, Dimension::force)
+                               : config_value_si(axis.key, text);
+          } catch (const InputError& error) {
+            throw InputError(src.at(value), "override.when." + key + ": " + error.message());
+          }
+          std::optional<std::size_t> match;
+          for (std::size_t k = 0; k < axis.values.size(); ++k)
+            if (std::fabs(axis.values[k].si - si) <= 1e-12 * std::max(1.0, std::fabs(si))) match = k;
+          if (!match)
+            throw InputError(src.at(value),
+                             "override.when." + key + ": " + text + " is not a value of the axis");
+          o.when.emplace_back(*axis_index, *match);
+        }
+      }
+      plan.overrides.push_back(std::move(o));
+    }
+  }
+  if (!law_samples.empty()) {
+    plan.law_samples_file = law_samples;
+    plan.law_samples = read_law_samples(law_samples);
+  }
+  if (!plan.axis("rtb") && !plan.run_rtb)
+    throw InputError({src.name, 1, 1}, "no R_tb: give an axis with key = \"rtb\" or [run] rtb = \"1kN\"");
+
+  // Check every override once, on the defaults, so that a bad key is reported before any run.
+  for (const auto& list : {plan.sample_set, plan.run_set, cli_set}) {
+    dem::Config check = dem::default_config();
+    for (const auto& assignment : list) dem::apply_override(check, assignment);
+  }
+  for (const auto& o : plan.overrides) {
+    dem::Config check = dem::default_config();
+    for (const auto& assignment : o.set) dem::apply_override(check, assignment);
+  }
+
+  // The runs: seeds × law samples × the product of the axes (first axis outermost).
+  std::size_t product = 1;
+  for (const auto& axis : plan.axes) product *= axis.values.size();
+  const std::size_t law_count = std::max<std::size_t>(plan.law_samples.size(), 1);
+  std::size_t index = 0;
+  for (std::size_t seed_index = 0; seed_index < std::max<std::size_t>(plan.seeds.size(), 1); ++seed_index) {
+    for (std::size_t law = 0; law < law_count; ++law) {
+      for (std::size_t combination = 0; combination < product; ++combination) {
+        RunSpec run;
+        run.index = index++;
+        run.seed_index = seed_index;
+        run.seed = plan.seeds.empty() ? 0 : plan.seeds[seed_index];
+        if (!plan.law_samples.empty()) run.law_sample = law;
+        run.values.resize(plan.axes.size());
+        std::size_t rest = combination;
+        for (std::size_t a = plan.axes.size(); a-- > 0;) {
+          run.values[a] = rest % plan.axes[a].values.size();
+          rest /= plan.axes[a].values.size();
+        }
+        run.overrides = plan.run_set;
+        run.R_tb = plan.run_rtb;
+        std::string name;
+        for (std::size_t a = 0; a < plan.axes.size(); ++a) {
+          const auto& axis = plan.axes[a];
+          const auto& value = axis.values[run.values[a]];
+          if (axis.is_rtb())
+            run.R_tb = value.si;
+          else
+            run.overrides.push_back(axis.key + "=" + value.text);
+          name += (name.empty() ? "" : "_") + axis.label + "-" + sanitised(value.text);
+        }
+        for (const auto& o : plan.overrides) {
+          bool matches = true;
+          for (const auto& [a, v] : o.when) matches = matches && run.values[a] == v;
+          if (matches) run.overrides.insert(run.overrides.end(), o.set.begin(), o.set.end());
+        }
+        run.overrides.insert(run.overrides.end(), cli_set.begin(), cli_set.end());
+        if (name.empty()) name = "run";
+        if (plan.seeds.size() > 1) name += "_seed-" + std::to_string(run.seed);
+        if (run.law_sample) name += "_law-" + std::to_string(*run.law_sample);
+        run.name = name;
+        plan.runs.push_back(std::move(run));
+      }
+    }
+  }
+  return plan;
+}
+
+}  // namespace bondlab::app::campaign

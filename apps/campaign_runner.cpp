@@ -1,0 +1,273 @@
+#include "campaign_runner.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "biaxial_output.hpp"
+#include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/input_error.hpp"
+#include "bondlab/dem/preparation.hpp"
+#include "bondlab/dem/setup.hpp"
+
+namespace bondlab::app::campaign {
+
+namespace cl = bondlab::contactlaw;
+
+std::filesystem::path run_directory(const std::filesystem::path& out, const RunSpec& run) {
+  return out / "runs" / run.name;
+}
+
+std::filesystem::path sample_path(const Plan& plan, const std::filesystem::path& out,
+                                  std::size_t seed_index) {
+  if (!plan.prepares_samples()) return plan.sample_file;
+  return out / "samples" / ("seed-" + std::to_string(plan.seeds.at(seed_index)) + ".h5");
+}
+
+namespace {
+
+dem::Config preparation_config(const Plan& plan, const std::vector<std::string>& cli_set,
+                               std::uint64_t seed) {
+  std::vector<std::string> all = plan.sample_set;
+  all.insert(all.end(), cli_set.begin(), cli_set.end());
+  all.push_back("sample.seed=" + std::to_string(seed));
+  return dem::load_config(plan.sample_config, all);
+}
+
+std::string format_seconds(double seconds) {
+  char text[32];
+  if (seconds < 90.0)
+    std::snprintf(text, sizeof text, "%.0f s", seconds);
+  else if (seconds < 5400.0)
+    std::snprintf(text, sizeof text, "%.1f min", seconds / 60.0);
+  else
+    std::snprintf(text, sizeof text, "%.1f h", seconds / 3600.0);
+  return text;
+}
+
+}  // namespace
+
+void prepare_samples(const Plan& plan, const std::filesystem::path& out,
+                     const std::vector<std::string>& cli_set, const std::vector<std::size_t>& seed_indices) {
+  if (!plan.prepares_samples()) return;
+  std::filesystem::create_directories(out / "samples");
+  for (const std::size_t k : seed_indices) {
+    const auto path = sample_path(plan, out, k);
+    const auto config = preparation_config(plan, cli_set, plan.seeds[k]);
+    if (std::filesystem::exists(path)) {
+      if (dem::to_toml(dem::read_sample(path).config) != dem::to_toml(config)) {
+        throw InputError({path.string(), 0, 0},
+                         "this sample was prepared with another configuration than the campaign's; "
+                         "use another --out directory or remove the sample");
+      }
+      continue;
+    }
+    std::fprintf(stderr, "campaign: preparing sample seed %llu (%d discs)\n",
+                 static_cast<unsigned long long>(plan.seeds[k]), config.n_discs);
+    const auto sample = dem::prepare_sample(config);
+    dem::write_sample(path, sample);
+    std::fprintf(stderr, "campaign: wrote %s (void ratio %.4f, %.1f s)\n", path.string().c_str(),
+                 sample.report.void_ratio, sample.report.wall_seconds);
+  }
+}
+
+ResolvedRun resolve_run(const Plan& plan, const RunSpec& run, const dem::Sample& sample,
+                        const std::string& sample_name) {
+  ResolvedRun r;
+  r.config = dem::load_config(sample.config, plan.run_config, run.overrides);
+  r.sample_name = sample_name;
+  const double R_tb = run.R_tb.value_or(0.0);
+  auto p = dem::dem_parameters(r.config, R_tb);
+  char text[512];
+  if (run.law_sample) {
+    // A calibrated (bootstrap) rod law: its envelope shape with the DEM's stiffnesses, μ and R_tb,
+    // as `biaxial --envelope-from` (paper Eq. 1 -> Eq. 2).
+    const auto& sample_law = plan.law_samples.at(*run.law_sample);
+    if (!(sample_law.parameters.R_tb > 0.0))
+      throw InputError({plan.law_samples_file.string(), 0, 0},
+                       "law sample " + std::to_string(*run.law_sample) + " has R_tb = 0: no envelope shape");
+    const double ratio = sample_law.parameters.R_s0 / sample_law.parameters.R_tb;
+    p.R_s0 = ratio * p.R_tb;
+    p.m = sample_law.parameters.m;
+    p.n = sample_law.parameters.n;
+    cl::validate(p);
+    std::snprintf(text, sizeof text,
+                  "law sample %zu of %s (R_s0/R_tb = %.6g, m = %.6g, n = %.6g) with the DEM's stiffnesses "
+                  "(k_n %g N/m, k_s %g N/m), mu %g and R_tb = %g N",
+                  *run.law_sample, plan.law_samples_file.string().c_str(), ratio, p.m, p.n, p.k_c, p.k_s,
+                  p.mu, p.R_tb);
+    r.law = cl::LawFile{"dem-law-sample", text, p, {}, {{"law_samples", plan.law_samples_file.string()}}};
+  } else {
+    cl::validate(p);
+    std::snprintf(
+        text, sizeof text,
+        "paper-dem: Table 1 stiffnesses (k_n %g N/m, k_s %g N/m), mu %g, Eq. 2 envelope, R_tb = %g N", p.k_c,
+        p.k_s, p.mu, p.R_tb);
+    r.law = cl::LawFile{"paper-dem", text, p, {}, {}};
+  }
+  r.law_origin = text;
+  r.signature = r.sample_name + "\n" + dem::to_toml(r.config) + "\n" + cl::format_law(r.law);
+  return r;
+}
+
+MarkerInfo read_marker(const std::filesystem::path& run_dir) {
+  MarkerInfo info;
+  std::ifstream in(run_dir / kMarkerName);
+  if (!in) return info;
+  try {
+    const auto j = nlohmann::json::parse(in);
+    const std::string status = j.at("status");
+    info.state = status == "done" ? RunState::done : RunState::failed;
+    info.signature = j.value("signature", "");
+    info.reason = j.value("reason", "");
+    info.wall_time_s = j.value("wall_time_s", 0.0);
+    info.resumed = j.value("resumed", false);
+  } catch (const std::exception& error) {
+    info.state = RunState::failed;
+    info.reason = std::string("unreadable marker: ") + error.what();
+  }
+  return info;
+}
+
+Progress::Progress(std::size_t to_run, std::size_t skipped, bool enabled)
+    : to_run_(to_run),
+      skipped_(skipped),
+      enabled_(enabled),
+      tty_(::isatty(STDERR_FILENO) != 0),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_) {}
+
+void Progress::started(std::size_t index, const std::string& name) {
+  const std::lock_guard lock(mutex_);
+  running_[index] = 0.0;
+  print_locked("started " + name);
+}
+
+void Progress::fraction(std::size_t index, double fraction) {
+  const std::lock_guard lock(mutex_);
+  running_[index] = std::clamp(fraction, 0.0, 1.0);
+  const auto now = std::chrono::steady_clock::now();
+  if (tty_ && now - last_ > std::chrono::seconds(1)) print_locked("");
+}
+
+void Progress::finished(std::size_t index, const std::string& name, bool ok, const std::string& reason,
+                        double seconds) {
+  const std::lock_guard lock(mutex_);
+  running_.erase(index);
+  (ok ? done_ : failed_) += 1;
+  print_locked(ok ? "finished " + name + " (" + format_seconds(seconds) + ")"
+                  : "FAILED " + name + ": " + reason);
+}
+
+void Progress::print_locked(const std::string& event) {
+  if (!enabled_) return;
+  last_ = std::chrono::steady_clock::now();
+  double running_fraction = 0.0;
+  for (const auto& [index, f] : running_) running_fraction += f;
+  const std::size_t finished = done_ + failed_;
+  const double fraction =
+      to_run_ > 0 ? (static_cast<double>(finished) + running_fraction) / static_cast<double>(to_run_) : 1.0;
+  const double elapsed = std::chrono::duration<double>(last_ - start_).count();
+  const std::string eta = fraction > 1e-3 && fraction < 1.0
+                              ? "ETA " + format_seconds(elapsed * (1.0 - fraction) / fraction)
+                              : (fraction >= 1.0 ? "all runs finished" : "ETA -");
+  const std::size_t left = to_run_ - finished - running_.size();
+  char line[256];
+  std::snprintf(line, sizeof line, "%zu done, %zu failed, %zu running, %zu left%s; %s, %s elapsed", done_,
+                failed_, running_.size(), left,
+                skipped_ > 0 ? (" (" + std::to_string(skipped_) + " finished before)").c_str() : "",
+                eta.c_str(), format_seconds(elapsed).c_str());
+  if (tty_) {  // one status line, rewritten in place; events scroll above it
+    std::fputs("\r\033[K", stderr);
+    if (!event.empty()) std::fprintf(stderr, "campaign: %s\n", event.c_str());
+    std::fprintf(stderr, "campaign: %s", line);
+    if (finished == to_run_) std::fputc('\n', stderr);
+  } else if (!event.empty()) {
+    std::fprintf(stderr, "campaign: %s -- %s\n", event.c_str(), line);
+  }
+  std::fflush(stderr);
+}
+
+RunOutcome run_one(const Plan& plan, const RunSpec& spec, const RunnerOptions& options, Progress& progress) {
+  const auto started = std::chrono::steady_clock::now();
+  const auto dir = run_directory(options.out, spec);
+  RunOutcome outcome;
+  std::string signature;
+  bool resumed = false;
+  progress.started(spec.index, spec.name);
+  try {
+    std::filesystem::create_directories(dir);
+    std::error_code ignored;
+    std::filesystem::remove(dir / kMarkerName, ignored);  // a failed earlier attempt
+    const auto path = sample_path(plan, options.out, spec.seed_index);
+    const auto sample = dem::read_sample(path);
+    const auto resolved = resolve_run(plan, spec, sample, path.filename().string());
+    signature = resolved.signature;
+    dem::BiaxialRun run;
+    run.config = resolved.config;
+    run.law = resolved.law;
+    run.law_origin = resolved.law_origin;
+    run.sample_name = resolved.sample_name;
+    run.checkpoint = dir / "checkpoint.h5";
+    run.resume = std::filesystem::exists(run.checkpoint);
+    resumed = run.resume;
+    if (!options.kill_run || *options.kill_run == spec.index) run.kill_at_step = options.kill_at_step;
+    run.progress = [&](const dem::BiaxialProgress& p) {
+      if (!p.consolidating && p.target_strain > 0.0)
+        progress.fraction(spec.index, p.axial_strain / p.target_strain);
+    };
+    // Threads of this run: the configuration's dem.threads when set, else the campaign's choice.
+    // (Set on this thread only; the configuration, and so the checkpoint's signature, is unchanged.)
+    if (run.config.threads == 0 && options.threads_per_run > 0) omp_set_num_threads(options.threads_per_run);
+    const auto result = dem::run_biaxial(sample, run);
+    (void)write_biaxial_outputs(dir, result, run.config, run.sample_name, sample.state.particles.size(),
+                                options.plots, run.checkpoint);
+    outcome.ok = true;
+  } catch (const std::exception& error) {
+    outcome.ok = false;
+    outcome.reason = error.what();
+  }
+  outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  try {
+    const nlohmann::json marker{{"status", outcome.ok ? "done" : "failed"},
+                                {"name", spec.name},
+                                {"index", spec.index},
+                                {"reason", outcome.reason},
+                                {"signature", signature},
+                                {"wall_time_s", outcome.seconds},
+                                {"resumed", resumed}};
+    write_file_atomically(dir / kMarkerName, [&](std::ostream& out) { out << marker.dump(2) << "\n"; });
+  } catch (const std::exception& error) {
+    if (outcome.ok) {
+      outcome.ok = false;
+      outcome.reason = std::string("cannot write the completion marker: ") + error.what();
+    }
+  }
+  progress.finished(spec.index, spec.name, outcome.ok, outcome.reason, outcome.seconds);
+  return outcome;
+}
+
+void run_local(const std::vector<std::size_t>& indices, int jobs,
+               const std::function<RunOutcome(std::size_t)>& run) {
+  std::atomic<std::size_t> next{0};
+  const auto worker = [&] {
+    for (std::size_t k = next++; k < indices.size(); k = next++) (void)run(indices[k]);
+  };
+  const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(indices.size())));
+  if (threads == 1) {
+    worker();
+    return;
+  }
+  std::vector<std::jthread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+}
+
+}  // namespace bondlab::app::campaign

@@ -1,0 +1,97 @@
+#pragma once
+// Running the biaxial tests of a campaign: their samples (prepared once per seed, shared by the
+// runs), one run in this process (an ordinary biaxial run in DIR/runs/<name>/, resumed from its
+// checkpoint when one is there, with a completion marker written last), a queue of runs on N
+// threads, and the progress display (done/running/left, ETA) on stderr.
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bondlab/dem/sample_file.hpp"
+#include "campaign_plan.hpp"
+
+namespace bondlab::app::campaign {
+
+struct RunnerOptions {
+  std::filesystem::path out;
+  bool plots = true;
+  int threads_per_run = 0;              // 0: the OpenMP default (dem.threads in a run's configuration wins)
+  std::int64_t kill_at_step = -1;       // testing aid
+  std::optional<std::size_t> kill_run;  // ... only in this run (all runs when empty)
+};
+
+// The completion marker of a run, DIR/runs/<name>/campaign_run.json, written last.
+inline constexpr const char* kMarkerName = "campaign_run.json";
+
+[[nodiscard]] std::filesystem::path run_directory(const std::filesystem::path& out, const RunSpec& run);
+[[nodiscard]] std::filesystem::path sample_path(const Plan& plan, const std::filesystem::path& out,
+                                                std::size_t seed_index);
+
+// Prepares the samples of the given seed indices that are not there yet (DIR/samples/seed-N.h5).
+// A sample already there must have been made with the same configuration (InputError otherwise).
+void prepare_samples(const Plan& plan, const std::filesystem::path& out,
+                     const std::vector<std::string>& cli_set, const std::vector<std::size_t>& seed_indices);
+
+struct ResolvedRun {
+  dem::Config config;
+  contactlaw::LawFile law;
+  std::string law_origin;
+  std::string sample_name;
+  std::string signature;  // identifies the run's settings (checked against an existing marker)
+};
+
+// The configuration, law and signature of a run on its sample.
+[[nodiscard]] ResolvedRun resolve_run(const Plan& plan, const RunSpec& run, const dem::Sample& sample,
+                                      const std::string& sample_name);
+
+enum class RunState { missing, done, failed };
+struct MarkerInfo {
+  RunState state = RunState::missing;
+  std::string signature, reason;
+  double wall_time_s = 0.0;
+  bool resumed = false;
+};
+[[nodiscard]] MarkerInfo read_marker(const std::filesystem::path& run_dir);
+
+// Thread-safe progress display on stderr.
+class Progress {
+ public:
+  Progress(std::size_t to_run, std::size_t skipped, bool enabled);
+  void started(std::size_t index, const std::string& name);
+  void fraction(std::size_t index, double fraction);
+  void finished(std::size_t index, const std::string& name, bool ok, const std::string& reason,
+                double seconds);
+
+ private:
+  void print_locked(const std::string& event);
+  std::mutex mutex_;
+  std::size_t to_run_, skipped_, done_ = 0, failed_ = 0;
+  std::map<std::size_t, double> running_;
+  bool enabled_, tty_;
+  std::chrono::steady_clock::time_point start_, last_;
+};
+
+struct RunOutcome {
+  bool ok = false;
+  std::string reason;
+  double seconds = 0.0;
+};
+
+// Runs one test in this process (all errors are caught and become a failed outcome, recorded in
+// the run's marker).
+RunOutcome run_one(const Plan& plan, const RunSpec& run, const RunnerOptions& options, Progress& progress);
+
+// Runs `indices` on `jobs` threads of this process, one run per thread at a time.
+void run_local(const std::vector<std::size_t>& indices, int jobs,
+               const std::function<RunOutcome(std::size_t)>& run);
+
+}  // namespace bondlab::app::campaign

@@ -1,0 +1,345 @@
+// End to end: bondlab campaign — every collected output, rerun skips finished runs, resume after
+// a killed run (with --jobs 2), a failed run reported and skipped, bad input, and mpirun -n 2
+// giving the same campaign.csv as one process.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// One directory per test process (CTest runs the cases as separate processes, several at once).
+const fs::path kWork =
+    fs::path(BONDLAB_BINARY_DIR) / "tests" / "dem" / ("campaign_work." + std::to_string(::getpid()));
+
+struct Outcome {
+  int status = 0;   // exit code, or 128 + signal
+  std::string out;  // stdout + stderr
+};
+
+Outcome shell(const std::string& command_line) {
+  const fs::path log = kWork / "log.txt";
+  const std::string command = "OMP_NUM_THREADS=1 " + command_line + " >" + log.string() + " 2>&1";
+  const int raw = std::system(command.c_str());
+  Outcome o;
+  if (WIFEXITED(raw))
+    o.status = WEXITSTATUS(raw);
+  else if (WIFSIGNALED(raw))
+    o.status = 128 + WTERMSIG(raw);
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  o.out = text.str();
+  return o;
+}
+
+Outcome bondlab(const std::string& arguments) {
+  return shell(std::string(BONDLAB_EXECUTABLE) + " " + arguments);
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+using Table = std::vector<std::vector<std::string>>;  // header row first
+
+Table read_csv(const fs::path& p) {
+  Table table;
+  std::istringstream in(read(p));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::string cell;
+    bool quoted = false;
+    for (const char c : line) {
+      if (c == '"')
+        quoted = !quoted;
+      else if (c == ',' && !quoted) {
+        cells.push_back(cell);
+        cell.clear();
+      } else
+        cell += c;
+    }
+    cells.push_back(cell);
+    table.push_back(cells);
+  }
+  return table;
+}
+
+std::size_t column(const Table& t, const std::string& name) {
+  for (std::size_t k = 0; k < t.front().size(); ++k)
+    if (t.front()[k] == name) return k;
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
+// campaign.csv without the wall time (the only column that depends on how the runs were scheduled).
+std::string without_wall_time(const fs::path& p) {
+  const auto t = read_csv(p);
+  const auto wall = column(t, "wall_time_s");
+  std::string out;
+  for (const auto& row : t) {
+    for (std::size_t k = 0; k < row.size(); ++k)
+      if (k != wall) out += row[k] + "|";
+    out += "\n";
+  }
+  return out;
+}
+
+// 200 discs prepared by the campaign itself, 2 x 2 (sigma3 x R_tb), 2 % axial strain.
+std::string campaign_file(const std::string& name, const std::string& extra = "") {
+  const fs::path path = kWork / (name + ".toml");
+  std::ofstream(path)
+      << "format = \"bondlab-campaign/1\"\n"
+         "[sample]\nconfig = \""
+      << BONDLAB_SOURCE_DIR
+      << "/data/dem/paper.toml\"\n"
+         "set = [\"sample.n_discs=200\", \"sample.width=0.08\", \"preparation.layers=2\"]\n"
+         "seeds = [3]\n"
+         "[run]\nset = [\"biaxial.max_axial_strain=0.02\", \"biaxial.checkpoint_every=1000\", "
+         "\"biaxial.snapshot_every=0.01\"]\n"
+         "[analysis]\nresidual_strain_window = 0.005\n"
+      << extra;
+  return path.string();
+}
+
+const std::string kAxes =
+    "[[axis]]\nkey = \"sigma3\"\nvalues = [\"50kPa\", \"100kPa\"]\n[[axis]]\nkey = \"rtb\"\nvalues = "
+    "[\"0kN\", "
+    "\"1kN\"]\n";
+
+class CampaignCli : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fs::remove_all(kWork);
+    fs::create_directories(kWork);
+  }
+  static void TearDownTestSuite() {
+    std::error_code ignored;
+    fs::remove_all(kWork, ignored);
+  }
+};
+
+TEST_F(CampaignCli, CollectsEveryOutputResumesAfterAKillAndMatchesUnderMpi) {
+  const std::string config = campaign_file("paper_small", kAxes);
+  const fs::path ref = kWork / "reference";
+  auto o = bondlab("campaign --config " + config + " --out " + ref.string() + " --no-progress");
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_NE(o.out.find("4 runs (biaxial.sigma3 2 x rtb 2); 0 finished before, 4 to run"), std::string::npos)
+      << o.out;
+  EXPECT_NE(o.out.find("T1"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("T6"), std::string::npos) << o.out;
+
+  // campaign.csv: one row per run, axis values in SI with units in the names, the scalars.
+  const auto table = read_csv(ref / "campaign.csv");
+  ASSERT_EQ(table.size(), 5u);
+  for (const char* name :
+       {"sigma3_Pa", "rtb_N", "seed", "peak_q_Pa", "axial_strain_at_peak", "residual_q_Pa",
+        "min_volumetric_strain", "final_volumetric_strain", "bonds_broken_fraction", "wall_time_s", "status"})
+    (void)column(table, name);
+  const std::vector<std::pair<std::string, std::string>> expected{
+      {"50000", "0"}, {"50000", "1000"}, {"100000", "0"}, {"100000", "1000"}};
+  for (std::size_t r = 1; r < table.size(); ++r) {
+    const auto& row = table[r];
+    EXPECT_EQ(row[column(table, "sigma3_Pa")], expected[r - 1].first);
+    EXPECT_EQ(row[column(table, "rtb_N")], expected[r - 1].second);
+    EXPECT_EQ(row[column(table, "seed")], "3");
+    EXPECT_EQ(row[column(table, "status")], "done");
+    const double peak = std::stod(row[column(table, "peak_q_Pa")]);
+    const double residual = std::stod(row[column(table, "residual_q_Pa")]);
+    const double broken = std::stod(row[column(table, "bonds_broken_fraction")]);
+    EXPECT_GT(peak, 0.0);
+    EXPECT_LE(residual, peak * (1 + 1e-12));
+    EXPECT_GE(broken, 0.0);
+    EXPECT_LE(broken, 1.0);
+    if (expected[r - 1].second == "0") EXPECT_EQ(broken, 0.0);
+    // The peak is the largest q of the run's own series.csv, which is an ordinary biaxial output.
+    const fs::path dir = ref / "runs" / row[column(table, "name")];
+    for (const char* file : {"results.h5", "results.xdmf", "series.csv", "summary.json", "campaign_run.json"})
+      EXPECT_TRUE(fs::exists(dir / file)) << dir / file;
+    EXPECT_FALSE(fs::exists(dir / "checkpoint.h5"));
+    const auto series = read_csv(dir / "series.csv");
+    double series_peak = 0.0;
+    for (std::size_t k = 1; k < series.size(); ++k)
+      series_peak = std::max(series_peak, std::stod(series[k][column(series, "q_Pa")]));
+    EXPECT_NEAR(peak, series_peak, 1e-8 * series_peak);
+    const auto summary = nlohmann::json::parse(read(dir / "summary.json"));
+    EXPECT_NEAR(summary.at("peak_q_Pa").get<double>(), peak, 1e-9 * peak);
+  }
+  // Bonds make the sample stronger at both confining stresses.
+  EXPECT_GT(std::stod(table[2][column(table, "peak_q_Pa")]), std::stod(table[1][column(table, "peak_q_Pa")]));
+  EXPECT_GT(std::stod(table[4][column(table, "peak_q_Pa")]), std::stod(table[3][column(table, "peak_q_Pa")]));
+
+  // envelopes.csv: per R_tb, peak and residual; two sigma3 values: a line, no interval.
+  const auto envelopes = read_csv(ref / "envelopes.csv");
+  ASSERT_EQ(envelopes.size(), 5u);
+  for (std::size_t r = 1; r < envelopes.size(); ++r) {
+    const auto& row = envelopes[r];
+    EXPECT_EQ(row[column(envelopes, "points")], "2");
+    const double phi = std::stod(row[column(envelopes, "phi_deg")]);
+    EXPECT_GT(phi, 0.0);
+    EXPECT_LT(phi, 90.0);
+    EXPECT_FALSE(row[column(envelopes, "c_Pa")].empty());
+    EXPECT_TRUE(row[column(envelopes, "c_low_Pa")].empty());
+    EXPECT_NE(row[column(envelopes, "note")].find("no interval"), std::string::npos);
+  }
+  EXPECT_EQ(envelopes[1][column(envelopes, "strength")], "peak");
+  EXPECT_EQ(envelopes[2][column(envelopes, "strength")], "residual");
+
+  // trends.json: the six findings, each with its numbers, tolerance and a verdict.
+  const auto trends = nlohmann::json::parse(read(ref / "trends.json"));
+  ASSERT_EQ(trends.at("trends").size(), 6u);
+  for (std::size_t k = 0; k < 6; ++k) {
+    const auto& t = trends["trends"][k];
+    EXPECT_EQ(t.at("id"), "T" + std::to_string(k + 1));
+    EXPECT_FALSE(t.at("tolerance").get<std::string>().empty());
+    EXPECT_TRUE(t.at("pass").is_boolean()) << t.dump();
+    EXPECT_FALSE(t.at("numbers").empty()) << t.dump();
+  }
+  // T3 rests on the peak strengths of campaign.csv.
+  const auto& t3 = trends["trends"][2]["numbers"];
+  EXPECT_NEAR(t3[0]["peak_q_Pa"].get<double>(), std::stod(table[1][column(table, "peak_q_Pa")]), 1e-3);
+
+  // campaign.h5 holds every series; figures.
+  const std::string h5 = read(ref / "campaign.h5");
+  EXPECT_EQ(h5.substr(1, 3), "HDF");
+  for (std::size_t r = 1; r < table.size(); ++r) EXPECT_NE(h5.find(table[r][1]), std::string::npos);
+  if (shell("command -v gnuplot").status == 0) {
+    for (const char* figure :
+         {"q_axial_strain.png", "volumetric_axial_strain.png", "envelopes.png", "strength_parameters.png"})
+      EXPECT_GT(fs::file_size(ref / "figures" / figure), 1000u) << figure;
+  }
+
+  // Rerunning into the same directory skips every finished run and writes the same table.
+  const std::string reference_csv = read(ref / "campaign.csv");
+  o = bondlab("campaign --config " + config + " --out " + ref.string() + " --no-progress --no-plots");
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_NE(o.out.find("4 finished before, 0 to run"), std::string::npos) << o.out;
+  EXPECT_EQ(read(ref / "campaign.csv"), reference_csv);
+
+  // Killed during run 1 (between two checkpoints, while shearing): run 0 is finished, run 1 has a
+  // checkpoint; the rerun (two jobs) resumes it and gives the same campaign.
+  const auto series1 = read_csv(ref / "runs" / table[2][1] / "series.csv");
+  const long long first = std::stoll(series1[1][0]), last = std::stoll(series1.back()[0]);
+  long long kill = (first + last) / 2;
+  if (kill % 1000 == 0) ++kill;
+  ASSERT_GT(kill - first, 1000) << "the kill must come after a checkpoint";
+  const fs::path killed = kWork / "killed";
+  o = bondlab("campaign --config " + config + " --out " + killed.string() +
+              " --no-progress --no-plots --kill-run 1 --kill-at-step " + std::to_string(kill));
+  EXPECT_EQ(o.status, 128 + SIGKILL) << o.out;
+  EXPECT_TRUE(fs::exists(killed / "runs" / table[1][1] / "campaign_run.json"));
+  EXPECT_TRUE(fs::exists(killed / "runs" / table[2][1] / "checkpoint.h5"));
+  EXPECT_FALSE(fs::exists(killed / "runs" / table[2][1] / "campaign_run.json"));
+  EXPECT_FALSE(fs::exists(killed / "campaign.csv"));
+  o = bondlab("campaign --config " + config + " --out " + killed.string() +
+              " --no-progress --no-plots --resume --jobs 2");
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_NE(o.out.find("1 finished before, 3 to run with 2 jobs, 1 thread(s) per run"), std::string::npos)
+      << o.out;
+  EXPECT_EQ(without_wall_time(killed / "campaign.csv"), without_wall_time(ref / "campaign.csv"));
+  EXPECT_EQ(read(killed / "runs" / table[2][1] / "series.csv"),
+            read(ref / "runs" / table[2][1] / "series.csv"));
+  EXPECT_TRUE(nlohmann::json::parse(read(killed / "runs" / table[2][1] / "campaign_run.json")).at("resumed"));
+
+  // A campaign whose settings changed is refused instead of mixing old and new runs.
+  o = bondlab("campaign --config " + config + " --out " + killed.string() +
+              " --no-progress --no-plots --set biaxial.servo_alpha=0.4");
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_NE(o.out.find("other settings"), std::string::npos) << o.out;
+
+#ifdef BONDLAB_MPIEXEC
+  const fs::path mpi = kWork / "mpi";
+  o = shell(std::string("OMPI_MCA_rmaps_base_oversubscribe=1 ") + BONDLAB_MPIEXEC +
+            " --allow-run-as-root --oversubscribe -n 2 " + BONDLAB_EXECUTABLE + " campaign --config " +
+            config + " --out " + mpi.string() + " --no-progress --no-plots");
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_NE(o.out.find("on 2 MPI ranks"), std::string::npos) << o.out;
+  EXPECT_EQ(without_wall_time(mpi / "campaign.csv"), without_wall_time(ref / "campaign.csv"));
+  EXPECT_EQ(read(mpi / "envelopes.csv"), read(ref / "envelopes.csv"));
+#else
+  GTEST_SKIP() << "bondlab was built without MPI (install libopenmpi-dev openmpi-bin): the mpirun -n 2 "
+                  "comparison was not run";
+#endif
+}
+
+TEST_F(CampaignCli, AFailedRunIsReportedAndTheOthersAreCollected) {
+  // The 50 kPa run may not take the steps it needs to consolidate: it fails, the 100 kPa run goes on.
+  const std::string config =
+      campaign_file("failing",
+                    "[[axis]]\nkey = \"sigma3\"\nvalues = [\"50kPa\", \"100kPa\"]\n"
+                    "[[override]]\nwhen = { sigma3 = \"50kPa\" }\nset = [\"equilibrium.max_steps=100\"]\n");
+  std::ofstream(config, std::ios::app) << "";
+  {  // R_tb for every run from [run]
+    std::string text = read(config);
+    text.replace(text.find("[run]\n"), 6, "[run]\nrtb = \"1kN\"\n");
+    std::ofstream(config) << text;
+  }
+  const fs::path out = kWork / "failing";
+  auto o = bondlab("campaign --config " + config + " --out " + out.string() + " --no-plots --no-progress");
+  EXPECT_EQ(o.status, 1) << o.out;
+  EXPECT_NE(o.out.find("FAILED"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("consolidation did not reach equilibrium"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("1 of 2 runs failed"), std::string::npos) << o.out;
+  const auto table = read_csv(out / "campaign.csv");
+  ASSERT_EQ(table.size(), 3u);
+  EXPECT_EQ(table[1][column(table, "status")], "failed");
+  EXPECT_NE(table[1][column(table, "reason")].find("equilibrium"), std::string::npos);
+  EXPECT_TRUE(table[1][column(table, "peak_q_Pa")].empty());
+  EXPECT_EQ(table[2][column(table, "status")], "done");
+  EXPECT_GT(std::stod(table[2][column(table, "peak_q_Pa")]), 0.0);
+  const auto envelopes = read_csv(out / "envelopes.csv");
+  ASSERT_EQ(envelopes.size(), 3u);
+  EXPECT_NE(envelopes[1][column(envelopes, "note")].find("fewer than two"), std::string::npos);
+  const auto trends = nlohmann::json::parse(read(out / "trends.json"));
+  EXPECT_TRUE(trends["trends"][0]["pass"].is_null());
+  // --only runs one run and collects nothing; a failed run is retried.
+  o = bondlab("campaign --config " + config + " --out " + out.string() +
+              " --no-plots --no-progress --only 0");
+  EXPECT_EQ(o.status, 1) << o.out;
+  EXPECT_NE(o.out.find("run 0 (sigma3-50kPa): failed"), std::string::npos) << o.out;
+}
+
+TEST_F(CampaignCli, BadInputIsNamedWithExitCodeTwo) {
+  const fs::path out = kWork / "never";
+  auto o = bondlab("campaign --config " + campaign_file("unknown_key", "colour = \"red\"\n" + kAxes) +
+                   " --out " + out.string());
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_NE(o.out.find("unknown_key.toml:10"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("colour"), std::string::npos) << o.out;
+  o = bondlab("campaign --config " +
+              campaign_file("bad_axis2", "[[axis]]\nkey = \"dem.colour\"\nvalues = [1]\n") + " --out " +
+              out.string());
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_NE(o.out.find("dem.colour"), std::string::npos) << o.out;
+  o = bondlab("campaign --config " +
+              campaign_file("bad_unit",
+                            "[[axis]]\nkey = \"sigma3\"\nvalues = [\"5kN\"]\n"
+                            "[[axis]]\nkey = \"rtb\"\nvalues = [0]\n") +
+              " --out " + out.string());
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_NE(o.out.find("bad_unit.toml:12"), std::string::npos) << o.out;
+  o = bondlab("campaign --config " +
+              campaign_file("no_rtb", "[[axis]]\nkey = \"sigma3\"\nvalues = [\"5kPa\"]\n") + " --out " +
+              out.string());
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_NE(o.out.find("no R_tb"), std::string::npos) << o.out;
+  o = bondlab("campaign --config " + campaign_file("only", kAxes) + " --out " + out.string() + " --only 4");
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_NE(o.out.find("runs 0..3"), std::string::npos) << o.out;
+  EXPECT_FALSE(fs::exists(out / "campaign.csv"));
+}
+
+}  // namespace
