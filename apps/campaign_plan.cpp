@@ -238,7 +238,8 @@ Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>
       }
     } else {
       std::vector<std::string> all = plan.sample_set;
-      all.insert(all.end(), cli_set.begin(), cli_set.end());
+      for (const auto& assignment : cli_set)
+        if (assignment.rfind("biaxial.", 0) != 0) all.push_back(assignment);
       plan.seeds.push_back(dem::load_config(plan.sample_config, all).seed);
     }
   }

@@ -95,7 +95,8 @@ struct Plan {
   [[nodiscard]] std::optional<std::size_t> axis_index(const std::string& key) const;
 };
 
-// Reads the campaign file; `cli_set` (--set) applies to every run and to sample preparation;
+// Reads the campaign file; `cli_set` (--set) applies to every run and, but for [biaxial] keys, to the
+// preparation of the samples;
 // `law_samples` (--law-samples, may be empty) adds one run per law sample. InputError for
 // anything malformed, naming the file, line and key.
 [[nodiscard]] Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>& cli_set,

@@ -36,8 +36,11 @@ namespace {
 
 dem::Config preparation_config(const Plan& plan, const std::vector<std::string>& cli_set,
                                std::uint64_t seed) {
+  // --set reaches the preparation too, except the [biaxial] keys, which only the tests read (a
+  // changed test setting must not make the campaign's sample look like another one).
   std::vector<std::string> all = plan.sample_set;
-  all.insert(all.end(), cli_set.begin(), cli_set.end());
+  for (const auto& assignment : cli_set)
+    if (assignment.rfind("biaxial.", 0) != 0) all.push_back(assignment);
   all.push_back("sample.seed=" + std::to_string(seed));
   return dem::load_config(plan.sample_config, all);
 }

@@ -19,6 +19,7 @@ packages=(
   libfccp-dev
   libhdf5-dev
   libcli11-dev libtoml11-dev nlohmann-json3-dev
+  libopenmpi-dev openmpi-bin
   gnuplot-nox
 )
 

@@ -164,7 +164,9 @@ TEST_F(CampaignCli, CollectsEveryOutputResumesAfterAKillAndMatchesUnderMpi) {
     EXPECT_LE(residual, peak * (1 + 1e-12));
     EXPECT_GE(broken, 0.0);
     EXPECT_LE(broken, 1.0);
-    if (expected[r - 1].second == "0") EXPECT_EQ(broken, 0.0);
+    if (expected[r - 1].second == "0") {
+      EXPECT_EQ(broken, 0.0);
+    }
     // The peak is the largest q of the run's own series.csv, which is an ordinary biaxial output.
     const fs::path dir = ref / "runs" / row[column(table, "name")];
     for (const char* file : {"results.h5", "results.xdmf", "series.csv", "summary.json", "campaign_run.json"})
