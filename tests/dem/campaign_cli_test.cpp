@@ -314,6 +314,79 @@ TEST_F(CampaignCli, AFailedRunIsReportedAndTheOthersAreCollected) {
   EXPECT_NE(o.out.find("run 0 (sigma3-50kPa): failed"), std::string::npos) << o.out;
 }
 
+double number_at(const Table& t, std::size_t row, const std::string& name) {
+  return std::stod(t[row][column(t, name)]);
+}
+
+TEST_F(CampaignCli, ReplicateSamplesAndLawSamplesGiveMeansAndSpreads) {
+  const std::string sigma3 = "[[axis]]\nkey = \"sigma3\"\nvalues = [\"50kPa\", \"100kPa\"]\n";
+  // Two replicate samples (seeds 3 and 4), R_tb = 1 kN for every run.
+  std::string config = campaign_file("replicates", sigma3);
+  {
+    std::string text = read(config);
+    text.replace(text.find("seeds = [3]"), 11, "seeds = [3, 4]");
+    text.replace(text.find("[run]\n"), 6, "[run]\nrtb = \"1kN\"\n");
+    std::ofstream(config) << text;
+  }
+  const fs::path out = kWork / "replicates";
+  auto o = bondlab("campaign --config " + config + " --out " + out.string() +
+                   " --no-progress --no-plots --jobs 2");
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_TRUE(fs::exists(out / "samples" / "seed-3.h5"));
+  EXPECT_TRUE(fs::exists(out / "samples" / "seed-4.h5"));
+  const auto runs = read_csv(out / "campaign.csv");
+  ASSERT_EQ(runs.size(), 5u);
+  EXPECT_EQ(runs[1][column(runs, "name")], "sigma3-50kPa_seed-3");
+  EXPECT_EQ(runs[3][column(runs, "name")], "sigma3-50kPa_seed-4");
+  EXPECT_NE(runs[1][column(runs, "peak_q_Pa")], runs[3][column(runs, "peak_q_Pa")]);  // other samples
+  const auto replicates = read_csv(out / "campaign_replicates.csv");
+  ASSERT_EQ(replicates.size(), 3u);
+  EXPECT_EQ(replicates[1][column(replicates, "replicates")], "2");
+  const double a = number_at(runs, 1, "peak_q_Pa"), b = number_at(runs, 3, "peak_q_Pa");
+  EXPECT_NEAR(number_at(replicates, 1, "peak_q_Pa_mean"), 0.5 * (a + b), 1e-6 * a);
+  EXPECT_NEAR(number_at(replicates, 1, "peak_q_Pa_sd"), std::fabs(a - b) / std::sqrt(2.0), 1e-6 * a);
+  const auto envelopes = read_csv(out / "envelopes.csv");
+  ASSERT_EQ(envelopes.size(), 5u);  // 2 seeds x (peak, residual)
+  const auto spread = read_csv(out / "envelopes_replicates.csv");
+  ASSERT_EQ(spread.size(), 3u);
+  EXPECT_EQ(spread[1][column(spread, "strength")], "peak");
+  EXPECT_NEAR(number_at(spread, 1, "c_mean_Pa"),
+              0.5 * (number_at(envelopes, 1, "c_Pa") + number_at(envelopes, 3, "c_Pa")),
+              1e-6 * std::fabs(number_at(envelopes, 1, "c_Pa")) + 1e-9);
+
+  // Two law samples (bootstrap laws of a rod calibration): each runs every test.
+  const fs::path laws = kWork / "laws.toml";
+  std::ofstream(laws) << "format = \"bondlab-law-samples/1\"\n";
+  for (const char* R_s0 : {"3500.0", "2600.0"})
+    std::ofstream(laws, std::ios::app)
+        << "[[law]]\nname = \"bootstrap\"\n[law.parameters]\nk_t_N_per_m = 8.0e7\n"
+           "k_c_N_per_m = 2.1e8\nk_s_N_per_m = 6.0e7\nR_tb_N = 2100.0\nR_cb_N = inf\n"
+           "R_s0_N = "
+        << R_s0 << "\nm = 1.0\nn = 0.216\nmu = 0.2\n";
+  config = campaign_file("law_samples", sigma3);
+  {
+    std::string text = read(config);
+    text.replace(text.find("[run]\n"), 6, "[run]\nrtb = \"1kN\"\n");
+    std::ofstream(config) << text;
+  }
+  const fs::path out_laws = kWork / "law_samples";
+  o = bondlab("campaign --config " + config + " --out " + out_laws.string() + " --law-samples " +
+              laws.string() + " --no-progress --no-plots");
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_NE(o.out.find("2 law samples"), std::string::npos) << o.out;
+  const auto law_runs = read_csv(out_laws / "campaign.csv");
+  ASSERT_EQ(law_runs.size(), 5u);
+  EXPECT_EQ(law_runs[3][column(law_runs, "law_sample")], "1");
+  const auto summary = nlohmann::json::parse(read(out_laws / "runs" / law_runs[3][1] / "summary.json"));
+  EXPECT_NE(summary.at("law_origin").get<std::string>().find("law sample 1"), std::string::npos);
+  EXPECT_NE(summary.at("law").get<std::string>().find("R_s0_N = 1238.09"), std::string::npos)  // 2600/2100 kN
+      << summary.at("law");
+  const auto law_spread = read_csv(out_laws / "envelopes_replicates.csv");
+  ASSERT_EQ(law_spread.size(), 3u);
+  EXPECT_EQ(law_spread[1][column(law_spread, "replicates")], "2");
+  EXPECT_GT(number_at(law_spread, 1, "c_sd_Pa"), 0.0);  // a weaker shear envelope, another cohesion
+}
+
 TEST_F(CampaignCli, BadInputIsNamedWithExitCodeTwo) {
   const fs::path out = kWork / "never";
   auto o = bondlab("campaign --config " + campaign_file("unknown_key", "colour = \"red\"\n" + kAxes) +
