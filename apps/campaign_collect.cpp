@@ -477,13 +477,20 @@ std::string datablock(const std::string& name, const std::string& rows) {
   return "$" + name + " << EOD\n" + rows + "EOD\n";
 }
 
+const MeasuredCurve* measured_at(const std::vector<MeasuredCurve>& measured, double sigma3) {
+  for (const auto& m : measured)
+    if (std::fabs(m.sigma3 - sigma3) <= 1e-9 * sigma3) return &m;
+  return nullptr;
+}
+
 void write_figures(const Plan& plan, const std::filesystem::path& out, const std::vector<RunRow>& rows,
-                   const std::vector<FamilyFit>& fits) {
+                   const std::vector<FamilyFit>& fits, const std::vector<MeasuredCurve>& measured) {
   const auto dir = out / "figures";
   std::filesystem::create_directories(dir);
   const auto s3_axis = plan.axis_index("biaxial.sigma3");
   const std::size_t panels = s3_axis ? plan.axes[*s3_axis].values.size() : 1;
   for (const bool volumetric : {false, true}) {
+    std::string blocks;  // data blocks come before the plots that use them
     std::ostringstream script;
     script << "set multiplot layout 1," << panels << "\nset grid\nset key top left font ',9'\n";
     for (std::size_t p = 0; p < panels; ++p) {
@@ -502,12 +509,24 @@ void write_figures(const Plan& plan, const std::filesystem::path& out, const std
                << "'";
         first = false;
       }
+      const MeasuredCurve* lab = s3_axis ? measured_at(measured, plan.axes[*s3_axis].values[p].si) : nullptr;
+      if (lab) {
+        std::ostringstream data;
+        for (std::size_t k = 0; k < lab->q.size(); ++k)
+          data << 100 * lab->axial_strain[k] << ","
+               << (volumetric ? 100 * lab->volumetric_strain[k] : lab->q[k] / 1e3) << "\n";
+        const std::string name = "measured" + std::to_string(p);
+        blocks += datablock(name, data.str());
+        script << (first ? "" : ", ") << "$" << name
+               << " using 1:2 with points pt 6 lc rgb 'black' title 'measured'";
+        first = false;
+      }
       if (first) script << "NaN notitle";
       script << "\n";
     }
     script << "unset multiplot\n";
-    render_png(dir / (volumetric ? "volumetric_axial_strain.png" : "q_axial_strain.png"), script.str(),
-               static_cast<int>(500 * panels + 100), 600);
+    render_png(dir / (volumetric ? "volumetric_axial_strain.png" : "q_axial_strain.png"),
+               blocks + script.str(), static_cast<int>(500 * panels + 100), 600);
   }
   if (!s3_axis) return;
   // Envelopes in s–t space (points and fitted lines), peak and residual.
@@ -575,7 +594,8 @@ void write_figures(const Plan& plan, const std::filesystem::path& out, const std
 
 }  // namespace
 
-CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool plots, std::ostream& report) {
+CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool plots,
+                       const std::vector<MeasuredCurve>& measured, std::ostream& report) {
   std::vector<RunRow> rows;
   CollectSummary summary;
   for (const auto& run : plan.runs) {
@@ -633,7 +653,37 @@ CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool 
       {"runs_failed", summary.failed},
       {"trends", trends}};
   write_file_atomically(out / "trends.json", [&](std::ostream& o) { o << trends_file.dump(2) << "\n"; });
-  if (plots) write_figures(plan, out, rows, fits);
+  if (plots) write_figures(plan, out, rows, fits, measured);
+
+  // Laboratory curves: rmse per run at a measured sigma3 and per segment of the measured curve.
+  std::ostringstream comparison;
+  if (!measured.empty()) {
+    const auto s3_axis = plan.axis_index("biaxial.sigma3");
+    std::ostringstream csv;
+    csv << "name,sigma3_Pa,segment,points,rmse_q_Pa,rmse_volumetric_strain\n";
+    comparison << "measured curves (rmse of simulation - measurement; q in kPa, eps_v in %):\n";
+    for (const auto& row : rows) {
+      if (!row.ok) continue;
+      const double sigma3 = s3_axis ? plan.axes[*s3_axis].values[row.spec->values[*s3_axis]].si
+                                    : (row.series.empty() ? 0.0 : row.series.front().sigma3);
+      const MeasuredCurve* lab = measured_at(measured, sigma3);
+      if (!lab) continue;
+      comparison << "  " << row.spec->name << ":";
+      for (const auto& e : compare_with_measured(*lab, row.series, plan.residual_window)) {
+        csv << row.spec->name << "," << number(lab->sigma3) << "," << e.segment << "," << e.points << ","
+            << number(e.rmse_q) << "," << number(e.rmse_volumetric_strain) << "\n";
+        char cell[128];
+        if (e.points == 0)
+          std::snprintf(cell, sizeof cell, " %s -", e.segment.c_str());
+        else
+          std::snprintf(cell, sizeof cell, " %s %.2f / %.3f (%zu)", e.segment.c_str(), e.rmse_q / 1e3,
+                        100 * e.rmse_volumetric_strain, e.points);
+        comparison << cell;
+      }
+      comparison << "\n";
+    }
+    write_file_atomically(out / "measured_comparison.csv", [&](std::ostream& o) { o << csv.str(); });
+  }
 
   // ---- the printed summary
   char line[512];
@@ -673,6 +723,7 @@ CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool 
       report << line;
     }
   }
+  report << comparison.str();
   report << "paper trends (trends.json):\n";
   for (const auto& t : trends) {
     const std::string verdict = t["pass"].is_null() ? "n/a " : (t["pass"].get<bool>() ? "PASS" : "FAIL");

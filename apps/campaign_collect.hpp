@@ -3,11 +3,13 @@
 // campaign.csv (one row per run), envelopes.csv (Mohr-Coulomb c and φ per family of runs at
 // several σ3, peak and residual), campaign_replicates.csv and envelopes_replicates.csv (mean and
 // standard deviation over seeds and law samples, when there are several), campaign.h5 (every
-// series), trends.json (the paper's six findings as checks) and figures/.
+// series), trends.json (the paper's six findings as checks), figures/ and, with laboratory curves,
+// measured_comparison.csv.
 
 #include <filesystem>
 #include <iosfwd>
 
+#include "campaign_measured.hpp"
 #include "campaign_plan.hpp"
 
 namespace bondlab::app::campaign {
@@ -17,7 +19,9 @@ struct CollectSummary {
 };
 
 // Reads every run's directory under `out`, writes the collected files and prints the run table,
-// the envelopes and the trends table to `report`.
-CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool plots, std::ostream& report);
+// the envelopes and the trends table to `report`. With `measured` curves: measured_comparison.csv
+// (rmse per run and segment) and the curves overlaid on the figures.
+CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool plots,
+                       const std::vector<MeasuredCurve>& measured, std::ostream& report);
 
 }  // namespace bondlab::app::campaign

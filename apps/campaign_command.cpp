@@ -26,6 +26,7 @@ struct CampaignOptions {
   bool resume = false;
   std::optional<std::size_t> only;
   std::string law_samples;
+  std::string measured;
   bool plots = true;
   bool progress = true;
   std::int64_t kill_at_step = -1;
@@ -39,6 +40,7 @@ int run_campaign(const CampaignOptions& o) {
   const int ranks = mpi ? mpi->size() : 1;
   const auto plan = cp::load_plan(o.config, o.overrides, o.law_samples);
   const std::filesystem::path out(o.out);
+  const auto measured = o.measured.empty() ? std::vector<cp::MeasuredCurve>{} : cp::read_measured(o.measured);
   if (o.only && *o.only >= plan.runs.size())
     throw InputError("--only " + std::to_string(*o.only) + ": the campaign has runs 0.." +
                      std::to_string(plan.runs.size() - 1));
@@ -154,12 +156,13 @@ int run_campaign(const CampaignOptions& o) {
               << " in " << cp::run_directory(out, plan.runs[*o.only]).string() << "\n";
     return failed_here > 0 ? kExitFailure : kExitOk;
   }
-  const auto summary = cp::collect(plan, out, o.plots, std::cout);
+  const auto summary = cp::collect(plan, out, o.plots, measured, std::cout);
   std::cout << "wrote " << out.string() << "/{campaign.csv, envelopes.csv, campaign.h5, trends.json"
             << (plan.seeds.size() > 1 || plan.law_samples.size() > 1
                     ? ", campaign_replicates.csv, envelopes_replicates.csv"
                     : "")
-            << (o.plots ? ", figures/" : "") << "} and runs/<name>/\n";
+            << (measured.empty() ? "" : ", measured_comparison.csv") << (o.plots ? ", figures/" : "")
+            << "} and runs/<name>/\n";
   if (summary.failed > 0) {
     std::cerr << "bondlab campaign: " << summary.failed << " of " << plan.runs.size()
               << " runs failed (see above and runs/<name>/campaign_run.json); the collected files hold the "
@@ -189,6 +192,10 @@ Command make_campaign_command(CLI::App& parent) {
                   "run only the run with this index (0-based; for job arrays), collect nothing");
   app->add_option("--law-samples", o->law_samples,
                   "law samples (bondlab-law-samples/1): each runs every test")
+      ->check(CLI::ExistingFile);
+  app->add_option(
+         "--measured", o->measured,
+         "laboratory curves (sigma3_Pa, axial_strain, q_Pa, volumetric_strain): overlaid, rmse per segment")
       ->check(CLI::ExistingFile);
   app->add_flag("!--no-plots", o->plots, "do not draw PNG figures");
   app->add_flag("!--no-progress", o->progress, "no progress display");

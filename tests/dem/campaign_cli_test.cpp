@@ -231,6 +231,41 @@ TEST_F(CampaignCli, CollectsEveryOutputResumesAfterAKillAndMatchesUnderMpi) {
   EXPECT_NE(o.out.find("4 finished before, 0 to run"), std::string::npos) << o.out;
   EXPECT_EQ(read(ref / "campaign.csv"), reference_csv);
 
+  // Laboratory curves: here the 50 kPa unbonded run's own series (q in kPa), so that its rmse is
+  // rounding only while the bonded run's is not; a malformed file is bad input.
+  {
+    const auto own = read_csv(ref / "runs" / table[1][1] / "series.csv");
+    const fs::path lab = kWork / "lab.csv";
+    std::ofstream csv(lab);
+    csv << "sigma3_kPa,axial_strain,q_kPa,volumetric_strain\n";
+    for (std::size_t k = 1; k < own.size(); ++k)
+      csv << "50," << own[k][column(own, "axial_strain")] << ","
+          << std::stod(own[k][column(own, "q_Pa")]) / 1e3 << "," << own[k][column(own, "volumetric_strain")]
+          << "\n";
+    csv.close();
+    o = bondlab("campaign --config " + config + " --out " + ref.string() + " --no-progress --measured " +
+                lab.string());
+    ASSERT_EQ(o.status, 0) << o.out;
+    const auto comparison = read_csv(ref / "measured_comparison.csv");
+    ASSERT_EQ(comparison.size(), 1u + 2 * 5);  // two runs at 50 kPa x (4 segments + all)
+    for (std::size_t r = 1; r < comparison.size(); ++r) {
+      const auto& row = comparison[r];
+      if (row[column(comparison, "segment")] != "all") continue;
+      EXPECT_EQ(row[column(comparison, "points")], std::to_string(own.size() - 1));
+      const double rmse = std::stod(row[column(comparison, "rmse_q_Pa")]);
+      if (row[0] == table[1][1])
+        EXPECT_LT(rmse, 1.0) << "its own curve";
+      else
+        EXPECT_GT(rmse, 1000.0);
+    }
+    std::ofstream(kWork / "bad_lab.csv")
+        << "sigma3_Pa,axial_strain,q_Pa,volumetric_strain\n50000,0.01,abc,0\n";
+    o = bondlab("campaign --config " + config + " --out " + ref.string() + " --no-progress --measured " +
+                (kWork / "bad_lab.csv").string());
+    EXPECT_EQ(o.status, 2) << o.out;
+    EXPECT_NE(o.out.find("bad_lab.csv:2:12"), std::string::npos) << o.out;
+  }
+
   // Killed during run 1 (between two checkpoints, while shearing): run 0 is finished, run 1 has a
   // checkpoint; the rerun (two jobs) resumes it and gives the same campaign.
   const auto series1 = read_csv(ref / "runs" / table[2][1] / "series.csv");

@@ -1,0 +1,37 @@
+#pragma once
+// Laboratory curves for `bondlab campaign --measured FILE.csv`: columns sigma3_Pa (or _kPa, _MPa),
+// axial_strain, q_Pa (or _kPa, _MPa), volumetric_strain (dilation > 0, as bondlab's series); one
+// curve per sigma3 value, rows in loading order. Each run at a measured sigma3 is compared with
+// the curve at the measured axial strains (the simulation interpolated linearly), by segment of
+// the measured curve, with ε_p its peak's axial strain and ε_end its last:
+//   pre_peak  ε_a <= 0.8 ε_p;  peak  0.8 ε_p < ε_a <= 1.2 ε_p;
+//   softening 1.2 ε_p < ε_a < ε_end − w;  residual  ε_a >= ε_end − w  (w: the residual window),
+// the first matching segment counting; measured points beyond the simulated strain are left out.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "bondlab/dem/biaxial.hpp"
+
+namespace bondlab::app::campaign {
+
+struct MeasuredCurve {
+  double sigma3 = 0.0;  // [Pa]
+  std::vector<double> axial_strain, q, volumetric_strain;
+};
+
+// InputError (file:line:column) for a missing column, a non-numeric cell or an empty file.
+[[nodiscard]] std::vector<MeasuredCurve> read_measured(const std::filesystem::path& csv);
+
+struct SegmentError {
+  std::string segment;  // pre_peak, peak, softening, residual, all
+  std::size_t points = 0;
+  double rmse_q = 0.0, rmse_volumetric_strain = 0.0;  // [Pa], [-]
+};
+
+[[nodiscard]] std::vector<SegmentError> compare_with_measured(const MeasuredCurve& measured,
+                                                              const std::vector<dem::SeriesRow>& series,
+                                                              double residual_window);
+
+}  // namespace bondlab::app::campaign
