@@ -477,6 +477,19 @@ std::string datablock(const std::string& name, const std::string& rows) {
   return "$" + name + " << EOD\n" + rows + "EOD\n";
 }
 
+// q (or ε_v) of a series at an axial strain, by linear interpolation between records.
+double interpolate_series(const std::vector<dem::SeriesRow>& series, double strain, bool volumetric) {
+  const auto value = [&](const dem::SeriesRow& r) { return volumetric ? r.volumetric_strain : r.q; };
+  const auto after = std::lower_bound(series.begin(), series.end(), strain,
+                                      [](const dem::SeriesRow& r, double e) { return r.axial_strain < e; });
+  if (after == series.begin()) return value(*after);
+  if (after == series.end()) return value(series.back());
+  const auto& before = *(after - 1);
+  const double span = after->axial_strain - before.axial_strain;
+  const double w = span > 0.0 ? (strain - before.axial_strain) / span : 1.0;
+  return (1.0 - w) * value(before) + w * value(*after);
+}
+
 const MeasuredCurve* measured_at(const std::vector<MeasuredCurve>& measured, double sigma3) {
   for (const auto& m : measured)
     if (std::fabs(m.sigma3 - sigma3) <= 1e-9 * sigma3) return &m;
@@ -488,6 +501,7 @@ void write_figures(const Plan& plan, const std::filesystem::path& out, const std
   const auto dir = out / "figures";
   std::filesystem::create_directories(dir);
   const auto s3_axis = plan.axis_index("biaxial.sigma3");
+  const bool replicated = plan.seeds.size() > 1 || plan.law_samples.size() > 1;
   const std::size_t panels = s3_axis ? plan.axes[*s3_axis].values.size() : 1;
   for (const bool volumetric : {false, true}) {
     std::string blocks;  // data blocks come before the plots that use them
@@ -501,13 +515,46 @@ void write_figures(const Plan& plan, const std::filesystem::path& out, const std
                             : "q = ({/Symbol s}_1 - {/Symbol s}_3)/2 [kPa]")
              << "'\nplot ";
       bool first = true;
-      for (const auto& row : rows) {
-        if (!row.ok || (s3_axis && row.spec->values[*s3_axis] != p)) continue;
-        script << (first ? "" : ", ") << gnuplot_quote(run_directory(out, *row.spec) / "series.csv")
-               << " every ::1 using ($3*100):" << (volumetric ? "($4*100)" : "($8/1000)")
-               << " with lines lw 2 title '" << family_label(plan, family_of(plan, *row.spec, true), true)
-               << "'";
-        first = false;
+      if (!replicated) {
+        for (const auto& row : rows) {
+          if (!row.ok || (s3_axis && row.spec->values[*s3_axis] != p)) continue;
+          script << (first ? "" : ", ") << gnuplot_quote(run_directory(out, *row.spec) / "series.csv")
+                 << " every ::1 using ($3*100):" << (volumetric ? "($4*100)" : "($8/1000)")
+                 << " with lines lw 2 title '" << family_label(plan, family_of(plan, *row.spec, true), true)
+                 << "'";
+          first = false;
+        }
+      } else {
+        // Replicates (seeds, law samples): mean curve and a band of ± one standard deviation, on the
+        // axial strains of the family's first replicate (the others interpolated linearly).
+        std::map<Family, std::vector<const RunRow*>> families;
+        for (const auto& row : rows)
+          if (row.ok && (!s3_axis || row.spec->values[*s3_axis] == p))
+            families[family_of(plan, *row.spec, false)].push_back(&row);
+        std::size_t colour = 1;
+        for (const auto& [family, members] : families) {
+          std::ostringstream data;
+          for (const auto& grid : members.front()->series) {
+            std::vector<double> v;
+            for (const auto* m : members) {
+              if (grid.axial_strain > m->series.back().axial_strain) continue;
+              v.push_back(interpolate_series(m->series, grid.axial_strain, volumetric));
+            }
+            const double sd = v.size() > 1 ? standard_deviation(v) : 0.0;
+            data << 100 * grid.axial_strain << "," << (volumetric ? 100 : 1e-3) * mean(v) << ","
+                 << (volumetric ? 100 : 1e-3) * (mean(v) - sd) << ","
+                 << (volumetric ? 100 : 1e-3) * (mean(v) + sd) << "\n";
+          }
+          const std::string name = "band" + std::to_string(p) + "_" + std::to_string(colour);
+          blocks += datablock(name, data.str());
+          const std::string label = family_label(plan, family, false);
+          script << (first ? "" : ", ") << "$" << name
+                 << " using 1:3:4 with filledcurves fs transparent solid 0.25 lc " << colour << " notitle, $"
+                 << name << " using 1:2 with lines lw 2 lc " << colour << " title '" << label << " (mean of "
+                 << members.size() << ", band: sd)'";
+          first = false;
+          ++colour;
+        }
       }
       const MeasuredCurve* lab = s3_axis ? measured_at(measured, plan.axes[*s3_axis].values[p].si) : nullptr;
       if (lab) {

@@ -2,9 +2,13 @@
 // paper's sigma3 x R_tb) with their collected results: campaign.csv, envelopes.csv, campaign.h5,
 // trends.json and figures (docs/campaign.md). Local (--jobs N), under `mpirun -n K` (a dynamic
 // queue of runs over the ranks) or one run per job of a job array (--only INDEX).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <mutex>
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
@@ -33,8 +37,13 @@ struct CampaignOptions {
   std::optional<std::size_t> kill_run;
 };
 
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 int run_campaign(const CampaignOptions& o) {
   namespace cp = campaign;
+  const auto started = std::chrono::steady_clock::now();
   const auto mpi = cp::MpiContext::start_if_launched();
   const int rank = mpi ? mpi->rank() : 0;
   const int ranks = mpi ? mpi->size() : 1;
@@ -60,6 +69,7 @@ int run_campaign(const CampaignOptions& o) {
       if (static_cast<int>(k % static_cast<std::size_t>(ranks)) == rank) seeds.push_back(k);
   }
   std::string error;
+  const auto preparation_started = std::chrono::steady_clock::now();
   try {
     cp::prepare_samples(plan, out, o.overrides, seeds);
   } catch (const std::exception& e) {
@@ -70,6 +80,8 @@ int run_campaign(const CampaignOptions& o) {
     if (!error.empty()) throw InputError(error);
     return kExitBadInput;
   }
+
+  const double preparation_seconds = seconds_since(preparation_started);
 
   // Which runs are left: finished ones (marker written last, same settings) are skipped.
   std::vector<std::size_t> todo;
@@ -134,12 +146,17 @@ int run_campaign(const CampaignOptions& o) {
   cp::Progress progress(todo.size(), finished_before, o.progress && rank == 0);
   cp::Progress silent(0, 0, false);
   cp::Progress& mine = rank == 0 ? progress : silent;
+  std::mutex tally;
   std::size_t failed_here = 0;
+  double run_seconds = 0.0;  // the runs' own wall times, summed
   const auto run_here = [&](std::size_t index) {
     auto outcome = cp::run_one(plan, plan.runs.at(index), runner, mine);
+    const std::lock_guard lock(tally);
     if (!outcome.ok) ++failed_here;
+    run_seconds += outcome.seconds;
     return outcome;
   };
+  const auto runs_started = std::chrono::steady_clock::now();
   if (mpi) {
     std::vector<std::string> names;
     for (const auto& run : plan.runs) names.push_back(run.name);
@@ -147,6 +164,7 @@ int run_campaign(const CampaignOptions& o) {
   } else {
     cp::run_local(todo, o.jobs, run_here);
   }
+  const double run_phase_seconds = seconds_since(runs_started);
   if (rank != 0) return kExitOk;
   if (o.only) {
     std::cout << "run " << *o.only << " (" << plan.runs[*o.only].name << "): "
@@ -156,7 +174,16 @@ int run_campaign(const CampaignOptions& o) {
               << " in " << cp::run_directory(out, plan.runs[*o.only]).string() << "\n";
     return failed_here > 0 ? kExitFailure : kExitOk;
   }
+  const auto collect_started = std::chrono::steady_clock::now();
   const auto summary = cp::collect(plan, out, o.plots, measured, std::cout);
+  const double collect_seconds = seconds_since(collect_started);
+  const double total = seconds_since(started);
+  std::printf(
+      "wall time %.2f s: sample preparation %.2f s, runs %.2f s (%zu runs, their own times summed %.2f s), "
+      "collected files and figures %.2f s; outside preparation and runs %.2f s (%.1f %%)\n",
+      total, preparation_seconds, run_phase_seconds, todo.size(), run_seconds, collect_seconds,
+      total - preparation_seconds - run_phase_seconds,
+      100.0 * (total - preparation_seconds - run_phase_seconds) / std::max(total, 1e-9));
   std::cout << "wrote " << out.string() << "/{campaign.csv, envelopes.csv, campaign.h5, trends.json"
             << (plan.seeds.size() > 1 || plan.law_samples.size() > 1
                     ? ", campaign_replicates.csv, envelopes_replicates.csv"
