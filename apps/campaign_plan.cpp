@@ -9,6 +9,7 @@
 
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/dem/config.hpp"
+#include "bondlab/dem/sample_file.hpp"
 
 namespace bondlab::app::campaign {
 namespace {
@@ -215,6 +216,7 @@ Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>
     if (!std::filesystem::exists(plan.sample_file))
       throw InputError(src.at(sample.at("file")),
                        "sample file " + plan.sample_file.string() + " does not exist");
+    plan.seeds.push_back(dem::read_sample(plan.sample_file).config.seed);  // recorded in campaign.csv
   } else {
     if (sample.contains("config")) {
       plan.sample_config = relative_to(base, as_string(sample.at("config"), "sample.config", src));

@@ -347,6 +347,22 @@ TEST_F(CampaignCli, AFailedRunIsReportedAndTheOthersAreCollected) {
               " --no-plots --no-progress --only 0");
   EXPECT_EQ(o.status, 1) << o.out;
   EXPECT_NE(o.out.find("run 0 (sigma3-50kPa): failed"), std::string::npos) << o.out;
+
+  // A campaign on a prepared sample file (here the one this campaign prepared); the seed recorded is
+  // the sample's.
+  const fs::path on_file = kWork / "on_file.toml";
+  std::ofstream(on_file)
+      << "format = \"bondlab-campaign/1\"\n[sample]\nfile = \"failing/samples/seed-3.h5\"\n"
+         "[run]\nrtb = \"1kN\"\nset = [\"biaxial.max_axial_strain=0.005\"]\n"
+         "[[axis]]\nkey = \"sigma3\"\nvalues = [\"100kPa\"]\n";
+  o = bondlab("campaign --config " + on_file.string() + " --out " + (kWork / "on_file").string() +
+              " --no-plots --no-progress");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const auto one = read_csv(kWork / "on_file" / "campaign.csv");
+  ASSERT_EQ(one.size(), 2u);
+  EXPECT_EQ(one[1][column(one, "seed")], "3");
+  EXPECT_EQ(one[1][column(one, "status")], "done");
+  EXPECT_FALSE(fs::exists(kWork / "on_file" / "samples"));
 }
 
 double number_at(const Table& t, std::size_t row, const std::string& name) {
