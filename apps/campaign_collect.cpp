@@ -245,10 +245,35 @@ struct Cell {
   double peak_q = 0, residual_q = 0, min_ev = 0, final_ev = 0;
 };
 
+// The verdict of one trend: undecided until evaluated, then failed by any check that fails (each
+// failed check is kept, in words with its numbers).
+struct Verdict {
+  std::optional<bool> pass;
+  std::vector<std::string> failed;
+  void evaluate() { pass = true; }
+  void check(bool ok, const std::string& what) {
+    if (ok) return;
+    pass = false;
+    failed.push_back(what);
+  }
+};
+
+std::string kpa(double pascal) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g kPa", pascal / 1e3);
+  return text;
+}
+std::string value(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g", v);
+  return text;
+}
+
 nlohmann::json trend(const std::string& id, const std::string& claim, const std::string& tolerance,
-                     nlohmann::json numbers, std::optional<bool> pass, const std::string& note = "") {
+                     nlohmann::json numbers, const Verdict& verdict, const std::string& note = "") {
   nlohmann::json j{{"id", id}, {"claim", claim}, {"tolerance", tolerance}, {"numbers", std::move(numbers)}};
-  j["pass"] = pass ? nlohmann::json(*pass) : nlohmann::json(nullptr);
+  j["pass"] = verdict.pass ? nlohmann::json(*verdict.pass) : nlohmann::json(nullptr);
+  j["failed_checks"] = verdict.failed;
   if (!note.empty()) j["note"] = note;
   return j;
 }
@@ -265,7 +290,7 @@ nlohmann::json evaluate_trends(const Plan& plan, const std::vector<RunRow>& rows
   if (!rtb_axis || !s3_axis) {
     for (const char* id : {"T1", "T2", "T3", "T4", "T5", "T6"})
       out.push_back(
-          trend(id, "", "", nlohmann::json::object(), std::nullopt, "needs an rtb axis and a sigma3 axis"));
+          trend(id, "", "", nlohmann::json::object(), Verdict{}, "needs an rtb axis and a sigma3 axis"));
     return out;
   }
   const auto& rtb = plan.axes[*rtb_axis].values;
@@ -314,18 +339,22 @@ nlohmann::json evaluate_trends(const Plan& plan, const std::vector<RunRow>& rows
   // T1
   {
     nlohmann::json numbers = nlohmann::json::array();
-    std::optional<bool> pass;
+    Verdict pass;
     std::string note;
     if (!has_unbonded)
       note = "no R_tb = 0 runs";
     else if (!complete)
       note = incomplete;
     else {
-      pass = true;
+      pass.evaluate();
       for (const auto s : si) {
         const auto& c = cell[ri.front()][s];
         numbers.push_back(point(ri.front(), s));
-        pass = *pass && c.residual_q >= kHardening * c.peak_q && c.final_ev < 0.0;
+        const std::string at = "sigma3 " + s3[s].text + ": ";
+        pass.check(c.residual_q >= kHardening * c.peak_q,
+                   at + "residual/peak q = " + value(c.residual_q / c.peak_q) + " < 0.95 (softening)");
+        pass.check(c.final_ev < 0.0,
+                   at + "final eps_v = " + value(c.final_ev) + " >= 0 (no net contraction)");
       }
     }
     out.push_back(trend("T1", "unbonded (R_tb = 0): hardening (no softening after the peak) and contraction",
@@ -335,14 +364,14 @@ nlohmann::json evaluate_trends(const Plan& plan, const std::vector<RunRow>& rows
   // T2
   {
     nlohmann::json numbers = nlohmann::json::array();
-    std::optional<bool> pass;
+    Verdict pass;
     std::string note;
     if (!has_bonded)
       note = "no bonded runs";
     else if (!complete)
       note = incomplete;
     else {
-      pass = true;
+      pass.evaluate();
       for (const auto s : si) {
         double previous_drop = -1.0;
         for (const auto r : ri) {
@@ -352,8 +381,16 @@ nlohmann::json evaluate_trends(const Plan& plan, const std::vector<RunRow>& rows
           p["softening"] = drop;
           numbers.push_back(p);
           if (rtb[r].si > 0.0) {
-            pass = *pass && c.residual_q <= kHardening * c.peak_q && c.min_ev < 0.0 &&
-                   c.final_ev >= c.min_ev + kDilation && drop > previous_drop;
+            const std::string at = "R_tb " + rtb[r].text + ", sigma3 " + s3[s].text + ": ";
+            pass.check(c.residual_q <= kHardening * c.peak_q,
+                       at + "residual/peak q = " + value(c.residual_q / c.peak_q) + " > 0.95 (no softening)");
+            pass.check(drop > previous_drop, at + "softening " + value(drop) + " not above " +
+                                                 value(previous_drop) + " at the next lower R_tb");
+            pass.check(c.min_ev < 0.0,
+                       at + "min eps_v = " + value(c.min_ev) + " >= 0 (no initial contraction)");
+            pass.check(
+                c.final_ev >= c.min_ev + kDilation,
+                at + "final eps_v " + value(c.final_ev) + " < min eps_v " + value(c.min_ev) + " + 0.001");
           }
           previous_drop = drop;
         }
@@ -366,25 +403,32 @@ nlohmann::json evaluate_trends(const Plan& plan, const std::vector<RunRow>& rows
         numbers, pass, note));
   }
   // T3 and T5: monotone in R_tb (increasing) and in sigma3 (T3 increasing, T5 decreasing).
-  const auto monotone = [&](const char* id, const char* claim, const char* tolerance, auto value,
-                            bool rises_with_s3) {
+  const auto monotone = [&](const char* id, const char* claim, const char* tolerance,
+                            const std::string& quantity, auto value_of, bool rises_with_s3) {
     nlohmann::json numbers = nlohmann::json::array();
-    std::optional<bool> pass;
+    Verdict pass;
     std::string note;
     if (!complete)
       note = incomplete;
     else if (rtb.size() < 2 || s3.size() < 2)
       note = "needs two or more values of R_tb and of sigma3";
     else {
-      pass = true;
+      pass.evaluate();
       for (std::size_t a = 0; a < ri.size(); ++a)
         for (std::size_t b = 0; b < si.size(); ++b) {
-          const double v = value(cell[ri[a]][si[b]]);
+          const double v = value_of(cell[ri[a]][si[b]]);
           numbers.push_back(point(ri[a], si[b]));
-          if (a > 0) pass = *pass && v > value(cell[ri[a - 1]][si[b]]);
+          const std::string at = "R_tb " + rtb[ri[a]].text + ", sigma3 " + s3[si[b]].text + ": ";
+          if (a > 0) {
+            const double before = value_of(cell[ri[a - 1]][si[b]]);
+            pass.check(v > before, at + quantity + " " + value(v) + " not above " + value(before) +
+                                       " at R_tb " + rtb[ri[a - 1]].text);
+          }
           if (b > 0) {
-            const double before = value(cell[ri[a]][si[b - 1]]);
-            pass = *pass && (rises_with_s3 ? v > before : v < before);
+            const double before = value_of(cell[ri[a]][si[b - 1]]);
+            pass.check(rises_with_s3 ? v > before : v < before,
+                       at + quantity + " " + value(v) + (rises_with_s3 ? " not above " : " not below ") +
+                           value(before) + " at sigma3 " + s3[si[b - 1]].text);
           }
         }
     }
@@ -392,19 +436,19 @@ nlohmann::json evaluate_trends(const Plan& plan, const std::vector<RunRow>& rows
   };
   monotone(
       "T3", "peak strength rises with R_tb and with sigma3",
-      "peak q strictly increasing in R_tb at every sigma3 and in sigma3 at every R_tb",
+      "peak q strictly increasing in R_tb at every sigma3 and in sigma3 at every R_tb", "peak q [Pa]",
       [](const Cell& c) { return c.peak_q; }, true);
   // T4
   {
     nlohmann::json numbers = nlohmann::json::array();
-    std::optional<bool> pass;
+    Verdict pass;
     std::string note;
     if (!has_unbonded || !has_bonded)
       note = "needs R_tb = 0 and bonded runs";
     else if (!complete)
       note = incomplete;
     else {
-      pass = true;
+      pass.evaluate();
       for (const auto s : si) {
         const double unbonded = cell[ri.front()][s].peak_q;
         for (const auto r : ri) {
@@ -415,7 +459,10 @@ nlohmann::json evaluate_trends(const Plan& plan, const std::vector<RunRow>& rows
                              {"bonded_residual_q_Pa", cell[r][s].residual_q},
                              {"unbonded_peak_q_Pa", unbonded},
                              {"relative_difference", difference}});
-          pass = *pass && std::fabs(difference) <= kResidual;
+          pass.check(std::fabs(difference) <= kResidual, "R_tb " + rtb[r].text + ", sigma3 " + s3[s].text +
+                                                             ": residual q " + kpa(cell[r][s].residual_q) +
+                                                             " vs unbonded peak " + kpa(unbonded) + " (" +
+                                                             value(100 * difference) + " %)");
         }
       }
     }
@@ -426,11 +473,11 @@ nlohmann::json evaluate_trends(const Plan& plan, const std::vector<RunRow>& rows
   monotone(
       "T5", "dilation rises with R_tb and falls with sigma3",
       "final eps_v (dilation > 0) strictly increasing in R_tb and strictly decreasing in sigma3",
-      [](const Cell& c) { return c.final_ev; }, false);
+      "final eps_v", [](const Cell& c) { return c.final_ev; }, false);
   // T6: on the peak envelopes, averaged per R_tb over the other axes, seeds and law samples.
   {
     nlohmann::json numbers = nlohmann::json::array();
-    std::optional<bool> pass;
+    Verdict pass;
     std::string note;
     std::vector<double> c_of(rtb.size(), kNaN), phi_of(rtb.size(), kNaN);
     for (std::size_t r = 0; r < rtb.size(); ++r) {
@@ -454,13 +501,21 @@ nlohmann::json evaluate_trends(const Plan& plan, const std::vector<RunRow>& rows
     if (!all_fitted)
       note = "needs a peak envelope (two or more sigma3) at two or more R_tb";
     else {
-      pass = true;
-      for (std::size_t k = 1; k < ri.size(); ++k)
-        pass = *pass && c_of[ri[k]] > c_of[ri[k - 1]] && phi_of[ri[k]] > phi_of[ri[k - 1]];
+      pass.evaluate();
+      for (std::size_t k = 1; k < ri.size(); ++k) {
+        const std::string at = "R_tb " + rtb[ri[k]].text + ": ";
+        pass.check(c_of[ri[k]] > c_of[ri[k - 1]], at + "c " + kpa(c_of[ri[k]]) + " not above " +
+                                                      kpa(c_of[ri[k - 1]]) + " at R_tb " +
+                                                      rtb[ri[k - 1]].text);
+        pass.check(phi_of[ri[k]] > phi_of[ri[k - 1]], at + "phi " + value(phi_of[ri[k]]) + " deg not above " +
+                                                          value(phi_of[ri[k - 1]]) + " deg at R_tb " +
+                                                          rtb[ri[k - 1]].text);
+      }
       const double c_rise = (c_of[ri.back()] - c_of[ri.front()]) / std::fabs(c_of[ri.back()]);
       const double phi_rise = (phi_of[ri.back()] - phi_of[ri.front()]) / std::fabs(phi_of[ri.back()]);
       numbers.push_back({{"relative_rise_c", c_rise}, {"relative_rise_phi", phi_rise}});
-      pass = *pass && c_rise >= kCohesion * phi_rise;
+      pass.check(c_rise >= kCohesion * phi_rise,
+                 "relative rise of c " + value(c_rise) + " < 3 x that of phi " + value(phi_rise));
     }
     out.push_back(
         trend("T6", "c and phi rise with R_tb, c far more than phi",
@@ -777,6 +832,10 @@ CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool 
     report << "  " << t["id"].get<std::string>() << "  " << verdict << "  " << t["claim"].get<std::string>();
     if (t.contains("note")) report << " (" << t["note"].get<std::string>() << ")";
     report << "\n";
+    const auto& failed = t["failed_checks"];
+    for (std::size_t k = 0; k < failed.size() && k < 3; ++k)
+      report << "          " << failed[k].get<std::string>() << "\n";
+    if (failed.size() > 3) report << "          ... and " << failed.size() - 3 << " more (trends.json)\n";
   }
   return summary;
 }

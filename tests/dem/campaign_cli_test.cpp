@@ -209,6 +209,8 @@ TEST_F(CampaignCli, CollectsEveryOutputResumesAfterAKillAndMatchesUnderMpi) {
     EXPECT_FALSE(t.at("tolerance").get<std::string>().empty());
     EXPECT_TRUE(t.at("pass").is_boolean()) << t.dump();
     EXPECT_FALSE(t.at("numbers").empty()) << t.dump();
+    // A failed trend says which comparisons failed; a passed one lists none.
+    EXPECT_EQ(t.at("failed_checks").empty(), t.at("pass").get<bool>()) << t.dump();
   }
   // T3 rests on the peak strengths of campaign.csv.
   const auto& t3 = trends["trends"][2]["numbers"];
