@@ -13,6 +13,7 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/dem/biaxial.hpp"
+#include "bondlab/dem/biaxial_summary.hpp"
 #include "bondlab/dem/setup.hpp"
 #include "command.hpp"
 
@@ -125,7 +126,7 @@ class ProgressBar {
 
 int run_biaxial_command(const BiaxialOptions& o) {
   const auto sample = dem::read_sample(o.sample);
-  auto config = dem::load_config(sample.config, o.config, o.overrides);
+  auto config = dem::load_config(dem::test_config(sample.config), o.config, o.overrides);
   if (o.sigma3) config.sigma3 = *o.sigma3;
   const auto [law, origin] = choose_law(o, config);
   const std::filesystem::path dir(o.out);
@@ -148,23 +149,33 @@ int run_biaxial_command(const BiaxialOptions& o) {
             << config.sigma3 / 1e3 << " kPa, law: " << origin << "\n";
 
   const auto result = dem::run_biaxial(sample, run);
-  const auto summary = write_biaxial_outputs(dir, result, config, run.sample_name,
+  const auto figures = write_biaxial_outputs(dir, result, config, run.sample_name, origin, law,
                                              sample.state.particles.size(), o.plots, run.checkpoint);
-  const double q_peak = summary.at("peak_q_Pa"), strain_peak = summary.at("axial_strain_at_peak");
-  const double max_error = summary.at("sigma3_error_max"), mean_error = summary.at("sigma3_error_mean");
   const auto& info = result.info;
-  const auto& last = result.series.back();
+
   std::printf(
-      "peak q %.2f kPa at eps_a %.2f%%; final q %.2f kPa, eps_v %.2f%%; bonds formed %lld, broken %lld "
-      "tension + %lld shear\n",
-      q_peak / 1e3, 100.0 * strain_peak, last.q / 1e3, 100.0 * last.volumetric_strain,
-      static_cast<long long>(info.bonds_formed), static_cast<long long>(last.bonds_broken_tension),
-      static_cast<long long>(last.bonds_broken_shear));
+      "peak q = (s1-s3)/2 %.2f kPa at eps_a %.2f%%%s; residual q %.2f kPa; eps_v min %.2f%%, final %.2f%%\n",
+      figures.peak_q / 1e3, 100.0 * figures.axial_strain_at_peak,
+      figures.peak_is_distinct ? "" : " (no distinct peak: the curve does not soften)",
+      figures.residual_q / 1e3, 100.0 * figures.min_volumetric_strain,
+      100.0 * figures.final_volumetric_strain);
   std::printf(
-      "sigma3 servo error: max %.3f%%, mean %.3f%%; I = %.2e (strain rate %.3g 1/s, dt %.3g s); %.1f s "
-      "wall\n",
-      100.0 * max_error, 100.0 * mean_error, info.inertial_number, info.strain_rate, info.time_step,
-      result.wall_seconds);
+      "bonds formed %lld, broken %lld tension + %lld shear, %lld crushed\n",
+      static_cast<long long>(figures.bonds_formed), static_cast<long long>(figures.bonds_broken_tension),
+      static_cast<long long>(figures.bonds_broken_shear), static_cast<long long>(figures.bonds_crushed));
+  std::printf(
+      "sigma3 servo error after %.1f%% strain: max %.3f%%, mean %.3f%%; inertial number nominal %.2e, "
+      "measured "
+      "median %.2e (max %.2e); unbalanced-force ratio median %.2e; dt %.3g s; %.1f s wall\n",
+      100.0 * dem::kSettleStrain, 100.0 * figures.sigma3_error_max, 100.0 * figures.sigma3_error_mean,
+      info.inertial_number, figures.inertial_number_median, figures.inertial_number_max,
+      figures.unbalanced_force_ratio_median, info.time_step, result.wall_seconds);
+  for (const auto& violation : figures.quasi_static_violations) {
+    std::fprintf(
+        stderr,
+        "bondlab biaxial: WARNING: the test was not quasi-static: %s; lower biaxial.inertial_number\n",
+        violation.c_str());
+  }
   std::printf("wrote %s/{results.h5, results.xdmf, series.csv, summary.json%s}\n", dir.string().c_str(),
               o.plots ? ", q_axial_strain.png, volumetric_axial_strain.png, bonds_axial_strain.png" : "");
   return kExitOk;

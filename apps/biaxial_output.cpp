@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "bondlab/common/atomic_file.hpp"
-#include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/dem/results.hpp"
 #include "gnuplot.hpp"
 
@@ -12,75 +12,132 @@ namespace bondlab::app {
 
 namespace cl = bondlab::contactlaw;
 
-void write_biaxial_plots(const std::filesystem::path& dir) {
+// The three plots of a test, titled with sigma3, R_tb and the sample; axes end where the data end.
+void write_biaxial_plots(const std::filesystem::path& dir, const std::string& title,
+                         std::int64_t bonds_formed) {
   const std::string csv = gnuplot_quote(dir / "series.csv");
+  const std::string head = "set title " + gnuplot_quote(title) +
+                           " noenhanced\nset autoscale xfix\nset grid\n" +
+                           "set xlabel 'axial strain {/Symbol e}_a [%]'\n";
   render_png(dir / "q_axial_strain.png",
-             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'q = ({/Symbol s}_1 - {/Symbol s}_3)/2 "
-             "[kPa]'\n"
-             "set grid\nplot " +
-                 csv + " every ::1 using ($3*100):($8/1000) with lines lw 2 title 'q'");
+             head + "set ylabel 'q = ({/Symbol s}_1 - {/Symbol s}_3)/2 [kPa]'\nplot " + csv +
+                 " every ::1 using ($3*100):($8/1000) with lines lw 2 title 'q = ({/Symbol s}_1 - {/Symbol "
+                 "s}_3)/2'");
   render_png(dir / "volumetric_axial_strain.png",
-             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'volumetric strain {/Symbol e}_v [%] "
-             "(dilation > 0)'\nset grid\nplot " +
-                 csv + " every ::1 using ($3*100):($4*100) with lines lw 2 title '{/Symbol e}_v'");
+             head + "set ylabel 'volumetric strain {/Symbol e}_v [%] (dilation > 0)'\nplot " + csv +
+                 " every ::1 using ($3*100):($4*100) with lines lw 2 title '{/Symbol e}_v'");
+  const std::string formed = std::to_string(std::max<std::int64_t>(bonds_formed, 1));
   render_png(dir / "bonds_axial_strain.png",
-             "set xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel 'bonds broken'\nset grid\nset key left "
-             "top\nplot " +
-                 csv + " every ::1 using ($3*100):12 with lines lw 2 title 'tension', " + csv +
-                 " every ::1 using ($3*100):13 with lines lw 2 title 'shear', " + csv +
-                 " every ::1 using ($3*100):($12+$13) with lines lw 2 title 'total'");
+             head + "set ylabel 'bonds broken / bonds formed (" + std::to_string(bonds_formed) +
+                 ") [%]'\nset key left top\nplot " + csv + " every ::1 using ($3*100):(100.0*$12/" + formed +
+                 ") with lines lw 2 title 'tension', " + csv + " every ::1 using ($3*100):(100.0*$13/" +
+                 formed + ") with lines lw 2 title 'shear', " + csv +
+                 " every ::1 using ($3*100):(100.0*($12+$13)/" + formed + ") with lines lw 2 title 'total'");
 }
 
-nlohmann::json biaxial_summary(const dem::BiaxialResult& result, const dem::Config& config,
-                               const std::string& sample_name, std::size_t discs) {
-  const auto [q_peak, strain_peak] = dem::peak_q(result.series);
-  double max_error = 0.0, mean_error = 0.0;
-  for (const auto& row : result.series) {
-    max_error = std::max(max_error, std::fabs(row.sigma3_error));
-    mean_error += std::fabs(row.sigma3_error);
-  }
-  mean_error /= static_cast<double>(std::max<std::size_t>(result.series.size(), 1));
+// summary.json: every figure with its unit in the key and its definition under "definitions".
+nlohmann::json biaxial_summary_json(const dem::BiaxialSummary& f, const dem::BiaxialResult& result,
+                                    const dem::Config& config, const std::string& sample_name,
+                                    const std::string& origin, const cl::LawFile& law, std::size_t discs) {
   const auto& info = result.info;
-  const auto& last = result.series.back();
-  return nlohmann::json{
+  nlohmann::json j{
       {"sample", sample_name},
       {"discs", discs},
-      {"law_origin", info.law_origin},
-      {"law", cl::format_law(info.law)},
+      {"law_origin", origin},
+      {"law", cl::format_law(law)},
       {"sigma3_Pa", config.sigma3},
+      {"R_tb_N", law.parameters.R_tb},
       {"strain_rate_per_s", info.strain_rate},
-      {"inertial_number", info.inertial_number},
+      {"inertial_number_nominal", f.inertial_number_nominal},
+      {"inertial_number_measured_median", f.inertial_number_median},
+      {"inertial_number_measured_max", f.inertial_number_max},
+      {"unbalanced_force_ratio_median", f.unbalanced_force_ratio_median},
+      {"fluctuation_ratio_median", f.fluctuation_ratio_median},
+      {"quasi_static", f.quasi_static},
+      {"quasi_static_violations", f.quasi_static_violations},
       {"time_step_s", info.time_step},
       {"critical_time_step_s", info.critical_time_step},
+      {"local_damping", config.local_damping},
+      {"damp_fluctuation", config.damp_fluctuation != 0},
       {"bond_gap_tolerance_m", info.bond_gap},
-      {"bonds_formed", info.bonds_formed},
       {"consolidation_steps", info.consolidation_steps},
-      {"peak_q_Pa", q_peak},
-      {"axial_strain_at_peak", strain_peak},
-      {"final_q_Pa", last.q},
-      {"final_volumetric_strain", last.volumetric_strain},
-      {"bonds_broken_tension", last.bonds_broken_tension},
-      {"bonds_broken_shear", last.bonds_broken_shear},
-      {"sigma3_error_max", max_error},
-      {"sigma3_error_mean", mean_error},
+      {"peak_q_Pa", f.peak_q},
+      {"axial_strain_at_peak", f.axial_strain_at_peak},
+      {"peak_is_distinct", f.peak_is_distinct},
+      {"sigma1_at_peak_Pa", f.sigma1_at_peak},
+      {"p_at_peak_Pa", f.p_at_peak},
+      {"raw_peak_q_Pa", f.raw_peak_q},
+      {"axial_strain_at_raw_peak", f.axial_strain_at_raw_peak},
+      {"residual_q_Pa", f.residual_q},
+      {"final_q_Pa", result.series.back().q},
+      {"min_volumetric_strain", f.min_volumetric_strain},
+      {"axial_strain_at_min_volumetric_strain", f.axial_strain_at_min_volumetric},
+      {"max_volumetric_strain", f.max_volumetric_strain},
+      {"max_dilation", f.max_dilation},
+      {"final_volumetric_strain", f.final_volumetric_strain},
+      {"max_axial_strain", f.max_axial_strain},
+      {"bonds_formed", f.bonds_formed},
+      {"bonds_broken_tension", f.bonds_broken_tension},
+      {"bonds_broken_shear", f.bonds_broken_shear},
+      {"bonds_crushed", f.bonds_crushed},
+      {"bonds_broken_fraction", f.bonds_broken_fraction},
+      {"sigma3_error_max", f.sigma3_error_max},
+      {"sigma3_error_mean", f.sigma3_error_mean},
       {"wall_seconds_this_process", result.wall_seconds},
       {"particle_steps_per_second",
        static_cast<double>(result.particle_steps) / std::max(result.wall_seconds, 1e-9)},
   };
+  char window[64];
+  std::snprintf(window, sizeof window, "%g", dem::kPeakWindow);
+  j["definitions"] = {
+      {"q",
+       "q = (sigma1 - sigma3)/2 and p = (sigma1 + sigma3)/2 (paper Section 3.3); sigma1, sigma3 are wall "
+       "stresses (force / (wall length x thickness)) averaged over the steps of each record interval"},
+      {"peak_q_Pa", std::string("largest q of the curve smoothed by a centred moving average over ") +
+                        window + " axial strain; raw_peak_q_Pa is the largest recorded q"},
+      {"peak_is_distinct",
+       "the smoothed curve falls by more than 5 % of its peak after it (softening); false: "
+       "a hardening curve whose peak_q_Pa is only its highest smoothed value"},
+      {"residual_q_Pa", "mean q over the last 0.02 of axial strain"},
+      {"volumetric_strain",
+       "(A - A0)/A0 of the walls' box, dilation positive; max_dilation is the largest "
+       "rise of the volumetric strain after its minimum"},
+      {"inertial_number_measured",
+       "I = (eps1_rate - eps3_rate) d50 sqrt(rho/p) from the walls' motion over "
+       "each record interval, median and maximum after 0.005 axial strain"},
+      {"inertial_number_nominal", "eps_rate d50 sqrt(rho/sigma3) of the imposed axial rate"},
+      {"quasi_static",
+       "median measured I <= biaxial.max_inertial_number and median unbalanced-force ratio <= "
+       "biaxial.max_unbalanced_force_ratio after 0.005 axial strain"},
+      {"fluctuation_ratio", "rms disc velocity about the walls' affine field / (shear rate x d50)"},
+      {"sigma3_error", "|sigma3 - target| / target over the records after 0.005 axial strain"},
+      {"bonds_broken_fraction", "(bonds broken in tension + in shear) / bonds formed"},
+  };
+  return j;
 }
 
-nlohmann::json write_biaxial_outputs(const std::filesystem::path& dir, const dem::BiaxialResult& result,
-                                     const dem::Config& config, const std::string& sample_name,
-                                     std::size_t discs, bool plots, const std::filesystem::path& checkpoint) {
+dem::BiaxialSummary write_biaxial_outputs(const std::filesystem::path& dir, const dem::BiaxialResult& result,
+                                          const dem::Config& config, const std::string& sample_name,
+                                          const std::string& origin, const cl::LawFile& law,
+                                          std::size_t discs, bool plots,
+                                          const std::filesystem::path& checkpoint) {
   dem::write_results(dir, result, config, sample_name);
-  if (plots) write_biaxial_plots(dir);
-  auto summary = biaxial_summary(result, config, sample_name, discs);
+  const auto figures = dem::summarize(result, config.max_inertial_number, config.max_unbalanced_force_ratio);
+  const nlohmann::json summary =
+      biaxial_summary_json(figures, result, config, sample_name, origin, law, discs);
   write_file_atomically(dir / "summary.json", [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
+  if (plots) {
+    char title[256];
+    std::snprintf(title, sizeof title,
+                  "drained biaxial: sigma3 = %g kPa, R_tb = %g kN, sample %s (%zu discs)",
+                  config.sigma3 / 1e3, law.parameters.R_tb / 1e3, sample_name.c_str(), discs);
+    write_biaxial_plots(dir, title, figures.bonds_formed);
+  }
   if (!checkpoint.empty()) {
     std::error_code ignored;
-    std::filesystem::remove(checkpoint, ignored);
+    std::filesystem::remove(checkpoint, ignored);  // the test is complete; results hold everything
   }
-  return summary;
+  return figures;
 }
 
 }  // namespace bondlab::app

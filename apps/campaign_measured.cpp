@@ -126,7 +126,7 @@ std::vector<SegmentError> compare_with_measured(const MeasuredCurve& measured,
   const double e_max = series.back().axial_strain;
   for (std::size_t k = 0; k < measured.q.size(); ++k) {
     const double e = measured.axial_strain[k];
-    if (e > e_max) continue;
+    if (e > e_max * (1.0 + 1e-9) + 1e-12) continue;  // beyond the simulation (allowing for rounding)
     const std::size_t segment = e <= 0.8 * e_peak             ? 0
                                 : e <= 1.2 * e_peak           ? 1
                                 : e < e_end - residual_window ? 2

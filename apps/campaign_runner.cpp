@@ -85,7 +85,8 @@ void prepare_samples(const Plan& plan, const std::filesystem::path& out,
 ResolvedRun resolve_run(const Plan& plan, const RunSpec& run, const dem::Sample& sample,
                         const std::string& sample_name) {
   ResolvedRun r;
-  r.config = dem::load_config(sample.config, plan.run_config, run.overrides);
+  // As `bondlab biaxial`: today's protocol defaults over the sample's configuration, then the run's.
+  r.config = dem::load_config(dem::test_config(sample.config), plan.run_config, run.overrides);
   r.sample_name = sample_name;
   const double R_tb = run.R_tb.value_or(0.0);
   auto p = dem::dem_parameters(r.config, R_tb);
@@ -231,8 +232,8 @@ RunOutcome run_one(const Plan& plan, const RunSpec& spec, const RunnerOptions& o
     // (Set on this thread only; the configuration, and so the checkpoint's signature, is unchanged.)
     if (run.config.threads == 0 && options.threads_per_run > 0) omp_set_num_threads(options.threads_per_run);
     const auto result = dem::run_biaxial(sample, run);
-    (void)write_biaxial_outputs(dir, result, run.config, run.sample_name, sample.state.particles.size(),
-                                options.plots, run.checkpoint);
+    (void)write_biaxial_outputs(dir, result, run.config, run.sample_name, run.law_origin, run.law,
+                                sample.state.particles.size(), options.plots, run.checkpoint);
     outcome.ok = true;
   } catch (const std::exception& error) {
     outcome.ok = false;

@@ -11,6 +11,7 @@ bondlab_add_library(dem
   src/sample_file.cpp
   src/preparation.cpp
   src/biaxial.cpp
+  src/biaxial_summary.cpp
   src/results.cpp
   src/analysis.cpp
   src/campaign_file.cpp)

@@ -178,7 +178,7 @@ TEST_F(CampaignCli, CollectsEveryOutputResumesAfterAKillAndMatchesUnderMpi) {
       series_peak = std::max(series_peak, std::stod(series[k][column(series, "q_Pa")]));
     EXPECT_NEAR(peak, series_peak, 1e-8 * series_peak);
     const auto summary = nlohmann::json::parse(read(dir / "summary.json"));
-    EXPECT_NEAR(summary.at("peak_q_Pa").get<double>(), peak, 1e-9 * peak);
+    EXPECT_NEAR(summary.at("raw_peak_q_Pa").get<double>(), peak, 1e-9 * peak);  // both the largest recorded q
   }
   // Bonds make the sample stronger at both confining stresses.
   EXPECT_GT(std::stod(table[2][column(table, "peak_q_Pa")]), std::stod(table[1][column(table, "peak_q_Pa")]));
