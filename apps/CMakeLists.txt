@@ -24,7 +24,7 @@ endforeach()
 # The biaxial output writer and the campaign (plan, runs, MPI queue, collected results) need dem.
 if(TARGET bondlab_dem)
   target_sources(bondlab PRIVATE biaxial_output.cpp campaign_plan.cpp campaign_runner.cpp campaign_mpi.cpp
-                                 campaign_collect.cpp campaign_measured.cpp)
+                                 campaign_collect.cpp campaign_measured.cpp campaign_results.cpp campaign_trends.cpp)
   target_link_libraries(bondlab PRIVATE toml11::toml11)
   # MPI is optional: without it `bondlab campaign` runs locally (--jobs, --only) and refuses mpirun.
   option(BONDLAB_WITH_MPI "Build bondlab campaign with MPI when CMake finds it" ON)
