@@ -8,3 +8,9 @@ add_dependencies(campaign_cli_tests bondlab)
 if(BONDLAB_HAVE_MPI)
   target_compile_definitions(campaign_cli_tests PRIVATE BONDLAB_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
+# The campaign's trend checks are compiled from the command's sources (apps/ is not a library).
+bondlab_add_test(campaign_trends_tests SOURCES campaign_trends_test.cpp
+                 ${PROJECT_SOURCE_DIR}/apps/campaign_trends.cpp ${PROJECT_SOURCE_DIR}/apps/campaign_results.cpp
+                 ${PROJECT_SOURCE_DIR}/apps/campaign_plan.cpp
+                 LIBRARIES bondlab::dem nlohmann_json::nlohmann_json toml11::toml11)
+target_include_directories(campaign_trends_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
