@@ -238,6 +238,9 @@ RunOutcome run_one(const Plan& plan, const RunSpec& spec, const RunnerOptions& o
   } catch (const std::exception& error) {
     outcome.ok = false;
     outcome.reason = error.what();
+  } catch (...) {  // e.g. an HDF5 exception, which is not a std::exception: still one failed run
+    outcome.ok = false;
+    outcome.reason = "an error that is not a standard exception (HDF5 or another library)";
   }
   outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   try {
