@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/input_error.hpp"
 #include "h5.hpp"
 #include "results_h5.hpp"
 
@@ -40,6 +41,41 @@ void write_campaign_file(const std::filesystem::path& path, const std::string& c
     throw std::runtime_error(path.string() + ": cannot write: " + error.getDetailMsg());
   }
   out.commit();
+}
+
+std::vector<CampaignRunRecord> read_campaign_file(const std::filesystem::path& path,
+                                                  std::string* campaign_toml) {
+  const SourceLocation where{path.string(), 0, 0};
+  H5::Exception::dontPrint();
+  if (!std::filesystem::exists(path) || !H5::H5File::isHdf5(path.string()))
+    throw InputError(where, "not an HDF5 file");
+  try {
+    const H5::H5File file(path.string(), H5F_ACC_RDONLY);
+    const auto root = file.openGroup("/");
+    if (!root.attrExists("format") || h5::read_string(root, "format") != "bondlab-campaign/1")
+      throw InputError(where, "not a bondlab campaign file");
+    if (campaign_toml != nullptr) *campaign_toml = h5::read_string(root, "campaign");
+    std::vector<CampaignRunRecord> runs;
+    const auto group = file.openGroup("runs");
+    for (hsize_t k = 0; k < group.getNumObjs(); ++k) {
+      CampaignRunRecord run;
+      run.name = group.getObjnameByIdx(k);
+      const auto g = group.openGroup(run.name);
+      for (int a = 0; a < g.getNumAttrs(); ++a) {
+        const auto attribute = g.openAttribute(static_cast<unsigned>(a));
+        const std::string name = attribute.getName();
+        if (attribute.getTypeClass() == H5T_STRING)
+          run.texts[name] = h5::read_string(g, name);
+        else
+          run.numbers[name] = h5::read_double(g, name);
+      }
+      if (g.nameExists("series")) run.series = read_series(g.openGroup("series"));
+      runs.push_back(std::move(run));
+    }
+    return runs;
+  } catch (const H5::Exception& error) {
+    throw InputError(where, "unreadable campaign file: " + error.getDetailMsg());
+  }
 }
 
 }  // namespace bondlab::dem

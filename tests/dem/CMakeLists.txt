@@ -3,7 +3,7 @@ bondlab_add_test(dem_protocol_tests SOURCES protocol_test.cpp LIBRARIES bondlab:
 bondlab_add_test(dem_cli_tests SOURCES cli_test.cpp LIBRARIES bondlab::dem)
 add_dependencies(dem_cli_tests bondlab)
 bondlab_add_test(dem_analysis_tests SOURCES analysis_test.cpp LIBRARIES bondlab::dem)
-bondlab_add_test(campaign_cli_tests SOURCES campaign_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json)
+bondlab_add_test(campaign_cli_tests SOURCES campaign_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json bondlab::dem)
 add_dependencies(campaign_cli_tests bondlab)
 if(BONDLAB_HAVE_MPI)
   target_compile_definitions(campaign_cli_tests PRIVATE BONDLAB_MPIEXEC="${MPIEXEC_EXECUTABLE}")
@@ -14,3 +14,4 @@ bondlab_add_test(campaign_trends_tests SOURCES campaign_trends_test.cpp
                  ${PROJECT_SOURCE_DIR}/apps/campaign_plan.cpp
                  LIBRARIES bondlab::dem nlohmann_json::nlohmann_json toml11::toml11)
 target_include_directories(campaign_trends_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+bondlab_add_test(dem_campaign_file_tests SOURCES campaign_file_test.cpp LIBRARIES bondlab::dem)

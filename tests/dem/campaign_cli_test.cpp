@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "bondlab/dem/campaign_file.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -217,9 +219,20 @@ TEST_F(CampaignCli, CollectsEveryOutputResumesAfterAKillAndMatchesUnderMpi) {
   EXPECT_NEAR(t3[0]["peak_q_Pa"].get<double>(), std::stod(table[1][column(table, "peak_q_Pa")]), 1e-3);
 
   // campaign.h5 holds every series; figures.
-  const std::string h5 = read(ref / "campaign.h5");
-  EXPECT_EQ(h5.substr(1, 3), "HDF");
-  for (std::size_t r = 1; r < table.size(); ++r) EXPECT_NE(h5.find(table[r][1]), std::string::npos);
+  std::string recorded_toml;
+  const auto h5 = bondlab::dem::read_campaign_file(ref / "campaign.h5", &recorded_toml);
+  EXPECT_EQ(recorded_toml, read(config));
+  ASSERT_EQ(h5.size(), 4u);
+  for (const auto& run : h5) {
+    std::size_t r = 1;
+    while (r < table.size() && table[r][1] != run.name) ++r;
+    ASSERT_LT(r, table.size()) << run.name;
+    EXPECT_EQ(run.texts.at("status"), "done");
+    const double peak = std::stod(table[r][column(table, "peak_q_Pa")]);  // 10 significant digits
+    EXPECT_NEAR(run.numbers.at("peak_q_Pa"), peak, 1e-9 * peak);
+    EXPECT_EQ(run.numbers.at("sigma3_Pa"), std::stod(table[r][column(table, "sigma3_Pa")]));
+    EXPECT_EQ(run.series.size() + 1, read_csv(ref / "runs" / run.name / "series.csv").size());
+  }
   if (shell("command -v gnuplot").status == 0) {
     for (const char* figure :
          {"q_axial_strain.png", "volumetric_axial_strain.png", "envelopes.png", "strength_parameters.png"})

@@ -27,4 +27,8 @@ struct CampaignRunRecord {
 void write_campaign_file(const std::filesystem::path& path, const std::string& campaign_toml,
                          const std::vector<CampaignRunRecord>& runs);
 
+// Reads campaign.h5 back (runs in name order). InputError naming the file when it is not one.
+[[nodiscard]] std::vector<CampaignRunRecord> read_campaign_file(const std::filesystem::path& path,
+                                                                std::string* campaign_toml = nullptr);
+
 }  // namespace bondlab::dem
