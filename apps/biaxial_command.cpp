@@ -10,6 +10,7 @@
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/dem/biaxial.hpp"
 #include "bondlab/dem/results.hpp"
@@ -42,6 +43,7 @@ std::pair<cl::LawFile, std::string> choose_law(const BiaxialOptions& o, const de
   char text[512];
   if (!o.law.empty()) {
     auto law = cl::read_law_file(o.law);
+    (void)cl::make_law(law, o.law);  // its [effects] must all be known (exit 2 naming the one that is not)
     std::string origin = "law file " + o.law + " (as written";
     if (o.R_tb) {
       law.parameters.R_tb = *o.R_tb;
@@ -59,6 +61,13 @@ std::pair<cl::LawFile, std::string> choose_law(const BiaxialOptions& o, const de
     if (!(rod.parameters.R_tb > 0.0)) {
       throw InputError({o.envelope_from, 0, 0},
                        "--envelope-from needs a bonded law (R_tb > 0) to take R_s0/R_tb from");
+    }
+    if (!rod.effects.empty()) {  // they would be dropped: refuse rather than run another law
+      throw InputError({o.envelope_from, 0, 0},
+                       "--envelope-from takes only R_s0/R_tb, m and n; the file's [effects] (" +
+                           rod.effects.begin()->first +
+                           (rod.effects.size() > 1 ? ", ..." : "") +
+                           ") would be lost: use --law with a DEM law file that has them");
     }
     const double ratio = rod.parameters.R_s0 / rod.parameters.R_tb;
     p.R_s0 = ratio * p.R_tb;

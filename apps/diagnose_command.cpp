@@ -11,6 +11,7 @@
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
+#include "bondlab/contactlaw/extended_law.hpp"
 #include "bondlab/diagnosis/diagnose.hpp"
 #include "bondlab/diagnosis/diagnosis_json.hpp"
 #include "command.hpp"
@@ -32,21 +33,6 @@ struct DiagnoseCommandOptions {
   int max_effects = 3;
   bool plots = true;
 };
-
-std::vector<std::string> parse_effect_list(const std::string& text) {
-  if (text == "all" || text.empty()) return {};
-  std::vector<std::string> names;
-  std::stringstream stream(text);
-  std::string name;
-  const auto& registry = cl::EffectRegistry::instance();
-  while (std::getline(stream, name, ',')) {
-    if (registry.find(name) == nullptr) {
-      throw InputError("--effects: unknown effect '" + name + "'; known: " + registry.names());
-    }
-    names.push_back(name);
-  }
-  return names;
-}
 
 void print_report(std::ostream& out, const cal::Dataset& data, const dg::Diagnosis& d) {
   char line[400];
@@ -235,7 +221,7 @@ int run_diagnose(const DiagnoseCommandOptions& options) {
               << ") is not part of the rod CSV contract; kept as metadata\n";
   }
   dg::DiagnoseOptions diagnose_options;
-  diagnose_options.effects = parse_effect_list(options.effects);
+  diagnose_options.effects = cl::parse_effect_list(options.effects, "--effects");
   diagnose_options.max_effects = options.max_effects;
   const auto d = dg::diagnose(data, diagnose_options);
   print_report(std::cout, data, d);

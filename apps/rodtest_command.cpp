@@ -6,11 +6,12 @@
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/contactlaw/envelope.hpp"
-#include "bondlab/contactlaw/extended_law.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/contactlaw/rod_csv.hpp"
 #include "bondlab/contactlaw/rod_test.hpp"
+#include "bondlab/dem/rod_engine.hpp"
 #include "command.hpp"
 #include "gnuplot.hpp"
 #include "rod_output.hpp"
@@ -29,6 +30,7 @@ struct RodtestOptions {
   std::optional<double> max_displacement;
   std::optional<double> increment;
   std::vector<std::string> effects;  // NAME or NAME.PARAM=VALUE
+  std::string engine = "rod";        // rod: the single-contact driver; dem: two discs in the DEM engine
   int samples = 500;
   std::string out;
   bool plots = true;
@@ -37,15 +39,15 @@ struct RodtestOptions {
 int run_rodtest(const RodtestOptions& options) {
   auto law_file = cl::resolve_law(options.law, options.R_tb);
   add_effect_settings(law_file.effects, options.effects);
-  const cl::BondLaw law(law_file.parameters);
-  const cl::ExtendedLaw extended(law_file.parameters, cl::effects_from(law_file.effects, options.law));
+  const cl::AnyLaw law = cl::make_law(law_file, options.law);
+  const auto& parameters = cl::parameters_of(law);
 
   std::vector<cl::RodTestSpec> specs;
   if (!options.test.empty()) {
     const auto type = cl::parse_test_type(options.test);
     if (!type) throw InputError("--test: expected tension, compression or shear, got '" + options.test + "'");
     // Defaults for a single test come from the suite's scaling for that test type.
-    const auto suite = cl::paper_suite(law.parameters(), options.samples);
+    const auto suite = cl::paper_suite(parameters, options.samples);
     auto spec = *std::find_if(suite.begin(), suite.end(), [&](const auto& s) { return s.type == *type; });
     spec.test_id = std::string(1, static_cast<char>(std::toupper(options.test[0]))) + "1";
     spec.normal_force = *type == cl::TestType::shear ? options.normal_force.value_or(0.0) : 0.0;
@@ -59,17 +61,37 @@ int run_rodtest(const RodtestOptions& options) {
     if (options.normal_force || options.max_displacement || options.increment) {
       throw InputError("--normal-force, --max-displacement and --increment need --test");
     }
-    specs = cl::paper_suite(law.parameters(), options.samples);
+    specs = cl::paper_suite(parameters, options.samples);
   }
 
-  std::vector<cl::RodTestRun> runs;
-  runs.reserve(specs.size());
-  for (const auto& spec : specs) {
-    runs.push_back(extended.effects().empty() ? cl::run_rod_test(law, spec)
-                                              : cl::run_rod_test(extended, spec));
-  }
+  std::vector<cl::RodTestRun> rod_runs;
+  rod_runs.reserve(specs.size());
+  std::visit(
+      [&](const auto& typed) {
+        for (const auto& spec : specs) rod_runs.push_back(cl::run_rod_test(typed, spec));
+      },
+      law);
+  const bool dem = options.engine == "dem";
+  const auto runs = dem ? dem::run_rod_tests_in_dem(law, specs) : rod_runs;
 
   print_rod_summary_table(std::cout, law_file, runs);
+  if (dem) {
+    // The DEM's contact code must give the single-contact driver's forces: a check of the engine
+    // and of the law (a user's effect) in it, not a second opinion.
+    constexpr double kAgreement = 1e-9;
+    const auto agreement = dem::compare_drivers(runs, rod_runs);
+    std::printf("\nDEM engine (two discs) vs rod driver: largest force difference %.3g of the test's force "
+                "scale (%s, sample %zu; %zu samples compared; required <= %.0e)\n",
+                agreement.worst_relative, agreement.test_id.c_str(), agreement.sample, agreement.samples,
+                kAgreement);
+    if (!agreement.same_samples || !(agreement.worst_relative <= kAgreement)) {
+      std::fflush(stdout);
+      std::cerr << "bondlab rodtest: the DEM engine disagrees with the rod driver"
+                << (agreement.same_samples ? "" : " (different numbers of samples: a failure located elsewhere)")
+                << "\n";
+      return kExitFailure;
+    }
+  }
   if (!options.out.empty()) {
     write_rod_outputs(options.out, law_file, runs, options.plots);
     std::cout << "wrote " << options.out << "/{rod_tests.csv, summary.json, envelope.csv, law.toml"
@@ -105,6 +127,11 @@ Command make_rodtest_command(CLI::App& parent) {
                   "extend the law by effects: NAME (typical values) or NAME.PARAM=VALUE in SI; repeatable or "
                   "comma-separated; see 'bondlab effects'")
       ->delimiter(',');
+  app->add_option("--engine", options->engine,
+                  "rod: the single-contact driver; dem: two bonded discs in the DEM engine, driven along the "
+                  "same path (checked against the rod driver to 1e-9 of each test's force scale)")
+      ->check(CLI::IsMember({"rod", "dem"}))
+      ->capture_default_str();
   app->add_option("--samples", options->samples, "increments per test")
       ->check(CLI::Range(10, 10000000))
       ->capture_default_str();

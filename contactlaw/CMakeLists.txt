@@ -6,6 +6,7 @@ bondlab_add_library(contactlaw
   src/rod_csv.cpp
   src/law_file.cpp
   src/extended_law.cpp
+  src/any_law.cpp
   src/effect_registry.cpp)
 file(GLOB bondlab_builtin_effects CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/effects/*.cpp)
 target_sources(bondlab_contactlaw PRIVATE ${bondlab_builtin_effects})

@@ -4,10 +4,7 @@
 
 namespace bondlab::contactlaw {
 
-BondLaw::BondLaw(const BondParameters& parameters)
-    : p_(parameters), m_over_R_tb_(parameters.R_tb > 0.0 ? parameters.m / parameters.R_tb : 0.0) {
-  validate(p_);
-}
+template class Law<NoEffects>;
 
 std::string_view to_string(BondStatus status) {
   switch (status) {

@@ -10,6 +10,7 @@
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/dem/setup.hpp"
 #include "h5.hpp"
 #include "results_h5.hpp"
@@ -169,7 +170,8 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
     throw std::invalid_argument("biaxial.record_every and biaxial.snapshot_every must be positive");
   }
   apply_threads(c);
-  const cl::BondLaw law(run.law.parameters);
+  // The law as the file gives it, effects and all (InputError for effects it cannot build).
+  const cl::AnyLaw law = cl::make_law(run.law, run.law_origin);
 
   ProtocolState ps;
   auto& info = ps.info;

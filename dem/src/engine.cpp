@@ -55,28 +55,70 @@ double critical_time_step(double min_mass, double k_n, double k_s, double k_wall
   return 2.0 / std::sqrt(omega2);
 }
 
-Engine::Engine(Particles particles, Walls walls, const cl::BondLaw& law, EngineSettings settings)
+namespace {
+// A history of the State type of `law` (the variant's alternative that matches it).
+template <class State>
+cl::ExtendedState to_record(const State& s) {
+  cl::ExtendedState e;
+  static_cast<cl::BondState&>(e) = static_cast<const cl::BondState&>(s);
+  if constexpr (std::is_same_v<State, cl::ExtendedState>) e = s;
+  return e;
+}
+template <class State>
+State from_record(const cl::ExtendedState& e) {
+  if constexpr (std::is_same_v<State, cl::ExtendedState>) {
+    return e;
+  } else {
+    return static_cast<const cl::BondState&>(e);  // the base law keeps no further history
+  }
+}
+}  // namespace
+
+template <class F>
+decltype(auto) Engine::with_law(F&& f) {
+  return std::visit(
+      [&](const auto& law) -> decltype(auto) {
+        using State = typename std::decay_t<decltype(law)>::State;
+        return f(law, std::get<History<State>>(history_));
+      },
+      law_);
+}
+
+template <class F>
+decltype(auto) Engine::with_law(F&& f) const {
+  return std::visit(
+      [&](const auto& law) -> decltype(auto) {
+        using State = typename std::decay_t<decltype(law)>::State;
+        return f(law, std::get<History<State>>(history_));
+      },
+      law_);
+}
+
+Engine::Engine(Particles particles, Walls walls, const cl::AnyLaw& law, EngineSettings settings)
     : p_(std::move(particles)), walls_(walls), law_(law), s_(settings) {
+  if (std::holds_alternative<cl::ExtendedLaw>(law_)) history_ = History<cl::ExtendedState>{};
   if (!(s_.skin > 0.0)) throw std::invalid_argument("the Verlet skin must be positive");
   if (!(s_.local_damping >= 0.0 && s_.local_damping < 1.0)) {
     throw std::invalid_argument("local damping must lie in [0, 1)");
   }
   if (!(s_.contact_damping >= 0.0)) throw std::invalid_argument("contact damping must be >= 0");
   if (!(s_.thickness > 0.0)) throw std::invalid_argument("the disc thickness must be positive");
-  const auto& lp = law_.parameters();
+  const auto& lp = law_parameters();
   k_wall_ = s_.wall_k_n > 0.0 ? s_.wall_k_n : lp.k_c;
+  const double k_n = std::visit([](const auto& l) { return l.normal_stiffness(); }, law_);
+  const double k_s = std::visit([](const auto& l) { return l.shear_stiffness(); }, law_);
   double min_mass = std::numeric_limits<double>::infinity();
   for (std::size_t a = 0; a < p_.size(); ++a) {
     if (p_.inv_mass[a] > 0.0) min_mass = std::min(min_mass, 1.0 / p_.inv_mass[a]);
   }
   if (!std::isfinite(min_mass)) min_mass = 1.0;  // nothing moves freely: any step is stable
-  dt_crit_ = dem::critical_time_step(min_mass, std::max(lp.k_t, lp.k_c), lp.k_s, k_wall_);
+  dt_crit_ = dem::critical_time_step(min_mass, k_n, k_s, k_wall_);
   if (s_.time_step > 0.0) {
     if (s_.time_step > dt_crit_) {
       std::ostringstream message;
       message << "time step " << s_.time_step << " s exceeds the critical time step " << dt_crit_
-              << " s (2/omega_max of the smallest disc, k_n " << std::max(lp.k_t, lp.k_c) << " N/m, k_s "
-              << lp.k_s << " N/m); use at most " << s_.time_step_safety * dt_crit_ << " s";
+              << " s (2/omega_max of the smallest disc, k_n " << k_n << " N/m, k_s " << k_s
+              << " N/m); use at most " << s_.time_step_safety * dt_crit_ << " s";
       throw std::invalid_argument(message.str());
     }
     dt_ = s_.time_step;
@@ -93,6 +135,24 @@ Engine::Engine(Particles particles, Walls walls, const cl::BondLaw& law, EngineS
   build_list();
 }
 
+void Engine::set_law(const cl::AnyLaw& law) {
+  // Carry the states over to the new law's State type through the record form (a superset).
+  AnyHistory next;
+  if (std::holds_alternative<cl::ExtendedLaw>(law)) next = History<cl::ExtendedState>{};
+  std::visit(
+      [&](auto& to) {
+        using To = typename std::decay_t<decltype(to.state)>::value_type;
+        with_law([&](const auto&, const auto& from) {
+          to.state.reserve(from.state.size());
+          for (const auto& s : from.state) to.state.push_back(from_record<To>(to_record(s)));
+        });
+      },
+      next);
+  law_ = law;
+  history_ = std::move(next);
+  build_list();  // the damping coefficients depend on the law's k_n
+}
+
 void Engine::build_list() {
   const auto n = static_cast<std::int32_t>(p_.size());
   ++builds_;
@@ -101,8 +161,8 @@ void Engine::build_list() {
   wall_ref_ = walls_.pos;
   new_i_.clear();
   new_j_.clear();
-  new_state_.clear();
   new_gap0_.clear();
+  if (n == 0) candidates_.clear();  // no blocks: the merge only drops the old list
   if (n > 0) {
     double xmin = p_.x[0], xmax = p_.x[0], ymin = p_.y[0], ymax = p_.y[0], rmax = 0.0;
     for (std::int32_t a = 0; a < n; ++a) {
@@ -138,23 +198,6 @@ void Engine::build_list() {
       cell_items_[scratch_[static_cast<std::size_t>(cy) * nx + cx]++] = a;
     }
 
-    // Candidates (i, j > i) in (i, j) order, merged on the fly with the old list (also sorted) so
-    // that pairs present in both keep their history; pairs with a bond history (intact, broken or
-    // crushed) are always kept, so a broken bond stays broken when its discs meet again.
-    std::size_t old = 0;
-    const std::size_t old_size = ci_.size();
-    const auto fresh = law_.unbonded_state(0.0);
-    const auto emit_old_until = [&](std::int64_t key) {
-      while (old < old_size && pair_key(ci_[old], cj_[old]) < key) {
-        if (state_[old].status != cl::BondStatus::unbonded) {
-          new_i_.push_back(ci_[old]);
-          new_j_.push_back(cj_[old]);
-          new_state_.push_back(state_[old]);
-          new_gap0_.push_back(gap0_[old]);
-        }
-        ++old;
-      }
-    };
     // The search for candidates runs on all threads, each over a contiguous block of discs i with
     // its own list; the merge below reads the lists in block order, i.e. in (i, j) order.
     const int blocks = n >= kParallelMinimum ? std::max(1, omp_get_max_threads()) : 1;
@@ -186,39 +229,16 @@ void Engine::build_list() {
         candidate_count_[i] = static_cast<std::int32_t>(found.size() - start);
       }
     }
-    for (int b = 0; b < blocks; ++b) {
-      const std::int32_t* j_of = candidates_[b].data();
-      const auto first = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * b / blocks);
-      const auto last = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * (b + 1) / blocks);
-      for (std::int32_t i = first; i < last; ++i) {
-        for (std::int32_t c = 0; c < candidate_count_[i]; ++c) {
-          const std::int32_t j = *j_of++;
-          const std::int64_t key = pair_key(i, j);
-          emit_old_until(key);
-          new_i_.push_back(i);
-          new_j_.push_back(j);
-          if (old < old_size && pair_key(ci_[old], cj_[old]) == key) {
-            new_state_.push_back(state_[old]);
-            new_gap0_.push_back(gap0_[old]);
-            ++old;
-          } else {
-            new_state_.push_back(fresh);
-            new_gap0_.push_back(0.0);
-          }
-        }
-      }
-    }
-    emit_old_until(std::numeric_limits<std::int64_t>::max());
   }
+  with_law([&](const auto& law, auto& h) { merge_list(law, h); });
   ci_.swap(new_i_);
   cj_.swap(new_j_);
-  state_.swap(new_state_);
   gap0_.swap(new_gap0_);
   const std::size_t m = ci_.size();
   // Normal viscous damping coefficient of each pair, 2β√(k_n m_eff): constant between builds.
   damping_.assign(s_.contact_damping > 0.0 ? m : 0, 0.0);
   if (s_.contact_damping > 0.0) {
-    const double k_n = std::max(law_.parameters().k_t, law_.parameters().k_c);
+    const double k_n = std::max(law_parameters().k_t, law_parameters().k_c);
     for (std::size_t k = 0; k < m; ++k) {
       const double inv_sum = p_.inv_mass[ci_[k]] + p_.inv_mass[cj_[k]];
       damping_[k] = inv_sum > 0.0 ? 2.0 * s_.contact_damping * std::sqrt(k_n / inv_sum) : 0.0;
@@ -247,6 +267,54 @@ void Engine::build_list() {
   }
 }
 
+template <class Law>
+void Engine::merge_list(const Law& law, History<typename Law::State>& h) {
+  // Candidates (i, j > i) in (i, j) order, merged with the old list (also sorted) so that pairs
+  // present in both keep their history; pairs with a bond history (intact, broken or crushed) are
+  // always kept, so a broken bond stays broken when its discs meet again.
+  h.new_state.clear();
+  std::size_t old = 0;
+  const std::size_t old_size = ci_.size();
+  const auto fresh = law.unbonded_state(0.0);
+  const auto emit_old_until = [&](std::int64_t key) {
+    while (old < old_size && pair_key(ci_[old], cj_[old]) < key) {
+      if (h.state[old].status != cl::BondStatus::unbonded) {
+        new_i_.push_back(ci_[old]);
+        new_j_.push_back(cj_[old]);
+        h.new_state.push_back(h.state[old]);
+        new_gap0_.push_back(gap0_[old]);
+      }
+      ++old;
+    }
+  };
+  const auto n = static_cast<std::int32_t>(p_.size());
+  const auto blocks = static_cast<int>(candidates_.size());  // the search's blocks of discs i
+  for (int b = 0; b < blocks; ++b) {
+    const std::int32_t* j_of = candidates_[b].data();
+    const auto first = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * b / blocks);
+    const auto last = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * (b + 1) / blocks);
+    for (std::int32_t i = first; i < last; ++i) {
+      for (std::int32_t c = 0; c < candidate_count_[i]; ++c) {
+        const std::int32_t j = *j_of++;
+        const std::int64_t key = pair_key(i, j);
+        emit_old_until(key);
+        new_i_.push_back(i);
+        new_j_.push_back(j);
+        if (old < old_size && pair_key(ci_[old], cj_[old]) == key) {
+          h.new_state.push_back(h.state[old]);
+          new_gap0_.push_back(gap0_[old]);
+          ++old;
+        } else {
+          h.new_state.push_back(fresh);
+          new_gap0_.push_back(0.0);
+        }
+      }
+    }
+  }
+  emit_old_until(std::numeric_limits<std::int64_t>::max());
+  h.state.swap(h.new_state);
+}
+
 void Engine::sum_wall_forces() {
   // In list order on one thread, so that the totals do not depend on the thread count.
   walls_.force = {0.0, 0.0, 0.0, 0.0};
@@ -265,50 +333,58 @@ void Engine::sum_wall_forces() {
   }
 }
 
-// Force on j from contact k (i gets the opposite): fn along n (from i to j), −fs along
-// t = (−n_y, n_x). Returns false when the pair is open and has no bond (zero force).
-template <bool kDamped>
-inline bool pair_force(const cl::BondLaw& law, std::int64_t k, const std::int32_t* ci, const std::int32_t* cj,
-                       const double* x, const double* y, const double* vx, const double* vy, const double* w,
-                       const double* r, const double* damping, cl::BondState* state, double* gap0, double dt,
-                       double& fx, double& fy, double& fn, double& fs, std::int64_t& bt, std::int64_t& bs,
-                       std::int64_t& cr) {
-  const std::int32_t i = ci[k], j = cj[k];
-  const double dx = x[j] - x[i], dy = y[j] - y[i];
+// The discs' arrays as the contact code reads them.
+struct DiscView {
+  const double *x, *y, *vx, *vy, *w, *r;
+};
+
+// The force of one contact on j (i gets the opposite), with its normal and shear parts.
+struct PairForce {
+  double fx = 0.0, fy = 0.0, fn = 0.0, fs = 0.0;
+};
+
+// Contact (i, j): the engine's side of the law's interface. From the discs it derives the
+// contact's kinematics (normal n from i to j, overlap, relative tangential displacement over the
+// step), hands the law the increments (ContactKinematics) and turns the forces it returns into
+// the force on j: fn along n, −fs along t = (−n_y, n_x). `damping` is the pair's viscous
+// coefficient (kDamped). Returns false when the law rests the open contact (zero force).
+template <bool kDamped, class Law>
+inline bool contact_force(const Law& law, const DiscView& d, std::int32_t i, std::int32_t j, double damping,
+                          typename Law::State& s, double& gap0, double dt, PairForce& out,
+                          BondBreaks& breaks) {
+  const double dx = d.x[j] - d.x[i], dy = d.y[j] - d.y[i];
   const double d2 = dx * dx + dy * dy;
-  const double rs = r[i] + r[j];
-  cl::BondState& s = state[k];
+  const double rs = d.r[i] + d.r[j];
   if (s.status != cl::BondStatus::intact && d2 >= rs * rs) {
-    // Open and without a bond: the law would return zero forces and reset the spring. Both
-    // history values are reset so that the state does not depend on when the list was built.
-    if (s.u_n != 0.0 || s.f_s != 0.0) {
-      s.u_n = 0.0;
-      s.f_s = 0.0;
-    }
-    return false;
+    // Open and without a bond: the law returns no force and resets the springs (so that the state
+    // does not depend on when the list was built), unless an effect acts across the gap. The base
+    // law does not look at the opening, so its open contacts cost no square root.
+    const double u_n = Law::kBase ? 0.0 : rs - std::sqrt(d2);
+    if (law.rests_open(s, u_n)) return false;
   }
-  const double d = std::sqrt(d2);
-  const double inv_d = 1.0 / d;
+  const double dist = std::sqrt(d2);
+  const double inv_d = 1.0 / dist;
   const double nx = dx * inv_d, ny = dy * inv_d;
-  const double overlap = rs - d;
+  const double overlap = rs - dist;
   const bool was_intact = s.status == cl::BondStatus::intact;
-  const double target = was_intact ? overlap - gap0[k] : overlap;
-  const double dvx = vx[j] - vx[i], dvy = vy[j] - vy[i];
-  const double vt = -dvx * ny + dvy * nx - (w[i] * r[i] + w[j] * r[j]);
-  const cl::ContactForces f = law.update(s, target - s.u_n, vt * dt);
+  const double target = was_intact ? overlap - gap0 : overlap;
+  const double dvx = d.vx[j] - d.vx[i], dvy = d.vy[j] - d.vy[i];
+  const double vt = -dvx * ny + dvy * nx - (d.w[i] * d.r[i] + d.w[j] * d.r[j]);
+  const cl::ContactForces f = law.update(s, cl::ContactKinematics{target - s.u_n, vt * dt});
   if (was_intact && s.status != cl::BondStatus::intact) [[unlikely]] {
-    bt += s.status == cl::BondStatus::broken_tension;
-    bs += s.status == cl::BondStatus::broken_shear;
-    cr += s.status == cl::BondStatus::crushed;
-    gap0[k] = 0.0;
+    breaks.broken_tension += s.status == cl::BondStatus::broken_tension;
+    breaks.broken_shear += s.status == cl::BondStatus::broken_shear;
+    breaks.crushed += s.status == cl::BondStatus::crushed;
+    gap0 = 0.0;
   }
-  fn = f.f_n;
+  double fn = f.f_n;
   if constexpr (kDamped) {
-    if (overlap > 0.0 || s.status == cl::BondStatus::intact) fn += damping[k] * -(dvx * nx + dvy * ny);
+    if (overlap > 0.0 || s.status == cl::BondStatus::intact) fn += damping * -(dvx * nx + dvy * ny);
   }
-  fs = f.f_s;
-  fx = fn * nx + fs * ny;
-  fy = fn * ny - fs * nx;
+  out.fn = fn;
+  out.fs = f.f_s;
+  out.fx = fn * nx + f.f_s * ny;
+  out.fy = fn * ny - f.f_s * nx;
   return true;
 }
 
@@ -382,7 +458,6 @@ void Engine::partition(int ranges) {
     cross_ready_.assign(static_cast<std::size_t>(ranges), ReadyFlag{});
   cross_fn_.assign(static_cast<std::size_t>(crossing), 0.0);
   cross_gap0_.assign(static_cast<std::size_t>(crossing), 0.0);
-  cross_state_.resize(static_cast<std::size_t>(crossing));
   cross_fx_.assign(static_cast<std::size_t>(crossing), 0.0);
   cross_fy_.assign(static_cast<std::size_t>(crossing), 0.0);
   cross_fs_.assign(static_cast<std::size_t>(crossing), 0.0);
@@ -424,9 +499,13 @@ void Engine::rebalance() {
   }
 }
 
-template <bool kDamped, bool kLocalDamping, bool kGravity>
-void Engine::advance_impl() {
-  const cl::BondLaw law = law_;  // local copy: the update inlines against registers
+template <class Law, bool kDamped, bool kLocalDamping, bool kGravity>
+void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
+  using State = typename Law::State;
+  // A local copy of the base law: the update inlines against registers. The extended law (a list
+  // of effects behind virtual calls) is used where it is, to copy no vector per step.
+  using LawHeld = std::conditional_t<Law::kBase, const Law, const Law&>;
+  LawHeld law = law_in;
   const std::int64_t m = static_cast<std::int64_t>(ci_.size());
   // thread_cap_: the team OpenMP actually gave at the last step, if smaller than asked for
   // (OMP_DYNAMIC, thread limits, nesting); reset at each list build to try the full count again.
@@ -448,13 +527,14 @@ void Engine::advance_impl() {
   const double* r = p_.r.data();
   const double* im = p_.inv_mass.data();
   const double* ii = p_.inv_inertia.data();
+  const DiscView discs{x, y, vx, vy, w, r};
   const double* xr = x_ref_.data();
   const double* yr = y_ref_.data();
   const bool walls_active = walls_.active;
   const double k_wall = k_wall_;
   const double beta = s_.contact_damping;
   const double* damping = damping_.data();
-  cl::BondState* state = state_.data();
+  State* state = h.state.data();
   double* gap0 = gap0_.data();
   double* cfs = cfs_.data();
   double* cfn = cfn_.data();
@@ -471,7 +551,8 @@ void Engine::advance_impl() {
   double* cross_fs = cross_fs_.data();
   double* cross_fn = cross_fn_.data();
   double* cross_gap0 = cross_gap0_.data();
-  cl::BondState* cross_state = cross_state_.data();
+  if (h.cross_state.size() != cross_fn_.size()) h.cross_state.resize(cross_fn_.size());
+  State* cross_state = h.cross_state.data();
   unsigned char* cross_active = cross_active_.data();
   const std::int32_t* cross_owner = cross_owner_.data();
   RangeClock* range_clock = range_clock_.data();
@@ -519,25 +600,23 @@ void Engine::advance_impl() {
     for (std::int32_t e = cross_in_begin[t]; e < cross_in_begin[t + 1]; ++e) {
       const std::int32_t q = cross_by_j[e];
       const std::int32_t k = cross[q];
-      const std::int32_t pair_i[1] = {ci[k]}, pair_j[1] = {cj[k]};
-      cl::BondState pair_state = state[k];
+      State pair_state = state[k];
       double pair_gap0 = gap0[k];
-      double fkx = 0.0, fky = 0.0, fkn = 0.0, fks = 0.0;
-      const bool touching = pair_force<kDamped>(
-          law, 0, pair_i, pair_j, x, y, vx, vy, w, r, kDamped ? damping + k : damping, &pair_state,
-          &pair_gap0, dt, fkx, fky, fkn, fks, c.broken_tension, c.broken_shear, c.crushed);
+      PairForce f;
+      const bool touching = contact_force<kDamped>(law, discs, ci[k], cj[k], kDamped ? damping[k] : 0.0,
+                                                   pair_state, pair_gap0, dt, f, c.breaks);
       cross_active[q] = touching;
-      cross_fx[q] = fkx;
-      cross_fy[q] = fky;
-      cross_fs[q] = fks;
-      cross_fn[q] = fkn;
+      cross_fx[q] = f.fx;
+      cross_fy[q] = f.fy;
+      cross_fs[q] = f.fs;
+      cross_fn[q] = f.fn;
       cross_state[q] = pair_state;
       cross_gap0[q] = pair_gap0;
       if (!touching) continue;
       const std::int32_t j = cj[k];
-      fx[j] += fkx;
-      fy[j] += fky;
-      tq[j] += fks;
+      fx[j] += f.fx;
+      fy[j] += f.fy;
+      tq[j] += f.fs;
     }
     std::atomic_ref<std::int64_t>(cross_ready[t].pass).store(token, std::memory_order_release);
   };
@@ -550,7 +629,8 @@ void Engine::advance_impl() {
                                              std::int32_t& next_cross, RangeTally& c) {
     // Local copies: the compiler then knows that no store in the loop changes them (through a
     // captured reference it must assume any double store might), and keeps them in registers.
-    const cl::BondLaw local_law = law;
+    LawHeld local_law = law;
+    const DiscView view = discs;
     const double step = dt;
     for (std::int32_t i = from; i < to; ++i) {
       // Disc i's contacts as j were all added before (their i is smaller); now its own. They are
@@ -563,20 +643,20 @@ void Engine::advance_impl() {
       }
       for (std::int32_t k = first; k < first_cross; ++k) {
         const std::int32_t j = cj[k];
-        double fkx, fky, fkn, fks;
-        if (!pair_force<kDamped>(local_law, k, ci, cj, x, y, vx, vy, w, r, damping, state, gap0, step, fkx,
-                                 fky, fkn, fks, c.broken_tension, c.broken_shear, c.crushed)) {
+        PairForce f;
+        if (!contact_force<kDamped>(local_law, view, i, j, kDamped ? damping[k] : 0.0, state[k], gap0[k], step,
+                                    f, c.breaks)) {
           if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
           continue;
         }
-        sx -= fkx;
-        sy -= fky;
-        st += fks;
-        fx[j] += fkx;
-        fy[j] += fky;
-        tq[j] += fks;
-        cfn[k] = fkn;
-        cfs[k] = fks;
+        sx -= f.fx;
+        sy -= f.fy;
+        st += f.fs;
+        fx[j] += f.fx;
+        fy[j] += f.fy;
+        tq[j] += f.fs;
+        cfn[k] = f.fn;
+        cfs[k] = f.fs;
       }
       for (std::int32_t k = first_cross; kCross && k < last; ++k) {
         // Computed by the range that owns j, whose prologue reads disc i, so disc i waits for it
@@ -657,9 +737,9 @@ void Engine::advance_impl() {
       const double ex = x[i] - xr[i], ey = y[i] - yr[i];
       c.max_d2 = std::max(c.max_d2, ex * ex + ey * ey);
     }
-    tally[t].broken_tension += c.broken_tension;
-    tally[t].broken_shear += c.broken_shear;
-    tally[t].crushed += c.crushed;
+    tally[t].breaks.broken_tension += c.breaks.broken_tension;
+    tally[t].breaks.broken_shear += c.breaks.broken_shear;
+    tally[t].breaks.crushed += c.breaks.crushed;
     tally[t].max_d2 = std::max(tally[t].max_d2, c.max_d2);
   };
 
@@ -692,9 +772,9 @@ void Engine::advance_impl() {
   std::int64_t bt = 0, bs = 0, cr = 0;
   double max_d2 = 0.0;
   for (int t = 0; t < ranges; ++t) {
-    bt += tally[t].broken_tension;
-    bs += tally[t].broken_shear;
-    cr += tally[t].crushed;
+    bt += tally[t].breaks.broken_tension;
+    bs += tally[t].breaks.broken_shear;
+    cr += tally[t].breaks.crushed;
     max_d2 = std::max(max_d2, tally[t].max_d2);
   }
   if (ranges > 1 && ++balance_steps_ >= kBalanceSteps) rebalance();
@@ -713,18 +793,21 @@ void Engine::advance_impl() {
 
 void Engine::advance() {
   const bool damped = s_.contact_damping > 0.0, local = s_.local_damping > 0.0, gravity = s_.gravity_y != 0.0;
-  // One instantiation per combination, so that the walk carries no branch on settings.
-  if (damped) {
-    if (local)
-      gravity ? advance_impl<true, true, true>() : advance_impl<true, true, false>();
-    else
-      gravity ? advance_impl<true, false, true>() : advance_impl<true, false, false>();
-  } else {
-    if (local)
-      gravity ? advance_impl<false, true, true>() : advance_impl<false, true, false>();
-    else
-      gravity ? advance_impl<false, false, true>() : advance_impl<false, false, false>();
-  }
+  // One dispatch per step on the law, then one instantiation per combination of settings, so that
+  // the walk carries no branch on either.
+  with_law([&]<class Law>(const Law& law, History<typename Law::State>& h) {
+    if (damped) {
+      if (local)
+        gravity ? advance_impl<Law, true, true, true>(law, h) : advance_impl<Law, true, true, false>(law, h);
+      else
+        gravity ? advance_impl<Law, true, false, true>(law, h) : advance_impl<Law, true, false, false>(law, h);
+    } else {
+      if (local)
+        gravity ? advance_impl<Law, false, true, true>(law, h) : advance_impl<Law, false, true, false>(law, h);
+      else
+        gravity ? advance_impl<Law, false, false, true>(law, h) : advance_impl<Law, false, false, false>(law, h);
+    }
+  });
 }
 
 void Engine::step() {
@@ -734,7 +817,9 @@ void Engine::step() {
 }
 
 std::int64_t Engine::bond_contacts(double gap_tolerance) {
+  return with_law([&](const auto& law, auto& h) {
   std::int64_t formed = 0;
+  auto& state = h.state;
   for (std::size_t k = 0; k < ci_.size(); ++k) {
     const std::int32_t i = ci_[k], j = cj_[k];
     const double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i];
@@ -742,18 +827,19 @@ std::int64_t Engine::bond_contacts(double gap_tolerance) {
     if (overlap < -gap_tolerance) continue;
     // The bond keeps the contact's shear force and its compression; across a gap it starts
     // stress-free (reference gap gap0), so bonding itself applies no force.
-    auto bonded = law_.bonded_state(std::max(overlap, 0.0));
+    auto bonded = law.bonded_state(std::max(overlap, 0.0));
     if (bonded.status != cl::BondStatus::intact) {
-      state_[k].status = bonded.status;
+      state[k].status = bonded.status;
       continue;
     }
-    bonded.f_s = overlap > 0.0 ? state_[k].f_s : 0.0;
-    state_[k] = bonded;
+    bonded.u_s = overlap > 0.0 ? state[k].u_s : 0.0;
+    state[k] = bonded;
     gap0_[k] = std::min(overlap, 0.0);
     ++formed;
   }
   formed_ += formed;
   return formed;
+  });
 }
 
 double Engine::kinetic_energy() const {
@@ -788,13 +874,16 @@ double Engine::unbalanced_force_ratio() const {
 }
 
 std::int64_t Engine::disc_contacts() const {
+  return with_law([&](const auto&, const auto& h) {
   std::int64_t count = 0;
+  const auto& state = h.state;
   for (std::size_t k = 0; k < ci_.size(); ++k) {
     const std::int32_t i = ci_[k], j = cj_[k];
     const double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i], rs = p_.r[i] + p_.r[j];
-    count += (dx * dx + dy * dy < rs * rs) || state_[k].status == cl::BondStatus::intact;
+    count += (dx * dx + dy * dy < rs * rs) || state[k].status == cl::BondStatus::intact;
   }
   return count;
+  });
 }
 
 double Engine::coordination_number() const {
@@ -807,20 +896,21 @@ BondCounts Engine::bond_counts() const {
   c.broken_tension = broken_tension_;
   c.broken_shear = broken_shear_;
   c.crushed = crushed_;
-  for (const auto& s : state_) c.intact += s.status == cl::BondStatus::intact;
+  with_law([&](const auto&, const auto& h) {
+    for (const auto& s : h.state) c.intact += s.status == cl::BondStatus::intact;
+  });
   return c;
 }
 
 double Engine::elastic_energy() const {
-  const auto& lp = law_.parameters();
-  double e = 0.0;
-  for (std::size_t k = 0; k < ci_.size(); ++k) {
-    const auto& s = state_[k];
-    const bool loaded = s.u_n > 0.0 || s.status == cl::BondStatus::intact;
-    if (!loaded || (cfn_[k] == 0.0 && cfs_[k] == 0.0)) continue;
-    const double kn = s.u_n >= 0.0 ? lp.k_c : lp.k_t;
-    e += 0.5 * kn * s.u_n * s.u_n + 0.5 * s.f_s * s.f_s / lp.k_s;
-  }
+  double e = with_law([&](const auto& law, const auto& h) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < ci_.size(); ++k) {
+      if (cfn_[k] == 0.0 && cfs_[k] == 0.0) continue;  // open, or at rest
+      sum += law.elastic_energy(h.state[k]);
+    }
+    return sum;
+  });
   if (walls_.active) {
     for (int w = 0; w < 4; ++w) {
       const bool vertical = w <= kRight;
@@ -837,28 +927,34 @@ double Engine::elastic_energy() const {
 std::size_t Engine::memory_bytes() const {
   std::size_t b = bytes(p_.x) + bytes(p_.y) + bytes(p_.vx) + bytes(p_.vy) + bytes(p_.theta) +
                   bytes(p_.omega) + bytes(p_.r) + bytes(p_.inv_mass) + bytes(p_.inv_inertia);
-  b += bytes(ci_) + bytes(cj_) + bytes(state_) + bytes(gap0_) + bytes(damping_) + bytes(cfs_) + bytes(cfn_) +
+  with_law([&](const auto&, const auto& h) {
+    b += bytes(h.state) + bytes(h.cross_state) + bytes(h.new_state);
+  });
+  b += bytes(ci_) + bytes(cj_) + bytes(gap0_) + bytes(damping_) + bytes(cfs_) + bytes(cfn_) +
        bytes(i_begin_) + bytes(range_begin_) + bytes(cross_) + bytes(cross_begin_) + bytes(cross_by_j_) +
        bytes(cross_in_begin_) + bytes(cross_fx_) + bytes(cross_fy_) + bytes(cross_fs_) +
        bytes(cross_active_) + bytes(range_share_) + bytes(range_clock_) + bytes(range_tally_) +
        bytes(cross_ready_) + bytes(cross_owner_) + bytes(cross_fn_) + bytes(cross_gap0_) +
-       bytes(cross_state_) + bytes(candidate_count_);
+       bytes(candidate_count_);
   for (const auto& v : candidates_) b += bytes(v);
   for (const auto& v : near_wall_) b += bytes(v);
   for (int w = 0; w < 4; ++w) b += bytes(near_wall_begin_[w]) + bytes(wall_f_[w]) + bytes(wall_touch_[w]);
   b += bytes(fx_) + bytes(fy_) + bytes(tq_) + bytes(x_ref_) + bytes(y_ref_);
   b += bytes(cell_start_) + bytes(cell_items_) + bytes(scratch_) + bytes(new_i_) + bytes(new_j_) +
-       bytes(new_state_) + bytes(new_gap0_);
+       bytes(new_gap0_);
   return b + sizeof(*this);
 }
 
 std::vector<ContactRecord> Engine::contact_records() const {
   std::vector<ContactRecord> out;
-  for (std::size_t k = 0; k < ci_.size(); ++k) {
-    const bool history = state_[k].status != cl::BondStatus::unbonded;
-    if (!history && cfn_[k] == 0.0 && cfs_[k] == 0.0 && state_[k].u_n <= 0.0) continue;
-    out.push_back({ci_[k], cj_[k], state_[k], gap0_[k], cfn_[k], cfs_[k]});
-  }
+  with_law([&](const auto&, const auto& h) {
+    for (std::size_t k = 0; k < ci_.size(); ++k) {
+      const auto& s = h.state[k];
+      const bool history = s.status != cl::BondStatus::unbonded;
+      if (!history && cfn_[k] == 0.0 && cfs_[k] == 0.0 && s.u_n <= 0.0) continue;
+      out.push_back({ci_[k], cj_[k], to_record(s), gap0_[k], cfn_[k], cfs_[k]});
+    }
+  });
   return out;
 }
 
@@ -866,12 +962,15 @@ void Engine::restore(const std::vector<ContactRecord>& records, const BondCounts
                      std::int64_t steps) {
   ci_.clear();
   cj_.clear();
-  state_.clear();
   gap0_.clear();
+  with_law([&](const auto&, auto& h) {
+    using State = typename std::decay_t<decltype(h.state)>::value_type;
+    h.state.clear();
+    for (const auto& c : records) h.state.push_back(from_record<State>(c.state));
+  });
   for (const auto& c : records) {
     ci_.push_back(c.i);
     cj_.push_back(c.j);
-    state_.push_back(c.state);
     gap0_.push_back(c.gap0);
   }
   // Records come in list order and the build merges them as the previous list, so they must be

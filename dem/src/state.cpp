@@ -13,10 +13,17 @@ EngineState capture(const Engine& engine) {
           engine.bond_counts(), engine.time(),  engine.steps_done()};
 }
 
-Engine restore_engine(const EngineState& state, const contactlaw::BondLaw& law,
+Engine restore_engine(const EngineState& state, const contactlaw::AnyLaw& law,
                       const EngineSettings& settings) {
   Engine engine(state.particles, state.walls, law, settings);
-  engine.restore(state.contacts, state.counts, state.time, state.steps);
+  if (!state.shear_history_is_force) {
+    engine.restore(state.contacts, state.counts, state.time, state.steps);
+    return engine;
+  }
+  auto contacts = state.contacts;
+  const double k_s = contactlaw::parameters_of(law).k_s;
+  for (auto& c : contacts) c.state.u_s = k_s > 0.0 ? c.state.u_s / k_s : 0.0;
+  engine.restore(contacts, state.counts, state.time, state.steps);
   return engine;
 }
 

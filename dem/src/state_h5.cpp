@@ -8,13 +8,16 @@ namespace cl = bondlab::contactlaw;
 
 void write_contacts(H5::Group& g, const std::vector<ContactRecord>& contacts) {
   std::vector<std::int32_t> ci, cj;
-  std::vector<double> u_n, spring, gap0, fn, fs;
+  std::vector<double> u_n, u_s, slip, u_n_at_event, peak_at_break, gap0, fn, fs;
   std::vector<std::uint8_t> status;
   for (const auto& c : contacts) {
     ci.push_back(c.i);
     cj.push_back(c.j);
     u_n.push_back(c.state.u_n);
-    spring.push_back(c.state.f_s);
+    u_s.push_back(c.state.u_s);
+    slip.push_back(c.state.slip);
+    u_n_at_event.push_back(c.state.u_n_at_event);
+    peak_at_break.push_back(c.state.peak_at_break);
     status.push_back(static_cast<std::uint8_t>(c.state.status));
     gap0.push_back(c.gap0);
     fn.push_back(c.f_n);
@@ -23,25 +26,41 @@ void write_contacts(H5::Group& g, const std::vector<ContactRecord>& contacts) {
   h5::write(g, "contact_i", ci);
   h5::write(g, "contact_j", cj);
   h5::write(g, "contact_u_n", u_n);
-  h5::write(g, "contact_spring_f_s", spring);
+  h5::write(g, "contact_u_s", u_s);
+  h5::write(g, "contact_slip", slip);
+  h5::write(g, "contact_u_n_at_event", u_n_at_event);
+  h5::write(g, "contact_peak_at_break", peak_at_break);
   h5::write(g, "contact_status", status);
   h5::write(g, "contact_gap0", gap0);
   h5::write(g, "contact_f_n", fn);
   h5::write(g, "contact_f_s", fs);
 }
 
-std::vector<ContactRecord> read_contacts(const H5::Group& g, std::size_t discs) {
+std::vector<ContactRecord> read_contacts(const H5::Group& g, std::size_t discs, bool* shear_is_force) {
   const auto ci = h5::read<std::int32_t>(g, "contact_i");
   const auto cj = h5::read<std::int32_t>(g, "contact_j");
   const auto u_n = h5::read<double>(g, "contact_u_n");
-  const auto spring = h5::read<double>(g, "contact_spring_f_s");
+  const bool legacy = !g.nameExists("contact_u_s") && g.nameExists("contact_spring_f_s");
+  if (legacy && shear_is_force == nullptr) {
+    throw H5::Exception("read", "contacts written by an earlier bondlab (shear force, not u_s)");
+  }
+  if (shear_is_force != nullptr) *shear_is_force = legacy;
+  const auto spring = h5::read<double>(g, legacy ? "contact_spring_f_s" : "contact_u_s");
+  const std::size_t m0 = ci.size();
+  const auto optional = [&](const char* name) {
+    return legacy ? std::vector<double>(m0, 0.0) : h5::read<double>(g, name);
+  };
+  const auto slip = optional("contact_slip");
+  const auto u_n_at_event = optional("contact_u_n_at_event");
+  const auto peak_at_break = optional("contact_peak_at_break");
   const auto status = h5::read<std::uint8_t>(g, "contact_status");
   const auto gap0 = h5::read<double>(g, "contact_gap0");
   const auto fn = h5::read<double>(g, "contact_f_n");
   const auto fs = h5::read<double>(g, "contact_f_s");
   const std::size_t m = ci.size();
   if (cj.size() != m || u_n.size() != m || spring.size() != m || status.size() != m || gap0.size() != m ||
-      fn.size() != m || fs.size() != m) {
+      fn.size() != m || fs.size() != m || slip.size() != m || u_n_at_event.size() != m ||
+      peak_at_break.size() != m) {
     throw H5::Exception("read", "contact arrays differ in length");
   }
   std::vector<ContactRecord> out;
@@ -50,8 +69,14 @@ std::vector<ContactRecord> read_contacts(const H5::Group& g, std::size_t discs) 
     if (ci[k] < 0 || cj[k] <= ci[k] || static_cast<std::size_t>(cj[k]) >= discs || status[k] > 4) {
       throw H5::Exception("read", "contact " + std::to_string(k) + " is not a valid pair");
     }
-    out.push_back(
-        {ci[k], cj[k], {u_n[k], spring[k], static_cast<cl::BondStatus>(status[k])}, gap0[k], fn[k], fs[k]});
+    cl::ExtendedState state;
+    state.u_n = u_n[k];
+    state.u_s = spring[k];
+    state.status = static_cast<cl::BondStatus>(status[k]);
+    state.slip = slip[k];
+    state.u_n_at_event = u_n_at_event[k];
+    state.peak_at_break = peak_at_break[k];
+    out.push_back({ci[k], cj[k], state, gap0[k], fn[k], fs[k]});
   }
   return out;
 }
@@ -128,7 +153,7 @@ EngineState read_state(const H5::Group& g) {
     s.walls.servo_integral[w] = integral[w];
   }
   s.walls.active = h5::read_int(g, "walls_active") != 0;
-  s.contacts = read_contacts(g, n);
+  s.contacts = read_contacts(g, n, &s.shear_history_is_force);
   s.counts.formed = h5::read_int(g, "bonds_formed");
   s.counts.broken_tension = h5::read_int(g, "bonds_broken_tension");
   s.counts.broken_shear = h5::read_int(g, "bonds_broken_shear");

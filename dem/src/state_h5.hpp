@@ -7,10 +7,15 @@
 
 namespace bondlab::dem {
 void write_state(H5::Group& group, const EngineState& state);
-// Contact records as datasets contact_* (states, snapshots); reading checks the pairs against
-// the number of discs.
+// Contact records as datasets contact_* (states, snapshots): the pair, the law's state (u_n, u_s,
+// status and the extended law's history: slip, u_n at the break or crushing, the strength it broke
+// at), the bond's reference gap and the last forces. Reading checks the pairs against the number
+// of discs. A file of an earlier bondlab kept the shear spring's force (contact_spring_f_s) in
+// place of u_s: `shear_is_force` (if given) says so and u_s holds that force; without it such a
+// file is refused.
 void write_contacts(H5::Group& group, const std::vector<ContactRecord>& contacts);
-[[nodiscard]] std::vector<ContactRecord> read_contacts(const H5::Group& group, std::size_t discs);
+[[nodiscard]] std::vector<ContactRecord> read_contacts(const H5::Group& group, std::size_t discs,
+                                                       bool* shear_is_force = nullptr);
 // Reads x, y, r, vx, vy, theta, omega (the arrays every state and snapshot holds) into `p` and checks
 // that they have one length; returns it. Throws H5::Exception otherwise.
 std::size_t read_kinematics(const H5::Group& group, Particles& p);

@@ -95,7 +95,7 @@ TEST(BondLaw, ElasticUnloadReloadBelowThePeakDissipatesNothing) {
     work += 0.5 * (f + f_previous) * step;
     f_previous = f;
   }
-  EXPECT_NEAR(s.f_s, 0.0, 1e-6);
+  EXPECT_NEAR(p.k_s * s.u_s, 0.0, 1e-6);
   EXPECT_EQ(s.status, BondStatus::intact);
   EXPECT_NEAR(work, 0.0, 1e-9);
   EXPECT_NEAR(s.u_n, start.u_n, 1e-18);
@@ -159,7 +159,7 @@ TEST(BondLaw, NormalForceChangingWhileSliding) {
   const auto& p = law.parameters();
   auto s = at_normal_force(law, 8000.0);
   (void)law.update(s, 0.0, 1e-3);  // break, slide at 0.2 · 8 kN
-  ASSERT_NEAR(s.f_s, 1600.0, 1e-9);
+  ASSERT_NEAR(p.k_s * s.u_s, 1600.0, 1e-9);
   // The normal force halves: the shear force follows the Coulomb limit down in the same update.
   const auto dropped = law.update(s, -4000.0 / p.k_c, 0.0);
   EXPECT_NEAR(dropped.f_n, 4000.0, 1e-9);

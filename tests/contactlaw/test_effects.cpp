@@ -29,8 +29,6 @@ ActiveEffect at_typical(const Effect* effect) {
 }
 
 std::vector<RodTestSpec> suite_with_tension_shear() {
-  // 397 increments: no grid point falls exactly on a failure displacement, where the incremental
-  // (BondLaw) and total (ExtendedLaw) shear springs may round to opposite sides of the strength.
   auto suite = paper_suite(paper_rod(), 397);
   suite.push_back({"S-1", TestType::shear, -1000.0, suite.back().max_displacement, suite.back().increment});
   return suite;
@@ -58,26 +56,14 @@ TEST(Effects, RegistryHasAtLeastSixDescribedEffects) {
 }
 
 TEST(Effects, ExtendedLawWithoutEffectsIsTheBaseLaw) {
+  // One state machine: the rod curves are the same numbers, not merely close ones.
   const BondLaw base(paper_rod());
   const ExtendedLaw extended(paper_rod(), {});
   for (const auto& spec : suite_with_tension_shear()) {
     const auto a = run_rod_test(base, spec);
     const auto b = run_rod_test(extended, spec);
-    EXPECT_LT(max_difference(a.curve, b.curve), 1e-9) << spec.test_id;
-  }
-  // And on a random mixed path: tension, compression, shear, reversals.
-  std::mt19937_64 rng(3);
-  std::normal_distribution<double> step(0.0, 1.0);
-  auto sb = base.initial_state();
-  auto se = extended.initial_state();
-  for (int i = 0; i < 20000; ++i) {
-    const double du_n = 2e-6 * step(rng);
-    const double du_s = 8e-6 * step(rng);
-    const auto fb = base.update(sb, du_n, du_s);
-    const auto fe = extended.update(se, du_n, du_s);
-    ASSERT_NEAR(fb.f_n, fe.f_n, 1e-6) << i;
-    ASSERT_NEAR(fb.f_s, fe.f_s, 1e-6) << i;
-    ASSERT_EQ(sb.status, se.status) << i;
+    EXPECT_EQ(a.curve.displacement, b.curve.displacement) << spec.test_id;
+    EXPECT_EQ(a.curve.force, b.curve.force) << spec.test_id;
   }
 }
 
@@ -86,7 +72,7 @@ TEST(Effects, EveryEffectAtItsZeroValueIsTheBaseLaw) {
   for (const auto* effect : EffectRegistry::instance().all()) {
     const ExtendedLaw extended(paper_rod(), {at_zero(effect)});
     for (const auto& spec : suite_with_tension_shear()) {
-      EXPECT_LT(max_difference(run_rod_test(base, spec).curve, run_rod_test(extended, spec).curve), 1e-9)
+      EXPECT_EQ(run_rod_test(base, spec).curve.force, run_rod_test(extended, spec).curve.force)
           << effect->name() << " " << spec.test_id;
     }
   }

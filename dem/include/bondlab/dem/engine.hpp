@@ -6,8 +6,17 @@
 // Step (leapfrog, as PFC): forces at x(t) from velocities v(t−Δt/2); v(t+Δt/2) = v(t−Δt/2) +
 // Δt·(F + F_damp)/m; x(t+Δt) = x(t) + Δt·v(t+Δt/2); the same for ω and θ. Walls move by vel·Δt.
 //
-// Contacts: pair (i < j) entries of the Verlet list, sorted by (i, j), each with a BondState and a
-// bond reference gap. Rebuilt from a cell grid when a disc or a wall has moved more than skin/2
+// The law: any law of contactlaw (AnyLaw: the base law or the base law extended by effects). The
+// engine dispatches on it once per step into a loop typed on the law, so the base law's loop is
+// the effect-free code; the per-contact state is the law's own State, which the engine stores and
+// hands back to the law but never interprets beyond its status (broken-bond counts, list upkeep).
+// What the engine hands the law is the relative displacement increment of each contact
+// (ContactKinematics: du_n from the overlap, du_s from the relative tangential velocity); what it
+// gets back is the pair of forces. It also asks the law whether an open contact may skip the
+// update (rests_open), its stiffnesses for the critical time step and its elastic energy.
+//
+// Contacts: pair (i < j) entries of the Verlet list, sorted by (i, j), each with the law's state
+// and a bond reference gap. Rebuilt from a cell grid when a disc or a wall has moved more than skin/2
 // since the last build; the history of every pair present in both lists is carried over, and an
 // intact bond is kept even if its discs drift beyond the list's cutoff. A pair that appears in
 // the list for the first time starts unbonded with zero shear force.
@@ -31,7 +40,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "bondlab/contactlaw/bond_law.hpp"
+#include <variant>
+
+#include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/dem/particles.hpp"
 #include "bondlab/dem/walls.hpp"
 
@@ -55,12 +66,18 @@ struct EngineSettings {
 };
 
 // One contact as stored in files (snapshots, checkpoints): the pair, its law state and the
-// reference gap of its bond.
+// reference gap of its bond. The state is the extended law's (a superset of every law's state);
+// for the base law its history fields stay zero.
 struct ContactRecord {
   std::int32_t i = 0, j = 0;
-  contactlaw::BondState state;
+  contactlaw::ExtendedState state;
   double gap0 = 0.0;            // overlap at bond formation when negative (a bond formed across a gap)
   double f_n = 0.0, f_s = 0.0;  // last forces (output only)
+};
+
+// Bonds that failed in one step (per range, then summed).
+struct BondBreaks {
+  std::int64_t broken_tension = 0, broken_shear = 0, crushed = 0;
 };
 
 struct BondCounts {
@@ -81,7 +98,7 @@ struct BondCounts {
 class Engine {
  public:
   // Throws std::invalid_argument when the requested time step exceeds the critical one.
-  Engine(Particles particles, Walls walls, const contactlaw::BondLaw& law, EngineSettings settings);
+  Engine(Particles particles, Walls walls, const contactlaw::AnyLaw& law, EngineSettings settings);
 
   void step();
   void run(std::int64_t steps) {
@@ -91,13 +108,14 @@ class Engine {
   // Forms an intact bond (the law's bonded_state) at every disc-disc contact whose gap is at
   // most `gap_tolerance` [m]; a bond across a gap is stress-free at formation. Returns the count.
   std::int64_t bond_contacts(double gap_tolerance);
-  // Replaces the law (e.g. from frictional preparation to the bonded test). Keeps contact states.
-  void set_law(const contactlaw::BondLaw& law) {
-    law_ = law;
-    build_list();  // the damping coefficients depend on the law's k_n
-  }
+  // Replaces the law (e.g. from frictional preparation to the bonded test). Keeps contact states
+  // (the history fields an extended law adds start at zero; going back to the base law drops them).
+  void set_law(const contactlaw::AnyLaw& law);
 
-  [[nodiscard]] const contactlaw::BondLaw& law() const noexcept { return law_; }
+  [[nodiscard]] const contactlaw::AnyLaw& law() const noexcept { return law_; }
+  [[nodiscard]] const contactlaw::BondParameters& law_parameters() const noexcept {
+    return contactlaw::parameters_of(law_);
+  }
   [[nodiscard]] Particles& particles() noexcept { return p_; }
   [[nodiscard]] const Particles& particles() const noexcept { return p_; }
   [[nodiscard]] Walls& walls() noexcept { return walls_; }
@@ -117,7 +135,7 @@ class Engine {
   [[nodiscard]] std::int64_t disc_contacts() const;  // disc-disc pairs in contact (or bonded)
   [[nodiscard]] double coordination_number() const;  // 2·contacts / discs
   [[nodiscard]] BondCounts bond_counts() const;
-  [[nodiscard]] double elastic_energy() const;     // ½k u_n² + f_s²/(2k_s) at disc-disc and wall contacts
+  [[nodiscard]] double elastic_energy() const;  // the law's springs (½k u_n² + ½k_s u_s²) and the walls' [J]
   [[nodiscard]] std::size_t memory_bytes() const;  // capacity of every array the engine holds
 
   // Contacts that carry force or an intact bond, in list order (files, analysis).
@@ -132,12 +150,29 @@ class Engine {
   void rebalance();            // new work shares from the measured time of each range
   void sum_wall_forces();      // walls_.force and walls_.contacts from the step's per-disc wall forces
   void advance();              // contact forces and integration, one pass
-  template <bool kDamped, bool kLocalDamping, bool kGravity>
-  void advance_impl();
+
+  // The per-contact states of the list, of the law's State type.
+  template <class State>
+  struct History {
+    std::vector<State> state;        // per pair of the list
+    std::vector<State> cross_state;  // a cross contact's state after its update
+    std::vector<State> new_state;    // scratch for the build
+  };
+  using AnyHistory = std::variant<History<contactlaw::BondState>, History<contactlaw::ExtendedState>>;
+  // Calls f(law, history) with the law's type and the history of its State type.
+  template <class F>
+  decltype(auto) with_law(F&& f);
+  template <class F>
+  decltype(auto) with_law(F&& f) const;
+  template <class Law>
+  void merge_list(const Law& law, History<typename Law::State>& h);  // the build's merge with the old list
+  template <class Law, bool kDamped, bool kLocalDamping, bool kGravity>
+  void advance_impl(const Law& law, History<typename Law::State>& h);
 
   Particles p_;
   Walls walls_;
-  contactlaw::BondLaw law_;
+  contactlaw::AnyLaw law_;
+  AnyHistory history_;  // index() == law_.index()
   EngineSettings s_;
   double dt_ = 0.0, dt_crit_ = 0.0, k_wall_ = 0.0;
   double time_ = 0.0;
@@ -146,7 +181,6 @@ class Engine {
 
   // Verlet list, sorted by (i, j); per-pair history and last force.
   std::vector<std::int32_t> ci_, cj_;
-  std::vector<contactlaw::BondState> state_;
   std::vector<double> gap0_;
   std::vector<double> damping_;    // per-pair viscous coefficient (empty without contact damping)
   std::vector<double> cfs_, cfn_;  // last shear and normal force of each pair
@@ -161,7 +195,7 @@ class Engine {
   };
   std::vector<RangeClock> range_clock_;  // per range: time from fork to its end, since the last rebalance
   struct alignas(64) RangeTally {        // what a range counts in one step
-    std::int64_t broken_tension = 0, broken_shear = 0, crushed = 0;
+    BondBreaks breaks;
     double max_d2 = 0.0;  // largest squared displacement since the last build
   };
   std::vector<RangeTally> range_tally_;
@@ -177,7 +211,6 @@ class Engine {
   // and whether they touch; cross_by_j_ orders them by j (stable), range t's from cross_in_begin_[t].
   std::vector<std::int32_t> cross_, cross_begin_, cross_by_j_, cross_in_begin_;
   std::vector<double> cross_fx_, cross_fy_, cross_fs_, cross_fn_, cross_gap0_;
-  std::vector<contactlaw::BondState> cross_state_;  // a cross contact's state after its update
   std::vector<unsigned char> cross_active_;
   // Discs within reach of each wall at the last build.
   std::array<std::vector<std::int32_t>, 4> near_wall_;
@@ -194,7 +227,6 @@ class Engine {
   std::vector<std::int32_t> new_i_, new_j_;
   std::vector<std::vector<std::int32_t>> candidates_;  // per thread block: candidate j of each i, sorted
   std::vector<std::int32_t> candidate_count_;          // candidates of each disc i
-  std::vector<contactlaw::BondState> new_state_;
   std::vector<double> new_gap0_;
 };
 

@@ -17,11 +17,14 @@ struct EngineState {
   BondCounts counts;
   double time = 0.0;
   std::int64_t steps = 0;
+  // Read from a file of an earlier bondlab, whose contacts kept the shear spring's force instead
+  // of its elastic displacement (in state.u_s): restore_engine converts it with the law's k_s.
+  bool shear_history_is_force = false;
 };
 
 [[nodiscard]] EngineState capture(const Engine& engine);
 // A new engine from a saved state with the given law and settings.
-[[nodiscard]] Engine restore_engine(const EngineState& state, const contactlaw::BondLaw& law,
+[[nodiscard]] Engine restore_engine(const EngineState& state, const contactlaw::AnyLaw& law,
                                     const EngineSettings& settings);
 
 // The same state with its discs renumbered in strips one largest diameter high, bottom to top,

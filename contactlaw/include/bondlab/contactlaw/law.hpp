@@ -1,0 +1,301 @@
+#pragma once
+// The bond contact law (paper Section 3.1, Fig. 10): ONE state machine, templated on the effects
+// that extend it. `Law<NoEffects>` (BondLaw, bond_law.hpp) is the paper's law; `Law<EffectList>`
+// (ExtendedLaw, extended_law.hpp) calls a runtime list of effects at the hooks. Both instantiate
+// the same update(); NoEffects' hooks are static identities that inline away, so the base law
+// costs what a hand-written one would. With an empty effect list, or every effect at its zero
+// value, the extended law gives the base law's results bit for bit (tests/contactlaw).
+//
+//   normal   — intact bond: linear k_t in tension, k_c in compression; breaks for good when the
+//              tensile force exceeds R_tb, is crushed when the compressive force exceeds R_cb.
+//              A broken, crushed or unbonded contact carries compression k_c·u_n only, no tension.
+//   shear    — intact bond: elastic k_s until |F_s| exceeds R_sb(F_n); it then drops to
+//              R_sbr(F_n) (μF_n for F_n > 0, zero otherwise) and the contact slides (Coulomb).
+//              Any contact whose bond is gone obeys |F_s| <= μ·max(F_n, 0).
+//
+// Choices where the paper is silent (a DEM practitioner's defaults, as in PFC's parallel/contact
+// bonds and LAMMPS GRANULAR's history-based tangential model):
+//   * The shear history is the elastic shear displacement u_s, the total spring: F_s = k_s·u_s
+//     (times whatever the effects' elastic hook makes of it for an intact bond). Total, not
+//     incremental, because an effect's non-linear elastic branch must be a function of u_s, not
+//     of the path. When the contact slides, u_s is cut back so that k_s·u_s is the Coulomb limit
+//     (as LAMMPS rescales its tangential history); the slid part is plastic slip.
+//   * When the bond breaks in shear the elastic shear displacement is *not* kept: the spring is
+//     reset to the residual force sign(F_s)·R_sbr, so unloading after a break starts from the
+//     residual and reversal needs only 2R_sbr/k_s to slide the other way.
+//   * A normal force that changes while sliding moves the Coulomb limit with it: if F_n drops,
+//     F_s is cut back to μF_n in the same update; if F_n rises, the contact sticks and the next
+//     shear increments load the spring elastically from the current force.
+//   * The normal response is evaluated first, so a bond that breaks in tension or is crushed
+//     within an increment is already broken when that increment's shear force is checked.
+//   * A bond that breaks in shear while its normal force is tensile (-R_tb < F_n <= 0) can no
+//     longer carry that tension: the update returns F_n = 0 and F_s = 0 (the grains separate).
+//   * A contact without bond carries shear only under compression (F_n > 0); when it opens
+//     (u_n <= 0) both forces are zero and the spring resets.
+//   * Unloading and reloading below the strengths are elastic along the same line: no
+//     dissipation, no damage. Crushing does not change k_c (the paper's Section 3.1 choice).
+//
+// The law is free of DEM bookkeeping: it reads displacement increments and returns forces. What a
+// driver may ask besides update(): a fresh contact's state, whether an open contact can skip the
+// update (rests_open), the elastic energy of a state, the stiffnesses for a stable time step.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string_view>
+#include <type_traits>
+
+#include "bondlab/contactlaw/envelope.hpp"
+#include "bondlab/contactlaw/parameters.hpp"
+
+namespace bondlab::contactlaw {
+
+enum class BondStatus : std::uint8_t {
+  intact = 0,
+  broken_tension = 1,
+  broken_shear = 2,
+  crushed = 3,
+  unbonded = 4,  // never bonded (R_tb = 0, or a contact formed after bonding)
+};
+[[nodiscard]] std::string_view to_string(BondStatus status);
+[[nodiscard]] inline bool is_bonded(BondStatus status) { return status == BondStatus::intact; }
+
+// Per-contact state of the base law: two displacements and the status (24 bytes).
+struct BondState {
+  double u_n = 0.0;  // normal displacement, compression positive [m] (overlap in the DEM)
+  double u_s = 0.0;  // elastic shear displacement of the shear spring [m]; F_s = k_s·u_s
+  BondStatus status = BondStatus::intact;
+
+  friend bool operator==(const BondState&, const BondState&) = default;
+};
+
+// Per-contact state of a law extended by effects: what the hooks need beyond BondState.
+struct ExtendedState : BondState {
+  double slip = 0.0;           // slip path length under load since the bond broke in shear [m]
+  double u_n_at_event = 0.0;   // normal displacement at the tensile break or at crushing [m]
+  double peak_at_break = 0.0;  // shear strength the bond broke at [N]
+
+  friend bool operator==(const ExtendedState&, const ExtendedState&) = default;
+};
+
+// What a driver hands the law at one contact and one step: the relative displacement increments.
+struct ContactKinematics {
+  double du_n = 0.0;  // normal, compression positive [m]
+  double du_s = 0.0;  // shear [m]
+};
+
+// What the law returns.
+struct ContactForces {
+  double f_n = 0.0;  // normal force, compression positive [N]
+  double f_s = 0.0;  // shear force [N], same sign convention as the shear displacement
+};
+
+// The effect-free hooks: every one returns the quantity the base law computed.
+struct NoEffects {
+  using State = BondState;
+  static constexpr bool kNone = true;
+  [[nodiscard]] static constexpr bool empty() noexcept { return true; }
+  static constexpr double elastic_normal(double f, double, const BondParameters&) noexcept { return f; }
+  static constexpr double elastic_shear(double f, double, double, double, const BondParameters&) noexcept {
+    return f;
+  }
+  static constexpr double peak_shear(double r, double, const BondParameters&) noexcept { return r; }
+  static constexpr double residual_shear(double r, double, double, const BondParameters&) noexcept {
+    return r;
+  }
+  static constexpr double post_peak_shear(double limit, double, double, double, double,
+                                          const BondParameters&) noexcept {
+    return limit;
+  }
+  static constexpr double post_crush_normal(double f, double, const BondParameters&) noexcept { return f; }
+  static constexpr double post_break_tension(double t, double, const BondParameters&) noexcept { return t; }
+};
+
+template <class Effects>
+class Law {
+ public:
+  using State = typename Effects::State;
+  using EffectsType = Effects;
+  static constexpr bool kBase = Effects::kNone;  // no hook can change anything
+
+  Law() = default;
+  // Validates the parameters (std::invalid_argument); the effects validate their own values.
+  explicit Law(const BondParameters& parameters, Effects effects = {})
+      : p_(parameters),
+        effects_(std::move(effects)),
+        inv_k_s_(parameters.k_s > 0.0 ? 1.0 / parameters.k_s : 0.0),
+        r_s0_bound_(parameters.R_tb > 0.0 ? parameters.R_s0 : 0.0) {
+    validate(p_);
+  }
+
+  [[nodiscard]] const BondParameters& parameters() const noexcept { return p_; }
+  [[nodiscard]] const Effects& effects() const noexcept { return effects_; }
+
+  // A fresh contact with normal displacement u_n: bonded if the law has a bond (R_tb > 0).
+  [[nodiscard]] State bonded_state(double u_n = 0.0) const noexcept {
+    State s{};
+    s.u_n = u_n;
+    s.status = p_.R_tb > 0.0 ? BondStatus::intact : BondStatus::unbonded;
+    return s;
+  }
+  [[nodiscard]] State unbonded_state(double u_n = 0.0) const noexcept {
+    State s{};
+    s.u_n = u_n;
+    s.status = BondStatus::unbonded;
+    return s;
+  }
+  [[nodiscard]] State initial_state() const noexcept { return bonded_state(0.0); }
+
+  // R_sb of an intact bond and R_sbr of a contact without bond, after the effects' strength hooks.
+  [[nodiscard]] double peak_strength(double f_n) const {
+    return std::max(effects_.peak_shear(peak_shear_strength(p_, f_n), f_n, p_), 0.0);
+  }
+  [[nodiscard]] double residual_strength(double f_n, double slip = 0.0) const {
+    return std::max(effects_.residual_shear(residual_shear_strength(p_, f_n), f_n, slip, p_), 0.0);
+  }
+
+  // Stiffnesses of the linear branches, for a stable time step (effects that stiffen a branch
+  // beyond them must be covered by the driver's safety factor).
+  [[nodiscard]] double normal_stiffness() const noexcept { return std::max(p_.k_t, p_.k_c); }
+  [[nodiscard]] double shear_stiffness() const noexcept { return p_.k_s; }
+
+  // Energy stored in the linear springs of a state: ½k u_n² + ½k_s u_s² [J].
+  [[nodiscard]] double elastic_energy(const State& s) const noexcept {
+    const bool loaded = s.u_n > 0.0 || s.status == BondStatus::intact;
+    const double k_n = s.u_n >= 0.0 ? p_.k_c : p_.k_t;
+    return (loaded ? 0.5 * k_n * s.u_n * s.u_n : 0.0) + 0.5 * p_.k_s * s.u_s * s.u_s;
+  }
+
+  // The contact is open (normal displacement u_n <= 0, the discs apart). True when the law carries
+  // no force there whatever the shear increment: the driver may skip update() and the state is put
+  // in its rest form (no displacement left in either spring; status and bond history kept), which
+  // is what update() would leave behind. False while a bond, or an effect's cohesive zone, acts
+  // across the gap.
+  bool rests_open(State& s, double u_n) const noexcept {
+    if (s.status == BondStatus::intact) return false;
+    if constexpr (!kBase) {
+      if (s.status == BondStatus::broken_tension &&
+          effects_.post_break_tension(0.0, std::max(s.u_n_at_event - u_n, 0.0), p_) > 0.0) {
+        return false;
+      }
+    }
+    if (s.u_n != 0.0 || s.u_s != 0.0) {  // written only when it changes: the DEM streams these
+      s.u_n = 0.0;
+      s.u_s = 0.0;
+    }
+    return true;
+  }
+
+  ContactForces update(State& s, const ContactKinematics& k) const { return update(s, k.du_n, k.du_s); }
+
+  // Applies relative displacement increments (du_n compression positive) and returns the forces.
+  ContactForces update(State& s, double du_n, double du_s) const noexcept(kBase) {
+    s.u_n += du_n;
+    const double u_n = s.u_n;
+
+    // ---- normal
+    double f_n;
+    if (s.status == BondStatus::intact) {
+      f_n = effects_.elastic_normal(u_n >= 0.0 ? p_.k_c * u_n : p_.k_t * u_n, u_n, p_);
+      if (f_n < -p_.R_tb) [[unlikely]] {
+        s.status = BondStatus::broken_tension;
+        if constexpr (!kBase) s.u_n_at_event = u_n;
+        f_n = 0.0 - std::max(effects_.post_break_tension(0.0, 0.0, p_), 0.0);  // 0 - x: +0, not -0
+      } else if (f_n > p_.R_cb) [[unlikely]] {
+        s.status = BondStatus::crushed;
+        if constexpr (!kBase) s.u_n_at_event = u_n;
+      }
+    } else if (u_n > 0.0) {
+      f_n = p_.k_c * u_n;
+      if constexpr (!kBase) {
+        if (s.status == BondStatus::crushed) {
+          f_n = std::max(effects_.post_crush_normal(f_n, u_n - s.u_n_at_event, p_), 0.0);
+        }
+      }
+    } else {
+      f_n = 0.0;
+      if constexpr (!kBase) {
+        if (s.status == BondStatus::broken_tension) {
+          const double opening = std::max(s.u_n_at_event - u_n, 0.0);
+          f_n = 0.0 - std::max(effects_.post_break_tension(0.0, opening, p_), 0.0);
+        }
+      }
+    }
+
+    // ---- shear
+    double f_s;
+    if (s.status == BondStatus::intact) {
+      const double u_e = s.u_s + du_s;
+      s.u_s = u_e;
+      f_s = p_.k_s * u_e;
+      double peak = 0.0;
+      bool breaks;
+      if constexpr (kBase) {
+        // Below max(R_s0, μF_n) <= R_sb the bond is certainly elastic (exactly so in floating
+        // point: pow(1 + mF_n/R_tb, n) >= 1), so the power law is evaluated only above it and
+        // `breaks` is the same predicate as |F_s| > R_sb. (std::max, not std::fmax: both operands
+        // are finite, and fmax is a library call.)
+        const double magnitude = std::fabs(f_s);
+        const double friction = f_n > 0.0 ? p_.mu * f_n : 0.0;
+        const double lower = std::max(f_n > -p_.R_tb ? r_s0_bound_ : 0.0, friction);
+        breaks = magnitude > lower && magnitude > (peak = peak_strength(f_n));
+      } else {
+        // The elastic hook may need the strength (a branch that bends over towards it).
+        peak = peak_strength(f_n);
+        f_s = effects_.elastic_shear(f_s, u_e, f_n, peak, p_);
+        breaks = std::fabs(f_s) > peak;
+      }
+      if (breaks) [[unlikely]] {
+        s.status = BondStatus::broken_shear;
+        double slip = 0.0;
+        if constexpr (!kBase) {
+          s.peak_at_break = peak;
+          // The part of this increment beyond the peak is already slip (linear estimate), so that
+          // a softening branch does not lag by one increment.
+          slip = (std::fabs(f_s) - peak) * inv_k_s_;
+          s.slip = slip;
+        }
+        const double residual = residual_strength(f_n, slip);
+        const double limit = std::max(effects_.post_peak_shear(residual, peak, residual, slip, f_n, p_), 0.0);
+        if (f_n <= 0.0 && limit <= 0.0) {  // the tension the bond carried is released with it
+          f_n = 0.0;
+          f_s = 0.0;
+        } else {
+          f_s = std::copysign(limit, f_s);
+        }
+        s.u_s = f_s * inv_k_s_;
+      }
+      return {f_n, f_s};
+    }
+    double slip = 0.0;
+    if constexpr (!kBase) {
+      if (s.status == BondStatus::broken_shear && f_n > 0.0) s.slip += std::fabs(du_s);  // slides under load
+      slip = s.slip;
+    }
+    double limit = residual_strength(f_n, slip);
+    if constexpr (!kBase) {
+      if (s.status == BondStatus::broken_shear) {
+        limit = std::max(effects_.post_peak_shear(limit, s.peak_at_break, limit, slip, f_n, p_), 0.0);
+      }
+      // Without compression there is no shear (the base law's residual is 0 there already).
+      if (f_n <= 0.0) limit = 0.0;
+    }
+    const double u_trial = s.u_s + du_s;
+    f_s = p_.k_s * u_trial;
+    if (std::fabs(f_s) > limit) {
+      f_s = std::copysign(limit, f_s);  // Coulomb slip; the limit is 0 for an open contact
+      s.u_s = f_s * inv_k_s_;
+    } else {
+      s.u_s = u_trial;
+    }
+    return {f_n, f_s};
+  }
+
+ private:
+  BondParameters p_{};
+  Effects effects_{};
+  double inv_k_s_ = 0.0;
+  double r_s0_bound_ = 0.0;  // R_s0 when the law has a bond: a lower bound of R_sb for F_n > -R_tb
+};
+
+}  // namespace bondlab::contactlaw

@@ -1,0 +1,61 @@
+#pragma once
+// Virtual rod tests run by the DEM engine: the rod tests of contactlaw (the paper suite or single
+// tests, any law, any effects) on two bonded discs, driven kinematically. Every update of the
+// contact is one step of a real Engine: disc i sits at the origin, disc j is placed on the x axis
+// so that the overlap is the path's normal displacement, and it spins so that the relative
+// tangential displacement over the step is the path's shear increment (the discs are fixed:
+// positions and velocities are set, not integrated). The engine's own neighbour search, contact
+// history, bond formation and contact force code compute the forces; the rod-test runner
+// (bisection of failures, Newton iteration on a held normal force) is the same as the
+// single-contact driver's, so both drivers write the same curves — to rounding: the DEM derives
+// u_n from positions (rs − |x_j − x_i|) and Δu_s from a spin (−ω r Δt), each a few ulps of the
+// disc radius or of the increment away from the rod driver's numbers.
+
+#include <string>
+#include <vector>
+
+#include "bondlab/contactlaw/any_law.hpp"
+#include "bondlab/contactlaw/rod_test.hpp"
+#include "bondlab/dem/state.hpp"
+
+namespace bondlab::dem {
+
+// A "law" in the sense of contactlaw::run_rod_test whose update is one engine step.
+class TwoDiscRod {
+ public:
+  struct State {
+    EngineState engine;           // the two discs and their contact's history
+    double u_n = 0.0;             // the path's normal displacement so far (overlap) [m]
+    contactlaw::BondStatus status = contactlaw::BondStatus::intact;  // the contact's, as the runner reads it
+  };
+
+  explicit TwoDiscRod(contactlaw::AnyLaw law, double radius = 3.8e-3);
+
+  [[nodiscard]] const contactlaw::BondParameters& parameters() const { return contactlaw::parameters_of(law_); }
+  [[nodiscard]] State initial_state() const;
+  contactlaw::ContactForces update(State& state, double du_n, double du_s) const;
+
+ private:
+  contactlaw::AnyLaw law_;
+  EngineSettings settings_;
+  double radius_;
+  double dt_ = 0.0;
+};
+
+// Runs each test through the DEM engine.
+[[nodiscard]] std::vector<contactlaw::RodTestRun> run_rod_tests_in_dem(const contactlaw::AnyLaw& law,
+                                                                       const std::vector<contactlaw::RodTestSpec>& specs);
+
+// How far two drivers' runs of the same tests lie apart: the largest force difference relative to
+// the test's force scale (its largest |force|), and where it is.
+struct DriverAgreement {
+  double worst_relative = 0.0;
+  std::string test_id;
+  std::size_t sample = 0;
+  bool same_samples = true;  // every curve has the same number of samples in both
+  std::size_t samples = 0;   // compared
+};
+[[nodiscard]] DriverAgreement compare_drivers(const std::vector<contactlaw::RodTestRun>& a,
+                                              const std::vector<contactlaw::RodTestRun>& b);
+
+}  // namespace bondlab::dem
