@@ -13,6 +13,7 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/units.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
+#include "bondlab/contactlaw/extended_law.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/contactlaw/parameters.hpp"
 #include "bondlab/diagnosis/diagnose.hpp"
@@ -149,16 +150,8 @@ int run_calibrate(const CalibrateOptions& options) {
   // Everything is read and checked before anything is written: bad input leaves no output behind.
   const auto dataset = cal::load_rod_csv(options.data);
   std::vector<const cl::Effect*> effects;
-  if (!options.effects.empty()) {
-    std::stringstream list(options.effects);
-    std::string name;
-    const auto& registry = cl::EffectRegistry::instance();
-    while (std::getline(list, name, ',')) {
-      const auto* effect = registry.find(name);
-      if (effect == nullptr)
-        throw InputError("--effects: unknown effect '" + name + "'; known: " + registry.names());
-      effects.push_back(effect);
-    }
+  for (const auto& name : cl::parse_effect_list(options.effects, "--effects")) {
+    effects.push_back(cl::EffectRegistry::instance().find(name));
   }
   const auto result = cal::calibrate(dataset, calibration);
   cal::print_summary(std::cout, dataset, result);

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "bondlab/contactlaw/bond_law.hpp"
+#include "bondlab/contactlaw/effect_registry.hpp"
+#include "bondlab/contactlaw/extended_law.hpp"
 
 namespace {
 using namespace bondlab::contactlaw;
@@ -18,18 +20,19 @@ struct Increment {
   double du_s;
 };
 
-void mixed_path(benchmark::State& bench, const BondParameters& p) {
-  const BondLaw law(p);
+template <class Law>
+void mixed_path(benchmark::State& bench, const Law& law) {
+  const auto& p = law.parameters();
   constexpr std::size_t contacts = 4096;
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> normal_force(-0.8 * p.R_tb, 6.0 * std::max(p.R_tb, 1000.0));
   std::normal_distribution<double> jitter(0.0, 1.0);
-  std::vector<BondState> initial(contacts);
+  std::vector<typename Law::State> initial(contacts);
   for (auto& s : initial) {
     const double f_n = normal_force(rng);
     s = law.bonded_state(f_n >= 0 ? f_n / p.k_c : f_n / p.k_t);
-    s.f_s = 0.85 * peak_shear_strength(p, f_n) * (jitter(rng) > 0 ? 1.0 : -1.0) *
-            std::min(1.0, std::fabs(jitter(rng)));
+    s.u_s = 0.85 * peak_shear_strength(p, f_n) * (jitter(rng) > 0 ? 1.0 : -1.0) *
+            std::min(1.0, std::fabs(jitter(rng))) / p.k_s;
   }
   // Increments sized so that a contact travels ~10 % of its elastic range per sweep.
   std::vector<Increment> path(contacts * 8);
@@ -55,10 +58,29 @@ void mixed_path(benchmark::State& bench, const BondParameters& p) {
   bench.counters["intact_fraction"] = static_cast<double>(intact) / contacts;
 }
 
-void BM_UpdatePaperRod(benchmark::State& state) { mixed_path(state, paper_rod()); }
-void BM_UpdatePaperDem1kN(benchmark::State& state) { mixed_path(state, paper_dem(1000.0)); }
+void BM_UpdatePaperRod(benchmark::State& state) { mixed_path(state, BondLaw(paper_rod())); }
+void BM_UpdatePaperDem1kN(benchmark::State& state) { mixed_path(state, BondLaw(paper_dem(1000.0))); }
 BENCHMARK(BM_UpdatePaperRod);
 BENCHMARK(BM_UpdatePaperDem1kN);
+
+// The extended law on the same path: without effects (the cost of the runtime list itself), then
+// with each built-in effect at its typical values.
+void BM_ExtendedNoEffectsPaperDem1kN(benchmark::State& state) {
+  mixed_path(state, ExtendedLaw(paper_dem(1000.0), {}));
+}
+BENCHMARK(BM_ExtendedNoEffectsPaperDem1kN);
+
+const bool effects_registered = [] {
+  for (const auto* effect : EffectRegistry::instance().all()) {
+    ActiveEffect active{effect, {}};
+    for (const auto& parameter : effect->parameters()) active.values.push_back(parameter.typical);
+    benchmark::RegisterBenchmark(("BM_Effect_" + std::string(effect->name()) + "_PaperDem1kN").c_str(),
+                                 [active](benchmark::State& state) {
+                                   mixed_path(state, ExtendedLaw(paper_dem(1000.0), {active}));
+                                 });
+  }
+  return true;
+}();
 
 }  // namespace
 

@@ -21,6 +21,8 @@
 #include <utility>
 #include <vector>
 
+#include "bondlab/contactlaw/effect_registry.hpp"
+#include "bondlab/contactlaw/extended_law.hpp"
 #include "bondlab/contactlaw/paper_values.hpp"
 #include "bondlab/dem/sample_file.hpp"
 #include "bondlab/dem/setup.hpp"
@@ -62,6 +64,7 @@ struct Timing {
   double seconds = 0.0;
   std::int64_t steps = 0;
   std::size_t discs = 0, memory = 0;
+  std::int64_t contacts = 0;  // disc-disc contacts at the end (the contact updates per step)
   [[nodiscard]] double rate() const {
     return static_cast<double>(discs) * static_cast<double>(steps) / seconds;
   }
@@ -130,9 +133,26 @@ Timing lammps_phase_c(const dem::EngineState& start, const dem::EngineSettings& 
   return t;
 }
 
-Timing shear_sample(const dem::Sample& sample, std::int64_t steps, const std::string& label) {
+// The bonded law of the shearing benchmark: the base law, or the extended law with the named
+// effect at its typical values ("none": the extended law without effects).
+cl::AnyLaw shear_law(const dem::Config& c, const std::string& effect) {
+  const auto p = dem::dem_parameters(c, 1000.0);
+  if (effect.empty()) return cl::BondLaw(p);
+  if (effect == "none") return cl::ExtendedLaw(p, {});
+  const auto* found = cl::EffectRegistry::instance().find(effect);
+  if (found == nullptr) {
+    std::fprintf(stderr, "dem_bench: unknown effect '%s' (known: %s)\n", effect.c_str(),
+                 cl::EffectRegistry::instance().names().c_str());
+    std::exit(2);
+  }
+  cl::ActiveEffect active{found, {}};
+  for (const auto& parameter : found->parameters()) active.values.push_back(parameter.typical);
+  return cl::ExtendedLaw(p, {active});
+}
+
+Timing shear_sample(const dem::Sample& sample, const cl::AnyLaw& law, std::int64_t steps,
+                    const std::string& label) {
   const auto& c = sample.config;
-  const cl::BondLaw law(dem::dem_parameters(c, 1000.0));
   dem::Engine e = dem::restore_engine(sample.state, law, dem::engine_settings(c));
   e.bond_contacts(c.bond_gap_tolerance * c.d_min);
   const double rate = c.inertial_number / (c.d50 * std::sqrt(c.density / c.sigma3));
@@ -153,7 +173,7 @@ Timing shear_sample(const dem::Sample& sample, std::int64_t steps, const std::st
                static_cast<long long>(e.list_builds()),
                static_cast<long long>(e.bond_counts().broken_tension + e.bond_counts().broken_shear),
                fingerprint(e).c_str());
-  return {seconds, steps, e.particles().size(), e.memory_bytes()};
+  return {seconds, steps, e.particles().size(), e.memory_bytes(), e.disc_contacts()};
 }
 
 // Times `run` on one thread pinned to each CPU this process may use, on one unpinned thread and
@@ -200,6 +220,10 @@ void thread_scaling(const std::string& prefix, int threads, int repeat, Run run)
   }
   std::printf("%s_1thread_seconds %.4f\n", prefix.c_str(), one.seconds);
   std::printf("%s_1thread_particle_steps_per_s %.4g\n", prefix.c_str(), one.rate());
+  if (one.contacts > 0) {
+    std::printf("%s_1thread_ns_per_contact_update %.2f (whole step / disc-disc contacts)\n", prefix.c_str(),
+                1e9 * one.seconds / (static_cast<double>(one.steps) * static_cast<double>(one.contacts)));
+  }
   if (threads > 1) {
     std::printf("%s_%dthreads_particle_steps_per_s %.4g\n", prefix.c_str(), threads, many.rate());
     std::printf("%s_speedup_1_to_%d_threads %.3f\n", prefix.c_str(), threads, many.rate() / one.rate());
@@ -216,12 +240,12 @@ void thread_scaling(const std::string& prefix, int threads, int repeat, Run run)
 
 int main(int argc, char** argv) {
   std::int64_t steps_a = 30000, steps_b = 40000, steps_c = 40000;
-  std::string sample_path;
+  std::string sample_path, effect;
   int max_threads = 2;
   int repeat = 1;
   constexpr const char* kUsage =
       "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads N] [--repeat "
-      "R]\n";
+      "R] [--effect NAME|none]\n";
   if (argc % 2 == 0) {
     std::fputs(kUsage, stderr);
     return 2;
@@ -237,6 +261,8 @@ int main(int argc, char** argv) {
       steps_c = value;
     else if (key == "--sample")
       sample_path = argv[k + 1];
+    else if (key == "--effect")  // the shearing benchmark with the extended law
+      effect = argv[k + 1];
     else if (key == "--threads")
       max_threads = static_cast<int>(value);
     else if (key == "--repeat")
@@ -252,10 +278,12 @@ int main(int argc, char** argv) {
   }
   if (!sample_path.empty()) {
     const auto sample = dem::read_sample(sample_path);
-    std::printf("bondlab biaxial shearing, bonded (R_tb 1 kN): %zu discs, %lld steps\n",
+    const auto law = shear_law(sample.config, effect);
+    std::printf("bondlab biaxial shearing, bonded (R_tb 1 kN), %s: %zu discs, %lld steps\n",
+                effect.empty() ? "base law" : ("extended law, effect " + effect).c_str(),
                 sample.state.particles.size(), static_cast<long long>(steps_c));
     thread_scaling("bondlab_shear", max_threads, repeat,
-                   [&](const std::string& label) { return shear_sample(sample, steps_c, label); });
+                   [&](const std::string& label) { return shear_sample(sample, law, steps_c, label); });
     return 0;
   }
   omp_set_num_threads(1);

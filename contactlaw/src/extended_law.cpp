@@ -74,7 +74,7 @@ std::map<std::string, std::map<std::string, double>> effects_table(const std::ve
 }
 
 std::vector<std::string> parse_effect_list(const std::string& text, const std::string& what) {
-  if (text == "all" || text.empty()) return {};
+  if (text.empty()) return {};
   std::vector<std::string> names;
   std::stringstream stream(text);
   std::string name;

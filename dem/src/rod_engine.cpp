@@ -62,20 +62,62 @@ std::vector<cl::RodTestRun> run_rod_tests_in_dem(const cl::AnyLaw& law, const st
 
 DriverAgreement compare_drivers(const std::vector<cl::RodTestRun>& a, const std::vector<cl::RodTestRun>& b) {
   DriverAgreement out;
-  out.same_samples = a.size() == b.size();
+  const auto inconsistent = [&](const std::string& test, const std::string& why) {
+    if (out.consistent) out.inconsistency = test + ": " + why;
+    out.consistent = false;
+  };
+  if (a.size() != b.size()) inconsistent("", "different numbers of tests");
   for (std::size_t t = 0; t < std::min(a.size(), b.size()); ++t) {
-    const auto& fa = a[t].curve.force;
-    const auto& fb = b[t].curve.force;
-    out.same_samples = out.same_samples && fa.size() == fb.size();
+    const auto& ca = a[t].curve;
+    const auto& cb = b[t].curve;
+    if (ca.displacement.empty() || cb.displacement.empty()) {
+      if (ca.displacement.size() != cb.displacement.size()) inconsistent(ca.test_id, "one curve is empty");
+      continue;
+    }
+    const double u_max = std::max(ca.displacement.back(), cb.displacement.back());
+    const double same_place = 1e-12 * u_max, near_failure = 1e-9 * u_max;
+    if (a[t].changes.size() != b[t].changes.size()) {
+      inconsistent(ca.test_id, "different numbers of status changes");
+    } else {
+      for (std::size_t c = 0; c < a[t].changes.size(); ++c) {
+        const auto& x = a[t].changes[c];
+        const auto& y = b[t].changes[c];
+        if (x.to != y.to || std::fabs(x.displacement - y.displacement) > near_failure) {
+          inconsistent(ca.test_id, "a status change differs (" + std::string(cl::to_string(x.to)) + " at " +
+                                       std::to_string(x.displacement) + " m vs " +
+                                       std::string(cl::to_string(y.to)) + " at " + std::to_string(y.displacement) +
+                                       " m)");
+        }
+      }
+    }
+    const auto at_failure = [&](double u) {
+      for (const auto* run : {&a[t], &b[t]}) {
+        for (const auto& change : run->changes) {
+          if (std::fabs(u - change.displacement) <= near_failure) return true;
+        }
+      }
+      return false;
+    };
     double scale = 0.0;
-    for (const double f : fa) scale = std::max(scale, std::fabs(f));
-    for (const double f : fb) scale = std::max(scale, std::fabs(f));
+    for (const double f : ca.force) scale = std::max(scale, std::fabs(f));
+    for (const double f : cb.force) scale = std::max(scale, std::fabs(f));
     if (!(scale > 0.0)) scale = 1.0;  // an all-zero curve: absolute differences in newtons
-    for (std::size_t k = 0; k < std::min(fa.size(), fb.size()); ++k) {
-      const double relative = std::fabs(fa[k] - fb[k]) / scale;
+    std::size_t k_b = 0;               // both curves are sorted by displacement
+    for (std::size_t k = 0; k < ca.displacement.size(); ++k) {
+      const double u = ca.displacement[k];
+      if (at_failure(u)) {
+        ++out.at_failure;
+        continue;
+      }
+      while (k_b < cb.displacement.size() && cb.displacement[k_b] < u - same_place) ++k_b;
+      if (k_b == cb.displacement.size() || cb.displacement[k_b] > u + same_place) {
+        inconsistent(ca.test_id, "sample " + std::to_string(k) + " has no partner at " + std::to_string(u) + " m");
+        continue;
+      }
+      const double relative = std::fabs(ca.force[k] - cb.force[k_b]) / scale;
       if (relative > out.worst_relative || out.samples == 0) {
         out.worst_relative = relative;
-        out.test_id = a[t].curve.test_id;
+        out.test_id = ca.test_id;
         out.sample = k;
       }
       ++out.samples;

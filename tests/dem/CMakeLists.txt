@@ -2,3 +2,6 @@ bondlab_add_test(dem_engine_tests SOURCES engine_test.cpp LIBRARIES bondlab::dem
 bondlab_add_test(dem_protocol_tests SOURCES protocol_test.cpp LIBRARIES bondlab::dem)
 bondlab_add_test(dem_cli_tests SOURCES cli_test.cpp LIBRARIES bondlab::dem)
 add_dependencies(dem_cli_tests bondlab)
+bondlab_add_test(dem_law_tests SOURCES law_test.cpp LIBRARIES bondlab::dem)
+bondlab_add_test(dem_law_cli_tests SOURCES law_cli_test.cpp LIBRARIES bondlab::dem)
+add_dependencies(dem_law_cli_tests bondlab)

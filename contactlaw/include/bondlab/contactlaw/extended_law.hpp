@@ -86,8 +86,8 @@ using ExtendedLaw = Law<EffectList>;
     const std::vector<ActiveEffect>& effects);
 
 // The one parser of an effect list as users type it on command lines: "NAME,NAME,..." (names of
-// registered effects; "all" or "" give an empty list, meaning every effect where a caller
-// considers candidates). Throws InputError naming `what` (e.g. "--effects") and the unknown name.
+// registered effects, in the order given; "" gives an empty list). Throws InputError naming `what`
+// (e.g. "--effects") and the unknown name.
 [[nodiscard]] std::vector<std::string> parse_effect_list(const std::string& text, const std::string& what);
 
 }  // namespace bondlab::contactlaw

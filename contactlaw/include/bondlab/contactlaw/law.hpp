@@ -196,14 +196,19 @@ class Law {
     // ---- normal
     double f_n;
     if (s.status == BondStatus::intact) {
-      f_n = effects_.elastic_normal(u_n >= 0.0 ? p_.k_c * u_n : p_.k_t * u_n, u_n, p_);
+      f_n = intact_normal(u_n);
       if (f_n < -p_.R_tb) [[unlikely]] {
         s.status = BondStatus::broken_tension;
-        if constexpr (!kBase) s.u_n_at_event = u_n;
-        f_n = 0.0 - std::max(effects_.post_break_tension(0.0, 0.0, p_), 0.0);  // 0 - x: +0, not -0
+        if constexpr (!kBase) s.u_n_at_event = crossing(u_n - du_n, u_n, f_n, -p_.R_tb);
+        double opening = 0.0;
+        if constexpr (!kBase) opening = std::max(s.u_n_at_event - u_n, 0.0);
+        f_n = 0.0 - std::max(effects_.post_break_tension(0.0, opening, p_), 0.0);  // 0 - x: +0, not -0
       } else if (f_n > p_.R_cb) [[unlikely]] {
         s.status = BondStatus::crushed;
-        if constexpr (!kBase) s.u_n_at_event = u_n;
+        if constexpr (!kBase) {
+          s.u_n_at_event = crossing(u_n - du_n, u_n, f_n, p_.R_cb);
+          f_n = std::max(effects_.post_crush_normal(f_n, u_n - s.u_n_at_event, p_), 0.0);
+        }
       }
     } else if (u_n > 0.0) {
       f_n = p_.k_c * u_n;
@@ -292,6 +297,21 @@ class Law {
   }
 
  private:
+  // Normal force of an intact bond at normal displacement u_n.
+  [[nodiscard]] double intact_normal(double u_n) const {
+    return effects_.elastic_normal(u_n >= 0.0 ? p_.k_c * u_n : p_.k_t * u_n, u_n, p_);
+  }
+  // Where in the increment from u_before to u_after (force f_after) the intact branch met the
+  // strength: linear between the ends. A history that starts at the failure (the opening after a
+  // tensile break, the closure after crushing) then does not depend on where the increment that
+  // crossed the strength happened to end, as the slip after a shear break does not either.
+  [[nodiscard]] double crossing(double u_before, double u_after, double f_after, double strength) const {
+    const double f_before = intact_normal(u_before);
+    if (!(f_after != f_before)) return u_after;
+    const double t = std::clamp((strength - f_before) / (f_after - f_before), 0.0, 1.0);
+    return u_before + t * (u_after - u_before);
+  }
+
   BondParameters p_{};
   Effects effects_{};
   double inv_k_s_ = 0.0;

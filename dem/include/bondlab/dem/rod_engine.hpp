@@ -46,14 +46,22 @@ class TwoDiscRod {
 [[nodiscard]] std::vector<contactlaw::RodTestRun> run_rod_tests_in_dem(const contactlaw::AnyLaw& law,
                                                                        const std::vector<contactlaw::RodTestSpec>& specs);
 
-// How far two drivers' runs of the same tests lie apart: the largest force difference relative to
-// the test's force scale (its largest |force|), and where it is.
+// How far two drivers' runs of the same tests lie apart. Curves are compared as functions of the
+// displacement: each sample of `a` against the sample of `b` at the same displacement (to 1e-12 of
+// the test's largest displacement; failure samples are inserted by bisection, so their positions
+// agree only to rounding). A sample within 1e-9 of the largest displacement of a failure point is
+// not compared: the force jumps there, and which side of the jump a sample lands on is decided by
+// the last bits of the displacement (a test whose grid meets the strength exactly, T1 with a
+// sample count divisible by three). Everything else must match: the sequence of status changes
+// and their positions, and a partner for every other sample.
 struct DriverAgreement {
-  double worst_relative = 0.0;
-  std::string test_id;
+  double worst_relative = 0.0;  // largest |F_a − F_b| / (the test's largest |F|)
+  std::string test_id;          // where it is
   std::size_t sample = 0;
-  bool same_samples = true;  // every curve has the same number of samples in both
-  std::size_t samples = 0;   // compared
+  std::size_t samples = 0;     // compared
+  std::size_t at_failure = 0;  // not compared: at a failure point
+  bool consistent = true;      // same failures, every other sample has its partner
+  std::string inconsistency;   // what is not, for messages
 };
 [[nodiscard]] DriverAgreement compare_drivers(const std::vector<contactlaw::RodTestRun>& a,
                                               const std::vector<contactlaw::RodTestRun>& b);
