@@ -65,8 +65,7 @@ std::pair<cl::LawFile, std::string> choose_law(const BiaxialOptions& o, const de
     if (!rod.effects.empty()) {  // they would be dropped: refuse rather than run another law
       throw InputError({o.envelope_from, 0, 0},
                        "--envelope-from takes only R_s0/R_tb, m and n; the file's [effects] (" +
-                           rod.effects.begin()->first +
-                           (rod.effects.size() > 1 ? ", ..." : "") +
+                           rod.effects.begin()->first + (rod.effects.size() > 1 ? ", ..." : "") +
                            ") would be lost: use --law with a DEM law file that has them");
     }
     const double ratio = rod.parameters.R_s0 / rod.parameters.R_tb;

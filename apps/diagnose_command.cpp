@@ -222,7 +222,7 @@ int run_diagnose(const DiagnoseCommandOptions& options) {
   }
   dg::DiagnoseOptions diagnose_options;
   diagnose_options.effects = options.effects == "all" ? std::vector<std::string>{}
-                                                         : cl::parse_effect_list(options.effects, "--effects");
+                                                      : cl::parse_effect_list(options.effects, "--effects");
   diagnose_options.max_effects = options.max_effects;
   const auto d = dg::diagnose(data, diagnose_options);
   print_report(std::cout, data, d);

@@ -80,11 +80,12 @@ int run_rodtest(const RodtestOptions& options) {
     // and of the law (a user's effect) in it, not a second opinion.
     constexpr double kAgreement = 1e-9;
     const auto agreement = dem::compare_drivers(runs, rod_runs);
-    std::printf("\nDEM engine (two discs) vs rod driver: largest force difference %.3g of the test's force "
-                "scale (%s, sample %zu; %zu samples compared, %zu at failure points not compared; required "
-                "<= %.0e)\n",
-                agreement.worst_relative, agreement.test_id.c_str(), agreement.sample, agreement.samples,
-                agreement.at_failure, kAgreement);
+    std::printf(
+        "\nDEM engine (two discs) vs rod driver: largest force difference %.3g of the test's force "
+        "scale (%s, sample %zu; %zu samples compared, %zu at failure points not compared; required "
+        "<= %.0e)\n",
+        agreement.worst_relative, agreement.test_id.c_str(), agreement.sample, agreement.samples,
+        agreement.at_failure, kAgreement);
     if (!agreement.consistent || !(agreement.worst_relative <= kAgreement)) {
       std::fflush(stdout);
       std::cerr << "bondlab rodtest: the DEM engine disagrees with the rod driver"

@@ -74,10 +74,9 @@ const bool effects_registered = [] {
   for (const auto* effect : EffectRegistry::instance().all()) {
     ActiveEffect active{effect, {}};
     for (const auto& parameter : effect->parameters()) active.values.push_back(parameter.typical);
-    benchmark::RegisterBenchmark(("BM_Effect_" + std::string(effect->name()) + "_PaperDem1kN").c_str(),
-                                 [active](benchmark::State& state) {
-                                   mixed_path(state, ExtendedLaw(paper_dem(1000.0), {active}));
-                                 });
+    benchmark::RegisterBenchmark(
+        ("BM_Effect_" + std::string(effect->name()) + "_PaperDem1kN").c_str(),
+        [active](benchmark::State& state) { mixed_path(state, ExtendedLaw(paper_dem(1000.0), {active})); });
   }
   return true;
 }();

@@ -644,8 +644,8 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
       for (std::int32_t k = first; k < first_cross; ++k) {
         const std::int32_t j = cj[k];
         PairForce f;
-        if (!contact_force<kDamped>(local_law, view, i, j, kDamped ? damping[k] : 0.0, state[k], gap0[k], step,
-                                    f, c.breaks)) {
+        if (!contact_force<kDamped>(local_law, view, i, j, kDamped ? damping[k] : 0.0, state[k], gap0[k],
+                                    step, f, c.breaks)) {
           if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
           continue;
         }
@@ -800,12 +800,15 @@ void Engine::advance() {
       if (local)
         gravity ? advance_impl<Law, true, true, true>(law, h) : advance_impl<Law, true, true, false>(law, h);
       else
-        gravity ? advance_impl<Law, true, false, true>(law, h) : advance_impl<Law, true, false, false>(law, h);
+        gravity ? advance_impl<Law, true, false, true>(law, h)
+                : advance_impl<Law, true, false, false>(law, h);
     } else {
       if (local)
-        gravity ? advance_impl<Law, false, true, true>(law, h) : advance_impl<Law, false, true, false>(law, h);
+        gravity ? advance_impl<Law, false, true, true>(law, h)
+                : advance_impl<Law, false, true, false>(law, h);
       else
-        gravity ? advance_impl<Law, false, false, true>(law, h) : advance_impl<Law, false, false, false>(law, h);
+        gravity ? advance_impl<Law, false, false, true>(law, h)
+                : advance_impl<Law, false, false, false>(law, h);
     }
   });
 }
@@ -818,27 +821,27 @@ void Engine::step() {
 
 std::int64_t Engine::bond_contacts(double gap_tolerance) {
   return with_law([&](const auto& law, auto& h) {
-  std::int64_t formed = 0;
-  auto& state = h.state;
-  for (std::size_t k = 0; k < ci_.size(); ++k) {
-    const std::int32_t i = ci_[k], j = cj_[k];
-    const double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i];
-    const double overlap = p_.r[i] + p_.r[j] - std::sqrt(dx * dx + dy * dy);
-    if (overlap < -gap_tolerance) continue;
-    // The bond keeps the contact's shear force and its compression; across a gap it starts
-    // stress-free (reference gap gap0), so bonding itself applies no force.
-    auto bonded = law.bonded_state(std::max(overlap, 0.0));
-    if (bonded.status != cl::BondStatus::intact) {
-      state[k].status = bonded.status;
-      continue;
+    std::int64_t formed = 0;
+    auto& state = h.state;
+    for (std::size_t k = 0; k < ci_.size(); ++k) {
+      const std::int32_t i = ci_[k], j = cj_[k];
+      const double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i];
+      const double overlap = p_.r[i] + p_.r[j] - std::sqrt(dx * dx + dy * dy);
+      if (overlap < -gap_tolerance) continue;
+      // The bond keeps the contact's shear force and its compression; across a gap it starts
+      // stress-free (reference gap gap0), so bonding itself applies no force.
+      auto bonded = law.bonded_state(std::max(overlap, 0.0));
+      if (bonded.status != cl::BondStatus::intact) {
+        state[k].status = bonded.status;
+        continue;
+      }
+      bonded.u_s = overlap > 0.0 ? state[k].u_s : 0.0;
+      state[k] = bonded;
+      gap0_[k] = std::min(overlap, 0.0);
+      ++formed;
     }
-    bonded.u_s = overlap > 0.0 ? state[k].u_s : 0.0;
-    state[k] = bonded;
-    gap0_[k] = std::min(overlap, 0.0);
-    ++formed;
-  }
-  formed_ += formed;
-  return formed;
+    formed_ += formed;
+    return formed;
   });
 }
 
@@ -875,14 +878,14 @@ double Engine::unbalanced_force_ratio() const {
 
 std::int64_t Engine::disc_contacts() const {
   return with_law([&](const auto&, const auto& h) {
-  std::int64_t count = 0;
-  const auto& state = h.state;
-  for (std::size_t k = 0; k < ci_.size(); ++k) {
-    const std::int32_t i = ci_[k], j = cj_[k];
-    const double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i], rs = p_.r[i] + p_.r[j];
-    count += (dx * dx + dy * dy < rs * rs) || state[k].status == cl::BondStatus::intact;
-  }
-  return count;
+    std::int64_t count = 0;
+    const auto& state = h.state;
+    for (std::size_t k = 0; k < ci_.size(); ++k) {
+      const std::int32_t i = ci_[k], j = cj_[k];
+      const double dx = p_.x[j] - p_.x[i], dy = p_.y[j] - p_.y[i], rs = p_.r[i] + p_.r[j];
+      count += (dx * dx + dy * dy < rs * rs) || state[k].status == cl::BondStatus::intact;
+    }
+    return count;
   });
 }
 
@@ -927,9 +930,8 @@ double Engine::elastic_energy() const {
 std::size_t Engine::memory_bytes() const {
   std::size_t b = bytes(p_.x) + bytes(p_.y) + bytes(p_.vx) + bytes(p_.vy) + bytes(p_.theta) +
                   bytes(p_.omega) + bytes(p_.r) + bytes(p_.inv_mass) + bytes(p_.inv_inertia);
-  with_law([&](const auto&, const auto& h) {
-    b += bytes(h.state) + bytes(h.cross_state) + bytes(h.new_state);
-  });
+  with_law(
+      [&](const auto&, const auto& h) { b += bytes(h.state) + bytes(h.cross_state) + bytes(h.new_state); });
   b += bytes(ci_) + bytes(cj_) + bytes(gap0_) + bytes(damping_) + bytes(cfs_) + bytes(cfn_) +
        bytes(i_begin_) + bytes(range_begin_) + bytes(cross_) + bytes(cross_begin_) + bytes(cross_by_j_) +
        bytes(cross_in_begin_) + bytes(cross_fx_) + bytes(cross_fy_) + bytes(cross_fs_) +

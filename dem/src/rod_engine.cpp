@@ -36,8 +36,8 @@ TwoDiscRod::State TwoDiscRod::initial_state() const {
 cl::ContactForces TwoDiscRod::update(State& s, double du_n, double du_s) const {
   s.u_n += du_n;
   auto& p = s.engine.particles;
-  p.x[1] = 2.0 * radius_ - s.u_n;          // overlap rs − d = u_n
-  p.omega[1] = -du_s / (radius_ * dt_);   // relative tangential displacement −ω r Δt = du_s
+  p.x[1] = 2.0 * radius_ - s.u_n;        // overlap rs − d = u_n
+  p.omega[1] = -du_s / (radius_ * dt_);  // relative tangential displacement −ω r Δt = du_s
   Engine engine = restore_engine(s.engine, law_, settings_);
   engine.step();
   s.engine = capture(engine);
@@ -52,7 +52,8 @@ cl::ContactForces TwoDiscRod::update(State& s, double du_n, double du_s) const {
   return {c.f_n, c.f_s};
 }
 
-std::vector<cl::RodTestRun> run_rod_tests_in_dem(const cl::AnyLaw& law, const std::vector<cl::RodTestSpec>& specs) {
+std::vector<cl::RodTestRun> run_rod_tests_in_dem(const cl::AnyLaw& law,
+                                                 const std::vector<cl::RodTestSpec>& specs) {
   const TwoDiscRod rod(law);
   std::vector<cl::RodTestRun> runs;
   runs.reserve(specs.size());
@@ -85,8 +86,8 @@ DriverAgreement compare_drivers(const std::vector<cl::RodTestRun>& a, const std:
         if (x.to != y.to || std::fabs(x.displacement - y.displacement) > near_failure) {
           inconsistent(ca.test_id, "a status change differs (" + std::string(cl::to_string(x.to)) + " at " +
                                        std::to_string(x.displacement) + " m vs " +
-                                       std::string(cl::to_string(y.to)) + " at " + std::to_string(y.displacement) +
-                                       " m)");
+                                       std::string(cl::to_string(y.to)) + " at " +
+                                       std::to_string(y.displacement) + " m)");
         }
       }
     }
@@ -102,7 +103,7 @@ DriverAgreement compare_drivers(const std::vector<cl::RodTestRun>& a, const std:
     for (const double f : ca.force) scale = std::max(scale, std::fabs(f));
     for (const double f : cb.force) scale = std::max(scale, std::fabs(f));
     if (!(scale > 0.0)) scale = 1.0;  // an all-zero curve: absolute differences in newtons
-    std::size_t k_b = 0;               // both curves are sorted by displacement
+    std::size_t k_b = 0;              // both curves are sorted by displacement
     for (std::size_t k = 0; k < ca.displacement.size(); ++k) {
       const double u = ca.displacement[k];
       if (at_failure(u)) {
@@ -111,7 +112,8 @@ DriverAgreement compare_drivers(const std::vector<cl::RodTestRun>& a, const std:
       }
       while (k_b < cb.displacement.size() && cb.displacement[k_b] < u - same_place) ++k_b;
       if (k_b == cb.displacement.size() || cb.displacement[k_b] > u + same_place) {
-        inconsistent(ca.test_id, "sample " + std::to_string(k) + " has no partner at " + std::to_string(u) + " m");
+        inconsistent(ca.test_id,
+                     "sample " + std::to_string(k) + " has no partner at " + std::to_string(u) + " m");
         continue;
       }
       const double relative = std::fabs(ca.force[k] - cb.force[k_b]) / scale;

@@ -42,14 +42,19 @@ void compare_on_random_paths(const BondLaw& base, const ExtendedLaw& extended, i
       const int steps = 20 + static_cast<int>(unit(rng) * 60.0);
       for (int k = 0; k < steps; ++k) {
         const double du_n = 0.25 * (u_target - sb.u_n) + 0.02 * std::fabs(u_target) * noise(rng);
-        const double du_s = amplitude * (std::sin(0.3 * (k + 1)) - std::sin(0.3 * k)) + 0.05 * amplitude * noise(rng);
+        const double du_s =
+            amplitude * (std::sin(0.3 * (k + 1)) - std::sin(0.3 * k)) + 0.05 * amplitude * noise(rng);
         const auto before = sb;
         const auto fb = base.update(sb, du_n, du_s);
         const auto fe = extended.update(se, du_n, du_s);
-        ASSERT_EQ(std::bit_cast<std::uint64_t>(fb.f_n), std::bit_cast<std::uint64_t>(fe.f_n)) << path << " " << k;
-        ASSERT_EQ(std::bit_cast<std::uint64_t>(fb.f_s), std::bit_cast<std::uint64_t>(fe.f_s)) << path << " " << k;
-        ASSERT_EQ(std::bit_cast<std::uint64_t>(sb.u_n), std::bit_cast<std::uint64_t>(se.u_n)) << path << " " << k;
-        ASSERT_EQ(std::bit_cast<std::uint64_t>(sb.u_s), std::bit_cast<std::uint64_t>(se.u_s)) << path << " " << k;
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(fb.f_n), std::bit_cast<std::uint64_t>(fe.f_n))
+            << path << " " << k;
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(fb.f_s), std::bit_cast<std::uint64_t>(fe.f_s))
+            << path << " " << k;
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(sb.u_n), std::bit_cast<std::uint64_t>(se.u_n))
+            << path << " " << k;
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(sb.u_s), std::bit_cast<std::uint64_t>(se.u_s))
+            << path << " " << k;
         ASSERT_EQ(sb.status, se.status) << path << " " << k;
         if (before.status == BondStatus::intact && sb.status != BondStatus::intact) {
           visits.tension_breaks += sb.status == BondStatus::broken_tension;

@@ -50,7 +50,8 @@ std::string read(const fs::path& p) {
 
 // The DEM's law (Table 1, Eq. 2, R_tb = 1 kN) with or without effects that act in a biaxial test.
 std::string dem_law(const std::string& effects) {
-  return "format = \"bondlab-law/1\"\nname = \"dem\"\n[parameters]\nk_t_N_per_m = 1.5e8\nk_c_N_per_m = 1.5e8\n"
+  return "format = \"bondlab-law/1\"\nname = \"dem\"\n[parameters]\nk_t_N_per_m = 1.5e8\nk_c_N_per_m = "
+         "1.5e8\n"
          "k_s_N_per_m = 1.0e8\nR_tb_N = 1000.0\nR_cb_N = inf\nR_s0_N = 1660.0\nm = 1.0\nn = 0.216\n"
          "mu = 0.5\n" +
          effects;
@@ -117,8 +118,8 @@ TEST_F(DemLawCli, WhatTheDemCannotBuildIsRefusedByName) {
   ASSERT_EQ(prepared.status, 0) << prepared.out;
   const fs::path unknown = kWork / "unknown.toml";
   std::ofstream(unknown) << dem_law("[effects.no_such_effect]\nx = 1.0\n");
-  auto o = run("biaxial --sample " + sample().string() + " --sigma3 100kPa --law " +
-               unknown.string() + " --out " + (kWork / "never").string());
+  auto o = run("biaxial --sample " + sample().string() + " --sigma3 100kPa --law " + unknown.string() +
+               " --out " + (kWork / "never").string());
   EXPECT_EQ(o.status, 2) << o.out;
   EXPECT_NE(o.out.find("no_such_effect"), std::string::npos) << o.out;
   EXPECT_FALSE(fs::exists(kWork / "never"));

@@ -107,19 +107,25 @@ std::vector<cl::RodTestSpec> suite(const cl::BondParameters& p) {
   // Shear under half the tensile strength (not at it: a held force equal to R_tb breaks or not by
   // the last bit of the Newton iteration that holds it).
   const double tension = -0.5 * std::max(p.R_tb, 1000.0);
-  specs.push_back({"S-t", cl::TestType::shear, tension, specs.back().max_displacement, specs.back().increment});
+  specs.push_back(
+      {"S-t", cl::TestType::shear, tension, specs.back().max_displacement, specs.back().increment});
   return specs;
 }
 
 void expect_drivers_agree(const cl::AnyLaw& law, const std::string& what) {
   const auto specs = suite(cl::parameters_of(law));
   std::vector<cl::RodTestRun> rod;
-  std::visit([&](const auto& l) { for (const auto& s : specs) rod.push_back(cl::run_rod_test(l, s)); }, law);
+  std::visit(
+      [&](const auto& l) {
+        for (const auto& s : specs) rod.push_back(cl::run_rod_test(l, s));
+      },
+      law);
   const auto dem = run_rod_tests_in_dem(law, specs);
   const auto agreement = compare_drivers(dem, rod);
   EXPECT_TRUE(agreement.consistent) << what << ": " << agreement.inconsistency;
   EXPECT_LE(agreement.at_failure, 4 * specs.size()) << what;  // only the samples next to a jump
-  EXPECT_LE(agreement.worst_relative, 1e-9) << what << ": " << agreement.test_id << " sample " << agreement.sample;
+  EXPECT_LE(agreement.worst_relative, 1e-9)
+      << what << ": " << agreement.test_id << " sample " << agreement.sample;
   EXPECT_GT(agreement.samples, 800u);
 }
 

@@ -32,7 +32,8 @@ class EffectList {
 
   EffectList() = default;
   // Validates the values against each effect's bounds; throws std::invalid_argument.
-  EffectList(std::vector<ActiveEffect> effects);  // NOLINT(google-explicit-constructor): a list is its effects
+  EffectList(
+      std::vector<ActiveEffect> effects);  // NOLINT(google-explicit-constructor): a list is its effects
   EffectList(std::initializer_list<ActiveEffect> effects)  // NOLINT(google-explicit-constructor)
       : EffectList(std::vector<ActiveEffect>(effects)) {}
 
@@ -46,7 +47,8 @@ class EffectList {
     for (const auto& e : effects_) f = e.effect->elastic_normal(f, u_n, p, e.values);
     return f;
   }
-  [[nodiscard]] double elastic_shear(double f, double u_e, double f_n, double peak, const BondParameters& p) const {
+  [[nodiscard]] double elastic_shear(double f, double u_e, double f_n, double peak,
+                                     const BondParameters& p) const {
     for (const auto& e : effects_) f = e.effect->elastic_shear(f, u_e, f_n, peak, p, e.values);
     return f;
   }
@@ -60,7 +62,8 @@ class EffectList {
   }
   [[nodiscard]] double post_peak_shear(double limit, double peak, double residual, double slip, double f_n,
                                        const BondParameters& p) const {
-    for (const auto& e : effects_) limit = e.effect->post_peak_shear(limit, peak, residual, slip, f_n, p, e.values);
+    for (const auto& e : effects_)
+      limit = e.effect->post_peak_shear(limit, peak, residual, slip, f_n, p, e.values);
     return limit;
   }
   [[nodiscard]] double post_crush_normal(double f, double closure, const BondParameters& p) const {

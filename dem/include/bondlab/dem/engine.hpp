@@ -38,9 +38,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <vector>
-
 #include <variant>
+#include <vector>
 
 #include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/dem/particles.hpp"

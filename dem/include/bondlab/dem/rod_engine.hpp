@@ -24,14 +24,16 @@ namespace bondlab::dem {
 class TwoDiscRod {
  public:
   struct State {
-    EngineState engine;           // the two discs and their contact's history
-    double u_n = 0.0;             // the path's normal displacement so far (overlap) [m]
+    EngineState engine;  // the two discs and their contact's history
+    double u_n = 0.0;    // the path's normal displacement so far (overlap) [m]
     contactlaw::BondStatus status = contactlaw::BondStatus::intact;  // the contact's, as the runner reads it
   };
 
   explicit TwoDiscRod(contactlaw::AnyLaw law, double radius = 3.8e-3);
 
-  [[nodiscard]] const contactlaw::BondParameters& parameters() const { return contactlaw::parameters_of(law_); }
+  [[nodiscard]] const contactlaw::BondParameters& parameters() const {
+    return contactlaw::parameters_of(law_);
+  }
   [[nodiscard]] State initial_state() const;
   contactlaw::ContactForces update(State& state, double du_n, double du_s) const;
 
@@ -43,8 +45,8 @@ class TwoDiscRod {
 };
 
 // Runs each test through the DEM engine.
-[[nodiscard]] std::vector<contactlaw::RodTestRun> run_rod_tests_in_dem(const contactlaw::AnyLaw& law,
-                                                                       const std::vector<contactlaw::RodTestSpec>& specs);
+[[nodiscard]] std::vector<contactlaw::RodTestRun> run_rod_tests_in_dem(
+    const contactlaw::AnyLaw& law, const std::vector<contactlaw::RodTestSpec>& specs);
 
 // How far two drivers' runs of the same tests lie apart. Curves are compared as functions of the
 // displacement: each sample of `a` against the sample of `b` at the same displacement (to 1e-12 of
