@@ -56,7 +56,7 @@ double critical_time_step(double min_mass, double k_n, double k_s, double k_wall
 }
 
 namespace {
-// A history of the State type of `law` (the variant's alternative that matches it).
+// A contact's state to and from its record form (ExtendedState, a superset of every law's State).
 template <class State>
 cl::ExtendedState to_record(const State& s) {
   cl::ExtendedState e;
