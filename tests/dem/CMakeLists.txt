@@ -15,3 +15,6 @@ bondlab_add_test(campaign_trends_tests SOURCES campaign_trends_test.cpp
                  LIBRARIES bondlab::dem nlohmann_json::nlohmann_json toml11::toml11)
 target_include_directories(campaign_trends_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
 bondlab_add_test(dem_campaign_file_tests SOURCES campaign_file_test.cpp LIBRARIES bondlab::dem)
+bondlab_add_test(dem_law_tests SOURCES law_test.cpp LIBRARIES bondlab::dem)
+bondlab_add_test(dem_law_cli_tests SOURCES law_cli_test.cpp LIBRARIES bondlab::dem)
+add_dependencies(dem_law_cli_tests bondlab)
