@@ -198,9 +198,11 @@ int run_calibrate(const CalibrateOptions& options) {
     cl::write_law_file(dir / "law.toml", law);
     write_json_file(dir / "report.json", report);
     write_curves(dir, dataset, result);
+    if (result.bootstrap) cal::write_bootstrap_laws_csv(dir / "bootstrap_laws.csv", *result.bootstrap);
     if (options.plots) draw_plots(dir, dataset);
     std::cout << "wrote " << options.out
               << "/{law.toml, report.json, fitted_curves.csv, envelope_fit.csv, shear_peaks.csv"
+              << (result.bootstrap ? ", bootstrap_laws.csv" : "")
               << (options.plots ? ", fitted_curves.png, envelope.png" : "") << "}\n";
   }
   return result.joint.converged ? kExitOk : kExitFailure;

@@ -48,11 +48,12 @@ std::vector<std::string> parse_effect_list(const std::string& text) {
   return names;
 }
 
-void print_report(std::ostream& out, const cal::Dataset& data, const dg::Diagnosis& d) {
+void print_report(std::ostream& out, const cal::Dataset& measured, const dg::Diagnosis& d) {
   char line[400];
   std::snprintf(line, sizeof line, "bondlab diagnose %s — %zu tests, %zu samples (%.2f s)\n\n",
-                data.source.c_str(), data.tests.size(), data.sample_count(), d.seconds);
+                measured.source.c_str(), measured.tests.size(), measured.sample_count(), d.seconds);
   out << line;
+  const auto& data = d.data;  // without the outlier tests, which the per-test figures follow
   std::snprintf(
       line, sizeof line,
       "1. How far: the base law misses by rmse %.4g N = %.2f σ, measurement noise σ = %.4g N (rms, from the "
@@ -70,8 +71,16 @@ void print_report(std::ostream& out, const cal::Dataset& data, const dg::Diagnos
                   fit.sigma > 0 ? d.base.test_rmse[t] / fit.sigma : 0.0);
     out << line;
   }
+  for (const auto& o : d.outliers) {
+    std::snprintf(line, sizeof line, "   %-12s %-12s %9.3f   OUTLIER, left out: %s\n", o.test_id.c_str(),
+                  std::string(cl::to_string(measured.tests[o.index].type())).c_str(),
+                  measured.tests[o.index].normal_force() / 1e3, o.describe().c_str());
+    out << line;
+  }
   out << "\n2. Where (segments, worst first; * = systematic: ≥ 3σ, runs z ≤ -3, consistent across "
-         "specimens)\n";
+         "specimens;\n   envelope_peak: the tests' peaks against the law's strength, n = tests, σ = their "
+         "replicate scatter of "
+      << std::to_string(100.0 * d.peak_scatter).substr(0, 4) << " % ⊕ the peak's own error)\n";
   std::snprintf(line, sizeof line, "   %-36s %6s %10s %8s %10s %8s %8s\n", "segment", "n", "rmse[N]",
                 "rmse/σ", "bias[N]", "runs z", "agree t");
   out << line;
@@ -242,7 +251,7 @@ int run_diagnose(const DiagnoseCommandOptions& options) {
   if (!options.json.empty()) write_json_file(options.json, dg::to_json(d));
   if (!options.out.empty()) {
     write_json_file(std::filesystem::path(options.out) / "diagnosis.json", dg::to_json(d));
-    write_outputs(options.out, data, d, options.plots);
+    write_outputs(options.out, d.data, d, options.plots);
   }
   return kExitOk;
 }

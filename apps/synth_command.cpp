@@ -21,8 +21,13 @@ Command make_synth_command(CLI::App& parent) {
   auto options = std::make_shared<SynthOptions>();
   auto* app =
       parent.add_subcommand("synth", "Write a synthetic rod dataset (paper suite, seeded noise and scatter)");
-  app->add_option("--kind", options->kind, "base (made by the base law) or paper-like")
-      ->check(CLI::IsMember({"base", "paper-like"}))
+  std::vector<std::string> kinds{"base", "paper-like"};
+  kinds.insert(kinds.end(), std::begin(cal::kLabLikeKinds), std::end(cal::kLabLikeKinds));
+  app->add_option("--kind", options->kind,
+                  "base (made by the base law), paper-like, or a lab-like preset (docs/calibration.md): "
+                  "defective-specimen, rising-falling-envelope, prepeak-scatter, three-effects, "
+                  "specimen-scatter; explicit options below override the preset's")
+      ->check(CLI::IsMember(kinds))
       ->capture_default_str();
   app->add_option("--out", options->out, "CSV file to write")->required();
   auto& s = options->synthetic;
@@ -43,14 +48,37 @@ Command make_synth_command(CLI::App& parent) {
   app->add_flag("--noise-free", s.noise_free, "no noise and no scatter");
   app->add_option("--shear-normal-forces", s.shear_normal_forces,
                   "normal forces of the shear tests in N, e.g. -1000 0 2000 (default: 0 2 4 6 8 kN)");
-  app->add_option("--effect", options->effects,
-                  "make the base dataset with an effect: NAME (typical values) or NAME.PARAM=VALUE, repeatable");
-  return {app, [options] {
+  app->add_option(
+      "--effect", options->effects,
+      "make the base dataset with an effect: NAME (typical values) or NAME.PARAM=VALUE, repeatable");
+  return {app, [options, app] {
             std::map<std::string, std::map<std::string, double>> table;
             add_effect_settings(table, options->effects);
-            options->synthetic.effects = contactlaw::effects_from(table, "--effect");
-            const auto data = options->kind == "base" ? cal::make_base_dataset(options->synthetic)
-                                                      : cal::make_paper_like_dataset(options->synthetic);
+            auto& given = options->synthetic;
+            given.effects = contactlaw::effects_from(table, "--effect");
+            if (options->kind == "base" || options->kind == "paper-like") {
+              const auto data = options->kind == "base" ? cal::make_base_dataset(given)
+                                                        : cal::make_paper_like_dataset(given);
+              cal::write_dataset_csv(options->out, data);
+              std::cout << "wrote " << options->out << ": " << data.tests.size() << " tests, "
+                        << data.sample_count() << " samples\n";
+              return kExitOk;
+            }
+            // A lab-like preset, with every option given on the command line taken over.
+            auto preset = cal::lab_like_options(options->kind, given.seed);
+            const auto take = [&](const char* flag, auto member) {
+              if (app->count(flag) > 0) preset.*member = given.*member;
+            };
+            take("--samples", &cal::SyntheticOptions::samples_per_test);
+            take("--replicates", &cal::SyntheticOptions::replicates);
+            take("--noise-abs", &cal::SyntheticOptions::noise_absolute);
+            take("--noise-rel", &cal::SyntheticOptions::noise_relative);
+            take("--stiffness-scatter", &cal::SyntheticOptions::stiffness_scatter);
+            take("--strength-scatter", &cal::SyntheticOptions::strength_scatter);
+            take("--noise-free", &cal::SyntheticOptions::noise_free);
+            take("--shear-normal-forces", &cal::SyntheticOptions::shear_normal_forces);
+            if (!given.effects.empty()) preset.effects = given.effects;
+            const auto data = cal::make_base_dataset(preset);
             cal::write_dataset_csv(options->out, data);
             std::cout << "wrote " << options->out << ": " << data.tests.size() << " tests, "
                       << data.sample_count() << " samples\n";

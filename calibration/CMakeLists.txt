@@ -13,7 +13,8 @@ bondlab_add_library(calibration
   src/bootstrap.cpp
   src/calibrate.cpp
   src/report.cpp
-  src/synthetic.cpp)
+  src/synthetic.cpp
+  src/outliers.cpp)
 # fast-cpp-csv-parser is header-only (libfccp-dev); it uses threads for its asynchronous reads.
 find_package(Threads REQUIRED)
 target_link_libraries(bondlab_calibration

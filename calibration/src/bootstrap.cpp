@@ -3,8 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <stdexcept>
+#include <string>
 
 #include "bondlab/calibration/random.hpp"
+#include "bondlab/common/atomic_file.hpp"
+#include "bondlab/contactlaw/parameters.hpp"
 
 namespace bondlab::calibration {
 
@@ -39,6 +43,7 @@ BootstrapResult bootstrap_tests(const LawModel& model, const Dataset& dataset,
     }
     ++out.replicates;
     for (std::size_t j = 0; j < p; ++j) samples[j].push_back(fit.values[j]);
+    out.samples.push_back(fit.values);
   }
   out.mean.assign(p, 0.0);
   out.standard_error.assign(p, 0.0);
@@ -64,6 +69,41 @@ BootstrapResult bootstrap_tests(const LawModel& model, const Dataset& dataset,
     out.ci95_high[j] = quantile(0.975);
   }
   return out;
+}
+
+void write_bootstrap_laws_csv(const std::filesystem::path& path, const BootstrapResult& bootstrap) {
+  namespace cl = bondlab::contactlaw;
+  std::vector<std::size_t> columns;
+  for (const auto name : cl::kParameterNames) {
+    const auto at = std::find(bootstrap.names.begin(), bootstrap.names.end(), name);
+    if (at == bootstrap.names.end())
+      throw std::invalid_argument("bootstrap result has no parameter '" + std::string(name) + "'");
+    columns.push_back(static_cast<std::size_t>(at - bootstrap.names.begin()));
+  }
+  write_file_atomically(path, [&](std::ostream& out) {
+    out << "sample";
+    for (const auto name : cl::kParameterNames) {
+      std::string unit(cl::parameter_unit(name));
+      std::replace(unit.begin(), unit.end(), '/', '_');
+      out << "," << name;
+      if (unit == "N_m") unit = "N_per_m";
+      if (!unit.empty()) out << "_" << unit;
+    }
+    out << "\n";
+    out.precision(17);
+    for (std::size_t s = 0; s < bootstrap.samples.size(); ++s) {
+      out << s + 1;
+      for (const auto c : columns) {
+        const double v = bootstrap.samples[s][c];
+        out << ",";
+        if (std::isinf(v))
+          out << (v > 0 ? "inf" : "-inf");
+        else
+          out << v;
+      }
+      out << "\n";
+    }
+  });
 }
 
 }  // namespace bondlab::calibration

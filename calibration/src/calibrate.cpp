@@ -35,6 +35,62 @@ void check_name(std::string_view name) {
   }
 }
 
+std::string kilonewtons(double force) {
+  std::ostringstream out;
+  out.precision(4);
+  out << force / 1e3 << " kN";
+  return out.str();
+}
+
+// See CalibrationResult::degenerate. Marks the parameters concerned as not identified.
+std::vector<std::string> find_degenerate(const StagedFit& staged, const JointFitResult& fit,
+                                         Uncertainty& uncertainty) {
+  std::vector<std::string> notes;
+  auto estimate = [&](std::string_view name) -> ParameterEstimate* {
+    for (auto& p : uncertainty.parameters) {
+      if (p.name == name) return &p;
+    }
+    return nullptr;
+  };
+  for (std::size_t j = 0; j < fit.size(); ++j) {
+    if (fit.at_bound[j] && !fit.parameters[j].fixed)
+      notes.push_back(fit.parameters[j].name + " = " + number(fit.values[j]) +
+                      " ran to a bound of its range");
+  }
+  const std::size_t m = fit.index("m");
+  const std::size_t n = fit.index("n");
+  const bool envelope_free = !fit.parameters[m].fixed || !fit.parameters[n].fixed;
+  if (envelope_free && (fit.values[m] > kDegenerateM || fit.values[n] < kDegenerateN)) {
+    std::set<double> levels;
+    for (const auto& p : staged.shear_peaks) {
+      if (p.normal_force > 0.0) levels.insert(p.normal_force);
+    }
+    std::string text = "m = " + number(fit.values[m]) + " and n = " + number(fit.values[n]) +
+                       " are not identified separately (Eq. 1 has degenerated into a flat power law)";
+    if (!levels.empty()) {
+      text += "; what the data fix is the envelope:";
+      const std::vector<double> ends{*levels.begin(), *levels.rbegin()};
+      for (std::size_t k = 0; k < ends.size(); ++k) {
+        if (k == 1 && ends[1] == ends[0]) break;
+        const auto e = fitted_envelope(fit, ends[k]);
+        text += std::string(k ? "," : "") + " R_sb(" + kilonewtons(ends[k]) + ") = " + kilonewtons(e.peak) +
+                " ± " + number(e.standard_error) + " N";
+      }
+    }
+    notes.push_back(text);
+    for (const auto* name : {"m", "n"}) {
+      if (auto* p = estimate(name); p != nullptr && !p->fixed) {
+        p->identified = false;
+        p->standard_error.reset();
+        p->ci95_low.reset();
+        p->ci95_high.reset();
+        p->note = "degenerate: only the envelope at the tested normal forces is identified";
+      }
+    }
+  }
+  return notes;
+}
+
 }  // namespace
 
 StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) {
@@ -203,6 +259,7 @@ CalibrationResult calibrate(const Dataset& dataset, const CalibrationOptions& op
   result.joint = fit_joint(model, dataset, result.staged.tests, options.joint);
   result.uncertainty = summarise_uncertainty(result.joint);
   result.parameters = to_bond_parameters(result.joint.values);
+  result.degenerate = find_degenerate(result.staged, result.joint, result.uncertainty);
   if (options.bootstrap > 0) {
     BaseLawModel start_model = model;
     for (std::size_t j = 0; j < start_model.size(); ++j) {

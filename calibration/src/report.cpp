@@ -113,6 +113,7 @@ json report_json(const Dataset& dataset, const CalibrationResult& result) {
     for (const auto& c : dataset.unknown_columns) unknown.push_back({{"name", c.name}, {"column", c.column}});
     report["unknown_columns"] = unknown;
   }
+  report["degenerate"] = result.degenerate;
   if (result.bootstrap) {
     const auto& b = *result.bootstrap;
     json out = json::object();
@@ -195,6 +196,7 @@ void print_summary(std::ostream& out, const Dataset& dataset, const CalibrationR
     }
     out << "\n";
   }
+  for (const auto& note : result.degenerate) out << "  degenerate: " << note << "\n";
   if (result.bootstrap) {
     const auto& b = *result.bootstrap;
     out << "\nbootstrap over tests: " << b.replicates << " resamples (" << b.failed << " failed)\n";

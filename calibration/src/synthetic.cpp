@@ -4,10 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <stdexcept>
 
 #include "bondlab/calibration/random.hpp"
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/contactlaw/bond_law.hpp"
+#include "bondlab/contactlaw/effect_registry.hpp"
 #include "bondlab/contactlaw/envelope.hpp"
 #include "bondlab/contactlaw/rod_test.hpp"
 
@@ -26,15 +28,28 @@ std::string condition_id(const cl::RodTestSpec& spec, int replicate) {
   return buffer;
 }
 
-cl::BondParameters specimen_law(const SyntheticOptions& o, SplitMix64& rng) {
+cl::BondParameters specimen_law(const SyntheticOptions& o, const cl::RodTestSpec& spec, SplitMix64& rng) {
   cl::BondParameters p = o.law;
-  if (o.noise_free) return p;
-  p.k_t *= 1.0 + o.stiffness_scatter * rng.normal();
-  p.k_c *= 1.0 + o.stiffness_scatter * rng.normal();
-  p.k_s *= 1.0 + o.stiffness_scatter * rng.normal();
-  p.R_tb *= 1.0 + o.strength_scatter * rng.normal();
-  if (std::isfinite(p.R_cb)) p.R_cb *= 1.0 + o.strength_scatter * rng.normal();
-  p.R_s0 *= 1.0 + o.strength_scatter * rng.normal();
+  if (!o.noise_free) {
+    p.k_t *= 1.0 + o.stiffness_scatter * rng.normal();
+    p.k_c *= 1.0 + o.stiffness_scatter * rng.normal();
+    p.k_s *= 1.0 + o.stiffness_scatter * rng.normal();
+    p.R_tb *= 1.0 + o.strength_scatter * rng.normal();
+    if (std::isfinite(p.R_cb)) p.R_cb *= 1.0 + o.strength_scatter * rng.normal();
+    p.R_s0 *= 1.0 + o.strength_scatter * rng.normal();
+  }
+  if (o.envelope && spec.type == cl::TestType::shear && spec.normal_force > 0.0) {
+    // Eq. 1's peak is proportional to R_s0 (below the friction cap): rescaling R_s0 moves this
+    // specimen's peak onto the parabola, its own scatter draw included.
+    const double nominal = cl::peak_shear_strength(o.law, spec.normal_force);
+    const double target = o.envelope->peak(o.law.R_s0, spec.normal_force);
+    p.R_s0 *= target / nominal;
+  }
+  if (o.defect && o.defect->test_id == spec.test_id) {
+    p.R_tb *= o.defect->strength_factor;
+    if (std::isfinite(p.R_cb)) p.R_cb *= o.defect->strength_factor;
+    p.R_s0 *= o.defect->strength_factor;
+  }
   return p;
 }
 
@@ -130,7 +145,8 @@ Dataset make_dataset(const SyntheticOptions& options, bool paper_like) {
   if (!options.shear_normal_forces.empty()) {
     // Same grid as the paper's shear tests, at the requested normal forces.
     const auto shear = suite.back();
-    suite.erase(std::remove_if(suite.begin(), suite.end(), [](const auto& s) { return s.type == cl::TestType::shear; }),
+    suite.erase(std::remove_if(suite.begin(), suite.end(),
+                               [](const auto& s) { return s.type == cl::TestType::shear; }),
                 suite.end());
     for (const double f_n : options.shear_normal_forces) {
       auto spec = shear;
@@ -144,12 +160,13 @@ Dataset make_dataset(const SyntheticOptions& options, bool paper_like) {
     for (int r = 0; r < options.replicates; ++r) {
       auto spec = nominal;
       spec.test_id = condition_id(nominal, r);
-      const auto law = specimen_law(options, rng);
+      const auto law = specimen_law(options, spec, rng);
       char name[32];
       std::snprintf(name, sizeof name, "rod-%02d", ++specimen);
-      cl::RodCurve curve = paper_like               ? paper_like_curve(law, spec)
-                           : options.effects.empty() ? cl::run_rod_test(cl::BondLaw(law), spec).curve
-                                                     : cl::run_rod_test(cl::ExtendedLaw(law, options.effects), spec).curve;
+      cl::RodCurve curve = paper_like ? paper_like_curve(law, spec)
+                           : options.effects.empty()
+                               ? cl::run_rod_test(cl::BondLaw(law), spec).curve
+                               : cl::run_rod_test(cl::ExtendedLaw(law, options.effects), spec).curve;
       curve.test_id = spec.test_id;
       auto test = to_measured(std::move(curve), name);
       add_noise(test, options, scale, rng);
@@ -160,6 +177,50 @@ Dataset make_dataset(const SyntheticOptions& options, bool paper_like) {
 }
 
 }  // namespace
+
+double RisingFallingEnvelope::peak(double R_s0, double f_n) const {
+  if (f_n <= 0.0) return R_s0;
+  const double x = f_n / normal_force_at_max;
+  return R_s0 + (peak_at_max - R_s0) * (2.0 * x - x * x);
+}
+
+SyntheticOptions lab_like_options(std::string_view kind, std::uint64_t seed) {
+  // The noise of a lab logger on a 10 kN load cell: 15 N plus 0.5 % of the test's force scale.
+  constexpr double kLabNoiseAbsolute = 15.0;
+  constexpr double kLabNoiseRelative = 0.005;
+  SyntheticOptions o;
+  o.seed = seed;
+  o.noise_absolute = kLabNoiseAbsolute;
+  o.noise_relative = kLabNoiseRelative;
+  const auto effect = [](std::string_view name, std::vector<double> values = {}) {
+    const auto* e = cl::EffectRegistry::instance().find(name);
+    if (e == nullptr) throw std::invalid_argument("effect '" + std::string(name) + "' is not registered");
+    if (values.empty()) {
+      for (const auto& p : e->parameters()) values.push_back(p.typical);
+    }
+    return cl::ActiveEffect{e, std::move(values)};
+  };
+  if (kind == "defective-specimen") {
+    o.defect = DefectiveSpecimen{"S4kN-b", 0.5};
+  } else if (kind == "rising-falling-envelope") {
+    o.stiffness_scatter = o.strength_scatter = 0.02;
+    o.envelope = RisingFallingEnvelope{};
+  } else if (kind == "prepeak-scatter") {
+    o.stiffness_scatter = o.strength_scatter = 0.05;
+    o.replicates = 3;
+    o.effects = {effect("prepeak_nonlinearity")};
+  } else if (kind == "three-effects") {
+    o.effects = {effect("shear_softening"), effect("crush_restiffening"),
+                 effect("residual_cohesion", {350.0})};
+  } else if (kind == "specimen-scatter") {
+    o.strength_scatter = 0.04;
+  } else {
+    std::string known;
+    for (const auto k : kLabLikeKinds) known += (known.empty() ? "" : ", ") + std::string(k);
+    throw std::invalid_argument("unknown lab-like kind '" + std::string(kind) + "' (known: " + known + ")");
+  }
+  return o;
+}
 
 Dataset make_base_dataset(const SyntheticOptions& options) { return make_dataset(options, false); }
 Dataset make_paper_like_dataset(const SyntheticOptions& options) { return make_dataset(options, true); }

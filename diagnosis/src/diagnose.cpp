@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <iomanip>
 #include <limits>
 #include <map>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -112,7 +114,7 @@ double sum(const std::vector<double>& v) {
 
 ModelFit make_model_fit(std::vector<const cl::Effect*> effects, cal::JointFitResult fit,
                         const cal::Dataset& dataset, const std::vector<cal::AnalysedTest>& analysed,
-                        const SegmentThresholds& thresholds) {
+                        const SegmentThresholds& thresholds, double peak_scatter) {
   for (std::size_t t = 0; t < fit.tests.size(); ++t) {
     const auto [begin, end] = switch_gap(analysed[t], fit.tests[t].model, dataset.tests[t].type());
     for (std::size_t i = begin; i < end && i < fit.tests[t].residual.size(); ++i) {
@@ -122,6 +124,16 @@ ModelFit make_model_fit(std::vector<const cl::Effect*> effects, cal::JointFitRes
   ModelFit m;
   m.effects = std::move(effects);
   m.segments = segment_statistics(dataset, analysed, residuals_of(fit), sigmas_of(fit), thresholds);
+  if (peak_scatter > 0.0) {
+    std::vector<double> model_peaks(fit.tests.size(), std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t t = 0; t < fit.tests.size(); ++t) {
+      if (fit.tests[t].peak_feature) model_peaks[t] = fit.tests[t].model_peak;
+    }
+    auto envelope = envelope_statistics(dataset, analysed, model_peaks, peak_scatter, thresholds);
+    m.segments.insert(m.segments.end(), envelope.begin(), envelope.end());
+    std::stable_sort(m.segments.begin(), m.segments.end(),
+                     [](const SegmentStats& a, const SegmentStats& b) { return a.excess() > b.excess(); });
+  }
   double z2 = 0.0, r2 = 0.0;
   std::size_t n = 0;
   for (const auto& t : fit.tests) {
@@ -458,6 +470,12 @@ std::map<std::string, const SegmentStats*> by_label(const std::vector<SegmentSta
   return map;
 }
 
+// The share of the flagged error (excess over noise, summed over the flagged segments) a candidate
+// removes; 0 when nothing was flagged.
+double removed_share(const Candidate& c) {
+  return c.flagged_before > 0.0 ? 1.0 - c.flagged_after / c.flagged_before : 0.0;
+}
+
 void score(Candidate& c, const ModelFit& current, const DiagnoseOptions& options) {
   // Both models measured with the richer model's effective sample sizes (see the header).
   const auto sizes = effective_sizes(c.model.fit);
@@ -487,187 +505,344 @@ void score(Candidate& c, const ModelFit& current, const DiagnoseOptions& options
   const bool explains = c.explained >= options.explains_fraction && c.flagged_after < c.flagged_before;
   const bool overwhelming =
       c.delta_bic <= options.overwhelming_delta_bic && c.flagged_after <= c.flagged_before * 1.001;
-  c.supported = c.delta_bic <= options.support_delta_bic && (explains || overwhelming);
+  // Whatever the evidence, an effect that leaves (almost) all of the flagged error where it was is
+  // not what is missing: naming it would send the user after the wrong physics.
+  const bool removes_enough = c.flagged_before == 0.0 || removed_share(c) >= options.min_removed_share;
+  c.supported = c.delta_bic <= options.support_delta_bic && (explains || overwhelming) && removes_enough;
 }
 
-std::string format_share(double share) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.0f %%", 100.0 * share);
+std::string percent(double share) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(0) << 100.0 * share << " %";
+  return out.str();
+}
+
+std::string newtons(double value) {
+  std::ostringstream out;
+  out << std::setprecision(4) << value << " N";
+  return out.str();
+}
+
+// Which effects compete: every registered one, or the named ones.
+std::vector<const cl::Effect*> candidate_pool(const DiagnoseOptions& options) {
+  const auto& registry = cl::EffectRegistry::instance();
+  if (options.effects.empty()) return registry.all();
+  std::vector<const cl::Effect*> pool;
+  for (const auto& name : options.effects) {
+    const auto* effect = registry.find(name);
+    if (effect == nullptr) {
+      throw std::invalid_argument("unknown effect '" + name + "'; known effects: " + registry.names());
+    }
+    pool.push_back(effect);
+  }
+  return pool;
+}
+
+// One noise figure for the whole dataset: the rms of the per-test noise, weighted by samples.
+double noise_rms_of(const std::vector<double>& noise, const cal::Dataset& dataset) {
+  double s2 = 0.0;
+  std::size_t n = 0;
+  for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
+    s2 += noise[t] * noise[t] * static_cast<double>(dataset.tests[t].size());
+    n += dataset.tests[t].size();
+  }
+  return n > 0 ? std::sqrt(s2 / static_cast<double>(n)) : 0.0;
+}
+
+// Candidates are compared, not reported with error bars: one weighted least-squares solve each.
+constexpr int kComparisonIterations = 60;
+cal::JointFitOptions comparison_options(cal::JointFitOptions joint) {
+  joint.covariance = false;
+  joint.variance_rounds = 0;
+  joint.huber = 0.0;  // least squares, as the comparison criterion
+  joint.max_iterations = std::min(joint.max_iterations, kComparisonIterations);
+  return joint;
+}
+
+// What every step of the search shares.
+struct Search {
+  const cal::Dataset& dataset;
+  const std::vector<cal::AnalysedTest>& analysed;
+  std::vector<double> sigma;
+  cal::JointFitOptions joint;
+  SegmentThresholds thresholds;
+  double peak_scatter = 0.0;
+  cl::BondParameters staged;
+  [[nodiscard]] ModelFit model_fit(std::vector<const cl::Effect*> effects, cal::JointFitResult fit) const {
+    return make_model_fit(std::move(effects), std::move(fit), dataset, analysed, thresholds, peak_scatter);
+  }
+  [[nodiscard]] double sse(const cal::LawModel& model, std::span<const double> theta) const {
+    return weighted_sse(model, theta, dataset, analysed, sigma);
+  }
+};
+
+// The base law refitted by exactly the procedure every candidate goes through (simplex and compass
+// search, then least squares), started from the calibration: the candidates are compared with
+// this, so an improvement is the effect's, not a better optimiser's.
+ModelFit refit_base(const Search& search, const cal::JointFitResult& calibrated) {
+  ExtendedLawModel reference(base_specs_from(calibrated), {});
+  auto refit = search_and_polish(reference, reference.initial_values(), search.dataset, search.analysed,
+                                 search.sigma, search.joint);
+  if (search.sse(reference, refit.values) > search.sse(reference, calibrated.values)) {
+    refit = calibrated;  // the calibration's own optimum was better: keep it
+  }
+  return search.model_fit({}, std::move(refit));
+}
+
+// Start values for `effects` (current selection + one new effect): a scan of the new effect's
+// parameters from the current fit, the same from the staged (per-test) estimates of the base
+// parameters, and — after the first step — the values this effect reached on the base law.
+std::vector<double> candidate_start(const Search& search, const ExtendedLawModel& model,
+                                    const std::vector<cal::ParameterSpec>& base_specs,
+                                    const std::vector<const cl::Effect*>& effects,
+                                    const std::vector<std::vector<double>>& starts,
+                                    const Candidate* first_step) {
+  auto start = scanned_start(model, search.dataset, search.analysed, search.sigma);
+  // The staged estimates read each branch on its own (a stiffness from the elastic branch's slope),
+  // so they are not yet bent to compensate the missing effect the way the joint fit's are (a slack
+  // makes the joint fit lower k_s; the staged slope stays right).
+  {
+    ExtendedLawModel staged_model(base_specs, effects, starts);
+    for (std::size_t j = 0; j < cl::kParameterNames.size(); ++j) {
+      auto& spec = staged_model.parameter(staged_model.parameters()[j].name);
+      if (!spec.fixed) {
+        spec.initial =
+            std::clamp(cl::get_parameter(search.staged, cl::kParameterNames[j]), spec.lower, spec.upper);
+      }
+    }
+    const auto staged_start = scanned_start(staged_model, search.dataset, search.analysed, search.sigma);
+    if (search.sse(model, staged_start) < search.sse(model, start)) start = staged_start;
+  }
+  // This effect's own fit on the base law may sit in a better basin for the parameters it couples to
+  // (k_c for a crushing effect, say). Each of its values is taken over only where it lowers the
+  // misfit, so what the current selection fitted elsewhere is kept.
+  if (first_step != nullptr) {
+    const auto& values = first_step->model.fit.values;
+    const std::size_t count = first_step->effect->parameters().size();
+    std::vector<std::pair<std::size_t, double>> offers;
+    for (std::size_t j = 0; j < cl::kParameterNames.size(); ++j) offers.emplace_back(j, values[j]);
+    for (std::size_t j = 0; j < count; ++j)
+      offers.emplace_back(start.size() - count + j, values[values.size() - count + j]);
+    double best = search.sse(model, start);
+    for (const auto& [j, value] : offers) {
+      auto trial = start;
+      trial[j] = value;
+      const double sse = search.sse(model, trial);
+      if (sse < best) {
+        best = sse;
+        start = std::move(trial);
+      }
+    }
+  }
+  return start;
+}
+
+// Nestedness repair: a candidate whose fit, with its new effect switched off, beats the current
+// model has found a better optimum of the current model itself. The current model is then refitted
+// from there, so that no candidate is credited with what was only a better start for the base
+// parameters. Returns whether `current` changed.
+bool repair_nestedness(const Search& search, ModelFit& current, const std::vector<Candidate>& candidates) {
+  const auto base_specs = base_specs_from(current.fit);
+  const auto starts = effect_values_of(current);
+  const ExtendedLawModel current_model(base_specs, current.effects, starts);
+  double best = search.sse(current_model, current.fit.values);
+  std::optional<std::vector<double>> better;
+  for (const auto& c : candidates) {
+    const std::size_t count = c.effect->parameters().size();
+    std::vector<double> without(c.model.fit.values.begin(),
+                                c.model.fit.values.end() - static_cast<std::ptrdiff_t>(count));
+    const double sse = search.sse(current_model, without);
+    if (sse < best * (1.0 - 1e-9)) {
+      best = sse;
+      better = std::move(without);
+    }
+  }
+  if (!better) return false;
+  ExtendedLawModel model(base_specs, current.effects, starts);
+  for (std::size_t j = 0; j < better->size(); ++j) {
+    auto& spec = model.parameter(model.parameters()[j].name);
+    spec.initial = std::clamp((*better)[j], spec.lower, spec.upper);
+  }
+  auto refit = cal::fit_joint(model, search.dataset, search.analysed, search.joint);
+  if (!(search.sse(model, refit.values) < best)) {
+    // Keep the better start itself: evaluate it without moving.
+    auto still = search.joint;
+    still.max_iterations = 0;
+    refit = cal::fit_joint(model, search.dataset, search.analysed, still);
+  }
+  current = search.model_fit(current.effects, std::move(refit));
+  return true;
+}
+
+// One step of the forward selection: every remaining effect added to the current selection, fitted,
+// scored against it and ranked.
+SelectionStep selection_step(const Search& search, ModelFit& current,
+                             const std::vector<const cl::Effect*>& remaining, const SelectionStep* first,
+                             const DiagnoseOptions& options) {
+  SelectionStep step;
+  step.candidates.resize(remaining.size());
+  const auto base_specs = base_specs_from(current.fit);
+  const auto starts = effect_values_of(current);
+  run_parallel(remaining.size(), [&](std::size_t i) {
+    auto effects = current.effects;
+    effects.push_back(remaining[i]);
+    ExtendedLawModel model(base_specs, effects, starts);
+    const Candidate* on_base = nullptr;
+    if (first != nullptr) {
+      for (const auto& c : first->candidates) {
+        if (c.effect == remaining[i]) on_base = &c;
+      }
+    }
+    auto start = candidate_start(search, model, base_specs, effects, starts, on_base);
+    auto fit = search_and_polish(model, std::move(start), search.dataset, search.analysed, search.sigma,
+                                 search.joint);
+    Candidate c;
+    c.effect = remaining[i];
+    c.model = search.model_fit(std::move(effects), std::move(fit));
+    score(c, current, options);
+    step.candidates[i] = std::move(c);
+  });
+  if (repair_nestedness(search, current, step.candidates)) {
+    for (auto& c : step.candidates) {
+      c.removed.clear();
+      c.explained = c.flagged_before = c.flagged_after = 0.0;
+      score(c, current, options);
+    }
+  }
+  std::sort(step.candidates.begin(), step.candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.delta_bic < b.delta_bic; });
+  for (std::size_t i = 0; i < step.candidates.size(); ++i) {
+    if (step.candidates[i].supported) {
+      step.chosen = i;
+      break;
+    }
+  }
+  return step;
+}
+
+// "falls from 177.8 N (7.1 σ) to 150.2 N (6.0 σ)", σ the one noise figure of the dataset.
+std::string rmse_change(const ModelFit& before, const ModelFit& after, double noise) {
+  const auto in_noise = [&](double rmse) {
+    std::ostringstream out;
+    out << std::fixed << std::setprecision(2) << (noise > 0.0 ? rmse / noise : 0.0) << " σ";
+    return out.str();
+  };
+  // Within 0.05 % the change is rounding, not a direction.
+  constexpr double kSameRmse = 5e-4;
+  const double change = after.rmse - before.rmse;
+  const std::string verb = std::fabs(change) <= kSameRmse * before.rmse ? "stays at about"
+                           : change < 0.0                               ? "falls from"
+                                                                        : "rises from";
+  std::string text = verb + " " + newtons(before.rmse) + " (" + in_noise(before.rmse) + ")";
+  if (verb != "stays at about") text += " to " + newtons(after.rmse) + " (" + in_noise(after.rmse) + ")";
   return text;
+}
+
+std::string listed(const std::vector<SegmentStats>& segments) {
+  std::string text;
+  for (std::size_t i = 0; i < segments.size(); ++i) text += (i ? "; " : "") + describe(segments[i]);
+  return text;
+}
+
+std::string outlier_sentence(const std::vector<cal::OutlierTest>& outliers) {
+  if (outliers.empty()) return "";
+  std::string text = outliers.size() == 1 ? " Outlier test, left out of the fit and the effect search: "
+                                          : " Outlier tests, left out of the fit and the effect search: ";
+  for (std::size_t i = 0; i < outliers.size(); ++i) text += (i ? "; " : "") + outliers[i].describe();
+  return text + ".";
+}
+
+std::string compose_verdict(const Diagnosis& d, const DiagnoseOptions& options) {
+  const bool base_flagged =
+      std::any_of(d.base.segments.begin(), d.base.segments.end(), [](auto& s) { return s.systematic; });
+  std::string verdict;
+  if (!d.missing_effects.empty()) {
+    verdict = "Missing effect" + std::string(d.missing_effects.size() > 1 ? "s, in order: " : ": ");
+    bool later = false;
+    for (const auto& step : d.steps) {
+      if (!step.chosen) continue;
+      const auto& c = step.candidates[*step.chosen];
+      std::ostringstream part;
+      part << (later ? "; then " : "") << c.effect->name() << " (ΔBIC " << std::fixed << std::setprecision(1)
+           << c.delta_bic << ", removes " << percent(std::max(removed_share(c), 0.0))
+           << " of the flagged error) — " << c.effect->description();
+      verdict += part.str();
+      later = true;
+    }
+    verdict += ". With " + effect_list(d.final_model.effects) + " the rmse " +
+               rmse_change(d.base, d.final_model, d.noise_rms) + ".";
+    if (!d.unexplained.empty())
+      verdict += " Still beyond noise and not explained by any candidate: " + listed(d.unexplained) + ".";
+  } else if (!base_flagged) {
+    std::ostringstream part;
+    part << "No missing effect is supported: the base law's misfit (rmse " << newtons(d.base.rmse) << ", "
+         << std::fixed << std::setprecision(2) << (d.noise_rms > 0.0 ? d.base.rmse / d.noise_rms : 0.0)
+         << " σ of the measurement noise σ = " << newtons(d.noise_rms)
+         << ") is measurement noise and specimen scatter; no segment shows a systematic, consistent error.";
+    verdict = part.str();
+  } else {
+    verdict = "No candidate explains the systematic misfit. Unexplained: " + listed(d.unexplained) + ".";
+    if (!d.steps.empty() && !d.steps.front().candidates.empty()) {
+      const auto& best = d.steps.front().candidates.front();
+      std::ostringstream part;
+      part << " The best candidate, " << best.effect->name() << ", removes "
+           << percent(std::max(removed_share(best), 0.0)) << " of the flagged error (at most "
+           << percent(std::max(best.explained, 0.0)) << " of one segment's; ΔBIC " << std::fixed
+           << std::setprecision(1) << best.delta_bic << "; with it the rmse "
+           << rmse_change(d.base, best.model, d.noise_rms) << "); an effect must remove at least "
+           << percent(options.min_removed_share) << " to be named.";
+      verdict += part.str();
+    }
+    if (!d.patterns.empty()) {
+      verdict += " Pattern: ";
+      for (std::size_t i = 0; i < d.patterns.size(); ++i) verdict += (i ? "; " : "") + d.patterns[i];
+      verdict += ".";
+    }
+    verdict += " This is the lead for writing a new effect (docs/effects.md).";
+  }
+  for (const auto& note : d.degenerate) verdict += " Degenerate fit: " + note + ".";
+  return verdict + outlier_sentence(d.outliers);
 }
 
 }  // namespace
 
-Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) {
+Diagnosis diagnose(const cal::Dataset& measured, const DiagnoseOptions& options) {
   const auto started = std::chrono::steady_clock::now();
   Diagnosis d;
+  const auto pool = candidate_pool(options);
 
-  // Which effects compete.
-  std::vector<const cl::Effect*> pool;
-  const auto& registry = cl::EffectRegistry::instance();
-  if (options.effects.empty()) {
-    pool = registry.all();
-  } else {
-    for (const auto& name : options.effects) {
-      const auto* effect = registry.find(name);
-      if (effect == nullptr) {
-        throw std::invalid_argument("unknown effect '" + name + "'; known effects: " + registry.names());
-      }
-      pool.push_back(effect);
-    }
+  // 1. Tests that disagree with their replicates are named and left out of everything that follows.
+  d.outliers = cal::find_outliers(measured, cal::analyse_dataset(measured));
+  {
+    std::vector<std::size_t> left_out;
+    for (const auto& o : d.outliers) left_out.push_back(o.index);
+    d.data = cal::without_tests(measured, left_out);
   }
+  const auto& dataset = d.data;
 
-  // 1. The base law, calibrated as `bondlab calibrate` does.
-  auto calibration = cal::calibrate(dataset, options.calibration);
+  // 2. The base law, calibrated as `bondlab calibrate` does.
+  const auto calibration = cal::calibrate(dataset, options.calibration);
+  d.degenerate = calibration.degenerate;
   const auto& analysed = calibration.staged.tests;
   for (const auto& a : analysed) d.noise.push_back(a.features.noise);
-  {
-    double s2 = 0.0;
-    std::size_t n = 0;
-    for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
-      s2 += d.noise[t] * d.noise[t] * static_cast<double>(dataset.tests[t].size());
-      n += dataset.tests[t].size();
-    }
-    d.noise_rms = n > 0 ? std::sqrt(s2 / static_cast<double>(n)) : 0.0;
-  }
-  cal::JointFitOptions joint = options.calibration.joint;
-  joint.covariance = false;   // candidates are compared, not reported with error bars
-  joint.variance_rounds = 0;  // one weighted solve: enough to rank nested models
-  joint.huber = 0.0;          // least squares, as the comparison criterion
-  joint.max_iterations = std::min(joint.max_iterations, 60);
-  const auto sigma = sigmas_of(calibration.joint);
-  const auto staged_parameters = calibration.staged.parameters;
+  d.noise_rms = noise_rms_of(d.noise, dataset);
+  d.peak_scatter = cal::replicate_scatter(dataset, analysed, "peak", /*robust=*/false);
+  const Search search{dataset,
+                      analysed,
+                      sigmas_of(calibration.joint),
+                      comparison_options(options.calibration.joint),
+                      options.thresholds,
+                      d.peak_scatter,
+                      calibration.staged.parameters};
+  d.base = refit_base(search, calibration.joint);
 
-  // The base law refitted by exactly the procedure every candidate goes through (compass search,
-  // then least squares), started from the calibration: the candidates are compared with this, so
-  // an improvement is the effect's, not a better optimiser's.
-  {
-    ExtendedLawModel reference(base_specs_from(calibration.joint), {});
-    auto refit = search_and_polish(reference, reference.initial_values(), dataset, analysed, sigma, joint);
-    if (weighted_sse(reference, refit.values, dataset, analysed, sigma) >
-        weighted_sse(reference, calibration.joint.values, dataset, analysed, sigma)) {
-      refit = calibration.joint;  // the calibration's own optimum was better: keep it
-    }
-    d.base = make_model_fit({}, std::move(refit), dataset, analysed, options.thresholds);
-  }
-  d.patterns = describe_patterns(d.base.segments);
-
-  // 2. Greedy forward selection over the effects.
+  // 3. Greedy forward selection over the effects.
   ModelFit current = d.base;
   std::vector<const cl::Effect*> remaining = pool;
   while (!remaining.empty() && static_cast<int>(current.effects.size()) < options.max_effects) {
-    SelectionStep step;
-    step.candidates.resize(remaining.size());
-    const auto base_specs = base_specs_from(current.fit);
-    const auto starts = effect_values_of(current);
-    run_parallel(remaining.size(), [&](std::size_t i) {
-      auto effects = current.effects;
-      effects.push_back(remaining[i]);
-      ExtendedLawModel model(base_specs, effects, starts);
-      auto start = scanned_start(model, dataset, analysed, sigma);
-      // The same scan from the staged (per-test) estimates of the base parameters: they read each
-      // branch on its own (a stiffness from the elastic branch's slope, say), so they are not yet
-      // bent to compensate the missing effect the way the joint fit's are (a slack makes the joint
-      // fit lower k_s; the staged slope stays right).
-      {
-        ExtendedLawModel staged_model(base_specs, effects, starts);
-        for (std::size_t j = 0; j < cl::kParameterNames.size(); ++j) {
-          auto& spec = staged_model.parameter(staged_model.parameters()[j].name);
-          if (!spec.fixed) {
-            spec.initial = std::clamp(cl::get_parameter(staged_parameters, cl::kParameterNames[j]),
-                                      spec.lower, spec.upper);
-          }
-        }
-        const auto staged_start = scanned_start(staged_model, dataset, analysed, sigma);
-        if (weighted_sse(model, staged_start, dataset, analysed, sigma) <
-            weighted_sse(model, start, dataset, analysed, sigma)) {
-          start = staged_start;
-        }
-      }
-      // A second source of start values: this effect's own fit on the base law in the first step,
-      // which may sit in a better basin for the parameters the effect couples to (k_c for a
-      // crushing effect, say). Each of its values is taken over only where it lowers the misfit, so
-      // what the current selection fitted elsewhere is kept.
-      if (!d.steps.empty()) {
-        for (const auto& first : d.steps.front().candidates) {
-          if (first.effect != remaining[i]) continue;
-          const auto& values = first.model.fit.values;
-          const std::size_t count = remaining[i]->parameters().size();
-          std::vector<std::pair<std::size_t, double>> offers;
-          for (std::size_t j = 0; j < cl::kParameterNames.size(); ++j) offers.emplace_back(j, values[j]);
-          for (std::size_t j = 0; j < count; ++j) {
-            offers.emplace_back(start.size() - count + j, values[values.size() - count + j]);
-          }
-          double best = weighted_sse(model, start, dataset, analysed, sigma);
-          for (const auto& [j, value] : offers) {
-            auto trial = start;
-            trial[j] = value;
-            const double sse = weighted_sse(model, trial, dataset, analysed, sigma);
-            if (sse < best) {
-              best = sse;
-              start = std::move(trial);
-            }
-          }
-        }
-      }
-      auto fit = search_and_polish(model, std::move(start), dataset, analysed, sigma, joint);
-      Candidate c;
-      c.effect = remaining[i];
-      c.model = make_model_fit(std::move(effects), std::move(fit), dataset, analysed, options.thresholds);
-      score(c, current, options);
-      step.candidates[i] = std::move(c);
-    });
-    // Nestedness repair: a candidate whose fit, with its new effect switched off, beats the current
-    // model has found a better optimum of the current model itself. Refit the current model from
-    // there and score every candidate against it, so that no candidate is credited with what was
-    // only a better start for the base parameters.
-    {
-      const ExtendedLawModel current_model(base_specs, current.effects, starts);
-      double best = weighted_sse(current_model, current.fit.values, dataset, analysed, sigma);
-      std::optional<std::vector<double>> better;
-      for (const auto& c : step.candidates) {
-        const std::size_t count = c.effect->parameters().size();
-        std::vector<double> without(c.model.fit.values.begin(),
-                                    c.model.fit.values.end() - static_cast<std::ptrdiff_t>(count));
-        const double sse = weighted_sse(current_model, without, dataset, analysed, sigma);
-        if (sse < best * (1.0 - 1e-9)) {
-          best = sse;
-          better = std::move(without);
-        }
-      }
-      if (better) {
-        ExtendedLawModel model(base_specs, current.effects, starts);
-        for (std::size_t j = 0; j < better->size(); ++j) {
-          auto& spec = model.parameter(model.parameters()[j].name);
-          spec.initial = std::clamp((*better)[j], spec.lower, spec.upper);
-        }
-        auto refit = cal::fit_joint(model, dataset, analysed, joint);
-        if (!(weighted_sse(model, refit.values, dataset, analysed, sigma) < best)) {
-          // Keep the better start itself: evaluate it without moving.
-          auto still = joint;
-          still.max_iterations = 0;
-          refit = cal::fit_joint(model, dataset, analysed, still);
-        }
-        current = make_model_fit(current.effects, std::move(refit), dataset, analysed, options.thresholds);
-        if (d.steps.empty()) {
-          d.base = current;
-          d.patterns = describe_patterns(d.base.segments);
-        }
-        for (auto& c : step.candidates) {
-          c.removed.clear();
-          c.explained = c.flagged_before = c.flagged_after = 0.0;
-          score(c, current, options);
-        }
-      }
-    }
-    std::sort(step.candidates.begin(), step.candidates.end(),
-              [](const Candidate& a, const Candidate& b) { return a.delta_bic < b.delta_bic; });
-    for (std::size_t i = 0; i < step.candidates.size(); ++i) {
-      if (step.candidates[i].supported) {
-        step.chosen = i;
-        break;
-      }
-    }
+    auto step =
+        selection_step(search, current, remaining, d.steps.empty() ? nullptr : &d.steps.front(), options);
+    if (d.steps.empty()) d.base = current;  // a nestedness repair of the base law is the base law
     const bool chose = step.chosen.has_value();
     if (chose) {
       current = step.candidates[*step.chosen].model;
@@ -690,67 +865,16 @@ Diagnosis diagnose(const cal::Dataset& dataset, const DiagnoseOptions& options) 
     if (std::none_of(current.segments.begin(), current.segments.end(), [](auto& s) { return s.systematic; }))
       break;
   }
+  d.patterns = describe_envelope_pattern(d.base.segments);
+  for (auto& p : describe_patterns(d.base.segments)) d.patterns.push_back(std::move(p));
   d.final_model = current;
   for (const auto* e : current.effects) d.missing_effects.emplace_back(e->name());
   for (const auto& s : current.segments) {
     if (s.systematic) d.unexplained.push_back(s);
   }
 
-  // 3. The verdict, in words.
-  char text[512];
-  const bool base_flagged =
-      std::any_of(d.base.segments.begin(), d.base.segments.end(), [](auto& s) { return s.systematic; });
-  std::string verdict;
-  if (!d.missing_effects.empty()) {
-    verdict = "Missing effect" + std::string(d.missing_effects.size() > 1 ? "s, in order: " : ": ");
-    for (std::size_t i = 0; i < d.steps.size(); ++i) {
-      if (!d.steps[i].chosen) continue;
-      const auto& c = d.steps[i].candidates[*d.steps[i].chosen];
-      std::snprintf(
-          text, sizeof text, "%s%s (ΔBIC %.1f, removes %s of the flagged error) — %s", i > 0 ? "; then " : "",
-          std::string(c.effect->name()).c_str(), c.delta_bic,
-          format_share(c.flagged_before > 0 ? 1.0 - c.flagged_after / c.flagged_before : 0.0).c_str(),
-          std::string(c.effect->description()).c_str());
-      verdict += text;
-    }
-    std::snprintf(text, sizeof text, ". With %s the rmse falls from %.4g N (%.2f σ) to %.4g N (%.2f σ).",
-                  effect_list(current.effects).c_str(), d.base.rmse, d.base.rmse_in_noise, current.rmse,
-                  current.rmse_in_noise);
-    verdict += text;
-    if (!d.unexplained.empty()) {
-      verdict += " Still beyond noise and not explained by any candidate: ";
-      for (std::size_t i = 0; i < d.unexplained.size(); ++i)
-        verdict += (i ? "; " : "") + describe(d.unexplained[i]);
-      verdict += ".";
-    }
-  } else if (!base_flagged) {
-    std::snprintf(
-        text, sizeof text,
-        "No missing effect is supported: the base law's misfit (rmse %.4g N, %.2f σ of the measurement "
-        "noise) is measurement noise and specimen scatter; no segment shows a systematic, consistent error.",
-        d.base.rmse, d.base.rmse_in_noise);
-    verdict = text;
-  } else {
-    verdict = "No candidate explains the systematic misfit. Flagged: ";
-    for (std::size_t i = 0; i < d.unexplained.size(); ++i)
-      verdict += (i ? "; " : "") + describe(d.unexplained[i]);
-    verdict += ".";
-    if (!d.steps.empty() && !d.steps.front().candidates.empty()) {
-      const auto& best = d.steps.front().candidates.front();
-      std::snprintf(text, sizeof text,
-                    " The best candidate, %s, removes at most %s of a flagged segment's error (ΔBIC %.1f).",
-                    std::string(best.effect->name()).c_str(),
-                    format_share(std::max(best.explained, 0.0)).c_str(), best.delta_bic);
-      verdict += text;
-    }
-    if (!d.patterns.empty()) {
-      verdict += " Pattern: ";
-      for (std::size_t i = 0; i < d.patterns.size(); ++i) verdict += (i ? "; " : "") + d.patterns[i];
-      verdict += ".";
-    }
-    verdict += " This is the lead for writing a new effect (docs/effects.md).";
-  }
-  d.verdict = verdict;
+  // 4. The verdict, in words.
+  d.verdict = compose_verdict(d, options);
   d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return d;
 }

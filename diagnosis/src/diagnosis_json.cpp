@@ -85,14 +85,32 @@ nlohmann::json to_json(const Diagnosis& d) {
     out["steps"].push_back(s);
   }
   out["patterns"] = d.patterns;
+  out["outlier_tests"] = nlohmann::json::array();
+  for (const auto& o : d.outliers) {
+    out["outlier_tests"].push_back({{"test_id", o.test_id},
+                                    {"feature", o.feature},
+                                    {"value", o.value},
+                                    {"replicates_median", o.replicates},
+                                    {"reference", o.reference},
+                                    {"deviation", o.deviation},
+                                    {"robust_z", o.robust_z},
+                                    {"replicate_scatter", o.scatter},
+                                    {"description", o.describe()}});
+  }
+  out["peak_replicate_scatter"] = d.peak_scatter;
+  out["degenerate"] = d.degenerate;
   nlohmann::json unexplained = nlohmann::json::array();
   for (const auto& s : d.unexplained) unexplained.push_back(to_json(s));
   out["final"] = {{"effects", d.missing_effects},
                   {"rmse_N", d.final_model.rmse},
                   {"rmse_in_noise", d.final_model.rmse_in_noise},
                   {"params", params_of(d.final_model)}};
-  out["verdict"] = {
-      {"missing_effects", d.missing_effects}, {"unexplained_segments", unexplained}, {"text", d.verdict}};
+  std::vector<std::string> outlier_ids;
+  for (const auto& o : d.outliers) outlier_ids.push_back(o.test_id);
+  out["verdict"] = {{"missing_effects", d.missing_effects},
+                    {"unexplained_segments", unexplained},
+                    {"outlier_tests", outlier_ids},
+                    {"text", d.verdict}};
   out["seconds"] = d.seconds;
   return out;
 }

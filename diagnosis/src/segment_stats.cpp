@@ -173,6 +173,89 @@ std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset
   return out;
 }
 
+std::vector<SegmentStats> envelope_statistics(const calibration::Dataset& dataset,
+                                              const std::vector<calibration::AnalysedTest>& analysed,
+                                              const std::vector<double>& model_peaks, double peak_scatter,
+                                              const SegmentThresholds& thresholds) {
+  struct Sums {
+    SegmentStats stats;
+    double sum_r = 0.0, sum_r2 = 0.0, sum_z2 = 0.0, sum_s2 = 0.0;
+  };
+  std::map<double, Sums> levels;
+  for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
+    const auto& test = dataset.tests[t];
+    const auto& f = analysed[t].features;
+    if (test.type() != cl::TestType::shear || !f.has_peak || t >= model_peaks.size() ||
+        !std::isfinite(model_peaks[t]))
+      continue;
+    const double scale = std::hypot(peak_scatter * model_peaks[t], f.peak_stderr);
+    if (!(scale > 0.0)) continue;
+    const double r = f.peak_force - model_peaks[t];
+    auto& level = levels[rounded(test.normal_force())];
+    level.stats.test_type = cl::TestType::shear;
+    level.stats.normal_force = rounded(test.normal_force());
+    level.stats.branch = kEnvelopePeak;
+    level.stats.n += 1;
+    level.stats.tests += 1;
+    level.stats.test_indices.push_back(t);
+    level.sum_r += r;
+    level.sum_r2 += r * r;
+    level.sum_z2 += (r / scale) * (r / scale);
+    level.sum_s2 += scale * scale;
+  }
+  std::vector<SegmentStats> out;
+  for (auto& [f_n, level] : levels) {
+    auto& s = level.stats;
+    const double n = static_cast<double>(s.n);
+    s.rmse = std::sqrt(level.sum_r2 / n);
+    s.bias = level.sum_r / n;
+    s.noise = std::sqrt(level.sum_s2 / n);
+    s.mean_square = level.sum_z2 / n;
+    s.consistent = std::fabs(s.bias) >= thresholds.min_envelope_agreement * s.rmse;
+    s.consistency_t = s.rmse > 0.0 ? std::fabs(s.bias) / s.rmse : 0.0;
+    s.systematic = s.rmse_in_noise() >= thresholds.min_envelope_z && s.consistent;
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::vector<std::string> describe_envelope_pattern(const std::vector<SegmentStats>& segments) {
+  std::vector<const SegmentStats*> levels;
+  for (const auto& s : segments) {
+    if (s.branch == kEnvelopePeak) levels.push_back(&s);
+  }
+  std::sort(levels.begin(), levels.end(), [](auto* a, auto* b) { return a->normal_force < b->normal_force; });
+  std::vector<std::string> patterns;
+  auto kn = [](double f) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g kN", f / 1e3);
+    return std::string(text);
+  };
+  for (const int side : {-1, 1}) {
+    auto flagged = [&](const SegmentStats* s) { return s->systematic && (s->bias > 0.0 ? 1 : -1) == side; };
+    std::vector<double> where;
+    for (const auto* s : levels) {
+      if (flagged(s)) where.push_back(s->normal_force);
+    }
+    if (where.empty()) continue;
+    const std::string relation = side < 0 ? "falls below" : "rises above";
+    // Every level from some F_n up is flagged on this side: "above F_n = X", X the last one that is not.
+    std::size_t first = levels.size();
+    while (first > 0 && flagged(levels[first - 1])) --first;
+    if (first < levels.size() && levels.size() - first == where.size() && first > 0) {
+      patterns.push_back("the peak shear strength " + relation +
+                         " the law above F_n = " + kn(levels[first - 1]->normal_force) + " (flagged at " +
+                         std::to_string(where.size()) + " of " + std::to_string(levels.size()) +
+                         " normal forces)");
+      continue;
+    }
+    std::string list;
+    for (const double f : where) list += (list.empty() ? "" : ", ") + kn(f);
+    patterns.push_back("the peak shear strength " + relation + " the law at F_n = " + list);
+  }
+  return patterns;
+}
+
 std::string segment_label(const SegmentStats& s) {
   char text[128];
   std::snprintf(text, sizeof text, "%s/%s/F_n=%gkN", std::string(cl::to_string(s.test_type)).c_str(),
@@ -186,7 +269,10 @@ std::string describe(const SegmentStats& s) {
   const auto& b = s.branch;
   switch (s.test_type) {
     case cl::TestType::shear:
-      if (b == "pre_peak")
+      if (b == kEnvelopePeak)
+        what = above ? "the measured peak strengths lie above the law's envelope"
+                     : "the measured peak strengths lie below the law's envelope";
+      else if (b == "pre_peak")
         what = above ? "the measured branch is stiffer than the model's"
                      : "the measured branch is softer than the model's (it bends over or starts late)";
       else if (b == "peak")
@@ -219,7 +305,7 @@ std::string describe(const SegmentStats& s) {
                      : "the measured elastic branch is softer than the model's";
       break;
   }
-  if (std::fabs(s.bias) < 0.3 * s.rmse)
+  if (std::fabs(s.bias) < 0.3 * s.rmse && b != kEnvelopePeak)
     what = "the misfit changes sign along the branch (wrong shape, not a level)";
   char text[320];
   std::snprintf(text, sizeof text, "%s, %s, F_n = %g kN: %s (rmse %.4g N = %.1f σ, bias %+.4g N, %zu test%s)",
@@ -231,7 +317,10 @@ std::string describe(const SegmentStats& s) {
 std::vector<std::string> describe_patterns(const std::vector<SegmentStats>& segments) {
   std::vector<std::string> patterns;
   std::map<std::pair<int, std::string>, std::vector<const SegmentStats*>> by_branch;
-  for (const auto& s : segments) by_branch[{static_cast<int>(s.test_type), s.branch}].push_back(&s);
+  for (const auto& s : segments) {
+    if (s.branch == kEnvelopePeak) continue;  // describe_envelope_pattern speaks for those
+    by_branch[{static_cast<int>(s.test_type), s.branch}].push_back(&s);
+  }
   for (auto& [key, list] : by_branch) {
     std::vector<const SegmentStats*> positive;
     for (const auto* s : list) {

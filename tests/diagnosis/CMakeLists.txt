@@ -1,3 +1,3 @@
 bondlab_add_test(test_diagnosis
-  SOURCES test_diagnose.cpp test_segments.cpp ${PROJECT_SOURCE_DIR}/examples/effects/residual_hardening.cpp
+  SOURCES test_diagnose.cpp test_segments.cpp test_lab_like.cpp ${PROJECT_SOURCE_DIR}/examples/effects/residual_hardening.cpp
   LIBRARIES bondlab::diagnosis)

@@ -5,6 +5,7 @@
 // of one curve share the specimen, so resampling samples would understate the scatter between specimens.
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -17,7 +18,15 @@ struct BootstrapResult {
   int failed = 0;
   std::vector<std::string> names;
   std::vector<double> mean, standard_error, ci95_low, ci95_high;  // percentile interval
+  std::vector<std::vector<double>> samples;  // θ of every successful resample, in `names` order
 };
+
+// The bootstrap laws as CSV, one law per resample (`calibrate --bootstrap N` writes
+// DIR/bootstrap_laws.csv; `campaign --law-samples FILE` reads it):
+//   sample,k_t_N_per_m,k_c_N_per_m,k_s_N_per_m,R_tb_N,R_cb_N,R_s0_N,m,n,mu
+// SI values with 17 significant digits; R_cb may be "inf" (the bond never crushes). Fixed
+// parameters repeat their value in every row. Written atomically.
+void write_bootstrap_laws_csv(const std::filesystem::path& path, const BootstrapResult& bootstrap);
 
 // `model` holds the start values (the full-data fit) and fixed flags. Deterministic for a seed.
 [[nodiscard]] BootstrapResult bootstrap_tests(const LawModel& model, const Dataset& dataset,

@@ -58,8 +58,18 @@ struct CalibrationResult {
   Uncertainty uncertainty;
   std::optional<BootstrapResult> bootstrap;
   contactlaw::BondParameters parameters;  // the fitted law
-  double seconds = 0.0;                   // wall time of the calibration
+  // Degenerate parameters, in words: one that ran to a bound, or m and n of Eq. 1 run off to absurd
+  // values (m ≈ 1e11, n ≈ 0.006) where only their combination, the envelope at the tested normal
+  // forces, is identified — which the sentence then gives. Such parameters get no interval.
+  std::vector<std::string> degenerate;
+  double seconds = 0.0;  // wall time of the calibration
 };
+
+// m above this makes (1 + m F_n/R_tb)^n ≈ (m F_n/R_tb)^n at every tested F_n: m and n then only act
+// together, as a scale and a slope of the envelope.
+inline constexpr double kDegenerateM = 1e3;
+// n below this is an envelope flat to within a few per cent over the tested normal forces.
+inline constexpr double kDegenerateN = 0.01;
 
 // Throws std::invalid_argument for an unknown parameter name or a value outside its bounds.
 [[nodiscard]] CalibrationResult calibrate(const Dataset& dataset, const CalibrationOptions& options = {});

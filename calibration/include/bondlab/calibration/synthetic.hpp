@@ -18,12 +18,33 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
 
 #include "bondlab/calibration/dataset.hpp"
 #include "bondlab/contactlaw/extended_law.hpp"
 #include "bondlab/contactlaw/parameters.hpp"
 
 namespace bondlab::calibration {
+
+// One specimen whose strengths (R_tb, R_cb, R_s0) are `strength_factor` times what its scatter
+// draw gives: a defective specimen (a flawed cement layer, a misaligned rod) among sound twins.
+struct DefectiveSpecimen {
+  std::string test_id;  // e.g. "S4kN-b"
+  double strength_factor = 0.5;
+};
+
+// A peak shear envelope outside Eq. 1: it rises with F_n to `peak_at_max` at `normal_force_at_max`
+// and falls again, symmetrically (a parabola in F_n), as thick bonds do (Jiang et al. 2012). For
+// F_n <= 0 the peak is the law's R_s0. Each specimen keeps its strength scatter: its R_s0 is set so
+// that the base law's peak at the test's F_n equals the parabola's, times the specimen's draw.
+struct RisingFallingEnvelope {
+  double normal_force_at_max = 4000.0;  // [N]
+  double peak_at_max = 4400.0;          // [N]
+  [[nodiscard]] double peak(double R_s0, double f_n) const;
+};
 
 struct SyntheticOptions {
   contactlaw::BondParameters law = contactlaw::paper_rod();
@@ -42,7 +63,23 @@ struct SyntheticOptions {
   // Normal forces of the shear tests [N]; empty: the paper's 0, 2, 4, 6, 8 kN. Negative values are
   // shear under a held tension.
   std::vector<double> shear_normal_forces;
+  // Lab-like departures from the base law (see lab_like_options).
+  std::optional<DefectiveSpecimen> defect;
+  std::optional<RisingFallingEnvelope> envelope;
 };
+
+// Presets for the lab-like datasets that calibration and diagnosis must hold on (`bondlab synth
+// --kind KIND`); each starts from the paper's law and suite:
+//   defective-specimen       1 % scatter, noise 15 N + 0.5 %, 2 replicates; S4kN-b at half strength
+//   rising-falling-envelope  2 % scatter, noise 15 N + 0.5 %; peak envelope up to 4.4 kN at 4 kN, back to
+//                            R_s0 at 8 kN
+//   prepeak-scatter          prepeak_nonlinearity (typical), 5 % stiffness and strength scatter, 3 replicates
+//   three-effects            shear_softening + crush_restiffening + residual_cohesion (c_r = 350 N)
+//   specimen-scatter         4 % strength scatter, 1 % stiffness scatter, 2 replicates, noise 15 N + 0.5 %
+// The effects are looked up in contactlaw's registry. Throws std::invalid_argument for another kind.
+inline constexpr std::string_view kLabLikeKinds[] = {"defective-specimen", "rising-falling-envelope",
+                                                     "prepeak-scatter", "three-effects", "specimen-scatter"};
+[[nodiscard]] SyntheticOptions lab_like_options(std::string_view kind, std::uint64_t seed = 1);
 
 [[nodiscard]] Dataset make_base_dataset(const SyntheticOptions& options);
 [[nodiscard]] Dataset make_paper_like_dataset(const SyntheticOptions& options);

@@ -16,13 +16,17 @@
 // when it is clearly supported (ΔBIC ≤ −10) *and* explains a flagged segment (removes ≥ 70 % of its excess
 // error over noise) without making the flagged error as a whole worse — or, for effects that the base
 // parameters partly absorb so that no segment stands out, when the evidence is overwhelming
-// (ΔBIC ≤ −100) and no flagged segment gets worse.
+// (ΔBIC ≤ −100) and no flagged segment gets worse. Either way it must remove at least
+// `min_removed_share` of the flagged error as a whole. The strength envelope enters as segments of
+// its own (segment_stats.hpp, "envelope_peak"), one number per test. Tests that disagree with their
+// replicates are found first (calibration/outliers.hpp), named and left out.
 
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "bondlab/calibration/calibrate.hpp"
+#include "bondlab/calibration/outliers.hpp"
 #include "bondlab/diagnosis/extended_model.hpp"
 #include "bondlab/diagnosis/segment_stats.hpp"
 
@@ -34,6 +38,9 @@ struct DiagnoseOptions {
   double support_delta_bic = -10.0;        // "clearly supported"
   double explains_fraction = 0.8;          // share of a flagged segment's excess error removed
   double overwhelming_delta_bic = -100.0;  // selected without explaining a flagged segment
+  // An effect is named as missing only if it removes at least this share of the flagged error (the
+  // excess over noise summed over every flagged segment, envelope segments included).
+  double min_removed_share = 0.1;
   int max_effects = 3;
   SegmentThresholds thresholds;
 };
@@ -66,6 +73,13 @@ struct SelectionStep {
 };
 
 struct Diagnosis {
+  // Tests that disagree with their replicates (calibration/outliers.hpp): named, and left out of the
+  // calibration and the effect search; `data` is the dataset without them, which every per-test
+  // vector below follows.
+  std::vector<calibration::OutlierTest> outliers;
+  calibration::Dataset data;
+  double peak_scatter = 0.0;  // relative replicate scatter of the strengths, the envelope segments' scale
+  std::vector<std::string> degenerate;  // the base calibration's degenerate parameters, in words
   ModelFit base;
   std::vector<double> noise;         // per test [N]
   double noise_rms = 0.0;            // [N]
@@ -73,7 +87,7 @@ struct Diagnosis {
   ModelFit final_model;
   std::vector<std::string> missing_effects;
   std::vector<SegmentStats> unexplained;  // still flagged in the final model
-  std::vector<std::string> patterns;      // across segments of the base fit
+  std::vector<std::string> patterns;      // across segments of the base fit, the envelope's first
   std::string verdict;
   double seconds = 0.0;
 };

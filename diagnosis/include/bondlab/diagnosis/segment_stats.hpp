@@ -39,7 +39,23 @@ struct SegmentThresholds {
   double min_rmse_in_noise = 3.0;  // rmse ≥ 3σ: specimen scatter alone reaches 2σ in short branches
   double max_runs_z = -3.0;
   double min_consistency_t = 5.0;
+  // Envelope segments: rms of the peaks' misfit ≥ 3.5 replicate standard deviations. Higher than
+  // the curves' 3: the scatter comes from a handful of replicate pairs and is itself uncertain.
+  double min_envelope_z = 3.5;
+  // ... and the replicates agree on the side: |bias| ≥ 0.8 rmse.
+  double min_envelope_agreement = 0.8;
 };
+
+// The strength envelope as segments of its own, branch "envelope_peak": per normal force of the
+// shear tests, each test's measured peak against the model's strength for it — one number per test,
+// not the few samples of a curve around the drop — in units of the replicate scatter of strengths
+// (`peak_scatter` × the model's strength, combined with the peak's own standard error). n is the
+// number of tests, so that excess() weighs an envelope segment by the tests it carries.
+inline constexpr const char* kEnvelopePeak = "envelope_peak";
+// model_peaks[t]: the model's strength for test t (NaN where it has none).
+[[nodiscard]] std::vector<SegmentStats> envelope_statistics(
+    const calibration::Dataset& dataset, const std::vector<calibration::AnalysedTest>& analysed,
+    const std::vector<double>& model_peaks, double peak_scatter, const SegmentThresholds& thresholds = {});
 
 // residuals[t][i]: measured − model of sample i of test t; sigma[t]: that test's noise [N].
 [[nodiscard]] std::vector<SegmentStats> segment_statistics(
@@ -51,6 +67,10 @@ struct SegmentThresholds {
 // residual too early (measured above the model by 412 N, 9.3 σ)").
 [[nodiscard]] std::string describe(const SegmentStats& segment);
 [[nodiscard]] std::string segment_label(const SegmentStats& segment);  // "shear/post_peak/F_n=4kN"
+
+// The envelope's pattern across normal forces, from its segments: "the peak shear strength falls
+// below the law above F_n = 4 kN" (empty when no envelope segment is flagged).
+[[nodiscard]] std::vector<std::string> describe_envelope_pattern(const std::vector<SegmentStats>& segments);
 
 // Patterns across the segments of one branch ("the pre_peak error grows with F_n", "every F_n > 0").
 [[nodiscard]] std::vector<std::string> describe_patterns(const std::vector<SegmentStats>& segments);
