@@ -90,10 +90,10 @@ std::optional<double> reference_value(const std::map<Condition, std::vector<Memb
 std::string OutlierTest::describe() const {
   std::ostringstream out;
   out.precision(4);
-  out << test_id << ": its " << (feature == "peak" ? "strength" : "stiffness") << " " << value << " is "
-      << std::abs(100.0 * deviation) << " % " << (deviation < 0.0 ? "below" : "above") << " its replicates' "
-      << replicates << " (" << std::abs(robust_z) << " times the replicate scatter of " << 100.0 * scatter
-      << " %)";
+  out << test_id << ": its " << (feature == "peak" ? "strength" : "stiffness") << " " << value
+      << (feature == "peak" ? " N" : " N/m") << " is " << std::abs(100.0 * deviation) << " % "
+      << (deviation < 0.0 ? "below" : "above") << " its replicates' " << replicates << " ("
+      << std::abs(robust_z) << " times the replicate scatter of " << 100.0 * scatter << " %)";
   return out.str();
 }
 

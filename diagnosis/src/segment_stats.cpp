@@ -188,7 +188,8 @@ std::vector<SegmentStats> envelope_statistics(const calibration::Dataset& datase
     if (test.type() != cl::TestType::shear || !f.has_peak || t >= model_peaks.size() ||
         !std::isfinite(model_peaks[t]))
       continue;
-    const double scale = std::hypot(peak_scatter * model_peaks[t], f.peak_stderr);
+    const double scale =
+        std::hypot(std::max(peak_scatter, thresholds.min_envelope_scatter) * model_peaks[t], f.peak_stderr);
     if (!(scale > 0.0)) continue;
     const double r = f.peak_force - model_peaks[t];
     auto& level = levels[rounded(test.normal_force())];

@@ -101,6 +101,10 @@ TEST_P(NoiseOnly, GivesNoEffect) {
   for (int k = 0; k < 5; ++k) {
     const auto seed = static_cast<std::uint64_t>(100 + 5 * GetParam() + k);
     const auto d = diagnose(make_data({}, seed), builtins_only());
+    EXPECT_TRUE(d.outliers.empty()) << "seed " << seed << ": " << d.verdict;
+    for (const auto& s : d.base.segments) {
+      EXPECT_FALSE(s.branch == kEnvelopePeak && s.systematic) << "seed " << seed << ": " << describe(s);
+    }
     if (!d.missing_effects.empty()) {
       ++false_positives;
       ADD_FAILURE() << "seed " << seed << ": " << d.verdict;

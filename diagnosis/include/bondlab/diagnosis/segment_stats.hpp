@@ -39,9 +39,14 @@ struct SegmentThresholds {
   double min_rmse_in_noise = 3.0;  // rmse ≥ 3σ: specimen scatter alone reaches 2σ in short branches
   double max_runs_z = -3.0;
   double min_consistency_t = 5.0;
-  // Envelope segments: rms of the peaks' misfit ≥ 3.5 replicate standard deviations. Higher than
-  // the curves' 3: the scatter comes from a handful of replicate pairs and is itself uncertain.
-  double min_envelope_z = 3.5;
+  // Envelope segments: rms of the peaks' misfit ≥ 3 replicate standard deviations. The scatter
+  // comes from a handful of replicate pairs and is itself uncertain; it is therefore taken as the
+  // larger of its robust and its rms estimate (calibration::replicate_scatter).
+  double min_envelope_z = 3.0;
+  // ... and never below 2 % of the strength: from the ~7 replicate pairs of a rod campaign the
+  // scatter estimate can come out half the true one (a noise-only dataset with 1 % scatter then
+  // showed a 4.3-unit "misfit"), and a strength misfit under 2 % is below what rod tests resolve.
+  double min_envelope_scatter = 0.02;
   // ... and the replicates agree on the side: |bias| ≥ 0.8 rmse.
   double min_envelope_agreement = 0.8;
 };
