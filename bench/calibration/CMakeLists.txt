@@ -3,3 +3,6 @@ target_link_libraries(calibration_bench PRIVATE bondlab::calibration benchmark::
 target_compile_definitions(calibration_bench PRIVATE BONDLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(coverage_bench coverage_bench.cpp)
 target_link_libraries(coverage_bench PRIVATE bondlab::calibration bondlab_warnings)
+add_executable(bootstrap_bench bootstrap_bench.cpp)
+target_link_libraries(bootstrap_bench PRIVATE bondlab::calibration bondlab_warnings)
+target_compile_definitions(bootstrap_bench PRIVATE BONDLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

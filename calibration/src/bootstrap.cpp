@@ -1,10 +1,14 @@
 #include "bondlab/calibration/bootstrap.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "bondlab/calibration/random.hpp"
 #include "bondlab/common/atomic_file.hpp"
@@ -23,27 +27,58 @@ BootstrapResult bootstrap_tests(const LawModel& model, const Dataset& dataset,
   std::map<int, std::vector<std::size_t>> strata;
   for (std::size_t t = 0; t < dataset.tests.size(); ++t)
     strata[static_cast<int>(dataset.tests[t].type())].push_back(t);
+  // The resamples are drawn first, in order, so that a seed gives the same ones however many
+  // threads then fit them.
   SplitMix64 rng(seed);
-  std::vector<std::vector<double>> samples(p);
-  for (int r = 0; r < replicates; ++r) {
+  std::vector<std::vector<std::size_t>> draws(static_cast<std::size_t>(std::max(replicates, 0)));
+  for (auto& draw : draws) {
+    for (const auto& [type, members] : strata) {
+      for (std::size_t k = 0; k < members.size(); ++k) draw.push_back(members[rng.below(members.size())]);
+    }
+  }
+  std::vector<std::optional<std::vector<double>>> fitted(draws.size());
+  const auto fit_one = [&](std::size_t r) {
     Dataset resampled;
     resampled.source = dataset.source;
     std::vector<AnalysedTest> resampled_analysis;
-    for (const auto& [type, members] : strata) {
-      for (std::size_t k = 0; k < members.size(); ++k) {
-        const std::size_t t = members[rng.below(members.size())];
-        resampled.tests.push_back(dataset.tests[t]);
-        resampled_analysis.push_back(analysed[t]);
-      }
+    for (const std::size_t t : draws[r]) {
+      resampled.tests.push_back(dataset.tests[t]);
+      resampled_analysis.push_back(analysed[t]);
     }
     const auto fit = fit_joint(model, resampled, resampled_analysis, options);
-    if (!fit.converged) {
+    if (fit.converged) fitted[r] = fit.values;
+  };
+  {
+    const std::size_t threads =
+        std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, draws.size() + 1);
+    std::atomic<std::size_t> next{0};
+    std::vector<std::jthread> pool;
+    std::exception_ptr failure;
+    std::mutex failure_mutex;
+    for (std::size_t k = 0; k < threads; ++k) {
+      pool.emplace_back([&] {
+        for (std::size_t r = next++; r < draws.size(); r = next++) {
+          try {
+            fit_one(r);
+          } catch (...) {
+            const std::lock_guard lock(failure_mutex);
+            if (!failure) failure = std::current_exception();
+          }
+        }
+      });
+    }
+    pool.clear();  // joins
+    if (failure) std::rethrow_exception(failure);
+  }
+  std::vector<std::vector<double>> samples(p);
+  for (auto& values : fitted) {
+    if (!values) {
       ++out.failed;
       continue;
     }
     ++out.replicates;
-    for (std::size_t j = 0; j < p; ++j) samples[j].push_back(fit.values[j]);
-    out.samples.push_back(fit.values);
+    for (std::size_t j = 0; j < p; ++j) samples[j].push_back((*values)[j]);
+    out.samples.push_back(std::move(*values));
   }
   out.mean.assign(p, 0.0);
   out.standard_error.assign(p, 0.0);

@@ -84,7 +84,9 @@ std::vector<std::string> find_degenerate(const StagedFit& staged, const JointFit
         p->standard_error.reset();
         p->ci95_low.reset();
         p->ci95_high.reset();
-        p->note = "degenerate: only the envelope at the tested normal forces is identified";
+        constexpr const char* kWhy =
+            "degenerate: only the envelope at the tested normal forces is identified";
+        p->note = p->note.empty() ? kWhy : p->note + "; " + kWhy;
       }
     }
   }
