@@ -54,11 +54,12 @@ void print_report(std::ostream& out, const cal::Dataset& measured, const dg::Dia
                 measured.source.c_str(), measured.tests.size(), measured.sample_count(), d.seconds);
   out << line;
   const auto& data = d.data;  // without the outlier tests, which the per-test figures follow
-  std::snprintf(
-      line, sizeof line,
-      "1. How far: the base law misses by rmse %.4g N = %.2f σ, measurement noise σ = %.4g N (rms, from the "
-      "data)\n",
-      d.base.rmse, d.base.rmse_in_noise, d.noise_rms);
+  // One σ throughout (the rms noise of the dataset), as in the verdict; the per-test figure follows.
+  std::snprintf(line, sizeof line,
+                "1. How far: the base law misses by rmse %.4g N = %.2f σ, measurement noise σ = %.4g N (rms, "
+                "from the data);\n   in each test's own noise units the misfit is %.2f (rms)\n",
+                d.base.rmse, d.noise_rms > 0.0 ? d.base.rmse / d.noise_rms : 0.0, d.noise_rms,
+                d.base.rmse_in_noise);
   out << line;
   std::snprintf(line, sizeof line, "   %-12s %-12s %9s %10s %9s %8s\n", "test", "type", "F_n[kN]", "rmse[N]",
                 "noise[N]", "rmse/σ");
@@ -113,7 +114,7 @@ void print_report(std::ostream& out, const cal::Dataset& measured, const dg::Dia
       const auto& c = step.candidates[i];
       std::snprintf(line, sizeof line, "   %-26s %10.1f %10.1f %10.4g %8.2f %8.0f%%  %s\n",
                     std::string(c.effect->name()).c_str(), c.delta_bic, c.delta_aic, c.model.rmse,
-                    c.model.rmse_in_noise, 100.0 * std::max(c.explained, 0.0),
+                    d.noise_rms > 0.0 ? c.model.rmse / d.noise_rms : 0.0, 100.0 * std::max(c.explained, 0.0),
                     step.chosen && *step.chosen == i ? "<- selected" : (c.supported ? "supported" : ""));
       out << line;
     }

@@ -2,7 +2,7 @@
 // lab-like kind "specimen-scatter" (base law, 4 % strength and 1 % stiffness scatter between
 // specimens, two replicates at F_n = 0, 2, 4, 6, 8 kN, noise 15 N + 0.5 %), each calibrated; prints,
 // per parameter, how often the interval held the true value, the mean fitted value and the CPU.
-//   coverage_bench [DATASETS=50] [SAMPLES_PER_TEST=500]
+//   coverage_bench [DATASETS=50] [SAMPLES_PER_TEST=500] [misses]   ("misses": print each miss)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   namespace cl = bondlab::contactlaw;
   const int datasets = argc > 1 ? std::atoi(argv[1]) : 50;
   const int samples = argc > 2 ? std::atoi(argv[2]) : 500;
+  const bool print_misses = argc > 3 && std::string(argv[3]) == "misses";
   std::printf("interval coverage under specimen scatter: %d datasets, %d samples per test, %s\n", datasets,
               samples, cpu_model().c_str());
   std::map<std::string, int> covered, estimated;
@@ -47,7 +48,12 @@ int main(int argc, char** argv) {
       if (!p.ci95_low) continue;
       ++estimated[p.name];
       const double t = cl::get_parameter(truth, p.name);
-      if (*p.ci95_low <= t && t <= *p.ci95_high) ++covered[p.name];
+      if (*p.ci95_low <= t && t <= *p.ci95_high) {
+        ++covered[p.name];
+      } else if (print_misses) {
+        std::printf("  seed %d: %s = %.6g, 95 %% [%.6g, %.6g] (dof %zu), true %.6g\n", 1000 + k,
+                    p.name.c_str(), p.value, *p.ci95_low, *p.ci95_high, p.degrees_of_freedom, t);
+      }
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

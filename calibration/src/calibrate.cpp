@@ -93,6 +93,34 @@ std::vector<std::string> find_degenerate(const StagedFit& staged, const JointFit
   return notes;
 }
 
+// A stiffness is a property of each specimen: its spread between specimens is read directly from
+// the per-test slopes (stage 1). The joint fit's standard error, which sees that spread only through
+// the curves' residuals, can come out far below it (0.04 % for k_c from two compression tests whose
+// slopes differ by 1.5 %), and its interval then misses. The standard error of a stiffness is
+// therefore at least sd(per-test slopes)/sqrt(N), with a t quantile of N − 1 degrees of freedom.
+void floor_stiffness_errors(const Dataset& dataset, const StagedFit& staged, Uncertainty& uncertainty) {
+  const std::pair<const char*, cl::TestType> stiffnesses[] = {
+      {"k_t", cl::TestType::tension}, {"k_c", cl::TestType::compression}, {"k_s", cl::TestType::shear}};
+  for (const auto& [name, type] : stiffnesses) {
+    std::vector<double> slopes;
+    for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
+      if (dataset.tests[t].type() == type && staged.tests[t].features.stiffness > 0.0)
+        slopes.push_back(staged.tests[t].features.stiffness);
+    }
+    if (slopes.size() < 2) continue;
+    const auto spread = mean_estimate(slopes);
+    for (auto& p : uncertainty.parameters) {
+      if (p.name != name || !p.standard_error || !(spread->stderr_ > *p.standard_error)) continue;
+      p.standard_error = spread->stderr_;
+      p.degrees_of_freedom = slopes.size() - 1;
+      const double half = t_quantile_975(p.degrees_of_freedom) * spread->stderr_;
+      p.ci95_low = std::max(p.value - half, 0.0);
+      p.ci95_high = p.value + half;
+      p.note = "stderr from the spread of the " + std::to_string(slopes.size()) + " per-test slopes";
+    }
+  }
+}
+
 }  // namespace
 
 StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) {
@@ -261,6 +289,7 @@ CalibrationResult calibrate(const Dataset& dataset, const CalibrationOptions& op
   result.joint = fit_joint(model, dataset, result.staged.tests, options.joint);
   result.uncertainty = summarise_uncertainty(result.joint);
   result.parameters = to_bond_parameters(result.joint.values);
+  floor_stiffness_errors(dataset, result.staged, result.uncertainty);
   result.degenerate = find_degenerate(result.staged, result.joint, result.uncertainty);
   if (options.bootstrap > 0) {
     BaseLawModel start_model = model;
