@@ -223,26 +223,14 @@ void build(ceres::Problem& problem, std::vector<double>& x, const LawModel& mode
   }
 }
 
-}  // namespace
-
-JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
-                         const std::vector<AnalysedTest>& analysed, const JointFitOptions& options) {
-  if (analysed.size() != dataset.tests.size())
-    throw std::invalid_argument("fit_joint: analysed tests do not match the dataset");
-  JointFitResult result;
-  result.parameters = model.parameters();
-  const std::size_t p = model.size();
-  const Scaling scaling = make_scaling(model);
-  std::vector<double> x(p);
-  for (std::size_t j = 0; j < p; ++j) {
-    const double v = std::isfinite(model.parameters()[j].initial) ? model.parameters()[j].initial : 0.0;
-    x[j] = std::clamp(v / scaling.scale[j], scaling.lower[j], scaling.upper[j]);
-  }
-
-  // Which samples and features each test contributes.
+// Which samples and features each test contributes: the curve samples (the peak samples left out
+// where a peak feature stands for them), the peak feature where the model can fail on the path, and
+// the weights.
+std::vector<TestSetup> make_setups(const LawModel& model, const Dataset& dataset,
+                                   const std::vector<AnalysedTest>& analysed, const JointFitOptions& options,
+                                   const std::vector<double>& initial_theta) {
   std::vector<TestSetup> setups;
   setups.reserve(dataset.tests.size());
-  const auto initial_theta = scaling.theta(x.data());
   for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
     const auto& test = dataset.tests[t];
     const auto& a = analysed[t];
@@ -275,6 +263,223 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
     setup.robust.assign(setup.samples.size(), 1.0);
     setups.push_back(std::move(setup));
   }
+
+  return setups;
+}
+
+// Bounds: a free parameter that ends on one is not identified by these data; nor is one whose
+// Jacobian column vanished (extra_fixed).
+void flag_bounds(JointFitResult& result, const Scaling& scaling, const std::vector<double>& x,
+                 const std::vector<bool>& extra_fixed) {
+  const std::size_t p = x.size();
+  result.at_bound.assign(p, false);
+  result.identified.assign(p, false);
+  for (std::size_t j = 0; j < p; ++j) {
+    if (!scaling.free[j]) continue;
+    const double tolerance = 1e-6 * std::max(1.0, std::fabs(x[j]));
+    result.at_bound[j] =
+        std::fabs(x[j] - scaling.lower[j]) <= tolerance || std::fabs(x[j] - scaling.upper[j]) <= tolerance;
+    result.identified[j] = !result.at_bound[j] && !extra_fixed[j];
+    if (extra_fixed[j] && result.parameters[j].note.empty()) {
+      result.parameters[j].note =
+          "not identified: the data carry no information on it; kept at its start value";
+    }
+  }
+  for (std::size_t j = 0; j < p; ++j) {
+    if (result.at_bound[j]) result.parameters[j].note = "at a bound: not identified by these data";
+  }
+}
+
+// Covariance (ceres::Covariance) of the final weighted problem, with at-bound and unidentified
+// parameters held: their standard errors are not reported.
+void ceres_covariance(JointFitResult& result, std::vector<double>& x, const LawModel& model,
+                      const Scaling& scaling, const std::vector<TestSetup>& setups, double curve_scale,
+                      double peak_scale, const JointFitOptions& options) {
+  const std::size_t p = x.size();
+  result.covariance.assign(p * p, 0.0);
+  if (options.covariance) {
+    std::vector<bool> held(p, false);
+    for (std::size_t j = 0; j < p; ++j) held[j] = !result.identified[j];
+    ceres::Problem problem;
+    build(problem, x, model, scaling, setups, curve_scale, peak_scale, nullptr, held);
+    bool any_free = false;
+    for (std::size_t j = 0; j < p; ++j) any_free = any_free || (scaling.free[j] && !held[j]);
+    if (any_free) {
+      ceres::Covariance::Options covariance_options;
+      covariance_options.algorithm_type = ceres::DENSE_SVD;
+      covariance_options.null_space_rank = -1;
+      covariance_options.min_reciprocal_condition_number = 1e-14;
+      covariance_options.num_threads = 1;
+      ceres::Covariance covariance(covariance_options);
+      const std::vector<std::pair<const double*, const double*>> blocks{{x.data(), x.data()}};
+      std::vector<double> c(p * p, 0.0);
+      if (covariance.Compute(blocks, &problem) &&
+          covariance.GetCovarianceBlock(x.data(), x.data(), c.data())) {
+        for (std::size_t a = 0; a < p; ++a) {
+          for (std::size_t b = 0; b < p; ++b) {
+            result.covariance[a * p + b] = c[a * p + b] * scaling.scale[a] * scaling.scale[b];
+          }
+        }
+      } else {
+        result.message += "; covariance could not be computed";
+        std::fill(result.identified.begin(), result.identified.end(), false);
+      }
+    }
+  }
+}
+
+// Test-clustered (sandwich) covariance: the samples of one curve are not independent when the
+// specimens differ (a stiffer rod shifts all its samples the same way), so the covariance above,
+// which counts every sample as information, is too narrow for the stiffnesses. The sandwich
+// A⁻¹ (Σ_tests g_t g_tᵀ) A⁻¹ · T/(T−1), g_t = J_tᵀ r_t, treats tests as the independent units.
+// Each standard error is the larger of the two; the correlations stay those of ceres::Covariance.
+void inflate_by_clusters(JointFitResult& result, std::vector<double>& x, const LawModel& model,
+                         const Scaling& scaling, const std::vector<TestSetup>& setups, double curve_scale,
+                         double peak_scale, const JointFitOptions& options) {
+  const std::size_t p = x.size();
+  result.sandwich_standard_error.assign(p, 0.0);
+  result.informing_tests.assign(p, 0);
+  if (options.covariance && setups.size() >= 2) {
+    std::vector<std::size_t> columns;
+    for (std::size_t j = 0; j < p; ++j) {
+      if (result.identified[j]) columns.push_back(j);
+    }
+    const auto q = static_cast<Eigen::Index>(columns.size());
+    if (q > 0) {
+      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(q, q);
+      Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(q, q);
+      for (const auto& setup : setups) {
+        const TestCost cost(model, scaling, setup, 1.0 / (setup.sigma * curve_scale),
+                            1.0 / (setup.peak_sigma * peak_scale));
+        const auto rows = static_cast<std::size_t>(cost.num_residuals());
+        std::vector<double> r(rows), Jt(rows * p);
+        const double* parameters[] = {x.data()};
+        double* jac[] = {Jt.data()};
+        if (!cost.Evaluate(parameters, r.data(), jac)) continue;
+        Eigen::MatrixXd J(static_cast<Eigen::Index>(rows), q);
+        Eigen::VectorXd rv(static_cast<Eigen::Index>(rows));
+        for (std::size_t k = 0; k < rows; ++k) {
+          rv(static_cast<Eigen::Index>(k)) = r[k];
+          for (Eigen::Index c = 0; c < q; ++c)
+            J(static_cast<Eigen::Index>(k), c) = Jt[k * p + columns[static_cast<std::size_t>(c)]];
+        }
+        for (Eigen::Index c = 0; c < q; ++c) {
+          if (J.col(c).norm() > 0.0) ++result.informing_tests[columns[static_cast<std::size_t>(c)]];
+        }
+        A += J.transpose() * J;
+        const Eigen::VectorXd g = J.transpose() * rv;
+        meat += g * g.transpose();
+      }
+      const double clusters = static_cast<double>(setups.size());
+      meat *= clusters / (clusters - 1.0);
+      const Eigen::MatrixXd bread =
+          Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(A).pseudoInverse();
+      const Eigen::MatrixXd sandwich = bread * meat * bread;
+      std::vector<double> inflate(p, 1.0);
+      for (Eigen::Index c = 0; c < q; ++c) {
+        const std::size_t j = columns[static_cast<std::size_t>(c)];
+        const double se = std::sqrt(std::max(sandwich(c, c), 0.0)) * scaling.scale[j];
+        result.sandwich_standard_error[j] = se;
+        const double wald = std::sqrt(std::max(result.covariance[j * p + j], 0.0));
+        if (wald > 0.0 && se > wald) inflate[j] = se / wald;
+      }
+      for (std::size_t a = 0; a < p; ++a) {
+        for (std::size_t b = 0; b < p; ++b) result.covariance[a * p + b] *= inflate[a] * inflate[b];
+      }
+    }
+  }
+}
+
+// A tied parameter (R_s0 = 1.66 R_tb) carries the uncertainty of the one it follows, scaled.
+void propagate_ties(JointFitResult& result, const Scaling& scaling) {
+  const std::size_t p = scaling.scale.size();
+  for (std::size_t j = 0; j < p; ++j) {
+    const std::size_t o = scaling.tie[j];
+    if (o >= p) continue;
+    const double f = scaling.tie_factor[j];
+    result.identified[j] = result.identified[o];
+    if (j < result.informing_tests.size()) result.informing_tests[j] = result.informing_tests[o];
+    for (std::size_t b = 0; b < p; ++b) {
+      result.covariance[j * p + b] = f * result.covariance[o * p + b];
+      result.covariance[b * p + j] = f * result.covariance[b * p + o];
+    }
+    result.covariance[j * p + j] = f * f * result.covariance[o * p + o];
+    if (result.parameters[j].note.empty()) {
+      char note[96];
+      std::snprintf(note, sizeof note, "tied: %s = %g %s", result.parameters[j].name.c_str(), f,
+                    result.parameters[o].name.c_str());
+      result.parameters[j].note = note;
+    }
+  }
+}
+
+// Residuals per test and sample (all samples, peak samples included), RMSE, likelihood, AIC, BIC.
+void collect_residuals(JointFitResult& result, const LawModel& model, const Scaling& scaling,
+                       const std::vector<TestSetup>& setups) {
+  const std::size_t p = scaling.scale.size();
+  double ss_all = 0.0;
+  double weighted_ss = 0.0;
+  double log_sigma = 0.0;
+  for (std::size_t t = 0; t < setups.size(); ++t) {
+    const auto& setup = setups[t];
+    const auto& test = *setup.test;
+    TestFit fit;
+    fit.test_id = test.id();
+    fit.sigma = setup.sigma;
+    try {
+      fit.model = model.simulate(result.values, test);
+    } catch (const std::exception&) {
+      fit.model.assign(test.size(), 0.0);
+    }
+    double ss = 0.0;
+    fit.residual.resize(test.size());
+    for (std::size_t i = 0; i < test.size(); ++i) {
+      fit.residual[i] = test.curve.force[i] - fit.model[i];
+      ss += fit.residual[i] * fit.residual[i];
+      weighted_ss += fit.residual[i] * fit.residual[i] / (setup.sigma * setup.sigma);
+      log_sigma += std::log(setup.sigma);
+    }
+    fit.rmse = std::sqrt(ss / static_cast<double>(test.size()));
+    ss_all += ss;
+    result.sample_count += test.size();
+    if (setup.peak) {
+      fit.peak_feature = true;
+      fit.measured_peak = setup.measured_peak;
+      try {
+        fit.model_peak = model_peak(model, result.values, setup).value_or(0.0);
+      } catch (const std::exception&) {
+      }
+      ++result.peak_count;
+    }
+    result.tests.push_back(std::move(fit));
+  }
+  const auto n = static_cast<double>(result.sample_count);
+  result.rmse = n > 0 ? std::sqrt(ss_all / n) : 0.0;
+  for (std::size_t j = 0; j < p; ++j) result.free_count += scaling.free[j] ? 1 : 0;
+  const double s2 = std::max(weighted_ss / std::max(n, 1.0), 1e-300);
+  result.log_likelihood = -0.5 * n * (std::log(2.0 * std::numbers::pi * s2) + 1.0) - log_sigma;
+  const double k = static_cast<double>(result.free_count) + 1.0;
+  result.aic = 2.0 * k - 2.0 * result.log_likelihood;
+  result.bic = k * std::log(std::max(n, 1.0)) - 2.0 * result.log_likelihood;
+}
+
+}  // namespace
+
+JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
+                         const std::vector<AnalysedTest>& analysed, const JointFitOptions& options) {
+  if (analysed.size() != dataset.tests.size())
+    throw std::invalid_argument("fit_joint: analysed tests do not match the dataset");
+  JointFitResult result;
+  result.parameters = model.parameters();
+  const std::size_t p = model.size();
+  const Scaling scaling = make_scaling(model);
+  std::vector<double> x(p);
+  for (std::size_t j = 0; j < p; ++j) {
+    const double v = std::isfinite(model.parameters()[j].initial) ? model.parameters()[j].initial : 0.0;
+    x[j] = std::clamp(v / scaling.scale[j], scaling.lower[j], scaling.upper[j]);
+  }
+
+  auto setups = make_setups(model, dataset, analysed, options, scaling.theta(x.data()));
 
   std::vector<bool> extra_fixed(p, false);
   double curve_scale = 1.0;
@@ -390,179 +595,11 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
   result.message = summary.message;
   result.values = scaling.theta(x.data());
 
-  // Bounds: a free parameter that ends on one is not identified by these data.
-  result.at_bound.assign(p, false);
-  result.identified.assign(p, false);
-  for (std::size_t j = 0; j < p; ++j) {
-    if (!scaling.free[j]) continue;
-    const double tolerance = 1e-6 * std::max(1.0, std::fabs(x[j]));
-    result.at_bound[j] =
-        std::fabs(x[j] - scaling.lower[j]) <= tolerance || std::fabs(x[j] - scaling.upper[j]) <= tolerance;
-    result.identified[j] = !result.at_bound[j] && !extra_fixed[j];
-    if (extra_fixed[j] && result.parameters[j].note.empty()) {
-      result.parameters[j].note =
-          "not identified: the data carry no information on it; kept at its start value";
-    }
-  }
-  for (std::size_t j = 0; j < p; ++j) {
-    if (result.at_bound[j]) result.parameters[j].note = "at a bound: not identified by these data";
-  }
-
-  // Covariance (ceres::Covariance) of the final weighted problem, with at-bound and unidentified
-  // parameters held: their standard errors are not reported.
-  result.covariance.assign(p * p, 0.0);
-  if (options.covariance) {
-    std::vector<bool> held(p, false);
-    for (std::size_t j = 0; j < p; ++j) held[j] = !result.identified[j];
-    ceres::Problem problem;
-    build(problem, x, model, scaling, setups, curve_scale, peak_scale, nullptr, held);
-    bool any_free = false;
-    for (std::size_t j = 0; j < p; ++j) any_free = any_free || (scaling.free[j] && !held[j]);
-    if (any_free) {
-      ceres::Covariance::Options covariance_options;
-      covariance_options.algorithm_type = ceres::DENSE_SVD;
-      covariance_options.null_space_rank = -1;
-      covariance_options.min_reciprocal_condition_number = 1e-14;
-      covariance_options.num_threads = 1;
-      ceres::Covariance covariance(covariance_options);
-      const std::vector<std::pair<const double*, const double*>> blocks{{x.data(), x.data()}};
-      std::vector<double> c(p * p, 0.0);
-      if (covariance.Compute(blocks, &problem) &&
-          covariance.GetCovarianceBlock(x.data(), x.data(), c.data())) {
-        for (std::size_t a = 0; a < p; ++a) {
-          for (std::size_t b = 0; b < p; ++b) {
-            result.covariance[a * p + b] = c[a * p + b] * scaling.scale[a] * scaling.scale[b];
-          }
-        }
-      } else {
-        result.message += "; covariance could not be computed";
-        std::fill(result.identified.begin(), result.identified.end(), false);
-      }
-    }
-  }
-
-  // Test-clustered (sandwich) covariance: the samples of one curve are not independent when the
-  // specimens differ (a stiffer rod shifts all its samples the same way), so the covariance above,
-  // which counts every sample as information, is too narrow for the stiffnesses. The sandwich
-  // A⁻¹ (Σ_tests g_t g_tᵀ) A⁻¹ · T/(T−1), g_t = J_tᵀ r_t, treats tests as the independent units.
-  // Each standard error is the larger of the two; the correlations stay those of ceres::Covariance.
-  result.sandwich_standard_error.assign(p, 0.0);
-  result.informing_tests.assign(p, 0);
-  if (options.covariance && setups.size() >= 2) {
-    std::vector<std::size_t> columns;
-    for (std::size_t j = 0; j < p; ++j) {
-      if (result.identified[j]) columns.push_back(j);
-    }
-    const auto q = static_cast<Eigen::Index>(columns.size());
-    if (q > 0) {
-      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(q, q);
-      Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(q, q);
-      for (const auto& setup : setups) {
-        const TestCost cost(model, scaling, setup, 1.0 / (setup.sigma * curve_scale),
-                            1.0 / (setup.peak_sigma * peak_scale));
-        const auto rows = static_cast<std::size_t>(cost.num_residuals());
-        std::vector<double> r(rows), Jt(rows * p);
-        const double* parameters[] = {x.data()};
-        double* jac[] = {Jt.data()};
-        if (!cost.Evaluate(parameters, r.data(), jac)) continue;
-        Eigen::MatrixXd J(static_cast<Eigen::Index>(rows), q);
-        Eigen::VectorXd rv(static_cast<Eigen::Index>(rows));
-        for (std::size_t k = 0; k < rows; ++k) {
-          rv(static_cast<Eigen::Index>(k)) = r[k];
-          for (Eigen::Index c = 0; c < q; ++c)
-            J(static_cast<Eigen::Index>(k), c) = Jt[k * p + columns[static_cast<std::size_t>(c)]];
-        }
-        for (Eigen::Index c = 0; c < q; ++c) {
-          if (J.col(c).norm() > 0.0) ++result.informing_tests[columns[static_cast<std::size_t>(c)]];
-        }
-        A += J.transpose() * J;
-        const Eigen::VectorXd g = J.transpose() * rv;
-        meat += g * g.transpose();
-      }
-      const double clusters = static_cast<double>(setups.size());
-      meat *= clusters / (clusters - 1.0);
-      const Eigen::MatrixXd bread =
-          Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(A).pseudoInverse();
-      const Eigen::MatrixXd sandwich = bread * meat * bread;
-      std::vector<double> inflate(p, 1.0);
-      for (Eigen::Index c = 0; c < q; ++c) {
-        const std::size_t j = columns[static_cast<std::size_t>(c)];
-        const double se = std::sqrt(std::max(sandwich(c, c), 0.0)) * scaling.scale[j];
-        result.sandwich_standard_error[j] = se;
-        const double wald = std::sqrt(std::max(result.covariance[j * p + j], 0.0));
-        if (wald > 0.0 && se > wald) inflate[j] = se / wald;
-      }
-      for (std::size_t a = 0; a < p; ++a) {
-        for (std::size_t b = 0; b < p; ++b) result.covariance[a * p + b] *= inflate[a] * inflate[b];
-      }
-    }
-  }
-
-  // A tied parameter (R_s0 = 1.66 R_tb) carries the uncertainty of the one it follows, scaled.
-  for (std::size_t j = 0; j < p; ++j) {
-    const std::size_t o = scaling.tie[j];
-    if (o >= p) continue;
-    const double f = scaling.tie_factor[j];
-    result.identified[j] = result.identified[o];
-    if (j < result.informing_tests.size()) result.informing_tests[j] = result.informing_tests[o];
-    for (std::size_t b = 0; b < p; ++b) {
-      result.covariance[j * p + b] = f * result.covariance[o * p + b];
-      result.covariance[b * p + j] = f * result.covariance[b * p + o];
-    }
-    result.covariance[j * p + j] = f * f * result.covariance[o * p + o];
-    if (result.parameters[j].note.empty()) {
-      char note[96];
-      std::snprintf(note, sizeof note, "tied: %s = %g %s", result.parameters[j].name.c_str(), f,
-                    result.parameters[o].name.c_str());
-      result.parameters[j].note = note;
-    }
-  }
-
-  // Residuals per test and sample (all samples, peak samples included), RMSE, likelihood.
-  double ss_all = 0.0;
-  double weighted_ss = 0.0;
-  double log_sigma = 0.0;
-  for (std::size_t t = 0; t < setups.size(); ++t) {
-    const auto& setup = setups[t];
-    const auto& test = *setup.test;
-    TestFit fit;
-    fit.test_id = test.id();
-    fit.sigma = setup.sigma;
-    try {
-      fit.model = model.simulate(result.values, test);
-    } catch (const std::exception&) {
-      fit.model.assign(test.size(), 0.0);
-    }
-    double ss = 0.0;
-    fit.residual.resize(test.size());
-    for (std::size_t i = 0; i < test.size(); ++i) {
-      fit.residual[i] = test.curve.force[i] - fit.model[i];
-      ss += fit.residual[i] * fit.residual[i];
-      weighted_ss += fit.residual[i] * fit.residual[i] / (setup.sigma * setup.sigma);
-      log_sigma += std::log(setup.sigma);
-    }
-    fit.rmse = std::sqrt(ss / static_cast<double>(test.size()));
-    ss_all += ss;
-    result.sample_count += test.size();
-    if (setup.peak) {
-      fit.peak_feature = true;
-      fit.measured_peak = setup.measured_peak;
-      try {
-        fit.model_peak = model_peak(model, result.values, setup).value_or(0.0);
-      } catch (const std::exception&) {
-      }
-      ++result.peak_count;
-    }
-    result.tests.push_back(std::move(fit));
-  }
-  const auto n = static_cast<double>(result.sample_count);
-  result.rmse = n > 0 ? std::sqrt(ss_all / n) : 0.0;
-  for (std::size_t j = 0; j < p; ++j) result.free_count += scaling.free[j] ? 1 : 0;
-  const double s2 = std::max(weighted_ss / std::max(n, 1.0), 1e-300);
-  result.log_likelihood = -0.5 * n * (std::log(2.0 * std::numbers::pi * s2) + 1.0) - log_sigma;
-  const double k = static_cast<double>(result.free_count) + 1.0;
-  result.aic = 2.0 * k - 2.0 * result.log_likelihood;
-  result.bic = k * std::log(std::max(n, 1.0)) - 2.0 * result.log_likelihood;
+  flag_bounds(result, scaling, x, extra_fixed);
+  ceres_covariance(result, x, model, scaling, setups, curve_scale, peak_scale, options);
+  inflate_by_clusters(result, x, model, scaling, setups, curve_scale, peak_scale, options);
+  propagate_ties(result, scaling);
+  collect_residuals(result, model, scaling, setups);
   return result;
 }
 
