@@ -92,8 +92,9 @@ std::string OutlierTest::describe() const {
   out.precision(4);
   out << test_id << ": its " << (feature == "peak" ? "strength" : "stiffness") << " " << value
       << (feature == "peak" ? " N" : " N/m") << " is " << std::abs(100.0 * deviation) << " % "
-      << (deviation < 0.0 ? "below" : "above") << " its replicates' " << replicates << " ("
-      << std::abs(robust_z) << " times the replicate scatter of " << 100.0 * scatter << " %)";
+      << (deviation < 0.0 ? "below" : "above") << " its replicates' " << replicates
+      << (feature == "peak" ? " N" : " N/m") << " (" << std::abs(robust_z)
+      << " times the replicate scatter of " << 100.0 * scatter << " %)";
   return out.str();
 }
 
