@@ -8,6 +8,7 @@
 
 #include "bondlab/calibration/calibrate.hpp"
 #include "bondlab/calibration/dataset.hpp"
+#include "bondlab/calibration/outliers.hpp"
 #include "bondlab/calibration/report.hpp"
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
@@ -164,6 +165,17 @@ int run_calibrate(const CalibrateOptions& options) {
   cal::print_summary(std::cout, dataset, result);
   auto law = cal::fitted_law_file(dataset, result);
   auto report = cal::report_json(dataset, result);
+  // Tests that disagree with their replicates are named, not dropped: the calibration is of the data
+  // as given (`bondlab diagnose` leaves them out of its search).
+  report["outlier_tests"] = nlohmann::json::array();
+  for (const auto& outlier : cal::find_outliers(dataset, result.staged.tests)) {
+    std::cout << "outlier test (kept in the fit; check the specimen): " << outlier.describe() << "\n";
+    report["outlier_tests"].push_back({{"test_id", outlier.test_id},
+                                       {"feature", outlier.feature},
+                                       {"deviation", outlier.deviation},
+                                       {"robust_z", outlier.robust_z},
+                                       {"description", outlier.describe()}});
+  }
   if (!effects.empty()) {
     // The base law extended by the named effects, refitted together (docs/effects.md).
     const auto extended = diagnosis::fit_with_effects(dataset, result, effects);

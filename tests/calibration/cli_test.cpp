@@ -104,3 +104,29 @@ TEST(CalibrationCommand, BadInputExitsTwoAndWritesNothing) {
 }
 
 }  // namespace
+
+namespace {
+
+// `synth --kind defective-specimen` then `calibrate --bootstrap`: the outlier is named in
+// report.json, and bootstrap_laws.csv holds one law per successful resample.
+TEST(CalibrationCommand, LabLikeDataNamesTheOutlierAndWritesTheBootstrapLaws) {
+  const auto out = scratch("calibrate_defective");
+  fs::create_directories(out);
+  const auto data = out / "defective.csv";
+  ASSERT_EQ(run("synth --kind defective-specimen --seed 3 --samples 150 --out '" + data.string() + "'"), 0);
+  ASSERT_EQ(run("calibrate '" + data.string() + "' --fix m=1 --bootstrap 3 --out '" + (out / "fit").string() +
+                "' --no-plots"),
+            0);
+  const auto report = read_json(out / "fit" / "report.json");
+  ASSERT_EQ(report["outlier_tests"].size(), 1u);
+  EXPECT_EQ(report["outlier_tests"][0]["test_id"], "S4kN-b");
+  std::ifstream laws(out / "fit" / "bootstrap_laws.csv");
+  std::string line;
+  int rows = -1;  // the header
+  while (std::getline(laws, line)) ++rows;
+  EXPECT_EQ(rows, report["bootstrap"]["replicates"].get<int>());
+  EXPECT_GT(rows, 0);
+  EXPECT_EQ(run("synth --kind no-such-kind --out '" + (out / "x.csv").string() + "'"), 2);
+}
+
+}  // namespace
