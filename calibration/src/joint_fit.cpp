@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -54,6 +55,12 @@ struct TestSetup {
   double sigma = 1.0;       // noise of the curve samples [N]
   double peak_sigma = 1.0;  // standard error of the measured peak [N]
   double jump = 0.0;        // a finite-difference change larger than this is a branch switch [N]
+  // Brittle tension and shear tests: the last sample before the measured drop (else npos). Samples
+  // after it where the model still holds are caught between the two failures (a weaker specimen than
+  // the law): they measure the strength mismatch, which the peak feature carries, and left in they
+  // would pull the stiffness down — the law's elastic branch lies above the dropped measurement —
+  // while the mirror case (a stronger specimen; the law already on its plateau) pulls on nothing.
+  std::size_t measured_drop = std::numeric_limits<std::size_t>::max();
   // Huber loss by iteratively reweighted least squares: sqrt of min(1, c/|r|) per curve residual,
   // updated between solves. (A Ceres LossFunction acts on a whole residual block, here a whole
   // curve, so it cannot down-weight single samples.)
@@ -85,7 +92,8 @@ class TestCost final : public ceres::CostFunction {
     std::vector<double> forces;
     std::optional<double> peak;
     if (!simulate(theta, forces, peak)) return false;
-    fill(forces, peak, residuals);
+    const std::size_t held_until = model_holds_until(forces);
+    fill(forces, peak, residuals, held_until);
     if (jacobians == nullptr || jacobians[0] == nullptr) return true;
     const std::size_t p = scaling_.scale.size();
     const std::size_t rows = static_cast<std::size_t>(num_residuals());
@@ -128,6 +136,7 @@ class TestCost final : public ceres::CostFunction {
       if (full) depends_[j] = plus_f != minus_f || plus_peak != minus_peak;
       for (std::size_t r = 0; r < setup_.samples.size(); ++r) {
         const std::size_t i = setup_.samples[r];
+        if (caught_between(i, held_until)) continue;
         const double change = plus_f[i] - minus_f[i];
         // A jump means the sample switched branch (a failure moved past it): no gradient there.
         if (std::fabs(change) > setup_.jump) continue;
@@ -155,10 +164,28 @@ class TestCost final : public ceres::CostFunction {
     return forces.size() == setup_.test->size();
   }
 
-  void fill(const std::vector<double>& forces, const std::optional<double>& peak, double* residuals) const {
+  // The model holds (has not dropped below kDropShare of its running maximum) up to this sample.
+  [[nodiscard]] std::size_t model_holds_until(const std::vector<double>& forces) const {
+    constexpr double kDropShare = 0.75;
+    if (setup_.measured_drop == std::numeric_limits<std::size_t>::max()) return 0;
+    double running_max = 0.0;
+    for (std::size_t i = 0; i < forces.size(); ++i) {
+      if (running_max > 0.0 && forces[i] < kDropShare * running_max) return i;
+      running_max = std::max(running_max, forces[i]);
+    }
+    return forces.size();
+  }
+  [[nodiscard]] bool caught_between(std::size_t i, std::size_t held_until) const {
+    return i > setup_.measured_drop && i < held_until;
+  }
+
+  void fill(const std::vector<double>& forces, const std::optional<double>& peak, double* residuals,
+            std::size_t held_until) const {
     for (std::size_t r = 0; r < setup_.samples.size(); ++r) {
       const std::size_t i = setup_.samples[r];
-      residuals[r] = (setup_.test->curve.force[i] - forces[i]) * curve_weight_ * setup_.robust[r];
+      residuals[r] = caught_between(i, held_until)
+                         ? 0.0
+                         : (setup_.test->curve.force[i] - forces[i]) * curve_weight_ * setup_.robust[r];
     }
     if (setup_.peak) {
       residuals[setup_.samples.size()] = peak ? (setup_.measured_peak - *peak) * peak_weight_ : 0.0;
@@ -253,6 +280,8 @@ std::vector<TestSetup> make_setups(const LawModel& model, const Dataset& dataset
       if (initial_peak) {
         setup.peak = true;
         setup.measured_peak = a.features.peak_force;
+        if (test.type() != cl::TestType::compression && a.segments.brittle)
+          setup.measured_drop = a.segments.peak_index;
         setup.peak_sigma = a.features.peak_stderr > 0.0 ? a.features.peak_stderr : setup.sigma;
       }
     }
