@@ -764,8 +764,13 @@ std::string compose_verdict(const Diagnosis& d, const DiagnoseOptions& options) 
       const auto& c = step.candidates[*step.chosen];
       std::ostringstream part;
       part << (later ? "; then " : "") << c.effect->name() << " (ΔBIC " << std::fixed << std::setprecision(1)
-           << c.delta_bic << ", removes " << percent(std::max(removed_share(c), 0.0))
-           << " of the flagged error) — " << c.effect->description();
+           << c.delta_bic;
+      if (c.flagged_before > 0.0) {
+        part << ", removes " << percent(std::max(removed_share(c), 0.0)) << " of the flagged error";
+      } else {
+        part << "; no segment was flagged: selected on the evidence alone";
+      }
+      part << ") — " << c.effect->description();
       verdict += part.str();
       later = true;
     }

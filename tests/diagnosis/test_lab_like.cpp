@@ -109,7 +109,9 @@ TEST(LabLikeDiagnosis, EnvelopeOutsideEq1IsFlaggedWithItsPatternAndNoFalseEffect
   for (const auto& step : d.steps) {
     if (!step.chosen) continue;
     const auto& c = step.candidates[*step.chosen];
-    EXPECT_GE(1.0 - c.flagged_after / c.flagged_before, DiagnoseOptions{}.min_removed_share) << d.verdict;
+    if (c.flagged_before > 0.0) {
+      EXPECT_GE(1.0 - c.flagged_after / c.flagged_before, DiagnoseOptions{}.min_removed_share) << d.verdict;
+    }
   }
   EXPECT_TRUE(d.outliers.empty()) << d.verdict;
 }
