@@ -8,6 +8,7 @@
 
 #include "bondlab/calibration/calibrate.hpp"
 #include "bondlab/calibration/dataset.hpp"
+#include "bondlab/calibration/outliers.hpp"
 #include "bondlab/calibration/report.hpp"
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
@@ -157,6 +158,17 @@ int run_calibrate(const CalibrateOptions& options) {
   cal::print_summary(std::cout, dataset, result);
   auto law = cal::fitted_law_file(dataset, result);
   auto report = cal::report_json(dataset, result);
+  // Tests that disagree with their replicates are named, not dropped: the calibration is of the data
+  // as given (`bondlab diagnose` leaves them out of its search).
+  report["outlier_tests"] = nlohmann::json::array();
+  for (const auto& outlier : cal::find_outliers(dataset, result.staged.tests)) {
+    std::cout << "outlier test (kept in the fit; check the specimen): " << outlier.describe() << "\n";
+    report["outlier_tests"].push_back({{"test_id", outlier.test_id},
+                                       {"feature", outlier.feature},
+                                       {"deviation", outlier.deviation},
+                                       {"robust_z", outlier.robust_z},
+                                       {"description", outlier.describe()}});
+  }
   if (!effects.empty()) {
     // The base law extended by the named effects, refitted together (docs/effects.md).
     const auto extended = diagnosis::fit_with_effects(dataset, result, effects);
@@ -191,9 +203,11 @@ int run_calibrate(const CalibrateOptions& options) {
     cl::write_law_file(dir / "law.toml", law);
     write_json_file(dir / "report.json", report);
     write_curves(dir, dataset, result);
+    if (result.bootstrap) cal::write_bootstrap_laws_csv(dir / "bootstrap_laws.csv", *result.bootstrap);
     if (options.plots) draw_plots(dir, dataset);
     std::cout << "wrote " << options.out
               << "/{law.toml, report.json, fitted_curves.csv, envelope_fit.csv, shear_peaks.csv"
+              << (result.bootstrap ? ", bootstrap_laws.csv" : "")
               << (options.plots ? ", fitted_curves.png, envelope.png" : "") << "}\n";
   }
   return result.joint.converged ? kExitOk : kExitFailure;
