@@ -10,10 +10,12 @@
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/output_set.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/dem/biaxial.hpp"
 #include "bondlab/dem/results.hpp"
 #include "bondlab/dem/setup.hpp"
+#include "bondlab/dem/validate.hpp"
 #include "command.hpp"
 #include "gnuplot.hpp"
 
@@ -147,9 +149,15 @@ int run_biaxial_command(const BiaxialOptions& o) {
   const auto sample = dem::read_sample(o.sample);
   auto config = dem::load_config(sample.config, o.config, o.overrides);
   if (o.sigma3) config.sigma3 = *o.sigma3;
+  dem::validate_stresses(config);
   const auto [law, origin] = choose_law(o, config);
+  if (const auto problem = cl::implausible_parameters(law.parameters)) {
+    throw InputError({o.law.empty() ? "--rtb" : o.law, 0, 0}, *problem);
+  }
   const std::filesystem::path dir(o.out);
-  std::filesystem::create_directories(dir);
+  create_output_directory(dir, "--out");
+  // results, series, summary and plots are committed together, after the run (common/output_set.hpp).
+  OutputSet outputs(dir);
 
   dem::BiaxialRun run;
   run.config = config;
@@ -168,8 +176,8 @@ int run_biaxial_command(const BiaxialOptions& o) {
             << config.sigma3 / 1e3 << " kPa, law: " << origin << "\n";
 
   const auto result = dem::run_biaxial(sample, run);
-  dem::write_results(dir, result, config, run.sample_name);
-  if (o.plots) write_plots(dir);
+  dem::write_results(outputs.staging(), result, config, run.sample_name);
+  if (o.plots) write_plots(outputs.staging());
 
   const auto [q_peak, strain_peak] = dem::peak_q(result.series);
   double max_error = 0.0, mean_error = 0.0;
@@ -205,7 +213,9 @@ int run_biaxial_command(const BiaxialOptions& o) {
       {"particle_steps_per_second",
        static_cast<double>(result.particle_steps) / std::max(result.wall_seconds, 1e-9)},
   };
-  write_file_atomically(dir / "summary.json", [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
+  write_file_atomically(outputs.staging() / "summary.json",
+                        [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
+  outputs.commit();
   std::error_code ignored;
   std::filesystem::remove(run.checkpoint, ignored);  // the test is complete; results hold everything
 

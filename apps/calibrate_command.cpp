@@ -1,4 +1,5 @@
 // bondlab calibrate — fit the bond law to measured rod curves (Ceres), with uncertainty.
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -11,6 +12,7 @@
 #include "bondlab/calibration/report.hpp"
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/output_set.hpp"
 #include "bondlab/common/units.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
@@ -116,6 +118,25 @@ void draw_plots(const std::filesystem::path& dir, const cal::Dataset& data) {
       900, 600);
 }
 
+// A fit that ends in NaN or infinity (data of absurd magnitude) has calibrated nothing: no law file.
+void require_finite_fit(const cal::Dataset& dataset, const cal::CalibrationResult& result) {
+  std::string bad;
+  for (const auto name : cl::kParameterNames) {
+    const double value = cl::get_parameter(result.parameters, name);
+    const bool allowed_infinite = name == "R_cb" && value == std::numeric_limits<double>::infinity();
+    if (!std::isfinite(value) && !allowed_infinite)
+      bad += " " + std::string(name) + " = " + std::to_string(value);
+  }
+  if (!std::isfinite(result.joint.rmse)) bad += " rmse = " + std::to_string(result.joint.rmse);
+  if (!std::isfinite(result.joint.aic)) bad += " AIC = " + std::to_string(result.joint.aic);
+  if (!bad.empty()) {
+    throw InputError(
+        {dataset.source, 0, 0},
+        "the fit produced non-finite values (" + bad.substr(1) +
+            "): these data cannot be calibrated; check their units and magnitudes. No law written");
+  }
+}
+
 int run_calibrate(const CalibrateOptions& options) {
   cal::CalibrationOptions calibration;
   for (const auto& item : options.fix) {
@@ -160,10 +181,19 @@ int run_calibrate(const CalibrateOptions& options) {
       effects.push_back(effect);
     }
   }
+  for (const auto& warning : dataset.warnings) std::cerr << "bondlab calibrate: WARNING: " << warning << "\n";
   const auto result = cal::calibrate(dataset, calibration);
+  require_finite_fit(dataset, result);
   cal::print_summary(std::cout, dataset, result);
   auto law = cal::fitted_law_file(dataset, result);
   auto report = cal::report_json(dataset, result);
+  if (!dataset.warnings.empty()) {
+    // The law carries the doubts about its data: it is not presented as calibrated without them.
+    report["warnings"] = dataset.warnings;
+    std::string joined;
+    for (const auto& warning : dataset.warnings) joined += (joined.empty() ? "" : "; ") + warning;
+    law.provenance["data_warnings"] = joined;
+  }
   if (!effects.empty()) {
     // The base law extended by the named effects, refitted together (docs/effects.md).
     const auto extended = diagnosis::fit_with_effects(dataset, result, effects);
@@ -193,12 +223,14 @@ int run_calibrate(const CalibrateOptions& options) {
     report["rmse_N"]["with_effects"] = extended.fit.rmse;
   }
   if (!options.out.empty()) {
-    const std::filesystem::path dir(options.out);
-    std::filesystem::create_directories(dir);
+    // law.toml appears only together with its report and curves (common/output_set.hpp).
+    OutputSet outputs(options.out);
+    const auto& dir = outputs.staging();
     cl::write_law_file(dir / "law.toml", law);
     write_json_file(dir / "report.json", report);
     write_curves(dir, dataset, result);
     if (options.plots) draw_plots(dir, dataset);
+    outputs.commit();
     std::cout << "wrote " << options.out
               << "/{law.toml, report.json, fitted_curves.csv, envelope_fit.csv, shear_peaks.csv"
               << (options.plots ? ", fitted_curves.png, envelope.png" : "") << "}\n";

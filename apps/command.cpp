@@ -1,6 +1,8 @@
 #include "command.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
@@ -35,6 +37,20 @@ CLI::Option* add_quantity(CLI::App* app, const std::string& name, std::optional<
           [&target, dimension](const std::string& text) { target = units::parse_quantity(text, dimension); },
           description)
       ->check(quantity);
+}
+
+CLI::Validator finite_range(double low, double high) {
+  std::ostringstream description;
+  description << "finite number in [" << low << ", " << high << "]";
+  return CLI::Validator(
+      [low, high, text = description.str()](std::string& input) -> std::string {
+        const auto value = units::parse_number(input);
+        if (!value || !std::isfinite(*value) || *value < low || *value > high) {
+          return "'" + input + "': expected a " + text;
+        }
+        return {};
+      },
+      description.str(), "finite range");
 }
 
 void add_effect_settings(std::map<std::string, std::map<std::string, double>>& table,

@@ -37,6 +37,9 @@ std::vector<std::pair<int, CommandFactory>>& command_registry();
 CLI::Option* add_quantity(CLI::App* app, const std::string& name, std::optional<double>& target,
                           units::Dimension dimension, const std::string& description);
 
+// A number within [low, high] (finite: "nan" and "inf" are refused; CLI::Range lets NaN through).
+[[nodiscard]] CLI::Validator finite_range(double low, double high);
+
 // Adds "--effect" settings to a law's effect table: "NAME" switches an effect on at its typical
 // values, "NAME.PARAM=VALUE" (VALUE in SI, units allowed) sets one parameter (the others of that
 // effect take their typical values). Throws InputError.

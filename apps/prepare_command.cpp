@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/output_set.hpp"
 #include "bondlab/dem/preparation.hpp"
 #include "command.hpp"
 
@@ -19,9 +20,9 @@ struct PrepareOptions {
 int run_prepare(const PrepareOptions& options) {
   const auto config = dem::load_config(options.config, options.overrides);
   const std::filesystem::path out(options.out);
-  if (out.has_parent_path() && !std::filesystem::is_directory(out.parent_path())) {
-    throw InputError("--out: directory " + out.parent_path().string() + " does not exist");
-  }
+  // Checked before the preparation runs (minutes), not when its result is written.
+  require_writable_directory(out.has_parent_path() ? out.parent_path() : std::filesystem::path("."), "--out");
+  if (std::filesystem::is_directory(out)) throw InputError({"--out", 0, 0}, out.string() + " is a directory");
   std::cout << "bondlab prepare: " << config.n_discs << " discs, " << config.size_classes << " classes "
             << config.d_min * 1e3 << "-" << config.d_max * 1e3 << " mm, width " << config.width * 1e3
             << " mm, target void ratio " << config.void_ratio << ", " << config.layers << " layers\n";

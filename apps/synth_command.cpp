@@ -33,16 +33,22 @@ Command make_synth_command(CLI::App& parent) {
   app->add_option("--replicates", s.replicates, "specimens per test condition")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
-  app->add_option("--noise-abs", s.noise_absolute, "absolute force noise sigma [N]")->capture_default_str();
+  app->add_option("--noise-abs", s.noise_absolute, "absolute force noise sigma [N]")
+      ->check(finite_range(0.0, 1e9))
+      ->capture_default_str();
   app->add_option("--noise-rel", s.noise_relative, "force noise sigma relative to the test's largest force")
+      ->check(finite_range(0.0, 10.0))
       ->capture_default_str();
   app->add_option("--stiffness-scatter", s.stiffness_scatter, "relative replicate scatter of k_t, k_c, k_s")
+      ->check(finite_range(0.0, 0.9))
       ->capture_default_str();
   app->add_option("--strength-scatter", s.strength_scatter, "relative replicate scatter of R_tb, R_cb, R_s0")
+      ->check(finite_range(0.0, 0.9))
       ->capture_default_str();
   app->add_flag("--noise-free", s.noise_free, "no noise and no scatter");
   app->add_option("--shear-normal-forces", s.shear_normal_forces,
-                  "normal forces of the shear tests in N, e.g. -1000 0 2000 (default: 0 2 4 6 8 kN)");
+                  "normal forces of the shear tests in N, e.g. -1000 0 2000 (default: 0 2 4 6 8 kN)")
+      ->check(finite_range(-1e8, 1e8));
   app->add_option("--effect", options->effects,
                   "make the base dataset with an effect: NAME (typical values) or NAME.PARAM=VALUE, repeatable");
   return {app, [options] {

@@ -1,4 +1,6 @@
 bondlab_add_library(common
   src/units.cpp
   src/atomic_file.cpp
-  src/input_error.cpp)
+  src/input_error.cpp
+  src/output_set.cpp
+  src/foreign_exception.cpp)

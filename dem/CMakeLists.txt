@@ -11,7 +11,8 @@ bondlab_add_library(dem
   src/sample_file.cpp
   src/preparation.cpp
   src/biaxial.cpp
-  src/results.cpp)
+  src/results.cpp
+  src/validate.cpp)
 # HDF5 stays private: the public headers do not include it.
 target_include_directories(bondlab_dem SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(bondlab_dem PRIVATE ${HDF5_DEFINITIONS})

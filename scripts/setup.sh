@@ -20,6 +20,7 @@ packages=(
   libhdf5-dev
   libcli11-dev libtoml11-dev nlohmann-json3-dev
   gnuplot-nox
+  clang-14 libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer targets
 )
 
 missing=()

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <toml.hpp>
@@ -47,8 +49,53 @@ std::optional<std::pair<std::string_view, double>> split_key(std::string_view ke
 
 double number(const toml::value& value, const std::string& source, const std::string& what) {
   if (value.is_floating()) return value.as_floating();
-  if (value.is_integer()) return static_cast<double>(value.as_integer());
+  if (value.is_integer()) {
+    // toml11 saturates an integer that does not fit in 64 bits (99999999999999999999) instead of
+    // failing: a saturated value is refused, not taken as 9.22e18.
+    const auto integer = value.as_integer();
+    if (integer == std::numeric_limits<std::int64_t>::max() ||
+        integer == std::numeric_limits<std::int64_t>::min()) {
+      throw InputError(where(value, source),
+                       what + ": integer out of range (write large values as floats, e.g. 1e20)");
+    }
+    return static_cast<double>(integer);
+  }
   throw InputError(where(value, source), what + ": expected a number");
+}
+
+std::string text_of(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+// Physical ranges of a bonded contact's parameters (SI, per contact), beyond which a value is a
+// typing or unit error: the paper's rods have k ~ 1e8 N/m and strengths of kN. A tiny but non-zero
+// R_tb is refused too: the envelope (1 + m F_n/R_tb)^n then gives absurd shear peaks (R_tb = 1e-300
+// gave 1.1e69 N).
+std::optional<std::string> implausible(std::string_view name, double value) {
+  constexpr double kMaxStiffness = 1e13;        // [N/m]
+  constexpr double kMaxStrength = 1e9;          // [N]
+  constexpr double kMinTensileStrength = 1e-3;  // [N], when bonded
+  const auto outside = [&](double low, double high, const std::string& unit) -> std::optional<std::string> {
+    if (std::isfinite(value) && value >= low && value <= high) return std::nullopt;
+    return std::string(name) + " = " + text_of(value) + " is outside its plausible range [" + text_of(low) +
+           ", " + text_of(high) + "]" + (unit.empty() ? "" : " " + unit);
+  };
+  if (name.starts_with("k_")) return outside(1e-3, kMaxStiffness, "N/m");
+  if (name == "R_tb") {
+    if (value == 0.0) return std::nullopt;
+    if (auto problem = outside(kMinTensileStrength, kMaxStrength, "N"))
+      return *problem + " (0 means no bond)";
+    return std::nullopt;
+  }
+  if (name == "R_cb" && value == std::numeric_limits<double>::infinity()) return std::nullopt;
+  if (name == "R_cb") return outside(kMinTensileStrength, kMaxStrength, "N (or inf: never crushed)");
+  if (name == "R_s0") return outside(0.0, kMaxStrength, "N");
+  if (name == "m") return outside(0.0, 1e3, "");
+  if (name == "n") return outside(0.0, 1.0, "");
+  if (name == "mu") return outside(0.0, 10.0, "");
+  return std::nullopt;
 }
 
 std::string string_value(const toml::value& value, const std::string& source, const std::string& what) {
@@ -89,7 +136,10 @@ LawFile from_toml(const toml::value& root, const std::string& source) {
         if (!seen.insert(name).second) {
           throw InputError(where(parameter_value, source), "parameter " + std::string(name) + " given twice");
         }
-        set_parameter(law.parameters, name, number(parameter_value, source, parameter_key) * scale);
+        const double si = number(parameter_value, source, parameter_key) * scale;
+        if (const auto problem = implausible(name, si))
+          throw InputError(where(parameter_value, source), *problem);
+        set_parameter(law.parameters, name, si);
       }
       for (const auto name : kParameterNames) {
         if (!seen.contains(name)) {
@@ -110,7 +160,12 @@ LawFile from_toml(const toml::value& root, const std::string& source) {
         }
         auto& target = law.effects[effect];
         for (const auto& [parameter, parameter_value] : settings.as_table()) {
-          target[parameter] = number(parameter_value, source, "effects." + effect + "." + parameter);
+          const double v = number(parameter_value, source, "effects." + effect + "." + parameter);
+          if (!std::isfinite(v)) {
+            throw InputError(where(parameter_value, source),
+                             "effects." + effect + "." + parameter + ": expected a finite number");
+          }
+          target[parameter] = v;
         }
       }
     } else if (key == "provenance") {
@@ -175,6 +230,13 @@ std::string bare_or_quoted_key(const std::string& key) {
 }
 
 }  // namespace
+
+std::optional<std::string> implausible_parameters(const BondParameters& p) {
+  for (const auto name : kParameterNames) {
+    if (auto problem = implausible(name, get_parameter(p, name))) return problem;
+  }
+  return std::nullopt;
+}
 
 LawFile parse_law(const std::string& text, const std::string& source_name) {
   std::istringstream stream(text);

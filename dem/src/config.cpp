@@ -4,12 +4,14 @@
 #include <fstream>
 #include <functional>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 #include <toml.hpp>
 
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/units.hpp"
 #include "bondlab/contactlaw/paper_values.hpp"
+#include "bondlab/dem/validate.hpp"
 
 namespace bondlab::dem {
 namespace {
@@ -25,17 +27,19 @@ struct Key {
   std::function<double&(Config&)> real;
   std::function<void(Config&, double)> set_int;
   std::function<double(const Config&)> get_int;
+  double int_max = 0.0;  // largest value the integer field holds
 };
 
-#define REAL(NAME, FIELD, DIM)                                                            \
-  Key {                                                                                   \
-    NAME, Kind::real, DIM, [](Config& c) -> double& { return c.FIELD; }, nullptr, nullptr \
+#define REAL(NAME, FIELD, DIM)                                                                 \
+  Key {                                                                                        \
+    NAME, Kind::real, DIM, [](Config& c) -> double& { return c.FIELD; }, nullptr, nullptr, 0.0 \
   }
 #define INT(NAME, FIELD)                                                          \
   Key {                                                                           \
     NAME, Kind::integer, Dimension::dimensionless, nullptr,                       \
         [](Config& c, double v) { c.FIELD = static_cast<decltype(c.FIELD)>(v); }, \
-        [](const Config& c) { return static_cast<double>(c.FIELD); }              \
+        [](const Config& c) { return static_cast<double>(c.FIELD); },             \
+        static_cast<double>(std::numeric_limits<decltype(Config::FIELD)>::max())  \
   }
 
 const std::vector<Key>& keys() {
@@ -109,6 +113,13 @@ void store(Config& config, const Key& key, double value, const SourceLocation& w
     if (value != std::floor(value) || value < 0.0) {
       throw InputError(where, std::string(key.name) + ": expected a non-negative integer");
     }
+    // Compared before the conversion: 3e9 discs must not wrap around to a negative int.
+    if (!(value < key.int_max + 1.0)) {
+      std::ostringstream message;
+      message << std::fixed << std::setprecision(0) << key.name << ": " << value << " is too large (at most "
+              << key.int_max << ")";
+      throw InputError(where, message.str());
+    }
     key.set_int(config, value);
   } else {
     key.real(config) = value;
@@ -146,9 +157,15 @@ void apply_table(Config& config, const toml::value& root, const std::string& sou
       double si;
       if (value.is_floating())
         si = value.as_floating();
-      else if (value.is_integer())
-        si = static_cast<double>(value.as_integer());
-      else if (value.is_string())
+      else if (value.is_integer()) {
+        // toml11 saturates integers that do not fit in 64 bits instead of failing.
+        const auto integer = value.as_integer();
+        if (integer == std::numeric_limits<std::int64_t>::max() ||
+            integer == std::numeric_limits<std::int64_t>::min()) {
+          throw InputError(where(value), full + ": integer out of range");
+        }
+        si = static_cast<double>(integer);
+      } else if (value.is_string())
         si = value_from_text(*key, value.as_string().str, where(value));
       else
         throw InputError(where(value), full + ": expected a number or a quantity string such as \"7.6mm\"");
@@ -255,6 +272,7 @@ Config load_config(const Config& base, const std::filesystem::path& path,
     apply_table(config, parse_toml(buffer.str(), path.string()), path.string());
   }
   for (const auto& assignment : overrides) apply_override(config, assignment);
+  validate_config(config);
   return config;
 }
 

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "bondlab/dem/setup.hpp"
+#include "bondlab/dem/validate.hpp"
 
 namespace bondlab::dem {
 namespace {
@@ -147,6 +148,7 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
       engine.walls().vel[kTop] = -std::min(speed, remaining / dt);
       engine.step();
       if (++steps > c.max_steps) throw std::runtime_error("layer compaction did not reach its height");
+      if (steps % 1000 == 0) check_physical_state(engine.particles(), engine.walls(), steps, engine.time());
     }
     engine.walls().vel[kTop] = 0.0;
     engine.walls().pos[kTop] = H_k;
@@ -155,6 +157,7 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
     for (std::int64_t s = 0; s < c.max_steps; s += 100) {
       engine.run(100);
       steps += 100;
+      check_physical_state(engine.particles(), engine.walls(), steps, engine.time());
       if (engine.unbalanced_force_ratio() < ratio_goal) break;
     }
     total_steps += steps;
@@ -187,6 +190,7 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
         engine.step();
       }
       steps += 100;
+      check_physical_state(engine.particles(), engine.walls(), steps, engine.time());
       const double error = std::fabs(engine.walls().stress(kTop, c.thickness) / c.pressure - 1.0);
       settled = error < c.stress_tolerance && engine.unbalanced_force_ratio() < c.unbalanced_force_ratio;
     }

@@ -165,6 +165,7 @@ void write_results(const std::filesystem::path& dir, const BiaxialResult& result
         auto g = snaps.createGroup(name);
         write_snapshot(g, result.snapshots[k], true);
       }
+      h5::flush(file);
     }
     out.commit();
   }

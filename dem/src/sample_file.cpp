@@ -1,11 +1,39 @@
 #include "bondlab/dem/sample_file.hpp"
 
+#include <fstream>
+
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/foreign_exception.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/dem/validate.hpp"
 #include "h5.hpp"
 #include "state_h5.hpp"
 
 namespace bondlab::dem {
+namespace {
+
+// HDF5's exceptions are not std::exception: describe them for the applications' last catch, and
+// keep HDF5 from printing its own error stack (the message says what failed).
+std::optional<std::string> describe_hdf5_exception(const std::exception_ptr& error) noexcept {
+  try {
+    std::rethrow_exception(error);
+  } catch (const H5::Exception& e) {
+    try {
+      return "HDF5 error in " + e.getFuncName() + ": " + e.getDetailMsg() + " (disk full, or an I/O error?)";
+    } catch (...) {
+      return std::string("HDF5 error");
+    }
+  } catch (...) {
+    return std::nullopt;
+  }
+}
+
+const bool hdf5_described = [] {
+  H5::Exception::dontPrint();
+  return register_exception_describer(describe_hdf5_exception);
+}();
+
+}  // namespace
 
 void write_sample(const std::filesystem::path& path, const Sample& sample) {
   AtomicOutputFile out(path);
@@ -30,15 +58,28 @@ void write_sample(const std::filesystem::path& path, const Sample& sample) {
     h5::attr(root, "C_u", r.grading.C_u);
     auto state = file.createGroup("state");
     write_state(state, sample.state);
+    h5::flush(file);
   }
   out.commit();
 }
 
 Sample read_sample(const std::filesystem::path& path) {
   const SourceLocation where{path.string(), 0, 0};
-  if (!std::filesystem::exists(path)) throw InputError(where, "sample file does not exist");
+  std::error_code status_error;
+  if (!std::filesystem::exists(path, status_error)) throw InputError(where, "sample file does not exist");
+  if (std::filesystem::is_directory(path, status_error)) {
+    throw InputError(where, "is a directory, not a sample file (make one with `bondlab prepare`)");
+  }
+  if (!std::ifstream(path, std::ios::binary))
+    throw InputError(where, "cannot open the sample file for reading");
   H5::Exception::dontPrint();
-  if (!H5::H5File::isHdf5(path.string())) {
+  bool is_hdf5 = false;
+  try {
+    is_hdf5 = H5::H5File::isHdf5(path.string());
+  } catch (const H5::Exception&) {
+    is_hdf5 = false;
+  }
+  if (!is_hdf5) {
     throw InputError(where, "not a bondlab sample (not an HDF5 file; make one with `bondlab prepare`)");
   }
   try {
@@ -65,6 +106,7 @@ Sample read_sample(const std::filesystem::path& path) {
     r.grading.d60 = h5::read_double(root, "d60");
     r.grading.C_u = h5::read_double(root, "C_u");
     s.state = read_state(file.openGroup("state"));
+    validate_loaded_state(s.state, s.config, path.string());
     return s;
   } catch (const H5::Exception& error) {
     throw InputError(where, "not a valid bondlab sample: " + error.getDetailMsg());

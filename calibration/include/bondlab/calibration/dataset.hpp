@@ -40,6 +40,9 @@ struct Dataset {
   std::string source;  // file name, for messages
   std::vector<MeasuredTest> tests;
   std::vector<UnknownColumn> unknown_columns;
+  // Values possible but implausible for their declared unit (force_kN over values in N): shown to
+  // the user and recorded in every report, so that no law is presented as calibrated without them.
+  std::vector<std::string> warnings;
 
   [[nodiscard]] std::size_t sample_count() const noexcept;
   // Index of the test with this id, or tests.size() if there is none.

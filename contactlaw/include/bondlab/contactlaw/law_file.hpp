@@ -21,6 +21,7 @@
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "bondlab/contactlaw/parameters.hpp"
@@ -39,6 +40,10 @@ struct LawFile {
 // parameters, unknown keys, wrong units and parameter values that do not make a usable law.
 [[nodiscard]] LawFile read_law_file(const std::filesystem::path& path);
 [[nodiscard]] LawFile parse_law(const std::string& text, const std::string& source_name);
+// The first parameter outside its physical range (stiffness up to 1e13 N/m, strengths up to 1e9 N,
+// R_tb 0 or at least 1e-3 N, ...) as a sentence naming it; nullopt when all are plausible. Law
+// files are checked with it on reading.
+[[nodiscard]] std::optional<std::string> implausible_parameters(const BondParameters& parameters);
 // Writes atomically; numbers round-trip exactly.
 void write_law_file(const std::filesystem::path& path, const LawFile& law);
 [[nodiscard]] std::string format_law(const LawFile& law);

@@ -1,0 +1,19 @@
+# libFuzzer targets (BONDLAB_FUZZ=ON, clang): the loaders of every file a user hands to bondlab.
+# Each target links only the library that holds its reader; scripts/fuzz.sh builds and runs them.
+# The seed corpus is fuzz/corpus/<target>/.
+function(bondlab_add_fuzzer name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBRARIES})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
+
+# The rod CSV loader is compiled on its own: the rest of the calibration library (Ceres) is not needed.
+bondlab_add_fuzzer(rod_csv_fuzz SOURCES rod_csv_fuzz.cpp ${PROJECT_SOURCE_DIR}/calibration/src/dataset.cpp
+                   LIBRARIES bondlab::contactlaw nlohmann_json::nlohmann_json)
+target_include_directories(rod_csv_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/calibration/include)
+bondlab_add_fuzzer(law_toml_fuzz SOURCES law_toml_fuzz.cpp LIBRARIES bondlab::contactlaw)
+if(TARGET bondlab_dem)
+  bondlab_add_fuzzer(dem_config_fuzz SOURCES dem_config_fuzz.cpp LIBRARIES bondlab::dem)
+  bondlab_add_fuzzer(sample_file_fuzz SOURCES sample_file_fuzz.cpp LIBRARIES bondlab::dem)
+endif()

@@ -1,0 +1,29 @@
+// libFuzzer target: the sample-file reader on arbitrary bytes. Only InputError may come out; an
+// accepted sample has a validated state. (Crashes inside libhdf5 itself on crafted files are
+// reported upstream; bondlab's own code must not add any.)
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "bondlab/common/input_error.hpp"
+#include "bondlab/dem/sample_file.hpp"
+#include "bondlab/dem/validate.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / ("bondlab_fuzz_sample." + std::to_string(::getpid()) + ".h5");
+  {
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  }
+  try {
+    const auto sample = bondlab::dem::read_sample(file);
+    bondlab::dem::validate_loaded_state(sample.state, sample.config, file.string());
+  } catch (const bondlab::InputError&) {
+  }
+  return 0;
+}
