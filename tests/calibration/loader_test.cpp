@@ -64,7 +64,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"normal_force_changes.csv", 4, 10, "changes within the test (2000 N before, 4000 N here)"},
         BadInput{"negative_displacement.csv", 2, 14, "expected a displacement >= 0"},
         BadInput{"extra_cells.csv", 3, 22, "expected 5 cells as in the header, found 6"},
-        BadInput{"empty_test_id.csv", 3, 1, "test_id: empty cell"}),
+        BadInput{"empty_test_id.csv", 3, 1, "test_id: empty cell"},
+        BadInput{"nul_byte.csv", 3, 21, "NUL byte inside a cell"},
+        BadInput{"no_header.csv", 1, 12, "no header: line 1 holds data ('0' is a number)"},
+        BadInput{"all_zero_force.csv", 2, 49, "test 'T1': every force is 0"},
+        BadInput{"implausible_force.csv", 3, 19, "force_N: 1e+300 N is not a plausible force"},
+        BadInput{"unclosed_quote.csv", 3, 1, "quoted cell is never closed"},
+        BadInput{"constant_displacement.csv", 2, 34, "the displacement never changes"}),
     [](const testing::TestParamInfo<BadInput>& param_info) {
       std::string name = param_info.param.file;
       name = name.substr(0, name.find('.'));
@@ -79,7 +85,7 @@ TEST(CalibrationLoader, EveryCorpusFileIsListed) {
   std::size_t count = 0;
   for (const auto& entry : std::filesystem::directory_iterator(kCorpus))
     count += entry.path().extension() == ".csv";
-  EXPECT_EQ(count, 19u);
+  EXPECT_EQ(count, 25u);
 }
 
 TEST(CalibrationLoader, ConvertsUnitsAndKeepsReplicatesApart) {
@@ -120,12 +126,103 @@ TEST(CalibrationLoader, ConvertsUnitsAndKeepsReplicatesApart) {
   EXPECT_EQ(data.unknown_columns[0].column, 82u);
 }
 
+// The dialects met in practice: spreadsheets in decimal-comma locales, RFC 4180 quoting, old Mac
+// line ends, a byte-order mark. Each must read as the plain file does.
+void expect_same_as_plain(const std::string& text, const std::string& what) {
+  const std::string plain =
+      "test_id,test_type,normal_force_N,displacement_m,force_N,specimen\n"
+      "T1,tension,0,0,0,rod A\nT1,tension,0,1e-6,80.5,rod A\nT1,tension,0,2e-6,160,rod A\n";
+  const auto expected = cal::parse_rod_csv(plain, "plain.csv");
+  const auto data = cal::parse_rod_csv(text, what);
+  ASSERT_EQ(data.tests.size(), 1u) << what;
+  EXPECT_EQ(data.tests[0].id(), "T1") << what;
+  EXPECT_EQ(data.tests[0].curve.force, expected.tests[0].curve.force) << what;
+  EXPECT_EQ(data.tests[0].curve.displacement, expected.tests[0].curve.displacement) << what;
+  EXPECT_EQ(data.tests[0].lines, expected.tests[0].lines) << what;
+}
+
+TEST(CalibrationLoader, ReadsDelimitersQuotesAndLineEndsOfOtherDialects) {
+  expect_same_as_plain(
+      "test_id;test_type;normal_force_N;displacement_m;force_N;specimen\n"
+      "T1;tension;0;0;0;rod A\nT1;tension;0;1e-6;80,5;rod A\nT1;tension;0;2e-6;160;rod A\n",
+      "semicolon and decimal comma");
+  expect_same_as_plain(
+      "test_id\ttest_type\tnormal_force_N\tdisplacement_m\tforce_N\tspecimen\n"
+      "T1\ttension\t0\t0\t0\trod A\nT1\ttension\t0\t1e-6\t80.5\trod A\nT1\ttension\t0\t2e-6\t160\trod A\n",
+      "tab");
+  expect_same_as_plain(
+      "test_id,test_type,normal_force_N,displacement_m,force_N,specimen\r"
+      "T1,tension,0,0,0,rod A\rT1,tension,0,1e-6,80.5,rod A\rT1,tension,0,2e-6,160,rod A\r",
+      "CR line ends");
+  expect_same_as_plain(
+      "\xEF\xBB\xBFtest_id,test_type,normal_force_N,displacement_m,force_N,specimen\r\n"
+      "\"T1\",\"tension\",0,0,\"0\",\"rod A\"\r\nT1,tension,0,1e-6,80.5,rod A\r\n"
+      "T1,tension,0,2e-6,160,rod A",
+      "BOM, quotes and CRLF");
+}
+
+TEST(CalibrationLoader, QuotedCellsKeepCommasQuotesAndLineBreaks) {
+  const std::string text =
+      "test_id,test_type,normal_force_N,displacement_m,force_N,specimen\n"
+      "T1,tension,0,0,0,\"rod \"\"A\"\", cut\"\n"
+      "T1,tension,0,1e-6,80,\"rod \"\"A\"\", cut\"\n"
+      "T1,tension,0,2e-6,160,\"two\nlines\"\n"
+      "T1,tension,0,3e-6,bad,x\n";
+  try {
+    (void)cal::parse_rod_csv(text, "quoted.csv");
+    FAIL() << "the bad cell was accepted";
+  } catch (const bondlab::InputError& error) {
+    // The line break inside quotes counts: 'bad' is on line 6.
+    EXPECT_EQ(error.where().line, 6u) << error.what();
+    EXPECT_EQ(error.where().column, 19u) << error.what();
+  }
+  const auto data = cal::parse_rod_csv(text.substr(0, text.rfind("T1,")), "quoted.csv");
+  ASSERT_EQ(data.tests.size(), 1u);
+  EXPECT_EQ(data.tests[0].specimen, "rod \"A\", cut");
+  EXPECT_EQ(data.tests[0].lines, (std::vector<std::size_t>{2, 3, 4}));
+}
+
+TEST(CalibrationLoader, NamesTheDelimiterAndDecimalCommasInErrors) {
+  try {
+    (void)cal::parse_rod_csv("test_id|test_type|displacement_m|force_N\nT1|tension|0|0\n", "pipes.csv");
+    FAIL();
+  } catch (const bondlab::InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("the header has a single column"), std::string::npos)
+        << error.what();
+  }
+  try {
+    (void)cal::parse_rod_csv(
+        "test_id,test_type,displacement_m,force_N\nT1,tension,0,0\nT1,tension,0,001,80,5\n", "commas.csv");
+    FAIL();
+  } catch (const bondlab::InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("a decimal comma?"), std::string::npos) << error.what();
+  }
+}
+
+TEST(CalibrationLoader, WarnsAboutMagnitudesUnusualForTheDeclaredUnit) {
+  const auto data = cal::parse_rod_csv(
+      "test_id,test_type,displacement_mm,force_kN\nT1,tension,0,0\nT1,tension,0.01,800\nT1,tension,0.02,1889."
+      "3\n",
+      "kn.csv");
+  ASSERT_EQ(data.warnings.size(), 1u);
+  EXPECT_NE(data.warnings[0].find("force_kN: forces up to 1889.3 (1.8893e+06 N) are implausibly large"),
+            std::string::npos)
+      << data.warnings[0];
+  EXPECT_NE(data.warnings[0].find("are the values in N?"), std::string::npos);
+  const auto plain = cal::parse_rod_csv(
+      "test_id,test_type,displacement_mm,force_kN\nT1,tension,0,0\nT1,tension,0.01,0.8\nT1,tension,0.02,1."
+      "9\n",
+      "plain.csv");
+  EXPECT_TRUE(plain.warnings.empty());
+}
+
 TEST(CalibrationLoader, ShippedDatasetsLoad) {
   for (const char* file : {"base_law_paper_values.csv", "paper_like_synthetic.csv"}) {
     const auto data = cal::load_rod_csv(std::filesystem::path(BONDLAB_SOURCE_DIR) / "data/rod" / file);
     EXPECT_EQ(data.tests.size(), 14u) << file;
     EXPECT_GT(data.sample_count(), 7000u) << file;
     EXPECT_TRUE(data.unknown_columns.empty()) << file;
+    EXPECT_TRUE(data.warnings.empty()) << file;
   }
 }
 
