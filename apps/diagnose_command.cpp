@@ -234,6 +234,7 @@ int run_diagnose(const DiagnoseCommandOptions& options) {
     std::cerr << "bondlab diagnose: note: column '" << column.name << "' (column " << column.column
               << ") is not part of the rod CSV contract; kept as metadata\n";
   }
+  for (const auto& warning : data.warnings) std::cerr << "bondlab diagnose: WARNING: " << warning << "\n";
   dg::DiagnoseOptions diagnose_options;
   diagnose_options.effects = parse_effect_list(options.effects);
   diagnose_options.max_effects = options.max_effects;

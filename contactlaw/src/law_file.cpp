@@ -93,7 +93,9 @@ std::optional<std::string> implausible(std::string_view name, double value) {
   if (name == "R_cb") return outside(kMinTensileStrength, kMaxStrength, "N (or inf: never crushed)");
   if (name == "R_s0") return outside(0.0, kMaxStrength, "N");
   if (name == "m") return outside(0.0, 1e3, "");
-  if (name == "n") return outside(0.0, 1.0, "");
+  if (name == "n") {  // check() names the range [0, 1]; only NaN slips past its comparisons
+    return std::isnan(value) ? std::optional<std::string>("n = nan is not a number") : std::nullopt;
+  }
   if (name == "mu") return outside(0.0, 10.0, "");
   return std::nullopt;
 }

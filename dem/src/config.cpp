@@ -34,12 +34,14 @@ struct Key {
   Key {                                                                                        \
     NAME, Kind::real, DIM, [](Config& c) -> double& { return c.FIELD; }, nullptr, nullptr, 0.0 \
   }
-#define INT(NAME, FIELD)                                                          \
-  Key {                                                                           \
-    NAME, Kind::integer, Dimension::dimensionless, nullptr,                       \
-        [](Config& c, double v) { c.FIELD = static_cast<decltype(c.FIELD)>(v); }, \
-        [](const Config& c) { return static_cast<double>(c.FIELD); },             \
-        static_cast<double>(std::numeric_limits<decltype(Config::FIELD)>::max())  \
+// An integer key's largest value: its field's, and at most int64's (to_toml writes int64).
+#define INT(NAME, FIELD)                                                                                 \
+  Key {                                                                                                  \
+    NAME, Kind::integer, Dimension::dimensionless, nullptr,                                              \
+        [](Config& c, double v) { c.FIELD = static_cast<decltype(c.FIELD)>(v); },                        \
+        [](const Config& c) { return static_cast<double>(c.FIELD); },                                    \
+        static_cast<double>(std::min<std::uint64_t>(std::numeric_limits<decltype(Config::FIELD)>::max(), \
+                                                    std::numeric_limits<std::int64_t>::max()))           \
   }
 
 const std::vector<Key>& keys() {
