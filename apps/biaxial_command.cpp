@@ -176,6 +176,7 @@ int run_biaxial_command(const BiaxialOptions& o) {
             << config.sigma3 / 1e3 << " kPa, law: " << origin << "\n";
 
   const auto result = dem::run_biaxial(sample, run);
+  dem::check_series_is_physical(result.series);
   dem::write_results(outputs.staging(), result, config, run.sample_name);
   if (o.plots) write_plots(outputs.staging());
 

@@ -95,12 +95,10 @@ void create_output_directory(const fs::path& directory, const std::string& what)
   require_writable_directory(directory, what);
 }
 
-OutputSet::OutputSet(fs::path directory) : directory_(std::move(directory)) {
+OutputSet::OutputSet(fs::path directory, const std::string& what) : directory_(std::move(directory)) {
   if (directory_.empty()) directory_ = ".";
+  create_output_directory(directory_, what);
   std::error_code error;
-  fs::create_directories(directory_, error);
-  if (error)
-    throw std::runtime_error("cannot create directory " + directory_.string() + ": " + error.message());
   remove_stale_temporaries(directory_);
   fs::remove(directory_ / kCompletionMarker, error);
   if (error) {

@@ -201,4 +201,21 @@ void check_physical_state(const Particles& p, const Walls& w, std::int64_t step,
   }
 }
 
+void check_series_is_physical(const std::vector<SeriesRow>& series) {
+  if (series.empty()) throw std::runtime_error("the biaxial test recorded no state");
+  for (const auto& row : series) {
+    const double values[] = {row.time, row.axial_strain, row.volumetric_strain, row.sigma1, row.sigma3, row.p,
+                             row.q,    row.void_ratio};
+    bool finite = true;
+    for (const double v : values) finite = finite && std::isfinite(v);
+    if (!finite || !(row.void_ratio > 0.0)) {
+      std::ostringstream message;
+      message << "impossible state at step " << row.step << " (t = " << row.time << " s, axial strain "
+              << row.axial_strain << "): void ratio " << row.void_ratio << ", q " << row.q << " Pa, sigma3 "
+              << row.sigma3 << " Pa; no result written";
+      throw std::runtime_error(message.str());
+    }
+  }
+}
+
 }  // namespace bondlab::dem

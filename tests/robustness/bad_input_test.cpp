@@ -296,6 +296,12 @@ TEST_F(Robustness, CalibrateRefusesImplausibleOrEmptyData) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST_F(Robustness, CalibrateIntoAnUnwritableDirectoryIsBadInput) {
+  const auto data = kSource / "data/rod/base_law_paper_values.csv";
+  expect_bad_input(run("calibrate " + data.string() + " --no-plots --out /proc/bondlab_cal"),
+                   "--out: cannot create directory /proc/bondlab_cal");
+}
+
 TEST_F(Robustness, CalibrateWarnsLoudlyAboutForcesInTheWrongUnit) {
   // force_kN over values written in N: a possible file, but the law is marked with the doubt.
   std::string text = "test_id,test_type,normal_force_kN,displacement_mm,force_kN\n";

@@ -19,9 +19,9 @@ class OutputSet {
  public:
   // Creates `directory` if needed, removes this tool's stale temporaries and staging directories
   // left there by processes that no longer run, removes an earlier completion marker (the directory
-  // is not complete while this run writes) and creates the staging directory. Throws
-  // std::runtime_error when the directory cannot be created or written.
-  explicit OutputSet(std::filesystem::path directory);
+  // is not complete while this run writes) and creates the staging directory. Throws InputError
+  // naming `what` (the option that named the directory) when it cannot be created or written.
+  explicit OutputSet(std::filesystem::path directory, const std::string& what = "--out");
   OutputSet(const OutputSet&) = delete;
   OutputSet& operator=(const OutputSet&) = delete;
   ~OutputSet();  // removes the staging directory unless commit() succeeded

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "bondlab/dem/biaxial.hpp"
 #include "bondlab/dem/config.hpp"
 #include "bondlab/dem/particles.hpp"
 #include "bondlab/dem/state.hpp"
@@ -41,5 +42,10 @@ void validate_loaded_state(const EngineState& state, const Config& config, const
 // Stops a run whose state became impossible: non-finite discs or walls, walls that crossed, or a
 // void ratio below zero. Throws std::runtime_error naming the step and time (exit code 1).
 void check_physical_state(const Particles& particles, const Walls& walls, std::int64_t step, double time);
+
+// A biaxial test's time series before it is written: every row finite and a void ratio above zero.
+// Throws std::runtime_error naming the first impossible row's step (exit code 1): an impossible
+// state is an error, never a result.
+void check_series_is_physical(const std::vector<SeriesRow>& series);
 
 }  // namespace bondlab::dem
