@@ -162,6 +162,9 @@ int run_calibrate(const CalibrateOptions& options) {
     // "inf" has no unit: R_cb = inf means the bond never crushes.
     calibration.fix[name] = value == "inf" ? std::numeric_limits<double>::infinity()
                                            : units::parse_quantity(value, dimension_of(name));
+    if (const auto problem = cl::implausible_parameter(name, calibration.fix[name])) {
+      throw InputError({"--fix " + item, 0, 0}, *problem);
+    }
   }
   for (const auto& name : options.free) calibration.free.insert(name);
   calibration.bootstrap = options.bootstrap;

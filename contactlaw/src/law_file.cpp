@@ -12,6 +12,7 @@
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/units.hpp"
+#include "bondlab/common/utf8.hpp"
 
 namespace bondlab::contactlaw {
 namespace {
@@ -241,6 +242,10 @@ std::optional<std::string> implausible_parameters(const BondParameters& p) {
 }
 
 LawFile parse_law(const std::string& text, const std::string& source_name) {
+  if (const auto bad = first_invalid_utf8(text)) {
+    throw InputError({source_name, bad->line, bad->column},
+                     "not valid UTF-8 (a TOML file must be UTF-8 text)");
+  }
   std::istringstream stream(text);
   toml::value root;
   try {
@@ -302,7 +307,8 @@ void write_law_file(const std::filesystem::path& path, const LawFile& law) {
   write_file_atomically(path, [&](std::ostream& out) { out << text; });
 }
 
-LawFile resolve_law(const std::string& name_or_path, std::optional<double> R_tb) {
+namespace {
+LawFile resolve_law_unchecked(const std::string& name_or_path, std::optional<double> R_tb) {
   if (name_or_path == "paper-rod") {
     LawFile law{"paper-rod", "Eq. 1 with the rod-test values of Section 2", paper_rod(), {}, {}};
     if (R_tb) {
@@ -324,6 +330,22 @@ LawFile resolve_law(const std::string& name_or_path, std::optional<double> R_tb)
     validate(law.parameters);
   }
   return law;
+}
+
+}  // namespace
+
+LawFile resolve_law(const std::string& name_or_path, std::optional<double> R_tb) {
+  auto law = resolve_law_unchecked(name_or_path, R_tb);
+  // --rtb replaces a value the file or preset had: it is held to the same ranges (R_tb = 1e-300 N
+  // would make the envelope's peaks absurd).
+  if (const auto problem = implausible_parameters(law.parameters)) {
+    throw InputError({R_tb ? "--rtb" : name_or_path, 0, 0}, *problem);
+  }
+  return law;
+}
+
+std::optional<std::string> implausible_parameter(std::string_view name, double value) {
+  return implausible(name, value);
 }
 
 }  // namespace bondlab::contactlaw

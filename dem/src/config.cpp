@@ -10,6 +10,7 @@
 
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/units.hpp"
+#include "bondlab/common/utf8.hpp"
 #include "bondlab/contactlaw/paper_values.hpp"
 #include "bondlab/dem/validate.hpp"
 
@@ -177,6 +178,9 @@ void apply_table(Config& config, const toml::value& root, const std::string& sou
 }
 
 toml::value parse_toml(const std::string& text, const std::string& source) {
+  if (const auto bad = first_invalid_utf8(text)) {
+    throw InputError({source, bad->line, bad->column}, "not valid UTF-8 (a TOML file must be UTF-8 text)");
+  }
   std::istringstream stream(text);
   try {
     return toml::parse(stream, source);

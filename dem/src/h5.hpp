@@ -4,6 +4,7 @@
 
 #include <H5Cpp.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -58,6 +59,12 @@ std::vector<T> read(const H5::Group& g, const std::string& name) {
   const int rank = space.getSimpleExtentNdims();
   if (rank < 1 || rank > 2) throw H5::Exception("read", "dataset '" + name + "' is not 1D or 2D");
   space.getSimpleExtentDims(dims);
+  // A corrupted file can claim any extent: refuse what no bondlab file holds (1e7 discs at most, a
+  // few values each) before allocating, instead of std::length_error or std::bad_alloc.
+  constexpr hsize_t kMaxElements = 100'000'000;
+  if (dims[0] > kMaxElements || (rank == 2 && dims[1] > kMaxElements / std::max<hsize_t>(dims[0], 1))) {
+    throw H5::Exception("read", "dataset '" + name + "' has an impossible size");
+  }
   std::vector<T> v(dims[0] * (rank == 2 ? dims[1] : 1));
   if (!v.empty()) ds.read(v.data(), type_of<T>());
   return v;

@@ -296,6 +296,30 @@ TEST_F(Robustness, CalibrateRefusesImplausibleOrEmptyData) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST_F(Robustness, CommandLineLawValuesOutOfRangeAreRefused) {
+  const auto out = kWork / "cli_law_out";
+  expect_bad_input(run("rodtest --law paper-rod --rtb 1e-300N --suite paper --out " + out.string()),
+                   "--rtb: R_tb = 1e-300 is outside its plausible range");
+  const auto data = kSource / "data/rod/base_law_paper_values.csv";
+  expect_bad_input(run("calibrate " + data.string() + " --fix k_t=1e300 --out " + out.string()),
+                   "--fix k_t=1e300: k_t = 1e+300 is outside its plausible range");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Robustness, FuzzerFindingsStayFixed) {
+  // A sample whose contact dataset claims an absurd extent (was std::length_error).
+  const auto sample_finding = kSource / "fuzz/corpus/sample_file/regression_absurd_dataset_size.h5";
+  expect_bad_input(
+      run("biaxial --sample " + sample_finding.string() + " --rtb 1kN --out " + (kWork / "o").string()),
+      "has an impossible size");
+  // A law file with invalid UTF-8 on which toml11 read past its buffer.
+  const auto law_finding = kSource / "fuzz/corpus/law_toml/regression_toml11_overflow_invalid_utf8.toml";
+  expect_bad_input(
+      run("rodtest --law " + law_finding.string() + " --suite paper --out " + (kWork / "o").string()),
+      "not valid UTF-8");
+  EXPECT_FALSE(fs::exists(kWork / "o"));
+}
+
 TEST_F(Robustness, CalibrateIntoAnUnwritableDirectoryIsBadInput) {
   const auto data = kSource / "data/rod/base_law_paper_values.csv";
   expect_bad_input(run("calibrate " + data.string() + " --no-plots --out /proc/bondlab_cal"),

@@ -23,6 +23,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "bondlab/contactlaw/parameters.hpp"
 
@@ -44,6 +45,8 @@ struct LawFile {
 // R_tb 0 or at least 1e-3 N, ...) as a sentence naming it; nullopt when all are plausible. Law
 // files are checked with it on reading.
 [[nodiscard]] std::optional<std::string> implausible_parameters(const BondParameters& parameters);
+// The same for one parameter in SI ("k_t", 1e300), for values given on the command line.
+[[nodiscard]] std::optional<std::string> implausible_parameter(std::string_view name, double value);
 // Writes atomically; numbers round-trip exactly.
 void write_law_file(const std::filesystem::path& path, const LawFile& law);
 [[nodiscard]] std::string format_law(const LawFile& law);
