@@ -12,10 +12,12 @@
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/any_law.hpp"
+#include "bondlab/common/output_set.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/dem/biaxial.hpp"
 #include "bondlab/dem/biaxial_summary.hpp"
 #include "bondlab/dem/setup.hpp"
+#include "bondlab/dem/validate.hpp"
 #include "command.hpp"
 
 namespace bondlab::app {
@@ -136,9 +138,15 @@ int run_biaxial_command(const BiaxialOptions& o) {
   const auto sample = dem::read_sample(o.sample);
   auto config = dem::load_config(dem::test_config(sample.config), o.config, o.overrides);
   if (o.sigma3) config.sigma3 = *o.sigma3;
+  dem::validate_stresses(config);
   const auto [law, origin] = choose_law(o, config);
+  if (const auto problem = cl::implausible_parameters(law.parameters)) {
+    throw InputError({o.law.empty() ? "--rtb" : o.law, 0, 0}, *problem);
+  }
   const std::filesystem::path dir(o.out);
-  std::filesystem::create_directories(dir);
+  create_output_directory(dir, "--out");
+  // results, series, summary and plots are committed together, after the run (common/output_set.hpp).
+  OutputSet outputs(dir);
 
   dem::BiaxialRun run;
   run.config = config;
@@ -157,8 +165,13 @@ int run_biaxial_command(const BiaxialOptions& o) {
             << config.sigma3 / 1e3 << " kPa, law: " << origin << "\n";
 
   const auto result = dem::run_biaxial(sample, run);
-  const auto figures = write_biaxial_outputs(dir, result, config, run.sample_name, origin, law,
-                                             sample.state.particles.size(), o.plots, run.checkpoint);
+  dem::check_series_is_physical(result.series);
+  // Every file into the staging directory, committed together; the checkpoint goes only after.
+  const auto figures = write_biaxial_outputs(outputs.staging(), result, config, run.sample_name, origin, law,
+                                             sample.state.particles.size(), o.plots, {});
+  outputs.commit();
+  std::error_code ignored;
+  std::filesystem::remove(run.checkpoint, ignored);  // the test is complete; results hold everything
   const auto& info = result.info;
 
   std::printf(

@@ -21,6 +21,7 @@ packages=(
   libcli11-dev libtoml11-dev nlohmann-json3-dev
   libopenmpi-dev openmpi-bin
   gnuplot-nox
+  clang-14 libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer targets
 )
 
 missing=()

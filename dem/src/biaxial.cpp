@@ -13,6 +13,7 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/dem/setup.hpp"
+#include "bondlab/dem/validate.hpp"
 #include "h5.hpp"
 #include "results_h5.hpp"
 #include "state_h5.hpp"
@@ -104,6 +105,7 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& sig,
       auto g = snaps.createGroup(std::to_string(k));
       write_snapshot(g, ps.snapshots[k], false);
     }
+    h5::flush(file);  // a write error (full disk) surfaces here, not at a later --resume
   }
   out.commit();
 }
@@ -304,6 +306,8 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
     if (c.checkpoint_every > 0 && !run.checkpoint.empty() && s % c.checkpoint_every == 0) {
       write_checkpoint(run.checkpoint, sig, engine, ps);
     }
+    // A non-finite or impossible state stops the run (exit 1, with its step) instead of looping on.
+    if (s % 100 == 0) check_physical_state(engine.particles(), engine.walls(), s, engine.time());
     if (s == run.kill_at_step) std::raise(SIGKILL);  // testing aid: dies like a killed process
   };
 

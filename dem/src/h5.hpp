@@ -4,6 +4,7 @@
 
 #include <H5Cpp.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -29,6 +30,11 @@ inline H5::PredType type_of<std::uint8_t>() {
   return H5::PredType::NATIVE_UINT8;
 }
 
+// Writes every buffered byte of `file` to disk and throws H5::FileIException when that fails (a
+// full disk). Call it before the file goes out of scope: H5::H5File's destructor closes the file and
+// only prints the errors of that close, so data lost there would go unnoticed.
+inline void flush(H5::H5File& file) { file.flush(H5F_SCOPE_GLOBAL); }
+
 template <class T>
 void write(H5::Group& g, const std::string& name, const std::vector<T>& v, std::size_t columns = 1) {
   const hsize_t rows = columns == 1 ? v.size() : v.size() / columns;
@@ -53,6 +59,12 @@ std::vector<T> read(const H5::Group& g, const std::string& name) {
   const int rank = space.getSimpleExtentNdims();
   if (rank < 1 || rank > 2) throw H5::Exception("read", "dataset '" + name + "' is not 1D or 2D");
   space.getSimpleExtentDims(dims);
+  // A corrupted file can claim any extent: refuse what no bondlab file holds (1e7 discs at most, a
+  // few values each) before allocating, instead of std::length_error or std::bad_alloc.
+  constexpr hsize_t kMaxElements = 100'000'000;
+  if (dims[0] > kMaxElements || (rank == 2 && dims[1] > kMaxElements / std::max<hsize_t>(dims[0], 1))) {
+    throw H5::Exception("read", "dataset '" + name + "' has an impossible size");
+  }
   std::vector<T> v(dims[0] * (rank == 2 ? dims[1] : 1));
   if (!v.empty()) ds.read(v.data(), type_of<T>());
   return v;
