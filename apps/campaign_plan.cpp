@@ -8,6 +8,8 @@
 #include <toml.hpp>
 
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/units.hpp"
+#include "bondlab/contactlaw/parameters.hpp"
 #include "bondlab/dem/config.hpp"
 #include "bondlab/dem/sample_file.hpp"
 
@@ -170,7 +172,62 @@ std::optional<std::size_t> Plan::axis_index(const std::string& key) const {
   return std::nullopt;
 }
 
+namespace {
+// The bootstrap laws `calibrate --bootstrap N --out DIR` writes (DIR/bootstrap_laws.csv):
+// sample,k_t_N_per_m,...,mu — one law per row, the nine base parameters in kParameterNames order.
+std::vector<contactlaw::LawFile> read_bootstrap_laws_csv(const std::filesystem::path& file) {
+  namespace cl = bondlab::contactlaw;
+  const std::string name = file.string();
+  std::istringstream text(read_text(file));
+  std::string line;
+  std::vector<std::string> header;
+  std::vector<cl::LawFile> laws;
+  const auto split = [](const std::string& row) {
+    std::vector<std::string> cells;
+    std::string cell;
+    std::istringstream in(row);
+    while (std::getline(in, cell, ',')) cells.push_back(cell);
+    return cells;
+  };
+  for (std::size_t number = 1; std::getline(text, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const auto cells = split(line);
+    if (header.empty()) {
+      header = cells;
+      if (header.size() != cl::kParameterNames.size() + 1 || header[0] != "sample")
+        throw InputError({name, number, 1}, "expected the header of calibrate's bootstrap_laws.csv: sample," +
+                                                std::string("k_t_N_per_m, ..., mu"));
+      for (std::size_t k = 0; k < cl::kParameterNames.size(); ++k) {
+        const auto& column = header[k + 1];
+        if (column.rfind(cl::kParameterNames[k], 0) != 0)
+          throw InputError({name, number, k + 2}, "expected column " + std::string(cl::kParameterNames[k]) +
+                                                      ", got '" + column + "'");
+      }
+      continue;
+    }
+    if (cells.size() != header.size())
+      throw InputError({name, number, 1}, "expected " + std::to_string(header.size()) + " cells");
+    cl::LawFile law{"bootstrap-" + cells[0], "bootstrap law sample " + cells[0] + " of " + name, {}, {}, {}};
+    for (std::size_t k = 0; k < cl::kParameterNames.size(); ++k) {
+      const auto value = units::parse_number(cells[k + 1]);
+      if (!value) throw InputError({name, number, k + 2}, "expected a number, got '" + cells[k + 1] + "'");
+      cl::set_parameter(law.parameters, cl::kParameterNames[k], *value);
+    }
+    try {
+      cl::validate(law.parameters);
+    } catch (const std::invalid_argument& error) {
+      throw InputError({name, number, 1}, error.what());
+    }
+    laws.push_back(std::move(law));
+  }
+  if (laws.empty()) throw InputError({name, 1, 1}, "no law samples");
+  return laws;
+}
+}  // namespace
+
 std::vector<contactlaw::LawFile> read_law_samples(const std::filesystem::path& file) {
+  if (file.extension() == ".csv") return read_bootstrap_laws_csv(file);
   const Source src{file.string()};
   const auto root = parse_toml(read_text(file), src.name);
   only_keys(root, {"format", "description", "law", "provenance"}, "the law-samples file", src);

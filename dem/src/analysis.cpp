@@ -6,6 +6,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "bondlab/dem/biaxial_summary.hpp"
+
 namespace bondlab::dem {
 
 SeriesScalars analyse_series(const std::vector<SeriesRow>& series, double residual_window) {
@@ -15,17 +17,19 @@ SeriesScalars analyse_series(const std::vector<SeriesRow>& series, double residu
   SeriesScalars out;
   const auto& first = series.front();
   const auto& last = series.back();
-  out.peak_q = first.q;
-  out.axial_strain_at_peak = first.axial_strain;
-  out.p_at_peak = first.p;
+  // The peak of the curve smoothed over kPeakWindow of axial strain (biaxial_summary.hpp): a raw
+  // maximum of a few thousand discs is the highest of the spikes every rearrangement makes.
+  const auto smooth = smoothed_q(series, kPeakWindow);
+  std::size_t peak = 0;
+  for (std::size_t k = 1; k < series.size(); ++k) {
+    if (smooth[k] > smooth[peak]) peak = k;  // the first of equal maxima
+  }
+  out.peak_q = smooth[peak];
+  out.axial_strain_at_peak = series[peak].axial_strain;
+  out.p_at_peak = series[peak].p;
   out.min_volumetric_strain = first.volumetric_strain;
   out.axial_strain_at_min_volumetric = first.axial_strain;
   for (const auto& row : series) {
-    if (row.q > out.peak_q) {  // the first of equal maxima
-      out.peak_q = row.q;
-      out.axial_strain_at_peak = row.axial_strain;
-      out.p_at_peak = row.p;
-    }
     if (row.volumetric_strain < out.min_volumetric_strain) {
       out.min_volumetric_strain = row.volumetric_strain;
       out.axial_strain_at_min_volumetric = row.axial_strain;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "bondlab/dem/analysis.hpp"
+
 namespace bondlab::dem {
 
 namespace {
@@ -45,56 +47,39 @@ BiaxialSummary summarize(const BiaxialResult& result, double max_inertial_number
   const auto& last = series.back();
   s.max_axial_strain = last.axial_strain;
 
-  // Peak: of the smoothed curve, and the raw one.
+  // Peak, residual, volumetric extremes and bonds as every analysis of a series computes them.
+  const auto scalars = analyse_series(series, kResidualWindow);
+  s.peak_q = scalars.peak_q;
+  s.axial_strain_at_peak = scalars.axial_strain_at_peak;
+  s.p_at_peak = scalars.p_at_peak;
+  s.sigma1_at_peak = scalars.p_at_peak + scalars.peak_q;  // σ1 = p + q of the smoothed peak
+  s.residual_q = scalars.residual_q;
+  s.min_volumetric_strain = scalars.min_volumetric_strain;
+  s.axial_strain_at_min_volumetric = scalars.axial_strain_at_min_volumetric;
+  s.final_volumetric_strain = scalars.final_volumetric_strain;
+  s.bonds_broken_fraction = scalars.bonds_broken_fraction;
+  s.bonds_broken_tension = last.bonds_broken_tension;
+  s.bonds_broken_shear = last.bonds_broken_shear;
+  s.bonds_crushed = last.bonds_crushed;
+
+  // Distinct peak: the smoothed curve softens by more than kDistinctDrop after it.
   const auto smooth = smoothed_q(series, kPeakWindow);
-  std::size_t peak = 0, raw = 0;
+  std::size_t raw = 0, lowest = 0;
+  double lowest_after_peak = s.peak_q;
   for (std::size_t k = 0; k < series.size(); ++k) {
-    if (smooth[k] > smooth[peak]) peak = k;
     if (series[k].q > series[raw].q) raw = k;
-  }
-  s.peak_q = smooth[peak];
-  s.axial_strain_at_peak = series[peak].axial_strain;
-  s.sigma1_at_peak = series[peak].sigma1;
-  s.p_at_peak = series[peak].p;
-  s.raw_peak_q = series[raw].q;
-  s.axial_strain_at_raw_peak = series[raw].axial_strain;
-  double lowest_after = smooth[peak];
-  for (std::size_t k = peak; k < series.size(); ++k) lowest_after = std::min(lowest_after, smooth[k]);
-  s.peak_is_distinct = s.peak_q > 0.0 && lowest_after < (1.0 - kDistinctDrop) * s.peak_q;
-
-  // Residual: mean over the last kResidualWindow of strain.
-  double sum = 0.0;
-  int count = 0;
-  for (const auto& row : series) {
-    if (row.axial_strain >= last.axial_strain - kResidualWindow) {
-      sum += row.q;
-      ++count;
-    }
-  }
-  s.residual_q = count > 0 ? sum / count : 0.0;
-
-  // Volumetric response.
-  std::size_t lowest = 0;
-  for (std::size_t k = 0; k < series.size(); ++k) {
+    if (series[k].axial_strain >= s.axial_strain_at_peak)
+      lowest_after_peak = std::min(lowest_after_peak, smooth[k]);
     if (series[k].volumetric_strain < series[lowest].volumetric_strain) lowest = k;
     s.max_volumetric_strain = std::max(s.max_volumetric_strain, series[k].volumetric_strain);
   }
-  s.min_volumetric_strain = series[lowest].volumetric_strain;
-  s.axial_strain_at_min_volumetric = series[lowest].axial_strain;
-  s.final_volumetric_strain = last.volumetric_strain;
+  s.raw_peak_q = series[raw].q;
+  s.axial_strain_at_raw_peak = series[raw].axial_strain;
+  s.peak_is_distinct = s.peak_q > 0.0 && lowest_after_peak < (1.0 - kDistinctDrop) * s.peak_q;
   double highest_after = s.min_volumetric_strain;
   for (std::size_t k = lowest; k < series.size(); ++k)
     highest_after = std::max(highest_after, series[k].volumetric_strain);
   s.max_dilation = highest_after - s.min_volumetric_strain;
-
-  // Bonds.
-  s.bonds_broken_tension = last.bonds_broken_tension;
-  s.bonds_broken_shear = last.bonds_broken_shear;
-  s.bonds_crushed = last.bonds_crushed;
-  s.bonds_broken_fraction = s.bonds_formed > 0
-                                ? static_cast<double>(s.bonds_broken_tension + s.bonds_broken_shear) /
-                                      static_cast<double>(s.bonds_formed)
-                                : 0.0;
 
   // Quasi-static state and the servo, over the records after the transition.
   std::vector<double> inertial, unbalanced, fluctuation;

@@ -166,8 +166,10 @@ void validate_loaded_state(const EngineState& s, const Config& c, const std::str
   }
   for (std::size_t k = 0; k < s.contacts.size(); ++k) {
     const auto& contact = s.contacts[k];
-    if (!std::isfinite(contact.state.u_n) || !std::isfinite(contact.state.f_s) ||
-        !std::isfinite(contact.gap0) || !std::isfinite(contact.f_n) || !std::isfinite(contact.f_s)) {
+    const auto& h = contact.state;
+    if (!std::isfinite(h.u_n) || !std::isfinite(h.u_s) || !std::isfinite(h.slip) ||
+        !std::isfinite(h.u_n_at_event) || !std::isfinite(h.peak_at_break) || !std::isfinite(contact.gap0) ||
+        !std::isfinite(contact.f_n) || !std::isfinite(contact.f_s)) {
       fail("contact_u_n", k, "contact state is not finite");
     }
   }

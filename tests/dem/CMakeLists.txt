@@ -18,3 +18,7 @@ bondlab_add_test(dem_campaign_file_tests SOURCES campaign_file_test.cpp LIBRARIE
 bondlab_add_test(dem_law_tests SOURCES law_test.cpp LIBRARIES bondlab::dem)
 bondlab_add_test(dem_law_cli_tests SOURCES law_cli_test.cpp LIBRARIES bondlab::dem)
 add_dependencies(dem_law_cli_tests bondlab)
+bondlab_add_test(dem_quasi_static_tests SOURCES quasi_static_test.cpp LIBRARIES bondlab::dem)
+add_test(NAME DemOutput.ParaViewReadsDiscsAndContactNetwork
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/xdmf_paraview_test.sh $<TARGET_FILE:bondlab>)
+set_tests_properties(DemOutput.ParaViewReadsDiscsAndContactNetwork PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

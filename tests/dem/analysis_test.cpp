@@ -34,9 +34,12 @@ TEST(Analysis, ScalarsOfASeries) {
     series.push_back(row(e, q, 100e3 + q, ev, 100 - k / 2, k / 4, k / 4 - k / 8));
   }
   const auto s = analyse_series(series, 0.02);
-  EXPECT_DOUBLE_EQ(s.peak_q, 100e3);
-  EXPECT_DOUBLE_EQ(s.axial_strain_at_peak, 0.02);
-  EXPECT_DOUBLE_EQ(s.p_at_peak, 200e3);
+  // The peak of the curve smoothed over kPeakWindow (0.25 %: three rows 0.1 % apart): the window
+  // centred at 2.1 % (2.0, 2.1, 2.2 %) beats the one at 2.0 % (1.9, 2.0, 2.1 %).
+  const auto q_at = [&](int k) { return series[static_cast<std::size_t>(k)].q; };
+  EXPECT_NEAR(s.peak_q, (q_at(20) + q_at(21) + q_at(22)) / 3.0, 1e-6);
+  EXPECT_DOUBLE_EQ(s.axial_strain_at_peak, 0.021);
+  EXPECT_DOUBLE_EQ(s.p_at_peak, 100e3 + q_at(21));
   EXPECT_NEAR(s.residual_q, 60e3, 1e-6);  // rows 8 %..10 %, all on the plateau
   EXPECT_NEAR(s.residual_p, 160e3, 1e-6);
   EXPECT_NEAR(s.min_volumetric_strain, -0.002, 1e-12);

@@ -169,7 +169,8 @@ TEST_F(CampaignCli, CollectsEveryOutputResumesAfterAKillAndMatchesUnderMpi) {
     if (expected[r - 1].second == "0") {
       EXPECT_EQ(broken, 0.0);
     }
-    // The peak is the largest q of the run's own series.csv, which is an ordinary biaxial output.
+    // The peak is that of the run's own summary.json (the smoothed curve's, docs/dem.md), below or at
+    // the largest q of its series.csv, which is an ordinary biaxial output.
     const fs::path dir = ref / "runs" / row[column(table, "name")];
     for (const char* file : {"results.h5", "results.xdmf", "series.csv", "summary.json", "campaign_run.json"})
       EXPECT_TRUE(fs::exists(dir / file)) << dir / file;
@@ -178,9 +179,11 @@ TEST_F(CampaignCli, CollectsEveryOutputResumesAfterAKillAndMatchesUnderMpi) {
     double series_peak = 0.0;
     for (std::size_t k = 1; k < series.size(); ++k)
       series_peak = std::max(series_peak, std::stod(series[k][column(series, "q_Pa")]));
-    EXPECT_NEAR(peak, series_peak, 1e-8 * series_peak);
+    EXPECT_LE(peak, series_peak * (1 + 1e-8));
+    EXPECT_GT(peak, 0.8 * series_peak);
     const auto summary = nlohmann::json::parse(read(dir / "summary.json"));
-    EXPECT_NEAR(summary.at("raw_peak_q_Pa").get<double>(), peak, 1e-9 * peak);  // both the largest recorded q
+    EXPECT_NEAR(summary.at("peak_q_Pa").get<double>(), peak, 1e-8 * peak);
+    EXPECT_NEAR(summary.at("raw_peak_q_Pa").get<double>(), series_peak, 1e-8 * series_peak);
   }
   // Bonds make the sample stronger at both confining stresses.
   EXPECT_GT(std::stod(table[2][column(table, "peak_q_Pa")]), std::stod(table[1][column(table, "peak_q_Pa")]));

@@ -1,7 +1,7 @@
 #pragma once
 // Macroscopic results of biaxial tests, computed from their time series alone (so that any
 // series, from this process or read back from series.csv, gives the same numbers):
-//  * per test: peak q and ε_a at it, residual q (mean q over the last `residual_window` of axial
+//  * per test: peak q (of the smoothed curve, biaxial_summary.hpp) and ε_a at it, residual q (mean q over the last `residual_window` of axial
 //    strain), volumetric extremes, fraction of the bonds broken;
 //  * per family of tests at several σ3: the Mohr-Coulomb envelope in s–t space (paper Section 3.3,
 //    Fig. 18), s = p = (σ1+σ3)/2, t = q = (σ1−σ3)/2, fitted by least squares on

@@ -1,0 +1,98 @@
+// The biaxial protocol's answers are physics, not numerics: on a small sample, an unbonded
+// assembly has no cohesion, halving the loading rate changes the strength little, and the servo
+// holds σ3. (The full-size convergence study is scripts/dem_convergence.py; docs/dem.md.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "bondlab/dem/biaxial.hpp"
+#include "bondlab/dem/biaxial_summary.hpp"
+#include "bondlab/dem/preparation.hpp"
+#include "bondlab/dem/setup.hpp"
+
+namespace bondlab::dem {
+namespace {
+
+// 400 discs in a 120 mm wide box: the smallest sample whose strength is repeatable to a few
+// percent (the sample-to-sample scatter of a few hundred discs is about 5 % in q).
+const Sample& small_sample() {
+  static const Sample sample = [] {
+    Config c = default_config();
+    c.n_discs = 400;
+    c.width = 0.12;
+    c.layers = 3;
+    c.threads = 1;
+    return prepare_sample(c);
+  }();
+  return sample;
+}
+
+BiaxialSummary run_test(double sigma3, double R_tb, double strain, double inertial_number,
+                        std::vector<SeriesRow>* series = nullptr) {
+  Config c = test_config(small_sample().config);
+  c.threads = 1;
+  c.sigma3 = sigma3;
+  c.max_axial_strain = strain;
+  c.inertial_number = inertial_number;
+  c.checkpoint_every = 0;
+  BiaxialRun run;
+  run.config = c;
+  run.law = {"paper-dem", "", dem_parameters(c, R_tb), {}, {}};
+  run.law_origin = "test";
+  const auto result = run_biaxial(small_sample(), run);
+  if (series != nullptr) *series = result.series;
+  return summarize(result, c.max_inertial_number, c.max_unbalanced_force_ratio);
+}
+
+// Mohr–Coulomb through two (s, t) points: t = c cos φ + s sin φ.
+struct Envelope {
+  double c, phi_deg;
+};
+Envelope envelope(double s1, double t1, double s2, double t2) {
+  const double sin_phi = (t2 - t1) / (s2 - s1);
+  const double phi = std::asin(sin_phi);
+  return {(t1 - s1 * sin_phi) / std::cos(phi), phi * 180.0 / std::numbers::pi};
+}
+
+TEST(DemQuasiStatic, UnbondedSampleHasNoCohesionAndTheServoHoldsSigma3) {
+  std::vector<SeriesRow> low_series, high_series;
+  const auto low = run_test(50e3, 0.0, 0.05, 1e-4, &low_series);
+  const auto high = run_test(200e3, 0.0, 0.05, 1e-4, &high_series);
+  // Residual strength (mean q over the last 2 %): t = q, s = p = σ3 + q.
+  const auto e = envelope(50e3 + low.residual_q, low.residual_q, 200e3 + high.residual_q, high.residual_q);
+  std::printf("unbonded residual envelope: c = %.2f kPa, phi = %.2f deg\n", e.c / 1e3, e.phi_deg);
+  EXPECT_LT(std::fabs(e.c), 5e3);  // a frictional material: c = 0 within the noise of 400 discs
+  // 2D discs, μ = 0.5, no rolling resistance: φ* ≈ 15–16° at the critical state (docs/dem.md); this
+  // short test (to 5 %) of a loose sample is still hardening towards it.
+  EXPECT_GT(e.phi_deg, 8.0);
+  EXPECT_LT(e.phi_deg, 26.0);
+  // σ3 within 1 % at every record after the first 0.5 % of axial strain, and quasi-static.
+  for (const auto* s : {&low_series, &high_series}) {
+    for (const auto& row : *s) {
+      if (row.axial_strain >= kSettleStrain) {
+        EXPECT_LT(std::fabs(row.sigma3_error), 0.01) << row.axial_strain;
+      }
+    }
+  }
+  EXPECT_TRUE(low.quasi_static);
+  EXPECT_TRUE(high.quasi_static);
+  EXPECT_GT(low.inertial_number_median, 0.0);
+  EXPECT_LT(low.inertial_number_median, 1e-3);
+}
+
+TEST(DemQuasiStatic, HalvingTheRateLeavesTheBondedPeak) {
+  const auto base = run_test(100e3, 2000.0, 0.02, 1e-4);
+  const auto slow = run_test(100e3, 2000.0, 0.02, 0.5e-4);
+  std::printf("R_tb 2 kN, sigma3 100 kPa, 400 discs: peak %.2f kPa at I 1e-4, %.2f kPa at I 5e-5\n",
+              base.peak_q / 1e3, slow.peak_q / 1e3);
+  EXPECT_TRUE(base.peak_is_distinct);  // a bonded sample softens after its peak
+  EXPECT_TRUE(slow.peak_is_distinct);
+  // At full size halving the rate moved the bonded peak by -4.3 % (50 kPa) and -1.2 % (200 kPa)
+  // (docs/dem.md); 400 discs fail through a handful of bond chains, whose timing moves the peak by
+  // a few percent more. With damping of the absolute velocity, halving the rate cut q by 38 %.
+  EXPECT_NEAR(slow.peak_q, base.peak_q, 0.08 * base.peak_q);
+}
+
+}  // namespace
+}  // namespace bondlab::dem
