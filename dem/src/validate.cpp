@@ -97,6 +97,7 @@ void validate_config(const Config& c) {
   in_range("biaxial.max_axial_strain", c.max_axial_strain, 0.0, 0.9, "", false, false);
   in_range("biaxial.inertial_number", c.inertial_number, 0.0, 1.0, "", false);
   in_range("biaxial.max_inertial_number", c.max_inertial_number, 0.0, 1.0, "", false);
+  in_range("biaxial.max_unbalanced_force_ratio", c.max_unbalanced_force_ratio, 0.0, 10.0, "", false);
   in_range("biaxial.strain_rate", c.strain_rate, 0.0, 1e3, "1/s (0: from the inertial number)");
   in_range("biaxial.servo_alpha", c.servo_alpha, 0.0, 1.0, "", false);
   in_range("biaxial.servo_integral", c.servo_integral, 0.0, 1.0, "", true, false);
