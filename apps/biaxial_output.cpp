@@ -101,7 +101,7 @@ nlohmann::json biaxial_summary_json(const dem::BiaxialSummary& f, const dem::Bia
       {"residual_q_Pa", "mean q over the last 0.02 of axial strain"},
       {"volumetric_strain",
        "(A - A0)/A0 of the walls' box, dilation positive; max_dilation is the largest "
-       "rise of the volumetric strain after its minimum"},
+       "rise of the volumetric strain above its lowest value before it"},
       {"inertial_number_measured",
        "I = (eps1_rate - eps3_rate) d50 sqrt(rho/p) from the walls' motion over "
        "each record interval, median and maximum after 0.005 axial strain"},

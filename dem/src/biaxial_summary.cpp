@@ -64,22 +64,24 @@ BiaxialSummary summarize(const BiaxialResult& result, double max_inertial_number
 
   // Distinct peak: the smoothed curve softens by more than kDistinctDrop after it.
   const auto smooth = smoothed_q(series, kPeakWindow);
-  std::size_t raw = 0, lowest = 0;
+  std::size_t raw = 0;
   double lowest_after_peak = s.peak_q;
   for (std::size_t k = 0; k < series.size(); ++k) {
     if (series[k].q > series[raw].q) raw = k;
     if (series[k].axial_strain >= s.axial_strain_at_peak)
       lowest_after_peak = std::min(lowest_after_peak, smooth[k]);
-    if (series[k].volumetric_strain < series[lowest].volumetric_strain) lowest = k;
     s.max_volumetric_strain = std::max(s.max_volumetric_strain, series[k].volumetric_strain);
   }
   s.raw_peak_q = series[raw].q;
   s.axial_strain_at_raw_peak = series[raw].axial_strain;
   s.peak_is_distinct = s.peak_q > 0.0 && lowest_after_peak < (1.0 - kDistinctDrop) * s.peak_q;
-  double highest_after = s.min_volumetric_strain;
-  for (std::size_t k = lowest; k < series.size(); ++k)
-    highest_after = std::max(highest_after, series[k].volumetric_strain);
-  s.max_dilation = highest_after - s.min_volumetric_strain;
+  // The largest rise of ε_v above its lowest value so far (a sample that dilates after an initial
+  // contraction and contracts again at large strain keeps the dilation it showed).
+  double lowest_so_far = series.front().volumetric_strain;
+  for (const auto& row : series) {
+    lowest_so_far = std::min(lowest_so_far, row.volumetric_strain);
+    s.max_dilation = std::max(s.max_dilation, row.volumetric_strain - lowest_so_far);
+  }
 
   // Quasi-static state and the servo, over the records after the transition.
   std::vector<double> inertial, unbalanced, fluctuation;

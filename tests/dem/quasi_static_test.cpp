@@ -94,5 +94,36 @@ TEST(DemQuasiStatic, HalvingTheRateLeavesTheBondedPeak) {
   EXPECT_NEAR(slow.peak_q, base.peak_q, 0.08 * base.peak_q);
 }
 
+TEST(DemSummary, FiguresOfASyntheticCurve) {
+  // q rises to 100 kPa at 1 %, softens to 60 kPa; ε_v dips to −0.2 %, dilates to +1 % at 5 % strain
+  // and contracts to −0.5 % at the end: the dilation shown is the rise of 1.2 %.
+  BiaxialResult result;
+  result.info.bonds_formed = 10;
+  for (int k = 0; k <= 200; ++k) {
+    SeriesRow row;
+    row.axial_strain = 0.0005 * k;
+    const double e = row.axial_strain;
+    row.q = e <= 0.01 ? 1e7 * e : std::max(60e3, 100e3 - 1e6 * (e - 0.01));
+    row.volumetric_strain =
+        e <= 0.005 ? -0.4 * e : (e <= 0.05 ? -0.002 + 0.012 * (e - 0.005) / 0.045 : 0.01 - 0.3 * (e - 0.05));
+    row.sigma3 = 100e3;
+    row.p = row.sigma3 + row.q;
+    row.sigma1 = row.p + row.q;
+    row.bonds_broken_tension = k / 40;
+    row.bonds_intact = 10 - k / 40;
+    result.series.push_back(row);
+  }
+  const auto s = summarize(result, 1e-3, 0.02);
+  EXPECT_TRUE(s.peak_is_distinct);
+  EXPECT_NEAR(s.axial_strain_at_peak, 0.01, 0.5 * kPeakWindow);  // the smoothed peak leans to the slow side
+  EXPECT_NEAR(s.raw_peak_q, 100e3, 1e-6);
+  EXPECT_LT(s.peak_q, 100e3);  // smoothed over 0.25 %: below the sharp tip
+  EXPECT_GT(s.peak_q, 95e3);
+  EXPECT_NEAR(s.residual_q, 60e3, 1e-6);
+  EXPECT_NEAR(s.min_volumetric_strain, -0.005, 1e-9);  // the end
+  EXPECT_NEAR(s.max_dilation, 0.012, 1e-9);
+  EXPECT_NEAR(s.bonds_broken_fraction, 0.5, 1e-12);
+}
+
 }  // namespace
 }  // namespace bondlab::dem

@@ -10,7 +10,7 @@
 //                     curve has no distinct peak; its "peak" is then only the highest smoothed q.
 //   residual q      — mean q over the last kResidualWindow of axial strain.
 //   ε_v             — (A − A0)/A0 of the walls' box, dilation positive; the maximum dilation is
-//                     the largest ε_v after its minimum minus that minimum.
+//                     the largest rise of ε_v above its lowest value before that point.
 //   measured I      — γ̇·d50·√(ρ/p) with γ̇ = ε̇_1 − ε̇_3 measured from the walls over each record
 //                     interval; its median and maximum over the records after kSettleStrain.
 //   quasi-static    — median measured I <= biaxial.max_inertial_number and median unbalanced-force
