@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/run_logged.hpp"
 #include "bondlab/dem/campaign_file.hpp"
 
 namespace {
@@ -23,25 +24,10 @@ namespace fs = std::filesystem;
 const fs::path kWork =
     fs::path(BONDLAB_BINARY_DIR) / "tests" / "dem" / ("campaign_work." + std::to_string(::getpid()));
 
-struct Outcome {
-  int status = 0;   // exit code, or 128 + signal
-  std::string out;  // stdout + stderr
-};
+using bondlab::testing::Outcome;
 
 Outcome shell(const std::string& command_line) {
-  const fs::path log = kWork / "log.txt";
-  const std::string command = "OMP_NUM_THREADS=1 " + command_line + " >" + log.string() + " 2>&1";
-  const int raw = std::system(command.c_str());
-  Outcome o;
-  if (WIFEXITED(raw))
-    o.status = WEXITSTATUS(raw);
-  else if (WIFSIGNALED(raw))
-    o.status = 128 + WTERMSIG(raw);
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  o.out = text.str();
-  return o;
+  return bondlab::testing::run_logged("OMP_NUM_THREADS=1 " + command_line, kWork / "log.txt");
 }
 
 Outcome bondlab(const std::string& arguments) {
@@ -122,17 +108,7 @@ const std::string kAxes =
     "[\"0kN\", "
     "\"1kN\"]\n";
 
-class CampaignCli : public testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    fs::remove_all(kWork);
-    fs::create_directories(kWork);
-  }
-  static void TearDownTestSuite() {
-    std::error_code ignored;
-    fs::remove_all(kWork, ignored);
-  }
-};
+class CampaignCli : public bondlab::testing::WorkDirectorySuite<kWork> {};
 
 TEST_F(CampaignCli, CollectsEveryOutputResumesAfterAKillAndMatchesUnderMpi) {
   const std::string config = campaign_file("paper_small", kAxes);

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <string>
 
+#include "../support/run_logged.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -17,50 +19,21 @@ namespace fs = std::filesystem;
 const fs::path kWork =
     fs::path(BONDLAB_BINARY_DIR) / "tests" / "dem" / ("cli_work." + std::to_string(::getpid()));
 
-struct Outcome {
-  int status = 0;   // exit code, or 128 + signal
-  std::string out;  // stdout + stderr
-};
+using bondlab::testing::Outcome;
 
 Outcome run(const std::string& arguments) {
-  const fs::path log = kWork / ("log." + std::to_string(::getpid()));
-  const std::string command = std::string("OMP_NUM_THREADS=1 ") + BONDLAB_EXECUTABLE + " " + arguments +
-                              " >" + log.string() + " 2>&1";
-  const int raw = std::system(command.c_str());
-  Outcome o;
-  if (WIFEXITED(raw))
-    o.status = WEXITSTATUS(raw);
-  else if (WIFSIGNALED(raw))
-    o.status = 128 + WTERMSIG(raw);
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  o.out = text.str();
-  return o;
+  return bondlab::testing::run_logged(
+      std::string("OMP_NUM_THREADS=1 ") + BONDLAB_EXECUTABLE + " " + arguments,
+      kWork / ("log." + std::to_string(::getpid())));
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+std::string read(const fs::path& p) { return bondlab::testing::read_file(p); }
 
 const std::string kSmall = std::string("--config ") + BONDLAB_SOURCE_DIR +
                            "/data/dem/paper.toml --set sample.n_discs=200 --set sample.width=0.08 "
                            "--set preparation.layers=2";
 
-class DemCli : public testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    fs::remove_all(kWork);
-    fs::create_directories(kWork);
-  }
-  static void TearDownTestSuite() {
-    std::error_code ignored;
-    fs::remove_all(kWork, ignored);
-  }
-};
+class DemCli : public bondlab::testing::WorkDirectorySuite<kWork> {};
 
 TEST_F(DemCli, ResumeAfterKillMatchesTheUninterruptedRun) {
   const fs::path sample = kWork / "resume_sample.h5";

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "../support/run_logged.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -19,34 +21,15 @@ namespace fs = std::filesystem;
 const fs::path kWork =
     fs::path(BONDLAB_BINARY_DIR) / "tests" / "dem" / ("law_cli_work." + std::to_string(::getpid()));
 
-struct Outcome {
-  int status = 0;   // exit code, or 128 + signal
-  std::string out;  // stdout + stderr
-};
+using bondlab::testing::Outcome;
 
 Outcome run(const std::string& arguments) {
-  const fs::path log = kWork / ("log." + std::to_string(::getpid()));
-  const std::string command = std::string("OMP_NUM_THREADS=1 ") + BONDLAB_EXECUTABLE + " " + arguments +
-                              " >" + log.string() + " 2>&1";
-  const int raw = std::system(command.c_str());
-  Outcome o;
-  if (WIFEXITED(raw))
-    o.status = WEXITSTATUS(raw);
-  else if (WIFSIGNALED(raw))
-    o.status = 128 + WTERMSIG(raw);
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  o.out = text.str();
-  return o;
+  return bondlab::testing::run_logged(
+      std::string("OMP_NUM_THREADS=1 ") + BONDLAB_EXECUTABLE + " " + arguments,
+      kWork / ("log." + std::to_string(::getpid())));
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+std::string read(const fs::path& p) { return bondlab::testing::read_file(p); }
 
 // The DEM's law (Table 1, Eq. 2, R_tb = 1 kN) with or without effects that act in a biaxial test.
 std::string dem_law(const std::string& effects) {
@@ -61,8 +44,7 @@ class DemLawCli : public testing::Test {
  protected:
   // One small prepared sample for the suite.
   static void SetUpTestSuite() {
-    fs::remove_all(kWork);
-    fs::create_directories(kWork);
+    bondlab::testing::reset_directory(kWork);
     prepared = run(std::string("prepare --config ") + BONDLAB_SOURCE_DIR +
                    "/data/dem/paper.toml --set sample.n_discs=150 --set sample.width=0.07 "
                    "--set preparation.layers=2 --out " +

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "../support/run_logged.hpp"
 #include "bondlab/common/output_set.hpp"
 #include "bondlab/dem/sample_file.hpp"
 
@@ -22,33 +23,16 @@ namespace fs = std::filesystem;
 const fs::path kWork = fs::temp_directory_path() / ("bondlab_robustness." + std::to_string(::getpid()));
 const fs::path kSource = BONDLAB_SOURCE_DIR;
 
-struct Outcome {
-  int status = -1;  // exit code, or 128 + signal
-  std::string out;  // stdout + stderr
-};
+using bondlab::testing::Outcome;
 
 // Runs bondlab; `prefix` is shell code run before it in the same process (ulimit, trap).
 Outcome run(const std::string& arguments, const std::string& prefix = "") {
-  const fs::path log = kWork / "log.txt";
-  const std::string command = "sh -c '" + prefix + " OMP_NUM_THREADS=1 exec " + BONDLAB_EXECUTABLE + " " +
-                              arguments + "' >" + log.string() + " 2>&1";
-  const int raw = std::system(command.c_str());
-  Outcome o;
-  if (WIFEXITED(raw)) o.status = WEXITSTATUS(raw);
-  if (WIFSIGNALED(raw)) o.status = 128 + WTERMSIG(raw);
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  o.out = text.str();
-  return o;
+  return bondlab::testing::run_logged(
+      "sh -c '" + prefix + " OMP_NUM_THREADS=1 exec " + BONDLAB_EXECUTABLE + " " + arguments + "'",
+      kWork / "log.txt");
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+std::string read(const fs::path& p) { return bondlab::testing::read_file(p); }
 
 void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
@@ -71,16 +55,8 @@ std::string joined(const std::vector<std::string>& names) {
 const std::string kTiny = "--set sample.n_discs=60 --set sample.width=0.06 --set preparation.layers=1";
 const std::string kShort = " --set biaxial.max_axial_strain=0.002 --no-plots --no-progress";
 
-class Robustness : public testing::Test {
+class Robustness : public bondlab::testing::WorkDirectorySuite<kWork> {
  protected:
-  static void SetUpTestSuite() {
-    fs::remove_all(kWork);
-    fs::create_directories(kWork);
-  }
-  static void TearDownTestSuite() {
-    std::error_code ignored;
-    fs::remove_all(kWork, ignored);
-  }
   // A tiny prepared sample, made once per process.
   static const fs::path& sample() {
     static const fs::path path = [] {

@@ -1,0 +1,59 @@
+#pragma once
+// Runs a shell command for end-to-end tests that need the exact exit status (a signal shows as
+// 128 + its number, so "never a signal" can be asserted) and the output in a file of the test's
+// own work directory. (tests/apps/cli_runner.hpp reads the output through a pipe instead.)
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace bondlab::testing {
+
+struct Outcome {
+  int status = -1;  // exit code, or 128 + signal
+  std::string out;  // stdout + stderr
+};
+
+// The whole file, bytes as they are (empty when it cannot be read).
+inline std::string read_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Runs `command_line` through the shell with stdout and stderr into `log`.
+inline Outcome run_logged(const std::string& command_line, const std::filesystem::path& log) {
+  const std::string command = command_line + " >" + log.string() + " 2>&1";
+  const int raw = std::system(command.c_str());
+  Outcome o;
+  if (WIFEXITED(raw)) o.status = WEXITSTATUS(raw);
+  if (WIFSIGNALED(raw)) o.status = 128 + WTERMSIG(raw);
+  o.out = read_file(log);
+  return o;
+}
+
+// Empties `directory` (creating it).
+inline void reset_directory(const std::filesystem::path& directory) {
+  std::filesystem::remove_all(directory);
+  std::filesystem::create_directories(directory);
+}
+
+// A suite that owns an empty work directory from its first case to its last: CTest runs each case
+// as its own process, several at once, so `Directory` is one per process (e.g. named by the pid).
+template <const std::filesystem::path& Directory>
+class WorkDirectorySuite : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { reset_directory(Directory); }
+  static void TearDownTestSuite() {
+    std::error_code ignored;
+    std::filesystem::remove_all(Directory, ignored);
+  }
+};
+
+}  // namespace bondlab::testing
