@@ -11,8 +11,8 @@
 #include "biaxial_output.hpp"
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
-#include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/common/output_set.hpp"
+#include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/dem/biaxial.hpp"
 #include "bondlab/dem/biaxial_summary.hpp"
@@ -71,10 +71,7 @@ std::pair<cl::LawFile, std::string> choose_law(const BiaxialOptions& o, const de
                            ") would be lost: use --law with a DEM law file that has them");
     }
     const double ratio = rod.parameters.R_s0 / rod.parameters.R_tb;
-    p.R_s0 = ratio * p.R_tb;
-    p.m = rod.parameters.m;
-    p.n = rod.parameters.n;
-    cl::validate(p);
+    p = dem::with_envelope_shape(p, rod.parameters);
     std::snprintf(text, sizeof text,
                   "envelope shape from %s (R_s0/R_tb = %.6g, m = %.6g, n = %.6g) with the DEM's stiffnesses "
                   "(k_n %g N/m, k_s %g N/m), mu %g and R_tb = %g N (paper Eq. 1 -> Eq. 2)",

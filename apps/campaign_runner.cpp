@@ -99,10 +99,7 @@ ResolvedRun resolve_run(const Plan& plan, const RunSpec& run, const dem::Sample&
       throw InputError({plan.law_samples_file.string(), 0, 0},
                        "law sample " + std::to_string(*run.law_sample) + " has R_tb = 0: no envelope shape");
     const double ratio = sample_law.parameters.R_s0 / sample_law.parameters.R_tb;
-    p.R_s0 = ratio * p.R_tb;
-    p.m = sample_law.parameters.m;
-    p.n = sample_law.parameters.n;
-    cl::validate(p);
+    p = dem::with_envelope_shape(p, sample_law.parameters);
     std::snprintf(text, sizeof text,
                   "law sample %zu of %s (R_s0/R_tb = %.6g, m = %.6g, n = %.6g) with the DEM's stiffnesses "
                   "(k_n %g N/m, k_s %g N/m), mu %g and R_tb = %g N",

@@ -29,6 +29,15 @@ contactlaw::BondParameters dem_parameters(const Config& c, double R_tb) {
   return p;
 }
 
+contactlaw::BondParameters with_envelope_shape(contactlaw::BondParameters dem,
+                                               const contactlaw::BondParameters& rod) {
+  dem.R_s0 = rod.R_s0 / rod.R_tb * dem.R_tb;
+  dem.m = rod.m;
+  dem.n = rod.n;
+  contactlaw::validate(dem);
+  return dem;
+}
+
 contactlaw::BondParameters frictional_parameters(const Config& c) { return dem_parameters(c, 0.0); }
 
 void apply_threads(const Config& c) {
