@@ -14,12 +14,15 @@ endif()
 option(BONDLAB_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(BONDLAB_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(BONDLAB_WERROR "Treat compiler warnings as errors" OFF)
-option(BONDLAB_FUZZ "Build the libFuzzer targets of fuzz/ (clang; every target with ASan + UBSan)" OFF)
+option(BONDLAB_FUZZ "Build the libFuzzer targets of fuzz/ and every other target with ASan + UBSan (clang)" OFF)
 if(BONDLAB_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "BONDLAB_FUZZ needs clang (CXX=clang++-14): libFuzzer is part of clang")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  # libFuzzer's coverage, AddressSanitizer and UndefinedBehaviorSanitizer on every target, the tests
+  # included: one build serves the fuzzers and the sanitized test suite (scripts/sanitize.sh).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

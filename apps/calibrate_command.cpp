@@ -140,6 +140,7 @@ void require_finite_fit(const cal::Dataset& dataset, const cal::CalibrationResul
 }
 
 int run_calibrate(const CalibrateOptions& options) {
+  if (!options.out.empty()) check_output_directory(options.out, "--out");  // before the fit
   cal::CalibrationOptions calibration;
   for (const auto& item : options.fix) {
     const auto equals = item.find('=');

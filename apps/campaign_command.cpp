@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -12,6 +13,7 @@
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/output_set.hpp"
 #include "campaign_collect.hpp"
 #include "campaign_mpi.hpp"
 #include "campaign_plan.hpp"
@@ -57,8 +59,11 @@ int run_campaign(const CampaignOptions& o) {
   if (o.resume && !std::filesystem::is_directory(out / "runs"))
     throw InputError("--resume: " + out.string() + " holds no campaign (no runs/ directory)");
   std::filesystem::create_directories(out / "runs");
-  if (rank == 0 && !o.only)
+  if (rank == 0 && !o.only) {
+    // Complete again only when this run has collected every file (common/output_set.hpp).
+    remove_completion_marker(out);
     write_file_atomically(out / "campaign.toml", [&](std::ostream& s) { s << plan.text; });
+  }
 
   // Samples: one per seed, prepared once (under MPI, seeds are shared out over the ranks).
   std::vector<std::size_t> seeds;
@@ -196,6 +201,13 @@ int run_campaign(const CampaignOptions& o) {
                  "others\n";
     return kExitFailure;
   }
+  std::vector<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(out)) {
+    const auto name = entry.path().filename().string();
+    if (name != kCompletionMarker && !name.starts_with(".")) files.push_back(name);
+  }
+  std::sort(files.begin(), files.end());
+  write_completion_marker(out, files);
   return kExitOk;
 }
 

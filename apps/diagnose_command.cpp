@@ -10,6 +10,7 @@
 #include "bondlab/calibration/dataset.hpp"
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/output_set.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
 #include "bondlab/contactlaw/extended_law.hpp"
 #include "bondlab/diagnosis/diagnose.hpp"
@@ -225,6 +226,7 @@ void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, c
 }
 
 int run_diagnose(const DiagnoseCommandOptions& options) {
+  if (!options.out.empty()) check_output_directory(options.out, "--out");  // before the long search
   const auto data = cal::load_rod_csv(options.data);
   for (const auto& column : data.unknown_columns) {
     std::cerr << "bondlab diagnose: note: column '" << column.name << "' (column " << column.column
@@ -239,8 +241,11 @@ int run_diagnose(const DiagnoseCommandOptions& options) {
   print_report(std::cout, data, d);
   if (!options.json.empty()) write_json_file(options.json, dg::to_json(d));
   if (!options.out.empty()) {
-    write_json_file(std::filesystem::path(options.out) / "diagnosis.json", dg::to_json(d));
-    write_outputs(options.out, d.data, d, options.plots);
+    // diagnosis.json, the CSVs and plots appear together or not at all (common/output_set.hpp).
+    OutputSet outputs(options.out);
+    write_json_file(outputs.staging() / "diagnosis.json", dg::to_json(d));
+    write_outputs(outputs.staging(), d.data, d, options.plots);
+    outputs.commit();
   }
   return kExitOk;
 }

@@ -6,6 +6,7 @@
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/output_set.hpp"
 #include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/contactlaw/envelope.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
@@ -37,6 +38,7 @@ struct RodtestOptions {
 };
 
 int run_rodtest(const RodtestOptions& options) {
+  if (!options.out.empty()) check_output_directory(options.out, "--out");  // before any work
   auto law_file = cl::resolve_law(options.law, options.R_tb);
   add_effect_settings(law_file.effects, options.effects);
   const cl::AnyLaw law = cl::make_law(law_file, options.law);
@@ -94,7 +96,10 @@ int run_rodtest(const RodtestOptions& options) {
     }
   }
   if (!options.out.empty()) {
-    write_rod_outputs(options.out, law_file, runs, options.plots);
+    // The curves, summary and law appear together or not at all (common/output_set.hpp).
+    OutputSet outputs(options.out);
+    write_rod_outputs(outputs.staging(), law_file, runs, options.plots);
+    outputs.commit();
     std::cout << "wrote " << options.out << "/{rod_tests.csv, summary.json, envelope.csv, law.toml"
               << (options.plots ? ", rod_tests.png, envelope.png" : "") << "}\n";
   }

@@ -8,6 +8,7 @@ bondlab_add_library(dem
   src/setup.cpp
   src/state.cpp
   src/state_h5.cpp
+  src/h5_seal.cpp
   src/sample_file.cpp
   src/preparation.cpp
   src/biaxial.cpp

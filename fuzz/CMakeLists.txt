@@ -16,4 +16,11 @@ bondlab_add_fuzzer(law_toml_fuzz SOURCES law_toml_fuzz.cpp LIBRARIES bondlab::co
 if(TARGET bondlab_dem)
   bondlab_add_fuzzer(dem_config_fuzz SOURCES dem_config_fuzz.cpp LIBRARIES bondlab::dem)
   bondlab_add_fuzzer(sample_file_fuzz SOURCES sample_file_fuzz.cpp LIBRARIES bondlab::dem)
+  # Hostile content in well-formed, sealed files: writes them with libhdf5 and dem's private seal.
+  find_package(HDF5 REQUIRED COMPONENTS CXX)
+  bondlab_add_fuzzer(sample_content_fuzz SOURCES sample_content_fuzz.cpp LIBRARIES bondlab::dem ${HDF5_LIBRARIES})
+  target_include_directories(sample_content_fuzz SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_include_directories(sample_content_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/dem/src)
+  target_compile_definitions(sample_content_fuzz PRIVATE ${HDF5_DEFINITIONS}
+    BONDLAB_FUZZ_SEED_SAMPLE="${PROJECT_SOURCE_DIR}/fuzz/corpus/sample_file/tiny_60_discs.h5")
 endif()

@@ -1,6 +1,7 @@
 // libFuzzer target: the sample-file reader on arbitrary bytes. Only InputError may come out; an
-// accepted sample has a validated state. (Crashes inside libhdf5 itself on crafted files are
-// reported upstream; bondlab's own code must not add any.)
+// accepted sample has a validated state. The integrity seal (dem/src/h5_seal.hpp) refuses damaged
+// files before libhdf5 parses them (libhdf5 1.10 has memory errors on crafted files); what is
+// fuzzed here is that check. sample_content_fuzz fuzzes the content of well-formed files.
 #include <unistd.h>
 
 #include <cstddef>

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of fuzz/ (clang, ASan + UBSan) and runs each for SECONDS seconds
-# (default 60) from its seed corpus. Exit status 0 when no target found anything; a finding leaves
-# its reproducer (crash-*, leak-*, timeout-*) in build-fuzz/findings/<target>/.
+# Builds the libFuzzer targets of fuzz/ (clang, ASan + UBSan) in the sanitized build of
+# scripts/sanitize.sh (configured here if missing) and runs each for SECONDS seconds (default 60)
+# from its seed corpus. Exit status 0 when no target found anything; a finding leaves its
+# reproducer (crash-*, leak-*, timeout-*) in build-sanitize/findings/<target>/.
 #   scripts/fuzz.sh [SECONDS] [TARGET...]
 # Needs clang-14 and libclang-rt-14-dev (scripts/setup.sh installs them).
 set -euo pipefail
@@ -9,15 +10,17 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(rod_csv_fuzz law_toml_fuzz dem_config_fuzz sample_file_fuzz)
-build=${BONDLAB_FUZZ_BUILD:-build-fuzz}
+[ ${#targets[@]} -eq 0 ] && targets=(rod_csv_fuzz law_toml_fuzz dem_config_fuzz sample_file_fuzz sample_content_fuzz)
+build=${BONDLAB_SANITIZE_BUILD:-build-sanitize}  # shared with scripts/sanitize.sh
 jobs=${BONDLAB_JOBS:-2}
 
-launcher=()
-command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang-14 \
-  -DCMAKE_CXX_COMPILER=clang++-14 -DBONDLAB_FUZZ=ON -DBONDLAB_BUILD_TESTS=OFF \
-  -DBONDLAB_BUILD_BENCHMARKS=OFF "${launcher[@]}" >/dev/null
+if [ ! -f "$build/CMakeCache.txt" ]; then
+  launcher=()
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=None -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+    -DCMAKE_CXX_FLAGS="-O1 -g1" -DCMAKE_C_FLAGS="-O1 -g1" -DBONDLAB_FUZZ=ON -DBONDLAB_BUILD_TESTS=OFF \
+    -DBONDLAB_BUILD_BENCHMARKS=OFF "${launcher[@]}" >/dev/null
+fi
 cmake --build "$build" --parallel "$jobs" --target "${targets[@]}"
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}

@@ -1,20 +1,27 @@
 #!/usr/bin/env bash
-# Builds bondlab and its whole test suite with AddressSanitizer + UndefinedBehaviorSanitizer (GCC)
-# in build-asan/ and runs the CTest suite there. Any sanitizer report fails the test that hit it.
+# Builds bondlab, its whole test suite and the libFuzzer targets with AddressSanitizer +
+# UndefinedBehaviorSanitizer (clang-14, BONDLAB_FUZZ=ON) in build-sanitize/ and runs the CTest suite
+# there. Any sanitizer report aborts the test that hit it, so the test fails. scripts/fuzz.sh then
+# runs the fuzz targets of the same build.
 #   scripts/sanitize.sh [CTEST ARGS...]      e.g. scripts/sanitize.sh -R Robust
+# Needs clang-14 and libclang-rt-14-dev (scripts/setup.sh installs them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=${BONDLAB_ASAN_BUILD:-build-asan}
+build=${BONDLAB_SANITIZE_BUILD:-build-sanitize}
 jobs=${BONDLAB_JOBS:-2}
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
-flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBONDLAB_BUILD_BENCHMARKS=OFF \
-  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" "${launcher[@]}" >/dev/null
+# -O1 -g1: file:line in the reports at about half the compile time of -O2 -g.
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=None -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+  -DCMAKE_CXX_FLAGS="-O1 -g1" -DCMAKE_C_FLAGS="-O1 -g1" -DBONDLAB_FUZZ=ON -DBONDLAB_BUILD_TESTS=ON \
+  -DBONDLAB_BUILD_BENCHMARKS=OFF "${launcher[@]}" >/dev/null
+start=$(date +%s)
 cmake --build "$build" --parallel "$jobs"
-# Leaks are reported but OpenMP's and HDF5's one-time allocations at exit are not ours.
-export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1:strict_string_checks=1}
+echo "sanitize: built in $(( $(date +%s) - start )) s"
+# Leaks: OpenMP's and libhdf5's one-time allocations at exit are not bondlab's.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-2}
+start=$(date +%s)
 ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 1200 "$@"
+echo "sanitize: tests passed in $(( $(date +%s) - start )) s"

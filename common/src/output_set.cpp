@@ -95,16 +95,47 @@ void create_output_directory(const fs::path& directory, const std::string& what)
   require_writable_directory(directory, what);
 }
 
+void check_output_directory(const fs::path& directory, const std::string& what) {
+  const fs::path dir = directory.empty() ? fs::path(".") : directory;
+  std::error_code error;
+  if (fs::exists(dir, error)) {
+    require_writable_directory(dir, what);
+    return;
+  }
+  // The nearest ancestor that exists is where the first directory would be created.
+  fs::path ancestor = fs::absolute(dir, error).parent_path();
+  while (!ancestor.empty() && !fs::exists(ancestor, error) && ancestor != ancestor.root_path())
+    ancestor = ancestor.parent_path();
+  try {
+    require_writable_directory(ancestor, what);
+  } catch (const InputError& refused) {
+    throw InputError({what, 0, 0}, "cannot create directory " + dir.string() + ": " + refused.message());
+  }
+}
+
+void remove_completion_marker(const fs::path& directory) {
+  std::error_code error;
+  fs::remove(directory / kCompletionMarker, error);
+  if (error) {
+    throw std::runtime_error("cannot remove " + (directory / kCompletionMarker).string() + ": " +
+                             error.message());
+  }
+}
+
+void write_completion_marker(const fs::path& directory, const std::vector<std::string>& files) {
+  write_file_atomically(directory / kCompletionMarker, [&](std::ostream& out) {
+    out << "{\"complete\": true, \"files\": [";
+    for (std::size_t k = 0; k < files.size(); ++k) out << (k ? ", " : "") << '"' << files[k] << '"';
+    out << "]}\n";
+  });
+}
+
 OutputSet::OutputSet(fs::path directory, const std::string& what) : directory_(std::move(directory)) {
   if (directory_.empty()) directory_ = ".";
   create_output_directory(directory_, what);
   std::error_code error;
   remove_stale_temporaries(directory_);
-  fs::remove(directory_ / kCompletionMarker, error);
-  if (error) {
-    throw std::runtime_error("cannot remove " + (directory_ / kCompletionMarker).string() + ": " +
-                             error.message());
-  }
+  remove_completion_marker(directory_);
   staging_ = directory_ / (std::string(kStagingPrefix) + std::to_string(::getpid()));
   fs::remove_all(staging_, error);
   fs::create_directory(staging_, error);
@@ -133,11 +164,7 @@ std::vector<std::string> OutputSet::commit() {
                                error.message());
     }
   }
-  write_file_atomically(directory_ / kCompletionMarker, [&](std::ostream& out) {
-    out << "{\"complete\": true, \"files\": [";
-    for (std::size_t k = 0; k < names.size(); ++k) out << (k ? ", " : "") << '"' << names[k] << '"';
-    out << "]}\n";
-  });
+  write_completion_marker(directory_, names);
   fs::remove_all(staging_, error);
   committed_ = true;
   return names;

@@ -15,6 +15,7 @@
 #include "bondlab/dem/setup.hpp"
 #include "bondlab/dem/validate.hpp"
 #include "h5.hpp"
+#include "h5_seal.hpp"
 #include "results_h5.hpp"
 #include "state_h5.hpp"
 
@@ -73,7 +74,7 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& sig,
                       const ProtocolState& ps) {
   AtomicOutputFile out(path);
   {
-    H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC);
+    H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC, h5::sealed_file_properties());
     auto root = file.openGroup("/");
     h5::attr(root, "format", std::string(kCheckpointFormat));
     h5::attr(root, "signature", sig);
@@ -107,11 +108,13 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& sig,
     }
     h5::flush(file);  // a write error (full disk) surfaces here, not at a later --resume
   }
+  h5::seal(out.temporary_path());
   out.commit();
 }
 
 EngineState read_checkpoint(const std::filesystem::path& path, const std::string& sig, ProtocolState& ps) {
   const SourceLocation where{path.string(), 0, 0};
+  h5::verify_seal(path, "checkpoint");
   H5::Exception::dontPrint();
   try {
     H5::H5File file(path.string(), H5F_ACC_RDONLY);

@@ -5,12 +5,18 @@
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "h5.hpp"
+#include "h5_seal.hpp"
 #include "results_h5.hpp"
 
 namespace bondlab::dem {
 
 std::vector<SeriesRow> read_result_series(const std::filesystem::path& results_h5) {
   H5::Exception::dontPrint();
+  try {
+    h5::verify_seal(results_h5, "results");
+  } catch (const InputError& error) {
+    throw std::runtime_error(error.what());
+  }
   try {
     const H5::H5File file(results_h5.string(), H5F_ACC_RDONLY);
     return read_series(file.openGroup("series"));
@@ -23,7 +29,7 @@ void write_campaign_file(const std::filesystem::path& path, const std::string& c
                          const std::vector<CampaignRunRecord>& runs) {
   AtomicOutputFile out(path);
   try {
-    H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC);
+    H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC, h5::sealed_file_properties());
     auto root = file.openGroup("/");
     h5::attr(root, "format", std::string("bondlab-campaign/1"));
     h5::attr(root, "campaign", campaign_toml);
@@ -37,9 +43,11 @@ void write_campaign_file(const std::filesystem::path& path, const std::string& c
         write_series(series, run.series);
       }
     }
+    h5::flush(file);
   } catch (const H5::Exception& error) {
     throw std::runtime_error(path.string() + ": cannot write: " + error.getDetailMsg());
   }
+  h5::seal(out.temporary_path());
   out.commit();
 }
 
@@ -47,8 +55,8 @@ std::vector<CampaignRunRecord> read_campaign_file(const std::filesystem::path& p
                                                   std::string* campaign_toml) {
   const SourceLocation where{path.string(), 0, 0};
   H5::Exception::dontPrint();
-  if (!std::filesystem::exists(path) || !H5::H5File::isHdf5(path.string()))
-    throw InputError(where, "not an HDF5 file");
+  if (!std::filesystem::exists(path)) throw InputError(where, "does not exist");
+  h5::verify_seal(path, "campaign");
   try {
     const H5::H5File file(path.string(), H5F_ACC_RDONLY);
     const auto root = file.openGroup("/");

@@ -6,6 +6,7 @@
 
 #include "bondlab/common/atomic_file.hpp"
 #include "h5.hpp"
+#include "h5_seal.hpp"
 #include "results_h5.hpp"
 #include "state_h5.hpp"
 
@@ -204,7 +205,7 @@ void write_results(const std::filesystem::path& dir, const BiaxialResult& result
   {
     AtomicOutputFile out(dir / "results.h5");
     {
-      H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC);
+      H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC, h5::sealed_file_properties());
       auto root = file.openGroup("/");
       h5::attr(root, "format", std::string("bondlab-biaxial/1"));
       h5::attr(root, "sample", sample_name);
@@ -232,6 +233,7 @@ void write_results(const std::filesystem::path& dir, const BiaxialResult& result
       }
       h5::flush(file);
     }
+    h5::seal(out.temporary_path());
     out.commit();
   }
   write_file_atomically(dir / "results.xdmf", [&](std::ostream& x) { write_xdmf(x, result.snapshots); });

@@ -7,6 +7,7 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/dem/validate.hpp"
 #include "h5.hpp"
+#include "h5_seal.hpp"
 #include "state_h5.hpp"
 
 namespace bondlab::dem {
@@ -38,7 +39,7 @@ const bool hdf5_described = [] {
 void write_sample(const std::filesystem::path& path, const Sample& sample) {
   AtomicOutputFile out(path);
   {
-    H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC);
+    H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC, h5::sealed_file_properties());
     auto root = file.openGroup("/");
     h5::attr(root, "format", std::string(kSampleFormat));
     h5::attr(root, "config", to_toml(sample.config));
@@ -60,6 +61,7 @@ void write_sample(const std::filesystem::path& path, const Sample& sample) {
     write_state(state, sample.state);
     h5::flush(file);
   }
+  h5::seal(out.temporary_path());
   out.commit();
 }
 
@@ -70,18 +72,8 @@ Sample read_sample(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, status_error)) {
     throw InputError(where, "is a directory, not a sample file (make one with `bondlab prepare`)");
   }
-  if (!std::ifstream(path, std::ios::binary))
-    throw InputError(where, "cannot open the sample file for reading");
+  h5::verify_seal(path, "sample");  // before libhdf5 reads a byte of it
   H5::Exception::dontPrint();
-  bool is_hdf5 = false;
-  try {
-    is_hdf5 = H5::H5File::isHdf5(path.string());
-  } catch (const H5::Exception&) {
-    is_hdf5 = false;
-  }
-  if (!is_hdf5) {
-    throw InputError(where, "not a bondlab sample (not an HDF5 file; make one with `bondlab prepare`)");
-  }
   try {
     H5::H5File file(path.string(), H5F_ACC_RDONLY);
     const auto root = file.openGroup("/");

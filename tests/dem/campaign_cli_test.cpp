@@ -119,6 +119,10 @@ TEST_F(CampaignCli, CollectsEveryOutputResumesAfterAKillAndMatchesUnderMpi) {
       << o.out;
   EXPECT_NE(o.out.find("T1"), std::string::npos) << o.out;
   EXPECT_NE(o.out.find("T6"), std::string::npos) << o.out;
+  // The campaign directory is marked complete last, listing what it collected.
+  const auto marker = read(ref / ".bondlab-complete");
+  for (const char* file : {"\"campaign.csv\"", "\"trends.json\"", "\"campaign.h5\"", "\"runs\""})
+    EXPECT_NE(marker.find(file), std::string::npos) << marker;
 
   // campaign.csv: one row per run, axis values in SI with units in the names, the scalars.
   const auto table = read_csv(ref / "campaign.csv");
@@ -324,6 +328,7 @@ TEST_F(CampaignCli, AFailedRunIsReportedAndTheOthersAreCollected) {
   EXPECT_NE(o.out.find("FAILED"), std::string::npos) << o.out;
   EXPECT_NE(o.out.find("consolidation did not reach equilibrium"), std::string::npos) << o.out;
   EXPECT_NE(o.out.find("1 of 2 runs failed"), std::string::npos) << o.out;
+  EXPECT_FALSE(fs::exists(out / ".bondlab-complete"));  // a campaign with a failed run is not complete
   const auto table = read_csv(out / "campaign.csv");
   ASSERT_EQ(table.size(), 3u);
   EXPECT_EQ(table[1][column(table, "status")], "failed");

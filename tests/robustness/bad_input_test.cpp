@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -102,7 +103,32 @@ TEST_F(Robustness, SampleThatIsNotHdf5OrTruncatedIsBadInput) {
   const auto cut = kWork / "truncated.h5";
   write(cut, bytes.substr(0, bytes.size() / 2));
   expect_bad_input(run("biaxial --sample " + cut.string() + " --rtb 1kN --out " + out.string()),
-                   cut.string());
+                   cut.string() + ": the sample file is damaged");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Robustness, SampleChangedAfterItWasWrittenIsRefusedByItsSeal) {
+  const auto out = kWork / "changed_out";
+  const auto bytes = read(sample());
+  // One byte in the middle (HDF5 data), and the tail zero-filled as a full disk leaves it: libhdf5
+  // would read both without complaint and hand over wrong values.
+  auto flipped = bytes;
+  flipped[flipped.size() / 2] = static_cast<char>(flipped[flipped.size() / 2] ^ 0x10);
+  const auto one_byte = kWork / "one_byte.h5";
+  write(one_byte, flipped);
+  expect_bad_input(run("biaxial --sample " + one_byte.string() + " --rtb 1kN --out " + out.string()),
+                   "length or checksum does not match");
+  auto zeroed = bytes;
+  std::fill(zeroed.begin() + static_cast<std::ptrdiff_t>(zeroed.size() - 4096), zeroed.end(), '\0');
+  const auto zero_tail = kWork / "zero_tail.h5";
+  write(zero_tail, zeroed);
+  expect_bad_input(run("biaxial --sample " + zero_tail.string() + " --rtb 1kN --out " + out.string()),
+                   "filled with zeros by a full disk");
+  // A plain HDF5 file (the sample without its user block) is not read by libhdf5 on bondlab's behalf.
+  const auto unsealed = kWork / "unsealed.h5";
+  write(unsealed, bytes.substr(512));
+  expect_bad_input(run("biaxial --sample " + unsealed.string() + " --rtb 1kN --out " + out.string()),
+                   "an HDF5 file without bondlab's integrity seal");
   EXPECT_FALSE(fs::exists(out));
 }
 
@@ -115,6 +141,24 @@ TEST_F(Robustness, PrepareIntoAnUnwritableDirectoryFailsBeforeThePreparation) {
 TEST_F(Robustness, BiaxialIntoAnUnwritableDirectoryIsBadInput) {
   const auto o = run("biaxial --sample " + sample().string() + " --rtb 1kN --out /proc/bondlab_out" + kShort);
   expect_bad_input(o, "--out: cannot create directory /proc/bondlab_out");
+}
+
+TEST_F(Robustness, RodtestAndDiagnoseCommitTheirOutputsAsOneSet) {
+  const auto rod = kWork / "rodtest_set";
+  const auto r = run("rodtest --rtb 1kN --suite paper --no-plots --out " + rod.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(joined(entries(rod)), ".bondlab-complete envelope.csv law.toml rod_tests.csv summary.json ");
+  EXPECT_NE(read(rod / bondlab::kCompletionMarker).find("\"law.toml\""), std::string::npos);
+  const auto diagnosis = kWork / "diagnose_set";
+  const auto d = run("diagnose " + (kSource / "data/rod/base_law_paper_values.csv").string() +
+                     " --effects shear_softening --max-effects 1 --no-plots --out " + diagnosis.string());
+  ASSERT_EQ(d.status, 0) << d.out;
+  EXPECT_EQ(entries(diagnosis).front(), ".bondlab-complete");
+  EXPECT_NE(read(diagnosis / bondlab::kCompletionMarker).find("\"diagnosis.json\""), std::string::npos);
+  // Refused before the search, not after it.
+  expect_bad_input(run("diagnose " + (kSource / "data/rod/base_law_paper_values.csv").string() +
+                       " --out /proc/bondlab_diagnosis"),
+                   "--out: cannot create directory /proc/bondlab_diagnosis");
 }
 
 TEST_F(Robustness, PrepareOnAFullDiskFailsAndWritesNothing) {
@@ -168,6 +212,14 @@ TEST_F(Robustness, AKilledBiaxialRunLeavesOnlyItsCheckpoint) {
   for (const auto& name : entries(dir)) {
     EXPECT_TRUE(name == "checkpoint.h5" || name.starts_with(".partial.")) << name;
   }
+  // A checkpoint damaged afterwards is refused by its seal, not resumed from.
+  const auto checkpoint = read(dir / "checkpoint.h5");
+  const auto damaged = kWork / "damaged_checkpoint";
+  fs::create_directories(damaged);
+  write(damaged / "checkpoint.h5", checkpoint.substr(0, checkpoint.size() - 100));
+  expect_bad_input(run("biaxial --sample " + sample().string() + " --rtb 1kN --out " + damaged.string() +
+                       kShort + " --set biaxial.checkpoint_every=100 --resume"),
+                   "the checkpoint file is damaged");
   // The next run in that directory removes what the killed one left and completes.
   const auto again = run("biaxial --sample " + sample().string() + " --rtb 1kN --out " + dir.string() +
                          kShort + " --set biaxial.checkpoint_every=100 --resume");

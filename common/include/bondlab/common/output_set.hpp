@@ -39,6 +39,11 @@ class OutputSet {
   bool committed_ = false;
 };
 
+// For outputs that cannot be staged as one set (a campaign's run directories, written over hours
+// and resumed): the marker is removed when such a run starts and written when it ended well.
+void remove_completion_marker(const std::filesystem::path& directory);
+void write_completion_marker(const std::filesystem::path& directory, const std::vector<std::string>& files);
+
 // Removes, in `directory`, the temporaries of AtomicOutputFile (NAME.tmp.PID.N) and the staging
 // directories of OutputSet (.partial.PID) whose process PID no longer runs. Never throws; returns
 // how many entries it removed.
@@ -49,5 +54,9 @@ std::size_t remove_stale_temporaries(const std::filesystem::path& directory) noe
 void require_writable_directory(const std::filesystem::path& directory, const std::string& what);
 // Creates `directory` (and its parents) and checks that it can be written; InputError naming `what`.
 void create_output_directory(const std::filesystem::path& directory, const std::string& what);
+// Checks, before a long computation, that `directory` can be written, or created where it does not
+// exist yet, without creating anything (a run refused later for bad input leaves no trace);
+// InputError naming `what`.
+void check_output_directory(const std::filesystem::path& directory, const std::string& what);
 
 }  // namespace bondlab
