@@ -39,6 +39,12 @@ void print_report(std::ostream& out, const cal::Dataset& measured, const dg::Dia
   std::snprintf(line, sizeof line, "bondlab diagnose %s — %zu tests, %zu samples (%.2f s)\n\n",
                 measured.source.c_str(), measured.tests.size(), measured.sample_count(), d.seconds);
   out << line;
+  if (d.stride > 1) {
+    out << "   densely logged: compared on one sample in " << d.stride << " of the longest tests ("
+        << d.samples_compared << " of " << d.samples_measured << " samples, each test's failure kept),\n"
+        << "   the resolution the verdict is stated at whatever the logging rate "
+           "(calibration/decimate.hpp)\n\n";
+  }
   const auto& data = d.data;  // without the outlier tests, which the per-test figures follow
   // One σ throughout (the rms noise of the dataset), as in the verdict; the per-test figure follows.
   std::snprintf(line, sizeof line,

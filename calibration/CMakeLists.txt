@@ -14,7 +14,8 @@ bondlab_add_library(calibration
   src/calibrate.cpp
   src/report.cpp
   src/synthetic.cpp
-  src/outliers.cpp)
+  src/outliers.cpp
+  src/decimate.cpp)
 # fast-cpp-csv-parser is header-only (libfccp-dev); it uses threads for its asynchronous reads.
 find_package(Threads REQUIRED)
 target_link_libraries(bondlab_calibration

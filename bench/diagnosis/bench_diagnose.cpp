@@ -1,33 +1,86 @@
-// Wall time of `diagnose` with every registered effect on the shipped ~7,000-sample datasets
-// (target < 10 s on 2 cores). Prints one line per dataset: samples, seconds, verdict.
+// Wall and CPU time of `diagnose` with every registered effect: on the shipped ~7,000-sample
+// datasets (target < 10 s on 2 cores), and on the base law and the paper-like law logged at
+// ~200,000 samples next to the same laws at ~7,000 (target < 20 s on 2 cores, and the same verdict).
+// Prints the CPU model and the load average, since a shared machine stretches the wall time.
+//   bench_diagnose [FILE.csv ...]   (files given: only those)
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <thread>
 
 #include "bondlab/calibration/dataset.hpp"
+#include "bondlab/calibration/synthetic.hpp"
 #include "bondlab/diagnosis/diagnose.hpp"
 
+namespace {
+
+namespace cal = bondlab::calibration;
+
+std::string first_line_with(const char* file, const char* key) {
+  std::ifstream in(file);
+  for (std::string line; std::getline(in, line);) {
+    if (key[0] == '\0' || line.rfind(key, 0) == 0) return line;
+  }
+  return "unknown";
+}
+
+double cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+std::string run(const std::string& name, const cal::Dataset& data) {
+  const double cpu_start = cpu_seconds();
+  const auto start = std::chrono::steady_clock::now();
+  const auto d = bondlab::diagnosis::diagnose(data);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu = cpu_seconds() - cpu_start;
+  std::string effects;
+  for (const auto& e : d.missing_effects) effects += (effects.empty() ? "" : ", ") + e;
+  if (effects.empty()) effects = "none";
+  std::printf("%-34s %7zu samples (%5zu compared)  %6.2f s wall  %6.2f s CPU  missing: %s\n", name.c_str(),
+              data.sample_count(), d.samples_compared, wall, cpu, effects.c_str());
+  return effects;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  using namespace bondlab;
-  std::vector<std::string> files;
-  for (int i = 1; i < argc; ++i) files.emplace_back(argv[i]);
-  if (files.empty()) {
-    for (const char* name :
-         {"base_law_paper_values.csv", "paper_like_synthetic.csv", "unknown_effect_synthetic.csv"}) {
-      files.push_back(std::string(BONDLAB_SOURCE_DIR) + "/data/rod/" + name);
+  std::printf("diagnose benchmark: %s; %u hardware threads; load average %s\n",
+              first_line_with("/proc/cpuinfo", "model name").c_str(), std::thread::hardware_concurrency(),
+              first_line_with("/proc/loadavg", "").c_str());
+  if (argc > 1) {
+    for (int i = 1; i < argc; ++i) {
+      const std::string file = argv[i];
+      run(file.substr(file.rfind('/') + 1), cal::load_rod_csv(file));
     }
+    return 0;
   }
-  std::printf("diagnose benchmark, %u hardware threads\n", std::thread::hardware_concurrency());
-  for (const auto& file : files) {
-    const auto data = calibration::load_rod_csv(file);
-    const auto start = std::chrono::steady_clock::now();
-    const auto d = diagnosis::diagnose(data);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::string effects;
-    for (const auto& e : d.missing_effects) effects += (effects.empty() ? "" : ", ") + e;
-    std::printf("%-40s %6zu samples  %6.2f s  missing: %s\n", file.substr(file.rfind('/') + 1).c_str(),
-                data.sample_count(), seconds, effects.empty() ? "none" : effects.c_str());
+  for (const char* name :
+       {"base_law_paper_values.csv", "paper_like_synthetic.csv", "unknown_effect_synthetic.csv"}) {
+    run(name, cal::load_rod_csv(std::string(BONDLAB_SOURCE_DIR) + "/data/rod/" + name));
   }
-  return 0;
+  // The same laws and specimens at two logging rates (`bondlab synth --samples 500` and `--samples 14286`).
+  bool same = true;
+  for (const bool paper_like : {false, true}) {
+    cal::SyntheticOptions options;
+    options.seed = 3;
+    std::string verdicts[2];
+    int k = 0;
+    for (const int samples : {500, 14286}) {
+      options.samples_per_test = samples;
+      const auto data = paper_like ? cal::make_paper_like_dataset(options) : cal::make_base_dataset(options);
+      verdicts[k++] = run(
+          std::string(paper_like ? "paper-like" : "base law") + ", " + std::to_string(samples) + " per test",
+          data);
+    }
+    same = same && verdicts[0] == verdicts[1];
+  }
+  std::printf("verdicts at the two logging rates: %s\n", same ? "the same" : "DIFFERENT");
+  return same ? 0 : 1;
 }

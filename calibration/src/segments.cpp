@@ -82,7 +82,10 @@ void analyse_compression(const cl::RodCurve& curve, const std::vector<double>& s
   // Crushing is a sudden drop of the *local* slope (least squares over a window of w samples) below
   // half the initial stiffness, held over several windows. Comparing slopes rather than the
   // distance from the initial line keeps a slight global non-linearity from passing for crushing.
-  const std::size_t w = std::clamp<std::size_t>(n / 30, 5, 25);
+  // The window is a fixed share of the curve, not a fixed number of samples: on a densely logged
+  // curve a window of a few dozen noisy samples spans a sliver of the loading, its slope is mostly
+  // noise, and among thousands of windows a run of "softened" ones turns up by chance.
+  const std::size_t w = std::max<std::size_t>(n / 30, 5);
   auto softened = [&](std::size_t i) {
     double mean_u = 0, mean_f = 0;
     for (std::size_t j = i; j < i + w; ++j) {
@@ -165,9 +168,16 @@ void analyse_peaked(const cl::RodCurve& curve, const std::vector<double>& smooth
   s.has_peak = true;
   // A brittle failure is located by its drop, not by the largest sample: under noise the largest of
   // the samples just before the drop is biased upwards, while the last sample before the drop is the
-  // one at the failure.
+  // one at the failure. The drop is searched from the smoothed maximum up to where the smoothed
+  // force has fallen halfway to the end level (plus the median's lag): on a densely logged curve the
+  // force rises by much less than the noise per sample near the peak, so the smoothed maximum can
+  // sit many samples before the drop, and a window of a fixed few samples would miss it.
+  const double halfway = level + 0.5 * (smooth[smooth_max] - level);
+  std::size_t fallen = smooth_max;
+  while (fallen + 1 < n && smooth[fallen] > halfway) ++fallen;
+  const std::size_t search_end = std::min(n, std::max(smooth_max + 4, fallen + 3));
   std::size_t d = p;
-  for (std::size_t j = (smooth_max >= 3 ? smooth_max - 3 : 0); j + 1 < std::min(n, smooth_max + 4); ++j) {
+  for (std::size_t j = (smooth_max >= 3 ? smooth_max - 3 : 0); j + 1 < search_end; ++j) {
     if (f[j] - f[j + 1] > f[d] - f[std::min(d + 1, n - 1)]) d = j;
   }
   if (d + 1 < n && f[d] - f[d + 1] > 0.5 * (f[d] - level)) p = d;

@@ -816,12 +816,18 @@ Diagnosis diagnose(const cal::Dataset& measured, const DiagnoseOptions& options)
   Diagnosis d;
   const auto pool = candidate_pool(options);
 
+  // 0. Densely logged tests thinned to the resolution the comparison works at.
+  const auto thinned = cal::decimate(measured, options.comparison_samples_per_test);
+  d.samples_measured = measured.sample_count();
+  d.samples_compared = thinned.data.sample_count();
+  for (const std::size_t k : thinned.stride) d.stride = std::max(d.stride, k);
+
   // 1. Tests that disagree with their replicates are named and left out of everything that follows.
-  d.outliers = cal::find_outliers(measured, cal::analyse_dataset(measured));
+  d.outliers = cal::find_outliers(thinned.data, cal::analyse_dataset(thinned.data));
   {
     std::vector<std::size_t> left_out;
     for (const auto& o : d.outliers) left_out.push_back(o.index);
-    d.data = cal::without_tests(measured, left_out);
+    d.data = cal::without_tests(thinned.data, left_out);
   }
   const auto& dataset = d.data;
 

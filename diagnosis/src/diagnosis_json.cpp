@@ -112,6 +112,9 @@ nlohmann::json to_json(const Diagnosis& d) {
                     {"outlier_tests", outlier_ids},
                     {"text", d.verdict}};
   out["seconds"] = d.seconds;
+  out["samples_measured"] = d.samples_measured;
+  out["samples_compared"] = d.samples_compared;
+  out["stride"] = d.stride;
   return out;
 }
 

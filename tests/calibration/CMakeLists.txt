@@ -4,3 +4,4 @@ bondlab_add_test(calibration_cli_test SOURCES cli_test.cpp LIBRARIES bondlab::ca
 add_dependencies(calibration_cli_test bondlab)
 bondlab_add_test(calibration_round_trip_test SOURCES round_trip_test.cpp LIBRARIES bondlab::calibration)
 bondlab_add_test(calibration_lab_like_test SOURCES lab_like_test.cpp LIBRARIES bondlab::calibration)
+bondlab_add_test(calibration_dense_logging_test SOURCES dense_logging_test.cpp LIBRARIES bondlab::calibration)

@@ -142,6 +142,37 @@ TEST(Diagnose, AnEffectInNoLibraryIsUnexplainedThenFoundOnceRegistered) {
   }
 }
 
+// The same laws logged four times as densely: the dense tests are thinned to the resolution of the
+// ordinary ones before anything is compared, so the verdict is theirs — no effect on the base law
+// (a sample count 4x larger once made every criterion 4x more confident), the effect where there is
+// one. The comparison resolution is lowered to the ordinary tests' 150 samples to keep this fast.
+TEST(Diagnose, ADenselyLoggedDatasetGetsTheVerdictOfAnOrdinaryOne) {
+  auto options = builtins_only();
+  options.comparison_samples_per_test = 150;
+  const std::vector<std::vector<cl::ActiveEffect>> laws{{}, {drawn("shear_softening", 5)}};
+  for (const auto& effects : laws) {
+    cal::SyntheticOptions synthetic;
+    synthetic.replicates = 2;
+    synthetic.seed = 41;
+    synthetic.effects = effects;
+    synthetic.samples_per_test = 150;
+    const auto ordinary = diagnose(cal::make_base_dataset(synthetic), options);
+    synthetic.samples_per_test = 600;
+    const auto dense_data = cal::make_base_dataset(synthetic);
+    const auto dense = diagnose(dense_data, options);
+    EXPECT_EQ(ordinary.stride, 1u);
+    EXPECT_EQ(dense.stride, 4u);
+    EXPECT_EQ(dense.samples_measured, dense_data.sample_count());
+    EXPECT_LT(dense.samples_compared, dense.samples_measured / 3);
+    EXPECT_EQ(dense.missing_effects, ordinary.missing_effects)
+        << "dense: " << dense.verdict << "\nordinary: " << ordinary.verdict;
+    const std::vector<std::string> expected =
+        effects.empty() ? std::vector<std::string>{} : std::vector<std::string>{"shear_softening"};
+    EXPECT_EQ(dense.missing_effects, expected) << dense.verdict;
+    EXPECT_EQ(dense.outliers.size(), ordinary.outliers.size());
+  }
+}
+
 TEST(Diagnose, UnknownEffectNameIsRefused) {
   DiagnoseOptions options;
   options.effects = {"no_such_effect"};

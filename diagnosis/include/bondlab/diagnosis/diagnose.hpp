@@ -19,13 +19,16 @@
 // (ΔBIC ≤ −100) and no flagged segment gets worse. Either way it must remove at least
 // `min_removed_share` of the flagged error as a whole. The strength envelope enters as segments of
 // its own (segment_stats.hpp, "envelope_peak"), one number per test. Tests that disagree with their
-// replicates are found first (calibration/outliers.hpp), named and left out.
+// replicates are found first (calibration/outliers.hpp), named and left out. Densely logged tests are
+// first thinned to an ordinary resolution (calibration/decimate.hpp), so that the logging rate does
+// not change the verdict.
 
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "bondlab/calibration/calibrate.hpp"
+#include "bondlab/calibration/decimate.hpp"
 #include "bondlab/calibration/outliers.hpp"
 #include "bondlab/diagnosis/extended_model.hpp"
 #include "bondlab/diagnosis/segment_stats.hpp"
@@ -42,6 +45,9 @@ struct DiagnoseOptions {
   // excess over noise summed over every flagged segment, envelope segments included).
   double min_removed_share = 0.1;
   int max_effects = 3;
+  // Tests with at least twice this many samples are thinned to about this many before anything is
+  // compared (calibration/decimate.hpp).
+  std::size_t comparison_samples_per_test = calibration::kComparisonSamplesPerTest;
   SegmentThresholds thresholds;
 };
 
@@ -73,6 +79,11 @@ struct SelectionStep {
 };
 
 struct Diagnosis {
+  // Densely logged tests are compared on every `stride`-th sample (calibration/decimate.hpp):
+  // `samples_compared` of the `samples_measured` samples; stride 1 when nothing was thinned.
+  std::size_t samples_measured = 0;
+  std::size_t samples_compared = 0;
+  std::size_t stride = 1;  // the largest stride over the tests
   // Tests that disagree with their replicates (calibration/outliers.hpp): named, and left out of the
   // calibration and the effect search; `data` is the dataset without them, which every per-test
   // vector below follows.
