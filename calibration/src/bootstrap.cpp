@@ -18,12 +18,20 @@ namespace bondlab::calibration {
 
 BootstrapResult bootstrap_tests(const LawModel& model, const Dataset& dataset,
                                 const std::vector<AnalysedTest>& analysed, int replicates, std::uint64_t seed,
-                                JointFitOptions options) {
+                                JointFitOptions options, unsigned threads) {
   BootstrapResult out;
   const std::size_t p = model.size();
   for (const auto& spec : model.parameters()) out.names.push_back(spec.name);
   options.covariance = false;
-  options.variance_rounds = std::min(options.variance_rounds, 1);
+  // Each replicate starts at the full-data optimum (the model's start values). Given the full-data
+  // fit's weights (variance factors and robust weights: each test brings its own along), one solve
+  // with them held is the replicate's estimate — the fast bootstrap of robust M-estimators
+  // (Salibian-Barrera & Zamar 2002); without them, one round re-estimates the weights. The solver's
+  // tolerances stay those of the full fit: stopped early, a replicate stays near its start (the
+  // full-data optimum) along the m–n ridge, and the intervals come out too narrow.
+  const std::optional<JointFitWeights> full_weights = std::move(options.weights);
+  options.weights.reset();
+  options.variance_rounds = full_weights ? 0 : std::min(options.variance_rounds, 1);
   std::map<int, std::vector<std::size_t>> strata;
   for (std::size_t t = 0; t < dataset.tests.size(); ++t)
     strata[static_cast<int>(dataset.tests[t].type())].push_back(t);
@@ -41,21 +49,27 @@ BootstrapResult bootstrap_tests(const LawModel& model, const Dataset& dataset,
     Dataset resampled;
     resampled.source = dataset.source;
     std::vector<AnalysedTest> resampled_analysis;
+    auto replicate_options = options;
+    if (full_weights) {
+      replicate_options.weights = JointFitWeights{full_weights->curve_scale, full_weights->peak_scale, {}};
+    }
     for (const std::size_t t : draws[r]) {
       resampled.tests.push_back(dataset.tests[t]);
       resampled_analysis.push_back(analysed[t]);
+      if (full_weights && t < full_weights->robust.size())
+        replicate_options.weights->robust.push_back(full_weights->robust[t]);
     }
-    const auto fit = fit_joint(model, resampled, resampled_analysis, options);
+    const auto fit = fit_joint(model, resampled, resampled_analysis, replicate_options);
     if (fit.converged) fitted[r] = fit.values;
   };
   {
-    const std::size_t threads =
-        std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, draws.size() + 1);
+    const std::size_t workers = std::clamp<std::size_t>(
+        threads > 0 ? threads : std::thread::hardware_concurrency(), 1, draws.size() + 1);
     std::atomic<std::size_t> next{0};
     std::vector<std::jthread> pool;
     std::exception_ptr failure;
     std::mutex failure_mutex;
-    for (std::size_t k = 0; k < threads; ++k) {
+    for (std::size_t k = 0; k < workers; ++k) {
       pool.emplace_back([&] {
         for (std::size_t r = next++; r < draws.size(); r = next++) {
           try {

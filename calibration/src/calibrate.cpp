@@ -296,8 +296,10 @@ CalibrationResult calibrate(const Dataset& dataset, const CalibrationOptions& op
     for (std::size_t j = 0; j < start_model.size(); ++j) {
       start_model.parameter(model.parameters()[j].name).initial = result.joint.values[j];
     }
+    auto replicate = options.joint;
+    replicate.weights = result.joint.weights;
     result.bootstrap = bootstrap_tests(start_model, dataset, result.staged.tests, options.bootstrap,
-                                       options.seed, options.joint);
+                                       options.seed, replicate);
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -513,6 +513,18 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
   std::vector<bool> extra_fixed(p, false);
   double curve_scale = 1.0;
   double peak_scale = 1.0;
+  if (options.weights) {
+    curve_scale = options.weights->curve_scale;
+    peak_scale = options.weights->peak_scale;
+    for (std::size_t t = 0; t < setups.size() && t < options.weights->robust.size(); ++t) {
+      const auto& robust = options.weights->robust[t];
+      if (robust.size() != setups[t].test->size()) continue;
+      for (std::size_t r = 0; r < setups[t].samples.size(); ++r)
+        setups[t].robust[r] = robust[setups[t].samples[r]];
+    }
+  }
+  double solved_curve_scale = curve_scale;
+  double solved_peak_scale = peak_scale;
   ceres::Solver::Summary summary;
   const int rounds = std::max(1, options.variance_rounds + 1);
   for (int round = 0; round < rounds; ++round) {
@@ -529,7 +541,12 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
     solver.num_threads = 1;
     solver.logging_type = ceres::SILENT;
     ceres::Solve(solver, &problem, &summary);
+    solved_curve_scale = curve_scale;
+    solved_peak_scale = peak_scale;
     result.iterations += static_cast<int>(summary.iterations.size());
+    // A solve with given weights, held (no further round) and no covariance wanted — a bootstrap
+    // replicate — needs nothing of the re-estimation below; it keeps the weights it was given.
+    if (options.weights && !options.covariance && round + 1 == rounds) break;
 
     // Variance factors from the whitened residuals (σ-units, without the factors), leverage-corrected.
     std::vector<double> residual_rows;
@@ -620,6 +637,14 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
   }
   result.curve_scale = curve_scale;
   result.peak_scale = peak_scale;
+  // The robust weights are updated only between solves, so the setups hold the last solve's.
+  result.weights.curve_scale = solved_curve_scale;
+  result.weights.peak_scale = solved_peak_scale;
+  for (const auto& setup : setups) {
+    std::vector<double> robust(setup.test->size(), 1.0);
+    for (std::size_t r = 0; r < setup.samples.size(); ++r) robust[setup.samples[r]] = setup.robust[r];
+    result.weights.robust.push_back(std::move(robust));
+  }
   result.converged = summary.IsSolutionUsable();
   result.message = summary.message;
   result.values = scaling.theta(x.data());

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 
+#include "bondlab/calibration/bootstrap.hpp"
 #include "bondlab/calibration/calibrate.hpp"
 #include "bondlab/calibration/noise.hpp"
 #include "bondlab/calibration/random.hpp"
@@ -321,6 +322,39 @@ TEST(CalibrationJointFit, ReportsLikelihoodAndResiduals) {
   EXPECT_LT(j.curve_scale, 3.0);
 }
 
+// Each replicate keeps the full-data fit's weights and solves once: the same resamples and values for a
+// seed whatever the threads, and intervals close to those of replicates that re-estimate the weights.
+TEST(CalibrationBootstrap, WarmStartedReplicatesAreReproducibleAndAgreeWithReweightedOnes) {
+  cal::SyntheticOptions synthetic;
+  synthetic.seed = 8;
+  const auto data = cal::make_base_dataset(synthetic);
+  cal::CalibrationOptions options;
+  options.fix["m"] = 1.0;
+  const auto full = cal::calibrate(data, options);
+  auto model = cal::make_base_model(full.staged, options);
+  for (std::size_t j = 0; j < model.size(); ++j)
+    model.parameter(model.parameters()[j].name).initial = full.joint.values[j];
+  auto warm = options.joint;
+  warm.weights = full.joint.weights;
+  ASSERT_EQ(warm.weights->robust.size(), data.tests.size());
+  constexpr int kReplicates = 24;
+  const auto one = cal::bootstrap_tests(model, data, full.staged.tests, kReplicates, 5, warm, 1);
+  const auto three = cal::bootstrap_tests(model, data, full.staged.tests, kReplicates, 5, warm, 3);
+  ASSERT_EQ(one.replicates, kReplicates);
+  EXPECT_EQ(one.samples, three.samples);
+  const auto other_seed = cal::bootstrap_tests(model, data, full.staged.tests, kReplicates, 6, warm, 2);
+  EXPECT_NE(one.samples, other_seed.samples);
+  const auto reweighted =
+      cal::bootstrap_tests(model, data, full.staged.tests, kReplicates, 5, options.joint, 2);
+  for (const char* name : {"k_s", "R_s0", "n", "R_tb"}) {
+    const std::size_t i = full.joint.index(name);
+    SCOPED_TRACE(name);
+    EXPECT_GT(one.standard_error[i], 0.0);
+    EXPECT_NEAR(one.standard_error[i], reweighted.standard_error[i], 0.3 * reweighted.standard_error[i]);
+    EXPECT_NEAR(one.mean[i], reweighted.mean[i], 0.3 * reweighted.standard_error[i]);
+  }
+}
+
 TEST(CalibrationBootstrap, ResamplesTests) {
   cal::SyntheticOptions options;
   options.seed = 8;
@@ -333,10 +367,12 @@ TEST(CalibrationBootstrap, ResamplesTests) {
   EXPECT_GT(result.bootstrap->standard_error[i], 0.0);
   EXPECT_LE(result.bootstrap->ci95_low[i], result.bootstrap->ci95_high[i]);
   EXPECT_LT(result.bootstrap->standard_error[i], 0.05 * paper::eq1_R_s0);
-  // Specimen-to-specimen stiffness scatter makes a curve's residuals correlated; the covariance,
-  // which counts every sample as independent, misses that and the resampling of tests does not.
+  // Specimen-to-specimen stiffness scatter makes a curve's residuals correlated; the reported
+  // standard error, at least the test-clustered one, accounts for it, and so does the resampling of
+  // tests: the two agree (a covariance counting every sample as independent is several times smaller).
   const std::size_t k = result.joint.index("k_s");
-  EXPECT_GT(result.bootstrap->standard_error[k], *result.joint.standard_error(k));
+  EXPECT_GT(result.bootstrap->standard_error[k], 0.6 * *result.joint.standard_error(k));
+  EXPECT_LT(result.bootstrap->standard_error[k], 1.6 * *result.joint.standard_error(k));
 }
 
 }  // namespace

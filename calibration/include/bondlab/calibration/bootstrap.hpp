@@ -28,9 +28,12 @@ struct BootstrapResult {
 // parameters repeat their value in every row. Written atomically.
 void write_bootstrap_laws_csv(const std::filesystem::path& path, const BootstrapResult& bootstrap);
 
-// `model` holds the start values (the full-data fit) and fixed flags. Deterministic for a seed.
+// `model` holds the start values (the full-data fit) and fixed flags; `options.weights`, when set,
+// the full-data fit's weights (JointFitResult::weights), which every replicate then keeps (one solve
+// each). Deterministic for a seed, whatever the number of threads (0: every hardware thread).
 [[nodiscard]] BootstrapResult bootstrap_tests(const LawModel& model, const Dataset& dataset,
                                               const std::vector<AnalysedTest>& analysed, int replicates,
-                                              std::uint64_t seed, JointFitOptions options = {});
+                                              std::uint64_t seed, JointFitOptions options = {},
+                                              unsigned threads = 0);
 
 }  // namespace bondlab::calibration

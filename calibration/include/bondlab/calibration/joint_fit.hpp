@@ -29,12 +29,24 @@
 
 namespace bondlab::calibration {
 
+// The weights of a solve: the variance factors of the curves and the peaks, and the robust (Huber)
+// weight of every curve sample.
+struct JointFitWeights {
+  double curve_scale = 1.0;
+  double peak_scale = 1.0;
+  std::vector<std::vector<double>> robust;  // per test, per sample (1: full weight)
+};
+
 struct JointFitOptions {
   bool peak_features = true;  // see above; off only to demonstrate why it is needed
   double huber = 3.0;         // Huber loss scale for curve residuals in noise units; <= 0: plain
   int max_iterations = 100;
   int variance_rounds = 2;  // refits with re-estimated variance factors and robust weights
   bool covariance = true;   // compute the parameter covariance (ceres::Covariance)
+  // Start from these weights instead of unit ones (per test in the dataset's order): a bootstrap
+  // replicate takes the full-data fit's, so that one solve gives it the estimator's own weighting.
+  // With variance_rounds = 0 and no covariance the weights are then kept, not re-estimated.
+  std::optional<JointFitWeights> weights;
 };
 
 struct TestFit {
@@ -66,6 +78,7 @@ struct JointFitResult {
   std::size_t sample_count = 0;  // samples in the likelihood (all of them)
   std::size_t peak_count = 0;    // peak features used
   std::size_t free_count = 0;    // free parameters
+  JointFitWeights weights;       // those the last solve used
   double curve_scale = 1.0;      // sqrt of the curve variance factor
   double peak_scale = 1.0;       // sqrt of the peak-feature variance factor
   // Gaussian log-likelihood of all curve samples with σ_i = σ_test · ŝ (ŝ the maximum-likelihood
