@@ -204,7 +204,7 @@ int run_calibrate(const CalibrateOptions& options) {
   }
   if (!effects.empty()) {
     // The base law extended by the named effects, refitted together (docs/effects.md).
-    const auto extended = diagnosis::fit_with_effects(dataset, result, effects);
+    const auto extended = calibration::fit_with_effects(dataset, result, effects);
     const auto uncertainty = cal::summarise_uncertainty(extended.fit);
     std::cout << "\nwith effects (base parameters refitted with them): rmse " << result.joint.rmse << " N -> "
               << extended.fit.rmse << " N\n";

@@ -15,7 +15,9 @@ bondlab_add_library(calibration
   src/report.cpp
   src/synthetic.cpp
   src/outliers.cpp
-  src/decimate.cpp)
+  src/decimate.cpp
+  src/extended_model.cpp
+  src/effect_search.cpp)
 # fast-cpp-csv-parser is header-only (libfccp-dev); it uses threads for its asynchronous reads.
 find_package(Threads REQUIRED)
 target_link_libraries(bondlab_calibration

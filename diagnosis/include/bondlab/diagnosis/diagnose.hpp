@@ -29,8 +29,8 @@
 
 #include "bondlab/calibration/calibrate.hpp"
 #include "bondlab/calibration/decimate.hpp"
+#include "bondlab/calibration/effect_search.hpp"
 #include "bondlab/calibration/outliers.hpp"
-#include "bondlab/diagnosis/extended_model.hpp"
 #include "bondlab/diagnosis/segment_stats.hpp"
 
 namespace bondlab::diagnosis {
@@ -104,18 +104,5 @@ struct Diagnosis {
 };
 
 [[nodiscard]] Diagnosis diagnose(const calibration::Dataset& dataset, const DiagnoseOptions& options = {});
-
-// The base law extended by the given effects, fitted to the data (`bondlab calibrate --effects`):
-// started from a calibration of the base law, each effect added in turn through the same search as
-// the diagnosis (scan, simplex, least-squares polish), the last fit with its covariance.
-struct ExtendedCalibration {
-  calibration::JointFitResult fit;                // θ = the nine base parameters, then the effects'
-  contactlaw::BondParameters parameters;          // the base part of θ
-  std::vector<contactlaw::ActiveEffect> effects;  // the effects with their fitted values
-};
-[[nodiscard]] ExtendedCalibration fit_with_effects(const calibration::Dataset& dataset,
-                                                   const calibration::CalibrationResult& base,
-                                                   const std::vector<const contactlaw::Effect*>& effects,
-                                                   const calibration::JointFitOptions& options = {});
 
 }  // namespace bondlab::diagnosis

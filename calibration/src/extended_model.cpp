@@ -1,14 +1,13 @@
-#include "bondlab/diagnosis/extended_model.hpp"
+#include "bondlab/calibration/extended_model.hpp"
 
 #include <cmath>
 #include <stdexcept>
 
-namespace bondlab::diagnosis {
+namespace bondlab::calibration {
 
 namespace cl = bondlab::contactlaw;
 
-ExtendedLawModel::ExtendedLawModel(std::vector<calibration::ParameterSpec> base,
-                                   std::vector<const cl::Effect*> effects,
+ExtendedLawModel::ExtendedLawModel(std::vector<ParameterSpec> base, std::vector<const cl::Effect*> effects,
                                    const std::vector<std::vector<double>>& starts)
     : LawModel(std::move(base)), effects_(std::move(effects)) {
   if (specs_.size() != cl::kParameterNames.size()) {
@@ -18,7 +17,7 @@ ExtendedLawModel::ExtendedLawModel(std::vector<calibration::ParameterSpec> base,
     offsets_.push_back(specs_.size());
     const auto parameters = effects_[e]->parameters();
     for (std::size_t i = 0; i < parameters.size(); ++i) {
-      calibration::ParameterSpec spec;
+      ParameterSpec spec;
       spec.name = std::string(effects_[e]->name()) + "." + parameters[i].name;
       spec.unit = parameters[i].unit;
       spec.lower = parameters[i].lower;
@@ -42,18 +41,17 @@ std::vector<cl::ActiveEffect> ExtendedLawModel::active_effects(std::span<const d
 }
 
 cl::ExtendedLaw ExtendedLawModel::law(std::span<const double> theta) const {
-  return cl::ExtendedLaw(calibration::to_bond_parameters(theta.first(cl::kParameterNames.size())),
-                         active_effects(theta));
+  return cl::ExtendedLaw(to_bond_parameters(theta.first(cl::kParameterNames.size())), active_effects(theta));
 }
 
 std::vector<double> ExtendedLawModel::simulate(std::span<const double> theta,
-                                               const calibration::MeasuredTest& test) const {
+                                               const MeasuredTest& test) const {
   const auto extended = law(theta);
   return cl::simulate_curve(extended, test.type(), test.normal_force(), test.curve.displacement);
 }
 
 std::optional<double> ExtendedLawModel::peak_force(std::span<const double> theta,
-                                                   const calibration::MeasuredTest& test) const {
+                                                   const MeasuredTest& test) const {
   const auto extended = law(theta);
   switch (test.type()) {
     case cl::TestType::tension: return extended.parameters().R_tb;
@@ -64,10 +62,10 @@ std::optional<double> ExtendedLawModel::peak_force(std::span<const double> theta
 }
 
 std::optional<double> ExtendedLawModel::crush_force(std::span<const double> theta,
-                                                    const calibration::MeasuredTest&) const {
+                                                    const MeasuredTest&) const {
   const double R_cb = theta[4];  // kParameterNames: k_t k_c k_s R_tb R_cb ...
   if (!std::isfinite(R_cb)) return std::nullopt;
   return R_cb;
 }
 
-}  // namespace bondlab::diagnosis
+}  // namespace bondlab::calibration

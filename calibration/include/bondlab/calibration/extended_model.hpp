@@ -8,14 +8,13 @@
 #include "bondlab/calibration/law_model.hpp"
 #include "bondlab/contactlaw/extended_law.hpp"
 
-namespace bondlab::diagnosis {
+namespace bondlab::calibration {
 
-class ExtendedLawModel : public calibration::LawModel {
+class ExtendedLawModel : public LawModel {
  public:
   // `base` carries the base parameters' bounds, start values and fixed flags (e.g. from a fit);
   // each effect's parameters start at `starts[i]` (its typical values when `starts` is empty).
-  ExtendedLawModel(std::vector<calibration::ParameterSpec> base,
-                   std::vector<const contactlaw::Effect*> effects,
+  ExtendedLawModel(std::vector<ParameterSpec> base, std::vector<const contactlaw::Effect*> effects,
                    const std::vector<std::vector<double>>& starts = {});
 
   [[nodiscard]] const std::vector<const contactlaw::Effect*>& effects() const noexcept { return effects_; }
@@ -23,16 +22,16 @@ class ExtendedLawModel : public calibration::LawModel {
   [[nodiscard]] std::vector<contactlaw::ActiveEffect> active_effects(std::span<const double> theta) const;
 
   [[nodiscard]] std::vector<double> simulate(std::span<const double> theta,
-                                             const calibration::MeasuredTest& test) const override;
+                                             const MeasuredTest& test) const override;
   // The strengths the extended law breaks at: R_tb, R_sb(F_n) after the effects' strength hooks, R_cb.
   [[nodiscard]] std::optional<double> peak_force(std::span<const double> theta,
-                                                 const calibration::MeasuredTest& test) const override;
+                                                 const MeasuredTest& test) const override;
   [[nodiscard]] std::optional<double> crush_force(std::span<const double> theta,
-                                                  const calibration::MeasuredTest& test) const override;
+                                                  const MeasuredTest& test) const override;
 
  private:
   std::vector<const contactlaw::Effect*> effects_;
   std::vector<std::size_t> offsets_;  // index in θ of each effect's first parameter
 };
 
-}  // namespace bondlab::diagnosis
+}  // namespace bondlab::calibration
