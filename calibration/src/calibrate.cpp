@@ -1,6 +1,7 @@
 #include "bondlab/calibration/calibrate.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -97,26 +98,78 @@ std::vector<std::string> find_degenerate(const StagedFit& staged, const JointFit
 // the per-test slopes (stage 1). The joint fit's standard error, which sees that spread only through
 // the curves' residuals, can come out far below it (0.04 % for k_c from two compression tests whose
 // slopes differ by 1.5 %), and its interval then misses. The standard error of a stiffness is
-// therefore at least sd(per-test slopes)/sqrt(N), with a t quantile of N − 1 degrees of freedom.
+// therefore at least sd(per-test slopes)/sqrt(N), with a t quantile of N − 1 degrees of freedom, and
+// its interval at least as wide as that one.
 void floor_stiffness_errors(const Dataset& dataset, const StagedFit& staged, Uncertainty& uncertainty) {
   const std::pair<const char*, cl::TestType> stiffnesses[] = {
       {"k_t", cl::TestType::tension}, {"k_c", cl::TestType::compression}, {"k_s", cl::TestType::shear}};
-  for (const auto& [name, type] : stiffnesses) {
-    std::vector<double> slopes;
+  std::array<std::vector<double>, 3> slopes;
+  for (std::size_t k = 0; k < slopes.size(); ++k) {
     for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
-      if (dataset.tests[t].type() == type && staged.tests[t].features.stiffness > 0.0)
-        slopes.push_back(staged.tests[t].features.stiffness);
+      if (dataset.tests[t].type() == stiffnesses[k].second && staged.tests[t].features.stiffness > 0.0)
+        slopes[k].push_back(staged.tests[t].features.stiffness);
     }
-    if (slopes.size() < 2) continue;
-    const auto spread = mean_estimate(slopes);
+  }
+  // The specimens' relative stiffness scatter, pooled over the three test types (the same rods, the
+  // same cement): each slope's relative deviation from its type's mean. Two compression slopes alone
+  // say little about their scatter — they may agree to 0.01 % by chance while their mean is 0.2 %
+  // off — and the pooled figure, with its own degrees of freedom, is what keeps that interval honest.
+  double pooled_squares = 0.0;
+  std::size_t pooled_dof = 0;
+  for (const auto& type_slopes : slopes) {
+    if (type_slopes.size() < 2) continue;
+    const double mean = mean_estimate(type_slopes)->value;
+    for (const double k : type_slopes) pooled_squares += ((k - mean) / mean) * ((k - mean) / mean);
+    pooled_dof += type_slopes.size() - 1;
+  }
+  const double pooled_scatter =
+      pooled_dof > 0 ? std::sqrt(pooled_squares / static_cast<double>(pooled_dof)) : 0.0;
+  for (std::size_t k = 0; k < slopes.size(); ++k) {
+    const auto& type_slopes = slopes[k];
+    if (type_slopes.size() < 2) continue;
+    const auto spread = mean_estimate(type_slopes);
+    const double n = static_cast<double>(type_slopes.size());
+    // The candidate intervals' half-widths: the type's own spread, and the pooled scatter.
+    const double own_half = t_quantile_975(type_slopes.size() - 1) * spread->stderr_;
+    const double pooled_stderr = pooled_scatter * spread->value / std::sqrt(n);
+    const double pooled_half = t_quantile_975(pooled_dof) * pooled_stderr;
     for (auto& p : uncertainty.parameters) {
-      if (p.name != name || !p.standard_error || !(spread->stderr_ > *p.standard_error)) continue;
-      p.standard_error = spread->stderr_;
-      p.degrees_of_freedom = slopes.size() - 1;
-      const double half = t_quantile_975(p.degrees_of_freedom) * spread->stderr_;
+      if (p.name != stiffnesses[k].first || !p.standard_error || !p.ci95_low || !p.ci95_high) continue;
+      // The wider interval wins, not the larger standard error: a spread read from two slopes is
+      // itself uncertain, which its t quantile (12.7 for one degree of freedom) carries.
+      const double joint_half = 0.5 * (*p.ci95_high - *p.ci95_low);
+      if (!(std::max(own_half, pooled_half) > joint_half)) continue;
+      const bool own = own_half >= pooled_half;
+      p.standard_error = own ? spread->stderr_ : pooled_stderr;
+      p.degrees_of_freedom = own ? type_slopes.size() - 1 : pooled_dof;
+      const double half = std::max(own_half, pooled_half);
       p.ci95_low = std::max(p.value - half, 0.0);
       p.ci95_high = p.value + half;
-      p.note = "stderr from the spread of the " + std::to_string(slopes.size()) + " per-test slopes";
+      p.note =
+          own ? "stderr from the spread of the " + std::to_string(type_slopes.size()) + " per-test slopes"
+              : "stderr from the specimens' stiffness scatter, pooled over the " +
+                    std::to_string(pooled_dof + 3) + " per-test slopes of every test type";
+    }
+  }
+}
+
+// m and n of Eq. 1 lie on a curved ridge (both bend the same envelope): the linearised interval
+// value ± t·stderr is too short on one side of it. Each is widened to cover the profile-likelihood
+// interval on the shear peaks (envelope_profile_interval), which follows the ridge; the peaks, one per
+// specimen, are what identify the two.
+void widen_to_envelope_profile(const StagedFit& staged, const JointFitResult& fit, Uncertainty& uncertainty) {
+  constexpr double kLimitM = 1e3;  // a profile still open there is reported there
+  const std::array<double, 3> estimate{fit.value("R_s0"), fit.value("m"), fit.value("n")};
+  for (const auto& [name, which] : {std::pair<const char*, std::size_t>{"m", 1}, {"n", 2}}) {
+    for (auto& p : uncertainty.parameters) {
+      if (p.name != name || !p.ci95_low || !p.ci95_high || p.fixed) continue;
+      const auto profile = envelope_profile_interval(staged.shear_peaks, fit.value("R_tb"), fit.value("mu"),
+                                                     estimate, which, kLimitM);
+      if (!profile || !(profile->low < *p.ci95_low || profile->high > *p.ci95_high)) continue;
+      p.ci95_low = std::min(*p.ci95_low, profile->low);
+      p.ci95_high = std::max(*p.ci95_high, profile->high);
+      constexpr const char* kWhy = "95 % interval widened to the profile likelihood on the shear peaks";
+      p.note = p.note.empty() ? kWhy : p.note + "; " + kWhy;
     }
   }
 }
@@ -290,6 +343,7 @@ CalibrationResult calibrate(const Dataset& dataset, const CalibrationOptions& op
   result.uncertainty = summarise_uncertainty(result.joint);
   result.parameters = to_bond_parameters(result.joint.values);
   floor_stiffness_errors(dataset, result.staged, result.uncertainty);
+  widen_to_envelope_profile(result.staged, result.joint, result.uncertainty);
   result.degenerate = find_degenerate(result.staged, result.joint, result.uncertainty);
   if (options.bootstrap > 0) {
     BaseLawModel start_model = model;

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include "bondlab/calibration/uncertainty.hpp"
 
 namespace bondlab::calibration {
 
@@ -142,6 +145,103 @@ EnvelopeFit fit_envelope(const std::vector<PeakPoint>& points, const EnvelopeFit
     }
   }
   return best;
+}
+
+namespace {
+
+struct PlainFit {
+  double ssr = std::numeric_limits<double>::infinity();
+  std::array<double, 3> values{};
+};
+
+// Plain weighted least squares of Eq. 1 on the peaks, parameter `fixed` (3: none) held at its start.
+PlainFit plain_fit(const std::vector<PeakPoint>& points, double R_tb, double mu,
+                   const std::array<double, 3>& start, std::size_t fixed) {
+  const double scale = std::max(start[0], 1e-9);
+  double x[3] = {start[0] / scale, start[1], start[2]};
+  ceres::Problem problem;
+  for (const auto& p : points) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PeakResidual, 1, 3>(
+                                 new PeakResidual{p.normal_force, p.peak, p.sigma, R_tb, mu, scale}),
+                             nullptr, x);
+  }
+  problem.SetParameterLowerBound(x, 0, 1e-9);
+  problem.SetParameterLowerBound(x, 1, 0.0);
+  problem.SetParameterLowerBound(x, 2, 1e-6);
+  problem.SetParameterUpperBound(x, 2, 1.0);
+  if (fixed < 3) problem.SetManifold(x, new ceres::SubsetManifold(3, {static_cast<int>(fixed)}));
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_QR;
+  solver.max_num_iterations = 100;
+  solver.function_tolerance = 1e-12;
+  solver.parameter_tolerance = 1e-12;
+  solver.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  PlainFit out;
+  if (!summary.IsSolutionUsable()) return out;
+  out.ssr = 2.0 * summary.final_cost;
+  out.values = {x[0] * scale, x[1], x[2]};
+  return out;
+}
+
+}  // namespace
+
+std::optional<ProfileInterval> envelope_profile_interval(const std::vector<PeakPoint>& points, double R_tb,
+                                                         double mu, const std::array<double, 3>& estimate,
+                                                         std::size_t which, double limit) {
+  constexpr std::size_t kParameters = 3;
+  if (points.size() <= kParameters || (which != 1 && which != 2) || !(R_tb > 0.0)) return std::nullopt;
+  const auto best = plain_fit(points, R_tb, mu, estimate, kParameters);
+  if (!std::isfinite(best.ssr)) return std::nullopt;
+  const std::size_t dof = points.size() - kParameters;
+  const double t = t_quantile_975(dof);
+  const double threshold = best.ssr * (1.0 + t * t / static_cast<double>(dof));
+  const double lower = which == 1 ? 0.0 : 1e-6;
+  const double upper = which == 1 ? limit : 1.0;
+  const double centre = best.values[which];
+  ProfileInterval interval{centre, centre};
+  for (const double direction : {-1.0, 1.0}) {
+    // Step outwards, doubling, from the optimum until the profile leaves the region or a bound is
+    // reached; each fit starts from the last one inside, so that it follows the ridge.
+    auto inside = best.values;
+    double step = std::max(0.02 * std::fabs(centre), 1e-3);
+    double outside = std::numeric_limits<double>::quiet_NaN();
+    constexpr int kDoublings = 16;
+    for (int k = 0; k < kDoublings; ++k) {
+      const double q = std::clamp(centre + direction * step, lower, upper);
+      auto start = inside;
+      start[which] = q;
+      const auto fit = plain_fit(points, R_tb, mu, start, which);
+      if (fit.ssr > threshold) {
+        outside = q;
+        break;
+      }
+      inside = fit.values;
+      inside[which] = q;
+      if (q == lower || q == upper) break;
+      step *= 2.0;
+    }
+    double in = inside[which];
+    if (std::isfinite(outside)) {
+      constexpr int kBisections = 30;
+      for (int k = 0; k < kBisections; ++k) {
+        const double q = 0.5 * (in + outside);
+        auto start = inside;
+        start[which] = q;
+        const auto fit = plain_fit(points, R_tb, mu, start, which);
+        if (fit.ssr > threshold) {
+          outside = q;
+        } else {
+          in = q;
+          inside = fit.values;
+          inside[which] = q;
+        }
+      }
+    }
+    (direction < 0.0 ? interval.low : interval.high) = in;
+  }
+  return interval;
 }
 
 std::optional<ScalarEstimate> fit_friction(const std::vector<std::array<double, 2>>& pairs) {

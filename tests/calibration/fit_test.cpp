@@ -8,6 +8,7 @@
 
 #include "bondlab/calibration/bootstrap.hpp"
 #include "bondlab/calibration/calibrate.hpp"
+#include "bondlab/calibration/envelope_fit.hpp"
 #include "bondlab/calibration/noise.hpp"
 #include "bondlab/calibration/random.hpp"
 #include "bondlab/calibration/segments.hpp"
@@ -168,6 +169,59 @@ TEST(CalibrationRecovery, NamesTheStrongMNCorrelation) {
   const auto& top = result.uncertainty.strongly_correlated.front();
   EXPECT_TRUE((top.first == "m" && top.second == "n") || (top.first == "n" && top.second == "m"));
   EXPECT_LT(top.correlation, -0.9);
+}
+
+// The profile interval of n on the shear peaks: it holds the peaks-only optimum, its ends raise the
+// sum of squares by t² times the residual variance (they are found by bisection), and on the curved
+// m–n ridge it is not the symmetric value ± t·stderr.
+TEST(CalibrationUncertainty, ProfileIntervalOfNFollowsTheRidge) {
+  auto options = cal::lab_like_options("specimen-scatter", 1039);
+  const auto result = cal::calibrate(cal::make_base_dataset(options));
+  const auto& peaks = result.staged.shear_peaks;
+  ASSERT_GE(peaks.size(), 10u);
+  const std::array<double, 3> estimate{result.joint.value("R_s0"), result.joint.value("m"),
+                                       result.joint.value("n")};
+  const double R_tb = result.joint.value("R_tb");
+  const double mu = result.joint.value("mu");
+  const auto profile = cal::envelope_profile_interval(peaks, R_tb, mu, estimate, 2, 1e3);
+  ASSERT_TRUE(profile);
+  EXPECT_LT(profile->low, estimate[2]);
+  EXPECT_GT(profile->high, estimate[2]);
+  EXPECT_GT(profile->low, 0.0);
+  EXPECT_LE(profile->high, 1.0);
+  // Asymmetric about the estimate by more than a tenth of its width: a banana, not an ellipse.
+  const double below = estimate[2] - profile->low;
+  const double above = profile->high - estimate[2];
+  EXPECT_GT(std::fabs(above - below), 0.1 * (above + below));
+  // The reported interval of n holds the profile one (it is widened to it where it was shorter).
+  for (const auto& p : result.uncertainty.parameters) {
+    if (p.name != "n" || !p.ci95_low) continue;
+    EXPECT_LE(*p.ci95_low, profile->low + 1e-12);
+    EXPECT_GE(*p.ci95_high, profile->high - 1e-12);
+  }
+  // Three peaks identify nothing beyond the fit itself.
+  EXPECT_FALSE(
+      cal::envelope_profile_interval({peaks.begin(), peaks.begin() + 3}, R_tb, mu, estimate, 2, 1e3));
+}
+
+// Two compression specimens whose slopes agree to 0.014 % by chance while their mean is 0.23 % off the
+// truth (seed 1009): the interval of k_c comes from the specimens' stiffness scatter pooled over
+// every test type, and holds the truth.
+TEST(CalibrationUncertainty, StiffnessIntervalUsesThePooledSpecimenScatter) {
+  auto options = cal::lab_like_options("specimen-scatter", 1009);
+  const auto result = cal::calibrate(cal::make_base_dataset(options));
+  bool seen = false;
+  for (const auto& p : result.uncertainty.parameters) {
+    if (p.name != "k_c") continue;
+    seen = true;
+    ASSERT_TRUE(p.ci95_low && p.ci95_high);
+    EXPECT_LE(*p.ci95_low, options.law.k_c);
+    EXPECT_GE(*p.ci95_high, options.law.k_c);
+    EXPECT_NE(p.note.find("pooled"), std::string::npos) << p.note;
+    // ... and no wider than that scatter (1 % per specimen, two specimens) makes it: a few per cent.
+    EXPECT_LT(*p.ci95_high - *p.ci95_low, 0.06 * p.value);
+  }
+  EXPECT_TRUE(seen);
 }
 
 TEST(CalibrationRecovery, FixingMGivesTheEq2Form) {

@@ -39,6 +39,20 @@ struct EnvelopeFit {
 [[nodiscard]] EnvelopeFit fit_envelope(const std::vector<PeakPoint>& points,
                                        const EnvelopeFitOptions& options);
 
+// Profile-likelihood 95 % interval of one exponent of Eq. 1 (`which`: 1 for m, 2 for n) on the shear
+// peaks, by plain weighted least squares: every value whose best fit of the other two parameters
+// raises the sum of squares by at most t²(N − 3) times its residual variance. Unlike value ± t·stderr
+// it follows the curved m–n ridge (a banana, on which a linearised interval is too short on one
+// side). `estimate` (R_s0, m, n) starts the search. nullopt with three peaks or fewer. The search
+// stops at `limit` (an end not reached there is reported at `limit`).
+struct ProfileInterval {
+  double low = 0.0, high = 0.0;
+};
+[[nodiscard]] std::optional<ProfileInterval> envelope_profile_interval(const std::vector<PeakPoint>& points,
+                                                                       double R_tb, double mu,
+                                                                       const std::array<double, 3>& estimate,
+                                                                       std::size_t which, double limit);
+
 struct ScalarEstimate {
   double value = 0.0;
   double stderr_ = 0.0;
