@@ -583,9 +583,10 @@ Diagnosis diagnose(const cal::Dataset& measured, const DiagnoseOptions& options)
       remaining = promising;
     }
     d.steps.push_back(std::move(step));
+    // The search goes on once nothing is flagged any more: an effect the base parameters partly
+    // absorb (a residual cohesion taken up by μ) shows no segment of its own, and is then named only
+    // on overwhelming evidence (score()).
     if (!chose) break;
-    if (std::none_of(current.segments.begin(), current.segments.end(), [](auto& s) { return s.systematic; }))
-      break;
   }
   d.patterns = describe_envelope_pattern(d.base.segments);
   for (auto& p : describe_patterns(d.base.segments)) d.patterns.push_back(std::move(p));

@@ -1,8 +1,10 @@
 // The diagnosis on lab-like data (calibration::lab_like_options): a defective specimen is named as an
 // outlier and gives no missing effect; an envelope outside Eq. 1 is flagged with its pattern and no
 // effect that leaves the flagged error in place is named; the verdict states the rmse change in
-// the direction it went.
+// the direction it went; three effects at once are all named.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 
 #include "bondlab/calibration/features.hpp"
 #include "bondlab/calibration/outliers.hpp"
@@ -123,6 +125,19 @@ TEST(LabLikeDiagnosis, PrepeakNonlinearityUnderScatterIsNamedAndTheRmseChangeIsS
   const bool fell = d.final_model.rmse < d.base.rmse;
   EXPECT_NE(d.verdict.find(fell ? "rmse falls from" : "rmse rises from"), std::string::npos) << d.verdict;
   EXPECT_EQ(d.verdict.find(fell ? "rmse rises from" : "rmse falls from"), std::string::npos) << d.verdict;
+}
+
+// Softening, crushing with re-stiffening and a residual cohesion at once: all three named. The
+// cohesion, partly taken up by μ, leaves no flagged segment of its own once the other two are in;
+// the search goes on and names it on the evidence (the residual plateau at F_n = 0 then fits).
+TEST(LabLikeDiagnosis, ThreeEffectsAreAllFound) {
+  const auto d = diagnose(lab_like("three-effects", 3), builtins_only());
+  for (const char* name : {"shear_softening", "crush_restiffening", "residual_cohesion"}) {
+    EXPECT_NE(std::find(d.missing_effects.begin(), d.missing_effects.end(), name), d.missing_effects.end())
+        << name << ": " << d.verdict;
+  }
+  EXPECT_EQ(d.missing_effects.size(), 3u) << d.verdict;
+  EXPECT_LT(d.final_model.rmse_in_noise, 1.5) << d.verdict;
 }
 
 }  // namespace
