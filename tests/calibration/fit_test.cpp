@@ -6,7 +6,9 @@
 #include <cmath>
 #include <map>
 
+#include "bondlab/calibration/bootstrap.hpp"
 #include "bondlab/calibration/calibrate.hpp"
+#include "bondlab/calibration/envelope_fit.hpp"
 #include "bondlab/calibration/noise.hpp"
 #include "bondlab/calibration/random.hpp"
 #include "bondlab/calibration/segments.hpp"
@@ -169,6 +171,59 @@ TEST(CalibrationRecovery, NamesTheStrongMNCorrelation) {
   EXPECT_LT(top.correlation, -0.9);
 }
 
+// The profile interval of n on the shear peaks: it holds the peaks-only optimum, its ends raise the
+// sum of squares by t² times the residual variance (they are found by bisection), and on the curved
+// m–n ridge it is not the symmetric value ± t·stderr.
+TEST(CalibrationUncertainty, ProfileIntervalOfNFollowsTheRidge) {
+  auto options = cal::lab_like_options("specimen-scatter", 1039);
+  const auto result = cal::calibrate(cal::make_base_dataset(options));
+  const auto& peaks = result.staged.shear_peaks;
+  ASSERT_GE(peaks.size(), 10u);
+  const std::array<double, 3> estimate{result.joint.value("R_s0"), result.joint.value("m"),
+                                       result.joint.value("n")};
+  const double R_tb = result.joint.value("R_tb");
+  const double mu = result.joint.value("mu");
+  const auto profile = cal::envelope_profile_interval(peaks, R_tb, mu, estimate, 2, 1e3);
+  ASSERT_TRUE(profile);
+  EXPECT_LT(profile->low, estimate[2]);
+  EXPECT_GT(profile->high, estimate[2]);
+  EXPECT_GT(profile->low, 0.0);
+  EXPECT_LE(profile->high, 1.0);
+  // Asymmetric about the estimate by more than a tenth of its width: a banana, not an ellipse.
+  const double below = estimate[2] - profile->low;
+  const double above = profile->high - estimate[2];
+  EXPECT_GT(std::fabs(above - below), 0.1 * (above + below));
+  // The reported interval of n holds the profile one (it is widened to it where it was shorter).
+  for (const auto& p : result.uncertainty.parameters) {
+    if (p.name != "n" || !p.ci95_low) continue;
+    EXPECT_LE(*p.ci95_low, profile->low + 1e-12);
+    EXPECT_GE(*p.ci95_high, profile->high - 1e-12);
+  }
+  // Three peaks identify nothing beyond the fit itself.
+  EXPECT_FALSE(
+      cal::envelope_profile_interval({peaks.begin(), peaks.begin() + 3}, R_tb, mu, estimate, 2, 1e3));
+}
+
+// Two compression specimens whose slopes agree to 0.014 % by chance while their mean is 0.23 % off the
+// truth (seed 1009): the interval of k_c comes from the specimens' stiffness scatter pooled over
+// every test type, and holds the truth.
+TEST(CalibrationUncertainty, StiffnessIntervalUsesThePooledSpecimenScatter) {
+  auto options = cal::lab_like_options("specimen-scatter", 1009);
+  const auto result = cal::calibrate(cal::make_base_dataset(options));
+  bool seen = false;
+  for (const auto& p : result.uncertainty.parameters) {
+    if (p.name != "k_c") continue;
+    seen = true;
+    ASSERT_TRUE(p.ci95_low && p.ci95_high);
+    EXPECT_LE(*p.ci95_low, options.law.k_c);
+    EXPECT_GE(*p.ci95_high, options.law.k_c);
+    EXPECT_NE(p.note.find("pooled"), std::string::npos) << p.note;
+    // ... and no wider than that scatter (1 % per specimen, two specimens) makes it: a few per cent.
+    EXPECT_LT(*p.ci95_high - *p.ci95_low, 0.06 * p.value);
+  }
+  EXPECT_TRUE(seen);
+}
+
 TEST(CalibrationRecovery, FixingMGivesTheEq2Form) {
   cal::SyntheticOptions options;
   options.seed = 2;
@@ -321,6 +376,39 @@ TEST(CalibrationJointFit, ReportsLikelihoodAndResiduals) {
   EXPECT_LT(j.curve_scale, 3.0);
 }
 
+// Each replicate keeps the full-data fit's weights and solves once: the same resamples and values for a
+// seed whatever the threads, and intervals close to those of replicates that re-estimate the weights.
+TEST(CalibrationBootstrap, WarmStartedReplicatesAreReproducibleAndAgreeWithReweightedOnes) {
+  cal::SyntheticOptions synthetic;
+  synthetic.seed = 8;
+  const auto data = cal::make_base_dataset(synthetic);
+  cal::CalibrationOptions options;
+  options.fix["m"] = 1.0;
+  const auto full = cal::calibrate(data, options);
+  auto model = cal::make_base_model(full.staged, options);
+  for (std::size_t j = 0; j < model.size(); ++j)
+    model.parameter(model.parameters()[j].name).initial = full.joint.values[j];
+  auto warm = options.joint;
+  warm.weights = full.joint.weights;
+  ASSERT_EQ(warm.weights->robust.size(), data.tests.size());
+  constexpr int kReplicates = 24;
+  const auto one = cal::bootstrap_tests(model, data, full.staged.tests, kReplicates, 5, warm, 1);
+  const auto three = cal::bootstrap_tests(model, data, full.staged.tests, kReplicates, 5, warm, 3);
+  ASSERT_EQ(one.replicates, kReplicates);
+  EXPECT_EQ(one.samples, three.samples);
+  const auto other_seed = cal::bootstrap_tests(model, data, full.staged.tests, kReplicates, 6, warm, 2);
+  EXPECT_NE(one.samples, other_seed.samples);
+  const auto reweighted =
+      cal::bootstrap_tests(model, data, full.staged.tests, kReplicates, 5, options.joint, 2);
+  for (const char* name : {"k_s", "R_s0", "n", "R_tb"}) {
+    const std::size_t i = full.joint.index(name);
+    SCOPED_TRACE(name);
+    EXPECT_GT(one.standard_error[i], 0.0);
+    EXPECT_NEAR(one.standard_error[i], reweighted.standard_error[i], 0.3 * reweighted.standard_error[i]);
+    EXPECT_NEAR(one.mean[i], reweighted.mean[i], 0.3 * reweighted.standard_error[i]);
+  }
+}
+
 TEST(CalibrationBootstrap, ResamplesTests) {
   cal::SyntheticOptions options;
   options.seed = 8;
@@ -333,10 +421,12 @@ TEST(CalibrationBootstrap, ResamplesTests) {
   EXPECT_GT(result.bootstrap->standard_error[i], 0.0);
   EXPECT_LE(result.bootstrap->ci95_low[i], result.bootstrap->ci95_high[i]);
   EXPECT_LT(result.bootstrap->standard_error[i], 0.05 * paper::eq1_R_s0);
-  // Specimen-to-specimen stiffness scatter makes a curve's residuals correlated; the covariance,
-  // which counts every sample as independent, misses that and the resampling of tests does not.
+  // Specimen-to-specimen stiffness scatter makes a curve's residuals correlated; the reported
+  // standard error, at least the test-clustered one, accounts for it, and so does the resampling of
+  // tests: the two agree (a covariance counting every sample as independent is several times smaller).
   const std::size_t k = result.joint.index("k_s");
-  EXPECT_GT(result.bootstrap->standard_error[k], *result.joint.standard_error(k));
+  EXPECT_GT(result.bootstrap->standard_error[k], 0.6 * *result.joint.standard_error(k));
+  EXPECT_LT(result.bootstrap->standard_error[k], 1.6 * *result.joint.standard_error(k));
 }
 
 }  // namespace
