@@ -3,10 +3,24 @@
 # UndefinedBehaviorSanitizer (clang-14, BONDLAB_FUZZ=ON) in build-sanitize/ and runs the CTest suite
 # there. Any sanitizer report aborts the test that hit it, so the test fails. scripts/fuzz.sh then
 # runs the fuzz targets of the same build.
-#   scripts/sanitize.sh [CTEST ARGS...]      e.g. scripts/sanitize.sh -R Robust
+#   scripts/sanitize.sh [--all] [CTEST ARGS...]      e.g. scripts/sanitize.sh -R Robust
+# By default (and in CI) the long statistical and physical studies are left out: every one of them
+# runs code that faster tests run too (the same effect search on another effect, the same engine on
+# a smaller sample, another seed of the same check), and under the sanitizers they take ten times
+# as long (2-4 minutes each). --all runs every test.
 # Needs clang-14 and libclang-rt-14-dev (scripts/setup.sh installs them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+long_studies='NoiseOnly\.GivesNoEffect/[1-9]|EachEffect\.IsDiagnosedFirst/"(slip|residual|tension|normal|seating|crush|prepeak)'
+long_studies+='|CampaignCli\.(CollectsEvery|Replicate)|DemPreparation\.Reaches|DemQuasiStatic\.|DemBiaxial\.ServoHolds'
+long_studies+='|Diagnose\.(AnEffectInNoLibrary|TensileShear|TwoEffects)|LabLikeDiagnosis\.Defective'
+# The consumer test builds a project against the installed package with the system's flags, which
+# lack the sanitizers' runtime: it belongs to the optimized build.
+exclude="consumer\.find_package_bondlab|$long_studies"
+if [ "${1:-}" = "--all" ]; then
+  shift
+  exclude="consumer\.find_package_bondlab"
+fi
 build=${BONDLAB_SANITIZE_BUILD:-build-sanitize}
 jobs=${BONDLAB_JOBS:-2}
 launcher=()
@@ -23,5 +37,5 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1:strict_strin
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-2}
 start=$(date +%s)
-ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 1200 "$@"
+ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 1200 -E "$exclude" "$@"
 echo "sanitize: tests passed in $(( $(date +%s) - start )) s"
