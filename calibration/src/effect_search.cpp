@@ -9,6 +9,42 @@ namespace bondlab::calibration {
 
 namespace cl = bondlab::contactlaw;
 
+namespace {
+// The search's settings, in one place: each changes which effects are found and how fast, and the
+// diagnosis tests (tests/diagnosis) were tuned with these values.
+
+// A model's failure: the first sample below this share of the running maximum force.
+constexpr double kModelDropShare = 0.75;
+// A model failing within this many samples (or this share of the curve) of the measured peak
+// misses it by specimen scatter; farther away it is simply wrong there.
+constexpr std::size_t kSwitchGapMinimumSamples = 3;
+constexpr std::size_t kSwitchGapCurveDivisor = 20;
+// The scan of an effect parameter with a non-negative range starts this many times below its
+// typical value, and takes this many points per axis (one parameter: a finer single axis).
+constexpr double kScanBelowTypical = 30.0;
+constexpr int kScanPointsSingleAxis = 24;
+constexpr int kScanPointsPerAxis = 9;
+// Compass search: first step as a share of each parameter's scale, growth after a success (at most
+// kCompassExpansions in a row), shrink after a failure; the first kCompassSweepsAlwaysRun sweeps
+// run whether or not they improve.
+constexpr double kCompassFirstStep = 0.2;
+constexpr int kCompassExpansions = 4;
+constexpr double kCompassGrow = 2.0;
+constexpr double kCompassShrink = 0.4;
+constexpr int kCompassSweepsAlwaysRun = 3;
+constexpr int kCompassPolishSweeps = 4;
+// Nelder–Mead: the scale of an effect parameter at zero (a share of its range), the first simplex's
+// steps (a share of a base parameter; in scaled units for the newest effect's), the relative spread
+// at which it stops, and its budget of evaluations.
+constexpr double kSimplexScaleShareOfRange = 0.01;
+constexpr double kSimplexBaseStep = 0.1;
+constexpr double kSimplexEffectStep = 0.5;
+constexpr double kSimplexTolerance = 1e-10;
+constexpr int kSimplexEvaluations = 1500;
+// Least-squares iterations of the polish of every effect but the last (the last gets the caller's).
+constexpr int kIntermediatePolishIterations = 60;
+}  // namespace
+
 // Samples caught between two branches: in a test that fails (tension, shear), those between the
 // measured peak and the model's — where one curve has already dropped and the other has not. Their
 // misfit is the strength mismatch of that specimen (specimen scatter moves the measured peak), which
@@ -18,11 +54,12 @@ std::pair<std::size_t, std::size_t> switch_gap(const AnalysedTest& a, const std:
                                                contactlaw::TestType type) {
   if (type == cl::TestType::compression || !a.segments.has_peak || !a.segments.brittle || model.empty())
     return {0, 0};
-  // The model's drop: the first sample that falls below three quarters of the force before it.
+  // The model's drop: the first sample that falls below kModelDropShare of the force before it.
   std::size_t model_peak = model.size();
   double running_max = 0.0;
   for (std::size_t i = 0; i < model.size(); ++i) {
-    if (i > 0 && running_max > 0.0 && model[i] < 0.75 * running_max && model[i - 1] >= 0.75 * running_max) {
+    if (i > 0 && running_max > 0.0 && model[i] < kModelDropShare * running_max &&
+        model[i - 1] >= kModelDropShare * running_max) {
       model_peak = i - 1;
       break;
     }
@@ -34,7 +71,7 @@ std::pair<std::size_t, std::size_t> switch_gap(const AnalysedTest& a, const std:
   const std::size_t end = std::max(model_peak, measured_peak) + 1;
   // Specimen scatter moves a peak by a few per cent; a model failing far from the measured peak is
   // simply wrong there, and that misfit must count.
-  if (end - begin > std::max<std::size_t>(3, model.size() / 20)) return {0, 0};
+  if (end - begin > std::max(kSwitchGapMinimumSamples, model.size() / kSwitchGapCurveDivisor)) return {0, 0};
   return {begin, end};  // [begin, end)
 }
 
@@ -87,7 +124,7 @@ namespace {
 std::vector<double> scan_values(const cl::EffectParameter& p, int count) {
   std::vector<double> values{p.zero, p.typical};
   if (p.lower >= 0.0) {
-    const double lo = std::max(p.lower, std::max(std::fabs(p.typical), 1e-300) / 30.0);
+    const double lo = std::max(p.lower, std::max(std::fabs(p.typical), 1e-300) / kScanBelowTypical);
     for (int i = 0; i < count; ++i)
       values.push_back(lo * std::pow(p.upper / lo, static_cast<double>(i) / (count - 1)));
   } else {
@@ -113,7 +150,8 @@ std::vector<double> scanned_start(const ExtendedLawModel& model, const Dataset& 
   const auto parameters = effect->parameters();
   const std::size_t offset = theta.size() - parameters.size();
   std::vector<std::vector<double>> axes;
-  for (const auto& p : parameters) axes.push_back(scan_values(p, parameters.size() == 1 ? 24 : 9));
+  for (const auto& p : parameters)
+    axes.push_back(scan_values(p, parameters.size() == 1 ? kScanPointsSingleAxis : kScanPointsPerAxis));
   std::vector<std::size_t> index(parameters.size(), 0);
   auto best = theta;
   double best_sse = std::numeric_limits<double>::infinity();
@@ -150,7 +188,7 @@ std::vector<double> compass_search(const ExtendedLawModel& model, std::vector<do
         scale = std::max(scale, std::fabs(newest[j - (theta.size() - newest.size())].typical));
       }
     }
-    step[j] = 0.2 * (scale > 0.0 ? scale : 1.0);
+    step[j] = kCompassFirstStep * (scale > 0.0 ? scale : 1.0);
   }
   double best = weighted_sse(model, theta, dataset, analysed, sigma);
   for (int sweep = 0; sweep < sweeps; ++sweep) {
@@ -159,7 +197,7 @@ std::vector<double> compass_search(const ExtendedLawModel& model, std::vector<do
       if (step[j] == 0.0) continue;
       bool moved = false;
       for (const double direction : {1.0, -1.0}) {
-        for (int expand = 0; expand < 4; ++expand) {
+        for (int expand = 0; expand < kCompassExpansions; ++expand) {
           auto trial = theta;
           trial[j] = std::clamp(theta[j] + direction * step[j], specs[j].lower, specs[j].upper);
           if (trial[j] == theta[j]) break;
@@ -172,14 +210,14 @@ std::vector<double> compass_search(const ExtendedLawModel& model, std::vector<do
           best = sse;
           theta = std::move(trial);
           moved = true;
-          step[j] *= 2.0;
+          step[j] *= kCompassGrow;
         }
         if (moved) break;
       }
-      if (!moved) step[j] *= 0.4;
+      if (!moved) step[j] *= kCompassShrink;
       improved = improved || moved;
     }
-    if (!improved && sweep > 2) break;
+    if (!improved && sweep >= kCompassSweepsAlwaysRun) break;
   }
   return theta;
 }
@@ -201,7 +239,7 @@ std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<do
     double s = std::fabs(theta[j]);
     if (j >= newest) s = std::max(s, std::fabs(model.effects().back()->parameters()[j - newest].typical));
     if (j >= cl::kParameterNames.size() && s == 0.0)
-      s = std::max(std::fabs(specs[j].upper - specs[j].lower) * 0.01, 1e-12);
+      s = std::max(std::fabs(specs[j].upper - specs[j].lower) * kSimplexScaleShareOfRange, 1e-12);
     free.push_back(j);
     scale.push_back(s > 0.0 ? s : 1.0);
   }
@@ -229,11 +267,13 @@ std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<do
   for (std::size_t k = 0; k < n; ++k) simplex[0][k] = theta[free[k]] / scale[k];
   for (std::size_t i = 1; i <= n; ++i) {
     simplex[i] = simplex[0];
-    // Base parameters: 10 % of their value. The newest effect's: half its typical value, whatever it
-    // starts at, so that the simplex explores the effect's scale from the start.
+    // Base parameters: kSimplexBaseStep of their value. The newest effect's: kSimplexEffectStep of its
+    // typical value, whatever it starts at, so that the simplex explores the effect's scale at once.
     const bool effect_parameter = free[i - 1] >= newest;
-    simplex[i][i - 1] +=
-        effect_parameter ? 0.5 : (simplex[0][i - 1] != 0.0 ? 0.1 * std::fabs(simplex[0][i - 1]) : 0.5);
+    simplex[i][i - 1] += effect_parameter
+                             ? kSimplexEffectStep
+                             : (simplex[0][i - 1] != 0.0 ? kSimplexBaseStep * std::fabs(simplex[0][i - 1])
+                                                         : kSimplexEffectStep);
   }
   std::vector<double> value(n + 1);
   for (std::size_t i = 0; i <= n; ++i) value[i] = f(simplex[i]);
@@ -242,7 +282,7 @@ std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<do
     for (std::size_t i = 0; i <= n; ++i) order[i] = i;
     std::sort(order.begin(), order.end(), [&](auto a, auto b) { return value[a] < value[b]; });
     const std::size_t best = order.front(), worst = order.back(), second = order[n - 1];
-    if (value[worst] - value[best] <= 1e-10 * std::fabs(value[best])) break;
+    if (value[worst] - value[best] <= kSimplexTolerance * std::fabs(value[best])) break;
     std::vector<double> centroid(n, 0.0);
     for (std::size_t i = 0; i <= n; ++i) {
       if (i == worst) continue;
@@ -295,8 +335,8 @@ JointFitResult search_and_polish(ExtendedLawModel& model, std::vector<double> st
     const auto& spec = model.parameters()[j];
     start[j] = std::clamp(start[j], spec.lower, spec.upper);
   }
-  start = simplex_search(model, start, dataset, analysed, sigma, 1500);
-  start = compass_search(model, start, dataset, analysed, sigma, 4);
+  start = simplex_search(model, start, dataset, analysed, sigma, kSimplexEvaluations);
+  start = compass_search(model, start, dataset, analysed, sigma, kCompassPolishSweeps);
   for (std::size_t j = 0; j < start.size(); ++j)
     model.parameter(model.parameters()[j].name).initial = start[j];
   auto fit = fit_joint(model, dataset, analysed, joint);
@@ -318,7 +358,7 @@ ExtendedCalibration fit_with_effects(const Dataset& dataset, const CalibrationRe
   search.covariance = false;
   search.variance_rounds = 0;
   search.huber = 0.0;
-  search.max_iterations = std::min(options.max_iterations, 60);
+  search.max_iterations = std::min(options.max_iterations, kIntermediatePolishIterations);
   JointFitResult current = base.joint;
   std::vector<const cl::Effect*> so_far;
   std::vector<std::vector<double>> starts;
