@@ -3,6 +3,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 bondlab_add_library(dem
   src/engine.cpp
+  src/team_tuner.cpp
   src/grading.cpp
   src/config.cpp
   src/setup.cpp

@@ -9,13 +9,17 @@
 // (discs × steps / wall seconds) and bytes per disc.
 #include <omp.h>
 #include <sched.h>
+#include <signal.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <random>
 #include <string>
 #include <utility>
@@ -36,6 +40,26 @@ namespace paper = bondlab::paper;
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The machine, printed with every set of figures: the CPU model (from /proc/cpuinfo), the CPUs
+// this process may use and the load average (other work changes every wall-clock figure).
+void print_machine() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line, model = "unknown";
+  while (std::getline(cpuinfo, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      model = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  sched_getaffinity(0, sizeof allowed, &allowed);
+  double load[3] = {0.0, 0.0, 0.0};
+  getloadavg(load, 3);
+  std::printf("cpu_model %s\ncpus_allowed %d\nload_average %.2f %.2f %.2f\n", model.c_str(),
+              CPU_COUNT(&allowed), load[0], load[1], load[2]);
 }
 
 long peak_rss_kb() {
@@ -236,16 +260,89 @@ void thread_scaling(const std::string& prefix, int threads, int repeat, Run run)
               static_cast<double>(one.memory) / static_cast<double>(one.discs));
 }
 
+// One CPU-bound process beside the benchmark (a busy loop in a child), for as long as it lives.
+class BusyNeighbour {
+ public:
+  BusyNeighbour() {
+    pid_ = fork();
+    if (pid_ == 0) {
+      volatile std::uint64_t spin = 0;
+      for (;;) spin = spin + 1;
+    }
+  }
+  BusyNeighbour(const BusyNeighbour&) = delete;
+  BusyNeighbour& operator=(const BusyNeighbour&) = delete;
+  ~BusyNeighbour() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+  }
+  [[nodiscard]] bool running() const noexcept { return pid_ > 0; }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+// The team choice measured: phase C of the LAMMPS problem on one thread, on OpenMP's default team
+// with the engine's tuner (the default run) and on that team without it, first on the machine as
+// it is, then with one busy process beside it; `repeat` rounds of the three in turn, best of each.
+int threads_under_load(const dem::EngineState& start, dem::EngineSettings s, std::int64_t steps, int repeat,
+                       int team) {
+  const auto round_of = [&](const char* condition) {
+    Timing one, tuned, fixed;
+    const auto keep_best = [](Timing& best, const Timing& t) {
+      if (best.steps == 0 || t.seconds < best.seconds) best = t;
+    };
+    for (int round = 0; round < repeat; ++round) {
+      omp_set_num_threads(1);
+      s.adapt_threads = true;
+      keep_best(one, lammps_phase_c(start, s, steps, std::string(condition) + ", 1 thread"));
+      omp_set_num_threads(team);
+      keep_best(tuned, lammps_phase_c(start, s, steps, std::string(condition) + ", default (tuned)"));
+      s.adapt_threads = false;
+      keep_best(fixed, lammps_phase_c(start, s, steps, std::string(condition) + ", fixed team"));
+    }
+    omp_set_num_threads(1);
+    std::printf("%s_1thread_particle_steps_per_s %.4g\n", condition, one.rate());
+    std::printf("%s_default_%dthreads_tuned_particle_steps_per_s %.4g\n", condition, team, tuned.rate());
+    std::printf("%s_fixed_%dthreads_particle_steps_per_s %.4g\n", condition, team, fixed.rate());
+    std::printf("%s_time_ratio_default_over_1thread %.3f\n", condition, tuned.seconds / one.seconds);
+    std::printf("%s_time_ratio_fixed_%dthreads_over_1thread %.3f\n", condition, team,
+                fixed.seconds / one.seconds);
+    std::printf("%s_speedup_default_over_1thread %.3f\n", condition, one.seconds / tuned.seconds);
+    std::printf("%s_speedup_fixed_%dthreads_over_1thread %.3f\n", condition, team,
+                one.seconds / fixed.seconds);
+  };
+  std::printf(
+      "team choice, LAMMPS problem phase C: %zu discs, %lld steps, best of %d rounds, default team %d\n",
+      start.particles.size(), static_cast<long long>(steps), repeat, team);
+  round_of("as_is");
+  {
+    const BusyNeighbour busy;
+    if (!busy.running()) {
+      std::fputs("dem_bench: could not start the busy process\n", stderr);
+      return 1;
+    }
+    double load[1] = {0.0};
+    round_of("one_busy_process");
+    getloadavg(load, 1);
+    std::printf("one_busy_process_load_average_1min %.2f\n", load[0]);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::int64_t steps_a = 30000, steps_b = 40000, steps_c = 40000;
   std::string sample_path, effect;
   int max_threads = 2;
+  const int default_team = omp_get_max_threads();  // OpenMP's default (OMP_NUM_THREADS or the CPUs)
   int repeat = 1;
+  std::string mode;
   constexpr const char* kUsage =
       "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads N] [--repeat "
-      "R] [--effect NAME|none]\n";
+      "R] [--effect NAME|none] [--mode threads-under-load]\n";
   if (argc % 2 == 0) {
     std::fputs(kUsage, stderr);
     return 2;
@@ -267,15 +364,19 @@ int main(int argc, char** argv) {
       max_threads = static_cast<int>(value);
     else if (key == "--repeat")
       repeat = static_cast<int>(value);
+    else if (key == "--mode")
+      mode = argv[k + 1];
     else {
       std::fputs(kUsage, stderr);
       return 2;
     }
   }
-  if (max_threads < 1 || repeat < 1 || steps_c < 1 || steps_a < 0 || steps_b < 0) {
+  if (max_threads < 1 || repeat < 1 || steps_c < 1 || steps_a < 0 || steps_b < 0 ||
+      !(mode.empty() || mode == "threads-under-load")) {
     std::fputs(kUsage, stderr);
     return 2;
   }
+  print_machine();
   if (!sample_path.empty()) {
     const auto sample = dem::read_sample(sample_path);
     const auto law = shear_law(sample.config, effect);
@@ -288,6 +389,7 @@ int main(int argc, char** argv) {
   }
   omp_set_num_threads(1);
   const auto [start, settings] = lammps_bed(steps_a, steps_b);
+  if (mode == "threads-under-load") return threads_under_load(start, settings, steps_c, repeat, default_team);
   std::printf("bondlab lammps_biax2d problem: %zu discs, phase C %lld steps\n", start.particles.size(),
               static_cast<long long>(steps_c));
   thread_scaling("bondlab", max_threads, repeat,

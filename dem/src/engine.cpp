@@ -200,7 +200,9 @@ void Engine::build_list() {
 
     // The search for candidates runs on all threads, each over a contiguous block of discs i with
     // its own list; the merge below reads the lists in block order, i.e. in (i, j) order.
-    const int blocks = n >= kParallelMinimum ? std::max(1, omp_get_max_threads()) : 1;
+    // As many threads as the step that called for the build (the tuner's choice), else OpenMP's.
+    const int blocks =
+        n >= kParallelMinimum ? std::max(1, step_team_ > 0 ? step_team_ : omp_get_max_threads()) : 1;
     candidates_.resize(static_cast<std::size_t>(blocks));
     candidate_count_.resize(static_cast<std::size_t>(n));
 #pragma omp parallel for schedule(static, 1) num_threads(blocks) if (blocks > 1)
@@ -394,7 +396,8 @@ void Engine::partition(int ranges) {
   // Split the work by the ranges' shares; the work before disc a grows with a, so each split is a
   // binary search. The shares start equal and follow the measured speed of each thread.
   const auto cost = [&](std::int32_t a) { return work_before(ib, a); };
-  if (range_share_.size() != static_cast<std::size_t>(ranges)) {
+  // One range needs no shares: the team's are kept for when the tuner returns to it.
+  if (ranges > 1 && range_share_.size() != static_cast<std::size_t>(ranges)) {
     range_share_.assign(static_cast<std::size_t>(ranges), 1.0 / ranges);
     range_clock_.assign(static_cast<std::size_t>(ranges), RangeClock{});
     balance_steps_ = 0;
@@ -509,8 +512,12 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
   const std::int64_t m = static_cast<std::int64_t>(ci_.size());
   // thread_cap_: the team OpenMP actually gave at the last step, if smaller than asked for
   // (OMP_DYNAMIC, thread limits, nesting); reset at each list build to try the full count again.
-  int ranges = m >= kParallelMinimum ? std::max(1, omp_get_max_threads()) : 1;
+  const int offered = m >= kParallelMinimum ? std::max(1, omp_get_max_threads()) : 1;
+  int ranges = s_.adapt_threads ? tuner_.team_for_step(offered) : offered;
   if (thread_cap_ > 0) ranges = std::min(ranges, thread_cap_);
+  // The step's time, for the tuner: from the partition (a change of team repartitions) to the
+  // end of the pass, without the list build (whose cost does not depend on the team chosen now).
+  const double step_started = now_seconds();
   if (ranges != partitioned_for_) partition(ranges);
   const double dt = dt_;
   const double alpha = s_.local_damping;
@@ -769,6 +776,8 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
     }
     if (team < ranges) thread_cap_ = team;  // the next step splits for the team it gets
   }
+  if (s_.adapt_threads) tuner_.record(ranges, now_seconds() - step_started);
+  step_team_ = ranges;
   std::int64_t bt = 0, bs = 0, cr = 0;
   double max_d2 = 0.0;
   for (int t = 0; t < ranges; ++t) {

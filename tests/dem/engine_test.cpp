@@ -276,6 +276,7 @@ TEST(DemEngine, ResultsDoNotDependOnTheThreadCount) {
     omp_set_num_threads(threads);
     EngineSettings s;
     s.local_damping = 0.2;
+    s.adapt_threads = false;  // every step on the team asked for
     Engine e(cloud(50, 3), no_walls(), cl::BondLaw(cl::paper_dem(1000.0)), s);  // 2,500 discs
     e.run(50);
     e.bond_contacts(1e-5);
@@ -331,6 +332,7 @@ TEST(DemEngine, ResultsDoNotDependOnTheThreadCountWithWallsAndRandomNumbering) {
     EngineSettings s;
     s.contact_damping = 0.05;
     s.gravity_y = -9.81;
+    s.adapt_threads = false;
     Engine e(shuffled, walls, cl::BondLaw(cl::paper_dem(1000.0)), s);
     e.run(40);
     EXPECT_GT(e.bond_contacts(1e-4), 4000);
@@ -363,6 +365,85 @@ TEST(DemEngine, ResultsDoNotDependOnTheThreadCountWithWallsAndRandomNumbering) {
   omp_set_num_threads(1);
   EXPECT_EQ(one.first, nested.first);
   EXPECT_EQ(one.second, nested.second);
+}
+
+// The tuner switches the team between one thread and OpenMP's during a run (here every step or
+// two: probes of one-step windows, no time between them): the run is still bit-identical to the
+// one-thread run, bonds, walls and all.
+TEST(DemEngine, SwitchingTheTeamMidRunKeepsResultsBitIdentical) {
+  const Particles shuffled = packed_shuffled(48, 7);  // 2,304 discs
+  Walls walls;
+  const double edge = 47 * 8.0e-3;
+  walls.pos = {-4.0e-3, edge + 4.0e-3, -4.0e-3, edge + 4.0e-3};
+  walls.vel = {0.2, -0.2, 0.2, -0.2};
+  const auto run = [&](int threads, bool adapt) {
+    omp_set_num_threads(threads);
+    EngineSettings s;
+    s.contact_damping = 0.05;
+    s.local_damping = 0.1;
+    s.adapt_threads = adapt;
+    Engine e(shuffled, walls, cl::BondLaw(cl::paper_dem(1000.0)), s);
+    e.set_team_tuning({.probe_min_steps = 1, .probe_min_seconds = 0.0, .interval_seconds = 0.0});
+    e.run(30);
+    EXPECT_GT(e.bond_contacts(1e-4), 4000);
+    e.run(200);
+    std::vector<double> out = e.particles().x;
+    out.insert(out.end(), e.particles().y.begin(), e.particles().y.end());
+    out.insert(out.end(), e.particles().omega.begin(), e.particles().omega.end());
+    for (int w = 0; w < 4; ++w) out.push_back(e.walls().force[w]);
+    return std::pair{out, e.team_tuner().probes()};
+  };
+  const auto one = run(1, false);
+  for (const int threads : {2, 3}) {
+    const auto switched = run(threads, true);
+    omp_set_num_threads(1);
+    EXPECT_GT(switched.second, 30) << "the team changed at most " << switched.second << " times";
+    EXPECT_EQ(one.first, switched.first) << threads << " threads";
+  }
+}
+
+// The tuner's choice from measured step times: the team where it is faster, one thread where the
+// team is slower (its window cut short) or gains less than its margin, probes again after the
+// interval (ever less often while one thread wins) and at once when the team slows down; none
+// when OpenMP offers one thread.
+TEST(TeamTuner, KeepsTheFasterTeamAndProbesAgain) {
+  TeamTuner tuner({.probe_min_steps = 2, .probe_min_seconds = 0.0, .interval_seconds = 1.0});
+  EXPECT_EQ(tuner.team_for_step(1), 1);
+  const auto steps = [&](int count, double one_seconds, double team_seconds) {
+    std::vector<int> teams;
+    for (int s = 0; s < count; ++s) {
+      const int team = tuner.team_for_step(4);
+      teams.push_back(team);
+      tuner.record(team, team == 1 ? one_seconds : team_seconds);
+    }
+    return teams;
+  };
+  using Teams = std::vector<int>;
+  EXPECT_EQ(steps(10, 1.0e-3, 0.5e-3), (Teams{1, 1, 4, 4, 4, 4, 1, 1, 4, 4}));  // one, team, team, one
+  EXPECT_EQ(tuner.probes(), 1);
+  EXPECT_EQ(tuner.chosen(), 4);
+  EXPECT_DOUBLE_EQ(tuner.team_step_seconds(), 0.5e-3);
+  EXPECT_DOUBLE_EQ(tuner.one_thread_step_seconds(), 1.0e-3);
+  tuner.record(4, 1.5);  // beyond the interval: the next step probes again
+  // The team is now twice as slow (another process took a core): its first window is cut short.
+  EXPECT_EQ(steps(8, 1.0e-3, 2.0e-3), (Teams{1, 1, 4, 1, 1, 1, 1, 1}));
+  EXPECT_EQ(tuner.chosen(), 1);
+  EXPECT_EQ(tuner.probes(), 2);
+  tuner.record(1, 1.0);
+  // Faster by less than the margin: one thread stays, and the next probe waits twice as long.
+  EXPECT_EQ(steps(8, 1.0e-3, 0.97e-3), (Teams{1, 1, 4, 4, 4, 4, 1, 1}));
+  EXPECT_EQ(tuner.chosen(), 1);
+  EXPECT_EQ(tuner.probes(), 3);
+  tuner.record(1, 1.5);
+  EXPECT_EQ(steps(3, 1.0e-3, 0.5e-3), (Teams{1, 1, 1}));  // 1.5 s of the 2 s: no probe yet
+  tuner.record(1, 1.0);
+  EXPECT_EQ(steps(10, 1.0e-3, 0.5e-3), (Teams{1, 1, 4, 4, 4, 4, 1, 1, 4, 4}));
+  EXPECT_EQ(tuner.chosen(), 4);
+  // On the team, steps well slower than the probe measured start a probe at once.
+  EXPECT_EQ(steps(8, 1.0e-3, 0.8e-3), (Teams{4, 4, 1, 1, 4, 4, 4, 4}));
+  EXPECT_EQ(tuner.probes(), 4);          // the fifth is under way
+  EXPECT_EQ(tuner.team_for_step(1), 1);  // OpenMP offers one thread: nothing to probe
+  EXPECT_EQ(tuner.team_for_step(2), 1);  // a new offer starts a probe on one thread
 }
 
 // Renumbering the discs of a state changes nothing physical: the same run from both numberings

@@ -30,6 +30,9 @@
 // Prepared samples are numbered in spatial strips (spatially_ordered), so cross contacts are few,
 // and the ranges' sizes follow the threads' measured speed.
 //
+// The team: OpenMP's thread count, or one thread where that is measured faster (TeamTuner: a
+// shared machine, a machine whose cores do not pay for work this fine-grained).
+//
 // Determinism: every disc sums its forces in one fixed order whatever the ranges are — its wall
 // force, then its contacts as j in list order (cross contacts come first because the list is sorted
 // by i), then its contacts as i in list order. Results therefore do not depend on the number of
@@ -43,6 +46,7 @@
 
 #include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/dem/particles.hpp"
+#include "bondlab/dem/team_tuner.hpp"
 #include "bondlab/dem/walls.hpp"
 
 namespace bondlab::dem {
@@ -56,6 +60,9 @@ struct EngineSettings {
   double wall_k_n = 0.0;         // disc-wall normal stiffness [N/m]; 0: the law's k_c
   double gravity_y = 0.0;        // body acceleration along y [m/s²] (negative: down)
   double thickness = 1.0;        // disc thickness [m]
+  // Measure the step on one thread and on OpenMP's team now and then, and run on the faster
+  // (TeamTuner); false: always the team OpenMP offers.
+  bool adapt_threads = true;
 };
 
 // One contact as stored in files (snapshots, checkpoints): the pair, its law state and the
@@ -120,6 +127,10 @@ class Engine {
   [[nodiscard]] double time() const noexcept { return time_; }
   [[nodiscard]] std::int64_t steps_done() const noexcept { return steps_; }
   [[nodiscard]] std::int64_t list_builds() const noexcept { return builds_; }
+  // How the step's team is chosen (settings().adapt_threads); the tuning can be replaced (tests,
+  // benchmarks).
+  [[nodiscard]] const TeamTuner& team_tuner() const noexcept { return tuner_; }
+  void set_team_tuning(const TeamTuner::Options& options) { tuner_ = TeamTuner(options); }
 
   // Diagnostics (serial, computed on demand).
   [[nodiscard]] double kinetic_energy() const;  // translational + rotational [J]
@@ -200,6 +211,8 @@ class Engine {
   std::vector<std::int32_t> cross_owner_;  // range that computes each cross contact (owns its j)
   int balance_steps_ = 0;
   int thread_cap_ = 0;  // > 0: the smaller team OpenMP gave at the last step (reset at each build)
+  TeamTuner tuner_;
+  int step_team_ = 0;  // threads of the step in progress (the list build at its end uses as many)
   // Cross contacts in list order (those of range t from cross_begin_[t]), their stored force on j
   // and whether they touch; cross_by_j_ orders them by j (stable), range t's from cross_in_begin_[t].
   std::vector<std::int32_t> cross_, cross_begin_, cross_by_j_, cross_in_begin_;
