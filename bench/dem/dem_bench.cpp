@@ -7,6 +7,7 @@
 // Phase C / shearing is timed from the same state on one thread pinned to each CPU, on one unpinned
 // thread and on --threads threads (default 2); the figures are particle-steps per second
 // (discs × steps / wall seconds) and bytes per disc.
+#include <malloc.h>
 #include <omp.h>
 #include <sched.h>
 #include <signal.h>
@@ -260,6 +261,131 @@ void thread_scaling(const std::string& prefix, int threads, int repeat, Run run)
               static_cast<double>(one.memory) / static_cast<double>(one.discs));
 }
 
+// A field of /proc/self/status in bytes (VmRSS: resident now, VmHWM: peak resident), 0 if absent.
+double status_bytes(const std::string& field) {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind(field + ":", 0) == 0) return 1024.0 * std::atof(line.c_str() + field.size() + 1);
+  }
+  return 0.0;
+}
+// Resets VmHWM to the current resident size (Linux: clear_refs 5), so that the peak of what follows
+// can be told from that of what came before; false where the kernel refuses.
+bool reset_peak_rss() {
+  std::ofstream clear("/proc/self/clear_refs");
+  clear << "5" << std::flush;
+  return static_cast<bool>(clear);
+}
+
+// `copies` copies of a bed side by side in one box, every other one mirrored (x → −x, with its
+// velocities, rotations and shear histories), so that at each seam a disc that touched a side wall
+// meets its own mirror image at the same height and keeps the support it had; with their contacts
+// and histories, renumbered in space as a prepared sample is. Side by side, not stacked: each copy
+// carries only its own discs' weight, so every disc does the same work as in the original bed
+// whatever the size (stacked copies would first fall onto each other).
+dem::EngineState tiled(const dem::EngineState& bed, int copies) {
+  const auto& p = bed.particles;
+  const auto n = static_cast<std::int32_t>(p.size());
+  const double left = bed.walls.pos[dem::kLeft], right = bed.walls.pos[dem::kRight];
+  // A disc pressed δ into a wall would overlap its image by 2δ: the copies lie the walls' mean
+  // overlap further apart than the box's width, so seam contacts carry about the walls' forces.
+  double pressed = 0.0;
+  int touching = 0;
+  for (std::int32_t a = 0; a < n; ++a) {
+    const double into = std::max(left - (p.x[a] - p.r[a]), p.x[a] + p.r[a] - right);
+    if (into > 0.0) pressed += into, ++touching;
+  }
+  const double pitch = right - left + pressed / std::max(touching, 1);
+  dem::EngineState out;
+  out.walls = bed.walls;
+  out.walls.pos[dem::kRight] = right + (copies - 1) * pitch;
+  out.contacts.reserve(static_cast<std::size_t>(copies) * bed.contacts.size());
+  for (int copy = 0; copy < copies; ++copy) {
+    const bool mirrored = copy % 2 == 1;
+    const double sign = mirrored ? -1.0 : 1.0;
+    for (std::int32_t a = 0; a < n; ++a) {
+      const double x = mirrored ? left + right - p.x[a] : p.x[a];
+      out.particles.add(x + copy * pitch, p.y[a], p.r[a], 1.0, 1.0);
+      out.particles.vx.back() = sign * p.vx[a];
+      out.particles.vy.back() = p.vy[a];
+      out.particles.theta.back() = sign * p.theta[a];
+      out.particles.omega.back() = sign * p.omega[a];
+      out.particles.inv_mass.back() = p.inv_mass[a];
+      out.particles.inv_inertia.back() = p.inv_inertia[a];
+    }
+    for (auto c : bed.contacts) {
+      c.i += copy * n;
+      c.j += copy * n;
+      c.state.u_s *= sign;  // a mirror turns the tangent (−n_y, n_x) around
+      c.f_s *= sign;
+      out.contacts.push_back(c);
+    }
+  }
+  return dem::spatially_ordered(out);
+}
+
+// Cost growth with size: the LAMMPS problem's phase C start state tiled to 5,040, 50,400 and
+// 504,000 discs (1, 10 and 100 copies side by side), each run `warm` steps (the upper copies settle) and then
+// `steps` timed steps on one thread, `repeat` rounds of the three sizes in turn, best of each. Memory per
+// disc: the engine's arrays, and the peak resident size while the size is built and run above the resident
+// size before (the libraries and the small start state), from VmHWM after a reset.
+int cost_with_size(const dem::EngineState& start, const dem::EngineSettings& s, std::int64_t warm,
+                   std::int64_t steps, int repeat) {
+  omp_set_num_threads(1);
+  struct Size {
+    int copies;
+    Timing best;
+    double peak_bytes = 0.0;
+    std::int64_t builds = 0;
+  };
+  std::vector<Size> sizes{{1, {}}, {10, {}}, {100, {}}};
+  const bool peak_known = reset_peak_rss();
+  std::printf(
+      "cost with size, LAMMPS problem phase C tiled: %lld warm-up and %lld timed steps, 1 thread, best of "
+      "%d\n",
+      static_cast<long long>(warm), static_cast<long long>(steps), repeat);
+  for (int round = 0; round < repeat; ++round) {
+    for (auto& size : sizes) {
+      malloc_trim(0);  // freed memory back to the system: what this size allocates shows in the RSS
+      reset_peak_rss();
+      const double before = status_bytes("VmRSS");
+      Timing t;
+      {
+        dem::Engine e = [&] {
+          const dem::EngineState state = tiled(start, size.copies);
+          return dem::restore_engine(state, cl::BondLaw(cl::paper_dem(0.0)), s);
+        }();
+        e.run(warm);
+        const std::int64_t builds_before = e.list_builds();
+        const auto t0 = std::chrono::steady_clock::now();
+        e.run(steps);
+        t = {seconds_since(t0), steps, e.particles().size(), e.memory_bytes(), e.disc_contacts()};
+        size.builds = e.list_builds() - builds_before;
+        std::fprintf(stderr, "  %zu discs: %lld list builds in the timed steps, %s\n", t.discs,
+                     static_cast<long long>(size.builds), fingerprint(e).c_str());
+      }
+      if (peak_known) size.peak_bytes = std::max(size.peak_bytes, status_bytes("VmHWM") - before);
+      if (size.best.steps == 0 || t.rate() > size.best.rate()) size.best = t;
+    }
+  }
+  for (const auto& size : sizes) {
+    const auto& t = size.best;
+    const double discs = static_cast<double>(t.discs);
+    std::printf("size_%zu_discs_particle_steps_per_s %.4g\n", t.discs, t.rate());
+    std::printf("size_%zu_discs_contacts_per_disc %.3f\n", t.discs, static_cast<double>(t.contacts) / discs);
+    std::printf("size_%zu_discs_list_builds_per_1000_steps %.1f\n", t.discs,
+                1000.0 * static_cast<double>(size.builds) / static_cast<double>(steps));
+    std::printf("size_%zu_discs_engine_bytes_per_disc %.1f\n", t.discs,
+                static_cast<double>(t.memory) / discs);
+    if (peak_known)
+      std::printf("size_%zu_discs_peak_rss_bytes_per_disc %.1f\n", t.discs, size.peak_bytes / discs);
+  }
+  std::printf("rate_ratio_5k_over_500k %.3f\n", sizes.front().best.rate() / sizes.back().best.rate());
+  std::printf("rate_ratio_5k_over_50k %.3f\n", sizes.front().best.rate() / sizes[1].best.rate());
+  return 0;
+}
+
 // One CPU-bound process beside the benchmark (a busy loop in a child), for as long as it lives.
 class BusyNeighbour {
  public:
@@ -340,9 +466,10 @@ int main(int argc, char** argv) {
   const int default_team = omp_get_max_threads();  // OpenMP's default (OMP_NUM_THREADS or the CPUs)
   int repeat = 1;
   std::string mode;
+  std::int64_t steps_warm = 500;
   constexpr const char* kUsage =
       "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads N] [--repeat "
-      "R] [--effect NAME|none] [--mode threads-under-load]\n";
+      "R] [--effect NAME|none] [--mode threads-under-load|sizes] [--steps-warm N]\n";
   if (argc % 2 == 0) {
     std::fputs(kUsage, stderr);
     return 2;
@@ -366,13 +493,15 @@ int main(int argc, char** argv) {
       repeat = static_cast<int>(value);
     else if (key == "--mode")
       mode = argv[k + 1];
+    else if (key == "--steps-warm")  // --mode sizes: untimed steps before the timed ones
+      steps_warm = value;
     else {
       std::fputs(kUsage, stderr);
       return 2;
     }
   }
-  if (max_threads < 1 || repeat < 1 || steps_c < 1 || steps_a < 0 || steps_b < 0 ||
-      !(mode.empty() || mode == "threads-under-load")) {
+  if (max_threads < 1 || repeat < 1 || steps_c < 1 || steps_a < 0 || steps_b < 0 || steps_warm < 0 ||
+      !(mode.empty() || mode == "threads-under-load" || mode == "sizes")) {
     std::fputs(kUsage, stderr);
     return 2;
   }
@@ -390,6 +519,7 @@ int main(int argc, char** argv) {
   omp_set_num_threads(1);
   const auto [start, settings] = lammps_bed(steps_a, steps_b);
   if (mode == "threads-under-load") return threads_under_load(start, settings, steps_c, repeat, default_team);
+  if (mode == "sizes") return cost_with_size(start, settings, steps_warm, steps_c, repeat);
   std::printf("bondlab lammps_biax2d problem: %zu discs, phase C %lld steps\n", start.particles.size(),
               static_cast<long long>(steps_c));
   thread_scaling("bondlab", max_threads, repeat,
