@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
@@ -38,6 +39,13 @@ namespace {
 namespace cl = bondlab::contactlaw;
 namespace dem = bondlab::dem;
 namespace paper = bondlab::paper;
+
+// CPU time of the process [s]: on a loaded machine it counts only the time the run was on a CPU.
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -90,6 +98,7 @@ struct Timing {
   std::int64_t steps = 0;
   std::size_t discs = 0, memory = 0;
   std::int64_t contacts = 0;  // disc-disc contacts at the end (the contact updates per step)
+  double cpu = 0.0;           // CPU seconds of the process during the run
   [[nodiscard]] double rate() const {
     return static_cast<double>(discs) * static_cast<double>(steps) / seconds;
   }
@@ -150,8 +159,10 @@ Timing lammps_phase_c(const dem::EngineState& start, const dem::EngineSettings& 
                       const std::string& label) {
   dem::Engine c = dem::restore_engine(start, cl::BondLaw(cl::paper_dem(0.0)), s);
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = cpu_seconds();
   c.run(steps);
   Timing t{seconds_since(t0), steps, c.particles().size(), c.memory_bytes()};
+  t.cpu = cpu_seconds() - cpu0;
   std::fprintf(stderr, "  phase C (%s): top wall at %.4f m, force %.10g N, %lld list builds, %s\n",
                label.c_str(), c.walls().pos[dem::kTop], c.walls().force[dem::kTop],
                static_cast<long long>(c.list_builds()), fingerprint(c).c_str());
@@ -230,7 +241,9 @@ void thread_scaling(const std::string& prefix, int threads, int repeat, Run run)
     }
     sched_setaffinity(0, sizeof allowed, &allowed);  // threads created later inherit the mask
     const Timing t1 = run("1 thread");
+    const double least_cpu = one.steps == 0 ? t1.cpu : std::min(one.cpu, t1.cpu);
     if (one.steps == 0 || t1.rate() > one.rate()) one = t1;
+    one.cpu = least_cpu;  // the best CPU time of the rounds, which need not be the best wall time's
     if (threads > 1) {
       omp_set_num_threads(threads);
       const Timing tn = run(std::to_string(threads) + " threads");
@@ -244,6 +257,7 @@ void thread_scaling(const std::string& prefix, int threads, int repeat, Run run)
     sum += per_cpu[c];
   }
   std::printf("%s_1thread_seconds %.4f\n", prefix.c_str(), one.seconds);
+  if (one.cpu > 0.0) std::printf("%s_1thread_cpu_seconds %.4f\n", prefix.c_str(), one.cpu);
   std::printf("%s_1thread_particle_steps_per_s %.4g\n", prefix.c_str(), one.rate());
   if (one.contacts > 0) {
     std::printf("%s_1thread_ns_per_contact_update %.2f (whole step / disc-disc contacts)\n", prefix.c_str(),
@@ -465,11 +479,11 @@ int main(int argc, char** argv) {
   int max_threads = 2;
   const int default_team = omp_get_max_threads();  // OpenMP's default (OMP_NUM_THREADS or the CPUs)
   int repeat = 1;
-  std::string mode;
+  std::string mode, bed_path;
   std::int64_t steps_warm = 500;
   constexpr const char* kUsage =
       "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads N] [--repeat "
-      "R] [--effect NAME|none] [--mode threads-under-load|sizes] [--steps-warm N]\n";
+      "R] [--effect NAME|none] [--mode threads-under-load|sizes] [--steps-warm N] [--bed FILE]\n";
   if (argc % 2 == 0) {
     std::fputs(kUsage, stderr);
     return 2;
@@ -491,6 +505,8 @@ int main(int argc, char** argv) {
       max_threads = static_cast<int>(value);
     else if (key == "--repeat")
       repeat = static_cast<int>(value);
+    else if (key == "--bed")
+      bed_path = argv[k + 1];
     else if (key == "--mode")
       mode = argv[k + 1];
     else if (key == "--steps-warm")  // --mode sizes: untimed steps before the timed ones
@@ -517,7 +533,20 @@ int main(int argc, char** argv) {
     return 0;
   }
   omp_set_num_threads(1);
-  const auto [start, settings] = lammps_bed(steps_a, steps_b);
+  // --bed FILE keeps the phase C start state (phases A and B, the longer part of a run) in a sample
+  // file, made if missing: profiling runs (callgrind) then simulate phase C only.
+  auto [start, settings] = lammps_bed(bed_path.empty() || !std::filesystem::exists(bed_path) ? steps_a : 0,
+                                      bed_path.empty() || !std::filesystem::exists(bed_path) ? steps_b : 0);
+  if (!bed_path.empty()) {
+    if (std::filesystem::exists(bed_path)) {
+      start = dem::read_sample(bed_path).state;
+    } else {
+      dem::Config grading;  // what reading the file checks the discs against
+      grading.d_min = 0.006;
+      grading.d_max = 0.009;
+      dem::write_sample(bed_path, dem::Sample{grading, start, {}});
+    }
+  }
   if (mode == "threads-under-load") return threads_under_load(start, settings, steps_c, repeat, default_team);
   if (mode == "sizes") return cost_with_size(start, settings, steps_warm, steps_c, repeat);
   std::printf("bondlab lammps_biax2d problem: %zu discs, phase C %lld steps\n", start.particles.size(),
