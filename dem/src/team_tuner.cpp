@@ -11,6 +11,8 @@ void TeamTuner::start_probe() {
   window_seconds_ = 0.0;
   one_seconds_ = team_seconds_ = 0.0;
   one_steps_ = team_steps_ = 0;
+  slowest_team_ = 0.0;
+  fastest_one_ = 0.0;
 }
 
 void TeamTuner::finish_probe(int choice) {
@@ -81,6 +83,12 @@ void TeamTuner::record(int team, double seconds) {
     return;
   }
   if (window_steps_ < o_.probe_min_steps || window_seconds_ < o_.probe_min_seconds) return;
+  const double window_mean = window_seconds_ / static_cast<double>(window_steps_);
+  if (team > 1) {
+    slowest_team_ = std::max(slowest_team_, window_mean);
+  } else {
+    fastest_one_ = fastest_one_ > 0.0 ? std::min(fastest_one_, window_mean) : window_mean;
+  }
   window_steps_ = 0;
   window_seconds_ = 0.0;
   if (++window_ < 4) return;
@@ -91,7 +99,7 @@ void TeamTuner::record(int team, double seconds) {
   }
   last_one_ = one_seconds_ / static_cast<double>(one_steps_);
   last_team_ = team_seconds_ / static_cast<double>(team_steps_);
-  finish_probe(last_team_ < o_.team_advantage * last_one_ ? offered_ : 1);
+  finish_probe(slowest_team_ > 0.0 && slowest_team_ < o_.team_advantage * fastest_one_ ? offered_ : 1);
 }
 
 }  // namespace bondlab::dem

@@ -446,6 +446,21 @@ TEST(TeamTuner, KeepsTheFasterTeamAndProbesAgain) {
   EXPECT_EQ(tuner.team_for_step(2), 1);  // a new offer starts a probe on one thread
 }
 
+// A team faster than one thread in one of its windows only loses the probe, though its mean
+// step (0.85 ms against 1 ms) would have won it: on a loaded machine one lucky window is noise.
+TEST(TeamTuner, KeepsOneThreadWhenTheTeamWinsOneWindowOnly) {
+  TeamTuner tuner({.probe_min_steps = 1, .probe_min_seconds = 0.0, .interval_seconds = 1.0});
+  const double step_seconds[] = {1.0e-3, 0.5e-3, 1.2e-3, 1.0e-3};  // one, team, team, one
+  for (int s = 0; s < 4; ++s) {
+    const int team = tuner.team_for_step(2);
+    EXPECT_EQ(team, s == 0 || s == 3 ? 1 : 2) << "step " << s;
+    tuner.record(team, step_seconds[s]);
+  }
+  EXPECT_EQ(tuner.probes(), 1);
+  EXPECT_EQ(tuner.chosen(), 1);
+  EXPECT_DOUBLE_EQ(tuner.team_step_seconds(), 0.85e-3);
+}
+
 // Renumbering the discs of a state changes nothing physical: the same run from both numberings
 // ends at the same positions, to round-off (the sums run in another order).
 TEST(DemEngine, SpatialRenumberingKeepsThePhysics) {

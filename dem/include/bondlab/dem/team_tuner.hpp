@@ -24,9 +24,11 @@ class TeamTuner {
  public:
   struct Options {
     int probe_min_steps = 8;          // each of the probe's four windows lasts at least this many steps
-    double probe_min_seconds = 0.01;  // ... and this long (several scheduler time slices)
-    double interval_seconds = 2.0;    // time on the chosen team between two probes
-    double team_advantage = 0.95;  // the team is kept if its step takes below this fraction of one thread's
+    double probe_min_seconds = 0.05;  // ... and this long (many time slices on a loaded machine)
+    double interval_seconds = 5.0;    // time on the chosen team between two probes
+    // The team is kept if its step takes below this fraction of one thread's in both its windows
+    // against both of one thread's: a team that wins by the luck of one window loses.
+    double team_advantage = 0.95;
     double clearly_slower = 1.25;  // a team window stops early above this multiple of one thread's step
   };
 
@@ -57,6 +59,7 @@ class TeamTuner {
   std::int64_t window_steps_ = 0;
   double window_seconds_ = 0.0;
   double one_seconds_ = 0.0, team_seconds_ = 0.0;
+  double slowest_team_ = 0.0, fastest_one_ = 0.0;  // mean step of the probe's windows so far
   std::int64_t one_steps_ = 0, team_steps_ = 0;
   double since_probe_ = 0.0;       // seconds on the chosen team since the last probe
   int interval_scale_ = 1;         // the interval's multiple: doubles while one thread keeps winning
