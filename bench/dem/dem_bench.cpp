@@ -7,15 +7,21 @@
 // Phase C / shearing is timed from the same state on one thread pinned to each CPU, on one unpinned
 // thread and on --threads threads (default 2); the figures are particle-steps per second
 // (discs × steps / wall seconds) and bytes per disc.
+#include <malloc.h>
 #include <omp.h>
 #include <sched.h>
+#include <signal.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <random>
 #include <string>
 #include <utility>
@@ -34,8 +40,35 @@ namespace cl = bondlab::contactlaw;
 namespace dem = bondlab::dem;
 namespace paper = bondlab::paper;
 
+// CPU time of the process [s]: on a loaded machine it counts only the time the run was on a CPU.
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The machine, printed with every set of figures: the CPU model (from /proc/cpuinfo), the CPUs
+// this process may use and the load average (other work changes every wall-clock figure).
+void print_machine() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line, model = "unknown";
+  while (std::getline(cpuinfo, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      model = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  sched_getaffinity(0, sizeof allowed, &allowed);
+  double load[3] = {0.0, 0.0, 0.0};
+  getloadavg(load, 3);
+  std::printf("cpu_model %s\ncpus_allowed %d\nload_average %.2f %.2f %.2f\n", model.c_str(),
+              CPU_COUNT(&allowed), load[0], load[1], load[2]);
 }
 
 long peak_rss_kb() {
@@ -65,6 +98,7 @@ struct Timing {
   std::int64_t steps = 0;
   std::size_t discs = 0, memory = 0;
   std::int64_t contacts = 0;  // disc-disc contacts at the end (the contact updates per step)
+  double cpu = 0.0;           // CPU seconds of the process during the run
   [[nodiscard]] double rate() const {
     return static_cast<double>(discs) * static_cast<double>(steps) / seconds;
   }
@@ -125,8 +159,10 @@ Timing lammps_phase_c(const dem::EngineState& start, const dem::EngineSettings& 
                       const std::string& label) {
   dem::Engine c = dem::restore_engine(start, cl::BondLaw(cl::paper_dem(0.0)), s);
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = cpu_seconds();
   c.run(steps);
   Timing t{seconds_since(t0), steps, c.particles().size(), c.memory_bytes()};
+  t.cpu = cpu_seconds() - cpu0;
   std::fprintf(stderr, "  phase C (%s): top wall at %.4f m, force %.10g N, %lld list builds, %s\n",
                label.c_str(), c.walls().pos[dem::kTop], c.walls().force[dem::kTop],
                static_cast<long long>(c.list_builds()), fingerprint(c).c_str());
@@ -205,7 +241,9 @@ void thread_scaling(const std::string& prefix, int threads, int repeat, Run run)
     }
     sched_setaffinity(0, sizeof allowed, &allowed);  // threads created later inherit the mask
     const Timing t1 = run("1 thread");
+    const double least_cpu = one.steps == 0 ? t1.cpu : std::min(one.cpu, t1.cpu);
     if (one.steps == 0 || t1.rate() > one.rate()) one = t1;
+    one.cpu = least_cpu;  // the best CPU time of the rounds, which need not be the best wall time's
     if (threads > 1) {
       omp_set_num_threads(threads);
       const Timing tn = run(std::to_string(threads) + " threads");
@@ -219,6 +257,7 @@ void thread_scaling(const std::string& prefix, int threads, int repeat, Run run)
     sum += per_cpu[c];
   }
   std::printf("%s_1thread_seconds %.4f\n", prefix.c_str(), one.seconds);
+  if (one.cpu > 0.0) std::printf("%s_1thread_cpu_seconds %.4f\n", prefix.c_str(), one.cpu);
   std::printf("%s_1thread_particle_steps_per_s %.4g\n", prefix.c_str(), one.rate());
   if (one.contacts > 0) {
     std::printf("%s_1thread_ns_per_contact_update %.2f (whole step / disc-disc contacts)\n", prefix.c_str(),
@@ -236,16 +275,215 @@ void thread_scaling(const std::string& prefix, int threads, int repeat, Run run)
               static_cast<double>(one.memory) / static_cast<double>(one.discs));
 }
 
+// A field of /proc/self/status in bytes (VmRSS: resident now, VmHWM: peak resident), 0 if absent.
+double status_bytes(const std::string& field) {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind(field + ":", 0) == 0) return 1024.0 * std::atof(line.c_str() + field.size() + 1);
+  }
+  return 0.0;
+}
+// Resets VmHWM to the current resident size (Linux: clear_refs 5), so that the peak of what follows
+// can be told from that of what came before; false where the kernel refuses.
+bool reset_peak_rss() {
+  std::ofstream clear("/proc/self/clear_refs");
+  clear << "5" << std::flush;
+  return static_cast<bool>(clear);
+}
+
+// `copies` copies of a bed side by side in one box, every other one mirrored (x → −x, with its
+// velocities, rotations and shear histories), so that at each seam a disc that touched a side wall
+// meets its own mirror image at the same height and keeps the support it had; with their contacts
+// and histories, renumbered in space as a prepared sample is. Side by side, not stacked: each copy
+// carries only its own discs' weight, so every disc does the same work as in the original bed
+// whatever the size (stacked copies would first fall onto each other).
+dem::EngineState tiled(const dem::EngineState& bed, int copies) {
+  const auto& p = bed.particles;
+  const auto n = static_cast<std::int32_t>(p.size());
+  const double left = bed.walls.pos[dem::kLeft], right = bed.walls.pos[dem::kRight];
+  // A disc pressed δ into a wall would overlap its image by 2δ: the copies lie the walls' mean
+  // overlap further apart than the box's width, so seam contacts carry about the walls' forces.
+  double pressed = 0.0;
+  int touching = 0;
+  for (std::int32_t a = 0; a < n; ++a) {
+    const double into = std::max(left - (p.x[a] - p.r[a]), p.x[a] + p.r[a] - right);
+    if (into > 0.0) pressed += into, ++touching;
+  }
+  const double pitch = right - left + pressed / std::max(touching, 1);
+  dem::EngineState out;
+  out.walls = bed.walls;
+  out.walls.pos[dem::kRight] = right + (copies - 1) * pitch;
+  out.contacts.reserve(static_cast<std::size_t>(copies) * bed.contacts.size());
+  for (int copy = 0; copy < copies; ++copy) {
+    const bool mirrored = copy % 2 == 1;
+    const double sign = mirrored ? -1.0 : 1.0;
+    for (std::int32_t a = 0; a < n; ++a) {
+      const double x = mirrored ? left + right - p.x[a] : p.x[a];
+      out.particles.add(x + copy * pitch, p.y[a], p.r[a], 1.0, 1.0);
+      out.particles.vx.back() = sign * p.vx[a];
+      out.particles.vy.back() = p.vy[a];
+      out.particles.theta.back() = sign * p.theta[a];
+      out.particles.omega.back() = sign * p.omega[a];
+      out.particles.inv_mass.back() = p.inv_mass[a];
+      out.particles.inv_inertia.back() = p.inv_inertia[a];
+    }
+    for (auto c : bed.contacts) {
+      c.i += copy * n;
+      c.j += copy * n;
+      c.state.u_s *= sign;  // a mirror turns the tangent (−n_y, n_x) around
+      c.f_s *= sign;
+      out.contacts.push_back(c);
+    }
+  }
+  return dem::spatially_ordered(out);
+}
+
+// Cost growth with size: the LAMMPS problem's phase C start state tiled to 5,040, 50,400 and
+// 504,000 discs (1, 10 and 100 copies side by side), each run `warm` steps (the upper copies settle) and then
+// `steps` timed steps on one thread, `repeat` rounds of the three sizes in turn, best of each. Memory per
+// disc: the engine's arrays, and the peak resident size while the size is built and run above the resident
+// size before (the libraries and the small start state), from VmHWM after a reset.
+int cost_with_size(const dem::EngineState& start, const dem::EngineSettings& s, std::int64_t warm,
+                   std::int64_t steps, int repeat) {
+  omp_set_num_threads(1);
+  struct Size {
+    int copies;
+    Timing best;
+    double peak_bytes = 0.0;
+    std::int64_t builds = 0;
+  };
+  std::vector<Size> sizes{{1, {}}, {10, {}}, {100, {}}};
+  const bool peak_known = reset_peak_rss();
+  std::printf(
+      "cost with size, LAMMPS problem phase C tiled: %lld warm-up and %lld timed steps, 1 thread, best of "
+      "%d\n",
+      static_cast<long long>(warm), static_cast<long long>(steps), repeat);
+  for (int round = 0; round < repeat; ++round) {
+    for (auto& size : sizes) {
+      malloc_trim(0);  // freed memory back to the system: what this size allocates shows in the RSS
+      reset_peak_rss();
+      const double before = status_bytes("VmRSS");
+      Timing t;
+      {
+        dem::Engine e = [&] {
+          const dem::EngineState state = tiled(start, size.copies);
+          return dem::restore_engine(state, cl::BondLaw(cl::paper_dem(0.0)), s);
+        }();
+        e.run(warm);
+        const std::int64_t builds_before = e.list_builds();
+        const auto t0 = std::chrono::steady_clock::now();
+        e.run(steps);
+        t = {seconds_since(t0), steps, e.particles().size(), e.memory_bytes(), e.disc_contacts()};
+        size.builds = e.list_builds() - builds_before;
+        std::fprintf(stderr, "  %zu discs: %lld list builds in the timed steps, %s\n", t.discs,
+                     static_cast<long long>(size.builds), fingerprint(e).c_str());
+      }
+      if (peak_known) size.peak_bytes = std::max(size.peak_bytes, status_bytes("VmHWM") - before);
+      if (size.best.steps == 0 || t.rate() > size.best.rate()) size.best = t;
+    }
+  }
+  for (const auto& size : sizes) {
+    const auto& t = size.best;
+    const double discs = static_cast<double>(t.discs);
+    std::printf("size_%zu_discs_particle_steps_per_s %.4g\n", t.discs, t.rate());
+    std::printf("size_%zu_discs_contacts_per_disc %.3f\n", t.discs, static_cast<double>(t.contacts) / discs);
+    std::printf("size_%zu_discs_list_builds_per_1000_steps %.1f\n", t.discs,
+                1000.0 * static_cast<double>(size.builds) / static_cast<double>(steps));
+    std::printf("size_%zu_discs_engine_bytes_per_disc %.1f\n", t.discs,
+                static_cast<double>(t.memory) / discs);
+    if (peak_known)
+      std::printf("size_%zu_discs_peak_rss_bytes_per_disc %.1f\n", t.discs, size.peak_bytes / discs);
+  }
+  std::printf("rate_ratio_5k_over_500k %.3f\n", sizes.front().best.rate() / sizes.back().best.rate());
+  std::printf("rate_ratio_5k_over_50k %.3f\n", sizes.front().best.rate() / sizes[1].best.rate());
+  return 0;
+}
+
+// One CPU-bound process beside the benchmark (a busy loop in a child), for as long as it lives.
+class BusyNeighbour {
+ public:
+  BusyNeighbour() {
+    pid_ = fork();
+    if (pid_ == 0) {
+      volatile std::uint64_t spin = 0;
+      for (;;) spin = spin + 1;
+    }
+  }
+  BusyNeighbour(const BusyNeighbour&) = delete;
+  BusyNeighbour& operator=(const BusyNeighbour&) = delete;
+  ~BusyNeighbour() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+  }
+  [[nodiscard]] bool running() const noexcept { return pid_ > 0; }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+// The team choice measured: phase C of the LAMMPS problem on one thread, on OpenMP's default team
+// with the engine's tuner (the default run) and on that team without it, first on the machine as
+// it is, then with one busy process beside it; `repeat` rounds of the three in turn, best of each.
+int threads_under_load(const dem::EngineState& start, dem::EngineSettings s, std::int64_t steps, int repeat,
+                       int team) {
+  const auto round_of = [&](const char* condition) {
+    Timing one, tuned, fixed;
+    const auto keep_best = [](Timing& best, const Timing& t) {
+      if (best.steps == 0 || t.seconds < best.seconds) best = t;
+    };
+    for (int round = 0; round < repeat; ++round) {
+      omp_set_num_threads(1);
+      s.adapt_threads = true;
+      keep_best(one, lammps_phase_c(start, s, steps, std::string(condition) + ", 1 thread"));
+      omp_set_num_threads(team);
+      keep_best(tuned, lammps_phase_c(start, s, steps, std::string(condition) + ", default (tuned)"));
+      s.adapt_threads = false;
+      keep_best(fixed, lammps_phase_c(start, s, steps, std::string(condition) + ", fixed team"));
+    }
+    omp_set_num_threads(1);
+    std::printf("%s_1thread_particle_steps_per_s %.4g\n", condition, one.rate());
+    std::printf("%s_default_%dthreads_tuned_particle_steps_per_s %.4g\n", condition, team, tuned.rate());
+    std::printf("%s_fixed_%dthreads_particle_steps_per_s %.4g\n", condition, team, fixed.rate());
+    std::printf("%s_time_ratio_default_over_1thread %.3f\n", condition, tuned.seconds / one.seconds);
+    std::printf("%s_time_ratio_fixed_%dthreads_over_1thread %.3f\n", condition, team,
+                fixed.seconds / one.seconds);
+    std::printf("%s_speedup_default_over_1thread %.3f\n", condition, one.seconds / tuned.seconds);
+    std::printf("%s_speedup_fixed_%dthreads_over_1thread %.3f\n", condition, team,
+                one.seconds / fixed.seconds);
+  };
+  std::printf(
+      "team choice, LAMMPS problem phase C: %zu discs, %lld steps, best of %d rounds, default team %d\n",
+      start.particles.size(), static_cast<long long>(steps), repeat, team);
+  round_of("as_is");
+  {
+    const BusyNeighbour busy;
+    if (!busy.running()) {
+      std::fputs("dem_bench: could not start the busy process\n", stderr);
+      return 1;
+    }
+    double load[1] = {0.0};
+    round_of("one_busy_process");
+    getloadavg(load, 1);
+    std::printf("one_busy_process_load_average_1min %.2f\n", load[0]);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::int64_t steps_a = 30000, steps_b = 40000, steps_c = 40000;
   std::string sample_path, effect;
   int max_threads = 2;
+  const int default_team = omp_get_max_threads();  // OpenMP's default (OMP_NUM_THREADS or the CPUs)
   int repeat = 1;
+  std::string mode, bed_path;
+  std::int64_t steps_warm = 500;
   constexpr const char* kUsage =
       "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads N] [--repeat "
-      "R] [--effect NAME|none]\n";
+      "R] [--effect NAME|none] [--mode threads-under-load|sizes] [--steps-warm N] [--bed FILE]\n";
   if (argc % 2 == 0) {
     std::fputs(kUsage, stderr);
     return 2;
@@ -267,15 +505,23 @@ int main(int argc, char** argv) {
       max_threads = static_cast<int>(value);
     else if (key == "--repeat")
       repeat = static_cast<int>(value);
+    else if (key == "--bed")
+      bed_path = argv[k + 1];
+    else if (key == "--mode")
+      mode = argv[k + 1];
+    else if (key == "--steps-warm")  // --mode sizes: untimed steps before the timed ones
+      steps_warm = value;
     else {
       std::fputs(kUsage, stderr);
       return 2;
     }
   }
-  if (max_threads < 1 || repeat < 1 || steps_c < 1 || steps_a < 0 || steps_b < 0) {
+  if (max_threads < 1 || repeat < 1 || steps_c < 1 || steps_a < 0 || steps_b < 0 || steps_warm < 0 ||
+      !(mode.empty() || mode == "threads-under-load" || mode == "sizes")) {
     std::fputs(kUsage, stderr);
     return 2;
   }
+  print_machine();
   if (!sample_path.empty()) {
     const auto sample = dem::read_sample(sample_path);
     const auto law = shear_law(sample.config, effect);
@@ -287,7 +533,22 @@ int main(int argc, char** argv) {
     return 0;
   }
   omp_set_num_threads(1);
-  const auto [start, settings] = lammps_bed(steps_a, steps_b);
+  // --bed FILE keeps the phase C start state (phases A and B, the longer part of a run) in a sample
+  // file, made if missing: profiling runs (callgrind) then simulate phase C only.
+  auto [start, settings] = lammps_bed(bed_path.empty() || !std::filesystem::exists(bed_path) ? steps_a : 0,
+                                      bed_path.empty() || !std::filesystem::exists(bed_path) ? steps_b : 0);
+  if (!bed_path.empty()) {
+    if (std::filesystem::exists(bed_path)) {
+      start = dem::read_sample(bed_path).state;
+    } else {
+      dem::Config grading;  // what reading the file checks the discs against
+      grading.d_min = 0.006;
+      grading.d_max = 0.009;
+      dem::write_sample(bed_path, dem::Sample{grading, start, {}});
+    }
+  }
+  if (mode == "threads-under-load") return threads_under_load(start, settings, steps_c, repeat, default_team);
+  if (mode == "sizes") return cost_with_size(start, settings, steps_warm, steps_c, repeat);
   std::printf("bondlab lammps_biax2d problem: %zu discs, phase C %lld steps\n", start.particles.size(),
               static_cast<long long>(steps_c));
   thread_scaling("bondlab", max_threads, repeat,
