@@ -34,7 +34,9 @@ for target in "${targets[@]}"; do
   mkdir -p "$corpus" "$findings"
   echo "== $target: $seconds s"
   start=$(date +%s)
-  if "$build/fuzz/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+  # sample_content_fuzz reads its input as a list of edits: long inputs from the start, not grown slowly.
+  extra=(); [ "$target" = sample_content_fuzz ] && extra=(-len_control=0 -max_len=4096)
+  if "$build/fuzz/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 "${extra[@]}" \
        -artifact_prefix="$findings/" "$corpus" "fuzz/corpus/$name" 2>"$build/$target.log"; then
     echo "   no finding ($(( $(date +%s) - start )) s; $(grep -o 'stat::number_of_executed_units: [0-9]*' "$build/$target.log" || tail -1 "$build/$target.log"))"
   else

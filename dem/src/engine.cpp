@@ -518,7 +518,12 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
   // The step's time, for the tuner: from the partition (a change of team repartitions) to the
   // end of the pass, without the list build (whose cost does not depend on the team chosen now).
   const double step_started = now_seconds();
-  if (ranges != partitioned_for_) partition(ranges);
+  // A step that repartitions (a new team, or the first after a list build) also pays, once, the
+  // partition and the wake-up of threads that slept while one thread ran: not what a step on that
+  // team costs. Timed, it made a probe on a light step (a loose bed in preparation) find the team
+  // "clearly slower" after four steps, and the preparation ran on one thread throughout.
+  const bool repartitioned = ranges != partitioned_for_;
+  if (repartitioned) partition(ranges);
   const double dt = dt_;
   const double alpha = s_.local_damping;
   const double g = s_.gravity_y;
@@ -776,7 +781,7 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
     }
     if (team < ranges) thread_cap_ = team;  // the next step splits for the team it gets
   }
-  if (s_.adapt_threads) tuner_.record(ranges, now_seconds() - step_started);
+  if (s_.adapt_threads && !repartitioned) tuner_.record(ranges, now_seconds() - step_started);
   step_team_ = ranges;
   std::int64_t bt = 0, bs = 0, cr = 0;
   double max_d2 = 0.0;
