@@ -13,25 +13,14 @@
 #include <string>
 #include <thread>
 
+#include "../machine.hpp"
 #include "bondlab/calibration/calibrate.hpp"
 #include "bondlab/calibration/dataset.hpp"
 
 namespace {
 
-std::string first_line_with(const char* file, const char* key) {
-  std::ifstream in(file);
-  for (std::string line; std::getline(in, line);) {
-    if (key[0] == '\0' || line.rfind(key, 0) == 0) return line;
-  }
-  return "unknown";
-}
-
-double cpu_seconds() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
+using bondlab::bench::cpu_seconds;
+using bondlab::bench::first_line_with;
 
 }  // namespace
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <thread>
 
+#include "../machine.hpp"
 #include "bondlab/calibration/dataset.hpp"
 #include "bondlab/calibration/synthetic.hpp"
 #include "bondlab/diagnosis/diagnose.hpp"
@@ -19,20 +20,8 @@ namespace {
 
 namespace cal = bondlab::calibration;
 
-std::string first_line_with(const char* file, const char* key) {
-  std::ifstream in(file);
-  for (std::string line; std::getline(in, line);) {
-    if (key[0] == '\0' || line.rfind(key, 0) == 0) return line;
-  }
-  return "unknown";
-}
-
-double cpu_seconds() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
+using bondlab::bench::cpu_seconds;
+using bondlab::bench::first_line_with;
 
 std::string run(const std::string& name, const cal::Dataset& data) {
   const double cpu_start = cpu_seconds();
