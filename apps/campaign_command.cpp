@@ -43,6 +43,15 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// Under MPI a rank's bad input must stop every rank, not leave the others waiting at the next
+// collective: true when every rank succeeded; otherwise the rank that failed throws its error and
+// the others return false. Without MPI the error was thrown where it arose.
+bool all_ranks_succeeded(const campaign::MpiContext* mpi, const std::string& error) {
+  if (mpi == nullptr || mpi->all(error.empty())) return true;
+  if (!error.empty()) throw InputError(error);
+  return false;
+}
+
 int run_campaign(const CampaignOptions& o) {
   namespace cp = campaign;
   const auto started = std::chrono::steady_clock::now();
@@ -81,10 +90,7 @@ int run_campaign(const CampaignOptions& o) {
     if (!mpi) throw;
     error = e.what();
   }
-  if (mpi && !mpi->all(error.empty())) {
-    if (!error.empty()) throw InputError(error);
-    return kExitBadInput;
-  }
+  if (!all_ranks_succeeded(mpi.get(), error)) return kExitBadInput;
 
   const double preparation_seconds = seconds_since(preparation_started);
 
@@ -119,10 +125,7 @@ int run_campaign(const CampaignOptions& o) {
       error = e.what();
     }
   }
-  if (mpi && !mpi->all(error.empty())) {
-    if (!error.empty()) throw InputError(error);
-    return kExitBadInput;
-  }
+  if (!all_ranks_succeeded(mpi.get(), error)) return kExitBadInput;
 
   const int parallel = mpi ? ranks : o.jobs;
   cp::RunnerOptions runner;
