@@ -21,11 +21,7 @@ const fs::path kWork =
 
 using bondlab::testing::Outcome;
 
-Outcome run(const std::string& arguments) {
-  return bondlab::testing::run_logged(
-      std::string("OMP_NUM_THREADS=1 ") + BONDLAB_EXECUTABLE + " " + arguments,
-      kWork / ("log." + std::to_string(::getpid())));
-}
+Outcome run(const std::string& arguments) { return bondlab::testing::run_bondlab(arguments, kWork); }
 
 std::string read(const fs::path& p) { return bondlab::testing::read_file(p); }
 

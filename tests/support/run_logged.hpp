@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -37,6 +38,15 @@ inline Outcome run_logged(const std::string& command_line, const std::filesystem
   o.out = read_file(log);
   return o;
 }
+
+#ifdef BONDLAB_EXECUTABLE
+// The bondlab under test with `arguments`, on one thread (figures that do not depend on the
+// machine's cores), logged in `work` under this process's id.
+inline Outcome run_bondlab(const std::string& arguments, const std::filesystem::path& work) {
+  return run_logged(std::string("OMP_NUM_THREADS=1 ") + BONDLAB_EXECUTABLE + " " + arguments,
+                    work / ("log." + std::to_string(::getpid())));
+}
+#endif
 
 // Empties `directory` (creating it).
 inline void reset_directory(const std::filesystem::path& directory) {
