@@ -10,6 +10,10 @@ is within tolerance (peak and residual q: 3 %; maximum dilation: 0.1 % strain), 
 envelope t = c cos(phi) + s sin(phi) fitted by least squares to the peak and the residual strengths.
 
     scripts/dem_convergence.py [--sample out/paper_sample.h5] [--out out/convergence] [--jobs 2]
+                               [--set biaxial.inertial_number=5e-5] [--variants half_rate,half_damping]
+
+--set changes the protocol of every run (the study of another default); the halved runs are then
+halved from it.
 
 A missing sample is prepared first (`bondlab prepare --config data/dem/paper.toml`). Runs already
 complete in OUT (summary.json present) are reused, so an interrupted study continues where it
@@ -68,6 +72,8 @@ def main():
     parser.add_argument("--out", default=os.path.join(root, "out", "convergence"))
     parser.add_argument("--jobs", type=int, default=2, help="runs at once (each on one thread)")
     parser.add_argument("--set", action="append", default=[], help="extra override for every run")
+    parser.add_argument("--variants", default="half_rate,half_damping,half_time_step",
+                        help="comma-separated changes to run against the default (default: all three)")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     if not os.path.exists(args.sample):
@@ -102,7 +108,13 @@ def main():
         "half_damping": [f"dem.local_damping={damping / 2}"],
         "half_time_step": [f"dem.time_step_safety={safety / 2}"],
     }
-    halved = [(f"rtb{rtb}_s{s3}_{v}", s3, rtb, sets + args.set) for rtb, s3 in cases for v, sets in variants.items()]
+    chosen = [v for v in args.variants.split(",") if v]
+    unknown = [v for v in chosen if v not in variants]
+    if unknown:
+        sys.exit(f"--variants: unknown {', '.join(unknown)} (expected some of {', '.join(variants)})")
+    variants = {v: variants[v] for v in chosen}
+    # The variant's own setting comes last, so that it wins over the same key given with --set.
+    halved = [(f"rtb{rtb}_s{s3}_{v}", s3, rtb, args.set + sets) for rtb, s3 in cases for v, sets in variants.items()]
     run_all(halved)
     print(f"default protocol: inertial number {inertial:g}, local damping {damping:g} "
           f"(on the velocity about the walls' affine field: {reference['damp_fluctuation']})\n")

@@ -3,6 +3,7 @@
 // holds σ3. (The full-size convergence study is scripts/dem_convergence.py; docs/dem.md.)
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -29,8 +30,9 @@ const Sample& small_sample() {
 }
 
 BiaxialSummary run_test(double sigma3, double R_tb, double strain, double inertial_number,
-                        std::vector<SeriesRow>* series = nullptr) {
-  Config c = test_config(small_sample().config);
+                        std::vector<SeriesRow>* series = nullptr, const Sample* sample = nullptr) {
+  const Sample& tested = sample != nullptr ? *sample : small_sample();
+  Config c = test_config(tested.config);
   c.threads = 1;
   c.sigma3 = sigma3;
   c.max_axial_strain = strain;
@@ -40,7 +42,7 @@ BiaxialSummary run_test(double sigma3, double R_tb, double strain, double inerti
   run.config = c;
   run.law = {"paper-dem", "", dem_parameters(c, R_tb), {}, {}};
   run.law_origin = "test";
-  const auto result = run_biaxial(small_sample(), run);
+  const auto result = run_biaxial(tested, run);
   if (series != nullptr) *series = result.series;
   return summarize(result, c.max_inertial_number, c.max_unbalanced_force_ratio);
 }
@@ -79,6 +81,33 @@ TEST(DemQuasiStatic, UnbondedSampleHasNoCohesionAndTheServoHoldsSigma3) {
   EXPECT_TRUE(high.quasi_static);
   EXPECT_GT(low.inertial_number_median, 0.0);
   EXPECT_LT(low.inertial_number_median, 1e-3);
+}
+
+// A bonded sample at low confinement fails along a band, and the block above it slides sideways.
+// Between frictionless platens only the two lateral servos hold the sample; when the damping
+// reference followed their common drift, that slide fed itself and σ3 strayed by several percent
+// for a whole record (5.46 % here, 0.08 % now).
+TEST(DemQuasiStatic, ServoHoldsSigma3WhileABondedSampleSlidesOnItsBand) {
+  // The 800-disc sample, 160 mm wide (the paper sample's proportions). At 400 discs a
+  // column collapsing next to a wall can pull away from it faster than the servo's speed cap, and
+  // σ3 then misses by up to 0.9 % for one record: a physical event of so small a sample.
+  static const Sample sample = [] {
+    Config c = default_config();
+    c.n_discs = 800;
+    c.width = 0.16;
+    c.seed = 5;  // seeds 1-5 of this sample missed σ3 by 0.19, 0.83, 0.21, 1.12, 5.46 % before
+    c.threads = 1;
+    return prepare_sample(c);
+  }();
+  std::vector<SeriesRow> series;
+  const auto s = run_test(50e3, 2000.0, 0.15, 1e-4, &series, &sample);
+  double worst = 0.0;
+  for (const auto& row : series) {
+    if (row.axial_strain >= kSettleStrain) worst = std::max(worst, std::fabs(row.sigma3_error));
+  }
+  std::printf("R_tb 2 kN, sigma3 50 kPa, 800 discs to 15 %%: max sigma3 error %.3f %%\n", 100.0 * worst);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_TRUE(s.peak_is_distinct);
 }
 
 TEST(DemQuasiStatic, HalvingTheRateLeavesTheBondedPeak) {
