@@ -230,7 +230,7 @@ Config default_config() {
   c.max_steps = 2'000'000;
   c.sigma3 = p::dem_sigma3_values[1];
   c.max_axial_strain = 0.15;
-  c.inertial_number = 1e-4;
+  c.inertial_number = 5e-5;
   c.max_inertial_number = 1e-3;
   c.max_unbalanced_force_ratio = 0.02;
   c.strain_rate = 0.0;
