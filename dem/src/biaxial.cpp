@@ -366,8 +366,8 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
       // frictionless platens nothing but the two servos holds the sample sideways, and a reference
       // that moved with them would push every disc lagging behind it the same way (a damping force
       // opposes the velocity relative to the reference): a sideways slip of the sample, once a
-      // band forms, fed itself, and both walls ran at the speed cap with σ3 off by 3-7 % at
-      // 800 discs (seeds 1-4, R_tb = 2 kN, σ3 = 50 kPa; 0.14 % without the drift).
+      // band forms, fed itself, and both walls ran at the speed cap with σ3 off by 3.5 and 7.4 %
+      // for two of four 800-disc samples (R_tb = 2 kN, σ3 = 50 kPa; within 0.14 % without it).
       const double drift = 0.5 * (ps.lateral_mean_velocity[0] + ps.lateral_mean_velocity[1]);
       walls.affine_vel = {ps.lateral_mean_velocity[0] - drift, ps.lateral_mean_velocity[1] - drift, v_axial,
                           -v_axial};
