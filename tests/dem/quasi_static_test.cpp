@@ -119,7 +119,8 @@ TEST(DemQuasiStatic, HalvingTheRateLeavesTheBondedPeak) {
   EXPECT_TRUE(slow.peak_is_distinct);
   // At full size halving the rate from 1e-4 moved the bonded peak by -4.1 % (50 kPa) and -4.3 %
   // (200 kPa), from the default 5e-5 by -0.4 % and -1.3 % (docs/dem.md); 400 discs fail through a
-  // handful of bond chains, whose timing moves the peak by a few percent more. With damping of the absolute velocity, halving the rate cut q by 38 %.
+  // handful of bond chains, whose timing moves the peak by a few percent more. With damping of
+  // the absolute velocity, halving the rate cut q by 38 %.
   EXPECT_NEAR(slow.peak_q, base.peak_q, 0.08 * base.peak_q);
 }
 
