@@ -3,13 +3,10 @@
 // fixed, as docs/calibration.md runs it. Target: N = 200 under 5 s on 2 cores. Prints the CPU model,
 // the threads and the load average, since a shared machine stretches the wall time.
 //   bootstrap_bench [N=200]
-#include <sys/resource.h>
-
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <thread>
 

@@ -3,11 +3,8 @@
 // ~200,000 samples next to the same laws at ~7,000 (target < 20 s on 2 cores, and the same verdict).
 // Prints the CPU model and the load average, since a shared machine stretches the wall time.
 //   bench_diagnose [FILE.csv ...]   (files given: only those)
-#include <sys/resource.h>
-
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <string>
 #include <thread>
 

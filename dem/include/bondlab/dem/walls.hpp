@@ -25,8 +25,9 @@ struct Walls {
   // each disc's velocity relative to the affine field they define (x-velocity interpolated linearly
   // between the left and right walls, y between bottom and top). Zero: damping of the absolute
   // velocity (PFC). A protocol that deforms the sample sets them (the imposed axial rate, the
-  // lateral walls' smoothed servo rate): damping the absolute velocity of discs carried by an
-  // imposed deformation makes a drag against that deformation whatever the sign of their
+  // lateral walls' smoothed servo rate less their common drift, which no reference may follow
+  // between frictionless platens: docs/dem.md): damping the absolute velocity of discs carried by
+  // an imposed deformation makes a drag against that deformation whatever the sign of their
   // unbalanced force, which adds to the measured strength and grows with the loading rate.
   std::array<double, 4> affine_vel{0.0, 0.0, 0.0, 0.0};
 
