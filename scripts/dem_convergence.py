@@ -13,7 +13,10 @@ envelope t = c cos(phi) + s sin(phi) fitted by least squares to the peak and the
                                [--set biaxial.inertial_number=5e-5] [--variants half_rate,half_damping]
 
 --set changes the protocol of every run (the study of another default); the halved runs are then
-halved from it.
+halved from it. The variants perturbed and perturbed_minus (time step longer or shorter by one part
+in a million, not run by default) measure the scatter of one test between two trajectories of the
+same physics, the floor under every change above; with them, the table of changes says which
+changes exceed both the tolerance and that scatter.
 
 A missing sample is prepared first (`bondlab prepare --config data/dem/paper.toml`). Runs already
 complete in OUT (summary.json present) are reused, so an interrupted study continues where it
@@ -73,7 +76,8 @@ def main():
     parser.add_argument("--jobs", type=int, default=2, help="runs at once (each on one thread)")
     parser.add_argument("--set", action="append", default=[], help="extra override for every run")
     parser.add_argument("--variants", default="half_rate,half_damping,half_time_step",
-                        help="comma-separated changes to run against the default (default: all three)")
+                        help="comma-separated changes to run against the default (default: the three halvings; "
+                             "also perturbed, perturbed_minus)")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     if not os.path.exists(args.sample):
@@ -107,6 +111,10 @@ def main():
         "half_rate": [f"biaxial.inertial_number={inertial / 2}"],
         "half_damping": [f"dem.local_damping={damping / 2}"],
         "half_time_step": [f"dem.time_step_safety={safety / 2}"],
+        # A time step longer by one part in a million: the same physics to six digits, another
+        # trajectory. Not run by default; its change is the scatter of the test itself.
+        "perturbed": [f"dem.time_step_safety={safety * (1.0 + 1e-6)!r}"],
+        "perturbed_minus": [f"dem.time_step_safety={safety * (1.0 - 1e-6)!r}"],
     }
     chosen = [v for v in args.variants.split(",") if v]
     unknown = [v for v in chosen if v not in variants]
@@ -131,21 +139,45 @@ def main():
               f"{r['unbalanced_force_ratio_median']:.1e} | {100 * r['sigma3_error_max']:.2f} % | "
               f"{r['wall_seconds_this_process']:.0f} |")
     print()
-    print("| R_tb | sigma3 | change | peak q | residual q | max dilation | within tolerance |")
-    print("|---|---|---|---|---|---|---|")
+    def changes(rtb, s3, variant):
+        base, r = results[f"rtb{rtb}_s{s3}_default"], results[f"rtb{rtb}_s{s3}_{variant}"]
+        return (r["peak_q_Pa"] / base["peak_q_Pa"] - 1.0, r["residual_q_Pa"] / base["residual_q_Pa"] - 1.0,
+                r["max_dilation"] - base["max_dilation"])
+
+    # With the perturbed runs, the scatter of each figure of each test: the largest change that a
+    # perturbation of no physical meaning gives it. A change that exceeds both the tolerance and
+    # this scatter is one the test resolves.
+    scatter_runs = [v for v in ("perturbed", "perturbed_minus") if v in variants]
+    print("| R_tb | sigma3 | change | peak q | residual q | max dilation | within tolerance |"
+          + (" beyond the scatter |" if scatter_runs else ""))
+    print("|---|---|---|---|---|---|---|" + ("---|" if scatter_runs else ""))
     all_ok = True
     for rtb, s3 in cases:
-        base = results[f"rtb{rtb}_s{s3}_default"]
+        scatter = [max(abs(changes(rtb, s3, v)[q]) for v in scatter_runs) for q in range(3)] if scatter_runs else None
         for variant in variants:
-            r = results[f"rtb{rtb}_s{s3}_{variant}"]
-            dp = r["peak_q_Pa"] / base["peak_q_Pa"] - 1.0
-            dr = r["residual_q_Pa"] / base["residual_q_Pa"] - 1.0
-            dd = r["max_dilation"] - base["max_dilation"]
+            dp, dr, dd = changes(rtb, s3, variant)
             ok = abs(dp) < TOLERANCE_Q and abs(dr) < TOLERANCE_Q and abs(dd) < TOLERANCE_DILATION
-            all_ok &= ok
-            print(f"| {rtb} kN | {s3} kPa | {variant.replace('_', ' ')} | {100 * dp:+.2f} % | {100 * dr:+.2f} % | "
-                  f"{100 * dd:+.3f} % | {'yes' if ok else 'NO'} |")
+            if variant not in scatter_runs:
+                all_ok &= ok  # the perturbations change no protocol
+            line = (f"| {rtb} kN | {s3} kPa | {variant.replace('_', ' ')} | {100 * dp:+.2f} % | {100 * dr:+.2f} % | "
+                    f"{100 * dd:+.3f} % | {'yes' if ok else 'NO'} |")
+            if scatter_runs:
+                if variant in scatter_runs:
+                    line += " (scatter) |"
+                else:
+                    names = ("peak", "residual", "dilation")
+                    limits = (TOLERANCE_Q, TOLERANCE_Q, TOLERANCE_DILATION)
+                    beyond = [names[q] for q, d in enumerate((dp, dr, dd)) if abs(d) > max(limits[q], scatter[q])]
+                    line += f" {', '.join(beyond) if beyond else 'none'} |"
+            print(line)
     print()
+    if scatter_runs:
+        print("scatter of each test (largest change under a time step perturbed by 1e-6): ")
+        for rtb, s3 in cases:
+            sp, sr, sd = (max(abs(changes(rtb, s3, v)[q]) for v in scatter_runs) for q in range(3))
+            print(f"  R_tb {rtb} kN, sigma3 {s3} kPa: peak {100 * sp:.2f} %, residual {100 * sr:.2f} %, "
+                  f"max dilation {100 * sd:.3f} % strain")
+        print()
     for label, key in (("peak", "peak_q_Pa"), ("residual", "residual_q_Pa")):
         points = []
         for s3 in (50, 100, 200):
