@@ -102,6 +102,8 @@ void write_state(H5::Group& g, const EngineState& s) {
   h5::write(g, "wall_velocity", wall_vel);
   h5::write(g, "wall_force", wall_force);
   h5::write(g, "wall_contacts", wall_contacts);
+  const std::vector<double> wall_damping(s.walls.damping.begin(), s.walls.damping.end());
+  h5::write(g, "wall_damping", wall_damping);
   write_contacts(g, s.contacts);
   h5::attr(g, "walls_active", static_cast<std::int64_t>(s.walls.active));
   h5::attr(g, "bonds_formed", s.counts.formed);
@@ -145,7 +147,12 @@ EngineState read_state(const H5::Group& g) {
       integral.size() != 4) {
     throw H5::Exception("read", "wall arrays must have 4 entries");
   }
+  // Files written before the servo counted the wall dashpots have none: zero, as without damping.
+  std::vector<double> damping(4, 0.0);
+  if (g.nameExists("wall_damping")) damping = h5::read<double>(g, "wall_damping");
+  if (damping.size() != 4) throw H5::Exception("read", "wall arrays must have 4 entries");
   for (int w = 0; w < 4; ++w) {
+    s.walls.damping[w] = damping[w];
     s.walls.pos[w] = pos[w];
     s.walls.vel[w] = vel[w];
     s.walls.force[w] = force[w];

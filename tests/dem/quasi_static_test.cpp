@@ -30,10 +30,12 @@ const Sample& small_sample() {
 }
 
 BiaxialSummary run_test(double sigma3, double R_tb, double strain, double inertial_number,
-                        std::vector<SeriesRow>* series = nullptr, const Sample* sample = nullptr) {
+                        std::vector<SeriesRow>* series = nullptr, const Sample* sample = nullptr,
+                        double contact_damping = 0.0) {
   const Sample& tested = sample != nullptr ? *sample : small_sample();
   Config c = test_config(tested.config);
   c.threads = 1;
+  c.contact_damping = contact_damping;
   c.sigma3 = sigma3;
   c.max_axial_strain = strain;
   c.inertial_number = inertial_number;
@@ -108,6 +110,24 @@ TEST(DemQuasiStatic, ServoHoldsSigma3WhileABondedSampleSlidesOnItsBand) {
   std::printf("R_tb 2 kN, sigma3 50 kPa, 800 discs to 15 %%: max sigma3 error %.3f %%\n", 100.0 * worst);
   EXPECT_LT(worst, 0.01);
   EXPECT_TRUE(s.peak_is_distinct);
+}
+
+// With contact damping the wall dashpots add a force that grows with the wall's own speed; a
+// servo gain that ignored them made the walls oscillate at their speed cap for β above about 0.15,
+// and consolidation never reached σ3 (49 % off after a million steps at β = 0.3 on the paper
+// sample; here, at β = 0.5, "did not reach equilibrium within equilibrium.max_steps").
+TEST(DemQuasiStatic, ServoSettlesWithStrongContactDamping) {
+  std::vector<SeriesRow> series;
+  BiaxialSummary s;
+  ASSERT_NO_THROW(s = run_test(100e3, 0.0, 0.01, 1e-4, &series, nullptr, 0.5));
+  ASSERT_FALSE(series.empty());
+  double worst = 0.0;
+  for (const auto& row : series) {
+    if (row.axial_strain >= kSettleStrain) worst = std::max(worst, std::fabs(row.sigma3_error));
+  }
+  std::printf("contact damping 0.5, sigma3 100 kPa, 400 discs to 1 %%: max sigma3 error %.3f %%\n",
+              100.0 * worst);
+  EXPECT_LT(worst, 0.01);
 }
 
 TEST(DemQuasiStatic, HalvingTheRateLeavesTheBondedPeak) {

@@ -19,6 +19,9 @@ struct Walls {
   // and the number of discs touching it.
   std::array<double, 4> force{0.0, 0.0, 0.0, 0.0};
   std::array<int, 4> contacts{0, 0, 0, 0};
+  // Summed dashpot coefficient 2β√(k_wall·m) of the discs touching each wall at the last step
+  // [N·s/m]; zero without contact damping. The wall force above includes their viscous forces.
+  std::array<double, 4> damping{0.0, 0.0, 0.0, 0.0};
   // Integral part of each wall's servo velocity [m/s] (StressServo), part of the saved state.
   std::array<double, 4> servo_integral{0.0, 0.0, 0.0, 0.0};
   // Velocities of the mean deformation the walls impose [m/s]: the engine's local damping acts on
@@ -56,6 +59,12 @@ struct Walls {
 // with G = α·A / (k_wall_sum·Δt) where A is the wall area (length·thickness) and k_wall_sum the
 // summed normal stiffness of the disc-wall contacts, so that a wall closes a fraction α of its
 // stress error in one step at most; the speed is capped at v_max.
+// With contact damping the disc-wall dashpots make the measured force grow with the wall's own
+// speed, c_sum·v (c_sum = Walls::damping), which the servo sets from that force one step later: a
+// feedback of loop gain G·c_sum/A, which exceeds 1 for β above about 0.15 at the default time step,
+// and the wall then oscillates at its speed cap and never settles. The gain therefore divides by
+// k_wall_sum·Δt + c_sum, the force change per unit of wall velocity over one step, which keeps that
+// loop gain below α; without contact damping c_sum = 0 and G is the PFC/YADE gain.
 // A purely proportional servo lags behind a wall that must keep moving (the lateral walls while
 // the sample dilates): its stress error is v/G. An integral term, adding κ·G·(σ − σ_target) per
 // step to a stored velocity (capped at v_max), removes that lag; κ = 0 gives the PFC/YADE servo.
@@ -72,7 +81,7 @@ struct StressServo {
     const double area = length * thickness;
     // A wall touching nothing approaches as if one contact carried its load, at capped speed.
     const double k_sum = k_wall * std::max(walls.contacts[wall], 1);
-    const double gain = alpha * area / (k_sum * dt);
+    const double gain = alpha * area / (k_sum * dt + walls.damping[wall]);
     const double error = walls.stress(wall, thickness) - target;
     double& stored = walls.servo_integral[wall];
     stored = std::clamp(stored + integral * gain * error, -v_max, v_max);
