@@ -11,6 +11,11 @@ envelope t = c cos(phi) + s sin(phi) fitted by least squares to the peak and the
 
     scripts/dem_convergence.py [--sample out/paper_sample.h5] [--out out/convergence] [--jobs 2]
                                [--set biaxial.inertial_number=5e-5] [--variants half_rate,half_damping]
+                               [--seeds 1,2,3]
+
+--seeds runs the study on one sample per seed (each prepared with sample.seed=N into OUT/seedN/)
+and ends with the mean change of every figure over the samples and its standard error: one
+5,000-disc sample scatters by more than the tolerance after the peak, a mean over samples need not.
 
 --set changes the protocol of every run (the study of another default); the halved runs are then
 halved from it. The variants perturbed and perturbed_minus (time step longer or shorter by one part
@@ -78,12 +83,67 @@ def main():
     parser.add_argument("--variants", default="half_rate,half_damping,half_time_step",
                         help="comma-separated changes to run against the default (default: the three halvings; "
                              "also perturbed, perturbed_minus)")
+    parser.add_argument("--seeds", default="",
+                        help="comma-separated sample seeds: the study on one prepared sample per seed "
+                             "(OUT/seedN/), then the mean change over the samples with its standard error")
     args = parser.parse_args()
+    if not args.seeds:
+        study(args, root, args.sample, args.out)
+        return
+    seeds = [int(v) for v in args.seeds.split(",") if v]
+    per_seed = []
+    for seed in seeds:
+        print(f"## Sample seed {seed}\n")
+        out = os.path.join(args.out, f"seed{seed}")
+        per_seed.append(study(args, root, os.path.join(out, "sample.h5"), out, [f"sample.seed={seed}"]))
+        print()
+    replicate_summary(seeds, per_seed)
+
+
+def mean_and_error(values):
+    """Mean and its standard error (sample standard deviation / sqrt(n); 0 for one value)."""
+    n = len(values)
+    mean = sum(values) / n
+    if n < 2:
+        return mean, 0.0
+    variance = sum((v - mean) ** 2 for v in values) / (n - 1)
+    return mean, math.sqrt(variance / n)
+
+
+def replicate_summary(seeds, per_seed):
+    """Mean change of each figure over the samples, with its standard error, against the tolerance."""
+    cases, variants = per_seed[0]["cases"], [v for v in per_seed[0]["changes"][per_seed[0]["cases"][0]]
+                                             if not v.startswith("perturbed")]
+    print(f"## Over {len(seeds)} samples (seeds {', '.join(str(s) for s in seeds)}): mean change +- standard error\n")
+    print("| R_tb | sigma3 | change | peak q | residual q | max dilation | mean within tolerance |")
+    print("|---|---|---|---|---|---|---|")
+    all_ok = True
+    for case in cases:
+        rtb, s3 = case
+        for variant in variants:
+            figures = [mean_and_error([study["changes"][case][variant][q] for study in per_seed]) for q in range(3)]
+            ok = (abs(figures[0][0]) < TOLERANCE_Q and abs(figures[1][0]) < TOLERANCE_Q
+                  and abs(figures[2][0]) < TOLERANCE_DILATION)
+            all_ok &= ok
+            (mp, ep), (mr, er), (md, ed) = figures
+            print(f"| {rtb} kN | {s3} kPa | {variant.replace('_', ' ')} | {100 * mp:+.2f} +- {100 * ep:.2f} % | "
+                  f"{100 * mr:+.2f} +- {100 * er:.2f} % | {100 * md:+.3f} +- {100 * ed:.3f} % | "
+                  f"{'yes' if ok else 'NO'} |")
+    print(f"\nall mean changes within tolerance: {'yes' if all_ok else 'NO'}")
+
+
+def study(args, root, sample, out_dir, prepare_sets=()):
+    """The study on one sample (prepared first if missing); prints its tables, returns its changes."""
+    args.out = out_dir
+    args.sample = sample
     os.makedirs(args.out, exist_ok=True)
     if not os.path.exists(args.sample):
         print(f"preparing {args.sample} ...", file=sys.stderr)
-        code = run([args.bondlab, "prepare", "--config", os.path.join(root, "data", "dem", "paper.toml"),
-                    "--out", args.sample], os.path.join(args.out, "prepare.log"))
+        cmd = [args.bondlab, "prepare", "--config", os.path.join(root, "data", "dem", "paper.toml"),
+               "--out", args.sample]
+        for s in prepare_sets:
+            cmd += ["--set", s]
+        code = run(cmd, os.path.join(args.out, "prepare.log"))
         if code != 0:
             sys.exit(f"bondlab prepare exited with {code}")
 
@@ -186,6 +246,7 @@ def main():
         c, phi = fit_envelope(points)
         print(f"unbonded {label} envelope over sigma3 = 50/100/200 kPa: c = {c / 1e3:.2f} kPa, phi = {phi:.2f} deg")
     print(f"\nall changes within tolerance: {'yes' if all_ok else 'NO'}")
+    return {"cases": cases, "changes": {case: {v: changes(*case, v) for v in variants} for case in cases}}
 
 
 if __name__ == "__main__":

@@ -60,7 +60,7 @@ struct Walls {
 // summed normal stiffness of the disc-wall contacts, so that a wall closes a fraction α of its
 // stress error in one step at most; the speed is capped at v_max.
 // With contact damping the disc-wall dashpots make the measured force grow with the wall's own
-// speed, c_sum·v (c_sum = Walls::damping), which the servo sets from that force one step later: a
+// speed, c_sum·v (c_sum = Walls::damping), a speed the servo set from the previous step's force: a
 // feedback of loop gain G·c_sum/A, which exceeds 1 for β above about 0.15 at the default time step,
 // and the wall then oscillates at its speed cap and never settles. The gain therefore divides by
 // k_wall_sum·Δt + c_sum, the force change per unit of wall velocity over one step, which keeps that
