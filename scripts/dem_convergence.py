@@ -92,9 +92,10 @@ def main():
         return
     seeds = [int(v) for v in args.seeds.split(",") if v]
     per_seed = []
+    base_out = args.out
     for seed in seeds:
         print(f"## Sample seed {seed}\n")
-        out = os.path.join(args.out, f"seed{seed}")
+        out = os.path.join(base_out, f"seed{seed}")
         per_seed.append(study(args, root, os.path.join(out, "sample.h5"), out, [f"sample.seed={seed}"]))
         print()
     replicate_summary(seeds, per_seed)
