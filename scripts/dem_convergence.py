@@ -92,10 +92,9 @@ def main():
         return
     seeds = [int(v) for v in args.seeds.split(",") if v]
     per_seed = []
-    base_out = args.out
     for seed in seeds:
         print(f"## Sample seed {seed}\n")
-        out = os.path.join(base_out, f"seed{seed}")
+        out = os.path.join(args.out, f"seed{seed}")
         per_seed.append(study(args, root, os.path.join(out, "sample.h5"), out, [f"sample.seed={seed}"]))
         print()
     replicate_summary(seeds, per_seed)
@@ -135,16 +134,14 @@ def replicate_summary(seeds, per_seed):
 
 def study(args, root, sample, out_dir, prepare_sets=()):
     """The study on one sample (prepared first if missing); prints its tables, returns its changes."""
-    args.out = out_dir
-    args.sample = sample
-    os.makedirs(args.out, exist_ok=True)
-    if not os.path.exists(args.sample):
-        print(f"preparing {args.sample} ...", file=sys.stderr)
+    os.makedirs(out_dir, exist_ok=True)
+    if not os.path.exists(sample):
+        print(f"preparing {sample} ...", file=sys.stderr)
         cmd = [args.bondlab, "prepare", "--config", os.path.join(root, "data", "dem", "paper.toml"),
-               "--out", args.sample]
+               "--out", sample]
         for s in prepare_sets:
             cmd += ["--set", s]
-        code = run(cmd, os.path.join(args.out, "prepare.log"))
+        code = run(cmd, os.path.join(out_dir, "prepare.log"))
         if code != 0:
             sys.exit(f"bondlab prepare exited with {code}")
 
@@ -153,7 +150,7 @@ def study(args, root, sample, out_dir, prepare_sets=()):
 
     def run_all(jobs):
         with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-            futures = {pool.submit(biaxial, args.bondlab, args.sample, args.out, name, s3, rtb, sets): name
+            futures = {pool.submit(biaxial, args.bondlab, sample, out_dir, name, s3, rtb, sets): name
                        for name, s3, rtb, sets in jobs}
             for future in concurrent.futures.as_completed(futures):
                 results[futures[future]] = future.result()
@@ -213,8 +210,9 @@ def study(args, root, sample, out_dir, prepare_sets=()):
           + (" beyond the scatter |" if scatter_runs else ""))
     print("|---|---|---|---|---|---|---|" + ("---|" if scatter_runs else ""))
     all_ok = True
+    scatter = {case: [max(abs(changes(*case, v)[q]) for v in scatter_runs) for q in range(3)]
+               for case in cases} if scatter_runs else {}
     for rtb, s3 in cases:
-        scatter = [max(abs(changes(rtb, s3, v)[q]) for v in scatter_runs) for q in range(3)] if scatter_runs else None
         for variant in variants:
             dp, dr, dd = changes(rtb, s3, variant)
             ok = abs(dp) < TOLERANCE_Q and abs(dr) < TOLERANCE_Q and abs(dd) < TOLERANCE_DILATION
@@ -228,14 +226,14 @@ def study(args, root, sample, out_dir, prepare_sets=()):
                 else:
                     names = ("peak", "residual", "dilation")
                     limits = (TOLERANCE_Q, TOLERANCE_Q, TOLERANCE_DILATION)
-                    beyond = [names[q] for q, d in enumerate((dp, dr, dd)) if abs(d) > max(limits[q], scatter[q])]
+                    beyond = [names[q] for q, d in enumerate((dp, dr, dd)) if abs(d) > max(limits[q], scatter[(rtb, s3)][q])]
                     line += f" {', '.join(beyond) if beyond else 'none'} |"
             print(line)
     print()
     if scatter_runs:
         print("scatter of each test (largest change under a time step perturbed by 1e-6): ")
         for rtb, s3 in cases:
-            sp, sr, sd = (max(abs(changes(rtb, s3, v)[q]) for v in scatter_runs) for q in range(3))
+            sp, sr, sd = scatter[(rtb, s3)]
             print(f"  R_tb {rtb} kN, sigma3 {s3} kPa: peak {100 * sp:.2f} %, residual {100 * sr:.2f} %, "
                   f"max dilation {100 * sd:.3f} % strain")
         print()

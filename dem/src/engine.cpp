@@ -41,6 +41,10 @@ inline double work_before(const std::int32_t* i_begin, std::int32_t a) noexcept 
 constexpr int kBalanceSteps = 200;
 // sign(v) with sign(±0) = 0, so a disc at rest receives no damping force.
 inline double sign_of(double v) noexcept { return static_cast<double>((v > 0.0) - (v < 0.0)); }
+// Dashpot coefficient 2β√(k_wall·m) of a free disc against a wall [N·s/m] (1/m = inv_mass > 0).
+inline double wall_dashpot(double beta, double k_wall, double inv_mass) noexcept {
+  return 2.0 * beta * std::sqrt(k_wall / inv_mass);
+}
 inline std::int64_t pair_key(std::int32_t i, std::int32_t j) noexcept {
   return (static_cast<std::int64_t>(i) << 32) | static_cast<std::int64_t>(static_cast<std::uint32_t>(j));
 }
@@ -333,7 +337,7 @@ void Engine::sum_wall_forces() {
       ++touching;
       // The dashpot of the step's wall force (advance_impl), for the servo's gain (StressServo).
       const std::int32_t a = near_wall_[w][e];
-      if (beta > 0.0 && p_.inv_mass[a] > 0.0) damping += 2.0 * beta * std::sqrt(k_wall_ / p_.inv_mass[a]);
+      if (beta > 0.0 && p_.inv_mass[a] > 0.0) damping += wall_dashpot(beta, k_wall_, p_.inv_mass[a]);
     }
     walls_.force[w] = total;
     walls_.contacts[w] = touching;
@@ -605,7 +609,7 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
         double f = k_wall * pen;
         if (beta > 0.0 && im[a] > 0.0) {
           const double approach = out * ((vertical ? vx[a] : vy[a]) - plane_velocity);
-          f += 2.0 * beta * std::sqrt(k_wall / im[a]) * approach;
+          f += wall_dashpot(beta, k_wall, im[a]) * approach;
         }
         (vertical ? fx[a] : fy[a]) -= out * f;
         wall_f[e] = f;
