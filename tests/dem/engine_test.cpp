@@ -402,6 +402,64 @@ TEST(DemEngine, SwitchingTheTeamMidRunKeepsResultsBitIdentical) {
   }
 }
 
+// The AVX2 contact kernel (four contacts per lane set, intact bonds on their elastic branches
+// included) against the scalar walk: the same positions, spins, wall forces, bond breaks and
+// contact states bit for bit, on one and two threads, with bonds that break, contacts that open
+// and close, contact and local damping, gravity and closing walls; and on the base law without
+// bonds (the frictional contacts of an unbonded sample).
+TEST(DemEngine, SimdContactKernelMatchesTheScalarWalkBitForBit) {
+  {
+    EngineSettings probe;
+    if (!Engine(cloud(3, 1), no_walls(), frictional(), probe).simd_contacts_active()) {
+      GTEST_SKIP() << "this processor has no AVX2: the scalar walk is the only one";
+    }
+  }
+  const Particles shuffled = packed_shuffled(40, 11);  // 1,600 discs
+  Walls walls;
+  const double edge = 39 * 8.0e-3;
+  walls.pos = {-4.0e-3, edge + 4.0e-3, -4.0e-3, edge + 4.0e-3};
+  walls.vel = {0.6, -0.6, 0.6, -0.6};  // fast enough to break bonds
+  const auto run = [&](bool simd, int threads, double r_tb) {
+    omp_set_num_threads(threads);
+    EngineSettings s;
+    s.contact_damping = 0.05;
+    s.local_damping = 0.1;
+    s.gravity_y = -9.81;
+    s.adapt_threads = false;
+    s.simd_contacts = simd;
+    Engine e(shuffled, walls, cl::BondLaw(cl::paper_dem(r_tb)), s);
+    EXPECT_EQ(e.simd_contacts_active(), simd);
+    e.run(30);
+    e.bond_contacts(1e-4);
+    e.run(400);
+    std::vector<double> out = e.particles().x;
+    out.insert(out.end(), e.particles().y.begin(), e.particles().y.end());
+    out.insert(out.end(), e.particles().omega.begin(), e.particles().omega.end());
+    out.insert(out.end(), e.particles().vx.begin(), e.particles().vx.end());
+    for (int w = 0; w < 4; ++w) out.push_back(e.walls().force[w]);
+    for (const auto& c : e.contact_records()) {
+      out.insert(out.end(), {static_cast<double>(c.i), static_cast<double>(c.j), c.state.u_n, c.state.u_s,
+                             static_cast<double>(c.state.status), c.f_n, c.f_s});
+    }
+    const auto b = e.bond_counts();
+    return std::tuple{out, b.broken_tension + b.broken_shear + b.crushed, b.intact};
+  };
+  for (const double r_tb : {300.0, 0.0}) {
+    const auto scalar = run(false, 1, r_tb);
+    if (r_tb > 0.0) {
+      EXPECT_GT(std::get<1>(scalar), 20) << "bonds broken";
+      EXPECT_GT(std::get<2>(scalar), 1000) << "bonds intact";
+    }
+    for (const int threads : {1, 2}) {
+      const auto simd = run(true, threads, r_tb);
+      omp_set_num_threads(1);
+      EXPECT_EQ(std::get<0>(scalar), std::get<0>(simd)) << "R_tb " << r_tb << ", " << threads << " threads";
+      EXPECT_EQ(std::get<1>(scalar), std::get<1>(simd));
+      EXPECT_EQ(std::get<2>(scalar), std::get<2>(simd));
+    }
+  }
+}
+
 // The tuner's choice from measured step times: the team where it is faster, one thread where the
 // team is slower (its window cut short) or gains less than its margin, probes again after the
 // interval (ever less often while one thread wins) and at once when the team slows down; none

@@ -158,6 +158,12 @@ class Law {
   // beyond them must be covered by the driver's safety factor).
   [[nodiscard]] double normal_stiffness() const noexcept { return std::max(p_.k_t, p_.k_c); }
   [[nodiscard]] double shear_stiffness() const noexcept { return p_.k_s; }
+  // 1/k_s as update() multiplies by it (0 for k_s = 0), for a driver that repeats the base law's
+  // arithmetic in SIMD lanes and must round alike.
+  [[nodiscard]] double inverse_shear_stiffness() const noexcept { return inv_k_s_; }
+  // A lower bound of the base law's R_sb for F_n > −R_tb (R_s0 when the law has a bond, else 0):
+  // below max(it, μF_n) an intact bond is certainly elastic, and update() skips the power law.
+  [[nodiscard]] double peak_strength_floor() const noexcept { return r_s0_bound_; }
 
   // Energy stored in the linear springs of a state: ½k u_n² + ½k_s u_s² [J].
   [[nodiscard]] double elastic_energy(const State& s) const noexcept {
@@ -188,8 +194,31 @@ class Law {
 
   ContactForces update(State& s, const ContactKinematics& k) const { return update(s, k.du_n, k.du_s); }
 
+  // The base law's update of a contact whose bond is gone or never was (status not intact), as
+  // selects rather than branches: update() itself for such a contact and, when `open` (the driver
+  // found the discs apart), what rests_open() leaves (springs at rest, no force). The DEM's SIMD
+  // contact kernel repeats these operations lane by lane, in this order (dem/src/engine.cpp).
+  // (Base law only: an effect may act on a contact without bond, which update() handles.)
+  ContactForces update_without_bond(State& s, double du_n, double du_s,
+                                    bool open) const noexcept requires kBase {
+    const double u_n = s.u_n + du_n;
+    const double f_n = u_n > 0.0 ? p_.k_c * u_n : 0.0;
+    const double limit = std::max(residual_shear_strength(p_, f_n), 0.0);
+    const double u_trial = s.u_s + du_s;
+    const double f_trial = p_.k_s * u_trial;
+    const bool slides = std::fabs(f_trial) > limit;
+    const double f_s = slides ? std::copysign(limit, f_trial) : f_trial;
+    const double u_s = slides ? f_s * inv_k_s_ : u_trial;
+    s.u_n = open ? 0.0 : u_n;
+    s.u_s = open ? 0.0 : u_s;
+    return {open ? 0.0 : f_n, open ? 0.0 : f_s};
+  }
+
   // Applies relative displacement increments (du_n compression positive) and returns the forces.
   ContactForces update(State& s, double du_n, double du_s) const noexcept(kBase) {
+    if constexpr (kBase) {
+      if (s.status != BondStatus::intact) return update_without_bond(s, du_n, du_s, false);
+    }
     s.u_n += du_n;
     const double u_n = s.u_n;
 

@@ -63,6 +63,9 @@ struct EngineSettings {
   // Measure the step on one thread and on OpenMP's team now and then, and run on the faster
   // (TeamTuner); false: always the team OpenMP offers.
   bool adapt_threads = true;
+  // The base law's contacts four at a time in AVX2 lanes where the processor has them (x86-64);
+  // false: the scalar walk. The results are the same bit for bit either way (tested).
+  bool simd_contacts = true;
 };
 
 // One contact as stored in files (snapshots, checkpoints): the pair, its law state and the
@@ -130,6 +133,9 @@ class Engine {
   // How the step's team is chosen (settings().adapt_threads); the tuning can be replaced (tests,
   // benchmarks).
   [[nodiscard]] const TeamTuner& team_tuner() const noexcept { return tuner_; }
+  // Whether the steps of the base law run its contacts in AVX2 lanes (settings().simd_contacts
+  // and a processor that has AVX2).
+  [[nodiscard]] bool simd_contacts_active() const noexcept;
   void set_team_tuning(const TeamTuner::Options& options) { tuner_ = TeamTuner(options); }
 
   // Diagnostics (serial, computed on demand).
@@ -226,6 +232,12 @@ class Engine {
   std::array<std::vector<double>, 4> wall_f_;
   std::array<std::vector<unsigned char>, 4> wall_touch_;
   std::vector<double> fx_, fy_, tq_;  // net force and Σ f_s on each disc (before damping)
+  // Each disc's kinematics in one cache line, copied from p_ at the start of every step for the
+  // SIMD contact kernel (two loads per disc instead of one gather per quantity).
+  struct alignas(64) DiscLanes {
+    double x, y, vx, vy, w, r, unused0, unused1;
+  };
+  std::vector<DiscLanes> lanes_;
   std::vector<double> x_ref_, y_ref_;
   std::array<double, 4> wall_ref_{};
   // Scratch for the build (kept to avoid allocation).
