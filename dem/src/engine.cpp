@@ -266,6 +266,7 @@ void Engine::build_list() {
   }
   cfs_.assign(m, 0.0);
   cfn_.assign(m, 0.0);
+  count_intact_in_list();
 
   // Disc -> its contacts as i: a range of the sorted list.
   i_begin_.assign(static_cast<std::size_t>(n) + 1, 0);
@@ -333,6 +334,14 @@ void Engine::merge_list(const Law& law, History<typename Law::State>& h) {
   }
   emit_old_until(std::numeric_limits<std::int64_t>::max());
   h.state.swap(h.new_state);
+}
+
+void Engine::count_intact_in_list() {
+  intact_in_list_ = with_law([](const auto&, const auto& h) {
+    std::int64_t intact = 0;
+    for (const auto& s : h.state) intact += s.status == cl::BondStatus::intact;
+    return intact;
+  });
 }
 
 void Engine::sum_wall_forces() {
@@ -452,19 +461,17 @@ struct KernelLaw {
 // The first pass of a chunk four contacts at a time in AVX2 lanes, for k0 <= k < k0 + 4·quads:
 // contacts without bond as Law::update_without_bond, intact bonds whose update stays on the
 // elastic branches (no tensile break, no crushing, |F_s| at most the envelope's lower bound, so
-// no power law) as Law::update; full[k − k0] = 1 marks a bond that may break, left untouched for
-// the full law. Each lane does the scalar code's operations in its order (IEEE add, multiply,
-// divide and square root round alike in a lane and in a scalar register, and the build contracts
-// nothing into FMAs), so a contact gets the same bits on either path, on any machine; the law
-// stays the definition (tests compare the two paths). Returns whether any lane needs the full law.
+// no power law) as Law::update. A bond that may break is left untouched for the full law: its
+// index goes to `full`, and the count is returned. Each lane does the scalar code's operations
+// in its order (IEEE add, multiply, divide and square root round alike in a lane and in a scalar
+// register, and the build contracts nothing into FMAs), so a contact gets the same bits on
+// either path, on any machine; the law stays the definition (tests compare the two paths).
 template <bool kDamped>
-__attribute__((target("avx2"))) bool contact_quads_avx2(const KernelLaw& p, const double* m,
-                                                        const std::int32_t* ci, const std::int32_t* cj,
-                                                        const double* damping, const double* gap0,
-                                                        cl::BondState* state, double* cfn, double* cfs,
-                                                        std::int32_t k0, std::int32_t quads, double dt,
-                                                        double* out_fx, double* out_fy, double* out_fs,
-                                                        unsigned char* full) {
+__attribute__((target("avx2"))) std::int32_t contact_quads_avx2(
+    const KernelLaw& p, const double* m, const std::int32_t* ci, const std::int32_t* cj,
+    const double* damping, const double* gap0, cl::BondState* state, double* cfn, double* cfs,
+    std::int32_t k0, std::int32_t quads, double dt, double* out_fx, double* out_fy, double* out_fs,
+    std::int32_t* full) {
   const __m256d zero = _mm256_setzero_pd();
   const __m256d sign = _mm256_set1_pd(-0.0);
   const __m256d k_c = _mm256_set1_pd(p.k_c), k_t = _mm256_set1_pd(p.k_t), k_s = _mm256_set1_pd(p.k_s);
@@ -472,7 +479,7 @@ __attribute__((target("avx2"))) bool contact_quads_avx2(const KernelLaw& p, cons
   const __m256d minus_r_tb = _mm256_set1_pd(-p.R_tb), r_cb = _mm256_set1_pd(p.R_cb);
   const __m256d peak_floor = _mm256_set1_pd(p.peak_floor);
   const __m256d step = _mm256_set1_pd(dt), one = _mm256_set1_pd(1.0);
-  int any_full = 0;
+  std::int32_t full_count = 0;
   for (std::int32_t q = 0; q < quads; ++q) {
     const std::int32_t k = k0 + 4 * q;
     const Avx2Columns di = avx2_columns(m, ci[k], ci[k + 1], ci[k + 2], ci[k + 3]);
@@ -518,50 +525,138 @@ __attribute__((target("avx2"))) bool contact_quads_avx2(const KernelLaw& p, cons
     __m256d new_u_n = _mm256_andnot_pd(open, u_n);
     __m256d new_u_s = _mm256_andnot_pd(open, u_s);
 
-    // Intact bond on its elastic branches: Law::update's intact path up to the strength checks.
-    const __m256d u_n_b =
-        _mm256_add_pd(u_n0, _mm256_sub_pd(_mm256_sub_pd(overlap, _mm256_loadu_pd(gap0 + k)), u_n0));
-    const __m256d f_n_b = _mm256_blendv_pd(_mm256_mul_pd(k_t, u_n_b), _mm256_mul_pd(k_c, u_n_b),
-                                           _mm256_cmp_pd(u_n_b, zero, _CMP_GE_OQ));
-    const __m256d friction = _mm256_and_pd(_mm256_cmp_pd(f_n_b, zero, _CMP_GT_OQ), _mm256_mul_pd(mu, f_n_b));
-    const __m256d floor = _mm256_and_pd(_mm256_cmp_pd(f_n_b, minus_r_tb, _CMP_GT_OQ), peak_floor);
-    const __m256d lower = _mm256_blendv_pd(floor, friction, _mm256_cmp_pd(floor, friction, _CMP_LT_OQ));
-    const __m256d may_fail = _mm256_or_pd(
-        _mm256_or_pd(_mm256_cmp_pd(f_n_b, minus_r_tb, _CMP_LT_OQ), _mm256_cmp_pd(f_n_b, r_cb, _CMP_GT_OQ)),
-        _mm256_cmp_pd(magnitude, lower, _CMP_GT_OQ));
-    const __m256d needs_law = _mm256_and_pd(intact, may_fail);
-    __m256d fn_b = f_n_b;
+    __m256d dashpot = zero;
     if constexpr (kDamped) {
       const __m256d approach =
           _mm256_xor_pd(_mm256_add_pd(_mm256_mul_pd(dvx, nx), _mm256_mul_pd(dvy, ny)), sign);
-      const __m256d dashpot = _mm256_mul_pd(_mm256_loadu_pd(damping + k), approach);
+      dashpot = _mm256_mul_pd(_mm256_loadu_pd(damping + k), approach);
       const __m256d pressed = _mm256_andnot_pd(open, _mm256_cmp_pd(overlap, zero, _CMP_GT_OQ));
       fn = _mm256_blendv_pd(fn, _mm256_add_pd(fn, dashpot), pressed);
-      fn_b = _mm256_add_pd(fn_b, dashpot);  // an intact bond's dashpot acts across a gap too
     }
-    fn = _mm256_blendv_pd(fn, fn_b, intact);
-    f_s = _mm256_blendv_pd(f_s, f_trial, intact);
-    new_u_n = _mm256_blendv_pd(_mm256_blendv_pd(new_u_n, u_n_b, intact), u_n0, needs_law);
-    new_u_s = _mm256_blendv_pd(_mm256_blendv_pd(new_u_s, u_trial, intact), u_s0, needs_law);
-
-    const int law_lanes = _mm256_movemask_pd(needs_law);
-    any_full |= law_lanes;
+    // Intact bonds on their elastic branches: Law::update's intact path up to the strength checks
+    // (skipped where the quad has none, as in unbonded samples: a branch the processor predicts).
+    if (_mm256_movemask_pd(intact) != 0) {
+      const __m256d u_n_b =
+          _mm256_add_pd(u_n0, _mm256_sub_pd(_mm256_sub_pd(overlap, _mm256_loadu_pd(gap0 + k)), u_n0));
+      const __m256d f_n_b = _mm256_blendv_pd(_mm256_mul_pd(k_t, u_n_b), _mm256_mul_pd(k_c, u_n_b),
+                                             _mm256_cmp_pd(u_n_b, zero, _CMP_GE_OQ));
+      const __m256d friction =
+          _mm256_and_pd(_mm256_cmp_pd(f_n_b, zero, _CMP_GT_OQ), _mm256_mul_pd(mu, f_n_b));
+      const __m256d floor = _mm256_and_pd(_mm256_cmp_pd(f_n_b, minus_r_tb, _CMP_GT_OQ), peak_floor);
+      const __m256d lower = _mm256_blendv_pd(floor, friction, _mm256_cmp_pd(floor, friction, _CMP_LT_OQ));
+      const __m256d may_fail = _mm256_or_pd(
+          _mm256_or_pd(_mm256_cmp_pd(f_n_b, minus_r_tb, _CMP_LT_OQ), _mm256_cmp_pd(f_n_b, r_cb, _CMP_GT_OQ)),
+          _mm256_cmp_pd(magnitude, lower, _CMP_GT_OQ));
+      const __m256d needs_law = _mm256_and_pd(intact, may_fail);
+      // An intact bond's dashpot acts across a gap too.
+      const __m256d fn_b = kDamped ? _mm256_add_pd(f_n_b, dashpot) : f_n_b;
+      fn = _mm256_blendv_pd(fn, fn_b, intact);
+      f_s = _mm256_blendv_pd(f_s, f_trial, intact);
+      new_u_n = _mm256_blendv_pd(_mm256_blendv_pd(new_u_n, u_n_b, intact), u_n0, needs_law);
+      new_u_s = _mm256_blendv_pd(_mm256_blendv_pd(new_u_s, u_trial, intact), u_s0, needs_law);
+      const int law_lanes = _mm256_movemask_pd(needs_law);
+      for (int l = 0; law_lanes != 0 && l < 4; ++l) {
+        if ((law_lanes >> l) & 1) full[full_count++] = k + l;
+      }
+    }
     alignas(32) double un_lanes[4], us_lanes[4];
     _mm256_store_pd(un_lanes, new_u_n);
     _mm256_store_pd(us_lanes, new_u_s);
-    const std::int32_t o = k - k0;
     for (int l = 0; l < 4; ++l) {
       s[l].u_n = un_lanes[l];
       s[l].u_s = us_lanes[l];
-      full[o + l] = static_cast<unsigned char>((law_lanes >> l) & 1);
     }
+    const std::int32_t o = k - k0;
     _mm256_storeu_pd(cfn + k, fn);
     _mm256_storeu_pd(cfs + k, f_s);
     _mm256_storeu_pd(out_fx + o, _mm256_add_pd(_mm256_mul_pd(fn, nx), _mm256_mul_pd(f_s, ny)));
     _mm256_storeu_pd(out_fy + o, _mm256_sub_pd(_mm256_mul_pd(fn, ny), _mm256_mul_pd(f_s, nx)));
     _mm256_storeu_pd(out_fs + o, f_s);
   }
-  return any_full != 0;
+  return full_count;
+}
+
+// What the two-pass walk reads and writes (advance_impl's arrays).
+struct TwoPassWalk {
+  const double* lanes;
+  const std::int32_t *ci, *cj, *i_begin;
+  const double* damping;
+  double* gap0;  // reset where a bond breaks
+  cl::BondState* state;
+  double *cfn, *cfs, *fx, *fy, *tq;
+  double dt;
+};
+
+// The base law's walk over discs [from, to) that have no cross contact, with AVX2: per chunk of
+// discs, the contacts' forces four at a time (contact_quads_avx2; the full law for bonds that may
+// break and for the chunk's last contacts), then their sums in the one-pass walk's order, so the
+// result is the one-pass walk's bit for bit. The one-pass walk branches on whether each contact
+// touches, which the processor mispredicts for about every third contact of a frictional packing.
+// Returns the first disc not done (a disc with more contacts than a chunk, left to the caller's
+// walk).
+// Out of line, so that it changes nothing in how the compiler lays out the one-pass walk.
+template <bool kDamped, class Law>
+[[gnu::noinline]] std::int32_t two_pass_walk(const Law& law_in, const KernelLaw& kernel_law,
+                                             const DiscView& view_in, const TwoPassWalk& w, std::int32_t from,
+                                             std::int32_t to, BondBreaks& breaks) {
+  // Local copies, which no store through a double* can change, so they stay in registers.
+  const Law law = law_in;
+  const DiscView view = view_in;
+  const double dt = w.dt;
+  BondBreaks tally{};
+  const std::int32_t *ci = w.ci, *cj = w.cj, *ib = w.i_begin;
+  const double* damping = w.damping;
+  double* gap0 = w.gap0;
+  cl::BondState* state = w.state;
+  double *cfn = w.cfn, *cfs = w.cfs, *fx = w.fx, *fy = w.fy, *tq = w.tq;
+  double chunk_fx[kChunkContacts], chunk_fy[kChunkContacts], chunk_fs[kChunkContacts];
+  std::int32_t chunk_full[kChunkContacts];  // the contacts left to the full law
+  std::int32_t i = from;
+  while (i < to) {
+    const std::int32_t k0 = ib[i];
+    std::int32_t next = i;
+    while (next < to && ib[next + 1] - k0 <= kChunkContacts) ++next;
+    if (next == i) break;
+    const std::int32_t k1 = ib[next];
+    const std::int32_t quads = (k1 - k0) / 4;
+    std::int32_t full_count =
+        contact_quads_avx2<kDamped>(kernel_law, w.lanes, ci, cj, damping, gap0, state, cfn, cfs, k0, quads,
+                                    dt, chunk_fx, chunk_fy, chunk_fs, chunk_full);
+    for (std::int32_t k = k0 + 4 * quads; k < k1; ++k) chunk_full[full_count++] = k;
+    for (std::int32_t e = 0; e < full_count; ++e) {
+      const std::int32_t k = chunk_full[e];
+      PairForce f;
+      if (!contact_force<kDamped>(law, view, ci[k], cj[k], kDamped ? damping[k] : 0.0, state[k], gap0[k], dt,
+                                  f, tally)) {
+        f = PairForce{};  // at rest: no force
+      }
+      chunk_fx[k - k0] = f.fx;
+      chunk_fy[k - k0] = f.fy;
+      chunk_fs[k - k0] = f.fs;
+      cfn[k] = f.fn;
+      cfs[k] = f.fs;
+    }
+    for (; i < next; ++i) {
+      double sx = fx[i], sy = fy[i], st = tq[i];
+      for (std::int32_t k = ib[i]; k < ib[i + 1]; ++k) {
+        const std::int32_t j = cj[k];
+        const double f_x = chunk_fx[k - k0], f_y = chunk_fy[k - k0], f_s = chunk_fs[k - k0];
+        sx -= f_x;
+        sy -= f_y;
+        st += f_s;
+        fx[j] += f_x;
+        fy[j] += f_y;
+        tq[j] += f_s;
+      }
+      fx[i] = sx;
+      fy[i] = sy;
+      tq[i] = st;
+    }
+  }
+  breaks.broken_tension += tally.broken_tension;
+  breaks.broken_shear += tally.broken_shear;
+  breaks.crushed += tally.crushed;
+  return i;
 }
 #endif
 
@@ -700,7 +795,10 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
   const bool repartitioned = ranges != partitioned_for_;
   if (repartitioned) partition(ranges);
   const double dt = dt_;
-  const bool use_avx2 = simd_contacts_active();
+  // The two-pass walk while intact bonds are at most simd_max_intact_share of the list's pairs.
+  const bool use_avx2 =
+      simd_contacts_active() &&
+      static_cast<double>(intact_in_list_) <= s_.simd_max_intact_share * static_cast<double>(ci_.size());
   if (Law::kBase && use_avx2 && lanes_.size() != p_.size()) lanes_.resize(p_.size());
   DiscLanes* const lanes = Law::kBase && use_avx2 ? lanes_.data() : nullptr;
 #ifdef BONDLAB_DEM_AVX2
@@ -843,57 +941,21 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
     const double step = dt;
 #ifdef BONDLAB_DEM_AVX2
     if constexpr (Law::kBase && !kCross) {
-      // With AVX2: two passes per chunk of discs, the contacts' forces four at a time
-      // (contact_quads_avx2; the full law for bonds that may break and for the last contacts of
-      // the chunk), then their sums in the one-pass walk's order. The one-pass walk branched on
-      // whether each contact touches, which the processor mispredicted for about every third.
       if (use_avx2) {
-        double chunk_fx[kChunkContacts], chunk_fy[kChunkContacts], chunk_fs[kChunkContacts];
-        unsigned char chunk_full[kChunkContacts];
-        std::int32_t i = from;
-        while (i < to) {
-          const std::int32_t k0 = ib[i];
-          std::int32_t next = i;
-          while (next < to && ib[next + 1] - k0 <= kChunkContacts) ++next;
-          if (next == i) break;  // a disc with more contacts than a chunk: the one-pass walk below
-          const std::int32_t k1 = ib[next];
-          const std::int32_t quads = (k1 - k0) / 4;
-          bool any_full =
-              contact_quads_avx2<kDamped>(kernel_law, &lanes->x, ci, cj, damping, gap0, state, cfn, cfs, k0,
-                                          quads, step, chunk_fx, chunk_fy, chunk_fs, chunk_full);
-          for (std::int32_t k = k0 + 4 * quads; k < k1; ++k) chunk_full[k - k0] = 1;
-          any_full |= k0 + 4 * quads < k1;
-          for (std::int32_t k = k0; any_full && k < k1; ++k) {
-            if (!chunk_full[k - k0]) continue;
-            PairForce f;
-            if (!contact_force<kDamped>(local_law, view, ci[k], cj[k], kDamped ? damping[k] : 0.0, state[k],
-                                        gap0[k], step, f, c.breaks)) {
-              f = PairForce{};  // at rest: no force
-            }
-            chunk_fx[k - k0] = f.fx;
-            chunk_fy[k - k0] = f.fy;
-            chunk_fs[k - k0] = f.fs;
-            cfn[k] = f.fn;
-            cfs[k] = f.fs;
-          }
-          for (; i < next; ++i) {
-            double sx = fx[i], sy = fy[i], st = tq[i];
-            for (std::int32_t k = ib[i]; k < ib[i + 1]; ++k) {
-              const std::int32_t j = cj[k];
-              const double f_x = chunk_fx[k - k0], f_y = chunk_fy[k - k0], f_s = chunk_fs[k - k0];
-              sx -= f_x;
-              sy -= f_y;
-              st += f_s;
-              fx[j] += f_x;
-              fy[j] += f_y;
-              tq[j] += f_s;
-            }
-            fx[i] = sx;
-            fy[i] = sy;
-            tq[i] = st;
-          }
-        }
-        from = i;
+        const TwoPassWalk walk_data{reinterpret_cast<const double*>(lanes),
+                                    ci,
+                                    cj,
+                                    ib,
+                                    damping,
+                                    gap0,
+                                    state,
+                                    cfn,
+                                    cfs,
+                                    fx,
+                                    fy,
+                                    tq,
+                                    step};
+        from = two_pass_walk<kDamped>(local_law, kernel_law, view, walk_data, from, to, c.breaks);
       }
     }
 #endif
@@ -1048,6 +1110,7 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
   broken_tension_ += bt;
   broken_shear_ += bs;
   crushed_ += cr;
+  intact_in_list_ -= bt + bs + cr;
   sum_wall_forces();
   double wall_move = 0.0;
   for (int wl = 0; wl < 4; ++wl) {
@@ -1108,6 +1171,7 @@ std::int64_t Engine::bond_contacts(double gap_tolerance) {
       ++formed;
     }
     formed_ += formed;
+    count_intact_in_list();
     return formed;
   });
 }

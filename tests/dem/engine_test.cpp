@@ -427,6 +427,7 @@ TEST(DemEngine, SimdContactKernelMatchesTheScalarWalkBitForBit) {
     s.gravity_y = -9.81;
     s.adapt_threads = false;
     s.simd_contacts = simd;
+    s.simd_max_intact_share = 1.0;  // the kernel at every step, intact bonds and all
     Engine e(shuffled, walls, cl::BondLaw(cl::paper_dem(r_tb)), s);
     EXPECT_EQ(e.simd_contacts_active(), simd);
     e.run(30);

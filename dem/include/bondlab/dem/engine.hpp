@@ -66,6 +66,11 @@ struct EngineSettings {
   // The base law's contacts four at a time in AVX2 lanes where the processor has them (x86-64);
   // false: the scalar walk. The results are the same bit for bit either way (tested).
   bool simd_contacts = true;
+  // ... while intact bonds are at most this share of the list's pairs: where most contacts are
+  // intact bonds the scalar walk's branches are predicted and it is the faster (paper sample,
+  // bonded shearing with 56 % of the pairs intact: the SIMD walk 10-13 % slower; the LAMMPS
+  // problem, no bonds: 23-32 % faster; about even at 40 %).
+  double simd_max_intact_share = 0.4;
 };
 
 // One contact as stored in files (snapshots, checkpoints): the pair, its law state and the
@@ -159,6 +164,7 @@ class Engine {
   void partition(int ranges);  // disc ranges and their cross contacts for `ranges` threads
   void rebalance();            // new work shares from the measured time of each range
   void sum_wall_forces();      // walls_.force and walls_.contacts from the step's per-disc wall forces
+  void count_intact_in_list();  // intact_in_list_ from the states
   void advance();              // contact forces and integration, one pass
 
   // The per-contact states of the list, of the law's State type.
@@ -238,6 +244,7 @@ class Engine {
     double x, y, vx, vy, w, r, unused0, unused1;
   };
   std::vector<DiscLanes> lanes_;
+  std::int64_t intact_in_list_ = 0;  // intact bonds among the list's pairs (which walk a step takes)
   std::vector<double> x_ref_, y_ref_;
   std::array<double, 4> wall_ref_{};
   // Scratch for the build (kept to avoid allocation).
