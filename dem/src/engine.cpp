@@ -45,7 +45,10 @@ inline double work_before(const std::int32_t* i_begin, std::int32_t a) noexcept 
 // Steps between two updates of the threads' work shares from their measured times.
 constexpr int kBalanceSteps = 200;
 // sign(v) with sign(±0) = 0, so a disc at rest receives no damping force.
-inline double sign_of(double v) noexcept { return static_cast<double>((v > 0.0) - (v < 0.0)); }
+// (With the integration's options: a function compiled with others is not inlined into it.)
+[[gnu::always_inline, gnu::optimize("no-trapping-math")]] inline double sign_of(double v) noexcept {
+  return static_cast<double>((v > 0.0) - (v < 0.0));
+}
 // Dashpot coefficient 2β√(k_wall·m) of a free disc against a wall [N·s/m] (1/m = inv_mass > 0).
 inline double wall_dashpot(double beta, double k_wall, double inv_mass) noexcept {
   return 2.0 * beta * std::sqrt(k_wall / inv_mass);
@@ -660,6 +663,72 @@ template <bool kDamped, class Law>
 }
 #endif
 
+// What the integration of a range reads and writes (advance_impl's arrays and constants).
+struct DiscIntegration {
+  double *x, *y, *vx, *vy, *th, *w, *fy;
+  const double *fx, *tq, *r, *im, *ii, *x_ref, *y_ref;
+  double dt, alpha, gravity, affine_x0, affine_gx, affine_y0, affine_gy;
+};
+
+// Leapfrog over discs [begin, end) (no other range reads them now); returns the largest squared
+// displacement since the list build. Written for the vectoriser (omp simd: the arrays do not
+// overlap); a lane rounds as a scalar register does, and max is exact, so the result is the
+// same bit for bit however many lanes run.
+// No trapping math here: the weight g·m (g/(1/m)) is computed for every disc and selected, so
+// that the loop has no branch; under -ftrapping-math the compiler may not divide where the source
+// does not (a disc held fixed has 1/m = 0). No operation rounds differently for it.
+#define BONDLAB_DEM_INTEGRATION_MATH gnu::optimize("no-trapping-math")
+template <bool kLocalDamping, bool kGravity>
+[[gnu::always_inline, BONDLAB_DEM_INTEGRATION_MATH]] inline double integrate_body(const DiscIntegration& d,
+                                                                                  std::int32_t begin,
+                                                                                  std::int32_t end) {
+  double *x = d.x, *y = d.y, *vx = d.vx, *vy = d.vy, *th = d.th, *w = d.w, *fy = d.fy;
+  const double *fx = d.fx, *tq = d.tq, *r = d.r, *im = d.im, *ii = d.ii, *xr = d.x_ref, *yr = d.y_ref;
+  const double step = d.dt, alpha = d.alpha, gravity = d.gravity;
+  const double affine_x0 = d.affine_x0, affine_gx = d.affine_gx, affine_y0 = d.affine_y0,
+               affine_gy = d.affine_gy;
+  double max_d2 = 0.0;
+#pragma omp simd reduction(max : max_d2)
+  for (std::int32_t i = begin; i < end; ++i) {
+    double sx = fx[i], sy = fy[i];
+    double torque = r[i] * tq[i];
+    if constexpr (kGravity) {
+      sy = im[i] > 0.0 ? sy + gravity / im[i] : sy;  // a disc held fixed (1/m = 0) has no weight
+      fy[i] = sy;                                    // the net force, kept for the unbalanced-force ratio
+    }
+    // PFC local damping: a force opposing the velocity of each degree of freedom (relative to
+    // the walls' affine field), proportional to the unbalanced force there; it vanishes in
+    // equilibrium and in steady motion.
+    if constexpr (kLocalDamping) {
+      sx -= alpha * std::fabs(sx) * sign_of(vx[i] - (affine_x0 + affine_gx * x[i]));
+      sy -= alpha * std::fabs(sy) * sign_of(vy[i] - (affine_y0 + affine_gy * y[i]));
+      torque -= alpha * std::fabs(torque) * sign_of(w[i]);
+    }
+    vx[i] += step * sx * im[i];
+    vy[i] += step * sy * im[i];
+    w[i] += step * torque * ii[i];
+    x[i] += step * vx[i];
+    y[i] += step * vy[i];
+    th[i] += step * w[i];
+    const double ex = x[i] - xr[i], ey = y[i] - yr[i];
+    const double d2 = ex * ex + ey * ey;
+    max_d2 = max_d2 < d2 ? d2 : max_d2;
+  }
+  return max_d2;
+}
+template <bool kLocalDamping, bool kGravity>
+[[gnu::noinline, BONDLAB_DEM_INTEGRATION_MATH]] double integrate(const DiscIntegration& d, std::int32_t begin,
+                                                                 std::int32_t end) {
+  return integrate_body<kLocalDamping, kGravity>(d, begin, end);
+}
+#ifdef BONDLAB_DEM_AVX2
+template <bool kLocalDamping, bool kGravity>
+[[gnu::noinline, BONDLAB_DEM_INTEGRATION_MATH]] __attribute__((target("avx2"))) double integrate_avx2(
+    const DiscIntegration& d, std::int32_t begin, std::int32_t end) {
+  return integrate_body<kLocalDamping, kGravity>(d, begin, end);
+}
+#endif
+
 void Engine::partition(int ranges) {
   const auto n = static_cast<std::int32_t>(p_.size());
   const std::int32_t* ib = i_begin_.data();
@@ -795,6 +864,9 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
   const bool repartitioned = ranges != partitioned_for_;
   if (repartitioned) partition(ranges);
   const double dt = dt_;
+#ifdef BONDLAB_DEM_AVX2
+  const bool has_avx2 = simd_contacts_active();  // also for the integration
+#endif
   // The two-pass walk while intact bonds are at most simd_max_intact_share of the list's pairs.
   const bool use_avx2 =
       simd_contacts_active() &&
@@ -1038,32 +1110,16 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
     // Integrate the range: its discs are read by no other range from here on (a later range's
     // prologue, which reads this range's discs of cross contacts, was waited for above). A loop
     // of its own, because inside the contact loop it ran out of registers.
-    for (std::int32_t i = begin; i < end; ++i) {
-      double sx = fx[i], sy = fy[i];
-      double torque = r[i] * tq[i];
-      if constexpr (kGravity) {
-        if (im[i] > 0.0) {
-          sy += gravity / im[i];
-          fy[i] = sy;  // the net force, kept for the unbalanced-force ratio
-        }
-      }
-      // PFC local damping: a force opposing the velocity of each degree of freedom (relative to
-      // the walls' affine field), proportional to the unbalanced force there; it vanishes in
-      // equilibrium and in steady motion.
-      if constexpr (kLocalDamping) {
-        sx -= alpha_local * std::fabs(sx) * sign_of(vx[i] - (affine_x0 + affine_gx * x[i]));
-        sy -= alpha_local * std::fabs(sy) * sign_of(vy[i] - (affine_y0 + affine_gy * y[i]));
-        torque -= alpha_local * std::fabs(torque) * sign_of(w[i]);
-      }
-      vx[i] += step * sx * im[i];
-      vy[i] += step * sy * im[i];
-      w[i] += step * torque * ii[i];
-      x[i] += step * vx[i];
-      y[i] += step * vy[i];
-      th[i] += step * w[i];
-      const double ex = x[i] - xr[i], ey = y[i] - yr[i];
-      c.max_d2 = std::max(c.max_d2, ex * ex + ey * ey);
-    }
+    const DiscIntegration discs_of_range{
+        x,  y,  vx, vy,   th,          w,       fy,        fx,        tq,        r,        im,
+        ii, xr, yr, step, alpha_local, gravity, affine_x0, affine_gx, affine_y0, affine_gy};
+#ifdef BONDLAB_DEM_AVX2
+    const double range_max_d2 = has_avx2 ? integrate_avx2<kLocalDamping, kGravity>(discs_of_range, begin, end)
+                                         : integrate<kLocalDamping, kGravity>(discs_of_range, begin, end);
+#else
+    const double range_max_d2 = integrate<kLocalDamping, kGravity>(discs_of_range, begin, end);
+#endif
+    c.max_d2 = std::max(c.max_d2, range_max_d2);
     tally[t].breaks.broken_tension += c.breaks.broken_tension;
     tally[t].breaks.broken_shear += c.breaks.broken_shear;
     tally[t].breaks.crushed += c.breaks.crushed;
