@@ -4,6 +4,7 @@
 // every effect at its zero value) return the same bits at every update.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -139,6 +140,44 @@ TEST(OneLaw, AnOpenContactRestsLikeTheUpdateLeavesIt) {
   ASSERT_EQ(c.status, BondStatus::broken_tension);
   EXPECT_FALSE(cohesive.rests_open(c, u_break - 1e-5));
   EXPECT_TRUE(cohesive.rests_open(c, u_break - 2e-4));  // beyond delta_t: nothing left
+}
+
+// The base law's branch-free update of a contact without bond (what the DEM's SIMD kernel
+// repeats): on a touching contact the state and forces of the extended law's general update (no
+// effects), on an open one what rests_open leaves and no force.
+TEST(OneLaw, TheBranchFreeUpdateWithoutBondIsTheGeneralOne) {
+  const BondLaw base(paper_dem(1000.0));
+  const ExtendedLaw general(paper_dem(1000.0), {});
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int slid = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const BondStatus status = std::array{BondStatus::unbonded, BondStatus::broken_tension,
+                                         BondStatus::broken_shear, BondStatus::crushed}[trial % 4];
+    BondState s;
+    s.status = status;
+    s.u_n = 2e-5 * u(rng);
+    s.u_s = 2e-5 * u(rng);
+    ExtendedState e;
+    static_cast<BondState&>(e) = s;
+    const double du_n = 1e-5 * u(rng), du_s = 2e-5 * u(rng);
+    BondState touching = s;
+    const ContactForces f = base.update_without_bond(touching, du_n, du_s, false);
+    const ContactForces g = general.update(e, du_n, du_s);
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(f.f_n), std::bit_cast<std::uint64_t>(g.f_n));
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(f.f_s), std::bit_cast<std::uint64_t>(g.f_s));
+    EXPECT_EQ(touching.u_n, e.u_n);
+    EXPECT_EQ(touching.u_s, e.u_s);
+    EXPECT_EQ(touching.status, status);
+    slid += std::fabs(f.f_s) < std::fabs(base.parameters().k_s * (s.u_s + du_s));
+    BondState open = s, rested = s;
+    const ContactForces z = base.update_without_bond(open, du_n, du_s, true);
+    EXPECT_TRUE(base.rests_open(rested, s.u_n + du_n));
+    EXPECT_EQ(z.f_n, 0.0);
+    EXPECT_EQ(z.f_s, 0.0);
+    EXPECT_EQ(open, rested);
+  }
+  EXPECT_GT(slid, 100);  // the Coulomb cap was exercised
 }
 
 }  // namespace
