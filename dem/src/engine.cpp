@@ -44,9 +44,17 @@ inline double work_before(const std::int32_t* i_begin, std::int32_t a) noexcept 
 }
 // Steps between two updates of the threads' work shares from their measured times.
 constexpr int kBalanceSteps = 200;
+// No trapping math in the integration loop (integrate_body): GCC then selects a disc's weight
+// rather than branching on it, and the loop vectorises; no operation rounds differently for it.
+// (Clang has no such attribute and needs none.) A function it calls must carry it too, or it is
+// not inlined there.
+#if defined(__GNUC__) && !defined(__clang__)
+#define BONDLAB_DEM_INTEGRATION_MATH gnu::optimize("no-trapping-math")
+#else
+#define BONDLAB_DEM_INTEGRATION_MATH
+#endif
 // sign(v) with sign(±0) = 0, so a disc at rest receives no damping force.
-// (With the integration's options: a function compiled with others is not inlined into it.)
-[[gnu::always_inline, gnu::optimize("no-trapping-math")]] inline double sign_of(double v) noexcept {
+[[gnu::always_inline, BONDLAB_DEM_INTEGRATION_MATH]] inline double sign_of(double v) noexcept {
   return static_cast<double>((v > 0.0) - (v < 0.0));
 }
 // Dashpot coefficient 2β√(k_wall·m) of a free disc against a wall [N·s/m] (1/m = inv_mass > 0).
@@ -674,10 +682,9 @@ struct DiscIntegration {
 // displacement since the list build. Written for the vectoriser (omp simd: the arrays do not
 // overlap); a lane rounds as a scalar register does, and max is exact, so the result is the
 // same bit for bit however many lanes run.
-// No trapping math here: the weight g·m (g/(1/m)) is computed for every disc and selected, so
-// that the loop has no branch; under -ftrapping-math the compiler may not divide where the source
-// does not (a disc held fixed has 1/m = 0). No operation rounds differently for it.
-#define BONDLAB_DEM_INTEGRATION_MATH gnu::optimize("no-trapping-math")
+// No trapping math here (BONDLAB_DEM_INTEGRATION_MATH): the weight g·m (g/(1/m)) is computed for
+// every disc and selected, so that the loop has no branch; under -ftrapping-math the compiler may
+// not divide where the source does not (a disc held fixed has 1/m = 0).
 template <bool kLocalDamping, bool kGravity>
 [[gnu::always_inline, BONDLAB_DEM_INTEGRATION_MATH]] inline double integrate_body(const DiscIntegration& d,
                                                                                   std::int32_t begin,
