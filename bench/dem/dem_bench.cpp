@@ -186,10 +186,15 @@ cl::AnyLaw shear_law(const dem::Config& c, const std::string& effect) {
   return cl::ExtendedLaw(p, {active});
 }
 
+// --simd 0: the scalar contact walk throughout (EngineSettings::simd_contacts), for comparison.
+bool g_simd_contacts = true;
+
 Timing shear_sample(const dem::Sample& sample, const cl::AnyLaw& law, std::int64_t steps,
                     const std::string& label) {
   const auto& c = sample.config;
-  dem::Engine e = dem::restore_engine(sample.state, law, dem::engine_settings(c));
+  dem::EngineSettings settings = dem::engine_settings(c);
+  settings.simd_contacts = g_simd_contacts;
+  dem::Engine e = dem::restore_engine(sample.state, law, settings);
   e.bond_contacts(c.bond_gap_tolerance * c.d_min);
   const double rate = c.inertial_number / (c.d50 * std::sqrt(c.density / c.sigma3));
   const double v = 0.5 * rate * e.walls().height();
@@ -483,7 +488,8 @@ int main(int argc, char** argv) {
   std::int64_t steps_warm = 500;
   constexpr const char* kUsage =
       "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads N] [--repeat "
-      "R] [--effect NAME|none] [--mode threads-under-load|sizes] [--steps-warm N] [--bed FILE]\n";
+      "R] [--effect NAME|none] [--mode threads-under-load|sizes] [--steps-warm N] [--bed FILE] [--simd "
+      "0|1]\n";
   if (argc % 2 == 0) {
     std::fputs(kUsage, stderr);
     return 2;
@@ -511,6 +517,8 @@ int main(int argc, char** argv) {
       mode = argv[k + 1];
     else if (key == "--steps-warm")  // --mode sizes: untimed steps before the timed ones
       steps_warm = value;
+    else if (key == "--simd" && (value == 0 || value == 1))
+      g_simd_contacts = value == 1;
     else {
       std::fputs(kUsage, stderr);
       return 2;
@@ -547,6 +555,7 @@ int main(int argc, char** argv) {
       dem::write_sample(bed_path, dem::Sample{grading, start, {}});
     }
   }
+  settings.simd_contacts = g_simd_contacts;
   if (mode == "threads-under-load") return threads_under_load(start, settings, steps_c, repeat, default_team);
   if (mode == "sizes") return cost_with_size(start, settings, steps_warm, steps_c, repeat);
   std::printf("bondlab lammps_biax2d problem: %zu discs, phase C %lld steps\n", start.particles.size(),
