@@ -63,8 +63,9 @@ struct EngineSettings {
   // Measure the step on one thread and on OpenMP's team now and then, and run on the faster
   // (TeamTuner); false: always the team OpenMP offers.
   bool adapt_threads = true;
-  // The base law's contacts four at a time in AVX2 lanes where the processor has them (x86-64);
-  // false: the scalar walk. The results are the same bit for bit either way (tested).
+  // The base law's contacts four at a time in AVX2 lanes where the processor has them (x86-64),
+  // and the integration in AVX2 code; false: the scalar walk and the baseline integration. The
+  // results are the same bit for bit either way (tested).
   bool simd_contacts = true;
   // ... while intact bonds are at most this share of the list's pairs: where most contacts are
   // intact bonds the scalar walk's branches are predicted and it is the faster (paper sample,
