@@ -277,7 +277,7 @@ void Engine::build_list() {
   }
   cfs_.assign(m, 0.0);
   cfn_.assign(m, 0.0);
-  count_intact_in_list();
+  intact_in_list_ = count_intact_bonds();
 
   // Disc -> its contacts as i: a range of the sorted list.
   i_begin_.assign(static_cast<std::size_t>(n) + 1, 0);
@@ -347,8 +347,8 @@ void Engine::merge_list(const Law& law, History<typename Law::State>& h) {
   h.state.swap(h.new_state);
 }
 
-void Engine::count_intact_in_list() {
-  intact_in_list_ = with_law([](const auto&, const auto& h) {
+std::int64_t Engine::count_intact_bonds() const {
+  return with_law([](const auto&, const auto& h) {
     std::int64_t intact = 0;
     for (const auto& s : h.state) intact += s.status == cl::BondStatus::intact;
     return intact;
@@ -871,13 +871,10 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
   const bool repartitioned = ranges != partitioned_for_;
   if (repartitioned) partition(ranges);
   const double dt = dt_;
-#ifdef BONDLAB_DEM_AVX2
-  const bool has_avx2 = simd_contacts_active();  // also for the integration
-#endif
-  // The two-pass walk while intact bonds are at most simd_max_intact_share of the list's pairs.
-  const bool use_avx2 =
-      simd_contacts_active() &&
-      static_cast<double>(intact_in_list_) <= s_.simd_max_intact_share * static_cast<double>(ci_.size());
+  const bool has_avx2 = simd_contacts_active();  // the integration's AVX2 code, and the walk's:
+  // the two-pass walk while intact bonds are at most simd_max_intact_share of the list's pairs.
+  const bool use_avx2 = has_avx2 && static_cast<double>(intact_in_list_) <=
+                                        s_.simd_max_intact_share * static_cast<double>(ci_.size());
   if (Law::kBase && use_avx2 && lanes_.size() != p_.size()) lanes_.resize(p_.size());
   DiscLanes* const lanes = Law::kBase && use_avx2 ? lanes_.data() : nullptr;
 #ifdef BONDLAB_DEM_AVX2
@@ -1234,7 +1231,7 @@ std::int64_t Engine::bond_contacts(double gap_tolerance) {
       ++formed;
     }
     formed_ += formed;
-    count_intact_in_list();
+    intact_in_list_ = count_intact_bonds();
     return formed;
   });
 }
@@ -1293,9 +1290,7 @@ BondCounts Engine::bond_counts() const {
   c.broken_tension = broken_tension_;
   c.broken_shear = broken_shear_;
   c.crushed = crushed_;
-  with_law([&](const auto&, const auto& h) {
-    for (const auto& s : h.state) c.intact += s.status == cl::BondStatus::intact;
-  });
+  c.intact = count_intact_bonds();
   return c;
 }
 

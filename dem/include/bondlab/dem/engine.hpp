@@ -165,7 +165,7 @@ class Engine {
   void partition(int ranges);  // disc ranges and their cross contacts for `ranges` threads
   void rebalance();            // new work shares from the measured time of each range
   void sum_wall_forces();      // walls_.force and walls_.contacts from the step's per-disc wall forces
-  void count_intact_in_list();  // intact_in_list_ from the states
+  [[nodiscard]] std::int64_t count_intact_bonds() const;  // intact states in the list
   void advance();              // contact forces and integration, one pass
 
   // The per-contact states of the list, of the law's State type.
