@@ -350,7 +350,7 @@ dem::EngineState tiled(const dem::EngineState& bed, int copies) {
 // disc: the engine's arrays, and the peak resident size while the size is built and run above the resident
 // size before (the libraries and the small start state), from VmHWM after a reset.
 int cost_with_size(const dem::EngineState& start, const dem::EngineSettings& s, std::int64_t warm,
-                   std::int64_t steps, int repeat) {
+                   std::int64_t steps, int repeat, int only_copies) {
   omp_set_num_threads(1);
   struct Size {
     int copies;
@@ -359,6 +359,7 @@ int cost_with_size(const dem::EngineState& start, const dem::EngineSettings& s, 
     std::int64_t builds = 0;
   };
   std::vector<Size> sizes{{1, {}}, {10, {}}, {100, {}}};
+  if (only_copies > 0) sizes = {{only_copies, {}}};  // --copies: one size, e.g. for an A/B of two builds
   const bool peak_known = reset_peak_rss();
   std::printf(
       "cost with size, LAMMPS problem phase C tiled: %lld warm-up and %lld timed steps, 1 thread, best of "
@@ -400,8 +401,10 @@ int cost_with_size(const dem::EngineState& start, const dem::EngineSettings& s, 
     if (peak_known)
       std::printf("size_%zu_discs_peak_rss_bytes_per_disc %.1f\n", t.discs, size.peak_bytes / discs);
   }
-  std::printf("rate_ratio_5k_over_500k %.3f\n", sizes.front().best.rate() / sizes.back().best.rate());
-  std::printf("rate_ratio_5k_over_50k %.3f\n", sizes.front().best.rate() / sizes[1].best.rate());
+  if (sizes.size() == 3) {
+    std::printf("rate_ratio_5k_over_500k %.3f\n", sizes.front().best.rate() / sizes.back().best.rate());
+    std::printf("rate_ratio_5k_over_50k %.3f\n", sizes.front().best.rate() / sizes[1].best.rate());
+  }
   return 0;
 }
 
@@ -486,10 +489,11 @@ int main(int argc, char** argv) {
   int repeat = 1;
   std::string mode, bed_path;
   std::int64_t steps_warm = 500;
+  int copies = 0;  // --mode sizes: 0 runs 1, 10 and 100 copies of the bed
   constexpr const char* kUsage =
       "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads N] [--repeat "
-      "R] [--effect NAME|none] [--mode threads-under-load|sizes] [--steps-warm N] [--bed FILE] [--simd "
-      "0|1]\n";
+      "R] [--effect NAME|none] [--mode threads-under-load|sizes] [--steps-warm N] [--copies N] [--bed "
+      "FILE] [--simd 0|1]\n";
   if (argc % 2 == 0) {
     std::fputs(kUsage, stderr);
     return 2;
@@ -517,6 +521,8 @@ int main(int argc, char** argv) {
       mode = argv[k + 1];
     else if (key == "--steps-warm")  // --mode sizes: untimed steps before the timed ones
       steps_warm = value;
+    else if (key == "--copies")  // --mode sizes: only this many copies of the bed
+      copies = static_cast<int>(value);
     else if (key == "--simd" && (value == 0 || value == 1))
       g_simd_contacts = value == 1;
     else {
@@ -525,7 +531,7 @@ int main(int argc, char** argv) {
     }
   }
   if (max_threads < 1 || repeat < 1 || steps_c < 1 || steps_a < 0 || steps_b < 0 || steps_warm < 0 ||
-      !(mode.empty() || mode == "threads-under-load" || mode == "sizes")) {
+      copies < 0 || !(mode.empty() || mode == "threads-under-load" || mode == "sizes")) {
     std::fputs(kUsage, stderr);
     return 2;
   }
@@ -557,7 +563,7 @@ int main(int argc, char** argv) {
   }
   settings.simd_contacts = g_simd_contacts;
   if (mode == "threads-under-load") return threads_under_load(start, settings, steps_c, repeat, default_team);
-  if (mode == "sizes") return cost_with_size(start, settings, steps_warm, steps_c, repeat);
+  if (mode == "sizes") return cost_with_size(start, settings, steps_warm, steps_c, repeat, copies);
   std::printf("bondlab lammps_biax2d problem: %zu discs, phase C %lld steps\n", start.particles.size(),
               static_cast<long long>(steps_c));
   thread_scaling("bondlab", max_threads, repeat,

@@ -436,6 +436,13 @@ inline bool contact_force(const Law& law, const DiscView& d, std::int32_t i, std
 
 // Contacts per chunk of the base law's two-pass walk (advance_impl): their forces stay in L1.
 constexpr std::int32_t kChunkContacts = 128;
+// Discs walked and integrated at a time, just after they are prepared, so that a block's arrays
+// (about 500 bytes a disc) are still in cache for the walk and the integration. Measured on the
+// tiled LAMMPS problem (dem_bench --mode sizes): at 504,000 discs 4,096 gave 2.85-3.08e7
+// particle-steps/s against 2.18-2.50e7 in three sweeps; a range of 5,040 discs cut into blocks
+// ran about 3 % slower than in one (the arrays are in cache anyway), so a range of up to two
+// blocks is one block.
+constexpr std::int32_t kFusedDiscs = 4096;
 
 #ifdef BONDLAB_DEM_AVX2
 // Four discs' (x, y, vx, vy) rows and (w, r) halves turned into one vector per quantity (a 4×4
@@ -938,12 +945,16 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
   ReadyFlag* cross_ready = cross_ready_.data();
   const std::int64_t token = ++pass_;
 
-  // Range t's prologue: its discs' wall forces, then the cross contacts whose j it owns, added to
-  // j at once and stored for the range that owns i; then it tells that range they are ready.
-  const auto prologue = [&](int t) {
+  // Range t's discs [tally[t].prepared, to) made ready for the walk: forces zeroed, lanes
+  // refreshed, wall forces added. Called ahead of the walk in blocks (a disc's sums start from its
+  // wall forces, before any contact adds to them), so that what the walk and then the integration
+  // read of a block is still in cache: on a large bed three separate sweeps over the arrays each
+  // streamed them from memory. Every disc gets the same sums in the same order as with one sweep.
+  const auto prepare = [&](int t, std::int32_t to) {
     RangeTally& c = tally[t];
-    const std::int32_t begin = range_begin[t], end = range_begin[t + 1];
-    for (std::int32_t a = begin; a < end; ++a) {
+    const std::int32_t from = c.prepared;
+    if (to <= from) return;
+    for (std::int32_t a = from; a < to; ++a) {
       fx[a] = 0.0;
       fy[a] = 0.0;
       tq[a] = 0.0;
@@ -951,7 +962,7 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
     // The walk's SIMD kernel reads only the range's own discs (its contacts with other ranges'
     // discs are cross contacts), so each range refreshes its own lanes.
     if (lanes != nullptr) {
-      for (std::int32_t a = begin; a < end; ++a) lanes[a] = {x[a], y[a], vx[a], vy[a], w[a], r[a], 0.0, 0.0};
+      for (std::int32_t a = from; a < to; ++a) lanes[a] = {x[a], y[a], vx[a], vy[a], w[a], r[a], 0.0, 0.0};
     }
     // Frictionless linear springs (and dashpots with contact damping).
     for (int wl = 0; walls_active && wl < 4; ++wl) {
@@ -961,7 +972,9 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
       const std::int32_t* list = near_wall_[wl].data();
       double* wall_f = wall_f_[wl].data();
       unsigned char* wall_touch = wall_touch_[wl].data();
-      for (std::int32_t e = near_wall_begin_[wl][t]; e < near_wall_begin_[wl][t + 1]; ++e) {
+      const std::int32_t last = near_wall_begin_[wl][t + 1];
+      std::int32_t e = c.wall_next[wl];
+      for (; e < last && list[e] < to; ++e) {
         const std::int32_t a = list[e];
         // Penetration of the disc beyond the wall plane.
         const double pen = out * ((vertical ? x[a] : y[a]) - plane) + r[a];
@@ -975,12 +988,24 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
         (vertical ? fx[a] : fy[a]) -= out * f;
         wall_f[e] = f;
       }
+      c.wall_next[wl] = e;
     }
+    c.prepared = to;
+  };
+
+  // Range t's head: the cross contacts whose j it owns (after those discs are prepared), added to
+  // j at once and stored for the range that owns i; then it tells that range they are ready.
+  const auto head = [&](int t) {
+    RangeTally& c = tally[t];
+    c.prepared = range_begin[t];
+    for (int wl = 0; wl < 4; ++wl) c.wall_next[wl] = walls_active ? near_wall_begin_[wl][t] : 0;
+    const std::int32_t cross_first = cross_in_begin[t], cross_last = cross_in_begin[t + 1];
+    if (cross_last > cross_first) prepare(t, cj[cross[cross_by_j[cross_last - 1]]] + 1);
     // By j, then in list order: the order of the one-range walk. The contact's new state and
     // forces go to the cross arrays; i's range copies them into the list when it adds the force.
     // (The list's entries of a cross contact share cache lines with entries i's range writes
     // during its walk: writing them here made the two cores fight over those lines.)
-    for (std::int32_t e = cross_in_begin[t]; e < cross_in_begin[t + 1]; ++e) {
+    for (std::int32_t e = cross_first; e < cross_last; ++e) {
       const std::int32_t q = cross_by_j[e];
       const std::int32_t k = cross[q];
       State pair_state = state[k];
@@ -1062,7 +1087,7 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
         cfs[k] = f.fs;
       }
       for (std::int32_t k = first_cross; kCross && k < last; ++k) {
-        // Computed by the range that owns j, whose prologue reads disc i, so disc i waits for it
+        // Computed by the range that owns j, whose head reads disc i, so disc i waits for it
         // (it is long done: discs with cross contacts sit at the end of the range).
         const std::int32_t q = next_cross++;  // this range's cross contacts come in list order
         const std::atomic_ref<std::int64_t> ready(cross_ready[cross_owner[q]].pass);
@@ -1109,21 +1134,39 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
     // The first disc with a cross contact: the i of the range's first one (they are in list order).
     const std::int32_t split =
         kCross && cross_begin[t] < cross_begin[t + 1] ? ci[cross[cross_begin[t]]] : end;
-    contact_loop.template operator()<false>(begin, split, end, next_cross, c);
-    if constexpr (kCross) contact_loop.template operator()<true>(split, end, end, next_cross, c);
-    // Integrate the range: its discs are read by no other range from here on (a later range's
-    // prologue, which reads this range's discs of cross contacts, was waited for above). A loop
-    // of its own, because inside the contact loop it ran out of registers.
+    // Each disc is integrated once its contacts are done: no later contact of the step reads it
+    // (a contact (i, j) is computed at i < j; a later range's head, which reads this range's
+    // discs of cross contacts, was waited for before they were walked).
     const DiscIntegration discs_of_range{
         x,  y,  vx, vy,   th,          w,       fy,        fx,        tq,        r,        im,
         ii, xr, yr, step, alpha_local, gravity, affine_x0, affine_gx, affine_y0, affine_gy};
+    const auto integrate_block = [&](std::int32_t from, std::int32_t to) {
 #ifdef BONDLAB_DEM_AVX2
-    const double range_max_d2 = has_avx2 ? integrate_avx2<kLocalDamping, kGravity>(discs_of_range, begin, end)
-                                         : integrate<kLocalDamping, kGravity>(discs_of_range, begin, end);
+      const double d2 = has_avx2 ? integrate_avx2<kLocalDamping, kGravity>(discs_of_range, from, to)
+                                 : integrate<kLocalDamping, kGravity>(discs_of_range, from, to);
 #else
-    const double range_max_d2 = integrate<kLocalDamping, kGravity>(discs_of_range, begin, end);
+      const double d2 = integrate<kLocalDamping, kGravity>(discs_of_range, from, to);
 #endif
-    c.max_d2 = std::max(c.max_d2, range_max_d2);
+      c.max_d2 = std::max(c.max_d2, d2);
+    };
+    const std::int32_t block = split - begin <= 2 * kFusedDiscs ? std::max(split - begin, 1) : kFusedDiscs;
+    for (std::int32_t from = begin; from < split;) {
+      const std::int32_t to = std::min(split, from + block);
+      // The block's contacts add to discs up to their largest j (each disc's last one).
+      std::int32_t reach = to;
+      for (std::int32_t i = from; i < to; ++i) {
+        if (ib[i + 1] > ib[i]) reach = std::max(reach, cj[ib[i + 1] - 1] + 1);
+      }
+      prepare(t, reach);
+      contact_loop.template operator()<false>(from, to, end, next_cross, c);
+      integrate_block(from, to);
+      from = to;
+    }
+    prepare(t, end);
+    if constexpr (kCross) {
+      contact_loop.template operator()<true>(split, end, end, next_cross, c);
+      integrate_block(split, end);
+    }
     tally[t].breaks.broken_tension += c.breaks.broken_tension;
     tally[t].breaks.broken_shear += c.breaks.broken_shear;
     tally[t].breaks.crushed += c.breaks.crushed;
@@ -1132,12 +1175,12 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
 
   for (int t = 0; t < ranges; ++t) tally[t] = RangeTally{};
   if (ranges == 1) {
-    prologue(0);
+    head(0);
     walk.template operator()<false>(0);
   } else {
-    // One range per thread; the only waits are a walk's for the prologues it needs, which never
+    // One range per thread; the only waits are a walk's for the heads it needs, which never
     // wait themselves. A team smaller than asked for (OMP_DYNAMIC, thread limits) runs all
-    // prologues, then all walks, on one thread: the same sums, in the same order.
+    // heads, then all walks, on one thread: the same sums, in the same order.
     // Each range's time runs from the fork, so that a thread that wakes late gets less work.
     const double forked = now_seconds();
     int team = ranges;
@@ -1146,11 +1189,11 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
       const int t = omp_get_thread_num();
       if (t == 0) team = omp_get_num_threads();
       if (omp_get_num_threads() == ranges) {
-        prologue(t);
+        head(t);
         walk.template operator()<true>(t);
         range_clock[t].seconds += now_seconds() - forked;
       } else if (t == 0) {
-        for (int u = 0; u < ranges; ++u) prologue(u);
+        for (int u = 0; u < ranges; ++u) head(u);
         for (int u = 0; u < ranges; ++u) walk.template operator()<true>(u);
       }
     }

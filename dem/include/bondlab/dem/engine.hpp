@@ -214,6 +214,10 @@ class Engine {
   struct alignas(64) RangeTally {        // what a range counts in one step
     BondBreaks breaks;
     double max_d2 = 0.0;  // largest squared displacement since the last build
+    // How far the range's discs are prepared for the walk (forces zeroed, lanes, wall forces),
+    // and each wall's next near-wall entry.
+    std::int32_t prepared = 0;
+    std::array<std::int32_t, 4> wall_next{};
   };
   std::vector<RangeTally> range_tally_;
   struct alignas(64) ReadyFlag {  // the pass whose cross contacts a range has computed
