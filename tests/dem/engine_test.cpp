@@ -294,7 +294,7 @@ TEST(DemEngine, ResultsDoNotDependOnTheThreadCount) {
 
 // A square lattice of nearly touching discs (gaps below 0.08 mm, so a bond tolerance of 0.1 mm
 // bonds every lattice neighbour) numbered in random order, with small random velocities.
-Particles packed_shuffled(int n_side, std::uint64_t seed) {
+Particles packed_shuffled(int n_side, std::uint64_t seed, bool shuffle = true) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Particles lattice;
@@ -308,7 +308,7 @@ Particles packed_shuffled(int n_side, std::uint64_t seed) {
   }
   std::vector<std::size_t> order(lattice.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::shuffle(order.begin(), order.end(), rng);
+  if (shuffle) std::shuffle(order.begin(), order.end(), rng);
   Particles shuffled;
   for (const std::size_t a : order) {
     shuffled.add(lattice.x[a], lattice.y[a], lattice.r[a], kRho, 1.0);
@@ -457,6 +457,54 @@ TEST(DemEngine, SimdContactKernelMatchesTheScalarWalkBitForBit) {
       EXPECT_EQ(std::get<0>(scalar), std::get<0>(simd)) << "R_tb " << r_tb << ", " << threads << " threads";
       EXPECT_EQ(std::get<1>(scalar), std::get<1>(simd));
       EXPECT_EQ(std::get<2>(scalar), std::get<2>(simd));
+    }
+  }
+}
+
+// A range of more discs than two blocks of the pass (4,096 each) is prepared, walked and
+// integrated block by block, each prepared as far ahead as its contacts reach; four threads have
+// one block per range. Numbered along the lattice (a block's contacts reach a column ahead) and
+// at random (they reach across the whole range), with closing walls, bonds that break, contact
+// and local damping and gravity, on the SIMD and the scalar walk: the same bits.
+TEST(DemEngine, BlockedPassGivesTheBitsOfOneBlockPerRange) {
+  for (const bool shuffle : {false, true}) {
+    const Particles discs = packed_shuffled(96, 13, shuffle);  // 9,216 discs
+    Walls walls;
+    const double edge = 95 * 8.0e-3;
+    walls.pos = {-4.0e-3, edge + 4.0e-3, -4.0e-3, edge + 4.0e-3};
+    walls.vel = {0.6, -0.6, 0.6, -0.6};
+    const auto run = [&](int threads, bool simd) {
+      omp_set_num_threads(threads);
+      EngineSettings s;
+      s.contact_damping = 0.05;
+      s.local_damping = 0.1;
+      s.gravity_y = -9.81;
+      s.adapt_threads = false;
+      s.simd_contacts = simd;
+      s.simd_max_intact_share = 1.0;  // the SIMD walk (where present) at every step
+      Engine e(discs, walls, cl::BondLaw(cl::paper_dem(300.0)), s);
+      e.run(30);
+      e.bond_contacts(1e-4);
+      e.run(150);
+      std::vector<double> out = e.particles().x;
+      out.insert(out.end(), e.particles().y.begin(), e.particles().y.end());
+      out.insert(out.end(), e.particles().omega.begin(), e.particles().omega.end());
+      out.insert(out.end(), e.particles().vy.begin(), e.particles().vy.end());
+      for (int w = 0; w < 4; ++w) out.push_back(e.walls().force[w]);
+      const auto b = e.bond_counts();
+      return std::tuple{out, e.walls().contacts, b.broken_tension + b.broken_shear + b.crushed};
+    };
+    const auto one = run(1, true);
+    omp_set_num_threads(1);
+    for (const int w : {kLeft, kRight, kBottom, kTop}) ASSERT_GT(std::get<1>(one)[w], 50) << "wall " << w;
+    EXPECT_GT(std::get<2>(one), 20) << "bonds broken";
+    for (const auto& [threads, simd] : {std::pair{4, true}, std::pair{1, false}, std::pair{4, false}}) {
+      const auto other = run(threads, simd);
+      omp_set_num_threads(1);
+      EXPECT_EQ(std::get<0>(one), std::get<0>(other))
+          << threads << " threads, SIMD " << simd << ", shuffled " << shuffle;
+      EXPECT_EQ(std::get<1>(one), std::get<1>(other));
+      EXPECT_EQ(std::get<2>(one), std::get<2>(other));
     }
   }
 }
