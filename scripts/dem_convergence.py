@@ -11,7 +11,7 @@ envelope t = c cos(phi) + s sin(phi) fitted by least squares to the peak and the
 
     scripts/dem_convergence.py [--sample out/paper_sample.h5] [--out out/convergence] [--jobs 2]
                                [--set biaxial.inertial_number=5e-5] [--variants half_rate,half_damping]
-                               [--seeds 1,2,3]
+                               [--seeds 1,2,3] [--cases 0:200,2:50]
 
 --seeds runs the study on one sample per seed (each prepared with sample.seed=N into OUT/seedN/)
 and ends with the mean change of every figure over the samples and its standard error: one
@@ -21,7 +21,10 @@ and ends with the mean change of every figure over the samples and its standard 
 halved from it. The variants perturbed and perturbed_minus (time step longer or shorter by one part
 in a million, not run by default) measure the scatter of one test between two trajectories of the
 same physics, the floor under every change above; with them, the table of changes says which
-changes exceed both the tolerance and that scatter.
+changes exceed both the tolerance and that scatter. The variant quarter_rate (a quarter of the
+default rate, not run by default) tells whether a change under half the rate goes on (a trend) or
+not (scatter). --cases limits the changes run and tabled to some of the four tests (their default
+runs, and the unbonded one at 100 kPa, always run: the envelope needs them).
 
 A missing sample is prepared first (`bondlab prepare --config data/dem/paper.toml`). Runs already
 complete in OUT (summary.json present) are reused, so an interrupted study continues where it
@@ -83,10 +86,22 @@ def main():
     parser.add_argument("--variants", default="half_rate,half_damping,half_time_step",
                         help="comma-separated changes to run against the default (default: the three halvings; "
                              "also perturbed, perturbed_minus)")
+    parser.add_argument("--cases", default="0:50,0:200,2:50,2:200",
+                        help="comma-separated R_tb[kN]:sigma3[kPa] pairs whose changes are run and "
+                             "tabled (the default runs of all four and of R_tb 0 at 100 kPa always run: "
+                             "the unbonded envelope needs them)")
     parser.add_argument("--seeds", default="",
                         help="comma-separated sample seeds: the study on one prepared sample per seed "
                              "(OUT/seedN/), then the mean change over the samples with its standard error")
     args = parser.parse_args()
+    all_cases = [(0, 50), (0, 200), (2, 50), (2, 200)]
+    try:
+        args.cases = [tuple(int(v) for v in pair.split(":")) for pair in args.cases.split(",") if pair]
+    except ValueError:
+        sys.exit(f"--cases: expected R_tb:sigma3 pairs such as 0:200,2:50, got {args.cases!r}")
+    unknown_cases = [c for c in args.cases if c not in all_cases]
+    if unknown_cases or not args.cases:
+        sys.exit(f"--cases: expected some of {', '.join(f'{r}:{s}' for r, s in all_cases)}")
     if not args.seeds:
         study(args, root, args.sample, args.out)
         return
@@ -145,7 +160,8 @@ def study(args, root, sample, out_dir, prepare_sets=()):
         if code != 0:
             sys.exit(f"bondlab prepare exited with {code}")
 
-    cases = [(0, 50), (0, 200), (2, 50), (2, 200)]
+    all_cases = [(0, 50), (0, 200), (2, 50), (2, 200)]
+    cases = [c for c in all_cases if c in args.cases]  # the changes run and tabled
     results = {}
 
     def run_all(jobs):
@@ -157,7 +173,7 @@ def study(args, root, sample, out_dir, prepare_sets=()):
                 print(f"done: {futures[future]}", file=sys.stderr)
 
     # The default protocol first; the halved rate and damping are read back from its record.
-    defaults = [(f"rtb{rtb}_s{s3}_default", s3, rtb, args.set) for rtb, s3 in cases]
+    defaults = [(f"rtb{rtb}_s{s3}_default", s3, rtb, args.set) for rtb, s3 in all_cases]
     defaults.append(("rtb0_s100_default", 100, 0, args.set))
     run_all(defaults)
     reference = results["rtb0_s50_default"]
@@ -167,6 +183,9 @@ def study(args, root, sample, out_dir, prepare_sets=()):
     # measures how far two runs of the same test scatter, the floor under any convergence check.
     variants = {
         "half_rate": [f"biaxial.inertial_number={inertial / 2}"],
+        # A quarter of the rate: whether a change under half the rate continues (a trend) or not
+        # (the scatter between samples). Not run by default.
+        "quarter_rate": [f"biaxial.inertial_number={inertial / 4}"],
         "half_damping": [f"dem.local_damping={damping / 2}"],
         "half_time_step": [f"dem.time_step_safety={safety / 2}"],
         # A time step longer by one part in a million: the same physics to six digits, another

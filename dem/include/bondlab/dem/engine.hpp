@@ -23,7 +23,9 @@
 //
 // One pass per step: the discs are split into contiguous index ranges, one per thread. Each range
 // walks its discs in order; for disc i it computes the forces of i's contacts (i, j > i), adds them
-// to i and to j; then it integrates its discs. A contact whose j lies in a later range ("cross"
+// to i and to j; it integrates its discs once the walk has passed them. It does so block by block
+// (a block prepared, walked, then integrated), so that a large bed is read from memory once per
+// step rather than once for each of the three. A contact whose j lies in a later range ("cross"
 // contact) is computed by j's range first thing in the step and handed to i's range through a
 // ready flag, which i's range finds set long before it needs it (cross contacts join the last
 // discs of a range); apart from that the threads meet only at the end of the step.
