@@ -319,14 +319,45 @@ Particles packed_shuffled(int n_side, std::uint64_t seed, bool shuffle = true) {
   return shuffled;
 }
 
+// Walls about touching the outer discs of an n_side × n_side packed_shuffled lattice, closing at
+// `speed` [m/s] from every side.
+Walls closing_walls(int n_side, double speed) {
+  Walls walls;
+  const double edge = (n_side - 1) * 8.0e-3;
+  walls.pos = {-4.0e-3, edge + 4.0e-3, -4.0e-3, edge + 4.0e-3};
+  walls.vel = {speed, -speed, speed, -speed};
+  return walls;
+}
+
+// Every disc's x, y, ω and v_x, then the four walls' forces: what two runs that must agree bit
+// for bit are compared on.
+std::vector<double> kinematics_and_wall_forces(const Engine& e) {
+  const Particles& p = e.particles();
+  std::vector<double> out = p.x;
+  for (const auto* field : {&p.y, &p.omega, &p.vx}) out.insert(out.end(), field->begin(), field->end());
+  for (int w = 0; w < 4; ++w) out.push_back(e.walls().force[w]);
+  return out;
+}
+
+// Contact and local damping, gravity, the team fixed, and the SIMD walk (where the processor has
+// it and `simd`) at every step, intact bonds and all: the settings under which two walks are
+// compared bit for bit.
+EngineSettings walk_comparison_settings(bool simd) {
+  EngineSettings s;
+  s.contact_damping = 0.05;
+  s.local_damping = 0.1;
+  s.gravity_y = -9.81;
+  s.adapt_threads = false;
+  s.simd_contacts = simd;
+  s.simd_max_intact_share = 1.0;
+  return s;
+}
+
 // Discs numbered at random (most contacts join two threads' ranges), closing walls that touch
 // discs of every range, contact damping and gravity: still bit-identical on 1 to 4 threads.
 TEST(DemEngine, ResultsDoNotDependOnTheThreadCountWithWallsAndRandomNumbering) {
   const Particles shuffled = packed_shuffled(48, 5);  // 2,304 discs, 4,512 bonds
-  Walls walls;
-  const double edge = 47 * 8.0e-3;
-  walls.pos = {-4.0e-3, edge + 4.0e-3, -4.0e-3, edge + 4.0e-3};  // about touching the outer discs
-  walls.vel = {0.2, -0.2, 0.2, -0.2};                            // closing
+  const Walls walls = closing_walls(48, 0.2);
   const auto run = [&](int threads) {
     omp_set_num_threads(threads);
     EngineSettings s;
@@ -372,10 +403,7 @@ TEST(DemEngine, ResultsDoNotDependOnTheThreadCountWithWallsAndRandomNumbering) {
 // one-thread run, bonds, walls and all.
 TEST(DemEngine, SwitchingTheTeamMidRunKeepsResultsBitIdentical) {
   const Particles shuffled = packed_shuffled(48, 7);  // 2,304 discs
-  Walls walls;
-  const double edge = 47 * 8.0e-3;
-  walls.pos = {-4.0e-3, edge + 4.0e-3, -4.0e-3, edge + 4.0e-3};
-  walls.vel = {0.2, -0.2, 0.2, -0.2};
+  const Walls walls = closing_walls(48, 0.2);
   const auto run = [&](int threads, bool adapt) {
     omp_set_num_threads(threads);
     EngineSettings s;
@@ -415,29 +443,16 @@ TEST(DemEngine, SimdContactKernelMatchesTheScalarWalkBitForBit) {
     }
   }
   const Particles shuffled = packed_shuffled(40, 11);  // 1,600 discs
-  Walls walls;
-  const double edge = 39 * 8.0e-3;
-  walls.pos = {-4.0e-3, edge + 4.0e-3, -4.0e-3, edge + 4.0e-3};
-  walls.vel = {0.6, -0.6, 0.6, -0.6};  // fast enough to break bonds
+  const Walls walls = closing_walls(40, 0.6);          // fast enough to break bonds
   const auto run = [&](bool simd, int threads, double r_tb) {
     omp_set_num_threads(threads);
-    EngineSettings s;
-    s.contact_damping = 0.05;
-    s.local_damping = 0.1;
-    s.gravity_y = -9.81;
-    s.adapt_threads = false;
-    s.simd_contacts = simd;
-    s.simd_max_intact_share = 1.0;  // the kernel at every step, intact bonds and all
+    const EngineSettings s = walk_comparison_settings(simd);
     Engine e(shuffled, walls, cl::BondLaw(cl::paper_dem(r_tb)), s);
     EXPECT_EQ(e.simd_contacts_active(), simd);
     e.run(30);
     e.bond_contacts(1e-4);
     e.run(400);
-    std::vector<double> out = e.particles().x;
-    out.insert(out.end(), e.particles().y.begin(), e.particles().y.end());
-    out.insert(out.end(), e.particles().omega.begin(), e.particles().omega.end());
-    out.insert(out.end(), e.particles().vx.begin(), e.particles().vx.end());
-    for (int w = 0; w < 4; ++w) out.push_back(e.walls().force[w]);
+    std::vector<double> out = kinematics_and_wall_forces(e);
     for (const auto& c : e.contact_records()) {
       out.insert(out.end(), {static_cast<double>(c.i), static_cast<double>(c.j), c.state.u_n, c.state.u_s,
                              static_cast<double>(c.state.status), c.f_n, c.f_s});
@@ -469,30 +484,17 @@ TEST(DemEngine, SimdContactKernelMatchesTheScalarWalkBitForBit) {
 TEST(DemEngine, BlockedPassGivesTheBitsOfOneBlockPerRange) {
   for (const bool shuffle : {false, true}) {
     const Particles discs = packed_shuffled(96, 13, shuffle);  // 9,216 discs
-    Walls walls;
-    const double edge = 95 * 8.0e-3;
-    walls.pos = {-4.0e-3, edge + 4.0e-3, -4.0e-3, edge + 4.0e-3};
-    walls.vel = {0.6, -0.6, 0.6, -0.6};
+    const Walls walls = closing_walls(96, 0.6);
     const auto run = [&](int threads, bool simd) {
       omp_set_num_threads(threads);
-      EngineSettings s;
-      s.contact_damping = 0.05;
-      s.local_damping = 0.1;
-      s.gravity_y = -9.81;
-      s.adapt_threads = false;
-      s.simd_contacts = simd;
-      s.simd_max_intact_share = 1.0;  // the SIMD walk (where present) at every step
+      const EngineSettings s = walk_comparison_settings(simd);
       Engine e(discs, walls, cl::BondLaw(cl::paper_dem(300.0)), s);
       e.run(30);
       e.bond_contacts(1e-4);
       e.run(150);
-      std::vector<double> out = e.particles().x;
-      out.insert(out.end(), e.particles().y.begin(), e.particles().y.end());
-      out.insert(out.end(), e.particles().omega.begin(), e.particles().omega.end());
-      out.insert(out.end(), e.particles().vy.begin(), e.particles().vy.end());
-      for (int w = 0; w < 4; ++w) out.push_back(e.walls().force[w]);
       const auto b = e.bond_counts();
-      return std::tuple{out, e.walls().contacts, b.broken_tension + b.broken_shear + b.crushed};
+      return std::tuple{kinematics_and_wall_forces(e), e.walls().contacts,
+                        b.broken_tension + b.broken_shear + b.crushed};
     };
     const auto one = run(1, true);
     omp_set_num_threads(1);
