@@ -40,6 +40,7 @@ import sys
 
 TOLERANCE_Q = 0.03  # relative change of peak and residual q
 TOLERANCE_DILATION = 0.001  # absolute change of the maximum dilation (strain)
+CASES = [(0, 50), (0, 200), (2, 50), (2, 200)]  # (R_tb [kN], sigma3 [kPa]) of the study
 
 
 def run(cmd, log):
@@ -94,14 +95,13 @@ def main():
                         help="comma-separated sample seeds: the study on one prepared sample per seed "
                              "(OUT/seedN/), then the mean change over the samples with its standard error")
     args = parser.parse_args()
-    all_cases = [(0, 50), (0, 200), (2, 50), (2, 200)]
     try:
         args.cases = [tuple(int(v) for v in pair.split(":")) for pair in args.cases.split(",") if pair]
     except ValueError:
         sys.exit(f"--cases: expected R_tb:sigma3 pairs such as 0:200,2:50, got {args.cases!r}")
-    unknown_cases = [c for c in args.cases if c not in all_cases]
+    unknown_cases = [c for c in args.cases if c not in CASES]
     if unknown_cases or not args.cases:
-        sys.exit(f"--cases: expected some of {', '.join(f'{r}:{s}' for r, s in all_cases)}")
+        sys.exit(f"--cases: expected some of {', '.join(f'{r}:{s}' for r, s in CASES)}")
     if not args.seeds:
         study(args, root, args.sample, args.out)
         return
@@ -160,8 +160,7 @@ def study(args, root, sample, out_dir, prepare_sets=()):
         if code != 0:
             sys.exit(f"bondlab prepare exited with {code}")
 
-    all_cases = [(0, 50), (0, 200), (2, 50), (2, 200)]
-    cases = [c for c in all_cases if c in args.cases]  # the changes run and tabled
+    cases = [c for c in CASES if c in args.cases]  # the changes run and tabled
     results = {}
 
     def run_all(jobs):
@@ -173,7 +172,7 @@ def study(args, root, sample, out_dir, prepare_sets=()):
                 print(f"done: {futures[future]}", file=sys.stderr)
 
     # The default protocol first; the halved rate and damping are read back from its record.
-    defaults = [(f"rtb{rtb}_s{s3}_default", s3, rtb, args.set) for rtb, s3 in all_cases]
+    defaults = [(f"rtb{rtb}_s{s3}_default", s3, rtb, args.set) for rtb, s3 in CASES]
     defaults.append(("rtb0_s100_default", 100, 0, args.set))
     run_all(defaults)
     reference = results["rtb0_s50_default"]

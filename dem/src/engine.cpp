@@ -998,7 +998,7 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
   const auto head = [&](int t) {
     RangeTally& c = tally[t];
     c.prepared = range_begin[t];
-    for (int wl = 0; wl < 4; ++wl) c.wall_next[wl] = walls_active ? near_wall_begin_[wl][t] : 0;
+    for (int wl = 0; wl < 4; ++wl) c.wall_next[wl] = near_wall_begin_[wl][t];
     const std::int32_t cross_first = cross_in_begin[t], cross_last = cross_in_begin[t + 1];
     if (cross_last > cross_first) prepare(t, cj[cross[cross_by_j[cross_last - 1]]] + 1);
     // By j, then in list order: the order of the one-range walk. The contact's new state and
