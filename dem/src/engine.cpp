@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -283,6 +284,10 @@ void Engine::build_list() {
   i_begin_.assign(static_cast<std::size_t>(n) + 1, 0);
   for (std::size_t k = 0; k < m; ++k) ++i_begin_[ci_[k] + 1];
   for (std::int32_t a = 0; a < n; ++a) i_begin_[a + 1] += i_begin_[a];
+  lane_span_ = 0;
+  for (std::int32_t a = 0; a < n; ++a) {
+    if (i_begin_[a + 1] > i_begin_[a]) lane_span_ = std::max(lane_span_, cj_[i_begin_[a + 1] - 1] - a);
+  }
   partitioned_for_ = 0;  // the ranges' cross contacts are those of the old list
   thread_cap_ = 0;
 
@@ -441,7 +446,7 @@ constexpr std::int32_t kChunkContacts = 128;
 // tiled LAMMPS problem (dem_bench --mode sizes): at 504,000 discs 4,096 gave 2.85-3.08e7
 // particle-steps/s against 2.18-2.50e7 in three sweeps; a range of 5,040 discs cut into blocks
 // ran about 3 % slower than in one (the arrays are in cache anyway), so a range of up to two
-// blocks is one block.
+// blocks is one block (not with a lane ring, which holds one block and its reach: advance_impl).
 constexpr std::int32_t kFusedDiscs = 4096;
 
 #ifdef BONDLAB_DEM_AVX2
@@ -476,6 +481,27 @@ struct KernelLaw {
   double k_c, k_t, k_s, mu, inv_k_s, R_tb, R_cb, peak_floor;
 };
 
+// Software prefetch ahead of the streams of a bed too large for the cache. The hardware prefetcher
+// stops at each 4 KiB page, so every page of each of the about twenty arrays a step streams began
+// with a miss to memory (the samples' stalls sat on the first loads of the pairs' states and
+// dashpot coefficients). On a bed that fits in the cache prefetching is only more instructions
+// (about 2 % slower at 5,040 discs), so it is for large beds alone.
+// base[index] may lie past the array's end (a prefetch does not fault): the address is computed as an
+// integer, not by pointer arithmetic beyond the array.
+template <class T>
+inline const void* address_of(const T* base, std::ptrdiff_t index) {
+  return reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(base) +
+                                       static_cast<std::uintptr_t>(index) * sizeof(T));
+}
+template <class T>
+inline void prefetch(const T* base, std::ptrdiff_t index) {
+  __builtin_prefetch(address_of(base, index), 0, 3);
+}
+template <class T>
+inline void prefetch_write(const T* base, std::ptrdiff_t index) {
+  __builtin_prefetch(address_of(base, index), 1, 3);
+}
+
 // The first pass of a chunk four contacts at a time in AVX2 lanes, for k0 <= k < k0 + 4·quads:
 // contacts without bond as Law::update_without_bond, intact bonds whose update stays on the
 // elastic branches (no tensile break, no crushing, |F_s| at most the envelope's lower bound, so
@@ -484,12 +510,12 @@ struct KernelLaw {
 // in its order (IEEE add, multiply, divide and square root round alike in a lane and in a scalar
 // register, and the build contracts nothing into FMAs), so a contact gets the same bits on
 // either path, on any machine; the law stays the definition (tests compare the two paths).
-template <bool kDamped>
+template <bool kDamped, bool kPrefetch>
 __attribute__((target("avx2"))) std::int32_t contact_quads_avx2(
-    const KernelLaw& p, const double* m, const std::int32_t* ci, const std::int32_t* cj,
-    const double* damping, const double* gap0, cl::BondState* state, double* cfn, double* cfs,
-    std::int32_t k0, std::int32_t quads, double dt, double* out_fx, double* out_fy, double* out_fs,
-    std::int32_t* full) {
+    const KernelLaw& p, const double* m, std::int32_t lane_mask, const std::int32_t* ci,
+    const std::int32_t* cj, const double* damping, const double* gap0, cl::BondState* state, double* cfn,
+    double* cfs, std::int32_t k0, std::int32_t quads, double dt, double* out_fx, double* out_fy,
+    double* out_fs, std::int32_t* full) {
   const __m256d zero = _mm256_setzero_pd();
   const __m256d sign = _mm256_set1_pd(-0.0);
   const __m256d k_c = _mm256_set1_pd(p.k_c), k_t = _mm256_set1_pd(p.k_t), k_s = _mm256_set1_pd(p.k_s);
@@ -500,8 +526,20 @@ __attribute__((target("avx2"))) std::int32_t contact_quads_avx2(
   std::int32_t full_count = 0;
   for (std::int32_t q = 0; q < quads; ++q) {
     const std::int32_t k = k0 + 4 * q;
-    const Avx2Columns di = avx2_columns(m, ci[k], ci[k + 1], ci[k + 2], ci[k + 3]);
-    const Avx2Columns dj = avx2_columns(m, cj[k], cj[k + 1], cj[k + 2], cj[k + 3]);
+    if constexpr (kPrefetch) {
+      constexpr std::int32_t kAhead = 96;  // pairs
+      prefetch(state, k + kAhead);
+      prefetch(state, k + kAhead + 2);
+      if constexpr (kDamped) prefetch(damping, k + kAhead);
+      prefetch(ci, k + kAhead);
+      prefetch(cj, k + kAhead);
+      prefetch_write(cfn, k + kAhead);
+      prefetch_write(cfs, k + kAhead);
+    }
+    const Avx2Columns di = avx2_columns(m, ci[k] & lane_mask, ci[k + 1] & lane_mask, ci[k + 2] & lane_mask,
+                                        ci[k + 3] & lane_mask);
+    const Avx2Columns dj = avx2_columns(m, cj[k] & lane_mask, cj[k + 1] & lane_mask, cj[k + 2] & lane_mask,
+                                        cj[k + 3] & lane_mask);
     const __m256d dx = _mm256_sub_pd(dj.x, di.x);
     const __m256d dy = _mm256_sub_pd(dj.y, di.y);
     const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
@@ -596,13 +634,15 @@ __attribute__((target("avx2"))) std::int32_t contact_quads_avx2(
 
 // What the two-pass walk reads and writes (advance_impl's arrays).
 struct TwoPassWalk {
-  const double* lanes;
+  const double* lanes;     // the range's lanes: disc a's at slot a & lane_mask
+  std::int32_t lane_mask;  // all ones (lanes by disc) or the ring's size − 1
   const std::int32_t *ci, *cj, *i_begin;
   const double* damping;
   double* gap0;  // reset where a bond breaks
   cl::BondState* state;
   double *cfn, *cfs, *fx, *fy, *tq;
   double dt;
+  bool prefetch;  // a bed too large for the cache
 };
 
 // The base law's walk over discs [from, to) that have no cross contact, with AVX2: per chunk of
@@ -638,8 +678,12 @@ template <bool kDamped, class Law>
     const std::int32_t k1 = ib[next];
     const std::int32_t quads = (k1 - k0) / 4;
     std::int32_t full_count =
-        contact_quads_avx2<kDamped>(kernel_law, w.lanes, ci, cj, damping, gap0, state, cfn, cfs, k0, quads,
-                                    dt, chunk_fx, chunk_fy, chunk_fs, chunk_full);
+        w.prefetch ? contact_quads_avx2<kDamped, true>(kernel_law, w.lanes, w.lane_mask, ci, cj, damping,
+                                                       gap0, state, cfn, cfs, k0, quads, dt, chunk_fx,
+                                                       chunk_fy, chunk_fs, chunk_full)
+                   : contact_quads_avx2<kDamped, false>(kernel_law, w.lanes, w.lane_mask, ci, cj, damping,
+                                                        gap0, state, cfn, cfs, k0, quads, dt, chunk_fx,
+                                                        chunk_fy, chunk_fs, chunk_full);
     for (std::int32_t k = k0 + 4 * quads; k < k1; ++k) chunk_full[full_count++] = k;
     for (std::int32_t e = 0; e < full_count; ++e) {
       const std::int32_t k = chunk_full[e];
@@ -683,6 +727,7 @@ struct DiscIntegration {
   double *x, *y, *vx, *vy, *th, *w, *fy;
   const double *fx, *tq, *r, *im, *ii, *x_ref, *y_ref;
   double dt, alpha, gravity, affine_x0, affine_gx, affine_y0, affine_gy;
+  bool prefetch;  // a bed too large for the cache
 };
 
 // Leapfrog over discs [begin, end) (no other range reads them now); returns the largest squared
@@ -702,31 +747,44 @@ template <bool kLocalDamping, bool kGravity>
   const double affine_x0 = d.affine_x0, affine_gx = d.affine_gx, affine_y0 = d.affine_y0,
                affine_gy = d.affine_gy;
   double max_d2 = 0.0;
+  constexpr std::int32_t kChunk = 64, kAhead = 128;
+  for (std::int32_t chunk = begin; chunk < end; chunk += kChunk) {
+    const std::int32_t chunk_end = std::min(end, chunk + kChunk);
+    if (d.prefetch) {
+      for (std::int32_t a = chunk + kAhead; a < chunk_end + kAhead; a += 8) {
+        prefetch(th, a);
+        prefetch(im, a);
+        prefetch(ii, a);
+        prefetch(xr, a);
+        prefetch(yr, a);
+      }
+    }
 #pragma omp simd reduction(max : max_d2)
-  for (std::int32_t i = begin; i < end; ++i) {
-    double sx = fx[i], sy = fy[i];
-    double torque = r[i] * tq[i];
-    if constexpr (kGravity) {
-      sy = im[i] > 0.0 ? sy + gravity / im[i] : sy;  // a disc held fixed (1/m = 0) has no weight
-      fy[i] = sy;                                    // the net force, kept for the unbalanced-force ratio
+    for (std::int32_t i = chunk; i < chunk_end; ++i) {
+      double sx = fx[i], sy = fy[i];
+      double torque = r[i] * tq[i];
+      if constexpr (kGravity) {
+        sy = im[i] > 0.0 ? sy + gravity / im[i] : sy;  // a disc held fixed (1/m = 0) has no weight
+        fy[i] = sy;                                    // the net force, kept for the unbalanced-force ratio
+      }
+      // PFC local damping: a force opposing the velocity of each degree of freedom (relative to
+      // the walls' affine field), proportional to the unbalanced force there; it vanishes in
+      // equilibrium and in steady motion.
+      if constexpr (kLocalDamping) {
+        sx -= alpha * std::fabs(sx) * sign_of(vx[i] - (affine_x0 + affine_gx * x[i]));
+        sy -= alpha * std::fabs(sy) * sign_of(vy[i] - (affine_y0 + affine_gy * y[i]));
+        torque -= alpha * std::fabs(torque) * sign_of(w[i]);
+      }
+      vx[i] += step * sx * im[i];
+      vy[i] += step * sy * im[i];
+      w[i] += step * torque * ii[i];
+      x[i] += step * vx[i];
+      y[i] += step * vy[i];
+      th[i] += step * w[i];
+      const double ex = x[i] - xr[i], ey = y[i] - yr[i];
+      const double d2 = ex * ex + ey * ey;
+      max_d2 = max_d2 < d2 ? d2 : max_d2;
     }
-    // PFC local damping: a force opposing the velocity of each degree of freedom (relative to
-    // the walls' affine field), proportional to the unbalanced force there; it vanishes in
-    // equilibrium and in steady motion.
-    if constexpr (kLocalDamping) {
-      sx -= alpha * std::fabs(sx) * sign_of(vx[i] - (affine_x0 + affine_gx * x[i]));
-      sy -= alpha * std::fabs(sy) * sign_of(vy[i] - (affine_y0 + affine_gy * y[i]));
-      torque -= alpha * std::fabs(torque) * sign_of(w[i]);
-    }
-    vx[i] += step * sx * im[i];
-    vy[i] += step * sy * im[i];
-    w[i] += step * torque * ii[i];
-    x[i] += step * vx[i];
-    y[i] += step * vy[i];
-    th[i] += step * w[i];
-    const double ex = x[i] - xr[i], ey = y[i] - yr[i];
-    const double d2 = ex * ex + ey * ey;
-    max_d2 = max_d2 < d2 ? d2 : max_d2;
   }
   return max_d2;
 }
@@ -882,8 +940,24 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
   // the two-pass walk while intact bonds are at most simd_max_intact_share of the list's pairs.
   const bool use_avx2 = has_avx2 && static_cast<double>(intact_in_list_) <=
                                         s_.simd_max_intact_share * static_cast<double>(ci_.size());
-  if (Law::kBase && use_avx2 && lanes_.size() != p_.size()) lanes_.resize(p_.size());
+  // The lanes a range's walk reads are those of its discs from the block being walked up to the
+  // block's largest j: at most a block plus the list's largest j − i. On a bed larger than that
+  // window each range keeps its lanes in a ring of that many slots (a power of two; disc a in slot
+  // a & (slots − 1)), which stays in cache: lanes for every disc, written and read back once a
+  // step, were 128 bytes of memory traffic per disc on a bed too large for the cache.
+  const std::int32_t n = static_cast<std::int32_t>(p_.size());
+  const auto ring_slots =
+      static_cast<std::int32_t>(std::bit_ceil(static_cast<std::uint32_t>(kFusedDiscs + lane_span_ + 1)));
+  const std::int32_t ring = ring_slots < n ? ring_slots : 0;  // 0: lanes by disc
+  const bool large_bed = ring > 0;  // the step streams the arrays from memory: prefetch
+  const std::size_t lane_slots = ring > 0 ? static_cast<std::size_t>(ring) * static_cast<std::size_t>(ranges)
+                                          : static_cast<std::size_t>(n);
+  if (Law::kBase && use_avx2 && lanes_.size() != lane_slots) lanes_.resize(lane_slots);
   DiscLanes* const lanes = Law::kBase && use_avx2 ? lanes_.data() : nullptr;
+  const std::int32_t lane_mask = ring > 0 ? ring - 1 : -1;
+  const auto range_lanes = [&](int t) {
+    return lanes != nullptr && ring > 0 ? lanes + static_cast<std::ptrdiff_t>(t) * ring : lanes;
+  };
 #ifdef BONDLAB_DEM_AVX2
   KernelLaw kernel_law{};
   if constexpr (Law::kBase) {
@@ -954,15 +1028,31 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
     RangeTally& c = tally[t];
     const std::int32_t from = c.prepared;
     if (to <= from) return;
-    for (std::int32_t a = from; a < to; ++a) {
-      fx[a] = 0.0;
-      fy[a] = 0.0;
-      tq[a] = 0.0;
-    }
     // The walk's SIMD kernel reads only the range's own discs (its contacts with other ranges'
-    // discs are cross contacts), so each range refreshes its own lanes.
-    if (lanes != nullptr) {
-      for (std::int32_t a = from; a < to; ++a) lanes[a] = {x[a], y[a], vx[a], vy[a], w[a], r[a], 0.0, 0.0};
+    // discs are cross contacts), so each range refreshes its own lanes. Local copies of the
+    // pointers, which the compiler keeps in registers.
+    const DiscView v = discs;
+    double *const zero_x = fx, *const zero_y = fy, *const zero_t = tq;
+    DiscLanes* const own = range_lanes(t);
+    const std::int32_t mask = lane_mask;
+    const bool ahead = large_bed;
+    for (std::int32_t a = from; a < to; ++a) {
+      if (ahead && (a & 7) == 0) {            // once a cache line
+        constexpr std::int32_t kAhead = 128;  // discs
+        prefetch(v.x, a + kAhead);
+        prefetch(v.y, a + kAhead);
+        prefetch(v.vx, a + kAhead);
+        prefetch(v.vy, a + kAhead);
+        prefetch(v.w, a + kAhead);
+        prefetch(v.r, a + kAhead);
+        prefetch_write(zero_x, a + kAhead);
+        prefetch_write(zero_y, a + kAhead);
+        prefetch_write(zero_t, a + kAhead);
+      }
+      zero_x[a] = 0.0;
+      zero_y[a] = 0.0;
+      zero_t[a] = 0.0;
+      if (own != nullptr) own[a & mask] = {v.x[a], v.y[a], v.vx[a], v.vy[a], v.w[a], v.r[a], 0.0, 0.0};
     }
     // Frictionless linear springs (and dashpots with contact damping).
     for (int wl = 0; walls_active && wl < 4; ++wl) {
@@ -1034,7 +1124,8 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
   // cross contacts. Only the last discs of a range have any (the numbering is spatial), so the
   // others run the loop without cross-contact code, which the compiler rewards with tighter code.
   const auto contact_loop = [&]<bool kCross>(std::int32_t from, std::int32_t to, std::int32_t end,
-                                             std::int32_t& next_cross, RangeTally& c) {
+                                             std::int32_t& next_cross, RangeTally& c,
+                                             const DiscLanes* own_lanes) {
     // Local copies: the compiler then knows that no store in the loop changes them (through a
     // captured reference it must assume any double store might), and keeps them in registers.
     LawHeld local_law = law;
@@ -1043,7 +1134,8 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
 #ifdef BONDLAB_DEM_AVX2
     if constexpr (Law::kBase && !kCross) {
       if (use_avx2) {
-        const TwoPassWalk walk_data{reinterpret_cast<const double*>(lanes),
+        const TwoPassWalk walk_data{reinterpret_cast<const double*>(own_lanes),
+                                    lane_mask,
                                     ci,
                                     cj,
                                     ib,
@@ -1055,7 +1147,8 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
                                     fx,
                                     fy,
                                     tq,
-                                    step};
+                                    step,
+                                    large_bed};
         from = two_pass_walk<kDamped>(local_law, kernel_law, view, walk_data, from, to, c.breaks);
       }
     }
@@ -1138,8 +1231,8 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
     // (a contact (i, j) is computed at i < j; a later range's head, which reads this range's
     // discs of cross contacts, was waited for before they were walked).
     const DiscIntegration discs_of_range{
-        x,  y,  vx, vy,   th,          w,       fy,        fx,        tq,        r,        im,
-        ii, xr, yr, step, alpha_local, gravity, affine_x0, affine_gx, affine_y0, affine_gy};
+        x,  y,  vx, vy,   th,          w,       fy,        fx,        tq,        r,         im,
+        ii, xr, yr, step, alpha_local, gravity, affine_x0, affine_gx, affine_y0, affine_gy, large_bed};
     const auto integrate_block = [&](std::int32_t from, std::int32_t to) {
 #ifdef BONDLAB_DEM_AVX2
       const double d2 = has_avx2 ? integrate_avx2<kLocalDamping, kGravity>(discs_of_range, from, to)
@@ -1149,7 +1242,9 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
 #endif
       c.max_d2 = std::max(c.max_d2, d2);
     };
-    const std::int32_t block = split - begin <= 2 * kFusedDiscs ? std::max(split - begin, 1) : kFusedDiscs;
+    // With a lane ring a block is never more than kFusedDiscs: the ring holds one and the reach.
+    const std::int32_t block =
+        ring == 0 && split - begin <= 2 * kFusedDiscs ? std::max(split - begin, 1) : kFusedDiscs;
     for (std::int32_t from = begin; from < split;) {
       const std::int32_t to = std::min(split, from + block);
       // The block's contacts add to discs up to their largest j (each disc's last one).
@@ -1158,13 +1253,13 @@ void Engine::advance_impl(const Law& law_in, History<typename Law::State>& h) {
         if (ib[i + 1] > ib[i]) reach = std::max(reach, cj[ib[i + 1] - 1] + 1);
       }
       prepare(t, reach);
-      contact_loop.template operator()<false>(from, to, end, next_cross, c);
+      contact_loop.template operator()<false>(from, to, end, next_cross, c, range_lanes(t));
       integrate_block(from, to);
       from = to;
     }
     prepare(t, end);
     if constexpr (kCross) {
-      contact_loop.template operator()<true>(split, end, end, next_cross, c);
+      contact_loop.template operator()<true>(split, end, end, next_cross, c, range_lanes(t));
       integrate_block(split, end);
     }
     tally[t].breaks.broken_tension += c.breaks.broken_tension;

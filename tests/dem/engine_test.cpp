@@ -480,7 +480,9 @@ TEST(DemEngine, SimdContactKernelMatchesTheScalarWalkBitForBit) {
 // integrated block by block, each prepared as far ahead as its contacts reach; four threads have
 // one block per range. Numbered along the lattice (a block's contacts reach a column ahead) and
 // at random (they reach across the whole range), with closing walls, bonds that break, contact
-// and local damping and gravity, on the SIMD and the scalar walk: the same bits.
+// and local damping and gravity, on the SIMD and the scalar walk: the same bits. Along the lattice
+// the bed is larger than a block and its reach, so the SIMD walk keeps its lanes in a ring per
+// range and prefetches (a ring one block too small made this test fail).
 TEST(DemEngine, BlockedPassGivesTheBitsOfOneBlockPerRange) {
   for (const bool shuffle : {false, true}) {
     const Particles discs = packed_shuffled(96, 13, shuffle);  // 9,216 discs

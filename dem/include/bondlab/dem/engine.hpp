@@ -58,10 +58,10 @@ struct EngineSettings {
   double time_step_safety = 0.2;  // fraction of Δt_crit used when time_step is 0
   double skin = 1.0e-3;           // Verlet skin [m]
   double local_damping = 0.0;     // α of PFC's local non-viscous damping, 0 <= α < 1
-  double contact_damping = 0.0;  // β, normal viscous damping as a fraction of critical (m_eff)
-  double wall_k_n = 0.0;         // disc-wall normal stiffness [N/m]; 0: the law's k_c
-  double gravity_y = 0.0;        // body acceleration along y [m/s²] (negative: down)
-  double thickness = 1.0;        // disc thickness [m]
+  double contact_damping = 0.0;   // β, normal viscous damping as a fraction of critical (m_eff)
+  double wall_k_n = 0.0;          // disc-wall normal stiffness [N/m]; 0: the law's k_c
+  double gravity_y = 0.0;         // body acceleration along y [m/s²] (negative: down)
+  double thickness = 1.0;         // disc thickness [m]
   // Measure the step on one thread and on OpenMP's team now and then, and run on the faster
   // (TeamTuner); false: always the team OpenMP offers.
   bool adapt_threads = true;
@@ -168,7 +168,7 @@ class Engine {
   void rebalance();            // new work shares from the measured time of each range
   void sum_wall_forces();      // walls_.force and walls_.contacts from the step's per-disc wall forces
   [[nodiscard]] std::int64_t count_intact_bonds() const;  // intact states in the list
-  void advance();              // contact forces and integration, one pass
+  void advance();                                         // contact forces and integration, one pass
 
   // The per-contact states of the list, of the law's State type.
   template <class State>
@@ -250,7 +250,8 @@ class Engine {
   struct alignas(64) DiscLanes {
     double x, y, vx, vy, w, r, unused0, unused1;
   };
-  std::vector<DiscLanes> lanes_;
+  std::vector<DiscLanes> lanes_;     // by disc, or a ring per range (advance_impl)
+  std::int32_t lane_span_ = 0;       // largest j − i of the list's pairs
   std::int64_t intact_in_list_ = 0;  // intact bonds among the list's pairs (which walk a step takes)
   std::vector<double> x_ref_, y_ref_;
   std::array<double, 4> wall_ref_{};
