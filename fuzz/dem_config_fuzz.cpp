@@ -1,7 +1,6 @@
 // libFuzzer target: the DEM configuration reader. The input is split at the first NUL byte: the part
 // before is a TOML file, each line after it one `--set` assignment. Only InputError may come out,
 // and what is accepted lies within the documented ranges.
-#include <unistd.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -14,6 +13,7 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/dem/config.hpp"
 #include "bondlab/dem/validate.hpp"
+#include "scratch_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string input(reinterpret_cast<const char*>(data), size);
@@ -24,8 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::istringstream lines(input.substr(nul + 1));
     for (std::string line; std::getline(lines, line);) overrides.push_back(line);
   }
-  static const std::filesystem::path file = std::filesystem::temp_directory_path() /
-                                            ("bondlab_fuzz_config." + std::to_string(::getpid()) + ".toml");
+  static const bondlab::fuzz::ScratchFile scratch("bondlab_fuzz_config", ".toml");
+  const std::filesystem::path& file = scratch.path();
   {
     std::ofstream out(file, std::ios::binary | std::ios::trunc);
     out << toml;

@@ -9,7 +9,6 @@
 // does, and reads it back. Only InputError may come out; an accepted sample must have passed
 // validation.
 #include <fuzzer/FuzzedDataProvider.h>
-#include <unistd.h>
 
 #include <bit>
 #include <cstddef>
@@ -25,6 +24,7 @@
 #include "bondlab/dem/sample_file.hpp"
 #include "bondlab/dem/validate.hpp"
 #include "h5_seal.hpp"
+#include "scratch_file.hpp"
 
 namespace {
 
@@ -245,8 +245,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     H5::Exception::dontPrint();
     return load_seed();
   }();
-  static const std::filesystem::path file =
-      std::filesystem::temp_directory_path() / ("bondlab_fuzz_content." + std::to_string(::getpid()) + ".h5");
+  static const bondlab::fuzz::ScratchFile scratch("bondlab_fuzz_content", ".h5");
+  const std::filesystem::path& file = scratch.path();
   FuzzedDataProvider in(data, size);
   SampleFile edited = seed;
   apply_edits(in, edited);

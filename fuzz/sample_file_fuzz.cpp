@@ -2,7 +2,6 @@
 // accepted sample has a validated state. The integrity seal (dem/src/h5_seal.hpp) refuses damaged
 // files before libhdf5 parses them (libhdf5 1.10 has memory errors on crafted files); what is
 // fuzzed here is that check. sample_content_fuzz fuzzes the content of well-formed files.
-#include <unistd.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -13,10 +12,11 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/dem/sample_file.hpp"
 #include "bondlab/dem/validate.hpp"
+#include "scratch_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const std::filesystem::path file =
-      std::filesystem::temp_directory_path() / ("bondlab_fuzz_sample." + std::to_string(::getpid()) + ".h5");
+  static const bondlab::fuzz::ScratchFile scratch("bondlab_fuzz_sample", ".h5");
+  const std::filesystem::path& file = scratch.path();
   {
     std::ofstream out(file, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
