@@ -245,13 +245,15 @@ class Engine {
   std::array<std::vector<double>, 4> wall_f_;
   std::array<std::vector<unsigned char>, 4> wall_touch_;
   std::vector<double> fx_, fy_, tq_;  // net force and Σ f_s on each disc (before damping)
-  // Each disc's kinematics in one cache line, copied from p_ at the start of every step for the
-  // SIMD contact kernel (two loads per disc instead of one gather per quantity).
+  // Each disc's kinematics in one cache line, copied from p_ as each block of a step is prepared,
+  // for the SIMD contact kernel (two loads per disc instead of one gather per quantity). By disc,
+  // or, on a bed larger than a block and its reach, in a ring per range that stays in cache
+  // (advance_impl).
   struct alignas(64) DiscLanes {
     double x, y, vx, vy, w, r, unused0, unused1;
   };
-  std::vector<DiscLanes> lanes_;     // by disc, or a ring per range (advance_impl)
-  std::int32_t lane_span_ = 0;       // largest j − i of the list's pairs
+  std::vector<DiscLanes> lanes_;
+  std::int32_t lane_span_ = 0;       // largest j − i of the list's pairs (the reach of a block's lanes)
   std::int64_t intact_in_list_ = 0;  // intact bonds among the list's pairs (which walk a step takes)
   std::vector<double> x_ref_, y_ref_;
   std::array<double, 4> wall_ref_{};
