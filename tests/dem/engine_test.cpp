@@ -368,10 +368,7 @@ TEST(DemEngine, ResultsDoNotDependOnTheThreadCountWithWallsAndRandomNumbering) {
     e.run(40);
     EXPECT_GT(e.bond_contacts(1e-4), 4000);
     e.run(260);
-    std::vector<double> out = e.particles().x;
-    out.insert(out.end(), e.particles().omega.begin(), e.particles().omega.end());
-    for (int w = 0; w < 4; ++w) out.push_back(e.walls().force[w]);
-    return std::pair{out, e.walls().contacts};
+    return std::pair{kinematics_and_wall_forces(e), e.walls().contacts};
   };
   const auto one = run(1);
   omp_set_num_threads(1);
@@ -415,11 +412,7 @@ TEST(DemEngine, SwitchingTheTeamMidRunKeepsResultsBitIdentical) {
     e.run(30);
     EXPECT_GT(e.bond_contacts(1e-4), 4000);
     e.run(200);
-    std::vector<double> out = e.particles().x;
-    out.insert(out.end(), e.particles().y.begin(), e.particles().y.end());
-    out.insert(out.end(), e.particles().omega.begin(), e.particles().omega.end());
-    for (int w = 0; w < 4; ++w) out.push_back(e.walls().force[w]);
-    return std::pair{out, e.team_tuner().probes()};
+    return std::pair{kinematics_and_wall_forces(e), e.team_tuner().probes()};
   };
   const auto one = run(1, false);
   for (const int threads : {2, 3}) {
