@@ -486,8 +486,9 @@ struct KernelLaw {
 // with a miss to memory (the samples' stalls sat on the first loads of the pairs' states and
 // dashpot coefficients). On a bed that fits in the cache prefetching is only more instructions
 // (about 2 % slower at 5,040 discs), so it is for large beds alone.
-// base[index] may lie past the array's end (a prefetch does not fault): the address is computed as an
-// integer, not by pointer arithmetic beyond the array.
+//
+// The address of base[index], which may lie past the array's end (a prefetch does not fault):
+// computed as an integer, not by pointer arithmetic beyond the array.
 template <class T>
 inline const void* address_of(const T* base, std::ptrdiff_t index) {
   return reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(base) +
