@@ -345,12 +345,20 @@ dem::EngineState tiled(const dem::EngineState& bed, int copies) {
 }
 
 // Cost growth with size: the LAMMPS problem's phase C start state tiled to 5,040, 50,400 and
-// 504,000 discs (1, 10 and 100 copies side by side), each run `warm` steps (the upper copies settle) and then
-// `steps` timed steps on one thread, `repeat` rounds of the three sizes in turn, best of each. Memory per
-// disc: the engine's arrays, and the peak resident size while the size is built and run above the resident
-// size before (the libraries and the small start state), from VmHWM after a reset.
+// 504,000 discs (1, 10 and 100 copies side by side), each run `warm` steps (the upper copies
+// settle) and then `steps` timed steps on one thread, `repeat` rounds, best of each size.
+// The sizes' timed steps are interleaved: each size runs its steps in `chunks` pieces, the sizes
+// in turn, so that all three are timed over the same minutes. Run one after the other, the small
+// bed's fraction of a second and the large bed's half minute fell in different phases of a
+// virtual machine whose speed drifts by 20-40 % from minute to minute, and their ratio moved
+// with that drift (one build gave 1.15-1.62 in seven runs over two days). A chunk of the small
+// bed after one of the large bed starts with a cold cache (an estimate: 2.6 MB reloaded at
+// ~10 GB/s, 0.3 ms of a 200-step chunk's ~25 ms).
+// Memory per disc: the engine's arrays, and the peak resident size while the size is built and
+// warmed up above the resident size before it (VmHWM after a reset); the sizes built before it
+// are resident then and not counted.
 int cost_with_size(const dem::EngineState& start, const dem::EngineSettings& s, std::int64_t warm,
-                   std::int64_t steps, int repeat, int only_copies) {
+                   std::int64_t steps, int repeat, int only_copies, int chunks) {
   omp_set_num_threads(1);
   struct Size {
     int copies;
@@ -362,30 +370,41 @@ int cost_with_size(const dem::EngineState& start, const dem::EngineSettings& s, 
   if (only_copies > 0) sizes = {{only_copies, {}}};  // --copies: one size, e.g. for an A/B of two builds
   const bool peak_known = reset_peak_rss();
   std::printf(
-      "cost with size, LAMMPS problem phase C tiled: %lld warm-up and %lld timed steps, 1 thread, best of "
-      "%d\n",
-      static_cast<long long>(warm), static_cast<long long>(steps), repeat);
+      "cost with size, LAMMPS problem phase C tiled: %lld warm-up and %lld timed steps, 1 thread, the "
+      "sizes interleaved in %d chunks, best of %d\n",
+      static_cast<long long>(warm), static_cast<long long>(steps), chunks, repeat);
   for (int round = 0; round < repeat; ++round) {
+    std::vector<dem::Engine> engines;
+    std::vector<std::int64_t> builds_before;
+    engines.reserve(sizes.size());
     for (auto& size : sizes) {
       malloc_trim(0);  // freed memory back to the system: what this size allocates shows in the RSS
       reset_peak_rss();
       const double before = status_bytes("VmRSS");
-      Timing t;
-      {
-        dem::Engine e = [&] {
-          const dem::EngineState state = tiled(start, size.copies);
-          return dem::restore_engine(state, cl::BondLaw(cl::paper_dem(0.0)), s);
-        }();
-        e.run(warm);
-        const std::int64_t builds_before = e.list_builds();
-        const auto t0 = std::chrono::steady_clock::now();
-        e.run(steps);
-        t = {seconds_since(t0), steps, e.particles().size(), e.memory_bytes(), e.disc_contacts()};
-        size.builds = e.list_builds() - builds_before;
-        std::fprintf(stderr, "  %zu discs: %lld list builds in the timed steps, %s\n", t.discs,
-                     static_cast<long long>(size.builds), fingerprint(e).c_str());
-      }
+      engines.push_back([&] {
+        const dem::EngineState state = tiled(start, size.copies);
+        return dem::restore_engine(state, cl::BondLaw(cl::paper_dem(0.0)), s);
+      }());
+      engines.back().run(warm);
+      builds_before.push_back(engines.back().list_builds());
       if (peak_known) size.peak_bytes = std::max(size.peak_bytes, status_bytes("VmHWM") - before);
+    }
+    std::vector<double> seconds(sizes.size(), 0.0);
+    for (int c = 0; c < chunks; ++c) {
+      const std::int64_t piece = steps * (c + 1) / chunks - steps * c / chunks;
+      for (std::size_t z = 0; z < sizes.size(); ++z) {
+        const auto t0 = std::chrono::steady_clock::now();
+        engines[z].run(piece);
+        seconds[z] += seconds_since(t0);
+      }
+    }
+    for (std::size_t z = 0; z < sizes.size(); ++z) {
+      auto& size = sizes[z];
+      const dem::Engine& e = engines[z];
+      const Timing t{seconds[z], steps, e.particles().size(), e.memory_bytes(), e.disc_contacts()};
+      size.builds = e.list_builds() - builds_before[z];
+      std::fprintf(stderr, "  %zu discs: %lld list builds in the timed steps, %s\n", t.discs,
+                   static_cast<long long>(size.builds), fingerprint(e).c_str());
       if (size.best.steps == 0 || t.rate() > size.best.rate()) size.best = t;
     }
   }
@@ -489,11 +508,12 @@ int main(int argc, char** argv) {
   int repeat = 1;
   std::string mode, bed_path;
   std::int64_t steps_warm = 500;
-  int copies = 0;  // --mode sizes: 0 runs 1, 10 and 100 copies of the bed
+  int copies = 0;   // --mode sizes: 0 runs 1, 10 and 100 copies of the bed
+  int chunks = 10;  // --mode sizes: the pieces in which the sizes' timed steps alternate
   constexpr const char* kUsage =
       "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads N] [--repeat "
-      "R] [--effect NAME|none] [--mode threads-under-load|sizes] [--steps-warm N] [--copies N] [--bed "
-      "FILE] [--simd 0|1]\n";
+      "R] [--effect NAME|none] [--mode threads-under-load|sizes] [--steps-warm N] [--copies N] [--chunks "
+      "N] [--bed FILE] [--simd 0|1]\n";
   if (argc % 2 == 0) {
     std::fputs(kUsage, stderr);
     return 2;
@@ -523,6 +543,8 @@ int main(int argc, char** argv) {
       steps_warm = value;
     else if (key == "--copies")  // --mode sizes: only this many copies of the bed
       copies = static_cast<int>(value);
+    else if (key == "--chunks")  // --mode sizes: pieces of the timed steps, the sizes in turn
+      chunks = static_cast<int>(value);
     else if (key == "--simd" && (value == 0 || value == 1))
       g_simd_contacts = value == 1;
     else {
@@ -531,7 +553,8 @@ int main(int argc, char** argv) {
     }
   }
   if (max_threads < 1 || repeat < 1 || steps_c < 1 || steps_a < 0 || steps_b < 0 || steps_warm < 0 ||
-      copies < 0 || !(mode.empty() || mode == "threads-under-load" || mode == "sizes")) {
+      copies < 0 || chunks < 1 || chunks > steps_c ||
+      !(mode.empty() || mode == "threads-under-load" || mode == "sizes")) {
     std::fputs(kUsage, stderr);
     return 2;
   }
@@ -563,7 +586,7 @@ int main(int argc, char** argv) {
   }
   settings.simd_contacts = g_simd_contacts;
   if (mode == "threads-under-load") return threads_under_load(start, settings, steps_c, repeat, default_team);
-  if (mode == "sizes") return cost_with_size(start, settings, steps_warm, steps_c, repeat, copies);
+  if (mode == "sizes") return cost_with_size(start, settings, steps_warm, steps_c, repeat, copies, chunks);
   std::printf("bondlab lammps_biax2d problem: %zu discs, phase C %lld steps\n", start.particles.size(),
               static_cast<long long>(steps_c));
   thread_scaling("bondlab", max_threads, repeat,
