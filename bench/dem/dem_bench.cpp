@@ -553,8 +553,7 @@ int main(int argc, char** argv) {
     }
   }
   if (max_threads < 1 || repeat < 1 || steps_c < 1 || steps_a < 0 || steps_b < 0 || steps_warm < 0 ||
-      copies < 0 || chunks < 1 || chunks > steps_c ||
-      !(mode.empty() || mode == "threads-under-load" || mode == "sizes")) {
+      copies < 0 || chunks < 1 || !(mode.empty() || mode == "threads-under-load" || mode == "sizes")) {
     std::fputs(kUsage, stderr);
     return 2;
   }
