@@ -351,7 +351,7 @@ dem::EngineState tiled(const dem::EngineState& bed, int copies) {
 // in turn, so that all three are timed over the same minutes. Run one after the other, the small
 // bed's fraction of a second and the large bed's half minute fell in different phases of a
 // virtual machine whose speed drifts by 20-40 % from minute to minute, and their ratio moved
-// with that drift (one build gave 1.15-1.62 in seven runs over two days). A chunk of the small
+// with that drift (one build gave 1.15-1.62 in five runs on one day). A chunk of the small
 // bed after one of the large bed starts with a cold cache (an estimate: 2.6 MB reloaded at
 // ~10 GB/s, 0.3 ms of a 200-step chunk's ~25 ms).
 // Memory per disc: the engine's arrays, and the peak resident size while the size is built and
