@@ -1,6 +1,7 @@
 // bondlab biaxial — drained biaxial compression of a prepared sample (paper Section 3.3).
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,8 @@
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/dem/biaxial.hpp"
 #include "bondlab/dem/biaxial_summary.hpp"
+#include "bondlab/dem/convergence_check.hpp"
+#include "bondlab/dem/results.hpp"
 #include "bondlab/dem/setup.hpp"
 #include "bondlab/dem/validate.hpp"
 #include "command.hpp"
@@ -38,7 +41,27 @@ struct BiaxialOptions {
   bool plots = true;
   bool progress = true;
   std::int64_t kill_at_step = -1;
+  std::vector<std::string> check_convergence;  // halvings: rate, damping, time_step
 };
+
+std::string joined(const std::vector<std::string>& parts) {
+  std::string out;
+  for (const auto& part : parts) out += (out.empty() ? "" : ", ") + part;
+  return out;
+}
+
+std::vector<dem::Halving> parse_halvings(const std::vector<std::string>& names) {
+  std::vector<dem::Halving> out;
+  for (const auto& name : names) {
+    const auto h = dem::parse_halving(name);
+    if (!h) {
+      throw InputError({"--check-convergence", 0, 0},
+                       "unknown halving '" + name + "' (expected rate, damping or time_step)");
+    }
+    if (std::find(out.begin(), out.end(), *h) == out.end()) out.push_back(*h);
+  }
+  return out;
+}
 
 // The test's law and a sentence saying where it came from (recorded in every output).
 std::pair<cl::LawFile, std::string> choose_law(const BiaxialOptions& o, const dem::Config& config) {
@@ -132,6 +155,7 @@ class ProgressBar {
 };
 
 int run_biaxial_command(const BiaxialOptions& o) {
+  const auto halvings = parse_halvings(o.check_convergence);
   const auto sample = dem::read_sample(o.sample);
   auto config = dem::load_config(dem::test_config(sample.config), o.config, o.overrides);
   if (o.sigma3) config.sigma3 = *o.sigma3;
@@ -163,12 +187,45 @@ int run_biaxial_command(const BiaxialOptions& o) {
 
   const auto result = dem::run_biaxial(sample, run);
   dem::check_series_is_physical(result.series);
-  // Every file into the staging directory, committed together; the checkpoint goes only after.
-  const auto figures = write_biaxial_outputs(outputs.staging(), result, config, run.sample_name, origin, law,
-                                             sample.state.particles.size(), o.plots, {});
+
+  // The convergence check: the same test from the same sample, one setting halved at a time. Each
+  // run has its own checkpoint (--resume continues it); the test's own checkpoint stays until all
+  // are done, so that a killed check does not lose the test.
+  std::vector<dem::ConvergenceChange> changes;
+  if (!halvings.empty()) {
+    const auto base = dem::summarize(result, config.max_inertial_number, config.max_unbalanced_force_ratio);
+    for (const auto h : halvings) {
+      auto [halved_config, settings] = dem::halved(config, h);
+      dem::validate_config(halved_config);
+      std::cout << "convergence check: the test again with " << joined(settings) << "\n" << std::flush;
+      dem::BiaxialRun again = run;
+      again.config = halved_config;
+      again.checkpoint = dir / ("checkpoint_half_" + std::string(dem::halving_name(h)) + ".h5");
+      again.resume = o.resume && std::filesystem::exists(again.checkpoint);
+      again.kill_at_step = -1;
+      ProgressBar again_bar(o.progress);
+      again.progress = [&again_bar](const dem::BiaxialProgress& p) { again_bar.update(p); };
+      const auto other = dem::run_biaxial(sample, again);
+      dem::check_series_is_physical(other.series);
+      write_file_atomically(outputs.staging() / ("series_half_" + std::string(dem::halving_name(h)) + ".csv"),
+                            [&](std::ostream& out) { out << dem::series_csv(other.series); });
+      changes.push_back(dem::compare(
+          base,
+          dem::summarize(other, halved_config.max_inertial_number, halved_config.max_unbalanced_force_ratio),
+          h, settings));
+    }
+  }
+
+  // Every file into the staging directory, committed together; the checkpoints go only after.
+  const auto figures = write_biaxial_outputs(
+      outputs.staging(), result, config, run.sample_name, origin, law, sample.state.particles.size(), o.plots,
+      {}, changes.empty() ? nlohmann::json::object() : convergence_json(changes));
   outputs.commit();
   std::error_code ignored;
   std::filesystem::remove(run.checkpoint, ignored);  // the test is complete; results hold everything
+  for (const auto h : halvings) {
+    std::filesystem::remove(dir / ("checkpoint_half_" + std::string(dem::halving_name(h)) + ".h5"), ignored);
+  }
   const auto& info = result.info;
 
   std::printf(
@@ -194,7 +251,23 @@ int run_biaxial_command(const BiaxialOptions& o) {
         "bondlab biaxial: WARNING: the test was not quasi-static: %s; lower biaxial.inertial_number\n",
         violation.c_str());
   }
-  std::printf("wrote %s/{results.h5, results.xdmf, series.csv, summary.json%s}\n", dir.string().c_str(),
+  for (const auto& c : changes) {
+    std::printf(
+        "half the %s (%s): peak q %.2f kPa (%+.2f %%), residual q %.2f kPa (%+.2f %%), max dilation "
+        "%.3f %% (%+.3f %% strain): %s\n",
+        c.halving == dem::Halving::time_step ? "time step"
+                                             : std::string(dem::halving_name(c.halving)).c_str(),
+        joined(c.settings).c_str(), c.figures.peak_q / 1e3, 100.0 * c.peak_q_change,
+        c.figures.residual_q / 1e3, 100.0 * c.residual_q_change, 100.0 * c.figures.max_dilation,
+        100.0 * c.max_dilation_change, c.within_tolerance ? "within tolerance" : "NOT within tolerance");
+    for (const auto& violation : dem::convergence_violations(c)) {
+      std::fprintf(stderr, "bondlab biaxial: WARNING: not converged: %s\n", violation.c_str());
+    }
+  }
+  std::string series_files;
+  for (const auto h : halvings) series_files += ", series_half_" + std::string(dem::halving_name(h)) + ".csv";
+  std::printf("wrote %s/{results.h5, results.xdmf, series.csv, summary.json%s%s}\n", dir.string().c_str(),
+              series_files.c_str(),
               o.plots ? ", q_axial_strain.png, volumetric_axial_strain.png, bonds_axial_strain.png" : "");
   return kExitOk;
 }
@@ -219,6 +292,10 @@ Command make_biaxial_command(CLI::App& parent) {
   app->add_option("--set", o->overrides, "override a configuration value: section.key=value (repeatable)");
   app->add_option("--out", o->out, "output directory")->required();
   app->add_flag("--resume", o->resume, "continue from the checkpoint in the output directory");
+  app->add_option("--check-convergence", o->check_convergence,
+                  "run the test again with each named setting halved (rate, damping, time_step; comma-"
+                  "separated) and record the changes of peak q, residual q and dilation in summary.json")
+      ->delimiter(',');
   app->add_flag("!--no-plots", o->plots, "do not draw PNG plots");
   app->add_flag("!--no-progress", o->progress, "no progress bar");
   app->add_option("--kill-at-step", o->kill_at_step, "testing aid: the process kills itself after this step")

@@ -58,6 +58,7 @@ nlohmann::json biaxial_summary_json(const dem::BiaxialSummary& f, const dem::Bia
       {"time_step_s", info.time_step},
       {"critical_time_step_s", info.critical_time_step},
       {"local_damping", config.local_damping},
+      {"contact_damping", config.contact_damping},
       {"damp_fluctuation", config.damp_fluctuation != 0},
       {"bond_gap_tolerance_m", info.bond_gap},
       {"consolidation_steps", info.consolidation_steps},
@@ -116,15 +117,80 @@ nlohmann::json biaxial_summary_json(const dem::BiaxialSummary& f, const dem::Bia
   return j;
 }
 
+nlohmann::json convergence_json(const std::vector<dem::ConvergenceChange>& changes) {
+  nlohmann::json halvings = nlohmann::json::object();
+  bool converged = true;
+  // Half the time step changes no physics: its changes are the scatter of the test, and a change of
+  // another halving counts as resolved only beyond both the tolerance and that scatter.
+  const auto scatter = std::find_if(changes.begin(), changes.end(),
+                                    [](const auto& c) { return c.halving == dem::Halving::time_step; });
+  for (const auto& c : changes) {
+    const auto violations = dem::convergence_violations(c);
+    converged &= c.within_tolerance;
+    nlohmann::json& entry = halvings[std::string("half_") + std::string(dem::halving_name(c.halving))];
+    if (scatter != changes.end() && c.halving != dem::Halving::time_step) {
+      std::vector<std::string> beyond;
+      const auto resolved = [](double change, double floor, double tolerance) {
+        return std::abs(change) > std::max(std::abs(floor), tolerance);
+      };
+      if (resolved(c.peak_q_change, scatter->peak_q_change, dem::kConvergenceToleranceQ))
+        beyond.push_back("peak_q");
+      if (resolved(c.residual_q_change, scatter->residual_q_change, dem::kConvergenceToleranceQ))
+        beyond.push_back("residual_q");
+      if (resolved(c.max_dilation_change, scatter->max_dilation_change, dem::kConvergenceToleranceDilation))
+        beyond.push_back("max_dilation");
+      entry["beyond_tolerance_and_scatter"] = beyond;
+    }
+    entry.update({
+        {"settings", c.settings},
+        {"peak_q_Pa", c.figures.peak_q},
+        {"peak_is_distinct", c.figures.peak_is_distinct},
+        {"axial_strain_at_peak", c.figures.axial_strain_at_peak},
+        {"residual_q_Pa", c.figures.residual_q},
+        {"max_dilation", c.figures.max_dilation},
+        {"peak_q_change", c.peak_q_change},
+        {"residual_q_change", c.residual_q_change},
+        {"max_dilation_change", c.max_dilation_change},
+        {"within_tolerance", c.within_tolerance},
+        {"violations", violations},
+        {"quasi_static", c.figures.quasi_static},
+        {"sigma3_error_max", c.figures.sigma3_error_max},
+    });
+  }
+  char definition[900];
+  std::snprintf(definition, sizeof definition,
+                "the test run again from the same sample with one numerical setting halved (settings); "
+                "peak_q_change and residual_q_change are relative (halved / this run - 1), "
+                "max_dilation_change absolute (strain); within_tolerance: |q changes| < %g and |dilation "
+                "change| < %g. One sample is one realisation: half the time step changes no physics, so "
+                "its changes are the scatter between two runs of the same test, the floor of the others "
+                "(beyond_tolerance_and_scatter: the figures whose change exceeds both the tolerance and "
+                "that scatter)",
+                dem::kConvergenceToleranceQ, dem::kConvergenceToleranceDilation);
+  return {{"convergence",
+           {{"tolerance_q", dem::kConvergenceToleranceQ},
+            {"tolerance_dilation", dem::kConvergenceToleranceDilation},
+            {"halvings", halvings},
+            {"converged", converged}}},
+          {"definitions", {{"convergence", definition}}}};
+}
+
 dem::BiaxialSummary write_biaxial_outputs(const std::filesystem::path& dir, const dem::BiaxialResult& result,
                                           const dem::Config& config, const std::string& sample_name,
                                           const std::string& origin, const cl::LawFile& law,
                                           std::size_t discs, bool plots,
-                                          const std::filesystem::path& checkpoint) {
+                                          const std::filesystem::path& checkpoint,
+                                          const nlohmann::json& extra) {
   dem::write_results(dir, result, config, sample_name);
   const auto figures = dem::summarize(result, config.max_inertial_number, config.max_unbalanced_force_ratio);
-  const nlohmann::json summary =
-      biaxial_summary_json(figures, result, config, sample_name, origin, law, discs);
+  nlohmann::json summary = biaxial_summary_json(figures, result, config, sample_name, origin, law, discs);
+  for (const auto& [key, value] : extra.items()) {
+    if (key == "definitions") {
+      summary["definitions"].update(value);
+    } else {
+      summary[key] = value;
+    }
+  }
   write_file_atomically(dir / "summary.json", [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
   if (plots) {
     char title[256];

@@ -13,6 +13,7 @@
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/dem/biaxial.hpp"
 #include "bondlab/dem/biaxial_summary.hpp"
+#include "bondlab/dem/convergence_check.hpp"
 
 namespace bondlab::app {
 
@@ -26,12 +27,17 @@ void write_biaxial_plots(const std::filesystem::path& dir, const std::string& ti
                                                   const std::string& sample_name, const std::string& origin,
                                                   const contactlaw::LawFile& law, std::size_t discs);
 
+// summary.json's "convergence" object (and its definition) for the halvings run with the test.
+[[nodiscard]] nlohmann::json convergence_json(const std::vector<dem::ConvergenceChange>& changes);
+
 // Writes every output file (each atomically), then removes `checkpoint` (the test is complete;
-// the results hold everything). Returns the summary's figures.
+// the results hold everything). `extra` (an object) is merged into summary.json, its
+// "definitions" into the summary's. Returns the summary's figures.
 dem::BiaxialSummary write_biaxial_outputs(const std::filesystem::path& dir, const dem::BiaxialResult& result,
                                           const dem::Config& config, const std::string& sample_name,
                                           const std::string& origin, const contactlaw::LawFile& law,
                                           std::size_t discs, bool plots,
-                                          const std::filesystem::path& checkpoint);
+                                          const std::filesystem::path& checkpoint,
+                                          const nlohmann::json& extra = nlohmann::json::object());
 
 }  // namespace bondlab::app

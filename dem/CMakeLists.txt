@@ -14,6 +14,7 @@ bondlab_add_library(dem
   src/preparation.cpp
   src/biaxial.cpp
   src/biaxial_summary.cpp
+  src/convergence_check.cpp
   src/results.cpp
   src/analysis.cpp
   src/campaign_file.cpp

@@ -177,6 +177,7 @@ def study(args, root, sample, out_dir, prepare_sets=()):
     run_all(defaults)
     reference = results["rtb0_s50_default"]
     inertial, damping = reference["inertial_number_nominal"], reference["local_damping"]
+    contact = reference.get("contact_damping", 0.0)  # absent from summaries of older versions
     safety = reference["time_step_s"] / reference["critical_time_step_s"]
     # Halving the time step changes no physics, only the trajectory of a chaotic system: its change
     # measures how far two runs of the same test scatter, the floor under any convergence check.
@@ -185,7 +186,9 @@ def study(args, root, sample, out_dir, prepare_sets=()):
         # A quarter of the rate: whether a change under half the rate continues (a trend) or not
         # (the scatter between samples). Not run by default.
         "quarter_rate": [f"biaxial.inertial_number={inertial / 4}"],
-        "half_damping": [f"dem.local_damping={damping / 2}"],
+        # All the numerical damping: the contact dashpots too where the protocol has them.
+        "half_damping": [f"dem.local_damping={damping / 2}"]
+        + ([f"dem.contact_damping={contact / 2}"] if contact > 0 else []),
         "half_time_step": [f"dem.time_step_safety={safety / 2}"],
         # A time step longer by one part in a million: the same physics to six digits, another
         # trajectory. Not run by default; its change is the scatter of the test itself.

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
@@ -117,6 +118,49 @@ TEST_F(DemCli, LawFileAndEnvelopeFromAreRecorded) {
   o = run(test + " --out " + (kWork / "nolaw").string());  // neither --rtb nor --law
   EXPECT_EQ(o.status, 2);
   EXPECT_NE(o.out.find("--rtb is required"), std::string::npos) << o.out;
+}
+
+TEST_F(DemCli, ConvergenceCheckRunsTheHalvedProtocolAndRecordsTheChanges) {
+  const fs::path sample = kWork / "check_sample.h5";
+  auto o = run("prepare " + kSmall + " --out " + sample.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  const std::string test =
+      "biaxial --sample " + sample.string() +
+      " --sigma3 100kPa --rtb 1kN --no-plots --no-progress --set biaxial.max_axial_strain=0.006";
+  const fs::path dir = kWork / "checked";
+  o = run(test + " --check-convergence damping,time_step --out " + dir.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_NE(o.out.find("convergence check: the test again with dem.local_damping=0.35"), std::string::npos)
+      << o.out;
+  EXPECT_TRUE(fs::exists(dir / "series_half_damping.csv"));
+  EXPECT_TRUE(fs::exists(dir / "series_half_time_step.csv"));
+  EXPECT_FALSE(fs::exists(dir / "checkpoint_half_damping.h5"));
+  const auto summary = nlohmann::json::parse(read(dir / "summary.json"));
+  const auto& check = summary.at("convergence");
+  const auto& half = check.at("halvings").at("half_damping");
+  EXPECT_EQ(half.at("settings").at(0), "dem.local_damping=0.35");
+  EXPECT_DOUBLE_EQ(half.at("peak_q_change").get<double>(),
+                   half.at("peak_q_Pa").get<double>() / summary.at("peak_q_Pa").get<double>() - 1.0);
+  EXPECT_TRUE(half.contains("beyond_tolerance_and_scatter"));  // half the time step gives the scatter
+  EXPECT_FALSE(check.at("halvings").at("half_time_step").contains("beyond_tolerance_and_scatter"));
+  bool all = true;
+  for (const auto& [name, h] : check.at("halvings").items()) all &= h.at("within_tolerance").get<bool>();
+  EXPECT_EQ(check.at("converged").get<bool>(), all);
+  EXPECT_TRUE(summary.at("definitions").contains("convergence"));
+
+  // The check's halved run is the test run with that setting: the same figures, to the bit.
+  o = run(test + " --set dem.local_damping=0.35 --out " + (kWork / "halved").string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  const auto halved = nlohmann::json::parse(read(kWork / "halved" / "summary.json"));
+  EXPECT_EQ(half.at("peak_q_Pa").get<double>(), halved.at("peak_q_Pa").get<double>());
+  EXPECT_EQ(half.at("residual_q_Pa").get<double>(), halved.at("residual_q_Pa").get<double>());
+  EXPECT_EQ(read(dir / "series_half_damping.csv"), read(kWork / "halved" / "series.csv"));
+
+  o = run(test + " --check-convergence damping,viscosity --out " + (kWork / "badcheck").string());
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_NE(o.out.find("--check-convergence"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("viscosity"), std::string::npos) << o.out;
+  EXPECT_FALSE(fs::exists(kWork / "badcheck"));
 }
 
 }  // namespace

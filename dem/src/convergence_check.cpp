@@ -1,0 +1,118 @@
+#include "bondlab/dem/convergence_check.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace bondlab::dem {
+namespace {
+
+std::string setting(const char* key, double value) {
+  char text[96];
+  std::snprintf(text, sizeof text, "%s=%.9g", key, value);
+  return text;
+}
+
+std::string percent(double fraction) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%+.2f %%", 100.0 * fraction);
+  return text;
+}
+
+}  // namespace
+
+std::string_view halving_name(Halving h) {
+  switch (h) {
+    case Halving::rate: return "rate";
+    case Halving::damping: return "damping";
+    case Halving::time_step: return "time_step";
+  }
+  return "?";
+}
+
+std::optional<Halving> parse_halving(std::string_view name) {
+  for (const Halving h : {Halving::rate, Halving::damping, Halving::time_step}) {
+    if (name == halving_name(h)) return h;
+  }
+  return std::nullopt;
+}
+
+HalvedConfig halved(const Config& config, Halving h) {
+  HalvedConfig out{config, {}};
+  Config& c = out.config;
+  switch (h) {
+    case Halving::rate:
+      // The rate the test runs at: an explicit strain rate wins over the inertial number.
+      if (c.strain_rate > 0.0) {
+        c.strain_rate /= 2.0;
+        out.settings.push_back(setting("biaxial.strain_rate", c.strain_rate));
+      } else {
+        c.inertial_number /= 2.0;
+        out.settings.push_back(setting("biaxial.inertial_number", c.inertial_number));
+      }
+      break;
+    case Halving::damping:
+      // Both kinds of numerical damping: halving one while the other stays would test a mix.
+      c.local_damping /= 2.0;
+      out.settings.push_back(setting("dem.local_damping", c.local_damping));
+      if (c.contact_damping > 0.0) {
+        c.contact_damping /= 2.0;
+        out.settings.push_back(setting("dem.contact_damping", c.contact_damping));
+      }
+      break;
+    case Halving::time_step:
+      if (c.time_step > 0.0) {
+        c.time_step /= 2.0;
+        out.settings.push_back(setting("dem.time_step", c.time_step));
+      } else {
+        c.time_step_safety /= 2.0;
+        out.settings.push_back(setting("dem.time_step_safety", c.time_step_safety));
+      }
+      break;
+  }
+  return out;
+}
+
+ConvergenceChange compare(const BiaxialSummary& base, const BiaxialSummary& halved_run, Halving h,
+                          std::vector<std::string> settings) {
+  ConvergenceChange c;
+  c.halving = h;
+  c.settings = std::move(settings);
+  c.figures = halved_run;
+  // Relative changes of q; a zero base (an unloaded run) has no relative change and is reported
+  // as infinite rather than passing.
+  const auto relative = [](double value, double reference) {
+    return reference != 0.0 ? value / reference - 1.0 : (value == 0.0 ? 0.0 : INFINITY);
+  };
+  c.peak_q_change = relative(halved_run.peak_q, base.peak_q);
+  c.residual_q_change = relative(halved_run.residual_q, base.residual_q);
+  c.max_dilation_change = halved_run.max_dilation - base.max_dilation;
+  c.within_tolerance = std::abs(c.peak_q_change) < kConvergenceToleranceQ &&
+                       std::abs(c.residual_q_change) < kConvergenceToleranceQ &&
+                       std::abs(c.max_dilation_change) < kConvergenceToleranceDilation;
+  return c;
+}
+
+std::vector<std::string> convergence_violations(const ConvergenceChange& c) {
+  std::vector<std::string> out;
+  const std::string what =
+      "half the " +
+      std::string(halving_name(c.halving) == "time_step" ? "time step" : halving_name(c.halving));
+  char tolerance[48];
+  std::snprintf(tolerance, sizeof tolerance, " (tolerance %g %%)", 100.0 * kConvergenceToleranceQ);
+  const std::string q_tolerance = tolerance;
+  if (!(std::abs(c.peak_q_change) < kConvergenceToleranceQ)) {
+    out.push_back(what + " moves the peak q by " + percent(c.peak_q_change) + q_tolerance);
+  }
+  if (!(std::abs(c.residual_q_change) < kConvergenceToleranceQ)) {
+    out.push_back(what + " moves the residual q by " + percent(c.residual_q_change) + q_tolerance);
+  }
+  if (!(std::abs(c.max_dilation_change) < kConvergenceToleranceDilation)) {
+    char text[160];
+    std::snprintf(text, sizeof text, " moves the maximum dilation by %+.3f %% strain (tolerance %g %%)",
+                  100.0 * c.max_dilation_change, 100.0 * kConvergenceToleranceDilation);
+    out.push_back(what + text);
+  }
+  return out;
+}
+
+}  // namespace bondlab::dem
