@@ -1,15 +1,18 @@
 #include "bondlab/dem/convergence_check.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
 namespace bondlab::dem {
 namespace {
 
+// The shortest text that reads back as the same double: `--set` with it reruns the halved test
+// bit for bit.
 std::string setting(const char* key, double value) {
-  char text[96];
-  std::snprintf(text, sizeof text, "%s=%.9g", key, value);
-  return text;
+  char text[64];
+  const auto end = std::to_chars(text, text + sizeof text, value).ptr;
+  return std::string(key) + "=" + std::string(text, end);
 }
 
 std::string percent(double fraction) {
