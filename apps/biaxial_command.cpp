@@ -50,6 +50,14 @@ std::string joined(const std::vector<std::string>& parts) {
   return out;
 }
 
+// The files of one halving of the convergence check in the output directory.
+std::filesystem::path halved_checkpoint(const std::filesystem::path& dir, dem::Halving h) {
+  return dir / ("checkpoint_half_" + std::string(dem::halving_name(h)) + ".h5");
+}
+std::string halved_series_name(dem::Halving h) {
+  return "series_half_" + std::string(dem::halving_name(h)) + ".csv";
+}
+
 std::vector<dem::Halving> parse_halvings(const std::vector<std::string>& names) {
   std::vector<dem::Halving> out;
   for (const auto& name : names) {
@@ -200,14 +208,14 @@ int run_biaxial_command(const BiaxialOptions& o) {
       std::cout << "convergence check: the test again with " << joined(settings) << "\n" << std::flush;
       dem::BiaxialRun again = run;
       again.config = halved_config;
-      again.checkpoint = dir / ("checkpoint_half_" + std::string(dem::halving_name(h)) + ".h5");
+      again.checkpoint = halved_checkpoint(dir, h);
       again.resume = o.resume && std::filesystem::exists(again.checkpoint);
       again.kill_at_step = -1;
       ProgressBar again_bar(o.progress);
       again.progress = [&again_bar](const dem::BiaxialProgress& p) { again_bar.update(p); };
       const auto other = dem::run_biaxial(sample, again);
       dem::check_series_is_physical(other.series);
-      write_file_atomically(outputs.staging() / ("series_half_" + std::string(dem::halving_name(h)) + ".csv"),
+      write_file_atomically(outputs.staging() / halved_series_name(h),
                             [&](std::ostream& out) { out << dem::series_csv(other.series); });
       changes.push_back(dem::compare(
           base,
@@ -224,7 +232,7 @@ int run_biaxial_command(const BiaxialOptions& o) {
   std::error_code ignored;
   std::filesystem::remove(run.checkpoint, ignored);  // the test is complete; results hold everything
   for (const auto h : halvings) {
-    std::filesystem::remove(dir / ("checkpoint_half_" + std::string(dem::halving_name(h)) + ".h5"), ignored);
+    std::filesystem::remove(halved_checkpoint(dir, h), ignored);
   }
   const auto& info = result.info;
 
@@ -265,7 +273,7 @@ int run_biaxial_command(const BiaxialOptions& o) {
     }
   }
   std::string series_files;
-  for (const auto h : halvings) series_files += ", series_half_" + std::string(dem::halving_name(h)) + ".csv";
+  for (const auto h : halvings) series_files += ", " + halved_series_name(h);
   std::printf("wrote %s/{results.h5, results.xdmf, series.csv, summary.json%s%s}\n", dir.string().c_str(),
               series_files.c_str(),
               o.plots ? ", q_axial_strain.png, volumetric_axial_strain.png, bonds_axial_strain.png" : "");

@@ -42,34 +42,28 @@ std::optional<Halving> parse_halving(std::string_view name) {
 HalvedConfig halved(const Config& config, Halving h) {
   HalvedConfig out{config, {}};
   Config& c = out.config;
+  const auto halve = [&out](double& value, const char* key) {
+    value /= 2.0;
+    out.settings.push_back(setting(key, value));
+  };
   switch (h) {
     case Halving::rate:
       // The rate the test runs at: an explicit strain rate wins over the inertial number.
-      if (c.strain_rate > 0.0) {
-        c.strain_rate /= 2.0;
-        out.settings.push_back(setting("biaxial.strain_rate", c.strain_rate));
-      } else {
-        c.inertial_number /= 2.0;
-        out.settings.push_back(setting("biaxial.inertial_number", c.inertial_number));
-      }
+      if (c.strain_rate > 0.0)
+        halve(c.strain_rate, "biaxial.strain_rate");
+      else
+        halve(c.inertial_number, "biaxial.inertial_number");
       break;
     case Halving::damping:
       // Both kinds of numerical damping: halving one while the other stays would test a mix.
-      c.local_damping /= 2.0;
-      out.settings.push_back(setting("dem.local_damping", c.local_damping));
-      if (c.contact_damping > 0.0) {
-        c.contact_damping /= 2.0;
-        out.settings.push_back(setting("dem.contact_damping", c.contact_damping));
-      }
+      halve(c.local_damping, "dem.local_damping");
+      if (c.contact_damping > 0.0) halve(c.contact_damping, "dem.contact_damping");
       break;
     case Halving::time_step:
-      if (c.time_step > 0.0) {
-        c.time_step /= 2.0;
-        out.settings.push_back(setting("dem.time_step", c.time_step));
-      } else {
-        c.time_step_safety /= 2.0;
-        out.settings.push_back(setting("dem.time_step_safety", c.time_step_safety));
-      }
+      if (c.time_step > 0.0)
+        halve(c.time_step, "dem.time_step");
+      else
+        halve(c.time_step_safety, "dem.time_step_safety");
       break;
   }
   return out;
