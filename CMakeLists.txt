@@ -42,6 +42,7 @@ target_compile_options(bondlab_warnings INTERFACE
 find_package(toml11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
 
 add_subdirectory(common)
 add_subdirectory(contactlaw)
@@ -52,6 +53,9 @@ foreach(lib calibration dem)
 endforeach()
 if(TARGET bondlab_calibration)
   add_subdirectory(diagnosis)  # builds on the calibration library
+endif()
+if(TARGET bondlab_dem)
+  add_subdirectory(campaign)  # builds on the DEM library
 endif()
 add_subdirectory(effects)
 add_subdirectory(apps)

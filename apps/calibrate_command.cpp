@@ -12,6 +12,7 @@
 #include "bondlab/calibration/outliers.hpp"
 #include "bondlab/calibration/report.hpp"
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/gnuplot.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/output_set.hpp"
 #include "bondlab/common/units.hpp"
@@ -21,7 +22,6 @@
 #include "bondlab/contactlaw/parameters.hpp"
 #include "bondlab/diagnosis/diagnose.hpp"
 #include "command.hpp"
-#include "gnuplot.hpp"
 #include "rod_output.hpp"
 
 namespace bondlab::app {

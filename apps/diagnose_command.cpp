@@ -9,6 +9,7 @@
 
 #include "bondlab/calibration/dataset.hpp"
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/gnuplot.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/output_set.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
@@ -16,7 +17,6 @@
 #include "bondlab/diagnosis/diagnose.hpp"
 #include "bondlab/diagnosis/diagnosis_json.hpp"
 #include "command.hpp"
-#include "gnuplot.hpp"
 #include "rod_output.hpp"
 
 namespace bondlab::app {

@@ -5,9 +5,9 @@
 #include <set>
 
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/gnuplot.hpp"
 #include "bondlab/contactlaw/envelope.hpp"
 #include "bondlab/contactlaw/rod_csv.hpp"
-#include "gnuplot.hpp"
 
 namespace bondlab::app {
 namespace cl = bondlab::contactlaw;

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/gnuplot.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/output_set.hpp"
 #include "bondlab/contactlaw/any_law.hpp"
@@ -14,7 +15,6 @@
 #include "bondlab/contactlaw/rod_test.hpp"
 #include "bondlab/dem/rod_engine.hpp"
 #include "command.hpp"
-#include "gnuplot.hpp"
 #include "rod_output.hpp"
 
 namespace bondlab::app {

@@ -54,8 +54,9 @@ Command make_synth_command(CLI::App& parent) {
   app->add_option("--shear-normal-forces", s.shear_normal_forces,
                   "normal forces of the shear tests in N, e.g. -1000 0 2000 (default: 0 2 4 6 8 kN)")
       ->check(finite_range(-1e8, 1e8));
-  app->add_option("--effect", options->effects,
-                  "make the base dataset with an effect: NAME (typical values) or NAME.PARAM=VALUE, repeatable");
+  app->add_option(
+      "--effect", options->effects,
+      "make the base dataset with an effect: NAME (typical values) or NAME.PARAM=VALUE, repeatable");
   return {app, [options, app] {
             std::map<std::string, std::map<std::string, double>> table;
             add_effect_settings(table, options->effects);

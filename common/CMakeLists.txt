@@ -4,4 +4,5 @@ bondlab_add_library(common
   src/input_error.cpp
   src/output_set.cpp
   src/foreign_exception.cpp
-  src/utf8.cpp)
+  src/utf8.cpp
+  src/gnuplot.cpp)

@@ -14,7 +14,10 @@ bondlab_add_library(dem
   src/preparation.cpp
   src/biaxial.cpp
   src/biaxial_summary.cpp
+  src/biaxial_output.cpp
   src/convergence_check.cpp
+  src/convergence_run.cpp
+  src/law_choice.cpp
   src/results.cpp
   src/analysis.cpp
   src/campaign_file.cpp
@@ -30,5 +33,5 @@ target_compile_definitions(bondlab_dem PRIVATE ${HDF5_DEFINITIONS})
 # on FMA machines (-march=native, aarch64).
 target_compile_options(bondlab_dem PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -ffp-contract=off>)
 target_link_libraries(bondlab_dem
-  PUBLIC bondlab::contactlaw OpenMP::OpenMP_CXX
-  PRIVATE ${HDF5_LIBRARIES} toml11::toml11)
+  PUBLIC bondlab::contactlaw bondlab::common nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
+  PRIVATE ${HDF5_LIBRARIES} toml11::toml11 fmt::fmt)

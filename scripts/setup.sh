@@ -18,7 +18,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfccp-dev
   libhdf5-dev
-  libcli11-dev libtoml11-dev nlohmann-json3-dev
+  libcli11-dev libtoml11-dev nlohmann-json3-dev libfmt-dev
   libopenmpi-dev openmpi-bin
   gnuplot-nox
   clang-14 libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer targets

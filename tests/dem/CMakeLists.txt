@@ -9,12 +9,7 @@ add_dependencies(campaign_cli_tests bondlab)
 if(BONDLAB_HAVE_MPI)
   target_compile_definitions(campaign_cli_tests PRIVATE BONDLAB_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
-# The campaign's trend checks are compiled from the command's sources (apps/ is not a library).
-bondlab_add_test(campaign_trends_tests SOURCES campaign_trends_test.cpp
-                 ${PROJECT_SOURCE_DIR}/apps/campaign_trends.cpp ${PROJECT_SOURCE_DIR}/apps/campaign_results.cpp
-                 ${PROJECT_SOURCE_DIR}/apps/campaign_plan.cpp
-                 LIBRARIES bondlab::dem nlohmann_json::nlohmann_json toml11::toml11)
-target_include_directories(campaign_trends_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+bondlab_add_test(campaign_trends_tests SOURCES campaign_trends_test.cpp LIBRARIES bondlab::campaign)
 bondlab_add_test(dem_campaign_file_tests SOURCES campaign_file_test.cpp LIBRARIES bondlab::dem)
 bondlab_add_test(dem_law_tests SOURCES law_test.cpp LIBRARIES bondlab::dem)
 bondlab_add_test(dem_law_cli_tests SOURCES law_cli_test.cpp LIBRARIES bondlab::dem)

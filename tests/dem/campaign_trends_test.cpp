@@ -1,6 +1,6 @@
 // The paper's six findings as checks (apps/campaign_trends.cpp) on synthetic campaigns: a campaign
 // that behaves as the paper says passes all six; each departure fails its trend, which names it.
-#include "campaign_trends.hpp"
+#include "bondlab/campaign/trends.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 
 namespace {
 
-using namespace bondlab::app::campaign;
+using namespace bondlab::campaign;
 
 // R_tb = 0, 1, 2 kN x sigma3 = 50, 100, 200 kPa.
 Plan paper_plan() {

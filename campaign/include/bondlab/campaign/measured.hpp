@@ -14,7 +14,7 @@
 
 #include "bondlab/dem/biaxial.hpp"
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 
 struct MeasuredCurve {
   double sigma3 = 0.0;  // [Pa]
@@ -34,4 +34,4 @@ struct SegmentError {
                                                               const std::vector<dem::SeriesRow>& series,
                                                               double residual_window);
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign

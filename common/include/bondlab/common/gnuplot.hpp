@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <string>
 
-namespace bondlab::app {
+namespace bondlab {
 
 // Renders `script` (gnuplot commands after the terminal/output lines) into `png` atomically.
 bool render_png(const std::filesystem::path& png, const std::string& script, int width = 1200,
@@ -14,4 +14,4 @@ bool render_png(const std::filesystem::path& png, const std::string& script, int
 // Quotes a path for a gnuplot string literal.
 std::string gnuplot_quote(const std::filesystem::path& path);
 
-}  // namespace bondlab::app
+}  // namespace bondlab

@@ -1,8 +1,8 @@
-#include "campaign_results.hpp"
+#include "bondlab/campaign/results.hpp"
 
 #include <cmath>
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 
 double mean(const std::vector<double>& v) {
   if (v.empty()) return kNaN;
@@ -43,4 +43,4 @@ std::string family_label(const Plan& plan, const Family& f, bool with_replicate)
   return label.empty() ? "all" : label;
 }
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign

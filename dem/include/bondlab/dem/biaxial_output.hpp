@@ -15,7 +15,7 @@
 #include "bondlab/dem/biaxial_summary.hpp"
 #include "bondlab/dem/convergence_check.hpp"
 
-namespace bondlab::app {
+namespace bondlab::dem {
 
 // The three plots of a test, titled with sigma3, R_tb and the sample; axes end where the data end.
 void write_biaxial_plots(const std::filesystem::path& dir, const std::string& title,
@@ -40,4 +40,4 @@ dem::BiaxialSummary write_biaxial_outputs(const std::filesystem::path& dir, cons
                                           const std::filesystem::path& checkpoint,
                                           const nlohmann::json& extra = nlohmann::json::object());
 
-}  // namespace bondlab::app
+}  // namespace bondlab::dem

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "campaign_runner.hpp"
+#include "bondlab/campaign/runner.hpp"
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 
 class MpiContext {
  public:
@@ -43,4 +43,4 @@ class MpiContext {
 // Whether this bondlab was built with MPI.
 [[nodiscard]] bool built_with_mpi();
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign

@@ -1,4 +1,4 @@
-#include "campaign_measured.hpp"
+#include "bondlab/campaign/measured.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/units.hpp"
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 namespace {
 
 struct Field {
@@ -151,4 +151,4 @@ std::vector<SegmentError> compare_with_measured(const MeasuredCurve& measured,
   return out;
 }
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign

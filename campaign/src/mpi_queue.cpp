@@ -1,4 +1,4 @@
-#include "campaign_mpi.hpp"
+#include "bondlab/campaign/mpi_queue.hpp"
 
 #include <chrono>
 #include <cstdlib>
@@ -12,7 +12,7 @@
 #include <mpi.h>
 #endif
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 namespace {
 
 // The rank count an MPI launcher announced in the environment (OpenMPI, MPICH/PMI, SLURM's srun).
@@ -145,4 +145,4 @@ void MpiContext::run_queue(const std::vector<std::size_t>& indices,
 
 #endif
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign

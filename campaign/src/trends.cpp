@@ -1,4 +1,4 @@
-#include "campaign_trends.hpp"
+#include "bondlab/campaign/trends.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 namespace {
 
 // ---- trends (paper Section 3.3 findings), on the mean over every run at each (R_tb, σ3)
@@ -299,4 +299,4 @@ nlohmann::json evaluate_trends(const Plan& plan, const std::vector<RunRow>& rows
   return out;
 }
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign

@@ -9,10 +9,10 @@
 #include <filesystem>
 #include <iosfwd>
 
-#include "campaign_measured.hpp"
-#include "campaign_plan.hpp"
+#include "bondlab/campaign/measured.hpp"
+#include "bondlab/campaign/plan.hpp"
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 
 struct CollectSummary {
   std::size_t done = 0, failed = 0;
@@ -24,4 +24,4 @@ struct CollectSummary {
 CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool plots,
                        const std::vector<MeasuredCurve>& measured, std::ostream& report);
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign

@@ -7,11 +7,11 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "campaign_results.hpp"
+#include "bondlab/campaign/results.hpp"
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 
 [[nodiscard]] nlohmann::json evaluate_trends(const Plan& plan, const std::vector<RunRow>& rows,
                                              const std::vector<FamilyFit>& fits);
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign

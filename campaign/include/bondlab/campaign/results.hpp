@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "bondlab/campaign/plan.hpp"
 #include "bondlab/dem/analysis.hpp"
-#include "campaign_plan.hpp"
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -47,4 +47,4 @@ struct FamilyFit {
 [[nodiscard]] double mean(const std::vector<double>& values);
 [[nodiscard]] double standard_deviation(const std::vector<double>& values);
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign

@@ -1,14 +1,14 @@
-#include "biaxial_output.hpp"
+#include "bondlab/dem/biaxial_output.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/gnuplot.hpp"
 #include "bondlab/dem/results.hpp"
-#include "gnuplot.hpp"
 
-namespace bondlab::app {
+namespace bondlab::dem {
 
 namespace cl = bondlab::contactlaw;
 
@@ -206,4 +206,4 @@ dem::BiaxialSummary write_biaxial_outputs(const std::filesystem::path& dir, cons
   return figures;
 }
 
-}  // namespace bondlab::app
+}  // namespace bondlab::dem

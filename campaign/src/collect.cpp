@@ -1,4 +1,4 @@
-#include "campaign_collect.hpp"
+#include "bondlab/campaign/collect.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,15 +10,15 @@
 #include <set>
 #include <sstream>
 
+#include "bondlab/campaign/results.hpp"
+#include "bondlab/campaign/runner.hpp"
+#include "bondlab/campaign/trends.hpp"
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/gnuplot.hpp"
 #include "bondlab/dem/analysis.hpp"
 #include "bondlab/dem/campaign_file.hpp"
-#include "campaign_results.hpp"
-#include "campaign_runner.hpp"
-#include "campaign_trends.hpp"
-#include "gnuplot.hpp"
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 namespace {
 
 std::string number(double v) {
@@ -491,4 +491,4 @@ CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool 
   return summary;
 }
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign

@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
+#include "bondlab/campaign/plan.hpp"
 #include "bondlab/dem/sample_file.hpp"
-#include "campaign_plan.hpp"
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 
 struct RunnerOptions {
   std::filesystem::path out;
@@ -94,4 +94,4 @@ RunOutcome run_one(const Plan& plan, const RunSpec& run, const RunnerOptions& op
 void run_local(const std::vector<std::size_t>& indices, int jobs,
                const std::function<RunOutcome(std::size_t)>& run);
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign

@@ -1,4 +1,4 @@
-#include "gnuplot.hpp"
+#include "bondlab/common/gnuplot.hpp"
 
 #include <unistd.h>
 
@@ -7,7 +7,7 @@
 #include <iostream>
 #include <system_error>
 
-namespace bondlab::app {
+namespace bondlab {
 
 std::string gnuplot_quote(const std::filesystem::path& path) {
   std::string out = "'";
@@ -52,4 +52,4 @@ bool render_png(const std::filesystem::path& png, const std::string& script, int
   return ok;
 }
 
-}  // namespace bondlab::app
+}  // namespace bondlab

@@ -1,4 +1,4 @@
-#include "campaign_plan.hpp"
+#include "bondlab/campaign/plan.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -13,7 +13,7 @@
 #include "bondlab/dem/config.hpp"
 #include "bondlab/dem/sample_file.hpp"
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 namespace {
 
 using units::Dimension;
@@ -450,4 +450,4 @@ Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>
   return plan;
 }
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign

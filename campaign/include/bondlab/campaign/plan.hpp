@@ -35,7 +35,7 @@
 #include "bondlab/common/units.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 
 inline constexpr const char* kCampaignFormat = "bondlab-campaign/1";
 inline constexpr const char* kLawSamplesFormat = "bondlab-law-samples/1";
@@ -106,4 +106,4 @@ struct Plan {
 // each a bondlab-law/1 law without its format line).
 [[nodiscard]] std::vector<contactlaw::LawFile> read_law_samples(const std::filesystem::path& file);
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign

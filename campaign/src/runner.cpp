@@ -1,4 +1,4 @@
-#include "campaign_runner.hpp"
+#include "bondlab/campaign/runner.hpp"
 
 #include <omp.h>
 #include <unistd.h>
@@ -12,13 +12,13 @@
 #include <sstream>
 #include <thread>
 
-#include "biaxial_output.hpp"
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/dem/biaxial_output.hpp"
 #include "bondlab/dem/preparation.hpp"
 #include "bondlab/dem/setup.hpp"
 
-namespace bondlab::app::campaign {
+namespace bondlab::campaign {
 
 namespace cl = bondlab::contactlaw;
 
@@ -274,4 +274,4 @@ void run_local(const std::vector<std::size_t>& indices, int jobs,
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
 }
 
-}  // namespace bondlab::app::campaign
+}  // namespace bondlab::campaign
