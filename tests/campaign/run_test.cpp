@@ -1,0 +1,113 @@
+// The campaign library's whole-campaign call: a small campaign runs, is collected and marked
+// complete; called again it skips what is finished; a run whose directory is gone is run again and
+// the collected table is the same as before (but for its wall time).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "bondlab/campaign/campaign.hpp"
+#include "bondlab/campaign/plan.hpp"
+#include "bondlab/campaign/runner.hpp"
+#include "bondlab/common/input_error.hpp"
+#include "bondlab/common/output_set.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace cp = bondlab::campaign;
+
+const fs::path kWork =
+    fs::path(BONDLAB_BINARY_DIR) / "tests" / "campaign" / ("run." + std::to_string(::getpid()));
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// campaign.csv without the wall_time_s column (it depends on the machine, nothing else does).
+std::string table_without_wall_time(const fs::path& csv) {
+  std::istringstream in(read(csv));
+  std::string line, out;
+  std::getline(in, line);
+  std::size_t wall = 0, k = 0;
+  for (std::istringstream header(line); std::getline(header, out, ','); ++k)
+    if (out == "wall_time_s") wall = k;
+  std::string result = line + "\n";
+  while (std::getline(in, line)) {
+    std::istringstream cells(line);
+    std::string cell;
+    for (k = 0; std::getline(cells, cell, ','); ++k)
+      if (k != wall) result += cell + ",";
+    result += "\n";
+  }
+  return result;
+}
+
+cp::CampaignOptions small_campaign() {
+  fs::create_directories(kWork);
+  const auto file = kWork / "small.toml";
+  std::ofstream(file) << "format = \"bondlab-campaign/1\"\n[sample]\nconfig = \"" << BONDLAB_SOURCE_DIR
+                      << "/data/dem/paper.toml\"\n"
+                         "set = [\"sample.n_discs=200\", \"sample.width=0.08\", \"preparation.layers=2\"]\n"
+                         "seeds = [3]\n"
+                         "[run]\nrtb = \"1kN\"\nset = [\"biaxial.max_axial_strain=0.01\"]\n"
+                         "[[axis]]\nkey = \"sigma3\"\nvalues = [\"50kPa\", \"100kPa\"]\n";
+  cp::CampaignOptions o;
+  o.config = file;
+  o.out = kWork / "out";
+  o.plots = false;
+  o.progress = false;
+  o.threads_per_run = 1;
+  return o;
+}
+
+TEST(CampaignRun, RunsCollectsSkipsWhatIsFinishedAndRerunsWhatIsMissing) {
+  fs::remove_all(kWork);
+  const auto o = small_campaign();
+  std::ostringstream report;
+  const auto first = cp::run_campaign(o, report);
+  ASSERT_EQ(first.status, cp::CampaignStatus::complete) << report.str();
+  EXPECT_EQ(first.runs, 2u);
+  EXPECT_EQ(first.ran, 2u);
+  EXPECT_EQ(first.finished_before, 0u);
+  EXPECT_EQ(first.failed, 0u);
+  EXPECT_TRUE(fs::exists(o.out / bondlab::kCompletionMarker));
+  const auto table = table_without_wall_time(o.out / "campaign.csv");
+  EXPECT_NE(table.find("sigma3"), std::string::npos) << table;
+
+  std::ostringstream again;
+  const auto second = cp::run_campaign(o, again);
+  EXPECT_EQ(second.status, cp::CampaignStatus::complete) << again.str();
+  EXPECT_EQ(second.finished_before, 2u);
+  EXPECT_EQ(second.ran, 0u);
+  EXPECT_EQ(table_without_wall_time(o.out / "campaign.csv"), table);
+
+  const auto plan = cp::load_plan(o.config, {}, {});
+  fs::remove_all(cp::run_directory(o.out, plan.runs[1]));
+  std::ostringstream third_report;
+  const auto third = cp::run_campaign(o, third_report);
+  EXPECT_EQ(third.status, cp::CampaignStatus::complete) << third_report.str();
+  EXPECT_EQ(third.finished_before, 1u);
+  EXPECT_EQ(third.ran, 1u);
+  EXPECT_EQ(table_without_wall_time(o.out / "campaign.csv"), table);
+  fs::remove_all(kWork);
+}
+
+TEST(CampaignRun, BadOptionsAreInputErrors) {
+  auto o = small_campaign();
+  o.only = 5;
+  std::ostringstream report;
+  EXPECT_THROW((void)cp::run_campaign(o, report), bondlab::InputError);
+  o.only.reset();
+  o.jobs = 0;
+  EXPECT_THROW((void)cp::run_campaign(o, report), bondlab::InputError);
+  fs::remove_all(kWork);
+}
+
+}  // namespace
