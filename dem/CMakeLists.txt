@@ -3,6 +3,10 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 bondlab_add_library(dem
   src/engine.cpp
+  src/neighbour_list.cpp
+  src/thread_partition.cpp
+  src/wall_forces.cpp
+  src/step.cpp
   src/team_tuner.cpp
   src/grading.cpp
   src/config.cpp

@@ -187,6 +187,12 @@ class Engine {
   void merge_list(const Law& law, History<typename Law::State>& h);  // the build's merge with the old list
   template <class Law, bool kDamped, bool kLocalDamping, bool kGravity>
   void advance_impl(const Law& law, History<typename Law::State>& h);
+  // The phases of one pass over the discs (step.cpp), typed on the law and the settings.
+  template <class Law, bool kDamped, bool kLocalDamping, bool kGravity>
+  class StepPass;
+  [[nodiscard]] int team_for_step();  // the threads of the next step (ranges)
+  // After the pass: bonds broken, work shares, the walls' totals and motion, a list build if due.
+  void finish_step(int ranges, bool repartitioned, double step_started);
 
   Particles p_;
   Walls walls_;

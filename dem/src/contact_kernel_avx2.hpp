@@ -1,0 +1,278 @@
+#pragma once
+// The base law's contacts four at a time in AVX2 lanes, and the two-pass walk that uses them
+// (step.cpp): x86-64 with GCC or Clang only (BONDLAB_DEM_AVX2); elsewhere the scalar walk runs.
+
+#include <cstdint>
+
+#include "contact_kernel.hpp"
+#include "engine_internal.hpp"
+
+namespace bondlab::dem::engine_detail {
+
+// Contacts per chunk of the base law's two-pass walk (step.cpp): their forces stay in L1.
+inline constexpr std::int32_t kChunkContacts = 128;
+
+#ifdef BONDLAB_DEM_AVX2
+// Four discs' (x, y, vx, vy) rows and (w, r) halves turned into one vector per quantity (a 4×4
+// transpose): two loads per disc instead of one gather per quantity. m: 8 doubles per disc
+// (x, y, vx, vy, w, r, unused, unused), 64-byte aligned.
+struct Avx2Columns {
+  __m256d x, y, vx, vy, w, r;
+};
+__attribute__((target("avx2"), always_inline)) inline Avx2Columns avx2_columns(
+    const double* m, std::int32_t ia, std::int32_t ib, std::int32_t ic, std::int32_t ie) {
+  const double *a = m + 8 * static_cast<std::ptrdiff_t>(ia), *b = m + 8 * static_cast<std::ptrdiff_t>(ib);
+  const double *c = m + 8 * static_cast<std::ptrdiff_t>(ic), *e = m + 8 * static_cast<std::ptrdiff_t>(ie);
+  const __m256d ra = _mm256_load_pd(a), rb = _mm256_load_pd(b);
+  const __m256d rc = _mm256_load_pd(c), re = _mm256_load_pd(e);
+  const __m256d ab_lo = _mm256_unpacklo_pd(ra, rb), ab_hi = _mm256_unpackhi_pd(ra, rb);  // x, vx | y, vy
+  const __m256d ce_lo = _mm256_unpacklo_pd(rc, re), ce_hi = _mm256_unpackhi_pd(rc, re);
+  const __m128d wa = _mm_load_pd(a + 4), wb = _mm_load_pd(b + 4);
+  const __m128d wc = _mm_load_pd(c + 4), we = _mm_load_pd(e + 4);
+  const __m256d w_ab = _mm256_castpd128_pd256(_mm_unpacklo_pd(wa, wb));
+  const __m256d r_ab = _mm256_castpd128_pd256(_mm_unpackhi_pd(wa, wb));
+  return {_mm256_permute2f128_pd(ab_lo, ce_lo, 0x20),
+          _mm256_permute2f128_pd(ab_hi, ce_hi, 0x20),
+          _mm256_permute2f128_pd(ab_lo, ce_lo, 0x31),
+          _mm256_permute2f128_pd(ab_hi, ce_hi, 0x31),
+          _mm256_insertf128_pd(w_ab, _mm_unpacklo_pd(wc, we), 1),
+          _mm256_insertf128_pd(r_ab, _mm_unpackhi_pd(wc, we), 1)};
+}
+
+// The law's constants the SIMD kernel needs, as the law rounds them.
+struct KernelLaw {
+  double k_c, k_t, k_s, mu, inv_k_s, R_tb, R_cb, peak_floor;
+  template <class Law>
+  static KernelLaw of(const Law& law) {
+    const auto& lp = law.parameters();
+    return {lp.k_c,
+            lp.k_t,
+            lp.k_s,
+            lp.mu,
+            law.inverse_shear_stiffness(),
+            lp.R_tb,
+            lp.R_cb,
+            law.peak_strength_floor()};
+  }
+};
+
+// The first pass of a chunk four contacts at a time in AVX2 lanes, for k0 <= k < k0 + 4·quads:
+// contacts without bond as Law::update_without_bond, intact bonds whose update stays on the
+// elastic branches (no tensile break, no crushing, |F_s| at most the envelope's lower bound, so
+// no power law) as Law::update. A bond that may break is left untouched for the full law: its
+// index goes to `full`, and the count is returned. Each lane does the scalar code's operations
+// in its order (IEEE add, multiply, divide and square root round alike in a lane and in a scalar
+// register, and the build contracts nothing into FMAs), so a contact gets the same bits on
+// either path, on any machine; the law stays the definition (tests compare the two paths).
+template <bool kDamped, bool kPrefetch>
+__attribute__((target("avx2"))) std::int32_t contact_quads_avx2(
+    const KernelLaw& p, const double* m, std::int32_t lane_mask, const std::int32_t* ci,
+    const std::int32_t* cj, const double* damping, const double* gap0, cl::BondState* state, double* cfn,
+    double* cfs, std::int32_t k0, std::int32_t quads, double dt, double* out_fx, double* out_fy,
+    double* out_fs, std::int32_t* full) {
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  const __m256d k_c = _mm256_set1_pd(p.k_c), k_t = _mm256_set1_pd(p.k_t), k_s = _mm256_set1_pd(p.k_s);
+  const __m256d mu = _mm256_set1_pd(p.mu), inv_ks = _mm256_set1_pd(p.inv_k_s);
+  const __m256d minus_r_tb = _mm256_set1_pd(-p.R_tb), r_cb = _mm256_set1_pd(p.R_cb);
+  const __m256d peak_floor = _mm256_set1_pd(p.peak_floor);
+  const __m256d step = _mm256_set1_pd(dt), one = _mm256_set1_pd(1.0);
+  std::int32_t full_count = 0;
+  for (std::int32_t q = 0; q < quads; ++q) {
+    const std::int32_t k = k0 + 4 * q;
+    if constexpr (kPrefetch) {
+      constexpr std::int32_t kAhead = 96;  // pairs
+      prefetch(state, k + kAhead);
+      prefetch(state, k + kAhead + 2);
+      if constexpr (kDamped) prefetch(damping, k + kAhead);
+      prefetch(ci, k + kAhead);
+      prefetch(cj, k + kAhead);
+      prefetch_write(cfn, k + kAhead);
+      prefetch_write(cfs, k + kAhead);
+    }
+    const Avx2Columns di = avx2_columns(m, ci[k] & lane_mask, ci[k + 1] & lane_mask, ci[k + 2] & lane_mask,
+                                        ci[k + 3] & lane_mask);
+    const Avx2Columns dj = avx2_columns(m, cj[k] & lane_mask, cj[k + 1] & lane_mask, cj[k + 2] & lane_mask,
+                                        cj[k + 3] & lane_mask);
+    const __m256d dx = _mm256_sub_pd(dj.x, di.x);
+    const __m256d dy = _mm256_sub_pd(dj.y, di.y);
+    const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+    const __m256d ri = di.r, rj = dj.r;
+    const __m256d rs = _mm256_add_pd(ri, rj);
+    const __m256d open = _mm256_cmp_pd(d2, _mm256_mul_pd(rs, rs), _CMP_GE_OQ);
+    cl::BondState* s = state + k;
+    const __m256d intact = _mm256_castsi256_pd(_mm256_cmpeq_epi64(
+        _mm256_set_epi64x(static_cast<long long>(s[3].status), static_cast<long long>(s[2].status),
+                          static_cast<long long>(s[1].status), static_cast<long long>(s[0].status)),
+        _mm256_set1_epi64x(static_cast<long long>(cl::BondStatus::intact))));
+    const __m256d dist = _mm256_sqrt_pd(d2);
+    const __m256d inv_d = _mm256_div_pd(one, dist);
+    const __m256d nx = _mm256_mul_pd(dx, inv_d), ny = _mm256_mul_pd(dy, inv_d);
+    const __m256d overlap = _mm256_sub_pd(rs, dist);
+    const __m256d dvx = _mm256_sub_pd(dj.vx, di.vx);
+    const __m256d dvy = _mm256_sub_pd(dj.vy, di.vy);
+    const __m256d spin = _mm256_add_pd(_mm256_mul_pd(di.w, ri), _mm256_mul_pd(dj.w, rj));
+    const __m256d vt = _mm256_sub_pd(
+        _mm256_add_pd(_mm256_mul_pd(_mm256_xor_pd(dvx, sign), ny), _mm256_mul_pd(dvy, nx)), spin);
+    const __m256d du_s = _mm256_mul_pd(vt, step);
+    const __m256d u_n0 = _mm256_set_pd(s[3].u_n, s[2].u_n, s[1].u_n, s[0].u_n);
+    const __m256d u_s0 = _mm256_set_pd(s[3].u_s, s[2].u_s, s[1].u_s, s[0].u_s);
+    const __m256d u_trial = _mm256_add_pd(u_s0, du_s);
+    const __m256d f_trial = _mm256_mul_pd(k_s, u_trial);
+    const __m256d magnitude = _mm256_andnot_pd(sign, f_trial);
+
+    // Without bond: Law::update_without_bond.
+    const __m256d u_n = _mm256_add_pd(u_n0, _mm256_sub_pd(overlap, u_n0));
+    const __m256d f_n = _mm256_and_pd(_mm256_cmp_pd(u_n, zero, _CMP_GT_OQ), _mm256_mul_pd(k_c, u_n));
+    __m256d limit = _mm256_and_pd(_mm256_cmp_pd(f_n, zero, _CMP_GT_OQ), _mm256_mul_pd(mu, f_n));
+    limit = _mm256_blendv_pd(limit, zero, _mm256_cmp_pd(limit, zero, _CMP_LT_OQ));  // std::max(limit, 0)
+    const __m256d slides = _mm256_cmp_pd(magnitude, limit, _CMP_GT_OQ);
+    const __m256d capped = _mm256_or_pd(_mm256_andnot_pd(sign, limit), _mm256_and_pd(sign, f_trial));
+    const __m256d f_s_law = _mm256_blendv_pd(f_trial, capped, slides);
+    const __m256d u_s = _mm256_blendv_pd(u_trial, _mm256_mul_pd(f_s_law, inv_ks), slides);
+    __m256d fn = _mm256_andnot_pd(open, f_n);
+    __m256d f_s = _mm256_andnot_pd(open, f_s_law);
+    __m256d new_u_n = _mm256_andnot_pd(open, u_n);
+    __m256d new_u_s = _mm256_andnot_pd(open, u_s);
+
+    __m256d dashpot = zero;
+    if constexpr (kDamped) {
+      const __m256d approach =
+          _mm256_xor_pd(_mm256_add_pd(_mm256_mul_pd(dvx, nx), _mm256_mul_pd(dvy, ny)), sign);
+      dashpot = _mm256_mul_pd(_mm256_loadu_pd(damping + k), approach);
+      const __m256d pressed = _mm256_andnot_pd(open, _mm256_cmp_pd(overlap, zero, _CMP_GT_OQ));
+      fn = _mm256_blendv_pd(fn, _mm256_add_pd(fn, dashpot), pressed);
+    }
+    // Intact bonds on their elastic branches: Law::update's intact path up to the strength checks
+    // (skipped where the quad has none, as in unbonded samples: a branch the processor predicts).
+    if (_mm256_movemask_pd(intact) != 0) {
+      const __m256d u_n_b =
+          _mm256_add_pd(u_n0, _mm256_sub_pd(_mm256_sub_pd(overlap, _mm256_loadu_pd(gap0 + k)), u_n0));
+      const __m256d f_n_b = _mm256_blendv_pd(_mm256_mul_pd(k_t, u_n_b), _mm256_mul_pd(k_c, u_n_b),
+                                             _mm256_cmp_pd(u_n_b, zero, _CMP_GE_OQ));
+      const __m256d friction =
+          _mm256_and_pd(_mm256_cmp_pd(f_n_b, zero, _CMP_GT_OQ), _mm256_mul_pd(mu, f_n_b));
+      const __m256d floor = _mm256_and_pd(_mm256_cmp_pd(f_n_b, minus_r_tb, _CMP_GT_OQ), peak_floor);
+      const __m256d lower = _mm256_blendv_pd(floor, friction, _mm256_cmp_pd(floor, friction, _CMP_LT_OQ));
+      const __m256d may_fail = _mm256_or_pd(
+          _mm256_or_pd(_mm256_cmp_pd(f_n_b, minus_r_tb, _CMP_LT_OQ), _mm256_cmp_pd(f_n_b, r_cb, _CMP_GT_OQ)),
+          _mm256_cmp_pd(magnitude, lower, _CMP_GT_OQ));
+      const __m256d needs_law = _mm256_and_pd(intact, may_fail);
+      // An intact bond's dashpot acts across a gap too.
+      const __m256d fn_b = kDamped ? _mm256_add_pd(f_n_b, dashpot) : f_n_b;
+      fn = _mm256_blendv_pd(fn, fn_b, intact);
+      f_s = _mm256_blendv_pd(f_s, f_trial, intact);
+      new_u_n = _mm256_blendv_pd(_mm256_blendv_pd(new_u_n, u_n_b, intact), u_n0, needs_law);
+      new_u_s = _mm256_blendv_pd(_mm256_blendv_pd(new_u_s, u_trial, intact), u_s0, needs_law);
+      const int law_lanes = _mm256_movemask_pd(needs_law);
+      for (int l = 0; law_lanes != 0 && l < 4; ++l) {
+        if ((law_lanes >> l) & 1) full[full_count++] = k + l;
+      }
+    }
+    alignas(32) double un_lanes[4], us_lanes[4];
+    _mm256_store_pd(un_lanes, new_u_n);
+    _mm256_store_pd(us_lanes, new_u_s);
+    for (int l = 0; l < 4; ++l) {
+      s[l].u_n = un_lanes[l];
+      s[l].u_s = us_lanes[l];
+    }
+    const std::int32_t o = k - k0;
+    _mm256_storeu_pd(cfn + k, fn);
+    _mm256_storeu_pd(cfs + k, f_s);
+    _mm256_storeu_pd(out_fx + o, _mm256_add_pd(_mm256_mul_pd(fn, nx), _mm256_mul_pd(f_s, ny)));
+    _mm256_storeu_pd(out_fy + o, _mm256_sub_pd(_mm256_mul_pd(fn, ny), _mm256_mul_pd(f_s, nx)));
+    _mm256_storeu_pd(out_fs + o, f_s);
+  }
+  return full_count;
+}
+
+// What the two-pass walk reads and writes (advance_impl's arrays).
+struct TwoPassWalk {
+  const double* lanes;     // the range's lanes: disc a's at slot a & lane_mask
+  std::int32_t lane_mask;  // all ones (lanes by disc) or the ring's size − 1
+  const std::int32_t *ci, *cj, *i_begin;
+  const double* damping;
+  double* gap0;  // reset where a bond breaks
+  cl::BondState* state;
+  double *cfn, *cfs, *fx, *fy, *tq;
+  double dt;
+  bool prefetch;  // a bed too large for the cache
+};
+
+// The base law's walk over discs [from, to) that have no cross contact, with AVX2: per chunk of
+// discs, the contacts' forces four at a time (contact_quads_avx2; the full law for bonds that may
+// break and for the chunk's last contacts), then their sums in the one-pass walk's order, so the
+// result is the one-pass walk's bit for bit. The one-pass walk branches on whether each contact
+// touches, which the processor mispredicts for about every third contact of a frictional packing.
+// Returns the first disc not done (a disc with more contacts than a chunk, left to the caller's
+// walk).
+// Out of line, so that it changes nothing in how the compiler lays out the one-pass walk.
+template <bool kDamped, class Law>
+[[gnu::noinline]] std::int32_t two_pass_walk(const Law& law_in, const KernelLaw& kernel_law,
+                                             const DiscView& view_in, const TwoPassWalk& w, std::int32_t from,
+                                             std::int32_t to, BondBreaks& breaks) {
+  // Local copies, which no store through a double* can change, so they stay in registers.
+  const Law law = law_in;
+  const DiscView view = view_in;
+  const double dt = w.dt;
+  BondBreaks tally{};
+  const std::int32_t *ci = w.ci, *cj = w.cj, *ib = w.i_begin;
+  const double* damping = w.damping;
+  double* gap0 = w.gap0;
+  cl::BondState* state = w.state;
+  double *cfn = w.cfn, *cfs = w.cfs, *fx = w.fx, *fy = w.fy, *tq = w.tq;
+  double chunk_fx[kChunkContacts], chunk_fy[kChunkContacts], chunk_fs[kChunkContacts];
+  std::int32_t chunk_full[kChunkContacts];  // the contacts left to the full law
+  std::int32_t i = from;
+  while (i < to) {
+    const std::int32_t k0 = ib[i];
+    std::int32_t next = i;
+    while (next < to && ib[next + 1] - k0 <= kChunkContacts) ++next;
+    if (next == i) break;
+    const std::int32_t k1 = ib[next];
+    const std::int32_t quads = (k1 - k0) / 4;
+    std::int32_t full_count =
+        w.prefetch ? contact_quads_avx2<kDamped, true>(kernel_law, w.lanes, w.lane_mask, ci, cj, damping,
+                                                       gap0, state, cfn, cfs, k0, quads, dt, chunk_fx,
+                                                       chunk_fy, chunk_fs, chunk_full)
+                   : contact_quads_avx2<kDamped, false>(kernel_law, w.lanes, w.lane_mask, ci, cj, damping,
+                                                        gap0, state, cfn, cfs, k0, quads, dt, chunk_fx,
+                                                        chunk_fy, chunk_fs, chunk_full);
+    for (std::int32_t k = k0 + 4 * quads; k < k1; ++k) chunk_full[full_count++] = k;
+    for (std::int32_t e = 0; e < full_count; ++e) {
+      const std::int32_t k = chunk_full[e];
+      PairForce f;
+      if (!contact_force<kDamped>(law, view, ci[k], cj[k], kDamped ? damping[k] : 0.0, state[k], gap0[k], dt,
+                                  f, tally)) {
+        f = PairForce{};  // at rest: no force
+      }
+      chunk_fx[k - k0] = f.fx;
+      chunk_fy[k - k0] = f.fy;
+      chunk_fs[k - k0] = f.fs;
+      cfn[k] = f.fn;
+      cfs[k] = f.fs;
+    }
+    for (; i < next; ++i) {
+      double sx = fx[i], sy = fy[i], st = tq[i];
+      for (std::int32_t k = ib[i]; k < ib[i + 1]; ++k) {
+        const std::int32_t j = cj[k];
+        const double f_x = chunk_fx[k - k0], f_y = chunk_fy[k - k0], f_s = chunk_fs[k - k0];
+        sx -= f_x;
+        sy -= f_y;
+        st += f_s;
+        fx[j] += f_x;
+        fy[j] += f_y;
+        tq[j] += f_s;
+      }
+      fx[i] = sx;
+      fy[i] = sy;
+      tq[i] = st;
+    }
+  }
+  breaks.broken_tension += tally.broken_tension;
+  breaks.broken_shear += tally.broken_shear;
+  breaks.crushed += tally.crushed;
+  return i;
+}
+#endif
+}  // namespace bondlab::dem::engine_detail
