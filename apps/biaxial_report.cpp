@@ -29,6 +29,7 @@ void print_figures(const dem::BiaxialSummary& f, const dem::BiaxialResult& resul
       100.0 * dem::kSettleStrain, 100.0 * f.sigma3_error_max, 100.0 * f.sigma3_error_mean,
       result.info.inertial_number, f.inertial_number_median, f.inertial_number_max,
       f.unbalanced_force_ratio_median, result.info.time_step, result.wall_seconds);
+  std::printf("contact kernel: %s\n", result.info.contact_kernel.c_str());
   for (const auto& violation : f.quasi_static_violations) {
     std::fprintf(
         stderr,

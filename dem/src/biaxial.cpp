@@ -292,6 +292,7 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
   }();
   info.time_step = engine.time_step();
   info.critical_time_step = engine.critical_time_step();
+  info.contact_kernel = engine.contact_kernel();
   const StressServo servo{c.servo_alpha, c.servo_max_speed, c.servo_integral};
   const double dt = engine.time_step();
   const double k_wall = engine.wall_stiffness();

@@ -44,6 +44,7 @@ nlohmann::json biaxial_summary_json(const dem::BiaxialSummary& f, const dem::Bia
       {"sample", sample_name},
       {"discs", discs},
       {"law_origin", origin},
+      {"contact_kernel", info.contact_kernel},
       {"law", cl::format_law(law)},
       {"sigma3_Pa", config.sigma3},
       {"R_tb_N", law.parameters.R_tb},

@@ -39,43 +39,26 @@ __attribute__((target("avx2"), always_inline)) inline Avx2Columns avx2_columns(
           _mm256_insertf128_pd(r_ab, _mm_unpackhi_pd(wc, we), 1)};
 }
 
-// The law's constants the SIMD kernel needs, as the law rounds them.
-struct KernelLaw {
-  double k_c, k_t, k_s, mu, inv_k_s, R_tb, R_cb, peak_floor;
-  template <class Law>
-  static KernelLaw of(const Law& law) {
-    const auto& lp = law.parameters();
-    return {lp.k_c,
-            lp.k_t,
-            lp.k_s,
-            lp.mu,
-            law.inverse_shear_stiffness(),
-            lp.R_tb,
-            lp.R_cb,
-            law.peak_strength_floor()};
-  }
-};
-
 // The first pass of a chunk four contacts at a time in AVX2 lanes, for k0 <= k < k0 + 4·quads:
-// contacts without bond as Law::update_without_bond, intact bonds whose update stays on the
-// elastic branches (no tensile break, no crushing, |F_s| at most the envelope's lower bound, so
-// no power law) as Law::update. A bond that may break is left untouched for the full law: its
-// index goes to `full`, and the count is returned. Each lane does the scalar code's operations
-// in its order (IEEE add, multiply, divide and square root round alike in a lane and in a scalar
-// register, and the build contracts nothing into FMAs), so a contact gets the same bits on
-// either path, on any machine; the law stays the definition (tests compare the two paths).
-template <bool kDamped, bool kPrefetch>
+// contacts without bond by the law's rule Law::without_bond, intact bonds by Law::intact_trial
+// where that rule says they stay on their elastic branches. A bond that may fail is left untouched
+// for the full law: its index goes to `full`, and the count is returned. The kernel computes only
+// the contact's geometry (normal, overlap, relative tangential motion), its dashpot and the force
+// components; every branch of the law and every constant is the law's (law.hpp, lanes.hpp). Each
+// lane does the scalar code's operations in its order (IEEE add, multiply, divide and square root
+// round alike in a lane and in a scalar register, and the build contracts nothing into FMAs), so a
+// contact gets the same bits on either path, on any machine (tests compare the two paths).
+template <class Law, bool kDamped, bool kPrefetch>
 __attribute__((target("avx2"))) std::int32_t contact_quads_avx2(
-    const KernelLaw& p, const double* m, std::int32_t lane_mask, const std::int32_t* ci,
-    const std::int32_t* cj, const double* damping, const double* gap0, cl::BondState* state, double* cfn,
-    double* cfs, std::int32_t k0, std::int32_t quads, double dt, double* out_fx, double* out_fy,
-    double* out_fs, std::int32_t* full) {
+    const cl::LaneConstants<double>& constants, const double* m, std::int32_t lane_mask,
+    const std::int32_t* ci, const std::int32_t* cj, const double* damping, const double* gap0,
+    cl::BondState* state, double* cfn, double* cfs, std::int32_t k0, std::int32_t quads, double dt,
+    double* out_fx, double* out_fy, double* out_fs, std::int32_t* full) {
+  using cl::lanes::Lanes4;
+  using cl::lanes::Mask4;
+  const auto law = constants.as<Lanes4>();
   const __m256d zero = _mm256_setzero_pd();
   const __m256d sign = _mm256_set1_pd(-0.0);
-  const __m256d k_c = _mm256_set1_pd(p.k_c), k_t = _mm256_set1_pd(p.k_t), k_s = _mm256_set1_pd(p.k_s);
-  const __m256d mu = _mm256_set1_pd(p.mu), inv_ks = _mm256_set1_pd(p.inv_k_s);
-  const __m256d minus_r_tb = _mm256_set1_pd(-p.R_tb), r_cb = _mm256_set1_pd(p.R_cb);
-  const __m256d peak_floor = _mm256_set1_pd(p.peak_floor);
   const __m256d step = _mm256_set1_pd(dt), one = _mm256_set1_pd(1.0);
   std::int32_t full_count = 0;
   for (std::int32_t q = 0; q < quads; ++q) {
@@ -114,26 +97,17 @@ __attribute__((target("avx2"))) std::int32_t contact_quads_avx2(
     const __m256d spin = _mm256_add_pd(_mm256_mul_pd(di.w, ri), _mm256_mul_pd(dj.w, rj));
     const __m256d vt = _mm256_sub_pd(
         _mm256_add_pd(_mm256_mul_pd(_mm256_xor_pd(dvx, sign), ny), _mm256_mul_pd(dvy, nx)), spin);
-    const __m256d du_s = _mm256_mul_pd(vt, step);
-    const __m256d u_n0 = _mm256_set_pd(s[3].u_n, s[2].u_n, s[1].u_n, s[0].u_n);
-    const __m256d u_s0 = _mm256_set_pd(s[3].u_s, s[2].u_s, s[1].u_s, s[0].u_s);
-    const __m256d u_trial = _mm256_add_pd(u_s0, du_s);
-    const __m256d f_trial = _mm256_mul_pd(k_s, u_trial);
-    const __m256d magnitude = _mm256_andnot_pd(sign, f_trial);
+    const Lanes4 du_s = _mm256_mul_pd(vt, step);
+    const Lanes4 u_n0 = _mm256_set_pd(s[3].u_n, s[2].u_n, s[1].u_n, s[0].u_n);
+    const Lanes4 u_s0 = _mm256_set_pd(s[3].u_s, s[2].u_s, s[1].u_s, s[0].u_s);
 
-    // Without bond: Law::update_without_bond.
-    const __m256d u_n = _mm256_add_pd(u_n0, _mm256_sub_pd(overlap, u_n0));
-    const __m256d f_n = _mm256_and_pd(_mm256_cmp_pd(u_n, zero, _CMP_GT_OQ), _mm256_mul_pd(k_c, u_n));
-    __m256d limit = _mm256_and_pd(_mm256_cmp_pd(f_n, zero, _CMP_GT_OQ), _mm256_mul_pd(mu, f_n));
-    limit = _mm256_blendv_pd(limit, zero, _mm256_cmp_pd(limit, zero, _CMP_LT_OQ));  // std::max(limit, 0)
-    const __m256d slides = _mm256_cmp_pd(magnitude, limit, _CMP_GT_OQ);
-    const __m256d capped = _mm256_or_pd(_mm256_andnot_pd(sign, limit), _mm256_and_pd(sign, f_trial));
-    const __m256d f_s_law = _mm256_blendv_pd(f_trial, capped, slides);
-    const __m256d u_s = _mm256_blendv_pd(u_trial, _mm256_mul_pd(f_s_law, inv_ks), slides);
-    __m256d fn = _mm256_andnot_pd(open, f_n);
-    __m256d f_s = _mm256_andnot_pd(open, f_s_law);
-    __m256d new_u_n = _mm256_andnot_pd(open, u_n);
-    __m256d new_u_s = _mm256_andnot_pd(open, u_s);
+    // Without bond (the open ones put at rest): the law's rule.
+    const auto loose = Law::without_bond(law, Mask4{reinterpret_cast<cl::lanes::Bits4>(open)}, u_n0,
+                                         Lanes4(_mm256_sub_pd(overlap, u_n0.v)), u_s0, du_s);
+    __m256d fn = loose.f_n.v;
+    __m256d f_s = loose.f_s.v;
+    __m256d new_u_n = loose.u_n.v;
+    __m256d new_u_s = loose.u_s.v;
 
     __m256d dashpot = zero;
     if constexpr (kDamped) {
@@ -143,27 +117,18 @@ __attribute__((target("avx2"))) std::int32_t contact_quads_avx2(
       const __m256d pressed = _mm256_andnot_pd(open, _mm256_cmp_pd(overlap, zero, _CMP_GT_OQ));
       fn = _mm256_blendv_pd(fn, _mm256_add_pd(fn, dashpot), pressed);
     }
-    // Intact bonds on their elastic branches: Law::update's intact path up to the strength checks
-    // (skipped where the quad has none, as in unbonded samples: a branch the processor predicts).
+    // Intact bonds on their elastic branches: the law's rule (skipped where the quad has none, as in
+    // unbonded samples: a branch the processor predicts).
     if (_mm256_movemask_pd(intact) != 0) {
-      const __m256d u_n_b =
-          _mm256_add_pd(u_n0, _mm256_sub_pd(_mm256_sub_pd(overlap, _mm256_loadu_pd(gap0 + k)), u_n0));
-      const __m256d f_n_b = _mm256_blendv_pd(_mm256_mul_pd(k_t, u_n_b), _mm256_mul_pd(k_c, u_n_b),
-                                             _mm256_cmp_pd(u_n_b, zero, _CMP_GE_OQ));
-      const __m256d friction =
-          _mm256_and_pd(_mm256_cmp_pd(f_n_b, zero, _CMP_GT_OQ), _mm256_mul_pd(mu, f_n_b));
-      const __m256d floor = _mm256_and_pd(_mm256_cmp_pd(f_n_b, minus_r_tb, _CMP_GT_OQ), peak_floor);
-      const __m256d lower = _mm256_blendv_pd(floor, friction, _mm256_cmp_pd(floor, friction, _CMP_LT_OQ));
-      const __m256d may_fail = _mm256_or_pd(
-          _mm256_or_pd(_mm256_cmp_pd(f_n_b, minus_r_tb, _CMP_LT_OQ), _mm256_cmp_pd(f_n_b, r_cb, _CMP_GT_OQ)),
-          _mm256_cmp_pd(magnitude, lower, _CMP_GT_OQ));
-      const __m256d needs_law = _mm256_and_pd(intact, may_fail);
+      const __m256d du_n = _mm256_sub_pd(_mm256_sub_pd(overlap, _mm256_loadu_pd(gap0 + k)), u_n0.v);
+      const auto bond = Law::intact_trial(law, u_n0, Lanes4(du_n), u_s0, du_s);
+      const __m256d needs_law = _mm256_and_pd(intact, reinterpret_cast<__m256d>(bond.may_fail.bits));
       // An intact bond's dashpot acts across a gap too.
-      const __m256d fn_b = kDamped ? _mm256_add_pd(f_n_b, dashpot) : f_n_b;
+      const __m256d fn_b = kDamped ? _mm256_add_pd(bond.elastic.f_n.v, dashpot) : bond.elastic.f_n.v;
       fn = _mm256_blendv_pd(fn, fn_b, intact);
-      f_s = _mm256_blendv_pd(f_s, f_trial, intact);
-      new_u_n = _mm256_blendv_pd(_mm256_blendv_pd(new_u_n, u_n_b, intact), u_n0, needs_law);
-      new_u_s = _mm256_blendv_pd(_mm256_blendv_pd(new_u_s, u_trial, intact), u_s0, needs_law);
+      f_s = _mm256_blendv_pd(f_s, bond.elastic.f_s.v, intact);
+      new_u_n = _mm256_blendv_pd(_mm256_blendv_pd(new_u_n, bond.elastic.u_n.v, intact), u_n0.v, needs_law);
+      new_u_s = _mm256_blendv_pd(_mm256_blendv_pd(new_u_s, bond.elastic.u_s.v, intact), u_s0.v, needs_law);
       const int law_lanes = _mm256_movemask_pd(needs_law);
       for (int l = 0; law_lanes != 0 && l < 4; ++l) {
         if ((law_lanes >> l) & 1) full[full_count++] = k + l;
@@ -208,7 +173,8 @@ struct TwoPassWalk {
 // walk).
 // Out of line, so that it changes nothing in how the compiler lays out the one-pass walk.
 template <bool kDamped, class Law>
-[[gnu::noinline]] std::int32_t two_pass_walk(const Law& law_in, const KernelLaw& kernel_law,
+[[gnu::noinline]] std::int32_t two_pass_walk(const Law& law_in,
+                                             const cl::LaneConstants<double>& lane_constants,
                                              const DiscView& view_in, const TwoPassWalk& w, std::int32_t from,
                                              std::int32_t to, BondBreaks& breaks) {
   // Local copies, which no store through a double* can change, so they stay in registers.
@@ -232,12 +198,12 @@ template <bool kDamped, class Law>
     const std::int32_t k1 = ib[next];
     const std::int32_t quads = (k1 - k0) / 4;
     std::int32_t full_count =
-        w.prefetch ? contact_quads_avx2<kDamped, true>(kernel_law, w.lanes, w.lane_mask, ci, cj, damping,
-                                                       gap0, state, cfn, cfs, k0, quads, dt, chunk_fx,
-                                                       chunk_fy, chunk_fs, chunk_full)
-                   : contact_quads_avx2<kDamped, false>(kernel_law, w.lanes, w.lane_mask, ci, cj, damping,
-                                                        gap0, state, cfn, cfs, k0, quads, dt, chunk_fx,
-                                                        chunk_fy, chunk_fs, chunk_full);
+        w.prefetch ? contact_quads_avx2<Law, kDamped, true>(lane_constants, w.lanes, w.lane_mask, ci, cj,
+                                                            damping, gap0, state, cfn, cfs, k0, quads, dt,
+                                                            chunk_fx, chunk_fy, chunk_fs, chunk_full)
+                   : contact_quads_avx2<Law, kDamped, false>(lane_constants, w.lanes, w.lane_mask, ci, cj,
+                                                             damping, gap0, state, cfn, cfs, k0, quads, dt,
+                                                             chunk_fx, chunk_fy, chunk_fs, chunk_full);
     for (std::int32_t k = k0 + 4 * quads; k < k1; ++k) chunk_full[full_count++] = k;
     for (std::int32_t e = 0; e < full_count; ++e) {
       const std::int32_t k = chunk_full[e];

@@ -26,6 +26,21 @@ bool Engine::simd_contacts_active() const noexcept {
 #endif
 }
 
+std::string Engine::contact_kernel() const {
+  if (const auto* extended = std::get_if<cl::ExtendedLaw>(&law_)) {
+    std::string names;
+    for (const auto& e : extended->effects())
+      names += (names.empty() ? "" : ", ") + std::string(e.effect->name());
+    return "scalar walk: the AVX2 lanes run the base law only, and this law has effects (" +
+           (names.empty() ? std::string("an empty list") : names) + ")";
+  }
+  if (!s_.simd_contacts) return "scalar walk (the SIMD kernel is switched off)";
+  if (!simd_contacts_active()) return "scalar walk (this processor has no AVX2)";
+  return "AVX2 lanes for the base law while intact bonds are at most " +
+         std::to_string(static_cast<int>(100.0 * s_.simd_max_intact_share + 0.5)) +
+         " % of the pairs, the scalar walk above";
+}
+
 double critical_time_step(double min_mass, double k_n, double k_s, double k_wall) {
   const double omega2 = std::max({2.0 * k_n, 6.0 * k_s, k_wall}) / min_mass;
   return 2.0 / std::sqrt(omega2);

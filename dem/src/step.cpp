@@ -61,7 +61,7 @@ class Engine::StepPass {
   bool large_bed_ = false;
   DiscLanes* lanes_ = nullptr;
 #ifdef BONDLAB_DEM_AVX2
-  KernelLaw kernel_law_{};
+  cl::LaneConstants<double> lane_constants_{};
 #endif
   double ax_ = 0.0, gx_ = 0.0, ay_ = 0.0, gy_ = 0.0;  // the walls' affine velocity field
   const std::int32_t *ci_, *cj_, *ib_;
@@ -105,7 +105,7 @@ Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::StepPass(Engine& e, con
   lanes_ = Law::kBase && use_avx2_ ? e.lanes_.data() : nullptr;
   lane_mask_ = ring_ > 0 ? ring_ - 1 : -1;
 #ifdef BONDLAB_DEM_AVX2
-  if constexpr (Law::kBase) kernel_law_ = KernelLaw::of(law);
+  if constexpr (Law::kBase) lane_constants_ = law.lane_constants();
 #endif
   ci_ = e.ci_.data();
   cj_ = e.cj_.data();
@@ -311,7 +311,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
                                   tq,
                                   step,
                                   large_bed_};
-      from = two_pass_walk<kDamped>(local_law, kernel_law_, view, walk_data, from, to, c.breaks);
+      from = two_pass_walk<kDamped>(local_law, lane_constants_, view, walk_data, from, to, c.breaks);
     }
   }
 #else

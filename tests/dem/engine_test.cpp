@@ -10,9 +10,13 @@
 #include <numbers>
 #include <numeric>
 #include <random>
+#include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
+#include "bondlab/contactlaw/effect_registry.hpp"
+#include "bondlab/contactlaw/extended_law.hpp"
 #include "bondlab/contactlaw/paper_values.hpp"
 #include "bondlab/dem/state.hpp"
 
@@ -466,6 +470,58 @@ TEST(DemEngine, SimdContactKernelMatchesTheScalarWalkBitForBit) {
       EXPECT_EQ(std::get<1>(scalar), std::get<1>(simd));
       EXPECT_EQ(std::get<2>(scalar), std::get<2>(simd));
     }
+  }
+}
+
+// Every built-in law (the paper's DEM law unbonded and bonded, the rod law) and the base law
+// extended by each built-in effect at its typical values, on the SIMD kernel's setting and off:
+// the same bits, bonds that break and all. The base laws run their contacts in AVX2 lanes by the
+// law's own rules where the processor has AVX2; a law with an effect runs the scalar walk either
+// way, and the engine says so, naming the effect.
+TEST(DemEngine, EveryBuiltInLawAndEffectGivesTheSameBitsOnTheSimdAndTheScalarPath) {
+  const Particles shuffled = packed_shuffled(24, 13);  // 576 discs
+  const Walls walls = closing_walls(24, 0.6);          // fast enough to break bonds
+  const auto run = [&](const cl::AnyLaw& law, bool simd) {
+    Engine e(shuffled, walls, law, walk_comparison_settings(simd));
+    e.run(30);
+    e.bond_contacts(1e-4);
+    e.run(300);
+    std::vector<double> out = kinematics_and_wall_forces(e);
+    for (const auto& c : e.contact_records()) {
+      out.insert(out.end(), {static_cast<double>(c.i), static_cast<double>(c.j), c.state.u_n, c.state.u_s,
+                             static_cast<double>(c.state.status), c.state.slip, c.f_n, c.f_s});
+    }
+    const auto b = e.bond_counts();
+    return std::tuple{out, b.broken_tension + b.broken_shear + b.crushed, e.contact_kernel()};
+  };
+  omp_set_num_threads(1);
+  std::vector<std::pair<std::string, cl::AnyLaw>> laws{
+      {"paper-dem R_tb 0", cl::BondLaw(cl::paper_dem(0.0))},
+      {"paper-dem R_tb 300 N", cl::BondLaw(cl::paper_dem(300.0))},
+      {"paper-rod", cl::BondLaw(cl::paper_rod())}};
+  for (const cl::Effect* effect : cl::EffectRegistry::instance().all()) {
+    std::vector<double> typical;
+    for (const auto& parameter : effect->parameters()) typical.push_back(parameter.typical);
+    laws.emplace_back(std::string(effect->name()),
+                      cl::ExtendedLaw(cl::paper_dem(300.0), cl::EffectList{{effect, typical}}));
+  }
+  ASSERT_GE(laws.size(), 3u + 9u) << "the built-in effects are registered";
+  for (const auto& [name, law] : laws) {
+    const auto scalar = run(law, false);
+    const auto simd = run(law, true);
+    EXPECT_EQ(std::get<0>(scalar), std::get<0>(simd)) << name;
+    EXPECT_EQ(std::get<1>(scalar), std::get<1>(simd)) << name;
+    if (name.rfind("paper-dem R_tb 300", 0) == 0) {
+      EXPECT_GT(std::get<1>(scalar), 10) << "bonds broken";
+    }
+    if (std::holds_alternative<cl::ExtendedLaw>(law)) {
+      EXPECT_NE(std::get<2>(simd).find("scalar walk"), std::string::npos) << std::get<2>(simd);
+      EXPECT_NE(std::get<2>(simd).find(name), std::string::npos) << std::get<2>(simd);
+    } else if (Engine(cloud(3, 1), no_walls(), frictional(), walk_comparison_settings(true))
+                   .simd_contacts_active()) {
+      EXPECT_NE(std::get<2>(simd).find("AVX2 lanes"), std::string::npos) << std::get<2>(simd);
+    }
+    EXPECT_NE(std::get<2>(scalar).find("scalar walk"), std::string::npos) << std::get<2>(scalar);
   }
 }
 

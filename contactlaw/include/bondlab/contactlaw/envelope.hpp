@@ -19,6 +19,7 @@
 
 #include <cmath>
 
+#include "bondlab/contactlaw/lanes.hpp"
 #include "bondlab/contactlaw/parameters.hpp"
 
 namespace bondlab::contactlaw {
@@ -35,9 +36,15 @@ namespace bondlab::contactlaw {
   return f_n > 0.0 ? p.mu * f_n : 0.0;
 }
 
-// R_sbr: what a broken, crushed or unbonded contact can carry in shear (Coulomb, no cohesion).
+// R_sbr: what a broken, crushed or unbonded contact can carry in shear (Coulomb, no cohesion),
+// written for one contact or for SIMD lanes (lanes.hpp): μF_n for F_n > 0, else 0.
+template <class V>
+[[nodiscard, gnu::always_inline]] inline V coulomb_residual(const V& mu, const V& f_n) {
+  const V zero(0.0);
+  return lanes::select(f_n > zero, mu * f_n, zero);
+}
 [[nodiscard]] inline double residual_shear_strength(const BondParameters& p, double f_n) {
-  return f_n > 0.0 ? p.mu * f_n : 0.0;
+  return coulomb_residual(p.mu, f_n);
 }
 
 // R_sb: peak shear strength of an intact bond, Eq. 1 with the friction cap described above.

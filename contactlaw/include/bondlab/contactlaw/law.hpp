@@ -111,6 +111,34 @@ struct NoEffects {
   static constexpr double post_break_tension(double t, double, const BondParameters&) noexcept { return t; }
 };
 
+// The base law's constants as its update() rounds them, for one contact (V = double) or broadcast
+// to SIMD lanes (V = lanes::Lanes4): what a driver that runs the law's rules in lanes needs.
+template <class V>
+struct LaneConstants {
+  V k_c, k_t, k_s, mu, inv_k_s;
+  V minus_R_tb, R_cb;
+  V peak_floor;  // a lower bound of R_sb for F_n > −R_tb (Law::peak_strength_floor)
+  template <class W>
+  [[nodiscard]] LaneConstants<W> as() const {
+    return {W(k_c), W(k_t), W(k_s), W(mu), W(inv_k_s), W(minus_R_tb), W(R_cb), W(peak_floor)};
+  }
+};
+
+// A contact after a base-law increment: its springs and forces.
+template <class V>
+struct LaneUpdate {
+  V u_n, f_n, u_s, f_s;
+};
+
+// An intact bond after an increment on its elastic branches, and whether the increment may have
+// left them (a tensile break, crushing, or |F_s| above the envelope's lower bound): where it may,
+// the full update() decides, from the state before the increment.
+template <class V>
+struct IntactTrial {
+  LaneUpdate<V> elastic;
+  lanes::mask_t<V> may_fail;
+};
+
 template <class Effects>
 class Law {
  public:
@@ -165,6 +193,57 @@ class Law {
   // below max(it, μF_n) an intact bond is certainly elastic, and update() skips the power law.
   [[nodiscard]] double peak_strength_floor() const noexcept { return r_s0_bound_; }
 
+  // The constants of the base law's rules (without_bond, intact_trial), as update() uses them.
+  [[nodiscard]] LaneConstants<double> lane_constants() const noexcept requires kBase {
+    return {p_.k_c, p_.k_t, p_.k_s, p_.mu, inv_k_s_, -p_.R_tb, p_.R_cb, r_s0_bound_};
+  }
+
+  // The base law's branch rules, written once for one contact (V = double) and for SIMD lanes
+  // (V = lanes::Lanes4; the DEM's AVX2 kernel runs them four contacts at a time): selects, not
+  // branches, in the order update() applies them.
+  //
+  // A contact whose bond is gone or never was, from springs (u_n0, u_s0) by (du_n, du_s): linear
+  // k_c in compression, no tension, Coulomb sliding at R_sbr; where `open` (the driver found the
+  // discs apart), what rests_open() leaves (springs at rest, no force).
+  template <class V>
+  [[nodiscard, gnu::always_inline]] static LaneUpdate<V> without_bond(const LaneConstants<V>& c,
+                                                                      const lanes::mask_t<V>& open,
+                                                                      const V& u_n0, const V& du_n,
+                                                                      const V& u_s0, const V& du_s) {
+    using lanes::select;
+    const V zero(0.0);
+    const V u_n = u_n0 + du_n;
+    const V f_n = select(u_n > zero, c.k_c * u_n, zero);
+    const V limit = lanes::larger(coulomb_residual(c.mu, f_n), zero);
+    const V u_trial = u_s0 + du_s;
+    const V f_trial = c.k_s * u_trial;
+    const auto slides = lanes::magnitude(f_trial) > limit;
+    const V f_s = select(slides, lanes::with_sign_of(limit, f_trial), f_trial);
+    const V u_s = select(slides, f_s * c.inv_k_s, u_trial);
+    return {select(open, zero, u_n), select(open, zero, f_n), select(open, zero, u_s),
+            select(open, zero, f_s)};
+  }
+  // An intact bond from springs (u_n0, u_s0) by (du_n, du_s) on its elastic branches (k_t in
+  // tension, k_c in compression, k_s in shear), and whether it may fail there: below
+  // max(R_s0, μF_n) <= R_sb it certainly does not (exactly so in floating point: pow(1 + mF_n/R_tb,
+  // n) >= 1), so the power law is left to update() for the few that come near the envelope.
+  template <class V>
+  [[nodiscard, gnu::always_inline]] static IntactTrial<V> intact_trial(const LaneConstants<V>& c,
+                                                                       const V& u_n0, const V& du_n,
+                                                                       const V& u_s0, const V& du_s) {
+    using lanes::select;
+    const V zero(0.0);
+    const V u_n = u_n0 + du_n;
+    const V f_n = select(u_n >= zero, c.k_c * u_n, c.k_t * u_n);
+    const V friction = coulomb_residual(c.mu, f_n);
+    const V floor = select(f_n > c.minus_R_tb, c.peak_floor, zero);
+    const V lower = lanes::larger(floor, friction);
+    const V u_s = u_s0 + du_s;
+    const V f_s = c.k_s * u_s;
+    const lanes::mask_t<V> may_fail = (f_n < c.minus_R_tb) | (f_n > c.R_cb) | (lanes::magnitude(f_s) > lower);
+    return {{u_n, f_n, u_s, f_s}, may_fail};
+  }
+
   // Energy stored in the linear springs of a state: ½k u_n² + ½k_s u_s² [J].
   [[nodiscard]] double elastic_energy(const State& s) const noexcept {
     const bool loaded = s.u_n > 0.0 || s.status == BondStatus::intact;
@@ -194,30 +273,30 @@ class Law {
 
   ContactForces update(State& s, const ContactKinematics& k) const { return update(s, k.du_n, k.du_s); }
 
-  // The base law's update of a contact whose bond is gone or never was (status not intact), as
-  // selects rather than branches: update() itself for such a contact and, when `open` (the driver
-  // found the discs apart), what rests_open() leaves (springs at rest, no force). The DEM's SIMD
-  // contact kernel repeats these operations lane by lane, in this order (dem/src/engine.cpp).
-  // (Base law only: an effect may act on a contact without bond, which update() handles.)
+  // The base law's update of a contact whose bond is gone or never was (status not intact): update()
+  // itself for such a contact and, when `open` (the driver found the discs apart), what
+  // rests_open() leaves (springs at rest, no force). The rule is without_bond, which the DEM's SIMD
+  // kernel runs in lanes. (Base law only: an effect may act on a contact without bond, which
+  // update() handles.)
   ContactForces update_without_bond(State& s, double du_n, double du_s,
                                     bool open) const noexcept requires kBase {
-    const double u_n = s.u_n + du_n;
-    const double f_n = u_n > 0.0 ? p_.k_c * u_n : 0.0;
-    const double limit = std::max(residual_shear_strength(p_, f_n), 0.0);
-    const double u_trial = s.u_s + du_s;
-    const double f_trial = p_.k_s * u_trial;
-    const bool slides = std::fabs(f_trial) > limit;
-    const double f_s = slides ? std::copysign(limit, f_trial) : f_trial;
-    const double u_s = slides ? f_s * inv_k_s_ : u_trial;
-    s.u_n = open ? 0.0 : u_n;
-    s.u_s = open ? 0.0 : u_s;
-    return {open ? 0.0 : f_n, open ? 0.0 : f_s};
+    const auto u = without_bond(lane_constants(), open, s.u_n, du_n, s.u_s, du_s);
+    s.u_n = u.u_n;
+    s.u_s = u.u_s;
+    return {u.f_n, u.f_s};
   }
 
   // Applies relative displacement increments (du_n compression positive) and returns the forces.
   ContactForces update(State& s, double du_n, double du_s) const noexcept(kBase) {
     if constexpr (kBase) {
       if (s.status != BondStatus::intact) return update_without_bond(s, du_n, du_s, false);
+      // An intact bond on its elastic branches (the common case): the rule the SIMD kernel runs.
+      const auto trial = intact_trial(lane_constants(), s.u_n, du_n, s.u_s, du_s);
+      if (!trial.may_fail) [[likely]] {
+        s.u_n = trial.elastic.u_n;
+        s.u_s = trial.elastic.u_s;
+        return {trial.elastic.f_n, trial.elastic.f_s};
+      }
     }
     s.u_n += du_n;
     const double u_n = s.u_n;
@@ -262,23 +341,10 @@ class Law {
       const double u_e = s.u_s + du_s;
       s.u_s = u_e;
       f_s = p_.k_s * u_e;
-      double peak = 0.0;
-      bool breaks;
-      if constexpr (kBase) {
-        // Below max(R_s0, μF_n) <= R_sb the bond is certainly elastic (exactly so in floating
-        // point: pow(1 + mF_n/R_tb, n) >= 1), so the power law is evaluated only above it and
-        // `breaks` is the same predicate as |F_s| > R_sb. (std::max, not std::fmax: both operands
-        // are finite, and fmax is a library call.)
-        const double magnitude = std::fabs(f_s);
-        const double friction = f_n > 0.0 ? p_.mu * f_n : 0.0;
-        const double lower = std::max(f_n > -p_.R_tb ? r_s0_bound_ : 0.0, friction);
-        breaks = magnitude > lower && magnitude > (peak = peak_strength(f_n));
-      } else {
-        // The elastic hook may need the strength (a branch that bends over towards it).
-        peak = peak_strength(f_n);
-        f_s = effects_.elastic_shear(f_s, u_e, f_n, peak, p_);
-        breaks = std::fabs(f_s) > peak;
-      }
+      // The elastic hook may need the strength (a branch that bends over towards it).
+      const double peak = peak_strength(f_n);
+      if constexpr (!kBase) f_s = effects_.elastic_shear(f_s, u_e, f_n, peak, p_);
+      const bool breaks = std::fabs(f_s) > peak;
       if (breaks) [[unlikely]] {
         s.status = BondStatus::broken_shear;
         double slip = 0.0;

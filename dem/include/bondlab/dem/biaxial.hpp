@@ -54,6 +54,7 @@ struct Snapshot {
 
 struct BiaxialInfo {
   std::string law_origin;  // how the law was chosen (recorded in every output)
+  std::string contact_kernel;  // which contact kernel the engine ran and why (Engine::contact_kernel)
   contactlaw::LawFile law;
   double sigma3 = 0, strain_rate = 0, inertial_number = 0, time_step = 0, critical_time_step = 0;
   double H0 = 0, W0 = 0, A0 = 0, solid_area = 0;

@@ -43,6 +43,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <variant>
 #include <vector>
 
@@ -144,6 +145,10 @@ class Engine {
   // Whether the steps of the base law run its contacts in AVX2 lanes (settings().simd_contacts
   // and a processor that has AVX2).
   [[nodiscard]] bool simd_contacts_active() const noexcept;
+  // Which contact kernel the steps run and, where it is the scalar walk, why (the run's log and
+  // summary.json record it): the AVX2 lanes run the base law's own rules (Law::without_bond,
+  // Law::intact_trial); a law with effects, which the lanes cannot honour, runs on the scalar walk.
+  [[nodiscard]] std::string contact_kernel() const;
   void set_team_tuning(const TeamTuner::Options& options) { tuner_ = TeamTuner(options); }
 
   // Diagnostics (serial, computed on demand).
