@@ -16,7 +16,7 @@ packages=(
   libeigen3-dev
   libceres-dev libgoogle-glog-dev libgflags-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libfccp-dev
+  libfccp-dev libboost-math-dev
   libhdf5-dev
   libcli11-dev libtoml11-dev nlohmann-json3-dev
   libopenmpi-dev openmpi-bin
