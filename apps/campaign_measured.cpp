@@ -2,41 +2,23 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <optional>
 
+#include "bondlab/common/csv_table.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/units.hpp"
 
 namespace bondlab::app::campaign {
 namespace {
 
-struct Field {
-  std::string text;
-  std::size_t column = 1;  // 1-based character column
-};
-
-std::vector<Field> split(const std::string& line) {
-  std::vector<Field> fields;
-  std::size_t start = 0;
-  while (true) {
-    const auto comma = line.find(',', start);
-    std::string text = line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    const auto first = text.find_first_not_of(" \t\r");
-    const auto last = text.find_last_not_of(" \t\r");
-    fields.push_back({first == std::string::npos ? "" : text.substr(first, last - first + 1), start + 1});
-    if (comma == std::string::npos) return fields;
-    start = comma + 1;
-  }
-}
-
-// Column index and SI scale of a quantity column named NAME_UNIT (pressure) or NAME (strain).
-std::optional<std::pair<std::size_t, double>> find_column(const std::vector<Field>& header,
+// Column index (in the header) and SI scale of a quantity column named NAME_UNIT (pressure) or
+// NAME (strain).
+std::optional<std::pair<std::size_t, double>> find_column(const std::vector<csv::HeaderCell>& header,
                                                           const std::string& name, bool pressure) {
   for (std::size_t k = 0; k < header.size(); ++k) {
-    const auto& h = header[k].text;
+    const auto& h = header[k].name;
     if (!pressure && h == name) return std::pair{k, 1.0};
     if (pressure && h.size() > name.size() + 1 && h.rfind(name + "_", 0) == 0) {
       if (const auto scale = units::scale_to_si(h.substr(name.size() + 1), units::Dimension::pressure))
@@ -59,55 +41,46 @@ double interpolate(const std::vector<dem::SeriesRow>& series, double strain, dou
 
 }  // namespace
 
-std::vector<MeasuredCurve> read_measured(const std::filesystem::path& csv) {
-  const std::string file = csv.string();
-  std::ifstream in(csv);
-  if (!in) throw InputError({file, 0, 0}, "cannot open the measured curves");
-  std::string line;
-  if (!std::getline(in, line)) throw InputError({file, 1, 1}, "empty file: expected a header row");
-  const auto header = split(line);
-  const auto sigma3 = find_column(header, "sigma3", true);
-  const auto strain = find_column(header, "axial_strain", false);
-  const auto q = find_column(header, "q", true);
-  const auto volumetric = find_column(header, "volumetric_strain", false);
-  for (const auto& [found, name] :
-       {std::pair{sigma3.has_value(), "sigma3_Pa (or _kPa, _MPa)"},
-        std::pair{strain.has_value(), "axial_strain"}, std::pair{q.has_value(), "q_Pa (or _kPa, _MPa)"},
-        std::pair{volumetric.has_value(), "volumetric_strain"}}) {
-    if (!found) throw InputError({file, 1, 1}, std::string("missing column ") + name);
+std::vector<MeasuredCurve> read_measured(const std::filesystem::path& file) {
+  auto table = csv::Table::read_file(file);
+  if (!table.has_header()) throw InputError({table.source(), 1, 1}, "empty file: expected a header row");
+  const auto& header = table.header();
+  // Selected in this order: sigma3, axial strain, q, volumetric strain.
+  const std::optional<std::pair<std::size_t, double>> found[] = {
+      find_column(header, "sigma3", true), find_column(header, "axial_strain", false),
+      find_column(header, "q", true), find_column(header, "volumetric_strain", false)};
+  const char* expected[] = {"sigma3_Pa (or _kPa, _MPa)", "axial_strain", "q_Pa (or _kPa, _MPa)",
+                            "volumetric_strain"};
+  std::vector<csv::Column> columns;
+  for (std::size_t k = 0; k < 4; ++k) {
+    if (!found[k]) throw InputError(table.header_end(), std::string("missing column ") + expected[k]);
+    columns.push_back({header[found[k]->first].name, false});
   }
+  table.select(columns);
+  enum : std::size_t { sigma3, strain, q, volumetric };
   std::map<double, MeasuredCurve> curves;
   std::vector<double> order;
-  std::size_t line_number = 1;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const auto fields = split(line);
-    const auto value = [&](const std::pair<std::size_t, double>& c) {
-      if (c.first >= fields.size())
-        throw InputError({file, line_number, line.size() + 1}, "missing cell for " + header[c.first].text);
-      const auto number = units::parse_number(fields[c.first].text);
+  csv::Row row;
+  while (table.next(row)) {
+    const auto value = [&](std::size_t k) {
+      const auto number = row.number(k);
       if (!number || !std::isfinite(*number))
-        throw InputError(
-            {file, line_number, fields[c.first].column},
-            header[c.first].text + ": expected a finite number, got '" + fields[c.first].text + "'");
-      return *number * c.second;
+        row.fail(k, columns[k].name + ": expected a finite number, got '" + std::string(row[k]) + "'");
+      return *number * found[k]->second;
     };
-    const double s3 = value(*sigma3);
-    if (!(s3 > 0.0))
-      throw InputError({file, line_number, fields[sigma3->first].column}, "sigma3 must be positive");
+    const double s3 = value(sigma3);
+    if (!(s3 > 0.0)) row.fail(sigma3, "sigma3 must be positive");
     auto& curve = curves[s3];
     if (curve.axial_strain.empty()) order.push_back(s3);
     curve.sigma3 = s3;
-    const double e = value(*strain);
+    const double e = value(strain);
     if (!curve.axial_strain.empty() && e < curve.axial_strain.back())
-      throw InputError({file, line_number, fields[strain->first].column},
-                       "axial_strain runs backwards within the curve at this sigma3");
+      row.fail(strain, "axial_strain runs backwards within the curve at this sigma3");
     curve.axial_strain.push_back(e);
-    curve.q.push_back(value(*q));
-    curve.volumetric_strain.push_back(value(*volumetric));
+    curve.q.push_back(value(q));
+    curve.volumetric_strain.push_back(value(volumetric));
   }
-  if (curves.empty()) throw InputError({file, 2, 1}, "no rows");
+  if (curves.empty()) throw InputError({table.source(), table.header_line() + 1, 1}, "no rows");
   std::vector<MeasuredCurve> out;
   for (const double s3 : order) out.push_back(curves[s3]);
   return out;

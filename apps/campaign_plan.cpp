@@ -1,5 +1,6 @@
 #include "campaign_plan.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -7,6 +8,7 @@
 #include <sstream>
 #include <toml.hpp>
 
+#include "bondlab/common/csv_table.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/units.hpp"
 #include "bondlab/contactlaw/parameters.hpp"
@@ -177,47 +179,36 @@ namespace {
 // sample,k_t_N_per_m,...,mu — one law per row, the nine base parameters in kParameterNames order.
 std::vector<contactlaw::LawFile> read_bootstrap_laws_csv(const std::filesystem::path& file) {
   namespace cl = bondlab::contactlaw;
-  const std::string name = file.string();
-  std::istringstream text(read_text(file));
-  std::string line;
-  std::vector<std::string> header;
+  auto table = csv::Table::read_file(file);
+  const std::string& name = table.source();
+  const auto& header = table.header();
+  if (header.size() != cl::kParameterNames.size() + 1 || header[0].name != "sample")
+    throw InputError({name, std::max<std::size_t>(table.header_line(), 1), 1},
+                     "expected the header of calibrate's bootstrap_laws.csv: sample," +
+                         std::string("k_t_N_per_m, ..., mu"));
+  std::vector<csv::Column> columns{{"sample", false}};
+  for (std::size_t k = 0; k < cl::kParameterNames.size(); ++k) {
+    const auto& column = header[k + 1];
+    if (column.name.rfind(cl::kParameterNames[k], 0) != 0)
+      throw InputError(table.header_at(column), "expected column " + std::string(cl::kParameterNames[k]) +
+                                                    ", got '" + column.name + "'");
+    columns.push_back({column.name, false});
+  }
+  table.select(columns);
   std::vector<cl::LawFile> laws;
-  const auto split = [](const std::string& row) {
-    std::vector<std::string> cells;
-    std::string cell;
-    std::istringstream in(row);
-    while (std::getline(in, cell, ',')) cells.push_back(cell);
-    return cells;
-  };
-  for (std::size_t number = 1; std::getline(text, line); ++number) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const auto cells = split(line);
-    if (header.empty()) {
-      header = cells;
-      if (header.size() != cl::kParameterNames.size() + 1 || header[0] != "sample")
-        throw InputError({name, number, 1}, "expected the header of calibrate's bootstrap_laws.csv: sample," +
-                                                std::string("k_t_N_per_m, ..., mu"));
-      for (std::size_t k = 0; k < cl::kParameterNames.size(); ++k) {
-        const auto& column = header[k + 1];
-        if (column.rfind(cl::kParameterNames[k], 0) != 0)
-          throw InputError({name, number, k + 2}, "expected column " + std::string(cl::kParameterNames[k]) +
-                                                      ", got '" + column + "'");
-      }
-      continue;
-    }
-    if (cells.size() != header.size())
-      throw InputError({name, number, 1}, "expected " + std::to_string(header.size()) + " cells");
-    cl::LawFile law{"bootstrap-" + cells[0], "bootstrap law sample " + cells[0] + " of " + name, {}, {}, {}};
+  csv::Row row;
+  while (table.next(row)) {
+    const std::string sample(row[0]);
+    cl::LawFile law{"bootstrap-" + sample, "bootstrap law sample " + sample + " of " + name, {}, {}, {}};
     for (std::size_t k = 0; k < cl::kParameterNames.size(); ++k) {
-      const auto value = units::parse_number(cells[k + 1]);
-      if (!value) throw InputError({name, number, k + 2}, "expected a number, got '" + cells[k + 1] + "'");
+      const auto value = units::parse_number(row[k + 1]);
+      if (!value) row.fail(k + 1, "expected a number, got '" + std::string(row[k + 1]) + "'");
       cl::set_parameter(law.parameters, cl::kParameterNames[k], *value);
     }
     try {
       cl::validate(law.parameters);
     } catch (const std::invalid_argument& error) {
-      throw InputError({name, number, 1}, error.what());
+      throw InputError({name, row.line(), 1}, error.what());
     }
     laws.push_back(std::move(law));
   }

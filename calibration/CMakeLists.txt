@@ -18,7 +18,8 @@ bondlab_add_library(calibration
   src/decimate.cpp
   src/extended_model.cpp
   src/effect_search.cpp)
-# fast-cpp-csv-parser is header-only (libfccp-dev); it uses threads for its asynchronous reads.
+# Threads: the bootstrap fits its resamples on a pool of std::jthread (bootstrap.cpp). The rod CSV is
+# read by bondlab::common's CSV layer (fast-cpp-csv-parser).
 find_package(Threads REQUIRED)
 target_link_libraries(bondlab_calibration
   PUBLIC bondlab::contactlaw nlohmann_json::nlohmann_json

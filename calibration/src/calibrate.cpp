@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bondlab/common/distributions.hpp"
 #include "bondlab/contactlaw/envelope.hpp"
 
 namespace bondlab::calibration {
@@ -130,9 +131,10 @@ void floor_stiffness_errors(const Dataset& dataset, const StagedFit& staged, Unc
     const auto spread = mean_estimate(type_slopes);
     const double n = static_cast<double>(type_slopes.size());
     // The candidate intervals' half-widths: the type's own spread, and the pooled scatter.
-    const double own_half = t_quantile_975(type_slopes.size() - 1) * spread->stderr_;
+    const double own_half = distributions::student_t_quantile(0.975, n - 1.0) * spread->stderr_;
     const double pooled_stderr = pooled_scatter * spread->value / std::sqrt(n);
-    const double pooled_half = t_quantile_975(pooled_dof) * pooled_stderr;
+    const double pooled_half =
+        distributions::student_t_quantile(0.975, static_cast<double>(pooled_dof)) * pooled_stderr;
     for (auto& p : uncertainty.parameters) {
       if (p.name != stiffnesses[k].first || !p.standard_error || !p.ci95_low || !p.ci95_high) continue;
       // The wider interval wins, not the larger standard error: a spread read from two slopes is

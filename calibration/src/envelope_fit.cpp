@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "bondlab/calibration/uncertainty.hpp"
+#include "bondlab/common/distributions.hpp"
 
 namespace bondlab::calibration {
 
@@ -195,7 +195,7 @@ std::optional<ProfileInterval> envelope_profile_interval(const std::vector<PeakP
   const auto best = plain_fit(points, R_tb, mu, estimate, kParameters);
   if (!std::isfinite(best.ssr)) return std::nullopt;
   const std::size_t dof = points.size() - kParameters;
-  const double t = t_quantile_975(dof);
+  const double t = distributions::student_t_quantile(0.975, static_cast<double>(dof));
   const double threshold = best.ssr * (1.0 + t * t / static_cast<double>(dof));
   const double lower = which == 1 ? 0.0 : 1e-6;
   const double upper = which == 1 ? limit : 1.0;

@@ -3,18 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-namespace bondlab::calibration {
+#include "bondlab/common/distributions.hpp"
 
-double t_quantile_975(std::size_t degrees_of_freedom) {
-  // Two-sided 95 % quantiles of Student's t; beyond 30 degrees of freedom the normal value is within
-  // 2 % of the truth and is used.
-  static constexpr double table[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
-                                     2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
-                                     2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
-  if (degrees_of_freedom == 0) return table[0];
-  if (degrees_of_freedom <= 30) return table[degrees_of_freedom - 1];
-  return 1.959963984540054;
-}
+namespace bondlab::calibration {
 
 Uncertainty summarise_uncertainty(const JointFitResult& fit, double strong_correlation) {
   Uncertainty out;
@@ -33,7 +24,10 @@ Uncertainty summarise_uncertainty(const JointFitResult& fit, double strong_corre
     if (e.standard_error) {
       const std::size_t tests = i < fit.informing_tests.size() ? fit.informing_tests[i] : 0;
       e.degrees_of_freedom = tests > 1 ? tests - 1 : 1;
-      const double quantile = tests == 0 ? 1.959963984540054 : t_quantile_975(e.degrees_of_freedom);
+      // Without a count of informing tests (a fit that did not record it): the normal quantile.
+      const double quantile =
+          tests == 0 ? distributions::normal_quantile(0.975)
+                     : distributions::student_t_quantile(0.975, static_cast<double>(e.degrees_of_freedom));
       e.ci95_low = std::max(spec.lower, e.value - quantile * *e.standard_error);
       e.ci95_high = std::min(spec.upper, e.value + quantile * *e.standard_error);
       if (*e.standard_error > 0.0) estimated.push_back(i);

@@ -36,9 +36,9 @@ struct Uncertainty {
   std::vector<CorrelatedPair> strongly_correlated;  // |ρ| >= threshold, strongest first
 };
 
-// 95 % intervals are value ± t·stderr, t the Student quantile with (tests informing the parameter − 1)
-// degrees of freedom (tests are the independent units), clipped to the parameter's bounds.
-[[nodiscard]] double t_quantile_975(std::size_t degrees_of_freedom);
+// 95 % intervals are value ± t·stderr, t the Student quantile (distributions::student_t_quantile) with
+// (tests informing the parameter − 1) degrees of freedom (tests are the independent units), clipped
+// to the parameter's bounds.
 [[nodiscard]] Uncertainty summarise_uncertainty(const JointFitResult& fit, double strong_correlation = 0.9);
 
 }  // namespace bondlab::calibration

@@ -1,7 +1,8 @@
 #pragma once
 // Macroscopic results of biaxial tests, computed from their time series alone (so that any
 // series, from this process or read back from series.csv, gives the same numbers):
-//  * per test: peak q (of the smoothed curve, biaxial_summary.hpp) and ε_a at it, residual q (mean q over the last `residual_window` of axial
+//  * per test: peak q (of the smoothed curve, biaxial_summary.hpp) and ε_a at it, residual q (mean q over the
+//  last `residual_window` of axial
 //    strain), volumetric extremes, fraction of the bonds broken;
 //  * per family of tests at several σ3: the Mohr-Coulomb envelope in s–t space (paper Section 3.3,
 //    Fig. 18), s = p = (σ1+σ3)/2, t = q = (σ1−σ3)/2, fitted by least squares on
@@ -14,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "bondlab/common/distributions.hpp"
 #include "bondlab/dem/biaxial.hpp"
 
 namespace bondlab::dem {
@@ -31,8 +33,9 @@ struct SeriesScalars {
 [[nodiscard]] SeriesScalars analyse_series(const std::vector<SeriesRow>& series,
                                            double residual_window = 0.02);
 
-// Quantile of Student's t distribution: the t with P(T <= t) = probability, for `dof` > 0.
-[[nodiscard]] double student_t_quantile(double probability, double dof);
+// Quantile of Student's t distribution, the t with P(T <= t) = probability: bondlab's one
+// (Boost.Math), named here too for the envelope intervals below.
+using distributions::student_t_quantile;
 
 struct EnvelopeFit {
   std::size_t points = 0;
