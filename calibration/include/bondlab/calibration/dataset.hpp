@@ -52,8 +52,10 @@ struct Dataset {
 // Minimum number of samples a test must have to be analysed (a line needs two, a peak three).
 inline constexpr std::size_t kMinimumSamples = 3;
 
-// Reads and validates a rod CSV file. Throws bondlab::InputError naming file:line:column and what
-// was expected for every malformed input (see the .cpp for the list of checks).
+// Reads and validates a rod CSV file. The text is split by bondlab's CSV reader (common/csv_table.hpp:
+// delimiters, quoting, decimal commas, line ends); this loader gives the columns their meaning.
+// Throws bondlab::InputError naming file:line:column and what was expected for every malformed
+// input (see the .cpp for the list of checks).
 [[nodiscard]] Dataset load_rod_csv(const std::filesystem::path& path);
 // The same on text in memory; `source_name` appears in messages.
 [[nodiscard]] Dataset parse_rod_csv(std::string_view text, const std::string& source_name);
