@@ -75,6 +75,14 @@ class FccpRowSource final : public RowSource {
 
 bool is_continuation_byte(char c) { return (static_cast<unsigned char>(c) & 0xC0) == 0x80; }
 
+// The bytes the pre-pass acts on: NUL, quote and line ends.
+constexpr auto kSpecialBytes = [] {
+  std::array<bool, 256> table{};
+  for (const unsigned char c : {'\0', '"', '\r', '\n'}) table[c] = true;
+  return table;
+}();
+bool is_special(char c) { return kSpecialBytes[static_cast<unsigned char>(c)]; }
+
 }  // namespace
 
 namespace detail {
@@ -183,12 +191,18 @@ void TableState::normalise() {
   bool quoted = false, line_start = true;
   const auto end_line = [&](std::size_t end) {
     line.end = end;
-    line.comment = Comments::is_comment(text.substr(line.begin, line.end - line.begin).c_str());
+    // fccp's comment policy, asked only where the first character does not decide (a line of
+    // blanks is a comment, one that starts with '#' was found at its start).
+    const char first = line.end > line.begin ? text[line.begin] : '\0';
+    if (!line.comment && (first == '\0' || first == ' ' || first == '\t')) {
+      line.comment = Comments::is_comment(text.substr(line.begin, line.end - line.begin).c_str());
+    }
     lines.push_back(line);
   };
   for (; i < text.size(); ++i) {
     const char c = text[i];
     if (std::exchange(line_start, false)) line.comment = c == '#';
+    if (!is_special(c)) continue;  // most bytes: one test
     if (c == '\0') {
       throw InputError(
           {source, physical, characters(physical_start, i) + 1},
