@@ -167,18 +167,18 @@ struct TableState {
 void TableState::choose_placeholders(std::size_t physical, std::size_t physical_start, std::size_t at) {
   std::array<bool, 256> used{};
   for (const char c : text) used[static_cast<unsigned char>(c)] = true;
-  std::vector<char> free;
+  std::vector<char> unused;
   for (int c = 1; c < 0x20; ++c) {
     if (c != '\t' && c != '\n' && c != '\r' && !used[static_cast<std::size_t>(c)])
-      free.push_back(static_cast<char>(c));
+      unused.push_back(static_cast<char>(c));
   }
-  if (free.size() < 2) {
+  if (unused.size() < 2) {
     throw InputError({source, physical, characters(physical_start, at) + 1},
                      "a line break inside a quoted cell cannot be read in a file that holds nearly every "
                      "control character");
   }
-  quoted_cr = free[0];
-  quoted_lf = free[1];
+  quoted_cr = unused[0];
+  quoted_lf = unused[1];
 }
 
 // The smallest pass that makes fccp read every dialect: a NUL byte is an error (fccp would end the
