@@ -508,7 +508,7 @@ std::optional<double> Row::number(std::size_t k) const {
   return std::nullopt;
 }
 
-// ---- helpers -----------------------------------------------------------------------------------
+// ---- numbers and names -------------------------------------------------------------------------
 
 std::optional<double> parse_decimal_comma(std::string_view text) {
   if (std::count(text.begin(), text.end(), ',') != 1 || text.find('.') != std::string_view::npos) {
