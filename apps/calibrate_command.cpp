@@ -12,6 +12,7 @@
 #include "bondlab/calibration/outliers.hpp"
 #include "bondlab/calibration/report.hpp"
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/distributions.hpp"
 #include "bondlab/common/gnuplot.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/output_set.hpp"
@@ -66,13 +67,14 @@ void write_curves(const std::filesystem::path& dir, const cal::Dataset& data,
   for (const auto& p : r.staged.shear_peaks) f_max = std::max(f_max, p.normal_force);
   const double f_min = -0.99 * r.parameters.R_tb;
   f_max = std::max(1.25 * f_max, 1.0);
+  const double z95 = distributions::normal_quantile(0.975);
   write_file_atomically(dir / "envelope_fit.csv", [&](std::ostream& out) {
     out << "normal_force_N,peak_N,ci95_low_N,ci95_high_N\n";
     for (int i = 0; i <= 200; ++i) {
       const double f_n = f_min + (f_max - f_min) * i / 200.0;
       const auto e = cal::fitted_envelope(r.joint, f_n);
-      out << f_n << "," << e.peak << "," << e.peak - 1.96 * e.standard_error << ","
-          << e.peak + 1.96 * e.standard_error << "\n";
+      out << f_n << "," << e.peak << "," << e.peak - z95 * e.standard_error << ","
+          << e.peak + z95 * e.standard_error << "\n";
     }
   });
   write_file_atomically(dir / "shear_peaks.csv", [&](std::ostream& out) {
