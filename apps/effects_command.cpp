@@ -1,4 +1,6 @@
 // bondlab effects — the registry of effects that extend the base law.
+#include <fmt/printf.h>
+
 #include <cstdio>
 #include <iostream>
 
@@ -15,17 +17,22 @@ Command make_effects_command(CLI::App& parent) {
   return {app, [] {
             for (const auto* effect : contactlaw::EffectRegistry::instance().all()) {
               std::cout << effect->name() << "\n  " << effect->description() << "\n  acts on:";
-              for (const auto& branch : effect->acts_on()) {
-                std::cout << " " << contactlaw::to_string(branch.test) << "/" << branch.branch;
+              for (const auto& segment : effect->acts_on()) {
+                std::cout << " " << contactlaw::to_string(segment.test) << "/"
+                          << contactlaw::to_string(segment.branch);
               }
+              if (effect->uses_rotation()) std::cout << " (acts in rotation: a contact moment)";
               std::cout << "\n";
               for (const auto& p : effect->parameters()) {
-                char line[256];
-                std::snprintf(line, sizeof line,
-                              "    %-12s [%s]  bounds [%g, %g]  zero %g  typical %g  — %s\n", p.name.c_str(),
-                              p.unit.empty() ? "-" : p.unit.c_str(), p.lower, p.upper, p.zero, p.typical,
-                              p.description.c_str());
-                std::cout << line;
+                std::string choices;
+                for (const auto& c : p.choices) choices += (choices.empty() ? " one of " : ", ") + c;
+                std::cout << fmt::sprintf("    %-12s [%s]  bounds [%g, %g]  zero %g  typical %g%s  — %s\n",
+                                          p.name, p.unit.empty() ? "-" : p.unit, p.lower, p.upper, p.zero,
+                                          p.typical, choices, p.description);
+              }
+              for (const auto& h : effect->history_variables()) {
+                std::cout << fmt::sprintf("    history %-s [%s]  initial %g  — %s\n", h.name,
+                                          h.unit.empty() ? "-" : h.unit, h.initial, h.description);
               }
             }
             return kExitOk;

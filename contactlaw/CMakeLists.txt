@@ -1,5 +1,6 @@
 bondlab_add_library(contactlaw
   src/parameters.cpp
+  src/test_type.cpp
   src/bond_law.cpp
   src/envelope.cpp
   src/rod_test.cpp

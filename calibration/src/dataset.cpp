@@ -129,6 +129,12 @@ class Parser {
         cells.fail(type_index, "test_type: expected tension, compression or shear, found '" +
                                    std::string(type_text) + "'");
       }
+      if (cl::has_rotation(*type)) {
+        cells.fail(type_index,
+                   "test_type: " + std::string(type_text) +
+                       " tests are rotation tests, which need the columns rotation_rad and moment_Nm; "
+                       "this file has tension, compression and shear columns only");
+      }
       dataset_tests_.emplace_back();
       current_ = &dataset_tests_.back();
       current_->curve.test_id = std::string(test_id);

@@ -13,6 +13,7 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/units.hpp"
 #include "bondlab/common/utf8.hpp"
+#include "bondlab/contactlaw/effect_registry.hpp"
 
 namespace bondlab::contactlaw {
 namespace {
@@ -106,6 +107,61 @@ std::string string_value(const toml::value& value, const std::string& source, co
   return value.as_string().str;
 }
 
+// One [effects.NAME] table: each parameter by its declared name, a choice by its name, every value
+// within its bounds and the set as the effect checks it, each error at its key's file:line:column.
+void read_effect(LawFile& law, const std::string& effect, const toml::value& settings,
+                 const std::string& source) {
+  if (!settings.is_table())
+    throw InputError(where(settings, source), "effects." + effect + ": expected a table");
+  const Effect* declared = EffectRegistry::instance().find(effect);
+  if (declared == nullptr) {
+    throw InputError(where(settings, source),
+                     "unknown effect '" + effect + "'; known effects: " + EffectRegistry::instance().names());
+  }
+  const auto& parameters = declared->parameters();
+  std::vector<double> values;
+  for (const auto& parameter : parameters) values.push_back(parameter.zero);
+  auto& target = law.effects[effect];
+  for (const auto& [name, parameter_value] : settings.as_table()) {
+    const std::string key = "effects." + effect + "." + name;
+    std::size_t i = 0;
+    while (i < parameters.size() && parameters[i].name != name) ++i;
+    if (i == parameters.size()) {
+      std::string known;
+      for (const auto& parameter : parameters) known += (known.empty() ? "" : ", ") + parameter.name;
+      throw InputError(where(parameter_value, source),
+                       key + ": no such parameter (" + effect + " has " + known + ")");
+    }
+    const auto& declaration = parameters[i];
+    double v = 0.0;
+    if (!declaration.choices.empty() && parameter_value.is_string()) {
+      const std::string choice = parameter_value.as_string().str;
+      std::size_t c = 0;
+      while (c < declaration.choices.size() && declaration.choices[c] != choice) ++c;
+      std::string options;
+      for (const auto& option : declaration.choices)
+        options += (options.empty() ? "\"" : ", \"") + option + "\"";
+      if (c == declaration.choices.size())
+        throw InputError(where(parameter_value, source), key + ": expected one of " + options);
+      v = static_cast<double>(c);
+    } else {
+      v = number(parameter_value, source, key);
+      if (!std::isfinite(v))
+        throw InputError(where(parameter_value, source), key + ": expected a finite number");
+    }
+    if (!(v >= declaration.lower && v <= declaration.upper)) {
+      std::ostringstream text;
+      text << key << " = " << v << " lies outside its bounds [" << declaration.lower << ", "
+           << declaration.upper << "]" << (declaration.unit.empty() ? "" : " ") << declaration.unit;
+      throw InputError(where(parameter_value, source), text.str());
+    }
+    values[i] = v;
+    target[name] = v;
+  }
+  if (const auto problem = declared->check(EffectValues(values)); !problem.empty())
+    throw InputError(where(settings, source), "effects." + effect + ": " + problem);
+}
+
 LawFile from_toml(const toml::value& root, const std::string& source) {
   if (!root.is_table()) throw InputError({source, 1, 1}, "expected a TOML table");
   LawFile law;
@@ -157,20 +213,7 @@ LawFile from_toml(const toml::value& root, const std::string& source) {
       if (const auto problem = check(law.parameters)) throw InputError(where(value, source), *problem);
     } else if (key == "effects") {
       if (!value.is_table()) throw InputError(where(value, source), "effects: expected a table of tables");
-      for (const auto& [effect, settings] : value.as_table()) {
-        if (!settings.is_table()) {
-          throw InputError(where(settings, source), "effects." + effect + ": expected a table");
-        }
-        auto& target = law.effects[effect];
-        for (const auto& [parameter, parameter_value] : settings.as_table()) {
-          const double v = number(parameter_value, source, "effects." + effect + "." + parameter);
-          if (!std::isfinite(v)) {
-            throw InputError(where(parameter_value, source),
-                             "effects." + effect + "." + parameter + ": expected a finite number");
-          }
-          target[parameter] = v;
-        }
-      }
+      for (const auto& [effect, settings] : value.as_table()) read_effect(law, effect, settings, source);
     } else if (key == "provenance") {
       if (!value.is_table()) throw InputError(where(value, source), "provenance: expected a table");
       for (const auto& [entry, text] : value.as_table()) {
@@ -223,6 +266,19 @@ std::string toml_float(double value) {
   }
   if (out.find_first_of(".eE") == std::string::npos) out += ".0";
   return out;
+}
+
+// A parameter value as a law file writes it: the choice's name for a choice, else a TOML float.
+std::string effect_value_text(const Effect* effect, const std::string& parameter, double value) {
+  if (effect != nullptr) {
+    for (const auto& declaration : effect->parameters()) {
+      if (declaration.name != parameter || declaration.choices.empty()) continue;
+      const auto index = static_cast<std::size_t>(value);
+      if (static_cast<double>(index) == value && index < declaration.choices.size())
+        return quoted(declaration.choices[index]);
+    }
+  }
+  return toml_float(value);
 }
 
 std::string bare_or_quoted_key(const std::string& key) {
@@ -289,8 +345,9 @@ std::string format_law(const LawFile& law) {
   out << "mu = " << toml_float(p.mu) << "   # Coulomb friction of residual and broken contacts\n";
   for (const auto& [effect, settings] : law.effects) {
     out << "\n[effects." << bare_or_quoted_key(effect) << "]\n";
+    const Effect* declared = EffectRegistry::instance().find(effect);
     for (const auto& [parameter, value] : settings) {
-      out << bare_or_quoted_key(parameter) << " = " << toml_float(value) << "\n";
+      out << bare_or_quoted_key(parameter) << " = " << effect_value_text(declared, parameter, value) << "\n";
     }
   }
   if (!law.provenance.empty()) {

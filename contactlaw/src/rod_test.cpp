@@ -6,22 +6,6 @@
 
 namespace bondlab::contactlaw {
 
-std::string_view to_string(TestType type) {
-  switch (type) {
-    case TestType::tension: return "tension";
-    case TestType::compression: return "compression";
-    case TestType::shear: return "shear";
-  }
-  return "unknown";
-}
-
-std::optional<TestType> parse_test_type(std::string_view text) {
-  if (text == "tension") return TestType::tension;
-  if (text == "compression") return TestType::compression;
-  if (text == "shear") return TestType::shear;
-  return std::nullopt;
-}
-
 namespace detail {
 void check_spec(const RodTestSpec& spec) {
   if (!(spec.max_displacement > 0.0) || !std::isfinite(spec.max_displacement)) {

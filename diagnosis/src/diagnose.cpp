@@ -234,10 +234,16 @@ std::string newtons(double value) {
   return out.str();
 }
 
-// Which effects compete: every registered one, or the named ones.
+// Which effects compete: every registered one that can explain a rod curve (not one that draws a
+// property per bond, not one that acts in rotation on data without rotation tests), or the named ones.
 std::vector<const cl::Effect*> candidate_pool(const DiagnoseOptions& options) {
   const auto& registry = cl::EffectRegistry::instance();
-  if (options.effects.empty()) return registry.all();
+  if (options.effects.empty()) {
+    std::vector<const cl::Effect*> pool;
+    for (const auto* effect : registry.all())
+      if (effect->fitted_as_candidate() && !effect->uses_rotation()) pool.push_back(effect);
+    return pool;
+  }
   std::vector<const cl::Effect*> pool;
   for (const auto& name : options.effects) {
     const auto* effect = registry.find(name);

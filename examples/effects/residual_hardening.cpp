@@ -10,22 +10,22 @@ using namespace bondlab::contactlaw;
 
 class ResidualHardening final : public Effect {
  public:
-  std::string_view name() const override { return "residual_hardening"; }
-  std::string_view description() const override {
-    return "the residual shear force rises with slip, mu F_n (1 + h slip / 1 mm), as broken cement "
-           "interlocks";
-  }
-  std::vector<EffectParameter> parameters() const override {
+  ResidualHardening()
+      : Effect("residual_hardening",
+               "the residual shear force rises with slip, mu F_n (1 + h slip / 1 mm), as broken cement "
+               "interlocks") {
     // name, unit, lower, upper, zero (gives back the base law), typical (a visible amount), meaning
-    return {{"h", "", 0.0, 20.0, 0.0, 2.0, "relative rise of the residual per millimetre of slip"}};
+    h_ = parameter({"h", "", 0.0, 20.0, 0.0, 2.0, "relative rise of the residual per millimetre of slip"});
+    acts_on(TestType::shear, CurveBranch::residual);
   }
-  std::vector<CurveBranch> acts_on() const override { return {{TestType::shear, "residual"}}; }
 
   // The one hook this effect needs: the residual strength after `slip` metres of sliding.
-  double residual_shear(double r_sbr, double, double slip, const BondParameters&,
-                        EffectValues v) const override {
-    return r_sbr * (1.0 + v[0] * slip / 1e-3);
+  double residual_shear(const ResidualShear& at, const Own& own) const override {
+    return at.strength * (1.0 + own.values[h_] * at.slip / 1e-3);
   }
+
+ private:
+  ParameterSlot h_;
 };
 
 const bool registered = register_effect<ResidualHardening>();

@@ -53,7 +53,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"empty.csv", 1, 1, "empty file"},
         BadInput{"header_only.csv", 2, 1, "no samples after the header"},
         BadInput{"few_samples.csv", 5, 1, "test 'C1' has 2 samples; expected at least 3"},
-        BadInput{"unknown_type.csv", 2, 4, "expected tension, compression or shear, found 'torsion'"},
+        BadInput{"unknown_type.csv", 2, 4, "expected tension, compression or shear, found 'bending'"},
         BadInput{"backwards.csv", 4, 14, "displacement runs backwards"},
         BadInput{"shear_no_normal_force.csv", 2, 10, "a shear test needs the normal force"},
         BadInput{"shear_without_normal_force_column.csv", 2, 1, "no normal_force_<unit> column"},

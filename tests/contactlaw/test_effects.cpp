@@ -6,6 +6,7 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
 #include "bondlab/contactlaw/extended_law.hpp"
+#include "bondlab/contactlaw/rod_test.hpp"
 
 namespace bondlab::contactlaw {
 namespace {
@@ -82,14 +83,16 @@ TEST(Effects, EveryEffectAtItsTypicalValueChangesTheTestsItActsOn) {
   const BondLaw base(paper_rod());
   for (const auto* effect : EffectRegistry::instance().all()) {
     const ExtendedLaw extended(paper_rod(), {at_typical(effect)});
-    for (const auto& branch : effect->acts_on()) {
+    for (const auto& segment : effect->acts_on()) {
+      if (has_rotation(segment.test)) continue;  // the torsion tests: RodPaths.* below
       double change = 0.0;
       for (const auto& spec : suite_with_tension_shear()) {
-        if (spec.type != branch.test) continue;
+        if (spec.type != segment.test) continue;
         change = std::fmax(
             change, max_difference(run_rod_test(base, spec).curve, run_rod_test(extended, spec).curve));
       }
-      EXPECT_GT(change, 20.0) << effect->name() << " on " << to_string(branch.test) << " " << branch.branch;
+      EXPECT_GT(change, 20.0) << effect->name() << " on " << to_string(segment.test) << " "
+                              << to_string(segment.branch);
     }
   }
 }
@@ -205,12 +208,39 @@ TEST(Effects, LawFileTableLooksEffectsUp) {
 TEST(Effects, RegistryRefusesDuplicatesAndBadTables) {
   class Twin final : public Effect {
    public:
-    std::string_view name() const override { return "shear_softening"; }
-    std::string_view description() const override { return "a twin"; }
-    std::vector<EffectParameter> parameters() const override { return {}; }
-    std::vector<CurveBranch> acts_on() const override { return {}; }
+    Twin() : Effect("shear_softening", "a twin") {}
   };
   EXPECT_THROW(EffectRegistry::instance().add(std::make_unique<const Twin>()), std::invalid_argument);
+  // Tables that cannot make a usable effect: each refused, naming what is wrong.
+  class Declares final : public Effect {
+   public:
+    explicit Declares(int what) : Effect("declares_badly_" + std::to_string(what), "a bad table") {
+      switch (what) {
+        case 0: (void)parameter({"x", "", 0.0, 1.0, 2.0, 0.5, "zero outside its bounds"}); break;
+        case 1:
+          (void)parameter({"x", "", 0.0, 1.0, 0.0, 0.5, "one"}),
+              (void)parameter({"x", "", 0.0, 1.0, 0.0, 0.5, "twice"});
+          break;
+        case 2: (void)parameter({"x.y", "", 0.0, 1.0, 0.0, 0.5, "a dot in the name"}); break;
+        case 3:
+          (void)parameter({"pick", "", 0.0, 2.0, 0.0, 0.0, "bounds not the choices", {"a", "b"}});
+          break;
+        case 4: (void)history({"h", "", std::nan(""), "no initial value"}); break;
+        default:
+          for (int k = 0; k < 9; ++k) (void)history({"h" + std::to_string(k), "", 0.0, "too many"});
+      }
+    }
+  };
+  const std::vector<std::string> reasons{"outside its bounds", "declared twice", "dots", "choices",
+                                         "initial value",      "a contact holds"};
+  for (int what = 0; what < 6; ++what) {
+    try {
+      EffectRegistry::instance().add(std::make_unique<const Declares>(what));
+      ADD_FAILURE() << "table " << what << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(reasons[what]), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

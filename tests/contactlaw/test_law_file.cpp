@@ -40,7 +40,8 @@ TEST(LawFile, RoundTripIsExact) {
   LawFile law{"round",
               "trip \"quoted\"",
               paper_rod(),
-              {{"softening", {{"delta_m", 1.234567890123e-5}}}},
+              {{"shear_softening", {{"delta_soft", 1.234567890123e-5}}},
+               {"strength_scatter", {{"distribution", 1.0}, {"modulus", 7.25}, {"seed", 42.0}}}},
               {{"fitted", "yes"}}};
   law.parameters.n = 0.21600000000000003;
   law.parameters.R_s0 = 3499.9999999999995;
@@ -53,6 +54,8 @@ TEST(LawFile, RoundTripIsExact) {
   EXPECT_EQ(back.description, law.description);
   EXPECT_EQ(back.effects, law.effects);
   EXPECT_EQ(back.provenance, law.provenance);
+  // A choice is written by its name.
+  EXPECT_NE(format_law(law).find("distribution = \"weibull\""), std::string::npos) << format_law(law);
   std::filesystem::remove_all(dir);
 }
 
@@ -90,6 +93,22 @@ TEST(LawFile, ResolvesPresetsAndRequiresRtbForTheDemPreset) {
   EXPECT_THROW((void)resolve_law("paper-dem", std::nullopt), InputError);
   EXPECT_THROW((void)resolve_law("/nonexistent/law.toml", std::nullopt), InputError);
   EXPECT_DOUBLE_EQ(resolve_law("paper-rod", 1500.0).parameters.R_tb, 1500.0);
+}
+
+// Effects in a law file: unknown names, parameters, choices and values outside their bounds are
+// refused at their key's line, as are combinations the effect checks (a Weibull without modulus).
+TEST(LawFile, EffectTablesAreCheckedAtTheirKeys) {
+  const std::string head =
+      "format = \"bondlab-law/1\"\nname = \"x\"\n[parameters]\nk_t_N_per_m = 8e7\nk_c_N_per_m = 2.1e8\n"
+      "k_s_N_per_m = 6e7\nR_tb_N = 2100\nR_cb_N = inf\nR_s0_N = 3500\nm = 1\nn = 0.216\nmu = 0.2\n";
+  expect_error(head + "[effects.no_such]\nx = 1\n", 13, "unknown effect 'no_such'");
+  expect_error(head + "[effects.strength_scatter]\ncv = -0.1\n", 14,
+               "effects.strength_scatter.cv = -0.1 lies outside");
+  expect_error(head + "[effects.strength_scatter]\ndistribution = \"gauss\"\n", 14,
+               "expected one of \"lognormal\", \"weibull\"");
+  expect_error(head + "[effects.strength_scatter]\ndistribution = \"weibull\"\n", 13, "modulus must be > 0");
+  expect_error(head + "[effects.rolling_friction]\nmu_r = 0.1\nspeed = 2\n", 15,
+               "effects.rolling_friction.speed: no such parameter");
 }
 
 }  // namespace

@@ -15,6 +15,11 @@ void add_builtin_effects(EffectRegistry& registry) {
   registry.add(builtin::tensile_shear_weakening());
   registry.add(builtin::seating_slack());
   registry.add(builtin::slip_weakening_friction());
+  // The two the paper names as missing from its simple model (Sections 2 and 3.2), and the
+  // rolling resistance of contacts without bond.
+  registry.add(builtin::bond_rolling());
+  registry.add(builtin::rolling_friction());
+  registry.add(builtin::strength_scatter());
 }
 
 }  // namespace bondlab::contactlaw

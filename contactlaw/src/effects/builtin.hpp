@@ -14,4 +14,7 @@ std::unique_ptr<const Effect> tension_softening();
 std::unique_ptr<const Effect> tensile_shear_weakening();
 std::unique_ptr<const Effect> seating_slack();
 std::unique_ptr<const Effect> slip_weakening_friction();
+std::unique_ptr<const Effect> bond_rolling();
+std::unique_ptr<const Effect> rolling_friction();
+std::unique_ptr<const Effect> strength_scatter();
 }  // namespace bondlab::contactlaw::builtin

@@ -15,27 +15,26 @@ double soften(double f_linear, double strength, double beta) {
 
 class PrepeakNonlinearity final : public Effect {
  public:
-  std::string_view name() const override { return "prepeak_nonlinearity"; }
-  std::string_view description() const override {
-    return "the elastic branches bend over before the peak: the tangent stiffness falls as the force "
-           "approaches "
-           "the strength (micro-cracking of the cement)";
+  PrepeakNonlinearity()
+      : Effect("prepeak_nonlinearity",
+               "the elastic branches bend over before the peak: the tangent stiffness falls as the force "
+               "approaches the strength (micro-cracking of the cement)") {
+    beta_s_ = parameter({"beta_s", "", 0.0, 0.24, 0.0, 0.1, "curvature of the pre-peak shear branch"});
+    beta_n_ =
+        parameter({"beta_n", "", 0.0, 0.24, 0.0, 0.1, "curvature of the tension and compression branches"});
+    acts_on(TestType::shear, CurveBranch::pre_peak);
+    acts_on(TestType::tension, CurveBranch::pre_peak);
+    acts_on(TestType::compression, CurveBranch::elastic);
   }
-  std::vector<EffectParameter> parameters() const override {
-    return {{"beta_s", "", 0.0, 0.24, 0.0, 0.1, "curvature of the pre-peak shear branch"},
-            {"beta_n", "", 0.0, 0.24, 0.0, 0.1, "curvature of the tension and compression branches"}};
+  double elastic_shear(const ElasticShear& at, const Own& own) const override {
+    return soften(at.force, at.peak, own.values[beta_s_]);
   }
-  std::vector<CurveBranch> acts_on() const override {
-    return {
-        {TestType::shear, "pre_peak"}, {TestType::tension, "pre_peak"}, {TestType::compression, "elastic"}};
+  double elastic_normal(const ElasticNormal& at, const Own& own) const override {
+    return soften(at.force, at.force < 0.0 ? at.law.R_tb : at.law.R_cb, own.values[beta_n_]);
   }
-  double elastic_shear(double f_linear, double, double, double peak, const BondParameters&,
-                       EffectValues v) const override {
-    return soften(f_linear, peak, v[0]);
-  }
-  double elastic_normal(double f_linear, double, const BondParameters& p, EffectValues v) const override {
-    return soften(f_linear, f_linear < 0.0 ? p.R_tb : p.R_cb, v[1]);
-  }
+
+ private:
+  ParameterSlot beta_s_, beta_n_;
 };
 }  // namespace
 std::unique_ptr<const Effect> prepeak_nonlinearity() { return std::make_unique<PrepeakNonlinearity>(); }

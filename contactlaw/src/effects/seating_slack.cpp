@@ -13,26 +13,25 @@ double take_up(double f_linear, double u, double u0) {
 
 class SeatingSlack final : public Effect {
  public:
-  std::string_view name() const override { return "seating_slack"; }
-  std::string_view description() const override {
-    return "every test starts with a slack u0 that the rig takes up before the bond carries load (seating, "
-           "play "
-           "in the grips)";
+  SeatingSlack()
+      : Effect(
+            "seating_slack",
+            "every test starts with a slack u0 that the rig takes up before the bond carries load (seating, "
+            "play in the grips)") {
+    u0_ = parameter({"u0", "m", 0.0, 2e-4, 0.0, 5e-6, "displacement taken up before the elastic branch"});
+    acts_on(TestType::shear, CurveBranch::pre_peak);
+    acts_on(TestType::tension, CurveBranch::pre_peak);
+    acts_on(TestType::compression, CurveBranch::elastic);
   }
-  std::vector<EffectParameter> parameters() const override {
-    return {{"u0", "m", 0.0, 2e-4, 0.0, 5e-6, "displacement taken up before the elastic branch"}};
+  double elastic_normal(const ElasticNormal& at, const Own& own) const override {
+    return take_up(at.force, at.u_n, own.values[u0_]);
   }
-  std::vector<CurveBranch> acts_on() const override {
-    return {
-        {TestType::shear, "pre_peak"}, {TestType::tension, "pre_peak"}, {TestType::compression, "elastic"}};
+  double elastic_shear(const ElasticShear& at, const Own& own) const override {
+    return take_up(at.force, at.u_e, own.values[u0_]);
   }
-  double elastic_normal(double f_linear, double u_n, const BondParameters&, EffectValues v) const override {
-    return take_up(f_linear, u_n, v[0]);
-  }
-  double elastic_shear(double f_linear, double u_e, double, double, const BondParameters&,
-                       EffectValues v) const override {
-    return take_up(f_linear, u_e, v[0]);
-  }
+
+ private:
+  ParameterSlot u0_;
 };
 }  // namespace
 std::unique_ptr<const Effect> seating_slack() { return std::make_unique<SeatingSlack>(); }

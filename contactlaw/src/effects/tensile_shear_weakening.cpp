@@ -9,19 +9,22 @@ namespace bondlab::contactlaw::builtin {
 namespace {
 class TensileShearWeakening final : public Effect {
  public:
-  std::string_view name() const override { return "tensile_shear_weakening"; }
-  std::string_view description() const override {
-    return "under a tensile normal force the shear peak falls below R_s0, as R_s0 (1 + F_n / R_tb)^alpha "
-           "(tension and shear share the cement's strength)";
+  TensileShearWeakening()
+      : Effect("tensile_shear_weakening",
+               "under a tensile normal force the shear peak falls below R_s0, as R_s0 (1 + F_n / R_tb)^alpha "
+               "(tension and shear share the cement's strength)") {
+    alpha_ = parameter({"alpha", "", 0.0, 3.0, 0.0, 0.5, "exponent of the peak's fall towards F_n = -R_tb"});
+    acts_on(TestType::shear, CurveBranch::peak);
   }
-  std::vector<EffectParameter> parameters() const override {
-    return {{"alpha", "", 0.0, 3.0, 0.0, 0.5, "exponent of the peak's fall towards F_n = -R_tb"}};
+  double peak_shear(const PeakShear& at, const Own& own) const override {
+    const double alpha = own.values[alpha_];
+    const auto& p = at.law;
+    if (at.f_n >= 0.0 || p.R_tb <= 0.0 || at.f_n <= -p.R_tb || alpha <= 0.0) return at.strength;
+    return at.strength * std::pow(1.0 + at.f_n / p.R_tb, alpha);
   }
-  std::vector<CurveBranch> acts_on() const override { return {{TestType::shear, "peak"}}; }
-  double peak_shear(double r_sb, double f_n, const BondParameters& p, EffectValues v) const override {
-    if (f_n >= 0.0 || p.R_tb <= 0.0 || f_n <= -p.R_tb || v[0] <= 0.0) return r_sb;
-    return r_sb * std::pow(1.0 + f_n / p.R_tb, v[0]);
-  }
+
+ private:
+  ParameterSlot alpha_;
 };
 }  // namespace
 std::unique_ptr<const Effect> tensile_shear_weakening() { return std::make_unique<TensileShearWeakening>(); }

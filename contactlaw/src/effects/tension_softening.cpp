@@ -8,20 +8,23 @@ namespace bondlab::contactlaw::builtin {
 namespace {
 class TensionSoftening final : public Effect {
  public:
-  std::string_view name() const override { return "tension_softening"; }
-  std::string_view description() const override {
-    return "after the tensile peak the force falls linearly to zero over an opening delta_t (cohesive-zone "
-           "fracture of the cement)";
+  TensionSoftening()
+      : Effect(
+            "tension_softening",
+            "after the tensile peak the force falls linearly to zero over an opening delta_t (cohesive-zone "
+            "fracture of the cement)") {
+    delta_ =
+        parameter({"delta_t", "m", 0.0, 1e-3, 0.0, 1e-5, "opening over which the tensile force vanishes"});
+    acts_on(TestType::tension, CurveBranch::post_peak);
   }
-  std::vector<EffectParameter> parameters() const override {
-    return {{"delta_t", "m", 0.0, 1e-3, 0.0, 1e-5, "opening over which the tensile force vanishes"}};
+  double post_break_tension(const PostBreakTension& at, const Own& own) const override {
+    const double delta = own.values[delta_];
+    if (delta <= 0.0 || at.opening >= delta) return at.tension;
+    return std::fmax(at.tension, at.law.R_tb * (1.0 - at.opening / delta));
   }
-  std::vector<CurveBranch> acts_on() const override { return {{TestType::tension, "post_peak"}}; }
-  double post_break_tension(double tension, double opening, const BondParameters& p,
-                            EffectValues v) const override {
-    if (v[0] <= 0.0 || opening >= v[0]) return tension;
-    return std::fmax(tension, p.R_tb * (1.0 - opening / v[0]));
-  }
+
+ private:
+  ParameterSlot delta_;
 };
 }  // namespace
 std::unique_ptr<const Effect> tension_softening() { return std::make_unique<TensionSoftening>(); }

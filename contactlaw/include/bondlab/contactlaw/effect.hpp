@@ -1,24 +1,49 @@
 #pragma once
 // Effects: small, named extensions of the base bond law. An effect is one class that says
 //   * what it is: a name, one sentence of physics, its parameters (name, unit, bounds, the zero
-//     value that gives back the base law exactly, a typical value to start a fit from), and the
-//     branches of the rod-test curves it acts on;
-//   * how it changes the law: it overrides one or more hooks below; each hook receives the
-//     quantity the base law (and the effects before it) computed and returns the modified one.
-// The hooks are the places where the paper's simple law makes a choice — the elastic branches,
-// the strengths, what happens after a break or after crushing — so an effect changes the physics
-// at one place and leaves the state machine (intact, broken, crushed) to ExtendedLaw.
+//     value that gives back the base law exactly, a typical value to start a fit from), the
+//     per-contact history it keeps (names, units, initial values: LAMMPS granular sub-models'
+//     size_history), the branches of the rod-test curves it acts on, and whether it acts in the
+//     rolling direction (a moment);
+//   * how it changes the law: it overrides one or more hooks below. Each hook receives a named
+//     context (the quantity the base law and the effects before it computed, and what it depends
+//     on) and the effect's own values and history at this contact, and returns the modified
+//     quantity. The hooks are the places where the paper's simple law makes a choice — the elastic
+//     branches, the strengths, what happens after a break or after crushing, the rolling spring —
+//     so an effect changes the physics at one place and leaves the state machine (intact, broken,
+//     crushed) to the law.
 //
-// Effects are registered once (effect_registry.hpp) and seen by `diagnose`, `calibrate --effects`
-// and `rodtest --effect`. The base BondLaw stays the fast, effect-free law of the DEM.
+// The declarations are made once, in the effect's constructor, and hand back slots through which
+// the hooks read their values and history by name:
+//
+//   class MyEffect final : public Effect {
+//    public:
+//     MyEffect() : Effect("my_effect", "one sentence of physics") {
+//       rate_ = parameter({"rate", "1/m", 0.0, 1e4, 0.0, 100.0, "what it means"});
+//       path_ = history({"path", "m", 0.0, "slip path under load so far"});
+//       acts_on(TestType::shear, CurveBranch::pre_peak);
+//     }
+//     double peak_shear(const PeakShear& at, const Own& own) const override {
+//       return at.strength * std::exp(-own.values[rate_] * own.history[path_]);
+//     }
+//     ...
+//    private:
+//     ParameterSlot rate_;
+//     HistorySlot path_;
+//   };
+//
+// Effects are registered once (effect_registry.hpp) and seen by `diagnose`, `calibrate --effects`,
+// `rodtest --effect` and the DEM. The base BondLaw stays the fast, effect-free law of the DEM.
 
+#include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "bondlab/contactlaw/parameters.hpp"
-#include "bondlab/contactlaw/rod_test.hpp"
+#include "bondlab/contactlaw/test_type.hpp"
 
 namespace bondlab::contactlaw {
 
@@ -30,70 +55,218 @@ struct EffectParameter {
   double zero = 0.0;     // the value at which the effect vanishes
   double typical = 0.0;  // a value that makes the effect visible, for starting fits
   std::string description;
+  // Names of the choices when the parameter picks one of them (the value is the choice's index;
+  // law files write the name): e.g. a distribution, "lognormal" or "weibull".
+  std::vector<std::string> choices = {};
 };
 
-// A branch of a rod-test curve, as the curve analysis names them.
-struct CurveBranch {
-  TestType test;
-  std::string_view branch;  // "pre_peak", "peak", "post_peak", "residual", "elastic", "post_crush"
+struct EffectHistoryVariable {
+  std::string name;
+  std::string unit;
+  double initial = 0.0;  // its value at a fresh contact
+  std::string description;
 };
 
-using EffectValues = std::span<const double>;  // an effect's parameter values, in parameters() order
+// The slot of one of an effect's parameters or history variables: what the declaration returns and
+// the hooks index with, so that an effect's source names its values.
+struct ParameterSlot {
+  std::uint8_t index = 0;
+};
+struct HistorySlot {
+  std::uint8_t index = 0;
+};
+
+// An effect's parameter values, in declaration order.
+class EffectValues {
+ public:
+  EffectValues() = default;
+  explicit EffectValues(std::span<const double> values) : values_(values) {}
+  [[nodiscard]] double operator[](ParameterSlot p) const { return values_[p.index]; }
+  [[nodiscard]] std::span<const double> all() const { return values_; }
+
+ private:
+  std::span<const double> values_;
+};
+
+// An effect's own history at one contact, in declaration order (read-only in the hooks that
+// compute forces; written in the hooks that update it).
+template <class T>
+class BasicEffectHistory {
+ public:
+  BasicEffectHistory() = default;
+  explicit BasicEffectHistory(std::span<T> slots) : slots_(slots) {}
+  [[nodiscard]] T& operator[](HistorySlot h) const { return slots_[h.index]; }
+  [[nodiscard]] std::size_t size() const { return slots_.size(); }
+
+ private:
+  std::span<T> slots_;
+};
+using EffectHistory = BasicEffectHistory<const double>;
+using MutableEffectHistory = BasicEffectHistory<double>;
+
+// What a hook sees of its own effect at this contact.
+struct Own {
+  EffectValues values;
+  EffectHistory history;
+};
+struct OwnMutable {
+  EffectValues values;
+  MutableEffectHistory history;
+};
+
+// ---- the hooks' contexts: what the law has computed so far and what it depends on
+struct ElasticNormal {  // an intact bond's normal force
+  double force;         // k_t·u_n in tension, k_c·u_n in compression (after earlier effects) [N]
+  double u_n;           // normal displacement, compression positive [m]
+  const BondParameters& law;
+};
+struct ElasticShear {  // an intact bond's shear force
+  double force;        // k_s·u_e (after earlier effects) [N]
+  double u_e;          // elastic shear displacement [m]
+  double f_n;          // normal force [N]
+  double peak;         // the peak strength R_sb at f_n [N]
+  const BondParameters& law;
+};
+struct PeakShear {  // an intact bond's peak shear strength
+  double strength;  // R_sb at f_n (Eq. 1, after earlier effects) [N]
+  double f_n;
+  const BondParameters& law;
+};
+struct ResidualShear {  // what a contact without bond carries in shear
+  double strength;      // R_sbr (μF_n, after earlier effects) [N]
+  double f_n;
+  double slip;  // slip path under load since the bond broke in shear [m]
+  const BondParameters& law;
+};
+struct PostPeakShear {  // the shear strength of a bond that broke in shear
+  double limit;         // so far (the residual in the base law: the drop is instantaneous) [N]
+  double peak;          // the strength it broke at [N]
+  double residual;      // R_sbr at f_n [N]
+  double slip;          // since the break [m]
+  double f_n;
+  const BondParameters& law;
+};
+struct PostCrushNormal {  // a crushed bond's normal force
+  double force;           // k_c·u_n [N]
+  double closure;         // beyond the crushing point [m]
+  const BondParameters& law;
+};
+struct PostBreakTension {  // the tension a bond still carries after its tensile break
+  double tension;          // so far (base law: none) [N]
+  double opening;          // beyond the break [m]
+  const BondParameters& law;
+};
+struct Rolling {       // the rolling direction of a contact
+  bool bonded;         // an intact bond (else broken, crushed or never bonded)
+  double f_n;          // normal force [N]
+  double mean_radius;  // r̄ = (r_i + r_j)/2 of the contact [m]
+  const BondParameters& law;
+};
+struct Increment {            // one update of a contact, after the law computed it
+  double du_n, du_s, dtheta;  // the increments [m, m, rad]
+  double f_n, f_s, moment;    // the forces after it [N, N, N·m]
+  bool bonded;                // still an intact bond
+  bool broke;                 // the bond failed in this increment
+  const BondParameters& law;
+};
+struct BondFormation {    // a bond forms at a contact
+  std::uint64_t contact;  // the contact's identity (DEM: the pair; rod tests: the specimen)
+  const BondParameters& law;
+};
 
 class Effect {
  public:
   virtual ~Effect() = default;
-  [[nodiscard]] virtual std::string_view name() const = 0;
-  [[nodiscard]] virtual std::string_view description() const = 0;
-  [[nodiscard]] virtual std::vector<EffectParameter> parameters() const = 0;
-  [[nodiscard]] virtual std::vector<CurveBranch> acts_on() const = 0;
+  Effect(const Effect&) = delete;
+  Effect& operator=(const Effect&) = delete;
+
+  [[nodiscard]] std::string_view name() const { return name_; }
+  [[nodiscard]] std::string_view description() const { return description_; }
+  [[nodiscard]] const std::vector<EffectParameter>& parameters() const { return parameters_; }
+  [[nodiscard]] const std::vector<EffectHistoryVariable>& history_variables() const { return history_; }
+  [[nodiscard]] const std::vector<CurveSegment>& acts_on() const { return acts_on_; }
+  // Whether the effect acts in the rolling direction (a contact moment): a driver without rotation
+  // refuses it by name.
+  [[nodiscard]] bool uses_rotation() const { return uses_rotation_; }
+  // Whether the rod diagnosis may fit it as a candidate explanation of a misfit (an effect that
+  // draws a random property per bond, say, explains nothing in one specimen's curve).
+  [[nodiscard]] bool fitted_as_candidate() const { return fitted_as_candidate_; }
+  // Whether the effect scales a bond's strengths (strength_factor).
+  [[nodiscard]] bool scales_strength() const { return scales_strength_; }
+
+  // Checks a set of values beyond each parameter's bounds (combinations); returns what is wrong, or
+  // "" when they are fine.
+  [[nodiscard]] virtual std::string check(const EffectValues& values) const {
+    (void)values;
+    return "";
+  }
 
   // ---- hooks: all default to "no change" -------------------------------------------------
-  // Normal force of an intact bond at normal displacement u_n (compression positive), given the
-  // linear force k_t·u_n or k_c·u_n.
-  [[nodiscard]] virtual double elastic_normal(double f_linear, double u_n, const BondParameters&,
-                                              EffectValues) const {
-    (void)u_n;
-    return f_linear;
+  [[nodiscard]] virtual double elastic_normal(const ElasticNormal& at, const Own&) const { return at.force; }
+  [[nodiscard]] virtual double elastic_shear(const ElasticShear& at, const Own&) const { return at.force; }
+  [[nodiscard]] virtual double peak_shear(const PeakShear& at, const Own&) const { return at.strength; }
+  [[nodiscard]] virtual double residual_shear(const ResidualShear& at, const Own&) const {
+    return at.strength;
   }
-  // Shear force of an intact bond at elastic shear displacement u_e, given the linear force
-  // k_s·u_e, the normal force and the peak strength in force at that normal force.
-  [[nodiscard]] virtual double elastic_shear(double f_linear, double u_e, double f_n, double peak,
-                                             const BondParameters&, EffectValues) const {
-    (void)u_e, (void)f_n, (void)peak;
-    return f_linear;
+  [[nodiscard]] virtual double post_peak_shear(const PostPeakShear& at, const Own&) const { return at.limit; }
+  [[nodiscard]] virtual double post_crush_normal(const PostCrushNormal& at, const Own&) const {
+    return at.force;
   }
-  // Peak shear strength R_sb of an intact bond at normal force f_n.
-  [[nodiscard]] virtual double peak_shear(double r_sb, double f_n, const BondParameters&,
-                                          EffectValues) const {
-    (void)f_n;
-    return r_sb;
+  [[nodiscard]] virtual double post_break_tension(const PostBreakTension& at, const Own&) const {
+    return at.tension;
   }
-  // Residual shear strength R_sbr of a contact without bond, after `slip` of sliding since the break.
-  [[nodiscard]] virtual double residual_shear(double r_sbr, double f_n, double slip, const BondParameters&,
-                                              EffectValues) const {
-    (void)f_n, (void)slip;
-    return r_sbr;
+  // The rolling direction (effects that declare uses_rotation()). The rolling spring's stiffness
+  // k_r [N·m/rad] (the largest of the effects'; 0: no rolling resistance) ...
+  [[nodiscard]] virtual double rolling_stiffness(const Rolling& at, const Own&) const {
+    (void)at;
+    return 0.0;
   }
-  // Shear strength of a bond that broke in shear, `slip` after the break, given the limit so far
-  // (the residual in the base law: the drop is instantaneous) and the peak it broke at.
-  [[nodiscard]] virtual double post_peak_shear(double limit, double peak, double residual, double slip,
-                                               double f_n, const BondParameters&, EffectValues) const {
-    (void)peak, (void)residual, (void)slip, (void)f_n;
-    return limit;
+  // ... the peak moment M_b of an intact bond, which fails where (F_s/R_sb)² + (M/M_b)² > 1 (the
+  // smallest of the effects'; +inf: the moment does not enter the failure criterion) ...
+  [[nodiscard]] virtual double peak_moment(const Rolling& at, const Own&) const {
+    (void)at;
+    return std::numeric_limits<double>::infinity();
   }
-  // Normal force of a crushed bond `closure` beyond the crushing point, given the linear k_c·u_n.
-  [[nodiscard]] virtual double post_crush_normal(double f_linear, double closure, const BondParameters&,
-                                                 EffectValues) const {
-    (void)closure;
-    return f_linear;
+  // ... and the largest moment a contact without bond carries (the largest of the effects').
+  [[nodiscard]] virtual double rolling_limit(const Rolling& at, const Own&) const {
+    (void)at;
+    return 0.0;
   }
-  // Tension still carried by a bond `opening` beyond its tensile break (base law: none, 0).
-  [[nodiscard]] virtual double post_break_tension(double tension, double opening, const BondParameters&,
-                                                  EffectValues) const {
-    (void)opening;
-    return tension;
+  // The factor on every strength of an intact bond (R_tb, R_s0, R_cb, M_b): the product of the
+  // effects' factors.
+  [[nodiscard]] virtual double strength_factor(const Own&) const { return 1.0; }
+
+  // ---- history: the hooks that write it
+  // When a bond forms at a contact (its history starts from the declared initial values).
+  virtual void on_bond_formed(const BondFormation& at, const OwnMutable& own) const { (void)at, (void)own; }
+  // After every update of a contact.
+  virtual void after_increment(const Increment& at, const OwnMutable& own) const { (void)at, (void)own; }
+
+ protected:
+  Effect(std::string name, std::string description)
+      : name_(std::move(name)), description_(std::move(description)) {}
+  // Declarations, made in the constructor.
+  ParameterSlot parameter(EffectParameter declaration) {
+    parameters_.push_back(std::move(declaration));
+    return {static_cast<std::uint8_t>(parameters_.size() - 1)};
   }
+  HistorySlot history(EffectHistoryVariable declaration) {
+    history_.push_back(std::move(declaration));
+    return {static_cast<std::uint8_t>(history_.size() - 1)};
+  }
+  void acts_on(TestType test, CurveBranch branch) { acts_on_.push_back({test, branch}); }
+  void uses_rotation_direction() { uses_rotation_ = true; }
+  void not_a_fit_candidate() { fitted_as_candidate_ = false; }
+  void scales_bond_strength() { scales_strength_ = true; }
+
+ private:
+  std::string name_, description_;
+  std::vector<EffectParameter> parameters_;
+  std::vector<EffectHistoryVariable> history_;
+  std::vector<CurveSegment> acts_on_;
+  bool uses_rotation_ = false;
+  bool fitted_as_candidate_ = true;
+  bool scales_strength_ = false;
 };
 
 }  // namespace bondlab::contactlaw

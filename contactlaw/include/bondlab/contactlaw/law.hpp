@@ -40,6 +40,7 @@
 // update (rests_open), the elastic energy of a state, the stiffnesses for a stable time step.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string_view>
@@ -69,46 +70,42 @@ struct BondState {
   friend bool operator==(const BondState&, const BondState&) = default;
 };
 
-// Per-contact state of a law extended by effects: what the hooks need beyond BondState.
+// Per-contact state of a law extended by effects: what the law keeps for the hooks beyond
+// BondState (the slip since a shear break, where the bond broke, the strength it broke at, the
+// rolling spring) and the effects' own history, each effect's variables at the offset the effect
+// list gave it (extended_law.hpp).
+inline constexpr std::size_t kEffectHistoryCapacity = 8;  // doubles a contact holds for all effects
 struct ExtendedState : BondState {
   double slip = 0.0;           // slip path length under load since the bond broke in shear [m]
   double u_n_at_event = 0.0;   // normal displacement at the tensile break or at crushing [m]
   double peak_at_break = 0.0;  // shear strength the bond broke at [N]
+  double u_r = 0.0;            // elastic rotation of the rolling spring [rad]: M = k_r·u_r
+  std::array<double, kEffectHistoryCapacity> history{};  // the effects' own variables
 
   friend bool operator==(const ExtendedState&, const ExtendedState&) = default;
 };
 
-// What a driver hands the law at one contact and one step: the relative displacement increments.
+// What a driver hands the law at one contact and one step: the relative displacement increments
+// and, for the rolling direction, the relative rotation and the contact's size.
 struct ContactKinematics {
-  double du_n = 0.0;  // normal, compression positive [m]
-  double du_s = 0.0;  // shear [m]
+  double du_n = 0.0;         // normal, compression positive [m]
+  double du_s = 0.0;         // shear [m]
+  double dtheta = 0.0;       // relative rotation θ_j − θ_i [rad]
+  double mean_radius = 0.0;  // r̄ = (r_i + r_j)/2 [m]
 };
 
 // What the law returns.
 struct ContactForces {
-  double f_n = 0.0;  // normal force, compression positive [N]
-  double f_s = 0.0;  // shear force [N], same sign convention as the shear displacement
+  double f_n = 0.0;     // normal force, compression positive [N]
+  double f_s = 0.0;     // shear force [N], same sign convention as the shear displacement
+  double moment = 0.0;  // rolling moment [N·m], resisting the relative rotation θ_j − θ_i
 };
 
-// The effect-free hooks: every one returns the quantity the base law computed.
+// The base law: no hooks; its State has no history beyond the two springs.
 struct NoEffects {
   using State = BondState;
   static constexpr bool kNone = true;
   [[nodiscard]] static constexpr bool empty() noexcept { return true; }
-  static constexpr double elastic_normal(double f, double, const BondParameters&) noexcept { return f; }
-  static constexpr double elastic_shear(double f, double, double, double, const BondParameters&) noexcept {
-    return f;
-  }
-  static constexpr double peak_shear(double r, double, const BondParameters&) noexcept { return r; }
-  static constexpr double residual_shear(double r, double, double, const BondParameters&) noexcept {
-    return r;
-  }
-  static constexpr double post_peak_shear(double limit, double, double, double, double,
-                                          const BondParameters&) noexcept {
-    return limit;
-  }
-  static constexpr double post_crush_normal(double f, double, const BondParameters&) noexcept { return f; }
-  static constexpr double post_break_tension(double t, double, const BondParameters&) noexcept { return t; }
 };
 
 // The base law's constants as its update() rounds them, for one contact (V = double) or broadcast
@@ -160,32 +157,65 @@ class Law {
   [[nodiscard]] const Effects& effects() const noexcept { return effects_; }
 
   // A fresh contact with normal displacement u_n: bonded if the law has a bond (R_tb > 0).
-  [[nodiscard]] State bonded_state(double u_n = 0.0) const noexcept {
-    State s{};
-    s.u_n = u_n;
-    s.status = p_.R_tb > 0.0 ? BondStatus::intact : BondStatus::unbonded;
+  // `contact` identifies the contact for effects that draw a property per bond (strength scatter:
+  // the DEM passes the pair, the rod driver the specimen), so that a draw does not depend on the
+  // order in which bonds form.
+  [[nodiscard]] State bonded_state(double u_n = 0.0, std::uint64_t contact = 0) const {
+    State s = unbonded_state(u_n);
+    if (p_.R_tb > 0.0) {
+      s.status = BondStatus::intact;
+      if constexpr (!kBase) effects_.bond_formed(s, contact, p_);
+    }
     return s;
   }
   [[nodiscard]] State unbonded_state(double u_n = 0.0) const noexcept {
     State s{};
     s.u_n = u_n;
     s.status = BondStatus::unbonded;
+    if constexpr (!kBase) effects_.initialise(s);
     return s;
   }
-  [[nodiscard]] State initial_state() const noexcept { return bonded_state(0.0); }
+  [[nodiscard]] State initial_state(std::uint64_t contact = 0) const { return bonded_state(0.0, contact); }
 
-  // R_sb of an intact bond and R_sbr of a contact without bond, after the effects' strength hooks.
-  [[nodiscard]] double peak_strength(double f_n) const {
-    return std::max(effects_.peak_shear(peak_shear_strength(p_, f_n), f_n, p_), 0.0);
+  // R_sb of an intact bond and R_sbr of a contact without bond, after the effects' strength hooks
+  // (at a fresh contact's history, or at the given state's).
+  [[nodiscard]] double peak_strength(double f_n) const { return peak_strength(f_n, unbonded_state()); }
+  [[nodiscard]] double peak_strength(double f_n, const State& s) const {
+    const double factor = strength_factor(s);
+    return factor == 1.0 ? peak_for(f_n, s, p_) : peak_for(f_n, s, scaled(factor));
   }
   [[nodiscard]] double residual_strength(double f_n, double slip = 0.0) const {
-    return std::max(effects_.residual_shear(residual_shear_strength(p_, f_n), f_n, slip, p_), 0.0);
+    return residual_strength(f_n, slip, unbonded_state());
+  }
+  [[nodiscard]] double residual_strength(double f_n, double slip, const State& s) const {
+    if constexpr (kBase) {
+      (void)slip, (void)s;
+      return std::max(residual_shear_strength(p_, f_n), 0.0);
+    } else {
+      return std::max(effects_.residual_shear(residual_shear_strength(p_, f_n), f_n, slip, p_, s), 0.0);
+    }
   }
 
   // Stiffnesses of the linear branches, for a stable time step (effects that stiffen a branch
   // beyond them must be covered by the driver's safety factor).
   [[nodiscard]] double normal_stiffness() const noexcept { return std::max(p_.k_t, p_.k_c); }
   [[nodiscard]] double shear_stiffness() const noexcept { return p_.k_s; }
+  // The rolling spring's largest stiffness k_r [N·m/rad] (0: the law has no rolling resistance).
+  [[nodiscard]] double rolling_stiffness() const {
+    if constexpr (kBase) {
+      return 0.0;
+    } else {
+      return effects_.largest_rolling_stiffness(p_);
+    }
+  }
+  // Whether the law acts in the rolling direction (a driver without rotation refuses it).
+  [[nodiscard]] bool uses_rotation() const noexcept {
+    if constexpr (kBase) {
+      return false;
+    } else {
+      return effects_.rolling();
+    }
+  }
   // 1/k_s as update() multiplies by it (0 for k_s = 0), for a driver that repeats the base law's
   // arithmetic in SIMD lanes and must round alike.
   [[nodiscard]] double inverse_shear_stiffness() const noexcept { return inv_k_s_; }
@@ -244,25 +274,33 @@ class Law {
     return {{u_n, f_n, u_s, f_s}, may_fail};
   }
 
-  // Energy stored in the linear springs of a state: ½k u_n² + ½k_s u_s² [J].
-  [[nodiscard]] double elastic_energy(const State& s) const noexcept {
+  // Energy stored in the linear springs of a state: ½k u_n² + ½k_s u_s² (+ ½k_r u_r²) [J].
+  [[nodiscard]] double elastic_energy(const State& s) const {
     const bool loaded = s.u_n > 0.0 || s.status == BondStatus::intact;
     const double k_n = s.u_n >= 0.0 ? p_.k_c : p_.k_t;
-    return (loaded ? 0.5 * k_n * s.u_n * s.u_n : 0.0) + 0.5 * p_.k_s * s.u_s * s.u_s;
+    const double springs = (loaded ? 0.5 * k_n * s.u_n * s.u_n : 0.0) + 0.5 * p_.k_s * s.u_s * s.u_s;
+    if constexpr (kBase) {
+      return springs;
+    } else {
+      if (s.u_r == 0.0) return springs;
+      const double k_r = effects_.rolling_stiffness(s.status == BondStatus::intact, 0.0, 0.0, p_, s);
+      return springs + 0.5 * k_r * s.u_r * s.u_r;
+    }
   }
 
   // The contact is open (normal displacement u_n <= 0, the discs apart). True when the law carries
-  // no force there whatever the shear increment: the driver may skip update() and the state is put
-  // in its rest form (no displacement left in either spring; status and bond history kept), which
-  // is what update() would leave behind. False while a bond, or an effect's cohesive zone, acts
+  // no force there whatever the increments: the driver may skip update() and the state is put in
+  // its rest form (no displacement left in any spring; status and bond history kept), which is
+  // what update() would leave behind. False while a bond, or an effect's cohesive zone, acts
   // across the gap.
   bool rests_open(State& s, double u_n) const noexcept {
     if (s.status == BondStatus::intact) return false;
     if constexpr (!kBase) {
       if (s.status == BondStatus::broken_tension &&
-          effects_.post_break_tension(0.0, std::max(s.u_n_at_event - u_n, 0.0), p_) > 0.0) {
+          effects_.post_break_tension(0.0, std::max(s.u_n_at_event - u_n, 0.0), p_, s) > 0.0) {
         return false;
       }
+      if (s.u_r != 0.0) s.u_r = 0.0;
     }
     if (s.u_n != 0.0 || s.u_s != 0.0) {  // written only when it changes: the DEM streams these
       s.u_n = 0.0;
@@ -270,8 +308,6 @@ class Law {
     }
     return true;
   }
-
-  ContactForces update(State& s, const ContactKinematics& k) const { return update(s, k.du_n, k.du_s); }
 
   // The base law's update of a contact whose bond is gone or never was (status not intact): update()
   // itself for such a contact and, when `open` (the driver found the discs apart), what
@@ -288,120 +324,236 @@ class Law {
 
   // Applies relative displacement increments (du_n compression positive) and returns the forces.
   ContactForces update(State& s, double du_n, double du_s) const noexcept(kBase) {
+    return update(s, ContactKinematics{du_n, du_s, 0.0, 0.0});
+  }
+  ContactForces update(State& s, const ContactKinematics& k) const noexcept(kBase) {
     if constexpr (kBase) {
-      if (s.status != BondStatus::intact) return update_without_bond(s, du_n, du_s, false);
+      if (s.status != BondStatus::intact) return update_without_bond(s, k.du_n, k.du_s, false);
       // An intact bond on its elastic branches (the common case): the rule the SIMD kernel runs.
-      const auto trial = intact_trial(lane_constants(), s.u_n, du_n, s.u_s, du_s);
+      const auto trial = intact_trial(lane_constants(), s.u_n, k.du_n, s.u_s, k.du_s);
       if (!trial.may_fail) [[likely]] {
         s.u_n = trial.elastic.u_n;
         s.u_s = trial.elastic.u_s;
         return {trial.elastic.f_n, trial.elastic.f_s};
       }
     }
-    s.u_n += du_n;
-    const double u_n = s.u_n;
-
-    // ---- normal
-    double f_n;
+    const bool was_intact = s.status == BondStatus::intact;
+    // The bond's own strengths: the law's, or scaled by the effects' factor (strength scatter).
+    const double factor = strength_factor(s);
+    BondParameters scaled_strengths;
+    if (factor != 1.0) scaled_strengths = scaled(factor);
+    const BondParameters& bp = factor != 1.0 ? scaled_strengths : p_;
+    s.u_n += k.du_n;
+    double f_n = normal_force(s, k.du_n, bp);
+    ContactForces out;
     if (s.status == BondStatus::intact) {
-      f_n = intact_normal(u_n);
-      if (f_n < -p_.R_tb) [[unlikely]] {
+      out = intact_shear_and_moment(s, k, f_n, bp, factor);
+    } else {
+      out = loose_shear_and_moment(s, k, f_n);
+    }
+    if constexpr (!kBase) {
+      effects_.after_increment(
+          s, {k.du_n, k.du_s, k.dtheta, out.f_n, out.f_s, out.moment, s.status == BondStatus::intact,
+              was_intact && s.status != BondStatus::intact, p_});
+    }
+    return out;
+  }
+
+ private:
+  // The effects' factor on every strength of this bond (1: the base law, or no scatter).
+  [[nodiscard]] double strength_factor(const State& s) const {
+    if constexpr (kBase) {
+      (void)s;
+      return 1.0;
+    } else {
+      return effects_.strength_factor(s);
+    }
+  }
+  // The parameters with the bond's strengths scaled by `factor`.
+  [[nodiscard]] BondParameters scaled(double factor) const {
+    BondParameters p = p_;
+    p.R_tb *= factor;
+    p.R_s0 *= factor;
+    p.R_cb *= factor;
+    return p;
+  }
+
+  // R_sb at f_n with the bond's strengths `bp`, after the effects' hooks.
+  [[nodiscard]] double peak_for(double f_n, const State& s, const BondParameters& bp) const {
+    if constexpr (kBase) {
+      (void)s;
+      return std::max(peak_shear_strength(bp, f_n), 0.0);
+    } else {
+      return std::max(effects_.peak_shear(peak_shear_strength(bp, f_n), f_n, bp, s), 0.0);
+    }
+  }
+
+  // The normal force after the increment (s.u_n already moved); marks a tensile break or crushing.
+  // `bp`: the bond's strengths.
+  double normal_force(State& s, double du_n, const BondParameters& bp) const {
+    const double u_n = s.u_n;
+    if (s.status == BondStatus::intact) {
+      double f_n = intact_normal(u_n, s);
+      if (f_n < -bp.R_tb) [[unlikely]] {
         s.status = BondStatus::broken_tension;
-        if constexpr (!kBase) s.u_n_at_event = crossing(u_n - du_n, u_n, f_n, -p_.R_tb);
         double opening = 0.0;
-        if constexpr (!kBase) opening = std::max(s.u_n_at_event - u_n, 0.0);
-        f_n = 0.0 - std::max(effects_.post_break_tension(0.0, opening, p_), 0.0);  // 0 - x: +0, not -0
-      } else if (f_n > p_.R_cb) [[unlikely]] {
+        if constexpr (!kBase) {
+          s.u_n_at_event = crossing(u_n - du_n, u_n, f_n, -bp.R_tb, s);
+          opening = std::max(s.u_n_at_event - u_n, 0.0);
+          return 0.0 - std::max(effects_.post_break_tension(0.0, opening, bp, s), 0.0);  // 0 - x: +0, not -0
+        }
+        return 0.0 - opening;
+      }
+      if (f_n > bp.R_cb) [[unlikely]] {
         s.status = BondStatus::crushed;
         if constexpr (!kBase) {
-          s.u_n_at_event = crossing(u_n - du_n, u_n, f_n, p_.R_cb);
-          f_n = std::max(effects_.post_crush_normal(f_n, u_n - s.u_n_at_event, p_), 0.0);
+          s.u_n_at_event = crossing(u_n - du_n, u_n, f_n, bp.R_cb, s);
+          f_n = std::max(effects_.post_crush_normal(f_n, u_n - s.u_n_at_event, bp, s), 0.0);
         }
       }
-    } else if (u_n > 0.0) {
-      f_n = p_.k_c * u_n;
+      return f_n;
+    }
+    if (u_n > 0.0) {
+      double f_n = p_.k_c * u_n;
       if constexpr (!kBase) {
         if (s.status == BondStatus::crushed) {
-          f_n = std::max(effects_.post_crush_normal(f_n, u_n - s.u_n_at_event, p_), 0.0);
+          f_n = std::max(effects_.post_crush_normal(f_n, u_n - s.u_n_at_event, bp, s), 0.0);
         }
       }
-    } else {
-      f_n = 0.0;
-      if constexpr (!kBase) {
-        if (s.status == BondStatus::broken_tension) {
-          const double opening = std::max(s.u_n_at_event - u_n, 0.0);
-          f_n = 0.0 - std::max(effects_.post_break_tension(0.0, opening, p_), 0.0);
-        }
+      return f_n;
+    }
+    if constexpr (!kBase) {
+      if (s.status == BondStatus::broken_tension) {
+        const double opening = std::max(s.u_n_at_event - u_n, 0.0);
+        return 0.0 - std::max(effects_.post_break_tension(0.0, opening, bp, s), 0.0);
       }
     }
+    return 0.0;
+  }
 
-    // ---- shear
-    double f_s;
-    if (s.status == BondStatus::intact) {
-      const double u_e = s.u_s + du_s;
-      s.u_s = u_e;
-      f_s = p_.k_s * u_e;
-      // The elastic hook may need the strength (a branch that bends over towards it).
-      const double peak = peak_strength(f_n);
-      if constexpr (!kBase) f_s = effects_.elastic_shear(f_s, u_e, f_n, peak, p_);
-      const bool breaks = std::fabs(f_s) > peak;
-      if (breaks) [[unlikely]] {
-        s.status = BondStatus::broken_shear;
-        double slip = 0.0;
-        if constexpr (!kBase) {
-          s.peak_at_break = peak;
-          // The part of this increment beyond the peak is already slip (linear estimate), so that
-          // a softening branch does not lag by one increment.
-          slip = (std::fabs(f_s) - peak) * inv_k_s_;
-          s.slip = slip;
-        }
-        const double residual = residual_strength(f_n, slip);
-        const double limit = std::max(effects_.post_peak_shear(residual, peak, residual, slip, f_n, p_), 0.0);
-        if (f_n <= 0.0 && limit <= 0.0) {  // the tension the bond carried is released with it
-          f_n = 0.0;
-          f_s = 0.0;
-        } else {
-          f_s = std::copysign(limit, f_s);
-        }
-        s.u_s = f_s * inv_k_s_;
+  // An intact bond's shear force and moment: elastic until (F_s/R_sb)² + (M/M_b)² exceeds 1 (the
+  // shear strength alone without a rolling effect), then the residual in both directions.
+  ContactForces intact_shear_and_moment(State& s, const ContactKinematics& k, double f_n,
+                                        const BondParameters& bp, double factor) const {
+    const double u_e = s.u_s + k.du_s;
+    s.u_s = u_e;
+    double f_s = p_.k_s * u_e;
+    // The elastic hook may need the strength (a branch that bends over towards it).
+    const double peak = peak_for(f_n, s, bp);
+    double moment = 0.0;
+    bool breaks;
+    if constexpr (kBase) {
+      breaks = std::fabs(f_s) > peak;
+    } else {
+      f_s = effects_.elastic_shear(f_s, u_e, f_n, peak, bp, s);
+      if (effects_.rolling()) {
+        s.u_r += k.dtheta;
+        moment = effects_.rolling_stiffness(true, f_n, k.mean_radius, p_, s) * s.u_r;
+        const double m_b = effects_.peak_moment(f_n, k.mean_radius, p_, s) * factor;
+        breaks = share_squared(f_s, peak) + share_squared(moment, m_b) > 1.0;
+      } else {
+        breaks = std::fabs(f_s) > peak;
       }
-      return {f_n, f_s};
     }
+    if (!breaks) [[likely]]
+      return {f_n, f_s, moment};
+    s.status = BondStatus::broken_shear;
     double slip = 0.0;
     if constexpr (!kBase) {
-      if (s.status == BondStatus::broken_shear && f_n > 0.0) s.slip += std::fabs(du_s);  // slides under load
+      s.peak_at_break = peak;
+      // The part of this increment beyond the peak is already slip (linear estimate), so that
+      // a softening branch does not lag by one increment.
+      slip = std::max(std::fabs(f_s) - peak, 0.0) * inv_k_s_;
+      s.slip = slip;
+    }
+    const double residual = residual_strength(f_n, slip, s);
+    double limit = residual;
+    if constexpr (!kBase)
+      limit = std::max(effects_.post_peak_shear(residual, peak, residual, slip, f_n, bp, s), 0.0);
+    if (f_n <= 0.0 && limit <= 0.0) {  // the tension the bond carried is released with it
+      f_n = 0.0;
+      f_s = 0.0;
+    } else {
+      f_s = std::copysign(limit, f_s);
+    }
+    s.u_s = f_s * inv_k_s_;
+    if constexpr (!kBase) {
+      if (effects_.rolling()) moment = rolling_residual(s, f_n, k.mean_radius, moment);
+    }
+    return {f_n, f_s, moment};
+  }
+
+  // The shear force and moment of a contact without bond: Coulomb sliding at the residual, the
+  // rolling spring capped at the rolling limit; neither without compression.
+  ContactForces loose_shear_and_moment(State& s, const ContactKinematics& k, double f_n) const {
+    double slip = 0.0;
+    if constexpr (!kBase) {
+      if (s.status == BondStatus::broken_shear && f_n > 0.0)
+        s.slip += std::fabs(k.du_s);  // slides under load
       slip = s.slip;
     }
-    double limit = residual_strength(f_n, slip);
+    double limit = residual_strength(f_n, slip, s);
     if constexpr (!kBase) {
       if (s.status == BondStatus::broken_shear) {
-        limit = std::max(effects_.post_peak_shear(limit, s.peak_at_break, limit, slip, f_n, p_), 0.0);
+        limit = std::max(effects_.post_peak_shear(limit, s.peak_at_break, limit, slip, f_n, p_, s), 0.0);
       }
       // Without compression there is no shear (the base law's residual is 0 there already).
       if (f_n <= 0.0) limit = 0.0;
     }
-    const double u_trial = s.u_s + du_s;
-    f_s = p_.k_s * u_trial;
+    const double u_trial = s.u_s + k.du_s;
+    double f_s = p_.k_s * u_trial;
     if (std::fabs(f_s) > limit) {
       f_s = std::copysign(limit, f_s);  // Coulomb slip; the limit is 0 for an open contact
       s.u_s = f_s * inv_k_s_;
     } else {
       s.u_s = u_trial;
     }
-    return {f_n, f_s};
+    double moment = 0.0;
+    if constexpr (!kBase) {
+      if (effects_.rolling()) {
+        s.u_r += k.dtheta;
+        moment = rolling_residual(s, f_n, k.mean_radius,
+                                  effects_.rolling_stiffness(false, f_n, k.mean_radius, p_, s) * s.u_r);
+      }
+    }
+    return {f_n, f_s, moment};
   }
 
- private:
+  // The moment of a contact without bond, from the elastic trial `moment`: capped at the rolling
+  // limit (none without compression), the spring cut back to it.
+  double rolling_residual(State& s, double f_n, double mean_radius, double moment) const requires(!kBase) {
+    const double limit = f_n > 0.0 ? std::max(effects_.rolling_limit(f_n, mean_radius, p_, s), 0.0) : 0.0;
+    if (std::fabs(moment) <= limit) return moment;
+    const double capped = std::copysign(limit, moment);
+    const double k_r = effects_.rolling_stiffness(false, f_n, mean_radius, p_, s);
+    s.u_r = k_r > 0.0 ? capped / k_r : 0.0;
+    return capped;
+  }
+
+  // (a/b)², 0 where a is 0 (so that a zero moment against a zero peak moment adds nothing).
+  static double share_squared(double a, double b) {
+    if (a == 0.0) return 0.0;
+    const double r = a / b;
+    return r * r;
+  }
+
   // Normal force of an intact bond at normal displacement u_n.
-  [[nodiscard]] double intact_normal(double u_n) const {
-    return effects_.elastic_normal(u_n >= 0.0 ? p_.k_c * u_n : p_.k_t * u_n, u_n, p_);
+  [[nodiscard]] double intact_normal(double u_n, const State& s) const {
+    const double linear = u_n >= 0.0 ? p_.k_c * u_n : p_.k_t * u_n;
+    if constexpr (kBase) {
+      (void)s;
+      return linear;
+    } else {
+      return effects_.elastic_normal(linear, u_n, p_, s);
+    }
   }
   // Where in the increment from u_before to u_after (force f_after) the intact branch met the
   // strength: linear between the ends. A history that starts at the failure (the opening after a
   // tensile break, the closure after crushing) then does not depend on where the increment that
   // crossed the strength happened to end, as the slip after a shear break does not either.
-  [[nodiscard]] double crossing(double u_before, double u_after, double f_after, double strength) const {
-    const double f_before = intact_normal(u_before);
+  [[nodiscard]] double crossing(double u_before, double u_after, double f_after, double strength,
+                                const State& s) const {
+    const double f_before = intact_normal(u_before, s);
     if (!(f_after != f_before)) return u_after;
     const double t = std::clamp((strength - f_before) / (f_after - f_before), 0.0, 1.0);
     return u_before + t * (u_after - u_before);

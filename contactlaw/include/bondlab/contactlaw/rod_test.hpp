@@ -17,12 +17,9 @@
 #include <vector>
 
 #include "bondlab/contactlaw/bond_law.hpp"
+#include "bondlab/contactlaw/test_type.hpp"
 
 namespace bondlab::contactlaw {
-
-enum class TestType { tension, compression, shear };
-[[nodiscard]] std::string_view to_string(TestType type);
-[[nodiscard]] std::optional<TestType> parse_test_type(std::string_view text);
 
 struct RodTestSpec {
   std::string test_id;
