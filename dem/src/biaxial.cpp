@@ -225,6 +225,7 @@ Snapshot snapshot(const Engine& engine, double axial_strain) {
   s.particles.theta = p.theta;
   s.particles.omega = p.omega;
   s.contacts = engine.contact_records();
+  s.layout = history_layout(engine.law());
   return s;
 }
 

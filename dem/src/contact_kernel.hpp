@@ -18,6 +18,7 @@ struct DiscView {
 // The force of one contact on j (i gets the opposite), with its normal and shear parts.
 struct PairForce {
   double fx = 0.0, fy = 0.0, fn = 0.0, fs = 0.0;
+  double m = 0.0;  // the rolling moment: +m on i, −m on j (laws with effects; the base law has none)
 };
 
 // Contact (i, j): the engine's side of the law's interface. From the discs it derives the
@@ -47,7 +48,13 @@ inline bool contact_force(const Law& law, const DiscView& d, std::int32_t i, std
   const double target = was_intact ? overlap - gap0 : overlap;
   const double dvx = d.vx[j] - d.vx[i], dvy = d.vy[j] - d.vy[i];
   const double vt = -dvx * ny + dvy * nx - (d.w[i] * d.r[i] + d.w[j] * d.r[j]);
-  const cl::ContactForces f = law.update(s, cl::ContactKinematics{target - s.u_n, vt * dt});
+  cl::ContactKinematics kinematics{target - s.u_n, vt * dt};
+  if constexpr (!Law::kBase) {
+    // The rolling direction: the relative rotation over the step and the contact's size.
+    kinematics.dtheta = (d.w[j] - d.w[i]) * dt;
+    kinematics.mean_radius = 0.5 * rs;
+  }
+  const cl::ContactForces f = law.update(s, kinematics);
   if (was_intact && s.status != cl::BondStatus::intact) [[unlikely]] {
     breaks.broken_tension += s.status == cl::BondStatus::broken_tension;
     breaks.broken_shear += s.status == cl::BondStatus::broken_shear;
@@ -60,6 +67,7 @@ inline bool contact_force(const Law& law, const DiscView& d, std::int32_t i, std
   }
   out.fn = fn;
   out.fs = f.f_s;
+  if constexpr (!Law::kBase) out.m = f.moment;
   out.fx = fn * nx + f.f_s * ny;
   out.fy = fn * ny - f.f_s * nx;
   return true;

@@ -41,6 +41,17 @@ std::string Engine::contact_kernel() const {
          " % of the pairs, the scalar walk above";
 }
 
+ContactHistoryLayout history_layout(const cl::AnyLaw& law) {
+  const auto* extended = std::get_if<cl::ExtendedLaw>(&law);
+  if (extended == nullptr) return {};
+  return {true, extended->effects().history_names()};
+}
+
+double critical_time_step_rolling(double min_inertia, double k_r) {
+  if (!(k_r > 0.0) || !(min_inertia > 0.0)) return std::numeric_limits<double>::infinity();
+  return 2.0 / std::sqrt(2.0 * k_r / min_inertia);
+}
+
 double critical_time_step(double min_mass, double k_n, double k_s, double k_wall) {
   const double omega2 = std::max({2.0 * k_n, 6.0 * k_s, k_wall}) / min_mass;
   return 2.0 / std::sqrt(omega2);
@@ -65,12 +76,23 @@ Engine::Engine(Particles particles, Walls walls, const cl::AnyLaw& law, EngineSe
   }
   if (!std::isfinite(min_mass)) min_mass = 1.0;  // nothing moves freely: any step is stable
   dt_crit_ = dem::critical_time_step(min_mass, k_n, k_s, k_wall_);
+  // A rolling spring (effects with a moment) has its own mode; the base law has none.
+  const double k_r = std::visit([](const auto& l) { return l.rolling_stiffness(); }, law_);
+  if (k_r > 0.0) {
+    double min_inertia = std::numeric_limits<double>::infinity();
+    for (std::size_t a = 0; a < p_.size(); ++a) {
+      if (p_.inv_inertia[a] > 0.0) min_inertia = std::min(min_inertia, 1.0 / p_.inv_inertia[a]);
+    }
+    if (std::isfinite(min_inertia))
+      dt_crit_ = std::min(dt_crit_, dem::critical_time_step_rolling(min_inertia, k_r));
+  }
   if (s_.time_step > 0.0) {
     if (s_.time_step > dt_crit_) {
       std::ostringstream message;
       message << "time step " << s_.time_step << " s exceeds the critical time step " << dt_crit_
-              << " s (2/omega_max of the smallest disc, k_n " << k_n << " N/m, k_s " << k_s
-              << " N/m); use at most " << s_.time_step_safety * dt_crit_ << " s";
+              << " s (2/omega_max of the smallest disc, k_n " << k_n << " N/m, k_s " << k_s << " N/m"
+              << (k_r > 0.0 ? ", k_r " + std::to_string(k_r) + " N*m/rad" : std::string())
+              << "); use at most " << s_.time_step_safety * dt_crit_ << " s";
       throw std::invalid_argument(message.str());
     }
     dt_ = s_.time_step;
@@ -100,6 +122,11 @@ void Engine::set_law(const cl::AnyLaw& law) {
         });
       },
       next);
+  // From the base law to one with effects: the effects' history starts at its declared values.
+  if (const auto* extended = std::get_if<cl::ExtendedLaw>(&law);
+      extended && std::holds_alternative<cl::BondLaw>(law_)) {
+    for (auto& s : std::get<History<cl::ExtendedState>>(next).state) extended->effects().initialise(s);
+  }
   law_ = law;
   history_ = std::move(next);
   build_list();  // the damping coefficients depend on the law's k_n
@@ -113,7 +140,7 @@ std::int64_t Engine::count_intact_bonds() const {
   });
 }
 
-std::int64_t Engine::bond_contacts(double gap_tolerance) {
+std::int64_t Engine::bond_contacts(double gap_tolerance, std::uint64_t identity_offset) {
   return with_law([&](const auto& law, auto& h) {
     std::int64_t formed = 0;
     auto& state = h.state;
@@ -124,12 +151,15 @@ std::int64_t Engine::bond_contacts(double gap_tolerance) {
       if (overlap < -gap_tolerance) continue;
       // The bond keeps the contact's shear force and its compression; across a gap it starts
       // stress-free (reference gap gap0), so bonding itself applies no force.
-      auto bonded = law.bonded_state(std::max(overlap, 0.0));
+      // The pair identifies the bond for effects that draw a property per bond (strength scatter).
+      auto bonded = law.bonded_state(std::max(overlap, 0.0),
+                                     static_cast<std::uint64_t>(pair_key(i, j)) + identity_offset);
       if (bonded.status != cl::BondStatus::intact) {
         state[k].status = bonded.status;
         continue;
       }
       bonded.u_s = overlap > 0.0 ? state[k].u_s : 0.0;
+      if constexpr (requires { bonded.u_r; }) bonded.u_r = overlap > 0.0 ? state[k].u_r : 0.0;
       state[k] = bonded;
       gap0_[k] = std::min(overlap, 0.0);
       ++formed;
@@ -225,12 +255,12 @@ std::size_t Engine::memory_bytes() const {
                   bytes(p_.omega) + bytes(p_.r) + bytes(p_.inv_mass) + bytes(p_.inv_inertia);
   with_law(
       [&](const auto&, const auto& h) { b += bytes(h.state) + bytes(h.cross_state) + bytes(h.new_state); });
-  b += bytes(ci_) + bytes(cj_) + bytes(gap0_) + bytes(damping_) + bytes(cfs_) + bytes(cfn_) +
-       bytes(i_begin_) + bytes(range_begin_) + bytes(cross_) + bytes(cross_begin_) + bytes(cross_by_j_) +
-       bytes(cross_in_begin_) + bytes(cross_fx_) + bytes(cross_fy_) + bytes(cross_fs_) +
-       bytes(cross_active_) + bytes(range_share_) + bytes(range_clock_) + bytes(range_tally_) +
-       bytes(cross_ready_) + bytes(cross_owner_) + bytes(cross_fn_) + bytes(cross_gap0_) +
-       bytes(candidate_count_);
+  b += bytes(ci_) + bytes(cj_) + bytes(gap0_) + bytes(damping_) + bytes(cfs_) + bytes(cfn_) + bytes(cfm_) +
+       bytes(mq_) + bytes(cross_m_) + bytes(i_begin_) + bytes(range_begin_) + bytes(cross_) +
+       bytes(cross_begin_) + bytes(cross_by_j_) + bytes(cross_in_begin_) + bytes(cross_fx_) +
+       bytes(cross_fy_) + bytes(cross_fs_) + bytes(cross_active_) + bytes(range_share_) +
+       bytes(range_clock_) + bytes(range_tally_) + bytes(cross_ready_) + bytes(cross_owner_) +
+       bytes(cross_fn_) + bytes(cross_gap0_) + bytes(candidate_count_);
   for (const auto& v : candidates_) b += bytes(v);
   for (const auto& v : near_wall_) b += bytes(v);
   for (int w = 0; w < 4; ++w) b += bytes(near_wall_begin_[w]) + bytes(wall_f_[w]) + bytes(wall_touch_[w]);
@@ -247,7 +277,7 @@ std::vector<ContactRecord> Engine::contact_records() const {
       const auto& s = h.state[k];
       const bool history = s.status != cl::BondStatus::unbonded;
       if (!history && cfn_[k] == 0.0 && cfs_[k] == 0.0 && s.u_n <= 0.0) continue;
-      out.push_back({ci_[k], cj_[k], to_record(s), gap0_[k], cfn_[k], cfs_[k]});
+      out.push_back({ci_[k], cj_[k], to_record(s), gap0_[k], cfn_[k], cfs_[k], cfm_.empty() ? 0.0 : cfm_[k]});
     }
   });
   return out;
@@ -295,6 +325,7 @@ void Engine::restore(const std::vector<ContactRecord>& records, const BondCounts
     if (ci_[k] == records[r].i && cj_[k] == records[r].j) {
       cfn_[k] = records[r].f_n;
       cfs_[k] = records[r].f_s;
+      if (!cfm_.empty()) cfm_[k] = records[r].moment;
       ++r;
     }
   }

@@ -28,6 +28,7 @@ namespace bondlab::dem::engine_detail {
 struct DiscIntegration {
   double *x, *y, *vx, *vy, *th, *w, *fy;
   const double *fx, *tq, *r, *im, *ii, *x_ref, *y_ref;
+  const double* mq;  // the contact moments' sum on each disc (kMoment)
   double dt, alpha, gravity, affine_x0, affine_gx, affine_y0, affine_gy;
   bool prefetch;  // a bed too large for the cache
 };
@@ -39,12 +40,13 @@ struct DiscIntegration {
 // No trapping math here (BONDLAB_DEM_INTEGRATION_MATH): the weight g·m (g/(1/m)) is computed for
 // every disc and selected, so that the loop has no branch; under -ftrapping-math the compiler may
 // not divide where the source does not (a disc held fixed has 1/m = 0).
-template <bool kLocalDamping, bool kGravity>
+template <bool kLocalDamping, bool kGravity, bool kMoment>
 [[gnu::always_inline, BONDLAB_DEM_INTEGRATION_MATH]] inline double integrate_body(const DiscIntegration& d,
                                                                                   std::int32_t begin,
                                                                                   std::int32_t end) {
   double *x = d.x, *y = d.y, *vx = d.vx, *vy = d.vy, *th = d.th, *w = d.w, *fy = d.fy;
   const double *fx = d.fx, *tq = d.tq, *r = d.r, *im = d.im, *ii = d.ii, *xr = d.x_ref, *yr = d.y_ref;
+  [[maybe_unused]] const double* mq = d.mq;
   const double step = d.dt, alpha = d.alpha, gravity = d.gravity;
   const double affine_x0 = d.affine_x0, affine_gx = d.affine_gx, affine_y0 = d.affine_y0,
                affine_gy = d.affine_gy;
@@ -65,6 +67,7 @@ template <bool kLocalDamping, bool kGravity>
     for (std::int32_t i = chunk; i < chunk_end; ++i) {
       double sx = fx[i], sy = fy[i];
       double torque = r[i] * tq[i];
+      if constexpr (kMoment) torque += mq[i];  // the rolling moments of laws with effects
       if constexpr (kGravity) {
         sy = im[i] > 0.0 ? sy + gravity / im[i] : sy;  // a disc held fixed (1/m = 0) has no weight
         fy[i] = sy;                                    // the net force, kept for the unbalanced-force ratio
@@ -90,16 +93,16 @@ template <bool kLocalDamping, bool kGravity>
   }
   return max_d2;
 }
-template <bool kLocalDamping, bool kGravity>
+template <bool kLocalDamping, bool kGravity, bool kMoment>
 [[gnu::noinline, BONDLAB_DEM_INTEGRATION_MATH]] double integrate(const DiscIntegration& d, std::int32_t begin,
                                                                  std::int32_t end) {
-  return integrate_body<kLocalDamping, kGravity>(d, begin, end);
+  return integrate_body<kLocalDamping, kGravity, kMoment>(d, begin, end);
 }
 #ifdef BONDLAB_DEM_AVX2
-template <bool kLocalDamping, bool kGravity>
+template <bool kLocalDamping, bool kGravity, bool kMoment>
 [[gnu::noinline, BONDLAB_DEM_INTEGRATION_MATH]] __attribute__((target("avx2"))) double integrate_avx2(
     const DiscIntegration& d, std::int32_t begin, std::int32_t end) {
-  return integrate_body<kLocalDamping, kGravity>(d, begin, end);
+  return integrate_body<kLocalDamping, kGravity, kMoment>(d, begin, end);
 }
 #endif
 }  // namespace bondlab::dem::engine_detail

@@ -156,6 +156,8 @@ void Engine::build_list() {
   }
   cfs_.assign(m, 0.0);
   cfn_.assign(m, 0.0);
+  // The moments of laws with effects (the base law has none, and no array for them).
+  cfm_.assign(std::holds_alternative<cl::ExtendedLaw>(law_) ? m : 0, 0.0);
   intact_in_list_ = count_intact_bonds();
 
   // Disc -> its contacts as i: a range of the sorted list.

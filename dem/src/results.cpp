@@ -135,7 +135,7 @@ void write_snapshot(H5::Group& g, const Snapshot& s, bool with_xdmf_arrays) {
     h5::write(g, "contact_pairs", pairs, 2);
     h5::write(g, "contact_bond_status", status);
   }
-  write_contacts(g, s.contacts);
+  write_contacts(g, s.contacts, s.layout);
 }
 
 Snapshot read_snapshot(const H5::Group& g) {
@@ -144,7 +144,7 @@ Snapshot read_snapshot(const H5::Group& g) {
   s.time = h5::read_double(g, "time");
   s.axial_strain = h5::read_double(g, "axial_strain");
   auto& p = s.particles;
-  s.contacts = read_contacts(g, read_kinematics(g, p));
+  s.contacts = read_contacts(g, read_kinematics(g, p), nullptr, &s.layout);
   return s;
 }
 
@@ -185,9 +185,13 @@ void write_xdmf(std::ostream& x, const std::vector<Snapshot>& snapshots) {
         << "     <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"" << m << "\">"
         << item("contact_pairs", m, 2, "Int", 4) << "</Topology>\n"
         << "     " << geometry << "\n";
-      for (const char* scalar : {"contact_f_n", "contact_f_s"}) {
-        x << "     <Attribute Name=\"" << (scalar + 8) << "\" AttributeType=\"Scalar\" Center=\"Cell\">"
-          << item(scalar, m, 1, "Float", 8) << "</Attribute>\n";
+      std::vector<std::string> scalars{"contact_f_n", "contact_f_s"};
+      // A law with effects: the moment and each effect's history variable (a bond's strength factor).
+      if (s.layout.extended) scalars.emplace_back("contact_moment");
+      for (const auto& name : s.layout.names) scalars.push_back("contact_history." + name);
+      for (const auto& scalar : scalars) {
+        x << "     <Attribute Name=\"" << scalar.substr(8) << "\" AttributeType=\"Scalar\" Center=\"Cell\">"
+          << item(scalar.c_str(), m, 1, "Float", 8) << "</Attribute>\n";
       }
       x << "     <Attribute Name=\"bond_status\" AttributeType=\"Scalar\" Center=\"Cell\">"
         << item("contact_bond_status", m, 1, "Int", 4) << "</Attribute>\n    </Grid>\n";

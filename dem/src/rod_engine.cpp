@@ -17,7 +17,7 @@ TwoDiscRod::TwoDiscRod(cl::AnyLaw law, double radius) : law_(std::move(law)), ra
   dt_ = Engine(initial_state().engine.particles, initial_state().engine.walls, law_, settings_).time_step();
 }
 
-TwoDiscRod::State TwoDiscRod::initial_state() const {
+TwoDiscRod::State TwoDiscRod::initial_state(std::uint64_t specimen) const {
   State s;
   auto& p = s.engine.particles;
   p.add(0.0, 0.0, radius_, kDensity, 1.0);
@@ -26,22 +26,28 @@ TwoDiscRod::State TwoDiscRod::initial_state() const {
   p.fix(1);
   s.engine.walls.active = false;
   Engine engine(p, s.engine.walls, law_, settings_);
-  (void)engine.bond_contacts(0.0);  // the law's bonded state (unbonded for a law without bond)
+  // The law's bonded state (unbonded for a law without bond); the pair (0, 1)'s key is 1, so the
+  // offset gives the bond the specimen's identity.
+  (void)engine.bond_contacts(0.0, specimen - 1);
   s.engine = capture(engine);
   const auto& contacts = s.engine.contacts;
   s.status = contacts.empty() ? cl::BondStatus::unbonded : contacts.front().state.status;
   return s;
 }
 
-cl::ContactForces TwoDiscRod::update(State& s, double du_n, double du_s) const {
-  s.u_n += du_n;
+cl::ContactForces TwoDiscRod::update(State& s, const cl::ContactKinematics& k) const {
+  s.u_n += k.du_n;
   auto& p = s.engine.particles;
-  p.x[1] = 2.0 * radius_ - s.u_n;        // overlap rs − d = u_n
-  p.omega[1] = -du_s / (radius_ * dt_);  // relative tangential displacement −ω r Δt = du_s
+  p.x[1] = 2.0 * radius_ - s.u_n;  // overlap rs − d = u_n
+  p.y[1] = 0.0;
+  // Relative rotation (ω_j − ω_i) Δt = Δθ, and tangential displacement (v_y − ω_j r) Δt = Δu_s.
+  p.omega[1] = k.dtheta / dt_;
+  p.vy[1] = (k.du_s + p.omega[1] * radius_ * dt_) / dt_;
   Engine engine = restore_engine(s.engine, law_, settings_);
   engine.step();
   s.engine = capture(engine);
   p.omega[1] = 0.0;
+  p.vy[1] = 0.0;
   const auto& contacts = s.engine.contacts;
   if (contacts.empty()) {  // an open pair without history: the engine dropped it
     s.status = cl::BondStatus::unbonded;
@@ -49,7 +55,7 @@ cl::ContactForces TwoDiscRod::update(State& s, double du_n, double du_s) const {
   }
   const auto& c = contacts.front();
   s.status = c.state.status;
-  return {c.f_n, c.f_s};
+  return {c.f_n, c.f_s, c.moment};
 }
 
 std::vector<cl::RodTestRun> run_rod_tests_in_dem(const cl::AnyLaw& law,

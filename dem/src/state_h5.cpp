@@ -6,7 +6,67 @@ namespace bondlab::dem {
 
 namespace cl = bondlab::contactlaw;
 
-void write_contacts(H5::Group& g, const std::vector<ContactRecord>& contacts) {
+namespace {
+
+constexpr const char* kHistoryNames = "contact_history_names";  // comma-separated, in slot order
+constexpr const char* kHistoryCount = "contact_history_count";
+
+// The extended part of the records: the rolling spring and moment, each history variable by name.
+void write_extended(H5::Group& g, const std::vector<ContactRecord>& contacts,
+                    const ContactHistoryLayout& layout) {
+  std::vector<double> u_r, moment;
+  for (const auto& c : contacts) {
+    u_r.push_back(c.state.u_r);
+    moment.push_back(c.moment);
+  }
+  h5::write(g, "contact_u_r", u_r);
+  h5::write(g, "contact_moment", moment);
+  std::string names;
+  for (std::size_t v = 0; v < layout.names.size(); ++v) {
+    std::vector<double> column;
+    column.reserve(contacts.size());
+    for (const auto& c : contacts) column.push_back(c.state.history[v]);
+    h5::write(g, "contact_history." + layout.names[v], column);
+    names += (v == 0 ? "" : ",") + layout.names[v];
+  }
+  h5::attr(g, kHistoryNames, names);
+  h5::attr(g, kHistoryCount, static_cast<std::int64_t>(layout.names.size()));
+}
+
+void read_extended(const H5::Group& g, std::vector<ContactRecord>& contacts, ContactHistoryLayout& layout) {
+  layout = {};
+  if (!g.nameExists("contact_u_r")) return;
+  layout.extended = true;
+  const auto u_r = h5::read<double>(g, "contact_u_r");
+  const auto moment = h5::read<double>(g, "contact_moment");
+  if (u_r.size() != contacts.size() || moment.size() != contacts.size())
+    throw H5::Exception("read", "contact arrays differ in length");
+  const std::int64_t count = g.attrExists(kHistoryCount) ? h5::read_int(g, kHistoryCount) : 0;
+  if (count < 0 || count > static_cast<std::int64_t>(contactlaw::kEffectHistoryCapacity))
+    throw H5::Exception("read", "more contact history variables than a contact holds");
+  const std::string names = count > 0 ? h5::read_string(g, kHistoryNames) : "";
+  for (std::size_t from = 0; from < names.size();) {
+    const auto comma = names.find(',', from);
+    layout.names.push_back(names.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+    from = comma == std::string::npos ? names.size() : comma + 1;
+  }
+  if (layout.names.size() != static_cast<std::size_t>(count))
+    throw H5::Exception("read", "the contact history names do not match their count");
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    contacts[k].state.u_r = u_r[k];
+    contacts[k].moment = moment[k];
+  }
+  for (std::size_t v = 0; v < layout.names.size(); ++v) {
+    const auto column = h5::read<double>(g, "contact_history." + layout.names[v]);
+    if (column.size() != contacts.size()) throw H5::Exception("read", "contact arrays differ in length");
+    for (std::size_t k = 0; k < contacts.size(); ++k) contacts[k].state.history[v] = column[k];
+  }
+}
+
+}  // namespace
+
+void write_contacts(H5::Group& g, const std::vector<ContactRecord>& contacts,
+                    const ContactHistoryLayout& layout) {
   std::vector<std::int32_t> ci, cj;
   std::vector<double> u_n, u_s, slip, u_n_at_event, peak_at_break, gap0, fn, fs;
   std::vector<std::uint8_t> status;
@@ -34,9 +94,11 @@ void write_contacts(H5::Group& g, const std::vector<ContactRecord>& contacts) {
   h5::write(g, "contact_gap0", gap0);
   h5::write(g, "contact_f_n", fn);
   h5::write(g, "contact_f_s", fs);
+  if (layout.extended) write_extended(g, contacts, layout);
 }
 
-std::vector<ContactRecord> read_contacts(const H5::Group& g, std::size_t discs, bool* shear_is_force) {
+std::vector<ContactRecord> read_contacts(const H5::Group& g, std::size_t discs, bool* shear_is_force,
+                                         ContactHistoryLayout* layout) {
   const auto ci = h5::read<std::int32_t>(g, "contact_i");
   const auto cj = h5::read<std::int32_t>(g, "contact_j");
   const auto u_n = h5::read<double>(g, "contact_u_n");
@@ -78,6 +140,9 @@ std::vector<ContactRecord> read_contacts(const H5::Group& g, std::size_t discs, 
     state.peak_at_break = peak_at_break[k];
     out.push_back({ci[k], cj[k], state, gap0[k], fn[k], fs[k]});
   }
+  ContactHistoryLayout found;
+  read_extended(g, out, found);
+  if (layout != nullptr) *layout = found;
   return out;
 }
 
@@ -104,7 +169,7 @@ void write_state(H5::Group& g, const EngineState& s) {
   h5::write(g, "wall_contacts", wall_contacts);
   const std::vector<double> wall_damping(s.walls.damping.begin(), s.walls.damping.end());
   h5::write(g, "wall_damping", wall_damping);
-  write_contacts(g, s.contacts);
+  write_contacts(g, s.contacts, s.layout);
   h5::attr(g, "walls_active", static_cast<std::int64_t>(s.walls.active));
   h5::attr(g, "bonds_formed", s.counts.formed);
   h5::attr(g, "bonds_broken_tension", s.counts.broken_tension);
@@ -160,7 +225,7 @@ EngineState read_state(const H5::Group& g) {
     s.walls.servo_integral[w] = integral[w];
   }
   s.walls.active = h5::read_int(g, "walls_active") != 0;
-  s.contacts = read_contacts(g, n, &s.shear_history_is_force);
+  s.contacts = read_contacts(g, n, &s.shear_history_is_force, &s.layout);
   s.counts.formed = h5::read_int(g, "bonds_formed");
   s.counts.broken_tension = h5::read_int(g, "bonds_broken_tension");
   s.counts.broken_shear = h5::read_int(g, "bonds_broken_shear");

@@ -30,6 +30,8 @@ template <class Law, bool kDamped, bool kLocalDamping, bool kGravity>
 class Engine::StepPass {
  public:
   using State = typename Law::State;
+  // Laws with effects may have a rolling direction: their contacts' moments are summed per disc.
+  static constexpr bool kMoment = !Law::kBase;
   // A local copy of the base law: the update inlines against registers. The extended law (a list
   // of effects behind virtual calls) is used where it is, to copy no vector per step.
   using LawHeld = std::conditional_t<Law::kBase, const Law, const Law&>;
@@ -70,6 +72,7 @@ class Engine::StepPass {
   DiscView discs_;
   State* state_;
   double *gap0_, *cfs_, *cfn_, *fx_, *fy_, *tq_;
+  double *mq_ = nullptr, *cfm_ = nullptr, *cross_m_ = nullptr;  // kMoment
   const std::int32_t *range_begin_, *cross_, *cross_begin_, *cross_by_j_, *cross_in_begin_, *cross_owner_;
   double *cross_fx_, *cross_fy_, *cross_fs_, *cross_fn_, *cross_gap0_;
   State* cross_state_;
@@ -130,6 +133,14 @@ Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::StepPass(Engine& e, con
   fx_ = e.fx_.data();
   fy_ = e.fy_.data();
   tq_ = e.tq_.data();
+  if constexpr (kMoment) {
+    if (e.mq_.size() != e.p_.size()) e.mq_.assign(e.p_.size(), 0.0);
+    if (e.cfm_.size() != e.ci_.size()) e.cfm_.assign(e.ci_.size(), 0.0);
+    if (e.cross_m_.size() != e.cross_fn_.size()) e.cross_m_.assign(e.cross_fn_.size(), 0.0);
+    mq_ = e.mq_.data();
+    cfm_ = e.cfm_.data();
+    cross_m_ = e.cross_m_.data();
+  }
   range_begin_ = e.range_begin_.data();
   cross_ = e.cross_.data();
   cross_begin_ = e.cross_begin_.data();
@@ -198,6 +209,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::prepare(int t, std
     zero_x[a] = 0.0;
     zero_y[a] = 0.0;
     zero_t[a] = 0.0;
+    if constexpr (kMoment) mq_[a] = 0.0;
     if (own != nullptr) own[a & mask] = {v.x[a], v.y[a], v.vx[a], v.vy[a], v.w[a], v.r[a], 0.0, 0.0};
   }
   prepare_wall_forces(t, to);
@@ -265,11 +277,13 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::head(int t) {
     cross_fn_[q] = f.fn;
     cross_state_[q] = pair_state;
     cross_gap0_[q] = pair_gap0;
+    if constexpr (kMoment) cross_m_[q] = f.m;
     if (!touching) continue;
     const std::int32_t j = cj_[k];
     fx_[j] += f.fx;
     fy_[j] += f.fy;
     tq_[j] += f.fs;
+    if constexpr (kMoment) mq_[j] -= f.m;
   }
   std::atomic_ref<std::int64_t>(cross_ready_[t].pass).store(token_, std::memory_order_release);
 }
@@ -293,6 +307,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
   const double* damping = damping_;
   State* state = state_;
   double *gap0 = gap0_, *cfn = cfn_, *cfs = cfs_, *fx = fx_, *fy = fy_, *tq = tq_;
+  [[maybe_unused]] double *mq = mq_, *cfm = cfm_;
 #ifdef BONDLAB_DEM_AVX2
   if constexpr (Law::kBase && !kCross) {
     if (use_avx2_) {
@@ -321,6 +336,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
     // Disc i's contacts as j were all added before (their i is smaller); now its own. They are
     // sorted by j, so its cross contacts (j in a later range) are the last ones.
     double sx = fx[i], sy = fy[i], st = tq[i];
+    [[maybe_unused]] double sm = kMoment ? mq[i] : 0.0;
     const std::int32_t first = ib[i], last = ib[i + 1];
     std::int32_t first_cross = last;
     if constexpr (kCross) {
@@ -358,15 +374,18 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
         sx -= cross_fx_[q];
         sy -= cross_fy_[q];
         st += cross_fs_[q];
+        if constexpr (kMoment) sm += cross_m_[q];
       }
       state[k] = cross_state_[q];
       gap0[k] = cross_gap0_[q];
       cfn[k] = cross_fn_[q];
       cfs[k] = cross_fs_[q];
+      if constexpr (kMoment) cfm[k] = cross_m_[q];
     }
     fx[i] = sx;
     fy[i] = sy;
     tq[i] = st;
+    if constexpr (kMoment) mq[i] = sm;
   }
 }
 
@@ -398,6 +417,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::walk(int t) {
                                        ii_,
                                        xr_,
                                        yr_,
+                                       mq_,
                                        dt_,
                                        e_.s_.local_damping,
                                        e_.s_.gravity_y,
@@ -408,10 +428,10 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::walk(int t) {
                                        large_bed_};
   const auto integrate_block = [&](std::int32_t from, std::int32_t to) {
 #ifdef BONDLAB_DEM_AVX2
-    const double d2 = has_avx2_ ? integrate_avx2<kLocalDamping, kGravity>(discs_of_range, from, to)
-                                : integrate<kLocalDamping, kGravity>(discs_of_range, from, to);
+    const double d2 = has_avx2_ ? integrate_avx2<kLocalDamping, kGravity, kMoment>(discs_of_range, from, to)
+                                : integrate<kLocalDamping, kGravity, kMoment>(discs_of_range, from, to);
 #else
-    const double d2 = integrate<kLocalDamping, kGravity>(discs_of_range, from, to);
+    const double d2 = integrate<kLocalDamping, kGravity, kMoment>(discs_of_range, from, to);
 #endif
     c.max_d2 = std::max(c.max_d2, d2);
   };

@@ -92,6 +92,8 @@ void Engine::partition(int ranges) {
   cross_fy_.assign(static_cast<std::size_t>(crossing), 0.0);
   cross_fs_.assign(static_cast<std::size_t>(crossing), 0.0);
   cross_active_.assign(static_cast<std::size_t>(crossing), 0);
+  cross_m_.assign(
+      std::holds_alternative<contactlaw::ExtendedLaw>(law_) ? static_cast<std::size_t>(crossing) : 0, 0.0);
   partitioned_for_ = ranges;
 }
 

@@ -1,5 +1,6 @@
 #include "bondlab/dem/validate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -170,7 +171,9 @@ void validate_loaded_state(const EngineState& s, const Config& c, const std::str
     const auto& h = contact.state;
     if (!std::isfinite(h.u_n) || !std::isfinite(h.u_s) || !std::isfinite(h.slip) ||
         !std::isfinite(h.u_n_at_event) || !std::isfinite(h.peak_at_break) || !std::isfinite(contact.gap0) ||
-        !std::isfinite(contact.f_n) || !std::isfinite(contact.f_s)) {
+        !std::isfinite(contact.f_n) || !std::isfinite(contact.f_s) || !std::isfinite(h.u_r) ||
+        !std::isfinite(contact.moment) ||
+        !std::all_of(h.history.begin(), h.history.end(), [](double v) { return std::isfinite(v); })) {
       fail("contact_u_n", k, "contact state is not finite");
     }
   }

@@ -18,6 +18,7 @@ inline constexpr double rod_k_s = 6.0e7;   // k_s, initial shear stiffness [N/m]
 // Normal forces held during the shear tests (Fig. 7) [N]
 inline constexpr std::array<double, 5> rod_shear_normal_forces{0.0, 2.0e3, 4.0e3, 6.0e3, 8.0e3};
 inline constexpr double rod_loading_rate = 0.1e-3 / 60.0;  // 0.1 mm/min [m/s]
+inline constexpr double rod_radius = 6.0e-3;  // the rods' radius (50 mm long, 12 mm diameter) [m]
 
 // ---- Eq. 1: strength envelope fitted to the rod tests
 inline constexpr double eq1_R_s0 = 3.5e3;   // R_s0, peak shear strength at F_n = 0 [N]

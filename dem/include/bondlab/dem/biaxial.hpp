@@ -50,10 +50,11 @@ struct Snapshot {
   double time = 0, axial_strain = 0;
   Particles particles;
   std::vector<ContactRecord> contacts;
+  ContactHistoryLayout layout;  // what the contacts carry beyond the base law's state
 };
 
 struct BiaxialInfo {
-  std::string law_origin;  // how the law was chosen (recorded in every output)
+  std::string law_origin;      // how the law was chosen (recorded in every output)
   std::string contact_kernel;  // which contact kernel the engine ran and why (Engine::contact_kernel)
   contactlaw::LawFile law;
   double sigma3 = 0, strain_rate = 0, inertial_number = 0, time_step = 0, critical_time_step = 0;

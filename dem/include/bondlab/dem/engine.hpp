@@ -85,7 +85,18 @@ struct ContactRecord {
   contactlaw::ExtendedState state;
   double gap0 = 0.0;            // overlap at bond formation when negative (a bond formed across a gap)
   double f_n = 0.0, f_s = 0.0;  // last forces (output only)
+  double moment = 0.0;          // last rolling moment, resisting θ_j − θ_i (output only)
 };
+
+// What the contacts' records carry beyond the base law's state, for the files that save them: for
+// a law with effects, the rolling spring and moment and the effects' history variables (named
+// "effect.variable", in slot order); for the base law, nothing (its files are as they always were).
+struct ContactHistoryLayout {
+  bool extended = false;
+  std::vector<std::string> names;
+  friend bool operator==(const ContactHistoryLayout&, const ContactHistoryLayout&) = default;
+};
+[[nodiscard]] ContactHistoryLayout history_layout(const contactlaw::AnyLaw& law);
 
 // Bonds that failed in one step (per range, then summed).
 struct BondBreaks {
@@ -106,6 +117,9 @@ struct BondCounts {
 // is softer. The safety factor covers the coordination of a dense packing (Gershgorin: ω_max grows
 // like √(z/2), i.e. ×1.7 for z = 6).
 [[nodiscard]] double critical_time_step(double min_mass, double k_n, double k_s, double k_wall);
+// ... and of a rolling spring k_r between the discs of least moment of inertia: the relative
+// rotation's ω² = 2k_r/I_min (I_eff = I/2). Infinite without rolling stiffness.
+[[nodiscard]] double critical_time_step_rolling(double min_inertia, double k_r);
 
 class Engine {
  public:
@@ -119,7 +133,9 @@ class Engine {
 
   // Forms an intact bond (the law's bonded_state) at every disc-disc contact whose gap is at
   // most `gap_tolerance` [m]; a bond across a gap is stress-free at formation. Returns the count.
-  std::int64_t bond_contacts(double gap_tolerance);
+  // Each bond's identity (for effects that draw a property per bond) is its pair's key plus
+  // `identity_offset` (a rod test gives its one bond the specimen's identity this way).
+  std::int64_t bond_contacts(double gap_tolerance, std::uint64_t identity_offset = 0);
   // Replaces the law (e.g. from frictional preparation to the bonded test). Keeps contact states
   // (the history fields an extended law adds start at zero; going back to the base law drops them).
   void set_law(const contactlaw::AnyLaw& law);
@@ -214,6 +230,7 @@ class Engine {
   std::vector<double> gap0_;
   std::vector<double> damping_;    // per-pair viscous coefficient (empty without contact damping)
   std::vector<double> cfs_, cfn_;  // last shear and normal force of each pair
+  std::vector<double> cfm_;        // last moment of each pair (laws with effects only; else empty)
   // Disc -> its contacts as i: the contiguous range [i_begin_[a], i_begin_[a+1]) of the list.
   std::vector<std::int32_t> i_begin_;
   // Threads' disc ranges [range_begin_[t], range_begin_[t+1]); valid while partitioned_for_ > 0.
@@ -246,7 +263,7 @@ class Engine {
   // Cross contacts in list order (those of range t from cross_begin_[t]), their stored force on j
   // and whether they touch; cross_by_j_ orders them by j (stable), range t's from cross_in_begin_[t].
   std::vector<std::int32_t> cross_, cross_begin_, cross_by_j_, cross_in_begin_;
-  std::vector<double> cross_fx_, cross_fy_, cross_fs_, cross_fn_, cross_gap0_;
+  std::vector<double> cross_fx_, cross_fy_, cross_fs_, cross_fn_, cross_gap0_, cross_m_;
   std::vector<unsigned char> cross_active_;
   // Discs within reach of each wall at the last build.
   std::array<std::vector<std::int32_t>, 4> near_wall_;
@@ -256,6 +273,7 @@ class Engine {
   std::array<std::vector<double>, 4> wall_f_;
   std::array<std::vector<unsigned char>, 4> wall_touch_;
   std::vector<double> fx_, fy_, tq_;  // net force and Σ f_s on each disc (before damping)
+  std::vector<double> mq_;            // Σ of the contact moments on each disc (laws with effects)
   // Each disc's kinematics in one cache line, copied from p_ as each block of a step is prepared,
   // for the SIMD contact kernel (two loads per disc instead of one gather per quantity). By disc,
   // or, on a bed larger than a block and its reach, in a ring per range that stays in cache

@@ -2,19 +2,20 @@
 // Virtual rod tests run by the DEM engine: the rod tests of contactlaw (the paper suite or single
 // tests, any law, any effects) on two bonded discs, driven kinematically. Every update of the
 // contact is one step of a real Engine: disc i sits at the origin, disc j is placed on the x axis
-// so that the overlap is the path's normal displacement, and it spins so that the relative
-// tangential displacement over the step is the path's shear increment (the discs are fixed:
-// positions and velocities are set, not integrated). The engine's own neighbour search, contact
-// history, bond formation and contact force code compute the forces; the rod-test runner
-// (bisection of failures, Newton iteration on a held normal force) is the same as the
-// single-contact driver's, so both drivers write the same curves — to rounding: the DEM derives
-// u_n from positions (rs − |x_j − x_i|) and Δu_s from a spin (−ω r Δt), each a few ulps of the
-// disc radius or of the increment away from the rod driver's numbers.
+// so that the overlap is the path's normal displacement; it spins at the path's rotation rate and
+// moves along y so that the relative tangential displacement over the step is the path's shear
+// increment (the discs are fixed: positions and velocities are set, not integrated). The engine's own
+// neighbour search, contact history, bond formation and contact force code compute the forces; the rod-test
+// runner (bisection of failures, Newton iteration on a held normal force) is the same as the single-contact
+// driver's, so both drivers write the same curves — to rounding: the DEM derives u_n from positions (rs −
+// |x_j − x_i|) and Δu_s from velocities (v_y − ω r) Δt, each a few ulps of the disc radius or of the
+// increment away from the rod driver's numbers.
 
 #include <string>
 #include <vector>
 
 #include "bondlab/contactlaw/any_law.hpp"
+#include "bondlab/contactlaw/paper_values.hpp"
 #include "bondlab/contactlaw/rod_test.hpp"
 #include "bondlab/dem/state.hpp"
 
@@ -29,13 +30,19 @@ class TwoDiscRod {
     contactlaw::BondStatus status = contactlaw::BondStatus::intact;  // the contact's, as the runner reads it
   };
 
-  explicit TwoDiscRod(contactlaw::AnyLaw law, double radius = 3.8e-3);
+  explicit TwoDiscRod(contactlaw::AnyLaw law, double radius = paper::rod_radius);
 
   [[nodiscard]] const contactlaw::BondParameters& parameters() const {
     return contactlaw::parameters_of(law_);
   }
-  [[nodiscard]] State initial_state() const;
-  contactlaw::ContactForces update(State& state, double du_n, double du_s) const;
+  // The bonded pair; `specimen` is the bond's identity (as the rod driver's initial_state takes it).
+  [[nodiscard]] State initial_state(std::uint64_t specimen = 0) const;
+  contactlaw::ContactForces update(State& state, double du_n, double du_s) const {
+    return update(state, contactlaw::ContactKinematics{du_n, du_s, 0.0, radius_});
+  }
+  // One engine step with these increments (the mean radius is the discs' own).
+  contactlaw::ContactForces update(State& state, const contactlaw::ContactKinematics& k) const;
+  [[nodiscard]] double mean_radius() const noexcept { return radius_; }
 
  private:
   contactlaw::AnyLaw law_;

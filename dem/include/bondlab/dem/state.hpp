@@ -20,10 +20,13 @@ struct EngineState {
   // Read from a file of an earlier bondlab, whose contacts kept the shear spring's force instead
   // of its elastic displacement (in state.u_s): restore_engine converts it with the law's k_s.
   bool shear_history_is_force = false;
+  ContactHistoryLayout layout;  // what the contacts carry beyond the base law's state
 };
 
 [[nodiscard]] EngineState capture(const Engine& engine);
-// A new engine from a saved state with the given law and settings.
+// A new engine from a saved state with the given law and settings. A state saved with a law without
+// effects starts the effects' history at its declared values; one saved with effects must carry the
+// history of the same effects (std::invalid_argument naming both lists otherwise).
 [[nodiscard]] Engine restore_engine(const EngineState& state, const contactlaw::AnyLaw& law,
                                     const EngineSettings& settings);
 
