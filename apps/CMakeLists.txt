@@ -2,12 +2,12 @@
 add_library(bondlab_app_support STATIC command.cpp rod_output.cpp)
 # The biaxial test's progress bar and report (the command, and nothing else, prints them).
 if(TARGET bondlab_dem)
-  target_sources(bondlab_app_support PRIVATE progress_bar.cpp biaxial_report.cpp)
+  target_sources(bondlab_app_support PRIVATE progress_bar.cpp biaxial_report.cpp rodtest_path.cpp)
   target_link_libraries(bondlab_app_support PUBLIC bondlab::dem)
 endif()
 target_include_directories(bondlab_app_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bondlab_app_support PUBLIC bondlab::contactlaw CLI11::CLI11 nlohmann_json::nlohmann_json
-                      PRIVATE bondlab_warnings)
+                      PRIVATE bondlab_warnings fmt::fmt)
 
 # Every apps/<name>_command.cpp is a subcommand that registers itself; the libraries it needs are
 # linked when they are part of the build.

@@ -16,6 +16,7 @@
 #include "bondlab/dem/rod_engine.hpp"
 #include "command.hpp"
 #include "rod_output.hpp"
+#include "rodtest_path.hpp"
 
 namespace bondlab::app {
 namespace {
@@ -35,6 +36,8 @@ struct RodtestOptions {
   int samples = 500;
   std::string out;
   bool plots = true;
+  std::string path;  // a loading path (bondlab-path/1) instead of the classic tests
+  int specimens = 1;
 };
 
 int run_rodtest(const RodtestOptions& options) {
@@ -43,6 +46,12 @@ int run_rodtest(const RodtestOptions& options) {
   add_effect_settings(law_file.effects, options.effects);
   const cl::AnyLaw law = cl::make_law(law_file, options.law);
   const auto& parameters = cl::parameters_of(law);
+  if (!options.path.empty()) {
+    return run_rodtest_path(
+        {options.path, options.specimens, options.engine == "dem", options.out, options.plots}, law_file,
+        law);
+  }
+  if (options.specimens != 1) throw InputError("--specimens needs --path");
 
   std::vector<cl::RodTestSpec> specs;
   if (!options.test.empty()) {
@@ -123,6 +132,17 @@ Command make_rodtest_command(CLI::App& parent) {
   auto* test = app->add_option("--test", options->test, "run one test: tension, compression or shear")
                    ->check(CLI::IsMember({"tension", "compression", "shear"}));
   suite->excludes(test);
+  auto* path =
+      app->add_option("--path", options->path,
+                      "run a loading path (bondlab-path/1: segments of displacement or force per degree "
+                      "of freedom normal, shear, rotation; data/rod/paths/)")
+          ->check(CLI::ExistingFile);
+  path->excludes(suite)->excludes(test);
+  app->add_option(
+         "--specimens", options->specimens,
+         "with --path: run N specimens, each bond its own identity (a law with strength_scatter draws "
+         "each one's strength)")
+      ->check(CLI::Range(1, 100000));
   add_quantity(app, "--normal-force", options->normal_force, units::Dimension::force,
                "normal force held during a shear test, compression positive (e.g. 4kN, -1kN)");
   add_quantity(app, "--max-displacement", options->max_displacement, units::Dimension::length,
@@ -145,7 +165,8 @@ Command make_rodtest_command(CLI::App& parent) {
                   "output directory (rod_tests.csv, summary.json, envelope.csv, PNG plots)");
   app->add_flag("!--no-plots", options->plots, "do not draw PNG plots");
   return {app, [options] {
-            if (options->suite.empty() && options->test.empty()) options->suite = "paper";
+            if (options->suite.empty() && options->test.empty() && options->path.empty())
+              options->suite = "paper";
             return run_rodtest(*options);
           }};
 }

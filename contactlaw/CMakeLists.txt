@@ -4,6 +4,8 @@ bondlab_add_library(contactlaw
   src/bond_law.cpp
   src/envelope.cpp
   src/rod_test.cpp
+  src/rod_path.cpp
+  src/path_csv.cpp
   src/rod_csv.cpp
   src/law_file.cpp
   src/extended_law.cpp
@@ -11,4 +13,4 @@ bondlab_add_library(contactlaw
   src/effect_registry.cpp)
 file(GLOB bondlab_builtin_effects CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/effects/*.cpp)
 target_sources(bondlab_contactlaw PRIVATE ${bondlab_builtin_effects})
-target_link_libraries(bondlab_contactlaw PUBLIC bondlab::common PRIVATE toml11::toml11)
+target_link_libraries(bondlab_contactlaw PUBLIC bondlab::common PRIVATE toml11::toml11 fmt::fmt)

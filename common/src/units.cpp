@@ -46,6 +46,15 @@ constexpr std::array kUnits{
     UnitEntry{"1/s", Dimension::strain_rate, 1.0},
     UnitEntry{"%/s", Dimension::strain_rate, 1e-2},
     UnitEntry{"%/min", Dimension::strain_rate, 1e-2 / 60.0},
+    UnitEntry{"rad", Dimension::angle, 1.0},
+    UnitEntry{"mrad", Dimension::angle, 1e-3},
+    UnitEntry{"deg", Dimension::angle, 3.14159265358979323846 / 180.0},
+    UnitEntry{"N*m", Dimension::moment, 1.0},
+    UnitEntry{"Nm", Dimension::moment, 1.0},
+    UnitEntry{"kN*m", Dimension::moment, 1e3},
+    UnitEntry{"kNm", Dimension::moment, 1e3},
+    UnitEntry{"N*m/rad", Dimension::rotational_stiffness, 1.0},
+    UnitEntry{"Nm/rad", Dimension::rotational_stiffness, 1.0},
     UnitEntry{"kg/m3", Dimension::density, 1.0},
     UnitEntry{"g/cm3", Dimension::density, 1e3},
 };
@@ -69,6 +78,9 @@ std::string_view name(Dimension dimension) {
     case Dimension::time: return "time";
     case Dimension::strain_rate: return "strain rate";
     case Dimension::density: return "density";
+    case Dimension::angle: return "angle";
+    case Dimension::moment: return "moment";
+    case Dimension::rotational_stiffness: return "rotational stiffness";
   }
   return "quantity";
 }

@@ -1,6 +1,7 @@
 #include "bondlab/contactlaw/rod_test.hpp"
 
 #include <stdexcept>
+#include <string>
 
 #include "bondlab/contactlaw/paper_values.hpp"
 
@@ -8,6 +9,10 @@ namespace bondlab::contactlaw {
 
 namespace detail {
 void check_spec(const RodTestSpec& spec) {
+  if (has_rotation(spec.type)) {
+    throw std::invalid_argument("rod test " + spec.test_id + ": " + std::string(to_string(spec.type)) +
+                                " tests rotate the contact: run them as a loading path (rodtest --path)");
+  }
   if (!(spec.max_displacement > 0.0) || !std::isfinite(spec.max_displacement)) {
     throw std::invalid_argument("rod test " + spec.test_id + ": the maximum displacement must be positive");
   }

@@ -348,6 +348,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
       if (!contact_force<kDamped>(local_law, view, i, j, kDamped ? damping[k] : 0.0, state[k], gap0[k], step,
                                   f, c.breaks)) {
         if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
+        if constexpr (kMoment) cfm[k] = 0.0;
         continue;
       }
       sx -= f.fx;
@@ -358,6 +359,11 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
       tq[j] += f.fs;
       cfn[k] = f.fn;
       cfs[k] = f.fs;
+      if constexpr (kMoment) {
+        sm += f.m;  // +M on i, -M on j: the moment resists θ_j − θ_i
+        mq[j] -= f.m;
+        cfm[k] = f.m;
+      }
     }
     for (std::int32_t k = first_cross; kCross && k < last; ++k) {
       // Computed by the range that owns j, whose head reads disc i, so disc i waits for it

@@ -474,7 +474,9 @@ class Law {
       f_n = 0.0;
       f_s = 0.0;
     } else {
-      f_s = std::copysign(limit, f_s);
+      // At most the residual (a failure the shear force drove is always above it; one the moment
+      // drove may leave a smaller shear force, which stays).
+      f_s = std::fabs(f_s) > limit ? std::copysign(limit, f_s) : f_s;
     }
     s.u_s = f_s * inv_k_s_;
     if constexpr (!kBase) {

@@ -73,6 +73,8 @@ void check_spec(const RodTestSpec& spec);
     case TestType::tension: return 0.0 - f.f_n;  // 0 - x, so an unloaded rod reads +0, not -0
     case TestType::compression: return f.f_n;
     case TestType::shear: return f.f_s;
+    case TestType::shear_torsion: return f.f_s;
+    case TestType::torsion: return f.moment;
   }
   return 0.0;
 }
@@ -105,6 +107,8 @@ class RodPathDriver {
       case TestType::tension: return law_.update(state, -du, 0.0);
       case TestType::compression: return law_.update(state, du, 0.0);
       case TestType::shear: break;
+      case TestType::torsion:
+      case TestType::shear_torsion: break;  // refused by check_spec: rotation tests are paths (rod_path.hpp)
     }
     if (target_ == 0.0) return law_.update(state, 0.0, du);
     const auto& p = law_.parameters();

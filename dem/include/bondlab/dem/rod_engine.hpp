@@ -43,6 +43,9 @@ class TwoDiscRod {
   // One engine step with these increments (the mean radius is the discs' own).
   contactlaw::ContactForces update(State& state, const contactlaw::ContactKinematics& k) const;
   [[nodiscard]] double mean_radius() const noexcept { return radius_; }
+  [[nodiscard]] double rolling_stiffness() const {
+    return std::visit([](const auto& l) { return l.rolling_stiffness(); }, law_);
+  }
 
  private:
   contactlaw::AnyLaw law_;
