@@ -6,6 +6,7 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
 #include "bondlab/contactlaw/extended_law.hpp"
+#include "bondlab/contactlaw/rod_path.hpp"
 #include "bondlab/contactlaw/rod_test.hpp"
 
 namespace bondlab::contactlaw {
@@ -79,12 +80,35 @@ TEST(Effects, EveryEffectAtItsZeroValueIsTheBaseLaw) {
   }
 }
 
+// The rotation tests as paths under a held 4 kN: torsion of the bond, and shear to beyond the
+// peak then torsion of the broken contact; the largest change of the moment between two laws.
+double largest_moment_change(const BondLaw& base, const ExtendedLaw& extended) {
+  const std::string head =
+      "format = \"bondlab-path/1\"\n[[segment]]\nsteps = 1\nnormal = { force = \"4kN\" }\n[[segment]]\nsteps = 300\n"
+      "normal = { force = \"4kN\" }\n";
+  const std::vector<std::string> paths{
+      head + "rotation = { displacement = \"0.01rad\" }\n",
+      head + "shear = { displacement = \"0.3mm\" }\n[[segment]]\nsteps = 300\nnormal = { force = \"4kN\" }\n"
+             "rotation = { displacement = \"0.01rad\" }\n"};
+  double change = 0.0;
+  for (const auto& text : paths) {
+    const auto path = parse_path(text, "path.toml");
+    const auto a = run_path(base, path), b = run_path(extended, path);
+    for (std::size_t k = 0; k < std::min(a.samples.size(), b.samples.size()); ++k)
+      change = std::fmax(change, std::fabs(a.samples[k].moment - b.samples[k].moment));
+  }
+  return change;
+}
+
 TEST(Effects, EveryEffectAtItsTypicalValueChangesTheTestsItActsOn) {
   const BondLaw base(paper_rod());
   for (const auto* effect : EffectRegistry::instance().all()) {
     const ExtendedLaw extended(paper_rod(), {at_typical(effect)});
     for (const auto& segment : effect->acts_on()) {
-      if (has_rotation(segment.test)) continue;  // the torsion tests: RodPaths.* below
+      if (has_rotation(segment.test)) {
+        EXPECT_GT(largest_moment_change(base, extended), 0.1) << effect->name() << " [N*m] on the torsion paths";
+        continue;
+      }
       double change = 0.0;
       for (const auto& spec : suite_with_tension_shear()) {
         if (spec.type != segment.test) continue;

@@ -40,6 +40,10 @@ TEST(RodTest, PaperSuiteReproducesEq1) {
         EXPECT_EQ(*summary.failure, BondStatus::broken_shear);
         break;
       }
+      case TestType::torsion:
+      case TestType::shear_torsion:
+        ADD_FAILURE() << spec.test_id << ": the paper suite has no rotation tests";
+        break;
     }
   }
 }
