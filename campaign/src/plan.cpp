@@ -11,6 +11,8 @@
 #include "bondlab/common/csv_table.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/units.hpp"
+#include "bondlab/contactlaw/effect_registry.hpp"
+#include "bondlab/contactlaw/extended_law.hpp"
 #include "bondlab/contactlaw/parameters.hpp"
 #include "bondlab/dem/config.hpp"
 #include "bondlab/dem/sample_file.hpp"
@@ -126,6 +128,45 @@ std::string sanitised(const std::string& text) {
   return out;
 }
 
+// The value of an effect parameter "effects.NAME.PARAM" as written: a number in SI, or the name of
+// one of the parameter's choices (its index). InputError for an unknown effect or parameter.
+double effect_value(const std::string& key, const toml::value& v, const Source& src) {
+  const auto first = key.find('.'), second = key.find('.', first + 1);
+  if (second == std::string::npos || second + 1 >= key.size())
+    throw InputError(src.at(v), key + ": expected effects.NAME.PARAMETER");
+  const std::string name = key.substr(first + 1, second - first - 1), parameter = key.substr(second + 1);
+  const auto* effect = contactlaw::EffectRegistry::instance().find(name);
+  if (effect == nullptr)
+    throw InputError(src.at(v), key + ": unknown effect '" + name + "'; known: " + contactlaw::EffectRegistry::instance().names());
+  for (const auto& declared : effect->parameters()) {
+    if (declared.name != parameter) continue;
+    if (v.is_string()) {
+      for (std::size_t c = 0; c < declared.choices.size(); ++c)
+        if (declared.choices[c] == v.as_string().str) return static_cast<double>(c);
+      throw InputError(src.at(v), key + ": expected a number" +
+                                      (declared.choices.empty() ? std::string() : " or a choice of the parameter"));
+    }
+    if (v.is_floating()) return v.as_floating();
+    if (v.is_integer()) return static_cast<double>(v.as_integer());
+    throw InputError(src.at(v), key + ": expected a number");
+  }
+  throw InputError(src.at(v), key + ": effect " + name + " has no parameter '" + parameter + "'");
+}
+
+// [run].effects = { NAME = { PARAM = value, ... }, ... }.
+std::map<std::string, std::map<std::string, double>> effects_table(const toml::value& v, const Source& src) {
+  if (!v.is_table()) throw InputError(src.at(v), "run.effects: expected a table of effects");
+  std::map<std::string, std::map<std::string, double>> out;
+  for (const auto& [name, settings] : v.as_table()) {
+    if (!settings.is_table()) throw InputError(src.at(settings), "run.effects." + name + ": expected a table");
+    auto& entry = out[name];
+    for (const auto& [parameter, value] : settings.as_table())
+      entry[parameter] = effect_value("effects." + name + "." + parameter, value, src);
+    if (settings.as_table().empty()) (void)effect_value("effects." + name + ".", settings, src);
+  }
+  return out;
+}
+
 Axis parse_axis(const toml::value& table, const Source& src) {
   only_keys(table, {"key", "values"}, "[[axis]]", src);
   if (!table.contains("key") || !table.contains("values"))
@@ -139,6 +180,11 @@ Axis parse_axis(const toml::value& table, const Source& src) {
   for (const auto& v : values.as_array()) {
     AxisValue value;
     value.text = value_text(v, "axis " + axis.key, src);
+    if (axis.is_effect()) {
+      value.si = effect_value(axis.key, v, src);
+      axis.values.push_back(value);
+      continue;
+    }
     try {
       value.si = axis.is_rtb() ? units::parse_quantity(value.text, Dimension::force)
                                : config_value_si(axis.key, value.text);
@@ -153,6 +199,9 @@ Axis parse_axis(const toml::value& table, const Source& src) {
   } else if (axis.is_sigma3()) {
     axis.label = "sigma3";
     axis.column = "sigma3_Pa";
+  } else if (axis.is_effect()) {
+    axis.label = axis.key.substr(axis.key.rfind('.') + 1);
+    axis.column = axis.key;
   } else {
     axis.label = axis.key.substr(axis.key.find('.') + 1);
     axis.column = axis.key + unit_suffix(axis.values.front().text);
@@ -296,7 +345,8 @@ Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>
 
   if (root.contains("run")) {
     const auto& run = root.at("run");
-    only_keys(run, {"config", "set", "rtb", "threads"}, "[run]", src);
+    only_keys(run, {"config", "set", "rtb", "threads", "effects"}, "[run]", src);
+    if (run.contains("effects")) plan.run_effects = effects_table(run.at("effects"), src);
     if (run.contains("config")) {
       plan.run_config = relative_to(base, as_string(run.at("config"), "run.config", src));
       if (!std::filesystem::exists(plan.run_config))
@@ -359,8 +409,9 @@ Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>
           const std::string text = value_text(value, "override.when." + key, src);
           double si = 0.0;
           try {
-            si = axis.is_rtb() ? units::parse_quantity(text, Dimension::force)
-                               : config_value_si(axis.key, text);
+            si = axis.is_effect() ? effect_value(axis.key, value, src)
+                 : axis.is_rtb()  ? units::parse_quantity(text, Dimension::force)
+                                  : config_value_si(axis.key, text);
           } catch (const InputError& error) {
             throw InputError(src.at(value), "override.when." + key + ": " + error.message());
           }
@@ -414,14 +465,19 @@ Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>
         }
         run.overrides = plan.run_set;
         run.R_tb = plan.run_rtb;
+        run.effects = plan.run_effects;
         std::string name;
         for (std::size_t a = 0; a < plan.axes.size(); ++a) {
           const auto& axis = plan.axes[a];
           const auto& value = axis.values[run.values[a]];
-          if (axis.is_rtb())
+          if (axis.is_rtb()) {
             run.R_tb = value.si;
-          else
+          } else if (axis.is_effect()) {
+            const auto second = axis.key.find('.', 8);
+            run.effects[axis.key.substr(8, second - 8)][axis.key.substr(second + 1)] = value.si;
+          } else {
             run.overrides.push_back(axis.key + "=" + value.text);
+          }
           name += (name.empty() ? "" : "_") + axis.label + "-" + sanitised(value.text);
         }
         for (const auto& o : plan.overrides) {
@@ -434,6 +490,8 @@ Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>
         if (plan.seeds.size() > 1) name += "_seed-" + std::to_string(run.seed);
         if (run.law_sample) name += "_law-" + std::to_string(*run.law_sample);
         run.name = name;
+        // Effect values out of their bounds, or a combination the effect refuses, before any run.
+        if (!run.effects.empty()) (void)contactlaw::effects_from(run.effects, src.name);
         plan.runs.push_back(std::move(run));
       }
     }

@@ -1,5 +1,6 @@
 #include "bondlab/campaign/runner.hpp"
 
+#include <fmt/printf.h>
 #include <omp.h>
 #include <unistd.h>
 
@@ -14,6 +15,7 @@
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/dem/biaxial_output.hpp"
 #include "bondlab/dem/preparation.hpp"
 #include "bondlab/dem/setup.hpp"
@@ -115,6 +117,17 @@ ResolvedRun resolve_run(const Plan& plan, const RunSpec& run, const dem::Sample&
     r.law = cl::LawFile{"paper-dem", text, p, {}, {}};
   }
   r.law_origin = text;
+  if (!run.effects.empty()) {
+    // The runs' effects ([run].effects and the effect axes): checked now, named in the origin.
+    r.law.effects = run.effects;
+    (void)cl::make_law(r.law, plan.source.string());
+    std::string names;
+    for (const auto& [name, values] : run.effects) {
+      names += (names.empty() ? "" : "; ") + name;
+      for (const auto& [key, value] : values) names += " " + key + " = " + fmt::sprintf("%g", value);
+    }
+    r.law_origin += ", with effects: " + names;
+  }
   r.signature = r.sample_name + "\n" + dem::to_toml(r.config) + "\n" + cl::format_law(r.law);
   return r;
 }

@@ -66,6 +66,24 @@ TEST(CampaignPlan, AxesSeedsAndOverridesMakeTheRuns) {
   EXPECT_EQ(std::adjacent_find(names.begin(), names.end()), names.end());
 }
 
+TEST(CampaignPlan, EffectsOfTheRunsLawAndEffectAxes) {
+  const auto file = write("effects.toml", kHead +
+                                              "[run]\nrtb = \"1kN\"\neffects = { rolling_friction = { k_r = 500.0 }, "
+                                              "strength_scatter = { distribution = \"weibull\", modulus = 6 } }\n"
+                                              "[[axis]]\nkey = \"effects.rolling_friction.mu_r\"\nvalues = [0.0, 0.05, 0.1]\n");
+  const auto plan = cp::load_plan(file, {}, {});
+  ASSERT_EQ(plan.runs.size(), 2u * 3u);
+  ASSERT_TRUE(plan.axes[0].is_effect());
+  EXPECT_EQ(plan.axes[0].label, "mu_r");
+  for (const auto& run : plan.runs) {
+    EXPECT_EQ(run.effects.at("rolling_friction").at("k_r"), 500.0);
+    EXPECT_EQ(run.effects.at("rolling_friction").at("mu_r"), plan.axes[0].values[run.values[0]].si);
+    EXPECT_EQ(run.effects.at("strength_scatter").at("distribution"), 1.0);  // "weibull", by its index
+    EXPECT_EQ(run.effects.at("strength_scatter").at("modulus"), 6.0);
+  }
+  EXPECT_DOUBLE_EQ(plan.axes[0].values[2].si, 0.1);
+}
+
 // The message of the InputError thrown by load_plan on `text`.
 std::string error_of(const std::string& text) {
   try {
@@ -92,6 +110,12 @@ TEST(CampaignPlan, MalformedFilesNameFileLineAndKey) {
   const auto when =
       error_of(kHead + "[[override]]\nwhen = { rtb = \"0kN\" }\nset = [\"dem.local_damping=0.5\"]\n");
   EXPECT_NE(when.find("'rtb' is not an axis"), std::string::npos) << when;
+  const auto effect = error_of(kHead + "[run]\nrtb = \"1kN\"\neffects = { no_such = { x = 1 } }\n");
+  EXPECT_NE(effect.find("unknown effect 'no_such'"), std::string::npos) << effect;
+  EXPECT_NE(effect.find("bad.toml:7:"), std::string::npos) << effect;
+  const auto parameter =
+      error_of(kHead + "[run]\nrtb = \"1kN\"\n[[axis]]\nkey = \"effects.rolling_friction.speed\"\nvalues = [1]\n");
+  EXPECT_NE(parameter.find("has no parameter 'speed'"), std::string::npos) << parameter;
 }
 
 }  // namespace

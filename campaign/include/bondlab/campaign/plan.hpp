@@ -15,10 +15,11 @@
 //   set = ["biaxial.max_axial_strain=0.15"]
 //   rtb = "1kN"              # R_tb when no axis sets it
 //   threads = 1              # OpenMP threads per run (default: 1 with --jobs > 1 or under MPI)
+//   effects = { rolling_friction = { k_r = 500, mu_r = 0.05 } }  # effects of the runs' law
 //   [analysis]
 //   residual_strain_window = 0.02
 //   [[axis]]                 # axes, outermost first; key "rtb" or any configuration key
-//   key = "sigma3"           # short for biaxial.sigma3
+//   key = "sigma3"           # short for biaxial.sigma3; "effects.NAME.PARAM" for an effect's parameter
 //   values = ["50kPa", "100kPa", "200kPa"]
 //   [[override]]             # per-run settings where the axis values match
 //   when = { rtb = "0kN" }
@@ -28,6 +29,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,6 +54,8 @@ struct Axis {
   std::vector<AxisValue> values;
   [[nodiscard]] bool is_rtb() const { return key == "rtb"; }
   [[nodiscard]] bool is_sigma3() const { return key == "biaxial.sigma3"; }
+  // An effect parameter of the runs' law: "effects.NAME.PARAM" (a number in SI, or a choice's name).
+  [[nodiscard]] bool is_effect() const { return key.rfind("effects.", 0) == 0; }
 };
 
 struct Override {
@@ -68,6 +72,8 @@ struct RunSpec {
   std::optional<std::size_t> law_sample;  // index into Plan::law_samples
   std::vector<std::string> overrides;     // [run].set, axis values, matching [[override]]s, --set
   std::optional<double> R_tb;             // from the rtb axis or [run].rtb
+  // The effects of the run's law ([run].effects with the effect axes' values): effect -> parameter.
+  std::map<std::string, std::map<std::string, double>> effects;
 };
 
 struct Plan {
@@ -83,6 +89,7 @@ struct Plan {
   std::vector<std::string> run_set;
   std::optional<double> run_rtb;
   std::optional<int> threads_per_run;
+  std::map<std::string, std::map<std::string, double>> run_effects;  // [run].effects
   double residual_window = 0.02;
   std::vector<Axis> axes;
   std::vector<Override> overrides;
