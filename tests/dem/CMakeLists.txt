@@ -17,3 +17,6 @@ bondlab_add_test(dem_quasi_static_tests SOURCES quasi_static_test.cpp LIBRARIES 
 add_test(NAME DemOutput.ParaViewReadsDiscsAndContactNetwork
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/xdmf_paraview_test.sh $<TARGET_FILE:bondlab>)
 set_tests_properties(DemOutput.ParaViewReadsDiscsAndContactNetwork PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# The example effect with a history variable, compiled in as a user's effect would be.
+bondlab_add_test(dem_example_effect_tests SOURCES example_history_test.cpp
+                 ${PROJECT_SOURCE_DIR}/examples/effects/cyclic_degradation.cpp LIBRARIES bondlab::dem)
