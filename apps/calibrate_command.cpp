@@ -28,6 +28,9 @@
 namespace bondlab::app {
 namespace {
 
+void add_specimen_scatter(contactlaw::LawFile& law, nlohmann::json& report,
+                          const calibration::Dataset& dataset, const calibration::CalibrationResult& result);
+
 namespace cal = bondlab::calibration;
 namespace cl = bondlab::contactlaw;
 
@@ -198,6 +201,7 @@ int run_calibrate(const CalibrateOptions& options) {
                                        {"robust_z", outlier.robust_z},
                                        {"description", outlier.describe()}});
   }
+  add_specimen_scatter(law, report, dataset, result);
   if (!dataset.warnings.empty()) {
     // The law carries the doubts about its data: it is not presented as calibrated without them.
     report["warnings"] = dataset.warnings;
@@ -249,6 +253,30 @@ int run_calibrate(const CalibrateOptions& options) {
               << (options.plots ? ", fitted_curves.png, envelope.png" : "") << "}\n";
   }
   return result.joint.converged ? kExitOk : kExitFailure;
+}
+
+}  // namespace
+
+namespace {
+// The scatter of the strengths between replicate specimens (the peaks' pooled relative scatter,
+// robust to a defective specimen) goes into the law as strength_scatter, lognormal with that cv:
+// the DEM's bonds then scatter as the rods did. Without replicates nothing is written.
+void add_specimen_scatter(cl::LawFile& law, nlohmann::json& report, const cal::Dataset& dataset,
+                          const cal::CalibrationResult& result) {
+  const double cv = cal::replicate_scatter(dataset, result.staged.tests, "peak");
+  if (!(cv > 0.0) || law.effects.count("strength_scatter")) return;
+  const double written = std::min(cv, 3.0);  // the effect's bound
+  law.effects["strength_scatter"] = {{"distribution", 0.0}, {"cv", written}, {"seed", 1.0}};
+  law.provenance["strength_scatter"] =
+      "cv = the replicate specimens' pooled relative scatter of the peak strengths (robust, calibrate)";
+  report["specimen_scatter"] = {{"peak_cv", cv},
+                                {"written_as", "strength_scatter: lognormal, cv " + std::to_string(written)},
+                                {"definition",
+                                 "pooled relative scatter of the peak strengths between replicate specimens "
+                                 "(1.4826 x the median relative deviation from each condition's mean)"}};
+  std::cout << "specimen scatter of the strengths: cv " << cv
+            << " (replicates), written to law.toml as strength_scatter (lognormal; rodtest --specimens N "
+               "draws N specimens, the DEM one strength per bond)\n";
 }
 
 Command make_calibrate_command(CLI::App& parent) {

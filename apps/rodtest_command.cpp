@@ -36,8 +36,8 @@ struct RodtestOptions {
   int samples = 500;
   std::string out;
   bool plots = true;
-  std::string path;  // a loading path (bondlab-path/1) instead of the classic tests
-  int specimens = 1;
+  std::string path;   // a loading path (bondlab-path/1) instead of the classic tests
+  int specimens = 0;  // --specimens N: specimens 1..N (0: the nominal one)
 };
 
 int run_rodtest(const RodtestOptions& options) {
@@ -51,7 +51,7 @@ int run_rodtest(const RodtestOptions& options) {
         {options.path, options.specimens, options.engine == "dem", options.out, options.plots}, law_file,
         law);
   }
-  if (options.specimens != 1) throw InputError("--specimens needs --path");
+  if (options.specimens != 0) throw InputError("--specimens needs --path");
 
   std::vector<cl::RodTestSpec> specs;
   if (!options.test.empty()) {

@@ -23,11 +23,12 @@ namespace {
 namespace cl = bondlab::contactlaw;
 
 std::vector<cl::PathRun> run_specimens(const cl::RodPath& path, int specimens, const auto& driver) {
+  if (specimens == 0) return {cl::run_path(driver, path)};
   std::vector<cl::PathRun> runs;
-  for (int k = 0; k < specimens; ++k) {
+  for (int k = 1; k <= specimens; ++k) {
     auto p = path;
     p.specimen = static_cast<std::uint64_t>(k);
-    if (specimens > 1) p.name = path.name + "-" + std::to_string(k + 1);
+    p.name = path.name + "-" + std::to_string(k);
     runs.push_back(cl::run_path(driver, p));
   }
   return runs;
@@ -101,7 +102,7 @@ void plot(const std::filesystem::path& dir, const std::vector<cl::PathRun>& runs
 }  // namespace
 
 int run_rodtest_path(const RodtestPathOptions& o, const cl::LawFile& law_file, const cl::AnyLaw& law) {
-  if (o.specimens < 1) throw InputError("--specimens must be at least 1");
+  if (o.specimens < 0) throw InputError("--specimens must be at least 1");
   const auto path = cl::read_path_file(o.path_file);
   const bool rotates = std::any_of(path.segments.begin(), path.segments.end(), [](const auto& s) {
     return s[cl::Dof::rotation].mode != cl::DofControl::Mode::hold;

@@ -13,7 +13,7 @@ namespace bondlab::app {
 
 struct RodtestPathOptions {
   std::string path_file;
-  int specimens = 1;
+  int specimens = 0;  // > 0: specimens 1..N (each drawn); 0: the path's own specimen (0 = nominal)
   bool dem = false;
   std::string out;
   bool plots = true;

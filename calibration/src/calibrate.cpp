@@ -233,6 +233,9 @@ StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) 
         if (f.has_residual && test.normal_force() > 0.0)
           plateaus.push_back({test.normal_force(), f.residual_force});
         break;
+      // Rotation tests are paths, not measured curves: the rod CSV refuses them.
+      case cl::TestType::torsion:
+      case cl::TestType::shear_torsion: break;
     }
   }
   auto hold = [&](const std::string& name, const std::string& why) {

@@ -57,6 +57,9 @@ std::optional<double> ExtendedLawModel::peak_force(std::span<const double> theta
     case cl::TestType::tension: return extended.parameters().R_tb;
     case cl::TestType::compression: return crush_force(theta, test);
     case cl::TestType::shear: return extended.peak_strength(test.normal_force());
+    // Rotation tests are paths, not measured curves: the rod CSV refuses them.
+    case cl::TestType::torsion:
+    case cl::TestType::shear_torsion: break;
   }
   return std::nullopt;
 }

@@ -153,6 +153,9 @@ std::optional<double> BaseLawModel::peak_force(std::span<const double> theta,
     case cl::TestType::tension: return p.R_tb;
     case cl::TestType::compression: return crush_force(theta, test);
     case cl::TestType::shear: return cl::peak_shear_strength(p, test.normal_force());
+    // Rotation tests are paths, not measured curves: the rod CSV refuses them.
+    case cl::TestType::torsion:
+    case cl::TestType::shear_torsion: break;
   }
   return std::nullopt;
 }

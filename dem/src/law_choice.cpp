@@ -29,11 +29,14 @@ ChosenLaw with_rod_envelope(const LawChoice& c, cl::BondParameters p) {
     throw InputError({c.envelope_from, 0, 0},
                      "--envelope-from needs a bonded law (R_tb > 0) to take R_s0/R_tb from");
   }
-  if (!rod.effects.empty()) {  // they would be dropped: refuse rather than run another law
-    throw InputError({c.envelope_from, 0, 0},
-                     "--envelope-from takes only R_s0/R_tb, m and n; the file's [effects] (" +
-                         rod.effects.begin()->first + (rod.effects.size() > 1 ? ", ..." : "") +
-                         ") would be lost: use --law with a DEM law file that has them");
+  // The specimens' strength scatter the calibration measured goes with the envelope; any other
+  // effect would be dropped: refuse rather than run another law.
+  for (const auto& [name, values] : rod.effects) {
+    if (name == "strength_scatter") continue;
+    throw InputError(
+        {c.envelope_from, 0, 0},
+        "--envelope-from takes only R_s0/R_tb, m, n and the strength scatter; the file's effect " + name +
+            " would be lost: use --law with a DEM law file that has it");
   }
   const double ratio = rod.parameters.R_s0 / rod.parameters.R_tb;
   p = with_envelope_shape(p, rod.parameters);
@@ -41,7 +44,12 @@ ChosenLaw with_rod_envelope(const LawChoice& c, cl::BondParameters p) {
       "envelope shape from %s (R_s0/R_tb = %.6g, m = %.6g, n = %.6g) with the DEM's stiffnesses "
       "(k_n %g N/m, k_s %g N/m), mu %g and R_tb = %g N (paper Eq. 1 -> Eq. 2)",
       c.envelope_from, ratio, p.m, p.n, p.k_c, p.k_s, p.mu, p.R_tb);
-  return {cl::LawFile{"dem-envelope-from-rod", text, p, {}, {{"envelope_from", c.envelope_from}}}, text};
+  cl::LawFile law{"dem-envelope-from-rod", text, p, {}, {{"envelope_from", c.envelope_from}}};
+  if (rod.effects.count("strength_scatter")) {
+    law.effects["strength_scatter"] = rod.effects.at("strength_scatter");
+    law.description += " and the rods' strength scatter";
+  }
+  return {law, law.description};
 }
 
 ChosenLaw choose_unchecked(const LawChoice& c, const Config& config) {

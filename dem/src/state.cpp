@@ -11,9 +11,9 @@
 namespace bondlab::dem {
 
 EngineState capture(const Engine& engine) {
-  EngineState s{engine.particles(),   engine.walls(), engine.contact_records(),
-                engine.bond_counts(), engine.time(),  engine.steps_done()};
-  s.layout = history_layout(engine.law());
+  EngineState s{
+      engine.particles(),  engine.walls(), engine.contact_records(),    engine.bond_counts(), engine.time(),
+      engine.steps_done(), false,          history_layout(engine.law())};
   return s;
 }
 

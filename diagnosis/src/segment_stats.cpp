@@ -305,6 +305,11 @@ std::string describe(const SegmentStats& s) {
         what = above ? "the measured elastic branch is stiffer than the model's"
                      : "the measured elastic branch is softer than the model's";
       break;
+    case cl::TestType::torsion:
+    case cl::TestType::shear_torsion:
+      what =
+          above ? "the measured moment lies above the model's" : "the measured moment lies below the model's";
+      break;
   }
   if (std::fabs(s.bias) < 0.3 * s.rmse && b != kEnvelopePeak)
     what = "the misfit changes sign along the branch (wrong shape, not a level)";

@@ -84,12 +84,14 @@ TEST(Effects, EveryEffectAtItsZeroValueIsTheBaseLaw) {
 // peak then torsion of the broken contact; the largest change of the moment between two laws.
 double largest_moment_change(const BondLaw& base, const ExtendedLaw& extended) {
   const std::string head =
-      "format = \"bondlab-path/1\"\n[[segment]]\nsteps = 1\nnormal = { force = \"4kN\" }\n[[segment]]\nsteps = 300\n"
+      "format = \"bondlab-path/1\"\n[[segment]]\nsteps = 1\nnormal = { force = \"4kN\" }\n[[segment]]\nsteps "
+      "= 300\n"
       "normal = { force = \"4kN\" }\n";
   const std::vector<std::string> paths{
       head + "rotation = { displacement = \"0.01rad\" }\n",
-      head + "shear = { displacement = \"0.3mm\" }\n[[segment]]\nsteps = 300\nnormal = { force = \"4kN\" }\n"
-             "rotation = { displacement = \"0.01rad\" }\n"};
+      head +
+          "shear = { displacement = \"0.3mm\" }\n[[segment]]\nsteps = 300\nnormal = { force = \"4kN\" }\n"
+          "rotation = { displacement = \"0.01rad\" }\n"};
   double change = 0.0;
   for (const auto& text : paths) {
     const auto path = parse_path(text, "path.toml");
@@ -100,13 +102,41 @@ double largest_moment_change(const BondLaw& base, const ExtendedLaw& extended) {
   return change;
 }
 
+// A scatter of the bond strength leaves the nominal specimen (identity 0, every rod test's default)
+// alone and changes the others: the largest force change over specimens 1 to 5, in tension (an
+// opening of 0.1 mm) and in shear under a held 4 kN.
+double largest_force_change_over_specimens(const BondLaw& base, const ExtendedLaw& extended, TestType type) {
+  const std::string text =
+      type == TestType::tension
+          ? "format = \"bondlab-path/1\"\n[[segment]]\nsteps = 400\nnormal = { displacement = \"-0.1mm\" }\n"
+          : "format = \"bondlab-path/1\"\n[[segment]]\nsteps = 1\nnormal = { force = \"4kN\" }\n[[segment]]\n"
+            "steps = 500\nnormal = { force = \"4kN\" }\nshear = { displacement = \"0.3mm\" }\n";
+  auto path = parse_path(text, "path.toml");
+  double change = 0.0;
+  for (std::uint64_t specimen = 1; specimen <= 5; ++specimen) {
+    path.specimen = specimen;
+    const auto a = run_path(base, path), b = run_path(extended, path);
+    for (std::size_t k = 0; k < std::min(a.samples.size(), b.samples.size()); ++k) {
+      change = std::fmax(change, std::fabs(a.samples[k].f_n - b.samples[k].f_n));
+      change = std::fmax(change, std::fabs(a.samples[k].f_s - b.samples[k].f_s));
+    }
+  }
+  return change;
+}
+
 TEST(Effects, EveryEffectAtItsTypicalValueChangesTheTestsItActsOn) {
   const BondLaw base(paper_rod());
   for (const auto* effect : EffectRegistry::instance().all()) {
     const ExtendedLaw extended(paper_rod(), {at_typical(effect)});
     for (const auto& segment : effect->acts_on()) {
+      if (effect->scales_strength()) {
+        EXPECT_GT(largest_force_change_over_specimens(base, extended, segment.test), 20.0)
+            << effect->name() << " [N] on " << to_string(segment.test) << " specimens 1-5";
+        continue;
+      }
       if (has_rotation(segment.test)) {
-        EXPECT_GT(largest_moment_change(base, extended), 0.1) << effect->name() << " [N*m] on the torsion paths";
+        EXPECT_GT(largest_moment_change(base, extended), 0.1)
+            << effect->name() << " [N*m] on the torsion paths";
         continue;
       }
       double change = 0.0;
@@ -265,6 +295,17 @@ TEST(Effects, RegistryRefusesDuplicatesAndBadTables) {
       EXPECT_NE(std::string(e.what()).find(reasons[what]), std::string::npos) << e.what();
     }
   }
+}
+
+TEST(Effects, StrengthScatterLeavesTheNominalSpecimenAlone) {
+  // Identity 0 is the law's mean specimen: calibrate writes the measured scatter into the law, and
+  // a rod test of that law must still be the fitted curve.
+  const BondLaw base(paper_rod());
+  const auto* scatter = EffectRegistry::instance().find("strength_scatter");
+  ASSERT_NE(scatter, nullptr);
+  const ExtendedLaw extended(paper_rod(), {at_typical(scatter)});
+  for (const auto& spec : suite_with_tension_shear())
+    EXPECT_EQ(run_rod_test(base, spec).curve.force, run_rod_test(extended, spec).curve.force) << spec.test_id;
 }
 
 }  // namespace

@@ -4,7 +4,9 @@
 // when the bond forms, with mean 1: lognormal with a coefficient of variation, or Weibull with a
 // modulus (the usual model of brittle strength). The draw is a function of the seed and of the
 // contact's identity (the DEM's pair, the rod test's specimen) alone, so it is the same whatever
-// the order in which bonds form and on any number of threads.
+// the order in which bonds form and on any number of threads. Identity 0 is the nominal bond, with
+// the law's strengths: a rod test of the law is of its mean specimen unless it asks for others
+// (rodtest --specimens N draws specimens 1 to N).
 #include <cmath>
 #include <cstdint>
 
@@ -57,6 +59,9 @@ class StrengthScatter final : public Effect {
   }
 
   void on_bond_formed(const BondFormation& at, const OwnMutable& own) const override {
+    // Contact 0 is the nominal bond: the law's own strengths (the rod driver's default specimen;
+    // the DEM's pairs are never 0). Every other identity draws.
+    if (at.contact == 0) return;
     const auto& v = own.values;
     const double u = uniform(static_cast<std::uint64_t>(v[seed_]), at.contact);
     if (weibull(v)) {

@@ -523,13 +523,20 @@ class Law {
 
   // The moment of a contact without bond, from the elastic trial `moment`: capped at the rolling
   // limit (none without compression), the spring cut back to it.
-  double rolling_residual(State& s, double f_n, double mean_radius, double moment) const requires(!kBase) {
-    const double limit = f_n > 0.0 ? std::max(effects_.rolling_limit(f_n, mean_radius, p_, s), 0.0) : 0.0;
-    if (std::fabs(moment) <= limit) return moment;
-    const double capped = std::copysign(limit, moment);
-    const double k_r = effects_.rolling_stiffness(false, f_n, mean_radius, p_, s);
-    s.u_r = k_r > 0.0 ? capped / k_r : 0.0;
-    return capped;
+  // Only the extended law has a rolling spring; the body is discarded for the base law (an
+  // `if constexpr` rather than a requires-clause, which clang 14 ignores on explicit instantiation).
+  double rolling_residual(State& s, double f_n, double mean_radius, double moment) const {
+    if constexpr (kBase) {
+      (void)s, (void)f_n, (void)mean_radius;
+      return moment;
+    } else {
+      const double limit = f_n > 0.0 ? std::max(effects_.rolling_limit(f_n, mean_radius, p_, s), 0.0) : 0.0;
+      if (std::fabs(moment) <= limit) return moment;
+      const double capped = std::copysign(limit, moment);
+      const double k_r = effects_.rolling_stiffness(false, f_n, mean_radius, p_, s);
+      s.u_r = k_r > 0.0 ? capped / k_r : 0.0;
+      return capped;
+    }
   }
 
   // (a/b)², 0 where a is 0 (so that a zero moment against a zero peak moment adds nothing).
