@@ -13,6 +13,7 @@ bondlab_add_library(dem
   src/sample_file.cpp
   src/preparation.cpp
   src/biaxial.cpp
+  src/checkpoint.cpp
   src/biaxial_summary.cpp
   src/convergence_check.cpp
   src/results.cpp

@@ -23,3 +23,10 @@ bondlab_add_test(dem_quasi_static_tests SOURCES quasi_static_test.cpp LIBRARIES 
 add_test(NAME DemOutput.ParaViewReadsDiscsAndContactNetwork
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/xdmf_paraview_test.sh $<TARGET_FILE:bondlab>)
 set_tests_properties(DemOutput.ParaViewReadsDiscsAndContactNetwork PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# The writers' and readers' content tests read results.h5 with HDF5's own API and reach the
+# checkpoint's private reader and writer (dem/src).
+find_package(HDF5 REQUIRED COMPONENTS CXX)
+bondlab_add_test(dem_files_tests SOURCES files_test.cpp LIBRARIES bondlab::dem ${HDF5_LIBRARIES})
+target_include_directories(dem_files_tests SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_include_directories(dem_files_tests PRIVATE ${PROJECT_SOURCE_DIR}/dem/src)
+target_compile_definitions(dem_files_tests PRIVATE ${HDF5_DEFINITIONS})

@@ -10,6 +10,7 @@
 #include "bondlab/dem/biaxial.hpp"
 #include "bondlab/dem/preparation.hpp"
 #include "bondlab/dem/setup.hpp"
+#include "bondlab/dem/walls.hpp"
 
 namespace bondlab::dem {
 namespace {
@@ -45,14 +46,28 @@ TEST(DemConfig, OverridesAndErrorsNameTheKey) {
   apply_override(c, "biaxial.sigma3=50kPa");
   EXPECT_EQ(c.n_discs, 800);
   EXPECT_DOUBLE_EQ(c.sigma3, 50e3);
-  try {
-    apply_override(c, "sample.colour=red");
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("sample.colour"), std::string::npos);
+  // Each refused override names its key and what was expected, and leaves the configuration as it was.
+  const struct {
+    const char* assignment;
+    const char* key;
+    const char* expected;
+  } refused[] = {{"sample.colour=red", "sample.colour", "unknown configuration key"},
+                 {"sample.n_discs=12.5", "sample.n_discs", "expected a non-negative integer"},
+                 {"sample.n_discs=-3", "sample.n_discs", "expected a non-negative integer"},
+                 {"sample.d50=7kPa", "sample.d50", "length"},
+                 {"biaxial.sigma3=fast", "biaxial.sigma3", "fast"},
+                 {"sample.n_discs", "sample.n_discs", "expected section.key=value"}};
+  for (const auto& r : refused) {
+    const Config before = c;
+    try {
+      apply_override(c, r.assignment);
+      ADD_FAILURE() << r.assignment << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(r.key), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(r.expected), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(to_toml(c), to_toml(before)) << r.assignment;
   }
-  EXPECT_THROW(apply_override(c, "sample.n_discs=12.5"), InputError);
-  EXPECT_THROW(apply_override(c, "sample.d50=7kPa"), InputError);
   try {
     (void)parse_config("[sample]\nd50 = true\n", "cfg.toml");
     FAIL();
@@ -60,8 +75,57 @@ TEST(DemConfig, OverridesAndErrorsNameTheKey) {
     EXPECT_NE(std::string(e.what()).find("cfg.toml:2"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("sample.d50"), std::string::npos);
   }
-  // Round trip: what a run records can be read back.
-  EXPECT_EQ(to_toml(parse_config(to_toml(c), "x")), to_toml(c));
+  // The round trip of every key, each set to a value other than its default: files_test.cpp.
+}
+
+// The servo's law (walls.hpp) from what it promises: a wall whose stress is off by Δσ moves so that
+// its contact springs (summed stiffness k·contacts) and dashpots (Walls::damping) take up the
+// fraction α of Δσ·A in one step, outward when the stress is too high; never faster than v_max; a
+// wall touching nothing moves as if one contact held it; the integral part adds κ·G·Δσ per step.
+TEST(DemServo, TakesUpItsShareOfTheStressErrorPerStepWithinItsSpeedCap) {
+  constexpr double k_wall = 1.5e8, dt = 1e-6, thickness = 1.0, target = 100e3;
+  Walls walls;
+  walls.pos = {0.0, 0.4, 0.0, 0.7};
+  walls.contacts = {5, 7, 3, 0};
+  walls.damping = {0.0, 40.0, 0.0, 0.0};
+  const double length[4] = {0.7, 0.7, 0.4, 0.4};  // the left and right walls are as long as the box is high
+  const StressServo servo{0.5, 0.05, 0.0};
+  for (const double ratio : {1.0 + 2e-5, 1.0 - 3e-5}) {  // stress above and below the target
+    for (int w = 0; w < 4; ++w) {
+      SCOPED_TRACE("wall " + std::to_string(w) + ", stress/target " + std::to_string(ratio));
+      const double area = length[w] * thickness;
+      walls.force[w] = ratio * target * area;
+      const double error = ratio * target - target;
+      const double v = servo.velocity(walls, w, target, thickness, k_wall, dt);
+      ASSERT_LT(std::fabs(v), servo.v_max);  // below the cap
+      // Too high a stress opens the box (outward), too low closes it.
+      EXPECT_GT(v * outward(w) * error, 0.0);
+      // The force the wall sheds in one step at that speed: springs k·n·|v|·dt plus dashpots c·|v|.
+      const double springs = k_wall * std::max(walls.contacts[w], 1);
+      const double shed = (springs * dt + walls.damping[w]) * std::fabs(v);
+      EXPECT_NEAR(shed, servo.alpha * std::fabs(error) * area, 1e-9 * std::fabs(error) * area);
+      EXPECT_EQ(walls.servo_integral[w], 0.0);  // κ = 0: no stored part
+    }
+  }
+  // A large error is corrected at the speed cap, not beyond.
+  walls.force[kLeft] = 3.0 * target * 0.7;
+  EXPECT_DOUBLE_EQ(servo.velocity(walls, kLeft, target, thickness, k_wall, dt), -servo.v_max);
+  walls.force[kTop] = 0.0;  // nothing presses on the top wall: it approaches at the cap
+  EXPECT_DOUBLE_EQ(servo.velocity(walls, kTop, target, thickness, k_wall, dt), -servo.v_max);
+  // The integral part: after N steps at a constant error the speed is G·Δσ·(1 + Nκ), and the
+  // stored part stops at the cap.
+  const StressServo pi{0.5, 0.05, 0.01};
+  walls.force[kRight] = (1.0 + 1e-5) * target * 0.7;
+  walls.servo_integral[kRight] = 0.0;
+  const double gain = pi.alpha * 0.7 / (k_wall * 7 * dt + 40.0);
+  double v = 0.0;
+  for (int step = 1; step <= 50; ++step) v = pi.velocity(walls, kRight, target, thickness, k_wall, dt);
+  EXPECT_NEAR(v, gain * 1e-5 * target * (1.0 + 50 * pi.integral), 1e-9 * gain * 1e-5 * target);
+  for (int step = 0; step < 200000 && walls.servo_integral[kRight] < pi.v_max; ++step) {
+    (void)pi.velocity(walls, kRight, target, thickness, k_wall, dt);
+  }
+  EXPECT_DOUBLE_EQ(walls.servo_integral[kRight], pi.v_max);
+  EXPECT_DOUBLE_EQ(pi.velocity(walls, kRight, target, thickness, k_wall, dt), pi.v_max);
 }
 
 TEST(DemPreparation, ReachesTheTargetVoidRatioAndIsReproducible) {
