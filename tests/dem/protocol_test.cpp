@@ -8,6 +8,7 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/paper_values.hpp"
 #include "bondlab/dem/biaxial.hpp"
+#include "bondlab/dem/biaxial_summary.hpp"
 #include "bondlab/dem/preparation.hpp"
 #include "bondlab/dem/setup.hpp"
 #include "bondlab/dem/walls.hpp"
@@ -164,19 +165,41 @@ TEST(DemBiaxial, ServoHoldsSigma3AndTheRateIsQuasiStatic) {
   run.law = {"paper-dem", "", dem_parameters(c, 1000.0), {}, {}};
   run.law_origin = "test";
   const auto result = run_biaxial(sample, run);
-  ASSERT_GT(result.series.size(), 10u);
+  const auto& series = result.series;
+  ASSERT_GT(series.size(), 10u);
   EXPECT_GT(result.info.bonds_formed, 200);
-  // Consolidated to σ3 on every wall before shearing.
-  EXPECT_NEAR(result.series.front().sigma3, c.sigma3, 0.01 * c.sigma3);
-  EXPECT_NEAR(result.series.front().sigma1, c.sigma3, 0.01 * c.sigma3);
-  double mean_error = 0.0;
-  for (const auto& row : result.series) mean_error += std::fabs(row.sigma3_error);
-  mean_error /= static_cast<double>(result.series.size());
-  EXPECT_LT(mean_error, 0.01);  // servo-held σ3 within 1 % over the shearing
-  EXPECT_NEAR(result.series.back().axial_strain, 0.03, 1e-3);
-  EXPECT_GT(dem::peak_q(result.series).first, 10e3);  // the sample did carry a deviator
+  // Consolidated to σ3 on every wall before shearing (within equilibrium.stress_tolerance).
+  EXPECT_NEAR(series.front().sigma3, c.sigma3, c.stress_tolerance * c.sigma3);
+  EXPECT_NEAR(series.front().sigma1, c.sigma3, c.stress_tolerance * c.sigma3);
+  // The servo holds σ3 within that tolerance at every record once the walls have taken up the rate.
+  double worst = 0.0;
+  for (const auto& row : series) {
+    if (row.axial_strain >= kSettleStrain) worst = std::max(worst, std::fabs(row.sigma3_error));
+  }
+  EXPECT_LT(worst, c.stress_tolerance);
+  // The axial walls close at the constant rate set from the inertial number: ε_a = ε̇·(t − t_0).
   EXPECT_NEAR(result.info.inertial_number, c.inertial_number, 1e-12);
-  EXPECT_LE(result.series.back().inertial_number, c.max_inertial_number);
+  EXPECT_NEAR(result.info.strain_rate, c.inertial_number / (c.d50 * std::sqrt(c.density / c.sigma3)),
+              1e-12 * result.info.strain_rate);
+  for (const auto& row : series) {
+    const double elapsed = row.time - series.front().time;
+    EXPECT_NEAR(row.axial_strain, result.info.strain_rate * elapsed, 1e-9 + 1e-9 * row.axial_strain)
+        << row.step;
+  }
+  EXPECT_NEAR(series.back().axial_strain, c.max_axial_strain,
+              result.info.strain_rate * result.info.time_step + 1e-12);
+  // Quasi-static: the measured inertial number and unbalanced-force ratio below their limits.
+  const auto summary = summarize(result, c.max_inertial_number, c.max_unbalanced_force_ratio);
+  EXPECT_TRUE(summary.quasi_static);
+  EXPECT_LE(summary.inertial_number_median, c.max_inertial_number);
+  // The bonded sample carries a deviator above what friction alone gives at the critical state:
+  // q = σ3 sin φ*/(1 − sin φ*), sin φ* = 0.25 for 2D discs without rolling resistance (docs/dem.md).
+  const double frictional = c.sigma3 * 0.25 / (1.0 - 0.25);
+  std::printf(
+      "R_tb 1 kN, sigma3 %.0f kPa, 300 discs to 3 %%: peak q %.2f kPa (friction alone %.2f kPa), max "
+      "sigma3 error %.3f %%\n",
+      c.sigma3 / 1e3, summary.peak_q / 1e3, frictional / 1e3, 100.0 * worst);
+  EXPECT_GT(summary.peak_q, frictional);
   // A rate above the inertial-number limit is refused.
   run.config.strain_rate = 10.0 * c.max_inertial_number / (c.d50 * std::sqrt(c.density / c.sigma3));
   EXPECT_THROW((void)run_biaxial(sample, run), std::invalid_argument);

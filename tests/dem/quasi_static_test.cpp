@@ -60,17 +60,22 @@ Envelope envelope(double s1, double t1, double s2, double t2) {
 }
 
 TEST(DemQuasiStatic, UnbondedSampleHasNoCohesionAndTheServoHoldsSigma3) {
+  // To 10 % axial strain: at 5 % this loose sample is still hardening (φ = 10.3° from the mean q
+  // over 3-5 %), over 8-10 % it is at its critical state.
   std::vector<SeriesRow> low_series, high_series;
-  const auto low = run_test(50e3, 0.0, 0.05, 1e-4, &low_series);
-  const auto high = run_test(200e3, 0.0, 0.05, 1e-4, &high_series);
+  const auto low = run_test(50e3, 0.0, 0.10, 1e-4, &low_series);
+  const auto high = run_test(200e3, 0.0, 0.10, 1e-4, &high_series);
   // Residual strength (mean q over the last 2 %): t = q, s = p = σ3 + q.
   const auto e = envelope(50e3 + low.residual_q, low.residual_q, 200e3 + high.residual_q, high.residual_q);
   std::printf("unbonded residual envelope: c = %.2f kPa, phi = %.2f deg\n", e.c / 1e3, e.phi_deg);
-  EXPECT_LT(std::fabs(e.c), 5e3);  // a frictional material: c = 0 within the noise of 400 discs
-  // 2D discs, μ = 0.5, no rolling resistance: φ* ≈ 15–16° at the critical state (docs/dem.md); this
-  // short test (to 5 %) of a loose sample is still hardening towards it.
-  EXPECT_GT(e.phi_deg, 8.0);
-  EXPECT_LT(e.phi_deg, 26.0);
+  // 2D discs, μ = 0.5, no rolling resistance: φ* ≈ 15–16° at the critical state (docs/dem.md). One
+  // sample of 400 discs is one realisation: over six samples (sample.seed 1-6, this test's settings)
+  // the residual envelope at 10 % gave φ = 15.5, 15.6, 15.4, 14.6, 15.1, 11.9° (standard deviation
+  // 1.4°) and c = 3.6, 2.2, 1.4, -2.1, -3.0, 6.5 kPa (3.5 kPa). Hence φ* within twice that scatter,
+  // and c = 0 within twice its scatter: a frictional material.
+  EXPECT_GT(e.phi_deg, 15.0 - 2.0 * 1.4);
+  EXPECT_LT(e.phi_deg, 16.0 + 2.0 * 1.4);
+  EXPECT_LT(std::fabs(e.c), 2.0 * 3.5e3);
   // σ3 within 1 % at every record after the first 0.5 % of axial strain, and quasi-static.
   for (const auto* s : {&low_series, &high_series}) {
     for (const auto& row : *s) {
