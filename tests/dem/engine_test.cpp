@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <numeric>
@@ -258,17 +260,65 @@ TEST(DemEngine, EnergyDriftIsSmallWithoutDamping) {
   EXPECT_LT(worst, 2e-3);
 }
 
-TEST(DemEngine, TimeStepAboveCriticalIsRefused) {
+// Angular frequency of two bonded discs of radius kR oscillating in one mode (normal: pushed
+// together; shear: sliding past each other, which turns them too), from the period of the contact's
+// displacement over 20 cycles, corrected for leapfrog's frequency error (its discrete frequency ω_h
+// obeys sin(ω_h·h/2) = ω·h/2).
+double measured_frequency(bool shear) {
+  Particles p;
+  p.add(0.0, 0.0, kR, kRho, 1.0);
+  p.add(2.0 * kR, 0.0, kR, kRho, 1.0);
+  auto& v = shear ? p.vy : p.vx;
+  v[0] = 0.01;  // a few newtons: far below every strength
+  v[1] = -0.01;
   EngineSettings s;
-  const Engine probe(cloud(3, 1), no_walls(), frictional(), s);
+  s.time_step_safety = 0.05;
+  s.adapt_threads = false;
+  Engine e(p, no_walls(), cl::BondLaw(cl::paper_dem(1000.0)), s);
+  EXPECT_EQ(e.bond_contacts(1e-9), 1);
+  std::vector<double> crossings;  // times where the displacement rises through zero
+  double previous = 0.0;
+  for (int step = 0; step < 200000 && crossings.size() < 21; ++step) {
+    e.step();
+    const auto records = e.contact_records();
+    const double u = shear ? records.at(0).state.u_s : records.at(0).state.u_n;
+    if (previous < 0.0 && u >= 0.0) crossings.push_back(e.time() - e.time_step() * u / (u - previous));
+    previous = u;
+  }
+  EXPECT_EQ(crossings.size(), 21u);
+  const double period = (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
+  const double h = e.time_step();
+  return 2.0 / h * std::sin(std::numbers::pi * h / period);
+}
+
+// Leapfrog is stable for Δt < 2/ω_max. The two-disc modes, measured: the normal one has
+// ω² = 2k_n/m (reduced mass m/2), the shear-rotation one ω² = 6k_s/m (I = m r²/2), and with Table 1's
+// stiffnesses the latter is the stiffer. The engine's critical step is 2/ω_max of its smallest
+// disc, a step above it is refused and one at it accepted.
+TEST(DemEngine, TimeStepAboveCriticalIsRefused) {
+  const double m = kRho * std::numbers::pi * kR * kR;
+  const double k_normal = std::pow(measured_frequency(false), 2) * m;  // effective stiffness of each mode
+  const double k_shear = std::pow(measured_frequency(true), 2) * m;
+  std::printf("two-disc modes: normal %.5g N/m (2 k_n = %.5g), shear-rotation %.5g N/m (6 k_s = %.5g)\n",
+              k_normal, 2.0 * bondlab::paper::dem_k_n, k_shear, 6.0 * bondlab::paper::dem_k_s);
+  // The period over 20 cycles is timed to a small fraction of one step (ω·h = 0.1): 1e-3 is ample.
+  EXPECT_NEAR(k_normal, 2.0 * bondlab::paper::dem_k_n, 1e-3 * 2.0 * bondlab::paper::dem_k_n);
+  EXPECT_NEAR(k_shear, 6.0 * bondlab::paper::dem_k_s, 1e-3 * 6.0 * bondlab::paper::dem_k_s);
+  ASSERT_GT(k_shear, k_normal);
+
+  const Particles discs = cloud(3, 1);
+  double m_min = std::numeric_limits<double>::infinity();
+  for (std::size_t a = 0; a < discs.size(); ++a) m_min = std::min(m_min, discs.mass(a));
+  EngineSettings s;
+  const Engine probe(discs, no_walls(), frictional(), s);
   const double critical = probe.critical_time_step();
-  const double m_min = kRho * std::numbers::pi * 3.0e-3 * 3.0e-3;  // smallest radius in cloud() >= 3 mm
-  EXPECT_LE(critical, 2.0 / std::sqrt(6.0 * bondlab::paper::dem_k_s / m_min) * 1.5);
+  const double expected = 2.0 / std::sqrt(k_shear / m_min);
+  EXPECT_NEAR(critical, expected, 1e-3 * expected);
   s.time_step = critical * 1.001;
-  EXPECT_THROW(Engine(cloud(3, 1), no_walls(), frictional(), s), std::invalid_argument);
+  EXPECT_THROW(Engine(discs, no_walls(), frictional(), s), std::invalid_argument);
   s.time_step = critical;
-  EXPECT_NO_THROW(Engine(cloud(3, 1), no_walls(), frictional(), s));
-  EXPECT_DOUBLE_EQ(probe.time_step(), 0.2 * critical);
+  EXPECT_NO_THROW(Engine(discs, no_walls(), frictional(), s));
+  EXPECT_DOUBLE_EQ(probe.time_step(), 0.2 * critical);  // the default safety factor
 }
 
 TEST(DemEngine, ResultsDoNotDependOnTheThreadCount) {
