@@ -14,6 +14,7 @@ cd "$(dirname "$0")/.."
 long_studies='NoiseOnly\.GivesNoEffect/[1-9]|EachEffect\.IsDiagnosedFirst/"(slip|residual|tension|normal|seating|crush|prepeak)'
 long_studies+='|CampaignCli\.(CollectsEvery|Replicate)|DemPreparation\.Reaches|DemQuasiStatic\.|DemBiaxial\.ServoHolds'
 long_studies+='|Diagnose\.(AnEffectInNoLibrary|TensileShear|TwoEffects)|LabLikeDiagnosis\.Defective'
+long_studies+='|CalibrationRecovery\.IntervalsCover'
 # The consumer test builds a project against the installed package with the system's flags, which
 # lack the sanitizers' runtime: it belongs to the optimized build.
 exclude="consumer\.find_package_bondlab|$long_studies"

@@ -3,8 +3,10 @@
 // generic (simulation-based) peak.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 
 #include "bondlab/calibration/bootstrap.hpp"
 #include "bondlab/calibration/calibrate.hpp"
@@ -87,28 +89,44 @@ TEST(CalibrationRecovery, NoiseFreeDataGiveThePaperValues) {
   const auto data = cal::make_base_dataset(options);
   const auto result = cal::calibrate(data);
   ASSERT_TRUE(result.joint.converged) << result.joint.message;
+  // The true parameters make every residual zero, so the fit ends on them to the joint fit's
+  // parameter tolerance (Ceres, 1e-8 relative); ten times that is the bound.
+  constexpr double kTolerance = 1e-7;
   const auto& p = result.parameters;
-  EXPECT_LT(relative_error(p.R_s0, paper::eq1_R_s0), 0.005);
-  EXPECT_LT(relative_error(p.m, paper::eq1_m), 0.005);
-  EXPECT_LT(relative_error(p.n, paper::eq1_n), 0.005);
-  EXPECT_LT(relative_error(p.R_tb, paper::eq1_R_tb), 0.005);
-  EXPECT_LT(relative_error(p.mu, paper::eq1_mu), 0.005);
-  EXPECT_LT(relative_error(p.k_t, paper::rod_k_t), 0.005);
-  EXPECT_LT(relative_error(p.k_c, paper::rod_k_c), 0.005);
-  EXPECT_LT(relative_error(p.k_s, paper::rod_k_s), 0.005);
+  EXPECT_LT(relative_error(p.R_s0, paper::eq1_R_s0), kTolerance);
+  EXPECT_LT(relative_error(p.m, paper::eq1_m), kTolerance);
+  EXPECT_LT(relative_error(p.n, paper::eq1_n), kTolerance);
+  EXPECT_LT(relative_error(p.R_tb, paper::eq1_R_tb), kTolerance);
+  EXPECT_LT(relative_error(p.mu, paper::eq1_mu), kTolerance);
+  EXPECT_LT(relative_error(p.k_t, paper::rod_k_t), kTolerance);
+  EXPECT_LT(relative_error(p.k_c, paper::rod_k_c), kTolerance);
+  EXPECT_LT(relative_error(p.k_s, paper::rod_k_s), kTolerance);
   // Base-law compression curves carry no trace of R_cb: held at the default and flagged.
   const auto& rcb = result.uncertainty.parameters[result.joint.index("R_cb")];
   EXPECT_FALSE(rcb.identified);
   EXPECT_FALSE(rcb.standard_error.has_value());
   EXPECT_NE(rcb.note.find("not identified"), std::string::npos);
-  // The fitted law reproduces every sample to 1 mN, except where the grid meets a strength exactly:
-  // the generator puts a sample on each failure point, and a strength fitted one ulp low puts that
-  // sample on the other side of the jump. At most one such sample per test.
+  // The fitted law reproduces every sample to 1 mN but the one the generator records at the failure
+  // instant (a logger triggered by the drop), which lies on the jump: k·u equals the strength to
+  // rounding, and the law on the grid may fall on either side. Such a sample must be the test's
+  // peak, and the fitted law just before it (u less one part in 10^12) must give it to 1 mN.
   const cl::BondLaw law(p);
   for (const auto& test : data.tests) {
-    const auto model = cl::simulate_curve(law, test.type(), test.normal_force(), test.curve.displacement);
+    const auto& u = test.curve.displacement;
+    const auto& f = test.curve.force;
+    const auto model = cl::simulate_curve(law, test.type(), test.normal_force(), u);
+    const double peak = *std::max_element(f.begin(), f.end());
     int off = 0;
-    for (std::size_t k = 0; k < model.size(); ++k) off += std::fabs(model[k] - test.curve.force[k]) > 1e-3;
+    for (std::size_t k = 0; k < model.size(); ++k) {
+      if (std::fabs(model[k] - f[k]) <= 1e-3) continue;
+      ++off;
+      SCOPED_TRACE(test.id() + " sample " + std::to_string(k));
+      EXPECT_EQ(f[k], peak);
+      auto before = std::vector<double>(u.begin(), u.begin() + static_cast<std::ptrdiff_t>(k) + 1);
+      before.back() *= 1.0 - 1e-12;
+      const auto approach = cl::simulate_curve(law, test.type(), test.normal_force(), before);
+      EXPECT_NEAR(approach.back(), f[k], 1e-3 + 1e-12 * f[k]);
+    }
     EXPECT_LE(off, 1) << test.id();
   }
 }
@@ -134,12 +152,26 @@ TEST(CalibrationRecovery, JointFitMovesStrengthsOnlyWithPeakFeatures) {
   EXPECT_GT(relative_error(without.value("R_tb"), paper::eq1_R_tb), 0.04);
 }
 
+// The fewest of `trials` independent 95 % intervals that cover their truth with a probability
+// above `alpha` (the binomial lower tail): fewer is evidence at level alpha that the intervals are
+// too short.
+int fewest_covering(int trials, double nominal, double alpha) {
+  double tail = 0.0;
+  for (int k = 0; k <= trials; ++k) {
+    tail += std::exp(std::lgamma(trials + 1.0) - std::lgamma(k + 1.0) - std::lgamma(trials - k + 1.0) +
+                     k * std::log(nominal) + (trials - k) * std::log1p(-nominal));
+    if (tail > alpha) return k;
+  }
+  return trials;
+}
+
 TEST(CalibrationRecovery, IntervalsCoverTheTruthAtAboutTheNominalRate) {
   const std::pair<const char*, double> truth[] = {
       {"R_s0", paper::eq1_R_s0}, {"m", paper::eq1_m},     {"n", paper::eq1_n},     {"R_tb", paper::eq1_R_tb},
       {"mu", paper::eq1_mu},     {"k_t", paper::rod_k_t}, {"k_c", paper::rod_k_c}, {"k_s", paper::rod_k_s}};
   std::map<std::string, int> covered;
-  constexpr int kSeeds = 20;
+  // 100 independent datasets: enough that a coverage of 80 % instead of 95 % fails (87 % of the time).
+  constexpr int kSeeds = 100;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     cal::SyntheticOptions options;
     options.seed = static_cast<std::uint64_t>(seed);
@@ -150,15 +182,16 @@ TEST(CalibrationRecovery, IntervalsCoverTheTruthAtAboutTheNominalRate) {
       if (e.ci95_low && *e.ci95_low <= value && value <= *e.ci95_high) ++covered[name];
     }
   }
-  const int envelope = covered["R_s0"] + covered["m"] + covered["n"];
-  const double rate = envelope / (3.0 * kSeeds);
-  std::printf("95 %% interval coverage over %d seeds: R_s0, m, n together %.3f;", kSeeds, rate);
+  int all = 0;
+  for (const auto& [name, value] : truth) all += covered[name];
+  std::printf("95 %% interval coverage over %d seeds: %.3f of all;", kSeeds, all / (8.0 * kSeeds));
   for (const auto& [name, value] : truth) std::printf(" %s %d/%d", name, covered[name], kSeeds);
   std::printf("\n");
-  EXPECT_GE(rate, 0.80);
-  // Every parameter's interval covers at a sensible rate (the stiffnesses rest on 2 specimens each
-  // for k_t and k_c, hence the looser band).
-  for (const auto& [name, value] : truth) EXPECT_GE(covered[name], 14) << name;
+  // Each parameter's count against the binomial tail of nominal 95 % intervals, at 1e-3 shared by
+  // the eight parameters (85 of 100).
+  const int fewest = fewest_covering(kSeeds, 0.95, 1e-3 / 8.0);
+  EXPECT_EQ(fewest, 85);  // P(X <= 84) = 3.7e-5 <= 1.25e-4 < P(X <= 85) for X ~ Binomial(100, 0.95)
+  for (const auto& [name, value] : truth) EXPECT_GE(covered[name], fewest) << name;
 }
 
 TEST(CalibrationRecovery, NamesTheStrongMNCorrelation) {
@@ -367,9 +400,37 @@ TEST(CalibrationJointFit, ReportsLikelihoodAndResiduals) {
   const auto& j = result.joint;
   EXPECT_EQ(j.sample_count, data.sample_count());
   ASSERT_EQ(j.tests.size(), data.tests.size());
-  EXPECT_EQ(j.tests[0].residual.size(), data.tests[0].size());
-  EXPECT_NEAR(j.aic, 2.0 * static_cast<double>(j.free_count + 1) - 2.0 * j.log_likelihood, 1e-6);
-  EXPECT_GT(j.bic, j.aic);
+  // Residuals: measured minus the fitted law's curve, at every sample of every test.
+  const cl::BondLaw law(result.parameters);
+  double weighted = 0.0, log_sigma = 0.0, squares = 0.0;
+  for (std::size_t t = 0; t < data.tests.size(); ++t) {
+    const auto& test = data.tests[t];
+    const auto& fit = j.tests[t];
+    SCOPED_TRACE(test.id());
+    EXPECT_EQ(fit.test_id, test.id());
+    ASSERT_EQ(fit.residual.size(), test.size());
+    const auto model = cl::simulate_curve(law, test.type(), test.normal_force(), test.curve.displacement);
+    for (std::size_t i = 0; i < test.size(); ++i) {
+      EXPECT_NEAR(fit.residual[i], test.curve.force[i] - model[i], 1e-6 * (1.0 + std::fabs(model[i])));
+      weighted += std::pow(fit.residual[i] / fit.sigma, 2);
+      log_sigma += std::log(fit.sigma);
+      squares += fit.residual[i] * fit.residual[i];
+    }
+    // Each test is weighted by its own noise, estimated from its curve.
+    EXPECT_NEAR(fit.sigma, cal::estimate_noise(test.curve), 1e-9 * fit.sigma);
+  }
+  const auto n = static_cast<double>(data.sample_count());
+  EXPECT_NEAR(j.rmse, std::sqrt(squares / n), 1e-9 * j.rmse);
+  // The Gaussian log-likelihood with σ_i = σ_test·ŝ, ŝ² = Σ(r/σ_test)²/n its maximum-likelihood
+  // scale; k = the free parameters (those not held) + ŝ.
+  const double s2 = weighted / n;
+  const double log_likelihood = -0.5 * n * (std::log(2.0 * std::numbers::pi * s2) + 1.0) - log_sigma;
+  double k = 1.0;
+  for (const auto& spec : j.parameters) k += spec.fixed ? 0.0 : 1.0;
+  EXPECT_EQ(j.free_count + 1.0, k);
+  EXPECT_NEAR(j.log_likelihood, log_likelihood, 1e-9 * std::fabs(log_likelihood));
+  EXPECT_NEAR(j.aic, 2.0 * k - 2.0 * log_likelihood, 1e-9 * std::fabs(log_likelihood));
+  EXPECT_NEAR(j.bic, k * std::log(n) - 2.0 * log_likelihood, 1e-9 * std::fabs(log_likelihood));
   // Curves are weighted by their own noise: the curve variance factor stays near 1 when the
   // data are base-law curves plus noise (specimen scatter raises it somewhat).
   EXPECT_GT(j.curve_scale, 0.8);
