@@ -2,6 +2,7 @@
 // and a misfit whose sign differs between specimens (scatter) is not.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "bondlab/calibration/features.hpp"
@@ -57,10 +58,22 @@ const SegmentStats* find(const std::vector<SegmentStats>& s, const std::string& 
 TEST(Segments, NoiseIsNotFlagged) {
   const auto f = shear_tests();
   const auto stats = segment_statistics(f.data, f.analysed, noise(f, 10.0, 1), std::vector<double>(4, 10.0));
+  ASSERT_FALSE(stats.empty());
+  std::size_t samples = 0;
   for (const auto& s : stats) {
-    EXPECT_FALSE(s.systematic) << describe(s);
-    EXPECT_NEAR(s.rmse_in_noise(), 1.0, 0.5) << describe(s);
+    SCOPED_TRACE(describe(s));
+    EXPECT_FALSE(s.systematic);
+    EXPECT_EQ(s.tests, 4u);
+    EXPECT_DOUBLE_EQ(s.noise, 10.0);
+    // rmse/σ of n samples of pure noise is √(χ²_n/n): 1 with a standard deviation of 1/√(2n) (0.03
+    // for 500 samples). Within four of them.
+    EXPECT_NEAR(s.rmse_in_noise(), 1.0, 4.0 / std::sqrt(2.0 * static_cast<double>(s.n)));
+    EXPECT_NEAR(s.mean_square, s.rmse_in_noise() * s.rmse_in_noise(), 1e-12);
+    // The bias of n samples of noise: σ/√n, within four of them.
+    EXPECT_NEAR(s.bias, 0.0, 4.0 * 10.0 / std::sqrt(static_cast<double>(s.n)));
+    samples += s.n;
   }
+  EXPECT_EQ(samples, 4u * 201u);  // every sample in one segment
 }
 
 TEST(Segments, AConsistentMisfitIsFlaggedAndDescribed) {
