@@ -1,9 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "bondlab/contactlaw/envelope.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
+#include "bondlab/contactlaw/paper_values.hpp"
 #include "cli_runner.hpp"
 
 namespace bondlab::testing {
@@ -48,6 +52,16 @@ TEST(DiagnoseCli, BadInputExitsTwoAndNamesTheLine) {
   EXPECT_EQ(run_bondlab("diagnose " + kDataDir + "base_law_paper_values.csv --effects no_such").exit_code, 2);
 }
 
+// data/rod/paper_like_synthetic.csv is drawn (data/rod/README.md, calibration/src/synthetic.cpp)
+// with, in shear under F_n > 0, a linear fall from the peak to μF_n over 0.2 u_p (u_p = R_sb/(0.94 k_s),
+// the slip at the peak of a curve whose secant stiffness there is 6 % below k_s), and in
+// compression, after crushing, 0.2 k_c over 0.35 R_cb/k_c, then a rise to 1.1 k_c over
+// 0.15 R_cb/k_c; with 1 % specimen scatter of strengths and stiffnesses. The two effects describe
+// these shapes with one parameter set, so the fitted values must lie within the generator's range:
+// delta_soft between the softening slips at 2 and 8 kN, drop between 1 − 0.335 (the mean stiffness
+// over the crushed and transition zones, 0.335 k_c) and 1 − 0.2 (the crushed zone's), delta_r between
+// the crushed zone's length and that plus the transition; each widened by three standard deviations
+// of two specimens' scatter (3·√2 %).
 TEST(CalibrateCli, EffectsAreFittedAndWrittenToTheLawFile) {
   ScratchDirectory out("calibrate_effects");
   const auto result = run_bondlab(
@@ -56,8 +70,29 @@ TEST(CalibrateCli, EffectsAreFittedAndWrittenToTheLawFile) {
   ASSERT_EQ(result.exit_code, 0) << result.output;
   const auto law = contactlaw::read_law_file(out.path() / "law.toml");
   ASSERT_EQ(law.effects.size(), 2u);
-  EXPECT_GT(law.effects.at("shear_softening").at("delta_soft"), 0.0);
-  EXPECT_GT(law.effects.at("crush_restiffening").at("drop"), 0.3);
+  const auto truth = contactlaw::paper_rod();
+  const double scatter = 3.0 * std::sqrt(2.0) * 0.01;
+  const auto softening_slip = [&](double f_n) {
+    return 0.2 * contactlaw::peak_shear_strength(truth, f_n) / (0.94 * truth.k_s);
+  };
+  const double delta_soft = law.effects.at("shear_softening").at("delta_soft");
+  EXPECT_GT(delta_soft, softening_slip(2000.0) * (1.0 - scatter));
+  EXPECT_LT(delta_soft, softening_slip(8000.0) * (1.0 + scatter));
+  const double drop = law.effects.at("crush_restiffening").at("drop");
+  EXPECT_GT(drop, (1.0 - 0.335) * (1.0 - scatter));
+  EXPECT_LT(drop, 0.8 * (1.0 + scatter));
+  const double delta_r = law.effects.at("crush_restiffening").at("delta_r");
+  EXPECT_GT(delta_r, 0.35 * truth.R_cb / truth.k_c * (1.0 - scatter));
+  EXPECT_LT(delta_r, 0.5 * truth.R_cb / truth.k_c * (1.0 + scatter));
+  std::printf("fitted effects: delta_soft %.4g m (generator %.4g .. %.4g), drop %.4f, delta_r %.4g m\n",
+              delta_soft, softening_slip(2000.0), softening_slip(8000.0), drop, delta_r);
+  // report.json records the same values, with their standard errors.
+  std::ifstream report_file(out.path() / "report.json");
+  const auto effects = nlohmann::json::parse(report_file).at("effects");
+  EXPECT_EQ(effects.at("shear_softening.delta_soft").at("value").get<double>(), delta_soft);
+  EXPECT_EQ(effects.at("crush_restiffening.drop").at("value").get<double>(), drop);
+  EXPECT_EQ(effects.at("crush_restiffening.delta_r").at("value").get<double>(), delta_r);
+  for (const auto& [name, entry] : effects.items()) EXPECT_GT(entry.at("stderr").get<double>(), 0.0) << name;
   // The extended law runs in rodtest as it is.
   EXPECT_EQ(run_bondlab("rodtest --suite paper --law " + (out.path() / "law.toml").string()).exit_code, 0);
   EXPECT_EQ(run_bondlab("calibrate " + kDataDir + "paper_like_synthetic.csv --effects nope").exit_code, 2);
