@@ -367,17 +367,17 @@ TEST_F(Robustness, CalibrateWarnsLoudlyAboutForcesInTheWrongUnit) {
   write(data, text);
   const auto out = kWork / "kn_out";
   const auto o = run("calibrate " + data.string() + " --no-plots --out " + out.string());
-  EXPECT_NE(o.out.find("WARNING: force_kN: forces up to 6300 (6.3e+06 N) are implausibly large"),
-            std::string::npos)
-      << o.out;
-  if (o.status == 0) {
-    EXPECT_NE(read(out / "report.json").find("\"warnings\""), std::string::npos);
-    EXPECT_NE(read(out / "law.toml").find("data_warnings = \"force_kN: forces up to 6300"),
-              std::string::npos);
-  } else {
-    EXPECT_EQ(o.status, 1) << o.out;  // the fit may not converge on such data; then no marker
-    EXPECT_FALSE(fs::exists(out / bondlab::kCompletionMarker));
-  }
+  // A possible file: the run succeeds (the fit of these ten samples converges; the law is what
+  // they support) and says, on the terminal and in both files, what it doubts.
+  ASSERT_EQ(o.status, 0) << o.out;
+  const std::string warning = "force_kN: forces up to 6300 (6.3e+06 N) are implausibly large";
+  EXPECT_NE(o.out.find("WARNING: " + warning), std::string::npos) << o.out;
+  const auto report = read(out / "report.json");
+  EXPECT_NE(report.find("\"warnings\""), std::string::npos) << report;
+  EXPECT_NE(report.find("\"" + warning), std::string::npos) << report;
+  EXPECT_NE(read(out / "law.toml").find("data_warnings = \"" + warning), std::string::npos)
+      << read(out / "law.toml");
+  EXPECT_TRUE(fs::exists(out / bondlab::kCompletionMarker));
 }
 
 TEST_F(Robustness, SynthRefusesNonFiniteNoise) {
