@@ -3,6 +3,8 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
 
 #include "bondlab/contactlaw/law_file.hpp"
 #include "cli_runner.hpp"
@@ -94,13 +96,37 @@ TEST(RodtestCli, BadLawFileNamesFileAndLine) {
   EXPECT_NE(result.output.find("law.toml:"), std::string::npos) << result.output;
 }
 
+// `bondlab --help` lists every subcommand, and each answers --help with its usage and options.
 TEST(RodtestCli, HelpOnEveryCommand) {
+  const struct {
+    const char* command;
+    const char* option;  // one option (or, without options, words) its help must show
+  } commands[] = {{"rodtest", "--normal-force"}, {"effects", "List the effects"},
+                  {"calibrate", "--effects"},    {"diagnose", "--json"},
+                  {"prepare", "--config"},       {"biaxial", "--sample"},
+                  {"campaign", "--law-samples"}, {"synth", "--kind"}};
   const auto top = run_bondlab("--help");
-  EXPECT_EQ(top.exit_code, 0);
-  EXPECT_NE(top.output.find("rodtest"), std::string::npos);
-  const auto sub = run_bondlab("rodtest --help");
-  EXPECT_EQ(sub.exit_code, 0);
-  EXPECT_NE(sub.output.find("--normal-force"), std::string::npos);
+  ASSERT_EQ(top.exit_code, 0) << top.output;
+  // The subcommands the top-level help lists: the first word of each line after "Subcommands:".
+  std::set<std::string> listed;
+  const auto section = top.output.find("Subcommands:\n");
+  ASSERT_NE(section, std::string::npos) << top.output;
+  std::istringstream lines(top.output.substr(section + 13));
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    if (std::string word; words >> word) listed.insert(word);
+  }
+  std::set<std::string> expected;
+  for (const auto& c : commands) expected.insert(c.command);
+  EXPECT_EQ(listed, expected);
+  for (const auto& c : commands) {
+    SCOPED_TRACE(c.command);
+    const auto help = run_bondlab(std::string(c.command) + " --help");
+    EXPECT_EQ(help.exit_code, 0) << help.output;
+    EXPECT_NE(help.output.find(std::string(c.command) + " [OPTIONS]"), std::string::npos) << help.output;
+    EXPECT_NE(help.output.find("-h,--help"), std::string::npos) << help.output;
+    EXPECT_NE(help.output.find(c.option), std::string::npos) << help.output;
+  }
 }
 
 }  // namespace
