@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "../support/run_logged.hpp"
 #include "bondlab/contactlaw/envelope.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/contactlaw/paper_values.hpp"
@@ -90,16 +91,45 @@ TEST(CalibrationCommand, CalibratesDatasetAAndTheLawRunsInRodtest) {
 }
 
 TEST(CalibrationCommand, BadInputExitsTwoAndWritesNothing) {
-  for (const char* file : {"nan.csv", "truncated.csv", "two_types.csv", "empty.csv"}) {
-    const auto out = scratch(std::string("bad_") + file);
-    const auto data = kSource / "tests/calibration/bad_inputs" / file;
-    EXPECT_EQ(run("calibrate '" + data.string() + "' --out '" + out.string() + "'"), 2) << file;
-    EXPECT_FALSE(fs::exists(out)) << file;
+  // Each bad file: exit 2, a message naming the file, the line and what is wrong there, no output.
+  const struct {
+    const char* file;
+    const char* line;     // file:line: of the offending cell
+    const char* problem;  // a word of the message that names what is wrong
+  } files[] = {{"nan.csv", ":4:", "nan"},
+               {"truncated.csv", ":5:", "truncated"},
+               {"two_types.csv", ":4:", "T1"},
+               {"empty.csv", ":1:", "empty"}};
+  const auto log_dir = scratch("bad_logs");
+  fs::create_directories(log_dir);
+  for (const auto& f : files) {
+    SCOPED_TRACE(f.file);
+    const auto out = scratch(std::string("bad_") + f.file);
+    const auto data = kSource / "tests/calibration/bad_inputs" / f.file;
+    const auto o = bondlab::testing::run_logged(std::string("'") + BONDLAB_EXECUTABLE + "' calibrate '" +
+                                                    data.string() + "' --out '" + out.string() + "'",
+                                                log_dir / "log");
+    EXPECT_EQ(o.status, 2) << o.out;
+    EXPECT_NE(o.out.find(std::string(f.file) + f.line), std::string::npos) << o.out;
+    EXPECT_NE(o.out.find(f.problem), std::string::npos) << o.out;
+    EXPECT_FALSE(fs::exists(out));
   }
+  // A bad --fix names the parameter and what it may be.
   const auto out = scratch("bad_fix");
   const auto data = kSource / "data/rod/base_law_paper_values.csv";
-  EXPECT_EQ(run("calibrate '" + data.string() + "' --out '" + out.string() + "' --fix q=1"), 2);
-  EXPECT_EQ(run("calibrate '" + data.string() + "' --out '" + out.string() + "' --fix n=2"), 2);
+  const auto fix = [&](const std::string& assignment) {
+    return bondlab::testing::run_logged(std::string("'") + BONDLAB_EXECUTABLE + "' calibrate '" +
+                                            data.string() + "' --out '" + out.string() + "' --fix " +
+                                            assignment,
+                                        log_dir / "log");
+  };
+  const auto unknown = fix("q=1");
+  EXPECT_EQ(unknown.status, 2) << unknown.out;
+  EXPECT_NE(unknown.out.find("unknown parameter 'q'"), std::string::npos) << unknown.out;
+  EXPECT_NE(unknown.out.find("k_t, k_c, k_s, R_tb, R_cb, R_s0, m, n, mu"), std::string::npos) << unknown.out;
+  const auto outside = fix("n=2");
+  EXPECT_EQ(outside.status, 2) << outside.out;
+  EXPECT_NE(outside.out.find("for n lies outside [0.000001, 1.000000]"), std::string::npos) << outside.out;
   EXPECT_FALSE(fs::exists(out));
 }
 
