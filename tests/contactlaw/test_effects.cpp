@@ -1,7 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
@@ -202,15 +206,61 @@ TEST(Effects, LawFileTableLooksEffectsUp) {
   EXPECT_THROW((void)effects_from({{"shear_softening", {{"delta_soft", 1.0}}}}, "law.toml"), InputError);
 }
 
+// An effect whose name and parameter table the test chooses.
+class Configurable final : public Effect {
+ public:
+  Configurable(std::string name, std::vector<EffectParameter> parameters)
+      : name_(std::move(name)), parameters_(std::move(parameters)) {}
+  std::string_view name() const override { return name_; }
+  std::string_view description() const override { return "a test effect"; }
+  std::vector<EffectParameter> parameters() const override { return parameters_; }
+  std::vector<CurveBranch> acts_on() const override { return {}; }
+
+ private:
+  std::string name_;
+  std::vector<EffectParameter> parameters_;
+};
+
 TEST(Effects, RegistryRefusesDuplicatesAndBadTables) {
-  class Twin final : public Effect {
-   public:
-    std::string_view name() const override { return "shear_softening"; }
-    std::string_view description() const override { return "a twin"; }
-    std::vector<EffectParameter> parameters() const override { return {}; }
-    std::vector<CurveBranch> acts_on() const override { return {}; }
+  auto& registry = EffectRegistry::instance();
+  const auto before = registry.names();
+  const auto refused = [&](std::unique_ptr<const Effect> effect, const std::string& message) {
+    const std::string name = effect ? std::string(effect->name()) : "(null)";
+    SCOPED_TRACE(name);
+    try {
+      registry.add(std::move(effect));
+      ADD_FAILURE() << "registered";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(registry.names(), before);  // nothing was added
   };
-  EXPECT_THROW(EffectRegistry::instance().add(std::make_unique<const Twin>()), std::invalid_argument);
+  const auto parameter = [](double lower, double upper, double zero, double typical) {
+    return EffectParameter{"p", "", lower, upper, zero, typical, "a parameter"};
+  };
+  const auto good = parameter(0.0, 1.0, 0.0, 0.5);
+  refused(std::make_unique<const Configurable>("shear_softening", std::vector{good}), "registered twice");
+  refused(nullptr, "null effect");
+  for (const char* name : {"", "two words", "a,b", "a.b", "a=b", "say\"hi\""}) {
+    refused(std::make_unique<const Configurable>(name, std::vector{good}),
+            "must be non-empty without spaces, commas, dots or '='");
+  }
+  const auto nan = std::numeric_limits<double>::quiet_NaN();
+  const EffectParameter bad_tables[] = {
+      parameter(0.1, 1.0, 0.0, 0.5),                                  // the zero value below the lower bound
+      parameter(0.0, 1.0, 1.5, 0.5),                                  // ... above the upper bound
+      parameter(0.0, 1.0, 0.0, 2.0),                                  // the typical value outside
+      parameter(0.0, 1.0, 0.0, -1.0), parameter(1.0, 0.0, 0.5, 0.5),  // bounds the wrong way round
+      parameter(nan, 1.0, 0.0, 0.5),                                  // a bound that is not a number
+      parameter(0.0, 1.0, nan, 0.5),
+  };
+  int k = 0;
+  for (const auto& table : bad_tables) {
+    // A bad parameter after a good one is found too.
+    refused(
+        std::make_unique<const Configurable>("bad_table_" + std::to_string(k++), std::vector{good, table}),
+        "has its zero or typical value outside its bounds");
+  }
 }
 
 }  // namespace
