@@ -17,7 +17,7 @@ bondlab_add_test(campaign_trends_tests SOURCES campaign_trends_test.cpp
 target_include_directories(campaign_trends_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
 bondlab_add_test(dem_campaign_file_tests SOURCES campaign_file_test.cpp LIBRARIES bondlab::dem)
 bondlab_add_test(dem_law_tests SOURCES law_test.cpp LIBRARIES bondlab::dem)
-bondlab_add_test(dem_law_cli_tests SOURCES law_cli_test.cpp LIBRARIES bondlab::dem)
+bondlab_add_test(dem_law_cli_tests SOURCES law_cli_test.cpp LIBRARIES bondlab::dem nlohmann_json::nlohmann_json)
 add_dependencies(dem_law_cli_tests bondlab)
 bondlab_add_test(dem_quasi_static_tests SOURCES quasi_static_test.cpp LIBRARIES bondlab::dem)
 add_test(NAME DemOutput.ParaViewReadsDiscsAndContactNetwork

@@ -5,9 +5,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -126,7 +131,61 @@ TEST_F(DemRodCli, RodtestInTheDemAgreesWithTheRodDriverAndWritesTheSameFiles) {
   for (const char* file : {"rod_tests.csv", "summary.json", "envelope.csv", "law.toml"}) {
     EXPECT_TRUE(fs::exists(dem / file)) << file;
   }
+  // The law and its envelope do not depend on the driver: the same bytes.
   EXPECT_EQ(read(dem / "law.toml"), read(rod / "law.toml"));
+  EXPECT_EQ(read(dem / "envelope.csv"), read(rod / "envelope.csv"));
+  // The curves: the same tests and samples, every displacement and force the same to rounding
+  // (1e-9 of the test's largest value, the agreement the command itself requires; both drivers
+  // insert each failure point where their own arithmetic finds it).
+  const auto rows = [](const fs::path& csv) {
+    std::vector<std::vector<std::string>> out;
+    std::istringstream lines(read(csv));
+    for (std::string line; std::getline(lines, line);) {
+      std::vector<std::string> cells;
+      std::istringstream cell_stream(line);
+      for (std::string cell; std::getline(cell_stream, cell, ',');) cells.push_back(cell);
+      out.push_back(cells);
+    }
+    return out;
+  };
+  const auto a = rows(rod / "rod_tests.csv"), b = rows(dem / "rod_tests.csv");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 700u);  // 7 tests of 100 samples and their failure points
+  EXPECT_EQ(a.front(), b.front());
+  std::map<std::string, std::array<double, 2>> scale;  // per test: largest |u|, largest |F|
+  for (std::size_t k = 1; k < a.size(); ++k) {
+    auto& s = scale[a[k].at(0)];
+    s[0] = std::max(s[0], std::fabs(std::stod(a[k].at(3))));
+    s[1] = std::max(s[1], std::fabs(std::stod(a[k].at(4))));
+  }
+  for (std::size_t k = 1; k < a.size(); ++k) {
+    SCOPED_TRACE("rod_tests.csv line " + std::to_string(k + 1));
+    ASSERT_EQ(a[k].size(), 5u);
+    ASSERT_EQ(b[k].size(), 5u);
+    EXPECT_EQ(std::vector(a[k].begin(), a[k].begin() + 3), std::vector(b[k].begin(), b[k].begin() + 3));
+    const auto& s = scale[a[k][0]];
+    EXPECT_NEAR(std::stod(b[k][3]), std::stod(a[k][3]), 1e-9 * s[0]);
+    EXPECT_NEAR(std::stod(b[k][4]), std::stod(a[k][4]), 1e-9 * s[1]);
+  }
+  // The summaries: the same failures, every figure the same to rounding.
+  const auto rod_summary = nlohmann::json::parse(read(rod / "summary.json"));
+  const auto dem_summary = nlohmann::json::parse(read(dem / "summary.json"));
+  ASSERT_EQ(rod_summary.size(), 7u);
+  ASSERT_EQ(dem_summary.size(), rod_summary.size());
+  for (std::size_t t = 0; t < rod_summary.size(); ++t) {
+    const auto& x = rod_summary[t];
+    const auto& y = dem_summary[t];
+    SCOPED_TRACE(x.at("test_id").get<std::string>());
+    ASSERT_EQ(x.size(), y.size());
+    for (const auto& [key, value] : x.items()) {
+      if (value.is_number()) {
+        const double v = value.get<double>();
+        EXPECT_NEAR(y.at(key).get<double>(), v, 1e-9 * std::fabs(v)) << key;
+      } else {
+        EXPECT_EQ(y.at(key), value) << key;
+      }
+    }
+  }
   o = run("rodtest --engine lammps");
   EXPECT_EQ(o.status, 2) << o.out;
 }
