@@ -17,10 +17,12 @@ long_studies+='|Diagnose\.(AnEffectInNoLibrary|TensileShear|TwoEffects)|LabLikeD
 long_studies+='|CalibrationRecovery\.IntervalsCover'
 # The consumer test builds a project against the installed package with the system's flags, which
 # lack the sanitizers' runtime: it belongs to the optimized build.
-exclude="consumer\.find_package_bondlab|$long_studies"
+consumer='consumer\.find_package_bondlab'
+exclude="$consumer|$long_studies"
 if [ "${1:-}" = "--all" ]; then
   shift
-  exclude="consumer\.find_package_bondlab"
+  exclude="$consumer"
+  long_studies=''
 fi
 build=${BONDLAB_SANITIZE_BUILD:-build-sanitize}
 jobs=${BONDLAB_JOBS:-2}
@@ -37,6 +39,21 @@ echo "sanitize: built in $(( $(date +%s) - start )) s"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-2}
+# One line per test left out here and why (each runs in the optimized suite), then CTest's own skips.
+left_out() {
+  [ -n "$1" ] || return 0
+  ctest --test-dir "$build" -N -R "$1" | sed -n 's/^ *Test *#[0-9]*: //p' | while read -r name; do
+    echo "not run under the sanitizers: $name: $2"
+  done
+}
+left_out "$consumer" "builds against the installed package with the system's flags (no sanitizer runtime)"
+left_out "$long_studies" "a long study (ten times slower here); the optimized suite runs it"
+junit="$(cd "$build" && pwd)/ctest-results.xml"
+rm -f "$junit"
 start=$(date +%s)
-ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 1200 -E "$exclude" "$@"
+status=0
+ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 1200 -E "$exclude" --output-junit "$junit" "$@" ||
+  status=$?
+scripts/report_skipped.sh "$junit" "sanitizers"
+if [ "$status" -ne 0 ]; then exit "$status"; fi
 echo "sanitize: tests passed in $(( $(date +%s) - start )) s"

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # results.xdmf as ParaView reads it (pvpython from Debian's python3-paraview). Exit 77 (CTest: skipped)
-# only where pvpython is not installed.
+# only where pvpython is not installed; tests/dem/files_test.cpp checks the same contents everywhere.
 set -euo pipefail
 bondlab="$1"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 pvpython="$(command -v pvpython || true)"
 if [[ -z "$pvpython" ]]; then
-  echo "pvpython not installed (Debian package python3-paraview): ParaView check skipped"
+  echo "pvpython not installed (Debian package python3-paraview): ParaView's own reader not run;" \
+    "DemResults.* (tests/dem/files_test.cpp) check the same contents with HDF5"
   exit 77
 fi
 work="$(mktemp -d)"
