@@ -17,6 +17,7 @@ bondlab_add_library(dem
   src/sample_file.cpp
   src/preparation.cpp
   src/biaxial.cpp
+  src/checkpoint.cpp
   src/biaxial_summary.cpp
   src/biaxial_output.cpp
   src/convergence_check.cpp
