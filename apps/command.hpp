@@ -24,6 +24,7 @@ struct Command {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;   // a computation failed
 inline constexpr int kExitBadInput = 2;  // bad arguments or malformed input files
+// 3: interrupted by a signal after writing a checkpoint (bondlab::kExitInterrupted, common/interrupt.hpp)
 
 // Subcommands register themselves from their own source file (apps/<name>_command.cpp), so adding
 // a command touches no shared file:

@@ -9,8 +9,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "bondlab/common/command_line.hpp"
 #include "bondlab/common/foreign_exception.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/interrupt.hpp"
 #include "command.hpp"
 
 namespace {
@@ -18,11 +20,19 @@ namespace {
 using namespace bondlab::app;
 
 // The exit contract (README, "Exit codes"): every exception becomes a message and exit code 2 (bad
-// input, named) or 1 (a run that failed, with its cause). This is the one place that decides.
+// input, named), 1 (a run that failed, with its cause) or 3 (interrupted by a signal, with where it
+// stopped and the command that goes on). This is the one place that decides.
 int report_exception(const std::string& command, const std::exception_ptr& error) {
   const std::string prefix = "bondlab" + (command.empty() ? std::string() : " " + command);
   try {
     std::rethrow_exception(error);
+  } catch (const bondlab::Interrupted& e) {
+    const bool resume = e.continuation() == bondlab::Continuation::resume_flag;
+    std::cerr << prefix << ": interrupted"
+              << (e.signal() != 0 ? " by " + bondlab::signal_name(e.signal()) : "") << " " << e.where()
+              << "; " << (resume ? "resume with: " : "start it again with: ")
+              << bondlab::command_line(resume ? "--resume" : "") << "\n";
+    return bondlab::kExitInterrupted;
   } catch (const bondlab::InputError& e) {
     std::cerr << prefix << ": error: " << e.what() << "\n";
     return kExitBadInput;
@@ -125,11 +135,19 @@ int run_main(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   std::set_terminate(terminate_with_message);
+  bondlab::record_command_line(argc, argv);
+  // SIGTERM, SIGINT, SIGHUP: the long loops stop at a step boundary with a checkpoint (exit code 3).
+  bondlab::install_interrupt_handlers();
   int code = kExitFailure;
   try {
     code = run_main(argc, argv);
   } catch (...) {
     code = report_exception("", std::current_exception());
+  }
+  if (code == kExitOk && bondlab::interrupt_requested()) {
+    // The command had no step left to stop at: what it was asked for is written completely.
+    std::cerr << "bondlab: " << bondlab::signal_name(bondlab::interrupt_signal())
+              << " came when the work was done; its outputs are complete\n";
   }
   if (code != kExitOk) exit_after_failure(code);
   return code;
