@@ -11,6 +11,7 @@
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/interrupt.hpp"
 #include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/dem/setup.hpp"
 #include "bondlab/dem/validate.hpp"
@@ -72,9 +73,7 @@ std::string signature(const BiaxialRun& run) {
 
 void write_checkpoint(const std::filesystem::path& path, const std::string& sig, const Engine& engine,
                       const ProtocolState& ps) {
-  AtomicOutputFile out(path);
-  {
-    H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC, h5::sealed_file_properties());
+  h5::write_sealed_file(path, [&](H5::H5File& file) {
     auto root = file.openGroup("/");
     h5::attr(root, "format", std::string(kCheckpointFormat));
     h5::attr(root, "signature", sig);
@@ -106,10 +105,7 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& sig,
       auto g = snaps.createGroup(std::to_string(k));
       write_snapshot(g, ps.snapshots[k], false);
     }
-    h5::flush(file);  // a write error (full disk) surfaces here, not at a later --resume
-  }
-  h5::seal(out.temporary_path());
-  out.commit();
+  });
 }
 
 EngineState read_checkpoint(const std::filesystem::path& path, const std::string& sig, ProtocolState& ps) {
@@ -228,6 +224,19 @@ Snapshot snapshot(const Engine& engine, double axial_strain) {
   return s;
 }
 
+// Where an interrupted run stopped, and what it kept.
+std::string stop_point(const Engine& engine, const ProtocolState& ps,
+                       const std::filesystem::path& checkpoint) {
+  std::ostringstream where;
+  where << "at step " << engine.steps_done() << " (t = " << engine.time() << " s, "
+        << (ps.stage == 0 ? "consolidating" : "shearing") << ")";
+  if (checkpoint.empty())
+    where << "; this run keeps no checkpoint";
+  else
+    where << "; checkpoint " << checkpoint.string() << " written";
+  return where.str();
+}
+
 }  // namespace
 
 std::pair<double, double> peak_q(const std::vector<SeriesRow>& series) {
@@ -307,12 +316,17 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
   };
   const auto after_step = [&] {
     const std::int64_t s = engine.steps_done();
-    if (c.checkpoint_every > 0 && !run.checkpoint.empty() && s % c.checkpoint_every == 0) {
-      write_checkpoint(run.checkpoint, sig, engine, ps);
-    }
+    const bool periodic = c.checkpoint_every > 0 && !run.checkpoint.empty() && s % c.checkpoint_every == 0;
+    if (periodic) write_checkpoint(run.checkpoint, sig, engine, ps);
     // A non-finite or impossible state stops the run (exit 1, with its step) instead of looping on.
     if (s % 100 == 0) check_physical_state(engine.particles(), engine.walls(), s, engine.time());
-    if (s == run.kill_at_step) std::raise(SIGKILL);  // testing aid: dies like a killed process
+    if (s == run.kill_at_step) std::raise(run.kill_signal);  // testing aid: killed, or signalled
+    // A signal (common/interrupt.hpp): stop here, between two steps, where a checkpoint resumes.
+    if (interrupt_requested()) {
+      if (!periodic && !run.checkpoint.empty()) write_checkpoint(run.checkpoint, sig, engine, ps);
+      throw Interrupted(interrupt_signal(), stop_point(engine, ps, run.checkpoint),
+                        Continuation::resume_flag);
+    }
   };
 
   // ---- consolidation: all four walls servo-controlled to σ3

@@ -27,28 +27,25 @@ std::vector<SeriesRow> read_result_series(const std::filesystem::path& results_h
 
 void write_campaign_file(const std::filesystem::path& path, const std::string& campaign_toml,
                          const std::vector<CampaignRunRecord>& runs) {
-  AtomicOutputFile out(path);
   try {
-    H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC, h5::sealed_file_properties());
-    auto root = file.openGroup("/");
-    h5::attr(root, "format", std::string("bondlab-campaign/1"));
-    h5::attr(root, "campaign", campaign_toml);
-    auto group = file.createGroup("runs");
-    for (const auto& run : runs) {
-      auto g = group.createGroup(run.name);
-      for (const auto& [key, value] : run.numbers) h5::attr(g, key, value);
-      for (const auto& [key, value] : run.texts) h5::attr(g, key, value);
-      if (!run.series.empty()) {
-        auto series = g.createGroup("series");
-        write_series(series, run.series);
+    h5::write_sealed_file(path, [&](H5::H5File& file) {
+      auto root = file.openGroup("/");
+      h5::attr(root, "format", std::string("bondlab-campaign/1"));
+      h5::attr(root, "campaign", campaign_toml);
+      auto group = file.createGroup("runs");
+      for (const auto& run : runs) {
+        auto g = group.createGroup(run.name);
+        for (const auto& [key, value] : run.numbers) h5::attr(g, key, value);
+        for (const auto& [key, value] : run.texts) h5::attr(g, key, value);
+        if (!run.series.empty()) {
+          auto series = g.createGroup("series");
+          write_series(series, run.series);
+        }
       }
-    }
-    h5::flush(file);
+    });
   } catch (const H5::Exception& error) {
     throw std::runtime_error(path.string() + ": cannot write: " + error.getDetailMsg());
   }
-  h5::seal(out.temporary_path());
-  out.commit();
 }
 
 std::vector<CampaignRunRecord> read_campaign_file(const std::filesystem::path& path,

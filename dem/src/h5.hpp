@@ -30,11 +30,6 @@ inline H5::PredType type_of<std::uint8_t>() {
   return H5::PredType::NATIVE_UINT8;
 }
 
-// Writes every buffered byte of `file` to disk and throws H5::FileIException when that fails (a
-// full disk). Call it before the file goes out of scope: H5::H5File's destructor closes the file and
-// only prints the errors of that close, so data lost there would go unnoticed.
-inline void flush(H5::H5File& file) { file.flush(H5F_SCOPE_GLOBAL); }
-
 template <class T>
 void write(H5::Group& g, const std::string& name, const std::vector<T>& v, std::size_t columns = 1) {
   const hsize_t rows = columns == 1 ? v.size() : v.size() / columns;

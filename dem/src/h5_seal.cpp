@@ -1,11 +1,18 @@
 #include "h5_seal.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <array>
+#include <cerrno>
 #include <cinttypes>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 #include <vector>
+
+#include "bondlab/common/atomic_file.hpp"
 
 namespace bondlab::dem::h5 {
 namespace {
@@ -41,7 +48,57 @@ std::string format_seal(const Content& c) {
   return std::string(kSealMagic) + text.data();
 }
 
+// The file's image as HDF5 holds it in memory: everything after the user block.
+std::vector<char> file_image(const H5::H5File& file, const std::filesystem::path& target) {
+  const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);
+  std::vector<char> image(size > 0 ? static_cast<std::size_t>(size) : 0);
+  if (size <= 0 || H5Fget_file_image(file.getId(), image.data(), image.size()) != size)
+    throw std::runtime_error(target.string() + ": cannot take the file's image from libhdf5");
+  return image;
+}
+
+void write_all(int fd, const char* data, std::size_t size, const std::filesystem::path& target) {
+  for (std::size_t done = 0; done < size;) {
+    const ssize_t put = ::write(fd, data + done, size - done);
+    if (put < 0 && errno == EINTR) continue;
+    if (put <= 0) {
+      const int cause = put < 0 ? errno : ENOSPC;
+      ::close(fd);
+      throw std::runtime_error("cannot write " + target.string() + ": " + std::strerror(cause));
+    }
+    done += static_cast<std::size_t>(put);
+  }
+}
+
 }  // namespace
+
+void write_sealed_file(const std::filesystem::path& target, const std::function<void(H5::H5File&)>& fill) {
+  H5::Exception::dontPrint();  // this thread's error stack (libhdf5 keeps one per thread)
+  AtomicOutputFile out(target);
+  std::vector<char> image;
+  {
+    H5::FileAccPropList in_memory;
+    in_memory.setCore(std::size_t{4} << 20, false);  // grows by 4 MiB; never written by libhdf5
+    H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC, sealed_file_properties(), in_memory);
+    fill(file);
+    file.flush(H5F_SCOPE_LOCAL);
+    image = file_image(file, target);
+  }
+  std::string block = format_seal({image.size(), fnv1a64(std::string_view(image.data(), image.size()))});
+  block.resize(kUserBlockBytes, '\0');
+  const int fd = ::open(out.temporary_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    const int cause = errno;
+    throw std::runtime_error("cannot write " + target.string() + ": " + std::strerror(cause));
+  }
+  write_all(fd, block.data(), block.size(), target);
+  write_all(fd, image.data(), image.size(), target);
+  if (::close(fd) != 0) {
+    const int cause = errno;
+    throw std::runtime_error("cannot write " + target.string() + ": " + std::strerror(cause));
+  }
+  out.commit();  // synced, then renamed
+}
 
 std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t hash) noexcept {
   for (const char ch : bytes) {

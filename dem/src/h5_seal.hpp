@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -31,6 +32,14 @@ H5::FileCreatPropList sealed_file_properties();
 // Writes the seal into the user block of `closed_file` (the HDF5 file must be closed). Throws
 // std::runtime_error when the file cannot be read or written.
 void seal(const std::filesystem::path& closed_file);
+
+// Writes the sealed HDF5 file `target` whole or not at all: `fill` builds its content in memory
+// (HDF5's core driver, no backing store), then the seal and the file's image are written to a
+// temporary in one go, synced and renamed onto `target`. libhdf5 never touches the disk, so a full
+// disk fails once, with its cause, in that write: not in each of libhdf5's own closes, whose C++
+// destructors print every failure (one line per open dataset) and then leave the flush to fail.
+// Throws std::runtime_error naming `target` and the cause; what `fill` throws passes through.
+void write_sealed_file(const std::filesystem::path& target, const std::function<void(H5::H5File&)>& fill);
 
 // Throws InputError (naming `file` and what is wrong) unless `file` carries a seal that matches its
 // content. `what` names the kind of file for the message ("sample", "checkpoint", ...).

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bondlab/common/interrupt.hpp"
 #include "bondlab/dem/setup.hpp"
 #include "bondlab/dem/validate.hpp"
 
@@ -68,6 +69,22 @@ std::vector<std::pair<double, double>> place_layer(const std::vector<double>& ra
     if (ok) return placed;
     top = base + 1.1 * (top - base);
   }
+}
+
+// A signal (common/interrupt.hpp) stops the preparation between two steps. It keeps no checkpoint
+// (a minute at full size): nothing was written, and the command starts again from the grading.
+// `layer` 0: the 1D compression.
+void stop_if_interrupted(const Engine& engine, std::int64_t steps, int layer) {
+  if (!interrupt_requested()) return;
+  throw_if_interrupted(
+      [&] {
+        std::ostringstream where;
+        where << "at step " << steps << " (t = " << engine.time() << " s) of the preparation ("
+              << (layer > 0 ? "layer " + std::to_string(layer) : std::string("1D compression"))
+              << "); nothing was written: the preparation keeps no checkpoint and starts over";
+        return where.str();
+      },
+      Continuation::rerun);
 }
 
 }  // namespace
@@ -142,6 +159,7 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
       engine.walls().vel[kTop] = -std::min(speed, remaining / dt);
       engine.step();
       if (++steps > c.max_steps) throw std::runtime_error("layer compaction did not reach its height");
+      if (steps % 100 == 0) stop_if_interrupted(engine, total_steps + steps, k);
       if (steps % 1000 == 0) check_physical_state(engine.particles(), engine.walls(), steps, engine.time());
     }
     engine.walls().vel[kTop] = 0.0;
@@ -152,6 +170,7 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
       engine.run(100);
       steps += 100;
       check_physical_state(engine.particles(), engine.walls(), steps, engine.time());
+      stop_if_interrupted(engine, total_steps + steps, k);
       if (engine.unbalanced_force_ratio() < ratio_goal) break;
     }
     total_steps += steps;
@@ -185,6 +204,7 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
       }
       steps += 100;
       check_physical_state(engine.particles(), engine.walls(), steps, engine.time());
+      stop_if_interrupted(engine, total_steps + steps, 0);
       const double error = std::fabs(engine.walls().stress(kTop, c.thickness) / c.pressure - 1.0);
       settled = error < c.stress_tolerance && engine.unbalanced_force_ratio() < c.unbalanced_force_ratio;
     }

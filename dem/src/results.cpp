@@ -202,40 +202,33 @@ void write_results(const std::filesystem::path& dir, const BiaxialResult& result
                    const std::string& sample_name) {
   std::filesystem::create_directories(dir);
   const auto& info = result.info;
-  {
-    AtomicOutputFile out(dir / "results.h5");
-    {
-      H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC, h5::sealed_file_properties());
-      auto root = file.openGroup("/");
-      h5::attr(root, "format", std::string("bondlab-biaxial/1"));
-      h5::attr(root, "sample", sample_name);
-      h5::attr(root, "config", to_toml(config));
-      h5::attr(root, "law_origin", info.law_origin);
-      h5::attr(root, "law", cl::format_law(info.law));
-      h5::attr(root, "sigma3_target_Pa", info.sigma3);
-      h5::attr(root, "strain_rate_per_s", info.strain_rate);
-      h5::attr(root, "inertial_number", info.inertial_number);
-      h5::attr(root, "time_step_s", info.time_step);
-      h5::attr(root, "critical_time_step_s", info.critical_time_step);
-      h5::attr(root, "bonds_formed", info.bonds_formed);
-      h5::attr(root, "bond_gap_tolerance_m", info.bond_gap);
-      h5::attr(root, "consolidation_steps", info.consolidation_steps);
-      h5::attr(root, "H0_m", info.H0);
-      h5::attr(root, "W0_m", info.W0);
-      auto series = file.createGroup("series");
-      write_series(series, result.series);
-      auto snaps = file.createGroup("snapshots");
-      for (std::size_t k = 0; k < result.snapshots.size(); ++k) {
-        char name[32];
-        std::snprintf(name, sizeof name, "%04zu", k);
-        auto g = snaps.createGroup(name);
-        write_snapshot(g, result.snapshots[k], true);
-      }
-      h5::flush(file);
+  h5::write_sealed_file(dir / "results.h5", [&](H5::H5File& file) {
+    auto root = file.openGroup("/");
+    h5::attr(root, "format", std::string("bondlab-biaxial/1"));
+    h5::attr(root, "sample", sample_name);
+    h5::attr(root, "config", to_toml(config));
+    h5::attr(root, "law_origin", info.law_origin);
+    h5::attr(root, "law", cl::format_law(info.law));
+    h5::attr(root, "sigma3_target_Pa", info.sigma3);
+    h5::attr(root, "strain_rate_per_s", info.strain_rate);
+    h5::attr(root, "inertial_number", info.inertial_number);
+    h5::attr(root, "time_step_s", info.time_step);
+    h5::attr(root, "critical_time_step_s", info.critical_time_step);
+    h5::attr(root, "bonds_formed", info.bonds_formed);
+    h5::attr(root, "bond_gap_tolerance_m", info.bond_gap);
+    h5::attr(root, "consolidation_steps", info.consolidation_steps);
+    h5::attr(root, "H0_m", info.H0);
+    h5::attr(root, "W0_m", info.W0);
+    auto series = file.createGroup("series");
+    write_series(series, result.series);
+    auto snaps = file.createGroup("snapshots");
+    for (std::size_t k = 0; k < result.snapshots.size(); ++k) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%04zu", k);
+      auto g = snaps.createGroup(name);
+      write_snapshot(g, result.snapshots[k], true);
     }
-    h5::seal(out.temporary_path());
-    out.commit();
-  }
+  });
   write_file_atomically(dir / "results.xdmf", [&](std::ostream& x) { write_xdmf(x, result.snapshots); });
   write_file_atomically(dir / "series.csv", [&](std::ostream& out) { out << series_csv(result.series); });
 }

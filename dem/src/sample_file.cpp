@@ -37,9 +37,7 @@ const bool hdf5_described = [] {
 }  // namespace
 
 void write_sample(const std::filesystem::path& path, const Sample& sample) {
-  AtomicOutputFile out(path);
-  {
-    H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC, h5::sealed_file_properties());
+  h5::write_sealed_file(path, [&](H5::H5File& file) {
     auto root = file.openGroup("/");
     h5::attr(root, "format", std::string(kSampleFormat));
     h5::attr(root, "config", to_toml(sample.config));
@@ -59,10 +57,7 @@ void write_sample(const std::filesystem::path& path, const Sample& sample) {
     h5::attr(root, "C_u", r.grading.C_u);
     auto state = file.createGroup("state");
     write_state(state, sample.state);
-    h5::flush(file);
-  }
-  h5::seal(out.temporary_path());
-  out.commit();
+  });
 }
 
 Sample read_sample(const std::filesystem::path& path) {

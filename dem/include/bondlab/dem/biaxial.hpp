@@ -12,7 +12,9 @@
 // I exceeds biaxial.max_inertial_number is refused.
 //
 // Checkpoints (every biaxial.checkpoint_every steps) hold the complete engine and protocol state;
-// a resumed run produces bit-identical results to an uninterrupted one.
+// a resumed run produces bit-identical results to an uninterrupted one. A signal (SIGTERM, SIGINT,
+// SIGHUP; common/interrupt.hpp) stops the run after the step in progress: it writes a checkpoint
+// there and throws bondlab::Interrupted.
 
 #include <cstdint>
 #include <filesystem>
@@ -53,7 +55,7 @@ struct Snapshot {
 };
 
 struct BiaxialInfo {
-  std::string law_origin;  // how the law was chosen (recorded in every output)
+  std::string law_origin;      // how the law was chosen (recorded in every output)
   std::string contact_kernel;  // which contact kernel the engine ran and why (Engine::contact_kernel)
   contactlaw::LawFile law;
   double sigma3 = 0, strain_rate = 0, inertial_number = 0, time_step = 0, critical_time_step = 0;
@@ -83,7 +85,8 @@ struct BiaxialRun {
   std::string sample_name;           // recorded, and checked on resume
   std::filesystem::path checkpoint;  // empty: no checkpoints
   bool resume = false;
-  std::int64_t kill_at_step = -1;  // testing aid: SIGKILL itself after this engine step
+  std::int64_t kill_at_step = -1;  // testing aid: raise kill_signal after this engine step
+  int kill_signal = 9;             // SIGKILL: dies like a killed process; SIGTERM: stops with a checkpoint
   std::function<void(const BiaxialProgress&)> progress;
 };
 
