@@ -12,6 +12,7 @@
 
 #include "bondlab/calibration/random.hpp"
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/interrupt.hpp"
 #include "bondlab/contactlaw/parameters.hpp"
 
 namespace bondlab::calibration {
@@ -65,15 +66,17 @@ BootstrapResult bootstrap_tests(const LawModel& model, const Dataset& dataset,
   {
     const std::size_t workers = std::clamp<std::size_t>(
         threads > 0 ? threads : std::thread::hardware_concurrency(), 1, draws.size() + 1);
-    std::atomic<std::size_t> next{0};
+    std::atomic<std::size_t> next{0}, done{0};
     std::vector<std::jthread> pool;
     std::exception_ptr failure;
     std::mutex failure_mutex;
     for (std::size_t k = 0; k < workers; ++k) {
       pool.emplace_back([&] {
-        for (std::size_t r = next++; r < draws.size(); r = next++) {
+        // A signal (common/interrupt.hpp) stops the bootstrap between two replicates.
+        for (std::size_t r = next++; r < draws.size() && !interrupt_requested(); r = next++) {
           try {
             fit_one(r);
+            ++done;
           } catch (...) {
             const std::lock_guard lock(failure_mutex);
             if (!failure) failure = std::current_exception();
@@ -83,6 +86,13 @@ BootstrapResult bootstrap_tests(const LawModel& model, const Dataset& dataset,
     }
     pool.clear();  // joins
     if (failure) std::rethrow_exception(failure);
+    throw_if_interrupted(
+        [&] {
+          return "after " + std::to_string(done.load()) + " of " + std::to_string(draws.size()) +
+                 " bootstrap replicates; nothing was written: the bootstrap keeps no checkpoint and starts "
+                 "over";
+        },
+        Continuation::rerun);
   }
   std::vector<std::vector<double>> samples(p);
   for (auto& values : fitted) {
