@@ -1,10 +1,12 @@
 // bondlab biaxial — drained biaxial compression of a prepared sample (paper Section 3.3).
+#include <csignal>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "biaxial_report.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/output_lock.hpp"
 #include "bondlab/common/output_set.hpp"
 #include "bondlab/dem/biaxial.hpp"
 #include "bondlab/dem/biaxial_output.hpp"
@@ -29,6 +31,7 @@ struct BiaxialOptions {
   bool plots = true;
   bool progress = true;
   std::int64_t kill_at_step = -1;
+  int kill_signal = SIGKILL;
   std::vector<std::string> check_convergence;  // halvings: rate, damping, time_step
 };
 
@@ -41,6 +44,8 @@ int run_biaxial_command(const BiaxialOptions& o) {
   const auto [law, origin] = dem::choose_law(o.law, config);
   const std::filesystem::path dir(o.out);
   create_output_directory(dir, "--out");
+  // One writer per directory (common/output_lock.hpp): a second biaxial into DIR is refused.
+  const OutputLock lock(dir);
   // results, series, summary and plots are committed together, after the run (common/output_set.hpp).
   OutputSet outputs(dir);
 
@@ -52,6 +57,7 @@ int run_biaxial_command(const BiaxialOptions& o) {
   run.checkpoint = dir / "checkpoint.h5";
   run.resume = o.resume;
   run.kill_at_step = o.kill_at_step;
+  run.kill_signal = o.kill_signal;
   auto bar = std::make_shared<ProgressBar>(o.progress);
   run.progress = [bar](const dem::BiaxialProgress& p) { bar->update(p); };
   if (o.resume && !std::filesystem::exists(run.checkpoint)) {
@@ -114,6 +120,8 @@ Command make_biaxial_command(CLI::App& parent) {
   app->add_flag("!--no-plots", o->plots, "do not draw PNG plots");
   app->add_flag("!--no-progress", o->progress, "no progress bar");
   app->add_option("--kill-at-step", o->kill_at_step, "testing aid: the process kills itself after this step")
+      ->group("");
+  app->add_option("--kill-signal", o->kill_signal, "testing aid: ... with this signal (default 9, SIGKILL)")
       ->group("");
   return {app, [o] { return run_biaxial_command(*o); }};
 }

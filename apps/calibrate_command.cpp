@@ -5,6 +5,7 @@
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "bondlab/calibration/calibrate.hpp"
@@ -15,6 +16,7 @@
 #include "bondlab/common/distributions.hpp"
 #include "bondlab/common/gnuplot.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/output_lock.hpp"
 #include "bondlab/common/output_set.hpp"
 #include "bondlab/common/units.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
@@ -143,6 +145,10 @@ void require_finite_fit(const cal::Dataset& dataset, const cal::CalibrationResul
 
 int run_calibrate(const CalibrateOptions& options) {
   if (!options.out.empty()) check_output_directory(options.out, "--out");  // before the fit
+  // One writer per directory (common/output_lock.hpp); a directory it had to create goes again with
+  // the lock when nothing was written into it.
+  std::optional<OutputLock> lock;
+  if (!options.out.empty()) lock.emplace(options.out);
   cal::CalibrationOptions calibration;
   for (const auto& item : options.fix) {
     const auto equals = item.find('=');

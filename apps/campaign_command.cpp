@@ -43,6 +43,11 @@ void add_run_options(CLI::App* app, campaign::CampaignOptions& o) {
   app->add_option("--kill-at-step", o.kill_at_step, "testing aid: the process kills itself after this step")
       ->group("");
   app->add_option("--kill-run", o.kill_run, "testing aid: ... in this run only")->group("");
+  app->add_option("--kill-rank", o.kill_rank, "testing aid: ... on this MPI rank only")->group("");
+  app->add_option("--kill-signal", o.kill_signal, "testing aid: ... with this signal (default 9)")->group("");
+  app->add_option("--rank-timeout", o.rank_timeout,
+                  "MPI: seconds without word from a rank before its run is reported lost (default 60)")
+      ->check(CLI::PositiveNumber);
 }
 
 Command make_campaign_command(CLI::App& parent) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -11,6 +12,7 @@
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/gnuplot.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/output_lock.hpp"
 #include "bondlab/common/output_set.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
 #include "bondlab/contactlaw/extended_law.hpp"
@@ -233,6 +235,10 @@ void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, c
 
 int run_diagnose(const DiagnoseCommandOptions& options) {
   if (!options.out.empty()) check_output_directory(options.out, "--out");  // before the long search
+  // One writer per directory (common/output_lock.hpp); a directory it had to create goes again with
+  // the lock when nothing was written into it.
+  std::optional<OutputLock> lock;
+  if (!options.out.empty()) lock.emplace(options.out);
   const auto data = cal::load_rod_csv(options.data);
   for (const auto& column : data.unknown_columns) {
     std::cerr << "bondlab diagnose: note: column '" << column.name << "' (column " << column.column

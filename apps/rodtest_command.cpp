@@ -3,10 +3,12 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/gnuplot.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/output_lock.hpp"
 #include "bondlab/common/output_set.hpp"
 #include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/contactlaw/envelope.hpp"
@@ -39,6 +41,10 @@ struct RodtestOptions {
 
 int run_rodtest(const RodtestOptions& options) {
   if (!options.out.empty()) check_output_directory(options.out, "--out");  // before any work
+  // One writer per directory (common/output_lock.hpp); a directory it had to create goes again with
+  // the lock when nothing was written into it.
+  std::optional<OutputLock> lock;
+  if (!options.out.empty()) lock.emplace(options.out);
   auto law_file = cl::resolve_law(options.law, options.R_tb);
   add_effect_settings(law_file.effects, options.effects);
   const cl::AnyLaw law = cl::make_law(law_file, options.law);

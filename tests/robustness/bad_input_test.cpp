@@ -209,8 +209,8 @@ TEST_F(Robustness, AKilledBiaxialRunLeavesOnlyItsCheckpoint) {
                      " --set biaxial.checkpoint_every=100 --kill-at-step " + std::to_string(kill));
   EXPECT_EQ(o.status, 128 + 9) << o.out;  // SIGKILL
   EXPECT_TRUE(fs::exists(dir / "checkpoint.h5"));
-  for (const auto& name : entries(dir)) {
-    EXPECT_TRUE(name == "checkpoint.h5" || name.starts_with(".partial.")) << name;
+  for (const auto& name : entries(dir)) {  // and its lock, which the next writer takes over
+    EXPECT_TRUE(name == "checkpoint.h5" || name.starts_with(".partial.") || name == ".bondlab-lock") << name;
   }
   // A checkpoint damaged afterwards is refused by its seal, not resumed from.
   const auto checkpoint = read(dir / "checkpoint.h5");
