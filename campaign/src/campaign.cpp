@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <ostream>
 
 #include "bondlab/campaign/collect.hpp"
@@ -16,6 +17,8 @@
 #include "bondlab/campaign/runner.hpp"
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/interrupt.hpp"
+#include "bondlab/common/output_lock.hpp"
 #include "bondlab/common/output_set.hpp"
 
 namespace bondlab::campaign {
@@ -27,27 +30,35 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// Under MPI a rank's bad input must stop every rank, not leave the others waiting at the next
-// collective: true when every rank succeeded; otherwise the rank that failed throws its error and
-// the others return false. Without MPI the error was thrown where it arose.
-bool all_ranks_succeeded(const MpiContext* mpi, const std::string& error) {
-  if (mpi == nullptr || mpi->all(error.empty())) return true;
-  if (!error.empty()) throw InputError(error);
-  return false;
-}
-
-// Runs `step` on this rank; under MPI its error is held until every rank has reported, so that
-// all ranks stop together (false: another rank failed).
+// Under MPI a rank's bad input (or a signal) must stop every rank, not leave the others waiting at
+// the next collective: `step` runs on this rank, its error is held until every rank has reported,
+// then the rank that failed throws its error and the others return false (bad input elsewhere) or
+// throw Interrupted (a signal elsewhere). Without MPI the error is thrown where it arose.
 template <class Step>
 bool on_every_rank(const MpiContext* mpi, Step&& step) {
+  enum { kOk = 0, kBadInput = 1, kInterrupted = 2 };
+  int mine = kOk;
   std::string error;
+  std::exception_ptr stop;
   try {
     step();
+  } catch (const Interrupted&) {
+    if (mpi == nullptr) throw;
+    mine = kInterrupted;
+    stop = std::current_exception();
   } catch (const std::exception& e) {
     if (mpi == nullptr) throw;
+    mine = kBadInput;
     error = e.what();
   }
-  return all_ranks_succeeded(mpi, error);
+  if (mpi == nullptr) return true;
+  const int worst = mpi->max(mine);
+  if (worst == kOk) return true;
+  if (stop) std::rethrow_exception(stop);
+  if (mine == kBadInput) throw InputError(error);
+  if (worst == kInterrupted)
+    throw Interrupted(interrupt_signal(), "on another rank, before the runs", Continuation::resume_flag);
+  return false;
 }
 
 void check_options(const CampaignOptions& o, const Plan& plan) {
@@ -118,8 +129,11 @@ void print_header(std::ostream& report, const Plan& plan, const CampaignOptions&
 
 struct RunTally {
   std::size_t failed = 0;
-  double run_seconds = 0.0;    // the runs' own wall times, summed
-  double phase_seconds = 0.0;  // wall time of the whole run phase
+  double run_seconds = 0.0;              // the runs' own wall times, summed
+  double phase_seconds = 0.0;            // wall time of the whole run phase
+  std::vector<std::string> interrupted;  // "NAME where", stopped by a signal (checkpoint written)
+  std::vector<std::string> lost;         // "NAME (rank R)", their MPI rank was lost
+  bool coordinator_lost = false;         // an MPI worker that lost rank 0
 };
 
 // Runs `todo` in this process (jobs threads) or over the MPI ranks' queue.
@@ -134,7 +148,10 @@ RunTally execute_runs(const Plan& plan, const std::vector<std::size_t>& todo, st
   const auto run_here = [&](std::size_t index) {
     auto outcome = run_one(plan, plan.runs.at(index), runner, mine);
     const std::lock_guard lock(tally_mutex);
-    if (!outcome.ok) ++tally.failed;
+    if (outcome.interrupted)
+      tally.interrupted.push_back(plan.runs.at(index).name + " " + outcome.reason);
+    else if (!outcome.ok)
+      ++tally.failed;
     tally.run_seconds += outcome.seconds;
     return outcome;
   };
@@ -142,7 +159,10 @@ RunTally execute_runs(const Plan& plan, const std::vector<std::size_t>& todo, st
   if (mpi) {
     std::vector<std::string> names;
     for (const auto& run : plan.runs) names.push_back(run.name);
-    mpi->run_queue(todo, run_here, progress, names);
+    auto queue = mpi->run_queue(todo, run_here, progress, names, o.rank_timeout);
+    for (auto& name : queue.interrupted) tally.interrupted.push_back(std::move(name));
+    tally.lost = std::move(queue.lost);
+    tally.coordinator_lost = queue.coordinator_lost;
   } else {
     run_local(todo, o.jobs, run_here);
   }
@@ -187,9 +207,32 @@ RunnerOptions runner_options(const Plan& plan, const CampaignOptions& o, const M
   runner.out = o.out;
   runner.plots = o.plots;
   runner.threads_per_run = o.threads_per_run.value_or(plan.threads_per_run.value_or(parallel > 1 ? 1 : 0));
-  runner.kill_at_step = o.kill_at_step;
-  runner.kill_run = o.kill_run;
+  if (!o.kill_rank || (mpi ? mpi->rank() : 0) == *o.kill_rank) {
+    runner.kill_at_step = o.kill_at_step;
+    runner.kill_run = o.kill_run;
+    runner.kill_signal = o.kill_signal;
+  }
+  runner.lock_runs = !o.only;  // --only holds its run's lock itself (run_campaign)
   return runner;
+}
+
+// After a signal, or with a lost MPI rank: what stopped, on the report and in the exception that
+// ends the call (nothing is collected; the next call resumes every unfinished run).
+[[noreturn]] void stop_campaign(std::ostream& report, const RunTally& tally, std::size_t finished_before,
+                                std::size_t to_run, const MpiContext* mpi) {
+  for (const auto& run : tally.interrupted) report << "campaign: interrupted: " << run << "\n";
+  for (const auto& run : tally.lost)
+    report << "campaign: lost with its MPI rank: " << run << " (its last checkpoint stays)\n";
+  std::string where = "after " + std::to_string(tally.interrupted.size()) + " interrupted and " +
+                      std::to_string(tally.lost.size()) + " lost of " + std::to_string(to_run) +
+                      " runs to run (" + std::to_string(finished_before) +
+                      " finished before); their checkpoints are written, nothing was collected";
+  if (mpi != nullptr && mpi->rank() != 0) {
+    where = "on MPI rank " + std::to_string(mpi->rank()) + ": " + std::to_string(tally.interrupted.size()) +
+            " run(s) stopped with their checkpoints written" +
+            (tally.coordinator_lost ? "; rank 0 stopped answering" : "; rank 0 reports the campaign");
+  }
+  throw Interrupted(interrupt_signal(), where, Continuation::resume_flag);
 }
 
 }  // namespace
@@ -201,6 +244,17 @@ CampaignOutcome run_campaign(const CampaignOptions& o, std::ostream& report) {
   const auto plan = load_plan(o.config, o.overrides, o.law_samples);
   const auto measured = o.measured.empty() ? std::vector<MeasuredCurve>{} : read_measured(o.measured);
   check_options(o, plan);
+  // One writer (common/output_lock.hpp): a whole campaign holds DIR; an --only task holds DIR
+  // shared (beside the other tasks of its job array) and its run's directory.
+  std::optional<OutputLock> campaign_lock, run_lock;
+  if (!on_every_rank(mpi.get(), [&] {
+        if (!root) return;
+        campaign_lock.emplace(o.out, "--out",
+                              o.only ? OutputLock::Mode::shared : OutputLock::Mode::exclusive);
+        if (o.only)
+          run_lock.emplace(run_directory(o.out, plan.runs[*o.only]), "--only " + std::to_string(*o.only));
+      }))
+    return CampaignOutcome{CampaignStatus::stopped, plan.runs.size()};
   std::filesystem::create_directories(o.out / "runs");
   if (root && !o.only) {
     // Complete again only when this run has collected every file (common/output_set.hpp).
@@ -226,6 +280,8 @@ CampaignOutcome run_campaign(const CampaignOptions& o, std::ostream& report) {
   const auto tally = execute_runs(plan, left.todo, left.finished_before, o, runner, mpi.get());
   outcome.finished_before = left.finished_before;
   outcome.ran = left.todo.size();
+  if (interrupt_requested() || !tally.interrupted.empty() || !tally.lost.empty() || tally.coordinator_lost)
+    stop_campaign(report, tally, left.finished_before, left.todo.size(), mpi.get());
   if (!root) {
     outcome.status = CampaignStatus::worker_done;
     return outcome;

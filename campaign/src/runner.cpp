@@ -14,6 +14,8 @@
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/interrupt.hpp"
+#include "bondlab/common/output_lock.hpp"
 #include "bondlab/dem/biaxial_output.hpp"
 #include "bondlab/dem/preparation.hpp"
 #include "bondlab/dem/setup.hpp"
@@ -168,12 +170,19 @@ void Progress::finished(std::size_t index, const std::string& name, bool ok, con
                   : "FAILED " + name + ": " + reason);
 }
 
+void Progress::stopped(std::size_t index, const std::string& name, const std::string& where) {
+  const std::lock_guard lock(mutex_);
+  running_.erase(index);
+  ++stopped_;
+  print_locked("interrupted " + name + " " + where);
+}
+
 void Progress::print_locked(const std::string& event) {
   if (!enabled_) return;
   last_ = std::chrono::steady_clock::now();
   double running_fraction = 0.0;
   for (const auto& [index, f] : running_) running_fraction += f;
-  const std::size_t finished = done_ + failed_;
+  const std::size_t finished = done_ + failed_ + stopped_;
   const double fraction =
       to_run_ > 0 ? (static_cast<double>(finished) + running_fraction) / static_cast<double>(to_run_) : 1.0;
   const double elapsed = std::chrono::duration<double>(last_ - start_).count();
@@ -204,6 +213,15 @@ RunOutcome run_one(const Plan& plan, const RunSpec& spec, const RunnerOptions& o
   std::string signature;
   bool resumed = false;
   progress.started(spec.index, spec.name);
+  std::optional<OutputLock> lock;
+  try {
+    if (options.lock_runs) lock.emplace(dir, "run " + spec.name);
+  } catch (const std::exception& error) {
+    // Another process writes this run: its directory (marker included) is left to it.
+    outcome.reason = error.what();
+    progress.finished(spec.index, spec.name, false, outcome.reason, 0.0);
+    return outcome;
+  }
   try {
     std::filesystem::create_directories(dir);
     std::error_code ignored;
@@ -220,7 +238,10 @@ RunOutcome run_one(const Plan& plan, const RunSpec& spec, const RunnerOptions& o
     run.checkpoint = dir / "checkpoint.h5";
     run.resume = std::filesystem::exists(run.checkpoint);
     resumed = run.resume;
-    if (!options.kill_run || *options.kill_run == spec.index) run.kill_at_step = options.kill_at_step;
+    if (!options.kill_run || *options.kill_run == spec.index) {
+      run.kill_at_step = options.kill_at_step;
+      run.kill_signal = options.kill_signal;
+    }
     run.progress = [&](const dem::BiaxialProgress& p) {
       if (!p.consolidating && p.target_strain > 0.0)
         progress.fraction(spec.index, p.axial_strain / p.target_strain);
@@ -232,6 +253,13 @@ RunOutcome run_one(const Plan& plan, const RunSpec& spec, const RunnerOptions& o
     (void)write_biaxial_outputs(dir, result, run.config, run.sample_name, run.law_origin, run.law,
                                 sample.state.particles.size(), options.plots, run.checkpoint);
     outcome.ok = true;
+  } catch (const Interrupted& stop) {
+    // Its checkpoint is written; no marker, so that the next call resumes it.
+    outcome.interrupted = true;
+    outcome.reason = stop.where();
+    outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    progress.stopped(spec.index, spec.name, outcome.reason);
+    return outcome;
   } catch (const std::exception& error) {
     outcome.ok = false;
     outcome.reason = error.what();
@@ -263,7 +291,8 @@ void run_local(const std::vector<std::size_t>& indices, int jobs,
                const std::function<RunOutcome(std::size_t)>& run) {
   std::atomic<std::size_t> next{0};
   const auto worker = [&] {
-    for (std::size_t k = next++; k < indices.size(); k = next++) (void)run(indices[k]);
+    for (std::size_t k = next++; k < indices.size() && !interrupt_requested(); k = next++)
+      (void)run(indices[k]);
   };
   const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(indices.size())));
   if (threads == 1) {

@@ -27,8 +27,11 @@ struct CampaignOptions {
   std::filesystem::path measured;       // laboratory curves to compare with, or empty
   bool plots = true;                    // PNG figures
   bool progress = true;                 // progress display on stderr
+  double rank_timeout = 60.0;           // MPI: a rank silent this long [s] is lost (mpi_queue.hpp)
   std::int64_t kill_at_step = -1;       // testing aid: the process kills itself after this step
   std::optional<std::size_t> kill_run;  // ... in this run only
+  std::optional<int> kill_rank;         // ... on this MPI rank only
+  int kill_signal = 9;                  // ... with this signal (SIGKILL; SIGTERM stops with a checkpoint)
 };
 
 enum class CampaignStatus {
@@ -49,7 +52,11 @@ struct CampaignOutcome {
 };
 
 // Throws InputError for bad input (the campaign file, options, a sample or run made with other
-// settings); a run that fails is recorded in its directory and counted, not thrown.
+// settings, a DIR or run another process writes: common/output_lock.hpp); a run that fails is
+// recorded in its directory and counted, not thrown. After a signal (common/interrupt.hpp) the
+// running runs write their checkpoints and stop, nothing is collected, and run_campaign throws
+// bondlab::Interrupted naming them (as it does when an MPI rank was lost with its run): calling it
+// again resumes them.
 CampaignOutcome run_campaign(const CampaignOptions& options, std::ostream& report);
 
 }  // namespace bondlab::campaign

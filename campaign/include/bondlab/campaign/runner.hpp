@@ -27,6 +27,10 @@ struct RunnerOptions {
   int threads_per_run = 0;              // 0: the OpenMP default (dem.threads in a run's configuration wins)
   std::int64_t kill_at_step = -1;       // testing aid
   std::optional<std::size_t> kill_run;  // ... only in this run (all runs when empty)
+  int kill_signal = 9;                  // ... with this signal (SIGKILL; SIGTERM stops with a checkpoint)
+  // Each run holds its directory's lock while it runs (common/output_lock.hpp); false where the
+  // caller holds it already (`--only`).
+  bool lock_runs = true;
 };
 
 // The completion marker of a run, DIR/runs/<name>/campaign_run.json, written last.
@@ -70,11 +74,13 @@ class Progress {
   void fraction(std::size_t index, double fraction);
   void finished(std::size_t index, const std::string& name, bool ok, const std::string& reason,
                 double seconds);
+  // A run stopped by a signal (checkpoint written): neither done nor failed.
+  void stopped(std::size_t index, const std::string& name, const std::string& where);
 
  private:
   void print_locked(const std::string& event);
   std::mutex mutex_;
-  std::size_t to_run_, skipped_, done_ = 0, failed_ = 0;
+  std::size_t to_run_, skipped_, done_ = 0, failed_ = 0, stopped_ = 0;
   std::map<std::size_t, double> running_;
   bool enabled_, tty_;
   std::chrono::steady_clock::time_point start_, last_;
@@ -82,15 +88,17 @@ class Progress {
 
 struct RunOutcome {
   bool ok = false;
-  std::string reason;
+  bool interrupted = false;  // stopped by a signal with its checkpoint written: resumed next time
+  std::string reason;        // why it failed, or where it was interrupted
   double seconds = 0.0;
 };
 
 // Runs one test in this process (all errors are caught and become a failed outcome, recorded in
-// the run's marker).
+// the run's marker; a run stopped by a signal writes no marker and is resumed by the next call).
 RunOutcome run_one(const Plan& plan, const RunSpec& run, const RunnerOptions& options, Progress& progress);
 
-// Runs `indices` on `jobs` threads of this process, one run per thread at a time.
+// Runs `indices` on `jobs` threads of this process, one run per thread at a time; after a signal
+// (common/interrupt.hpp) no further run starts.
 void run_local(const std::vector<std::size_t>& indices, int jobs,
                const std::function<RunOutcome(std::size_t)>& run);
 
