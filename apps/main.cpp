@@ -27,11 +27,7 @@ int report_exception(const std::string& command, const std::exception_ptr& error
   try {
     std::rethrow_exception(error);
   } catch (const bondlab::Interrupted& e) {
-    const bool resume = e.continuation() == bondlab::Continuation::resume_flag;
-    std::cerr << prefix << ": interrupted"
-              << (e.signal() != 0 ? " by " + bondlab::signal_name(e.signal()) : "") << " " << e.where()
-              << "; " << (resume ? "resume with: " : "start it again with: ")
-              << bondlab::command_line(resume ? "--resume" : "") << "\n";
+    if (!e.announced()) std::cerr << e.message(prefix) << "\n";
     return bondlab::kExitInterrupted;
   } catch (const bondlab::InputError& e) {
     std::cerr << prefix << ": error: " << e.what() << "\n";

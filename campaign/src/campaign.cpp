@@ -133,6 +133,7 @@ struct RunTally {
   double phase_seconds = 0.0;            // wall time of the whole run phase
   std::vector<std::string> interrupted;  // "NAME where", stopped by a signal (checkpoint written)
   std::vector<std::string> lost;         // "NAME (rank R)", their MPI rank was lost
+  std::vector<std::string> unanswered;   // "NAME (rank R)", no word from their rank after the signal
   bool coordinator_lost = false;         // an MPI worker that lost rank 0
 };
 
@@ -162,6 +163,7 @@ RunTally execute_runs(const Plan& plan, const std::vector<std::size_t>& todo, st
     auto queue = mpi->run_queue(todo, run_here, progress, names, o.rank_timeout);
     for (auto& name : queue.interrupted) tally.interrupted.push_back(std::move(name));
     tally.lost = std::move(queue.lost);
+    tally.unanswered = std::move(queue.unanswered);
     tally.coordinator_lost = queue.coordinator_lost;
   } else {
     run_local(todo, o.jobs, run_here);
@@ -223,23 +225,26 @@ RunnerOptions runner_options(const Plan& plan, const CampaignOptions& o, const M
   for (const auto& run : tally.interrupted) report << "campaign: interrupted: " << run << "\n";
   for (const auto& run : tally.lost)
     report << "campaign: lost with its MPI rank: " << run << " (its last checkpoint stays)\n";
-  std::string where = "after " + std::to_string(tally.interrupted.size()) + " interrupted and " +
-                      std::to_string(tally.lost.size()) + " lost of " + std::to_string(to_run) +
-                      " runs to run (" + std::to_string(finished_before) +
-                      " finished before); their checkpoints are written, nothing was collected";
+  for (const auto& run : tally.unanswered)
+    report << "campaign: no word after the signal from " << run
+           << " (stopped with a checkpoint, or lost: its last checkpoint stays)\n";
+  std::string where =
+      "with " + std::to_string(tally.interrupted.size()) + " run(s) stopped, their checkpoints written";
+  if (!tally.lost.empty()) where += ", " + std::to_string(tally.lost.size()) + " lost with their MPI rank";
+  where += " (" + std::to_string(to_run) + " to run, " + std::to_string(finished_before) +
+           " finished before); the finished runs are kept, nothing was collected";
+  if (mpi != nullptr) where += "; under MPI, launch it again as before (mpirun -n K ...)";
   if (mpi != nullptr && mpi->rank() != 0) {
     where = "on MPI rank " + std::to_string(mpi->rank()) + ": " + std::to_string(tally.interrupted.size()) +
             " run(s) stopped with their checkpoints written" +
-            (tally.coordinator_lost ? "; rank 0 stopped answering" : "; rank 0 reports the campaign");
+            (tally.coordinator_lost ? "; rank 0 stopped answering" : "; rank 0 reports the campaign") +
+            "; launch it again as before (mpirun -n K ...)";
   }
   throw Interrupted(interrupt_signal(), where, Continuation::resume_flag);
 }
 
-}  // namespace
-
-CampaignOutcome run_campaign(const CampaignOptions& o, std::ostream& report) {
+CampaignOutcome run_on_ranks(const CampaignOptions& o, std::ostream& report, const MpiContext* mpi) {
   const auto started = Clock::now();
-  const auto mpi = MpiContext::start_if_launched();
   const bool root = !mpi || mpi->rank() == 0;
   const auto plan = load_plan(o.config, o.overrides, o.law_samples);
   const auto measured = o.measured.empty() ? std::vector<MeasuredCurve>{} : read_measured(o.measured);
@@ -247,7 +252,7 @@ CampaignOutcome run_campaign(const CampaignOptions& o, std::ostream& report) {
   // One writer (common/output_lock.hpp): a whole campaign holds DIR; an --only task holds DIR
   // shared (beside the other tasks of its job array) and its run's directory.
   std::optional<OutputLock> campaign_lock, run_lock;
-  if (!on_every_rank(mpi.get(), [&] {
+  if (!on_every_rank(mpi, [&] {
         if (!root) return;
         campaign_lock.emplace(o.out, "--out",
                               o.only ? OutputLock::Mode::shared : OutputLock::Mode::exclusive);
@@ -267,21 +272,21 @@ CampaignOutcome run_campaign(const CampaignOptions& o, std::ostream& report) {
   Timings timings;
   const auto seeds = seeds_of_rank(plan, o, mpi ? mpi->rank() : 0, mpi ? mpi->size() : 1);
   const auto preparation_started = Clock::now();
-  if (!on_every_rank(mpi.get(), [&] { prepare_samples(plan, o.out, o.overrides, seeds); })) return outcome;
+  if (!on_every_rank(mpi, [&] { prepare_samples(plan, o.out, o.overrides, seeds); })) return outcome;
   timings.preparation = seconds_since(preparation_started);
 
   RunsLeft left;
-  if (!on_every_rank(mpi.get(), [&] {
+  if (!on_every_rank(mpi, [&] {
         if (root) left = runs_left(plan, o);
       }))
     return outcome;
-  const auto runner = runner_options(plan, o, mpi.get());
-  if (root) print_header(report, plan, o, left, runner, mpi.get());
-  const auto tally = execute_runs(plan, left.todo, left.finished_before, o, runner, mpi.get());
+  const auto runner = runner_options(plan, o, mpi);
+  if (root) print_header(report, plan, o, left, runner, mpi);
+  const auto tally = execute_runs(plan, left.todo, left.finished_before, o, runner, mpi);
   outcome.finished_before = left.finished_before;
   outcome.ran = left.todo.size();
   if (interrupt_requested() || !tally.interrupted.empty() || !tally.lost.empty() || tally.coordinator_lost)
-    stop_campaign(report, tally, left.finished_before, left.todo.size(), mpi.get());
+    stop_campaign(report, tally, left.finished_before, left.todo.size(), mpi);
   if (!root) {
     outcome.status = CampaignStatus::worker_done;
     return outcome;
@@ -309,6 +314,20 @@ CampaignOutcome run_campaign(const CampaignOptions& o, std::ostream& report) {
   mark_complete(o.out);
   outcome.status = CampaignStatus::complete;
   return outcome;
+}
+
+}  // namespace
+
+CampaignOutcome run_campaign(const CampaignOptions& o, std::ostream& report) {
+  const auto mpi = MpiContext::start_if_launched();
+  try {
+    return run_on_ranks(o, report, mpi.get());
+  } catch (const Interrupted& stop) {
+    // Said before MPI ends: mpirun kills a rank a second after its SIGTERM, and a rank that lost
+    // another ends the whole job (mpi_queue.hpp).
+    if (mpi) stop.announce("bondlab campaign");
+    throw;
+  }
 }
 
 }  // namespace bondlab::campaign

@@ -127,7 +127,12 @@ std::unique_ptr<MpiContext> MpiContext::start_if_launched() {
 }
 
 MpiContext::~MpiContext() {
-  if (finalize_) MPI_Finalize();
+  // With a rank lost, MPI_Finalize would wait for it forever, and so would mpirun for a rank that
+  // ends without it: end the whole job instead (every run's checkpoint or marker is on disk).
+  if (finalize_)
+    MPI_Finalize();
+  else
+    MPI_Abort(MPI_COMM_WORLD, kExitInterrupted);
 }
 
 int MpiContext::max(int mine) const {
@@ -197,6 +202,23 @@ struct Peer {
   bool released = false, lost = false;
 };
 
+// After a signal, how long rank 0 waits for the other ranks' runs to report their stop once its
+// own has stopped [s]: they got the signal too (mpirun forwards it) and checkpoint in parallel.
+constexpr double kStopGrace = 0.5;
+
+// Sends `value` with `tag` to the workers `to` selects, without waiting: a rank that died
+// does not hold rank 0 up (a blocking send to it might never return).
+template <class Select>
+void send_to_workers(const std::vector<Peer>& peers, int tag, int value, Select to) {
+  static int values[8] = {0, 1, 2, 3, 4, 5, 6, 7};  // static buffers: nobody waits for completion
+  for (std::size_t r = 1; r < peers.size(); ++r) {
+    if (!to(peers[r])) continue;
+    MPI_Request request;
+    MPI_Isend(&values[value & 7], 1, MPI_INT, static_cast<int>(r), tag, MPI_COMM_WORLD, &request);
+    MPI_Request_free(&request);
+  }
+}
+
 }  // namespace
 
 QueueReport MpiContext::run_queue(const std::vector<std::size_t>& indices,
@@ -210,20 +232,29 @@ QueueReport MpiContext::run_queue(const std::vector<std::size_t>& indices,
     if (position < indices.size() && !interrupt_requested()) return indices[position++];
     return std::nullopt;
   };
+  std::atomic<bool> local_done{false};
   std::thread local([&] {
     while (const auto k = take()) (void)run_here(*k);
+    local_done = true;
   });
   QueueReport report;
   std::vector<Peer> peers(static_cast<std::size_t>(size_));
   int active = size_ - 1;  // neither released nor lost
   bool stops_sent = false;
+  std::optional<Clock::time_point> stopped_here;  // when this rank's own run stopped after a signal
   const auto rank_name = [](int r) { return " (rank " + std::to_string(r) + ")"; };
   for (auto beat = Clock::now(); active > 0;) {
     if (interrupt_requested() && !stops_sent) {
-      static const int stop = 1;
-      for (int r = 1; r < size_; ++r)
-        if (peers[r].run >= 0 && !peers[r].lost) MPI_Send(&stop, 1, MPI_INT, r, kTagStop, MPI_COMM_WORLD);
+      send_to_workers(peers, kTagStop, 1, [](const Peer& p) { return p.run >= 0 && !p.lost; });
       stops_sent = true;
+    }
+    if (stops_sent && local_done && !stopped_here) stopped_here = Clock::now();
+    if (stopped_here && seconds_since(*stopped_here) > kStopGrace) {
+      // mpirun kills the job a second after its SIGTERM: report now what did not answer.
+      for (int r = 1; r < size_; ++r)
+        if (peers[r].run >= 0 && !peers[r].released && !peers[r].lost)
+          report.unanswered.push_back(names.at(static_cast<std::size_t>(peers[r].run)) + rank_name(r));
+      break;
     }
     if (Clock::now() - beat > kBeat) {  // the workers that wait for the verdict
       for (int r = 1; r < size_; ++r)
@@ -283,10 +314,10 @@ QueueReport MpiContext::run_queue(const std::vector<std::size_t>& indices,
     long long reply = next ? static_cast<long long>(*next) : -1;
     MPI_Send(&reply, 1, MPI_LONG_LONG, r, kTagWork, MPI_COMM_WORLD);
   }
-  // Every worker is released or lost: tell the released ones whether MPI_Finalize can complete.
-  const int verdict = report.lost.empty() ? 0 : 1;
-  for (int r = 1; r < size_; ++r)
-    if (!peers[r].lost) MPI_Send(&verdict, 1, MPI_INT, r, kTagVerdict, MPI_COMM_WORLD);
+  // Every worker is released or lost (or, after a signal, did not answer in time): tell the
+  // released ones whether MPI_Finalize can complete.
+  const int verdict = report.lost.empty() && report.unanswered.empty() ? 0 : 1;
+  send_to_workers(peers, kTagVerdict, verdict, [](const Peer& p) { return p.released; });
   if (verdict != 0) finalize_ = false;
   local.join();
   return report;

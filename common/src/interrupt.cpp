@@ -5,6 +5,9 @@
 #include <atomic>
 #include <csignal>
 #include <cstring>
+#include <iostream>
+
+#include "bondlab/common/command_line.hpp"
 
 namespace bondlab {
 namespace {
@@ -78,6 +81,19 @@ Interrupted::Interrupted(int signal, std::string where, Continuation continuatio
       signal_(signal),
       where_(std::move(where)),
       continuation_(continuation) {}
+
+std::string Interrupted::message(const std::string& prefix) const {
+  const bool resume = continuation_ == Continuation::resume_flag;
+  return prefix + ": interrupted" + (signal_ != 0 ? " by " + signal_name(signal_) : std::string()) + " " +
+         where_ + "; " + (resume ? "resume with: " : "start it again with: ") +
+         command_line(resume ? "--resume" : "");
+}
+
+void Interrupted::announce(const std::string& prefix) const {
+  if (announced_) return;
+  std::cerr << message(prefix) << std::endl;
+  announced_ = true;
+}
 
 void throw_if_interrupted(const std::function<std::string()>& where, Continuation continuation) {
   if (interrupt_requested()) throw Interrupted(interrupt_signal(), where(), continuation);

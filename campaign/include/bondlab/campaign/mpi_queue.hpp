@@ -28,6 +28,7 @@ namespace bondlab::campaign {
 struct QueueReport {
   std::vector<std::string> lost;         // runs whose rank was lost ("NAME (rank R)")
   std::vector<std::string> interrupted;  // runs stopped by a signal on another rank
+  std::vector<std::string> unanswered;   // after a signal: runs whose rank did not report in time
   bool coordinator_lost = false;         // on a worker: rank 0 stopped answering
 };
 

@@ -41,11 +41,18 @@ class Interrupted : public std::runtime_error {
   [[nodiscard]] int signal() const noexcept { return signal_; }
   [[nodiscard]] const std::string& where() const noexcept { return where_; }
   [[nodiscard]] Continuation continuation() const noexcept { return continuation_; }
+  // The line for the user, "PREFIX: interrupted by SIGTERM WHERE; resume with: COMMAND --resume".
+  [[nodiscard]] std::string message(const std::string& prefix) const;
+  // Prints message(prefix) on stderr, once: where a process must say it before it ends in a way
+  // that leaves no time for the usual report (an MPI rank that aborts the job).
+  void announce(const std::string& prefix) const;
+  [[nodiscard]] bool announced() const noexcept { return announced_; }
 
  private:
   int signal_;
   std::string where_;
   Continuation continuation_;
+  mutable bool announced_ = false;
 };
 
 // Throws Interrupted when a signal came; `where` is asked only then.
