@@ -228,9 +228,16 @@ RunnerOptions runner_options(const Plan& plan, const CampaignOptions& o, const M
   for (const auto& run : tally.unanswered)
     report << "campaign: no word after the signal from " << run
            << " (stopped with a checkpoint, or lost: its last checkpoint stays)\n";
-  std::string where =
-      "with " + std::to_string(tally.interrupted.size()) + " run(s) stopped, their checkpoints written";
-  if (!tally.lost.empty()) where += ", " + std::to_string(tally.lost.size()) + " lost with their MPI rank";
+  std::vector<std::string> parts;
+  const auto count = [](std::size_t n) { return std::to_string(n) + (n == 1 ? " run " : " runs "); };
+  if (!tally.interrupted.empty())
+    parts.push_back(count(tally.interrupted.size()) + "stopped, checkpoints written");
+  if (!tally.lost.empty()) parts.push_back(count(tally.lost.size()) + "lost with their MPI rank");
+  if (!tally.unanswered.empty())
+    parts.push_back(count(tally.unanswered.size()) + "on ranks that did not answer");
+  std::string where = "with ";
+  for (const auto& part : parts) where += (&part == &parts.front() ? "" : ", ") + part;
+  if (parts.empty()) where += "no run in progress";
   where += " (" + std::to_string(to_run) + " to run, " + std::to_string(finished_before) +
            " finished before); the finished runs are kept, nothing was collected";
   if (mpi != nullptr) where += "; under MPI, launch it again as before (mpirun -n K ...)";
