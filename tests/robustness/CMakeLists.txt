@@ -4,4 +4,12 @@ if(TARGET bondlab_dem AND TARGET bondlab_calibration)
   bondlab_add_test(robustness_tests SOURCES bad_input_test.cpp output_set_test.cpp text_input_test.cpp
                    LIBRARIES bondlab::dem bondlab::common)
   add_dependencies(robustness_tests bondlab)
+  # Long jobs (issue 30): signals, one writer per output, one message per failure, campaigns
+  # interrupted, and ranks lost under mpirun.
+  bondlab_add_test(reliability_tests SOURCES interrupt_test.cpp lock_test.cpp one_message_test.cpp
+                   campaign_interrupt_test.cpp LIBRARIES bondlab::common)
+  add_dependencies(reliability_tests bondlab)
+  if(BONDLAB_HAVE_MPI)
+    target_compile_definitions(reliability_tests PRIVATE BONDLAB_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
 endif()
