@@ -1,6 +1,11 @@
 # libFuzzer targets (BONDLAB_FUZZ=ON, clang): the loaders of every file a user hands to bondlab.
 # Each target links only the library that holds its reader; scripts/fuzz.sh builds and runs them.
 # The seed corpus is fuzz/corpus/<target>/.
+#
+# A new input (a rod loading path file, torsion columns of the rod CSV, --free specifications):
+# one NAME_fuzz.cpp beside these (accept, or throw InputError naming a line, and check what was
+# accepted), a bondlab_add_fuzzer() line here, seeds in corpus/NAME/, its name in scripts/fuzz.sh's
+# list, and its bad-input CTest cases in tests/robustness/ (as measured_input_test.cpp does).
 function(bondlab_add_fuzzer name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -15,6 +20,10 @@ target_include_directories(rod_csv_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/calibratio
 bondlab_add_fuzzer(law_toml_fuzz SOURCES law_toml_fuzz.cpp LIBRARIES bondlab::contactlaw)
 if(TARGET bondlab_dem)
   bondlab_add_fuzzer(dem_config_fuzz SOURCES dem_config_fuzz.cpp LIBRARIES bondlab::dem)
+  # The measured curves of `campaign --measured`: its reader is compiled on its own (no MPI, no runs).
+  bondlab_add_fuzzer(measured_csv_fuzz SOURCES measured_csv_fuzz.cpp ${PROJECT_SOURCE_DIR}/campaign/src/measured.cpp
+                     LIBRARIES bondlab::dem)
+  target_include_directories(measured_csv_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/campaign/include)
   bondlab_add_fuzzer(sample_file_fuzz SOURCES sample_file_fuzz.cpp LIBRARIES bondlab::dem)
   # Hostile content in well-formed, sealed files: writes them with libhdf5 and dem's private seal.
   find_package(HDF5 REQUIRED COMPONENTS CXX)

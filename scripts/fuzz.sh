@@ -10,7 +10,8 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(rod_csv_fuzz law_toml_fuzz dem_config_fuzz sample_file_fuzz sample_content_fuzz)
+[ ${#targets[@]} -eq 0 ] && targets=(rod_csv_fuzz law_toml_fuzz dem_config_fuzz sample_file_fuzz sample_content_fuzz
+                                   measured_csv_fuzz)
 build=${BONDLAB_SANITIZE_BUILD:-build-sanitize}  # shared with scripts/sanitize.sh
 jobs=${BONDLAB_JOBS:-2}
 

@@ -28,6 +28,20 @@ std::optional<std::pair<std::size_t, double>> find_column(const std::vector<csv:
   return std::nullopt;
 }
 
+// Beyond any soil or rock test: a value above it was written in another unit than its column says.
+constexpr double kMaxStress = 1e9;  // [Pa]
+
+// A column NAME_UNIT whose unit is not a pressure: named, instead of "missing column".
+void refuse_unknown_unit(const csv::Table& table, const std::string& name) {
+  for (const auto& h : table.header()) {
+    if (h.name.rfind(name + "_", 0) == 0) {
+      throw InputError({table.source(), table.header_line(), h.column},
+                       "column " + h.name + ": unknown pressure unit '" + h.name.substr(name.size() + 1) +
+                           "' (expected " + name + "_Pa, " + name + "_kPa or " + name + "_MPa)");
+    }
+  }
+}
+
 double interpolate(const std::vector<dem::SeriesRow>& series, double strain, double dem::SeriesRow::*field) {
   const auto after = std::lower_bound(series.begin(), series.end(), strain,
                                       [](const dem::SeriesRow& r, double e) { return r.axial_strain < e; });
@@ -41,8 +55,9 @@ double interpolate(const std::vector<dem::SeriesRow>& series, double strain, dou
 
 }  // namespace
 
-std::vector<MeasuredCurve> read_measured(const std::filesystem::path& file) {
-  auto table = csv::Table::read_file(file);
+namespace {
+
+std::vector<MeasuredCurve> curves_of(csv::Table& table) {
   if (!table.has_header()) throw InputError({table.source(), 1, 1}, "empty file: expected a header row");
   const auto& header = table.header();
   // Selected in this order: sigma3, axial strain, q, volumetric strain.
@@ -53,6 +68,7 @@ std::vector<MeasuredCurve> read_measured(const std::filesystem::path& file) {
                             "volumetric_strain"};
   std::vector<csv::Column> columns;
   for (std::size_t k = 0; k < 4; ++k) {
+    if (!found[k] && (k == 0 || k == 2)) refuse_unknown_unit(table, k == 0 ? "sigma3" : "q");
     if (!found[k]) throw InputError(table.header_end(), std::string("missing column ") + expected[k]);
     columns.push_back({header[found[k]->first].name, false});
   }
@@ -68,22 +84,51 @@ std::vector<MeasuredCurve> read_measured(const std::filesystem::path& file) {
         row.fail(k, columns[k].name + ": expected a finite number, got '" + std::string(row[k]) + "'");
       return *number * found[k]->second;
     };
-    const double s3 = value(sigma3);
+    // Physical ranges: stresses within 1 GPa, strains as fractions (a percentage is refused).
+    const auto stress = [&](std::size_t k) {
+      const double v = value(k);
+      if (std::fabs(v) > kMaxStress)
+        row.fail(k, columns[k].name + ": " + std::string(row[k]) +
+                        " is beyond 1 GPa; is the unit in the column name the file's?");
+      return v;
+    };
+    const auto fraction = [&](std::size_t k, double low) {
+      const double v = value(k);
+      if (!(v >= low && v < 1.0) || v == -1.0)
+        row.fail(
+            k, columns[k].name + ": " + std::string(row[k]) + " is not a strain " +
+                   (low == 0.0 ? "in [0, 1)" : "in (-1, 1)") +
+                   (std::fabs(v) >= 1.0 ? " (a percentage? give 0.05 for 5 %)" : " (compression positive)"));
+      return v;
+    };
+    const double s3 = stress(sigma3);
     if (!(s3 > 0.0)) row.fail(sigma3, "sigma3 must be positive");
     auto& curve = curves[s3];
     if (curve.axial_strain.empty()) order.push_back(s3);
     curve.sigma3 = s3;
-    const double e = value(strain);
+    const double e = fraction(strain, 0.0);
     if (!curve.axial_strain.empty() && e < curve.axial_strain.back())
       row.fail(strain, "axial_strain runs backwards within the curve at this sigma3");
     curve.axial_strain.push_back(e);
-    curve.q.push_back(value(q));
-    curve.volumetric_strain.push_back(value(volumetric));
+    curve.q.push_back(stress(q));
+    curve.volumetric_strain.push_back(fraction(volumetric, -1.0));
   }
   if (curves.empty()) throw InputError({table.source(), table.header_line() + 1, 1}, "no rows");
   std::vector<MeasuredCurve> out;
   for (const double s3 : order) out.push_back(curves[s3]);
   return out;
+}
+
+}  // namespace
+
+std::vector<MeasuredCurve> read_measured(const std::filesystem::path& file) {
+  auto table = csv::Table::read_file(file);
+  return curves_of(table);
+}
+
+std::vector<MeasuredCurve> parse_measured(std::string text, const std::string& source) {
+  csv::Table table(std::move(text), source);
+  return curves_of(table);
 }
 
 std::vector<SegmentError> compare_with_measured(const MeasuredCurve& measured,

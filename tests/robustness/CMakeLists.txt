@@ -5,9 +5,11 @@ if(TARGET bondlab_dem AND TARGET bondlab_calibration)
                    LIBRARIES bondlab::dem bondlab::common)
   add_dependencies(robustness_tests bondlab)
   # Long jobs (issue 30): signals, one writer per output, one message per failure, campaigns
-  # interrupted, and ranks lost under mpirun.
+  # interrupted, ranks lost under mpirun; and the bad-input corpus of the inputs added since
+  # (the measured curves of campaign --measured; add path files, torsion columns and --free
+  # specifications here as they come, each with its fuzz target in fuzz/).
   bondlab_add_test(reliability_tests SOURCES interrupt_test.cpp lock_test.cpp one_message_test.cpp
-                   campaign_interrupt_test.cpp LIBRARIES bondlab::common)
+                   campaign_interrupt_test.cpp measured_input_test.cpp LIBRARIES bondlab::campaign)
   add_dependencies(reliability_tests bondlab)
   if(BONDLAB_HAVE_MPI)
     target_compile_definitions(reliability_tests PRIVATE BONDLAB_MPIEXEC="${MPIEXEC_EXECUTABLE}")

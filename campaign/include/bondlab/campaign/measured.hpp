@@ -21,8 +21,13 @@ struct MeasuredCurve {
   std::vector<double> axial_strain, q, volumetric_strain;
 };
 
-// InputError (file:line:column) for a missing column, a non-numeric cell or an empty file.
+// InputError (file:line:column) for a missing column (or one with an unknown unit), a non-numeric
+// or non-finite cell, an empty file, sigma3 <= 0, a stress beyond 1 GPa, an axial strain outside
+// [0, 1) or a volumetric strain outside (-1, 1) (strains are fractions), and an axial strain that
+// runs backwards within a curve.
 [[nodiscard]] std::vector<MeasuredCurve> read_measured(const std::filesystem::path& csv);
+// The same on text in memory (`source` names it in errors).
+[[nodiscard]] std::vector<MeasuredCurve> parse_measured(std::string text, const std::string& source);
 
 struct SegmentError {
   std::string segment;  // pre_peak, peak, softening, residual, all
