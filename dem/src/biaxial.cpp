@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bondlab/common/interrupt.hpp"
 #include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/dem/setup.hpp"
 #include "bondlab/dem/validate.hpp"
@@ -106,6 +107,19 @@ Snapshot snapshot(const Engine& engine, double axial_strain) {
   return s;
 }
 
+// Where an interrupted run stopped, and what it kept.
+std::string stop_point(const Engine& engine, const ProtocolState& ps,
+                       const std::filesystem::path& checkpoint) {
+  std::ostringstream where;
+  where << "at step " << engine.steps_done() << " (t = " << engine.time() << " s, "
+        << (ps.stage == 0 ? "consolidating" : "shearing") << ")";
+  if (checkpoint.empty())
+    where << "; this run keeps no checkpoint";
+  else
+    where << "; checkpoint " << checkpoint.string() << " written";
+  return where.str();
+}
+
 }  // namespace
 
 std::pair<double, double> peak_q(const std::vector<SeriesRow>& series) {
@@ -185,12 +199,17 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
   };
   const auto after_step = [&] {
     const std::int64_t s = engine.steps_done();
-    if (c.checkpoint_every > 0 && !run.checkpoint.empty() && s % c.checkpoint_every == 0) {
-      write_checkpoint(run.checkpoint, sig, capture(engine), ps);
-    }
+    const bool periodic = c.checkpoint_every > 0 && !run.checkpoint.empty() && s % c.checkpoint_every == 0;
+    if (periodic) write_checkpoint(run.checkpoint, sig, capture(engine), ps);
     // A non-finite or impossible state stops the run (exit 1, with its step) instead of looping on.
     if (s % 100 == 0) check_physical_state(engine.particles(), engine.walls(), s, engine.time());
-    if (s == run.kill_at_step) std::raise(SIGKILL);  // testing aid: dies like a killed process
+    if (s == run.kill_at_step) std::raise(run.kill_signal);  // testing aid: killed, or signalled
+    // A signal (common/interrupt.hpp): stop here, between two steps, where a checkpoint resumes.
+    if (interrupt_requested()) {
+      if (!periodic && !run.checkpoint.empty()) write_checkpoint(run.checkpoint, sig, capture(engine), ps);
+      throw Interrupted(interrupt_signal(), stop_point(engine, ps, run.checkpoint),
+                        Continuation::resume_flag);
+    }
   };
 
   // ---- consolidation: all four walls servo-controlled to σ3

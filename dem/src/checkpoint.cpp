@@ -15,9 +15,8 @@ constexpr const char* kCheckpointFormat = "bondlab-checkpoint/1";
 
 void write_checkpoint(const std::filesystem::path& path, const std::string& sig, const EngineState& state,
                       const ProtocolState& ps) {
-  AtomicOutputFile out(path);
-  {
-    H5::H5File file(out.temporary_path().string(), H5F_ACC_TRUNC, h5::sealed_file_properties());
+  // Built in memory and written sealed in one go: a full disk fails once, with its cause.
+  h5::write_sealed_file(path, [&](H5::H5File& file) {
     auto root = file.openGroup("/");
     h5::attr(root, "format", std::string(kCheckpointFormat));
     h5::attr(root, "signature", sig);
@@ -49,10 +48,7 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& sig,
       auto g = snaps.createGroup(std::to_string(k));
       write_snapshot(g, ps.snapshots[k], false);
     }
-    h5::flush(file);  // a write error (full disk) surfaces here, not at a later --resume
-  }
-  h5::seal(out.temporary_path());
-  out.commit();
+  });
 }
 
 EngineState read_checkpoint(const std::filesystem::path& path, const std::string& sig, ProtocolState& ps) {
