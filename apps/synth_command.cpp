@@ -17,77 +17,86 @@ struct SynthOptions {
   std::vector<std::string> effects;
 };
 
+std::string kind_help() {
+  std::string kinds;
+  for (const auto k : cal::kLabLikeKinds) kinds += (kinds.empty() ? "" : ", ") + std::string(k);
+  return "base (made by the base law), paper-like, or a lab-like preset (docs/calibration.md): " + kinds +
+         "; explicit options below override the preset's";
+}
+
+void add_dataset_options(CLI::App& app, cal::SyntheticOptions& s) {
+  app.add_option("--seed", s.seed, "random seed")->capture_default_str();
+  app.add_option("--samples", s.samples_per_test, "increments per test")
+      ->check(CLI::Range(10, 1000000))
+      ->capture_default_str();
+  app.add_option("--replicates", s.replicates, "specimens per test condition")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--noise-abs", s.noise_absolute, "absolute force noise sigma [N]")
+      ->check(finite_range(0.0, 1e9))
+      ->capture_default_str();
+  app.add_option("--noise-rel", s.noise_relative, "force noise sigma relative to the test's largest force")
+      ->check(finite_range(0.0, 10.0))
+      ->capture_default_str();
+  app.add_option("--stiffness-scatter", s.stiffness_scatter, "relative replicate scatter of k_t, k_c, k_s")
+      ->check(finite_range(0.0, 0.9))
+      ->capture_default_str();
+  app.add_option("--strength-scatter", s.strength_scatter, "relative replicate scatter of R_tb, R_cb, R_s0")
+      ->check(finite_range(0.0, 0.9))
+      ->capture_default_str();
+  app.add_flag("--noise-free", s.noise_free, "no noise and no scatter");
+  app.add_option("--shear-normal-forces", s.shear_normal_forces,
+                 "normal forces of the shear tests in N, e.g. -1000 0 2000 (default: 0 2 4 6 8 kN)")
+      ->check(finite_range(-1e8, 1e8));
+}
+
+// A lab-like preset, with every option given on the command line taken over.
+cal::SyntheticOptions preset_with_overrides(const SynthOptions& options, const CLI::App& app) {
+  const auto& given = options.synthetic;
+  auto preset = cal::lab_like_options(options.kind, given.seed);
+  const auto take = [&](const char* flag, auto member) {
+    if (app.count(flag) > 0) preset.*member = given.*member;
+  };
+  take("--samples", &cal::SyntheticOptions::samples_per_test);
+  take("--replicates", &cal::SyntheticOptions::replicates);
+  take("--noise-abs", &cal::SyntheticOptions::noise_absolute);
+  take("--noise-rel", &cal::SyntheticOptions::noise_relative);
+  take("--stiffness-scatter", &cal::SyntheticOptions::stiffness_scatter);
+  take("--strength-scatter", &cal::SyntheticOptions::strength_scatter);
+  take("--noise-free", &cal::SyntheticOptions::noise_free);
+  take("--shear-normal-forces", &cal::SyntheticOptions::shear_normal_forces);
+  if (!given.effects.empty()) preset.effects = given.effects;
+  return preset;
+}
+
+int write_dataset(const std::string& out, const cal::Dataset& data) {
+  cal::write_dataset_csv(out, data);
+  std::cout << "wrote " << out << ": " << data.tests.size() << " tests, " << data.sample_count()
+            << " samples\n";
+  return kExitOk;
+}
+
 Command make_synth_command(CLI::App& parent) {
   auto options = std::make_shared<SynthOptions>();
   auto* app =
       parent.add_subcommand("synth", "Write a synthetic rod dataset (paper suite, seeded noise and scatter)");
   std::vector<std::string> kinds{"base", "paper-like"};
   kinds.insert(kinds.end(), std::begin(cal::kLabLikeKinds), std::end(cal::kLabLikeKinds));
-  app->add_option("--kind", options->kind,
-                  "base (made by the base law), paper-like, or a lab-like preset (docs/calibration.md): "
-                  "defective-specimen, rising-falling-envelope, prepeak-scatter, three-effects, "
-                  "specimen-scatter; explicit options below override the preset's")
-      ->check(CLI::IsMember(kinds))
-      ->capture_default_str();
+  app->add_option("--kind", options->kind, kind_help())->check(CLI::IsMember(kinds))->capture_default_str();
   app->add_option("--out", options->out, "CSV file to write")->required();
-  auto& s = options->synthetic;
-  app->add_option("--seed", s.seed, "random seed")->capture_default_str();
-  app->add_option("--samples", s.samples_per_test, "increments per test")
-      ->check(CLI::Range(10, 1000000))
-      ->capture_default_str();
-  app->add_option("--replicates", s.replicates, "specimens per test condition")
-      ->check(CLI::Range(1, 100))
-      ->capture_default_str();
-  app->add_option("--noise-abs", s.noise_absolute, "absolute force noise sigma [N]")
-      ->check(finite_range(0.0, 1e9))
-      ->capture_default_str();
-  app->add_option("--noise-rel", s.noise_relative, "force noise sigma relative to the test's largest force")
-      ->check(finite_range(0.0, 10.0))
-      ->capture_default_str();
-  app->add_option("--stiffness-scatter", s.stiffness_scatter, "relative replicate scatter of k_t, k_c, k_s")
-      ->check(finite_range(0.0, 0.9))
-      ->capture_default_str();
-  app->add_option("--strength-scatter", s.strength_scatter, "relative replicate scatter of R_tb, R_cb, R_s0")
-      ->check(finite_range(0.0, 0.9))
-      ->capture_default_str();
-  app->add_flag("--noise-free", s.noise_free, "no noise and no scatter");
-  app->add_option("--shear-normal-forces", s.shear_normal_forces,
-                  "normal forces of the shear tests in N, e.g. -1000 0 2000 (default: 0 2 4 6 8 kN)")
-      ->check(finite_range(-1e8, 1e8));
-  app->add_option("--effect", options->effects,
-                  "make the base dataset with an effect: NAME (typical values) or NAME.PARAM=VALUE, repeatable");
+  add_dataset_options(*app, options->synthetic);
+  app->add_option(
+      "--effect", options->effects,
+      "make the base dataset with an effect: NAME (typical values) or NAME.PARAM=VALUE, repeatable");
   return {app, [options, app] {
             std::map<std::string, std::map<std::string, double>> table;
             add_effect_settings(table, options->effects);
             auto& given = options->synthetic;
             given.effects = contactlaw::effects_from(table, "--effect");
-            if (options->kind == "base" || options->kind == "paper-like") {
-              const auto data = options->kind == "base" ? cal::make_base_dataset(given)
-                                                        : cal::make_paper_like_dataset(given);
-              cal::write_dataset_csv(options->out, data);
-              std::cout << "wrote " << options->out << ": " << data.tests.size() << " tests, "
-                        << data.sample_count() << " samples\n";
-              return kExitOk;
-            }
-            // A lab-like preset, with every option given on the command line taken over.
-            auto preset = cal::lab_like_options(options->kind, given.seed);
-            const auto take = [&](const char* flag, auto member) {
-              if (app->count(flag) > 0) preset.*member = given.*member;
-            };
-            take("--samples", &cal::SyntheticOptions::samples_per_test);
-            take("--replicates", &cal::SyntheticOptions::replicates);
-            take("--noise-abs", &cal::SyntheticOptions::noise_absolute);
-            take("--noise-rel", &cal::SyntheticOptions::noise_relative);
-            take("--stiffness-scatter", &cal::SyntheticOptions::stiffness_scatter);
-            take("--strength-scatter", &cal::SyntheticOptions::strength_scatter);
-            take("--noise-free", &cal::SyntheticOptions::noise_free);
-            take("--shear-normal-forces", &cal::SyntheticOptions::shear_normal_forces);
-            if (!given.effects.empty()) preset.effects = given.effects;
-            const auto data = cal::make_base_dataset(preset);
-            cal::write_dataset_csv(options->out, data);
-            std::cout << "wrote " << options->out << ": " << data.tests.size() << " tests, "
-                      << data.sample_count() << " samples\n";
-            return kExitOk;
+            if (options->kind == "base") return write_dataset(options->out, cal::make_base_dataset(given));
+            if (options->kind == "paper-like")
+              return write_dataset(options->out, cal::make_paper_like_dataset(given));
+            return write_dataset(options->out, cal::make_base_dataset(preset_with_overrides(*options, *app)));
           }};
 }
 

@@ -1,3 +1,5 @@
 add_executable(bench_diagnose bench_diagnose.cpp)
 target_link_libraries(bench_diagnose PRIVATE bondlab::diagnosis bondlab_warnings)
 target_compile_definitions(bench_diagnose PRIVATE BONDLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(diagnosis_rates diagnosis_rates.cpp)
+target_link_libraries(diagnosis_rates PRIVATE bondlab::diagnosis bondlab_warnings)

@@ -137,6 +137,21 @@ cl::RodCurve paper_like_curve(const cl::BondParameters& p, const cl::RodTestSpec
   return curve;
 }
 
+// A defect on a test the suite does not have would silently give a dataset without one.
+void check_defect_names_a_test(const DefectiveSpecimen& defect, const std::vector<cl::RodTestSpec>& suite,
+                               int replicates) {
+  std::string ids;
+  for (const auto& spec : suite) {
+    for (int r = 0; r < replicates; ++r) {
+      const auto id = condition_id(spec, r);
+      if (id == defect.test_id) return;
+      ids += (ids.empty() ? "" : ", ") + id;
+    }
+  }
+  throw std::invalid_argument("the defective specimen '" + defect.test_id +
+                              "' is not a test of this suite (its tests: " + ids + ")");
+}
+
 Dataset make_dataset(const SyntheticOptions& options, bool paper_like) {
   Dataset dataset;
   dataset.source = paper_like ? "synthetic paper-like dataset" : "synthetic base-law dataset";
@@ -154,6 +169,7 @@ Dataset make_dataset(const SyntheticOptions& options, bool paper_like) {
       suite.push_back(spec);
     }
   }
+  if (options.defect) check_defect_names_a_test(*options.defect, suite, options.replicates);
   int specimen = 0;
   for (const auto& nominal : suite) {
     const double scale = nominal_scale(options.law, nominal);
@@ -184,37 +200,75 @@ double RisingFallingEnvelope::peak(double R_s0, double f_n) const {
   return R_s0 + (peak_at_max - R_s0) * (2.0 * x - x * x);
 }
 
+namespace {
+
+cl::ActiveEffect registered_effect(std::string_view name, std::vector<double> values = {}) {
+  const auto* e = cl::EffectRegistry::instance().find(name);
+  if (e == nullptr) throw std::invalid_argument("effect '" + std::string(name) + "' is not registered");
+  if (values.empty()) {
+    for (const auto& p : e->parameters()) values.push_back(p.typical);
+  }
+  return cl::ActiveEffect{e, std::move(values)};
+}
+
+// The defective specimen of the `defective-single` and `defective-pair` kinds: one of the shear tests
+// of the paper's suite (F_n = 0 ... 8 kN, either replicate), drawn from the seed — so that the rates
+// over seeds cover the ends of the envelope, where what the other tests say is an extrapolation,
+// as well as its middle.
+DefectiveSpecimen drawn_defect(std::uint64_t seed, int replicates) {
+  constexpr double kShearForcesKn[] = {0.0, 2.0, 4.0, 6.0, 8.0};
+  constexpr double kDefectStrengthFactor = 0.5;
+  SplitMix64 rng(seed ^ 0xD1CE5EEDull);  // a stream of its own: the specimens' draws stay the seed's
+  const double f_n = kShearForcesKn[rng.below(std::size(kShearForcesKn))];
+  const char letter = static_cast<char>('a' + rng.below(static_cast<std::size_t>(replicates)));
+  char id[32];
+  std::snprintf(id, sizeof id, "S%gkN-%c", f_n, letter);
+  return {id, kDefectStrengthFactor};
+}
+
+// The kinds without a defect or an envelope of their own: scatter and effects.
+bool apply_effect_kind(std::string_view kind, SyntheticOptions& o) {
+  if (kind == "prepeak-scatter") {
+    o.stiffness_scatter = o.strength_scatter = 0.05;
+    o.replicates = 3;
+    o.effects = {registered_effect("prepeak_nonlinearity")};
+  } else if (kind == "three-effects") {
+    o.effects = {registered_effect("shear_softening"), registered_effect("crush_restiffening"),
+                 registered_effect("residual_cohesion", {350.0})};
+  } else if (kind == "four-effects") {
+    o.effects = {registered_effect("shear_softening"), registered_effect("crush_restiffening"),
+                 registered_effect("residual_cohesion", {350.0}), registered_effect("prepeak_nonlinearity")};
+  } else if (kind == "specimen-scatter") {
+    o.strength_scatter = 0.04;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 SyntheticOptions lab_like_options(std::string_view kind, std::uint64_t seed) {
   // The noise of a lab logger on a 10 kN load cell: 15 N plus 0.5 % of the test's force scale.
   constexpr double kLabNoiseAbsolute = 15.0;
   constexpr double kLabNoiseRelative = 0.005;
+  // An ordinary batch's strength scatter, beside which the defective specimen of the `defective-single`
+  // and `defective-pair` kinds is sought.
+  constexpr double kBatchStrengthScatter = 0.04;
   SyntheticOptions o;
   o.seed = seed;
   o.noise_absolute = kLabNoiseAbsolute;
   o.noise_relative = kLabNoiseRelative;
-  const auto effect = [](std::string_view name, std::vector<double> values = {}) {
-    const auto* e = cl::EffectRegistry::instance().find(name);
-    if (e == nullptr) throw std::invalid_argument("effect '" + std::string(name) + "' is not registered");
-    if (values.empty()) {
-      for (const auto& p : e->parameters()) values.push_back(p.typical);
-    }
-    return cl::ActiveEffect{e, std::move(values)};
-  };
   if (kind == "defective-specimen") {
     o.defect = DefectiveSpecimen{"S4kN-b", 0.5};
+  } else if (kind == "defective-single" || kind == "defective-pair") {
+    o.replicates = kind == "defective-single" ? 1 : 2;
+    o.strength_scatter = kBatchStrengthScatter;
+    o.defect = drawn_defect(seed, o.replicates);
   } else if (kind == "rising-falling-envelope") {
     o.stiffness_scatter = o.strength_scatter = 0.02;
     o.envelope = RisingFallingEnvelope{};
-  } else if (kind == "prepeak-scatter") {
-    o.stiffness_scatter = o.strength_scatter = 0.05;
-    o.replicates = 3;
-    o.effects = {effect("prepeak_nonlinearity")};
-  } else if (kind == "three-effects") {
-    o.effects = {effect("shear_softening"), effect("crush_restiffening"),
-                 effect("residual_cohesion", {350.0})};
-  } else if (kind == "specimen-scatter") {
-    o.strength_scatter = 0.04;
-  } else {
+  } else if (!apply_effect_kind(kind, o)) {
     std::string known;
     for (const auto k : kLabLikeKinds) known += (known.empty() ? "" : ", ") + std::string(k);
     throw std::invalid_argument("unknown lab-like kind '" + std::string(kind) + "' (known: " + known + ")");

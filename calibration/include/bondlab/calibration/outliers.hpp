@@ -1,21 +1,28 @@
 #pragma once
-// Tests that disagree with their replicates: a defective specimen (a flawed cement layer, a
-// misaligned rod) among sound twins. Fitted with the others it pulls the law and leaves a misfit
-// that looks like a missing effect; the diagnosis names it and leaves it out instead.
+// Tests that disagree with the others: a defective specimen (a flawed cement layer, a misaligned rod)
+// among sound ones. Fitted with the others it pulls the law and leaves a misfit that looks like a
+// missing effect; the diagnosis names it and leaves it out instead.
 //
-// The statistic, per feature (the peak or crushing force, and the elastic stiffness, as stage 1 reads
-// them from each curve by itself):
-//   * the replicate scatter s: relative deviations of every test from its condition's mean (same type
-//     and normal force), each scaled to one specimen's spread by sqrt(n_c/(n_c − 1)), pooled over
-//     every condition with replicates, robustly: s = 1.4826 · median |d|. A median ignores the few
-//     deviations a defective specimen makes (both members of its pair among ~7 pairs);
-//   * with three or more replicates, a test is an outlier when it lies more than kOutlierZ · s (and
-//     kOutlierShare) from the median of its replicates — the median of the others is not moved by it;
-//   * with two, the pair's difference tells that one of them is off but not which: the one that is
-//     off is the one farther from what the other conditions say (the stiffness of the same type at
-//     other normal forces; the peak interpolated from the neighbouring normal forces' medians), and
-//     it must itself lie more than kReferenceZ · s from that reference. A systematic departure of
-//     the law (a whole condition off) moves both replicates together and is not an outlier.
+// Each test is judged by leave-one-out against what all the *other* tests predict for it, so that a
+// defective specimen is found with one, two or more specimens per normal force. Per feature, as stage
+// 1 reads them from each curve by itself (the peak or crushing force, the elastic stiffness):
+//   * families: the shear peaks lie along an envelope — log R_sb against log(1 + F_n/R_tb), a straight
+//     line for Eq. 1 with m = 1 and nearly one for any m — and are predicted by a robust line through
+//     the others (Siegel's repeated median finds the points on it; least squares through those gives
+//     the prediction and its leverage), twins at the same normal force included; the tension peaks,
+//     the crushing forces and each type's stiffnesses form one level each, predicted by the median of
+//     the others;
+//   * the scatter s of the feature: 1.4826 × the median of every test's log deviation from its
+//     prediction, each divided by sqrt(1 + the prediction's variance), pooled over the feature's
+//     families — a median, so the defective specimen does not inflate it — and at least 2 % (5 % when
+//     no two tests share a condition: a few deviations from a fitted envelope cannot rule out that an
+//     honest batch scatters by that much);
+//   * a test is an outlier when it lies kOutlierZ · s · sqrt(1 + its prediction's variance) and
+//     kOutlierShare from its prediction, and — where it has replicates — kReferenceZ · s from their
+//     median as well: a whole condition off moves every replicate together, and is the law's misfit,
+//     not a defective specimen.
+// Outliers are named one at a time, worst first, each search without those already named, at most one
+// test in four.
 
 #include <cstddef>
 #include <string>
@@ -32,7 +39,7 @@ inline constexpr double kOutlierZ = 5.0;
 // ... and only when it differs from its replicates by at least 10 %: a specimen within 10 % of its
 // twins is ordinary lab scatter, whatever the pooled scatter of a very uniform batch says.
 inline constexpr double kOutlierShare = 0.10;
-// With two replicates, the odd one out must also lie 3 s from the other conditions' reference.
+// A test with replicates must also lie 3 s from their median.
 inline constexpr double kReferenceZ = 3.0;
 
 struct OutlierTest {
@@ -40,10 +47,10 @@ struct OutlierTest {
   std::string test_id;
   std::string feature;      // "peak" or "stiffness"
   double value = 0.0;       // the test's own [N or N/m]
-  double replicates = 0.0;  // median of its replicates' values
-  double reference = 0.0;   // what the other conditions say (0: not used)
-  double deviation = 0.0;   // (value − replicates) / replicates
-  double robust_z = 0.0;    // deviation in units of the pooled replicate scatter
+  double replicates = 0.0;  // median of its replicates' values (0: it has none)
+  double reference = 0.0;   // what the other tests predict for it
+  double deviation = 0.0;   // (value − reference) / reference
+  double robust_z = 0.0;    // log deviation in units of s · sqrt(1 + the prediction's variance)
   double scatter = 0.0;     // that scatter s (relative)
   [[nodiscard]] std::string describe() const;
 };
@@ -56,7 +63,7 @@ struct OutlierTest {
                                        const std::string& feature, bool robust = true,
                                        const std::vector<std::size_t>& skip = {});
 
-// At most one entry per test (the feature with the larger z), in dataset order.
+// At most one entry per test, in dataset order.
 [[nodiscard]] std::vector<OutlierTest> find_outliers(const Dataset& dataset,
                                                      const std::vector<AnalysedTest>& analysed);
 

@@ -71,14 +71,21 @@ struct SyntheticOptions {
 // Presets for the lab-like datasets that calibration and diagnosis must hold on (`bondlab synth
 // --kind KIND`); each starts from the paper's law and suite:
 //   defective-specimen       1 % scatter, noise 15 N + 0.5 %, 2 replicates; S4kN-b at half strength
+//   defective-single         4 % strength scatter, 1 specimen per condition; one shear test, drawn from the
+//                            seed, at half strength
+//   defective-pair           the same with 2 specimens per condition
 //   rising-falling-envelope  2 % scatter, noise 15 N + 0.5 %; peak envelope up to 4.4 kN at 4 kN, back to
 //                            R_s0 at 8 kN
 //   prepeak-scatter          prepeak_nonlinearity (typical), 5 % stiffness and strength scatter, 3 replicates
 //   three-effects            shear_softening + crush_restiffening + residual_cohesion (c_r = 350 N)
+//   four-effects             the same + prepeak_nonlinearity (typical)
 //   specimen-scatter         4 % strength scatter, 1 % stiffness scatter, 2 replicates, noise 15 N + 0.5 %
 // The effects are looked up in contactlaw's registry. Throws std::invalid_argument for another kind.
-inline constexpr std::string_view kLabLikeKinds[] = {"defective-specimen", "rising-falling-envelope",
-                                                     "prepeak-scatter", "three-effects", "specimen-scatter"};
+// make_base_dataset throws std::invalid_argument when the defect names a test the suite lacks (say,
+// after the shear normal forces were changed).
+inline constexpr std::string_view kLabLikeKinds[] = {
+    "defective-specimen", "defective-single", "defective-pair", "rising-falling-envelope",
+    "prepeak-scatter",    "three-effects",    "four-effects",   "specimen-scatter"};
 [[nodiscard]] SyntheticOptions lab_like_options(std::string_view kind, std::uint64_t seed = 1);
 
 [[nodiscard]] Dataset make_base_dataset(const SyntheticOptions& options);
