@@ -31,7 +31,7 @@ struct DiagnoseCommandOptions {
   std::string effects = "all";
   std::string json;
   std::string out;
-  int max_effects = 3;
+  int max_effects = dg::DiagnoseOptions{}.max_effects;
   bool plots = true;
 };
 

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "bondlab/contactlaw/effect_registry.hpp"
+#include "bondlab/diagnosis/where_they_differ.hpp"
 
 namespace bondlab::diagnosis {
 
@@ -187,41 +188,6 @@ double removed_share(const Candidate& c) {
   return c.flagged_before > 0.0 ? 1.0 - c.flagged_after / c.flagged_before : 0.0;
 }
 
-void score(Candidate& c, const ModelFit& current, const DiagnoseOptions& options) {
-  // Both models measured with the richer model's effective sample sizes (see the header).
-  const auto sizes = effective_sizes(c.model.fit);
-  const double n_eff = sum(sizes);
-  // A nested model cannot be worse than the one it extends (its zero values give that one back); a
-  // fit that ended worse stalled, and counts as no improvement.
-  const double delta_log_l = std::max(
-      effective_log_likelihood(c.model.fit, sizes) - effective_log_likelihood(current.fit, sizes), 0.0);
-  const double delta_k =
-      static_cast<double>(c.model.fit.free_count) - static_cast<double>(current.fit.free_count);
-  c.delta_bic = -2.0 * delta_log_l + delta_k * std::log(std::max(n_eff, 2.0));
-  c.delta_aic = -2.0 * delta_log_l + 2.0 * delta_k;
-  const auto after = by_label(c.model.segments);
-  for (const auto& s : current.segments) {
-    if (!s.systematic) continue;
-    const auto it = after.find(segment_label(s));
-    const double excess_after = it == after.end() ? s.excess() : it->second->excess();
-    const double removed = s.excess() > 0.0 ? 1.0 - excess_after / s.excess() : 0.0;
-    c.removed.emplace_back(segment_label(s), removed);
-    c.explained = std::max(c.explained, removed);
-    c.flagged_before += s.excess();
-    c.flagged_after += excess_after;
-  }
-  // Either it explains a flagged segment, or — for effects the base parameters partly absorb, so
-  // that no segment stands out (a residual cohesion taken up by a larger μ, a weaker peak under
-  // tension taken up by m and n) — the evidence is overwhelming and no flagged segment gets worse.
-  const bool explains = c.explained >= options.explains_fraction && c.flagged_after < c.flagged_before;
-  const bool overwhelming =
-      c.delta_bic <= options.overwhelming_delta_bic && c.flagged_after <= c.flagged_before * 1.001;
-  // Whatever the evidence, an effect that leaves (almost) all of the flagged error where it was is
-  // not what is missing: naming it would send the user after the wrong physics.
-  const bool removes_enough = c.flagged_before == 0.0 || removed_share(c) >= options.min_removed_share;
-  c.supported = c.delta_bic <= options.support_delta_bic && (explains || overwhelming) && removes_enough;
-}
-
 std::string percent(double share) {
   std::ostringstream out;
   out << std::fixed << std::setprecision(0) << 100.0 * share << " %";
@@ -286,6 +252,76 @@ struct Search {
     return weighted_sse(model, theta, dataset, analysed, sigma);
   }
 };
+
+// ΔBIC and ΔAIC of the candidate against the model it extends, both measured with the richer
+// model's effective sample sizes (see the header).
+void weigh_evidence(Candidate& c, const ModelFit& current) {
+  const auto sizes = effective_sizes(c.model.fit);
+  const double n_eff = sum(sizes);
+  // A nested model cannot be worse than the one it extends (its zero values give that one back); a
+  // fit that ended worse stalled, and counts as no improvement.
+  const double delta_log_l = std::max(
+      effective_log_likelihood(c.model.fit, sizes) - effective_log_likelihood(current.fit, sizes), 0.0);
+  const double delta_k =
+      static_cast<double>(c.model.fit.free_count) - static_cast<double>(current.fit.free_count);
+  c.delta_bic = -2.0 * delta_log_l + delta_k * std::log(std::max(n_eff, 2.0));
+  c.delta_aic = -2.0 * delta_log_l + 2.0 * delta_k;
+}
+
+// How much of each flagged segment's excess error the candidate removes.
+void weigh_flagged_segments(Candidate& c, const ModelFit& current) {
+  c.removed.clear();
+  c.explained = c.flagged_before = c.flagged_after = 0.0;
+  const auto after = by_label(c.model.segments);
+  for (const auto& s : current.segments) {
+    if (!s.systematic) continue;
+    const auto it = after.find(segment_label(s));
+    const double excess_after = it == after.end() ? s.excess() : it->second->excess();
+    const double removed = s.excess() > 0.0 ? 1.0 - excess_after / s.excess() : 0.0;
+    c.removed.emplace_back(segment_label(s), removed);
+    c.explained = std::max(c.explained, removed);
+    c.flagged_before += s.excess();
+    c.flagged_after += excess_after;
+  }
+}
+
+// Supported by the flagged segments: it explains one, or — for effects the base parameters partly
+// absorb, so that no segment stands out — the evidence is overwhelming and no flagged segment gets
+// worse; either way it removes enough of the flagged error as a whole (whatever the evidence, an
+// effect that leaves it where it was is not what is missing: naming it would send the user after the
+// wrong physics).
+bool supported_by_flagged_segments(const Candidate& c, const DiagnoseOptions& options) {
+  const bool explains = c.explained >= options.explains_fraction && c.flagged_after < c.flagged_before;
+  const bool overwhelming =
+      c.delta_bic <= options.overwhelming_delta_bic && c.flagged_after <= c.flagged_before * 1.001;
+  const bool removes_enough = c.flagged_before == 0.0 || removed_share(c) >= options.min_removed_share;
+  return c.delta_bic <= options.support_delta_bic && (explains || overwhelming) && removes_enough;
+}
+
+// A candidate the flagged segments do not support, though the evidence does, is weighed where it and
+// the current model differ, against the current model refitted there, specimen by specimen
+// (where_they_differ.hpp): an effect the base parameters absorb elsewhere (a residual cohesion taken up
+// by μ, next to a flagged error that belongs to another effect) shows there, and one that is only a
+// re-parametrisation of the base law or of specimen scatter does not. It must still leave no flagged
+// segment worse. (With nothing flagged at all, the overwhelming evidence of
+// supported_by_flagged_segments decides: a shear stiffness that grows with F_n is, test by test, a
+// specimen's stiffness, and only the evidence across tests tells the two apart.)
+void score(Candidate& c, const ModelFit& current, const Search& search, const DiagnoseOptions& options) {
+  weigh_evidence(c, current);
+  weigh_flagged_segments(c, current);
+  c.supported = supported_by_flagged_segments(c, options);
+  c.where_they_differ.reset();
+  c.supported_where_they_differ = false;
+  if (c.supported || c.delta_bic > options.support_delta_bic) return;
+  const ExtendedLawModel simpler(base_specs_from(current.fit), current.effects, effect_values_of(current));
+  c.where_they_differ =
+      compare_where_they_differ(simpler, current.fit, c.model.fit, c.effect->parameters().size(),
+                                search.dataset, search.analysed, search.sigma, search.joint);
+  c.supported_where_they_differ = !c.where_they_differ->segments.empty() &&
+                                  c.where_they_differ->delta_bic <= options.support_delta_bic &&
+                                  c.flagged_after <= c.flagged_before * 1.001;
+  c.supported = c.supported_where_they_differ;
+}
 
 // The base law refitted by exactly the procedure every candidate goes through (simplex and compass
 // search, then least squares), started from the calibration: the candidates are compared with
@@ -410,22 +446,21 @@ SelectionStep selection_step(const Search& search, ModelFit& current,
     Candidate c;
     c.effect = remaining[i];
     c.model = search.model_fit(std::move(effects), std::move(fit));
-    score(c, current, options);
+    score(c, current, search, options);
     step.candidates[i] = std::move(c);
   });
   if (repair_nestedness(search, current, step.candidates)) {
-    for (auto& c : step.candidates) {
-      c.removed.clear();
-      c.explained = c.flagged_before = c.flagged_after = 0.0;
-      score(c, current, options);
-    }
+    run_parallel(step.candidates.size(),
+                 [&](std::size_t i) { score(step.candidates[i], current, search, options); });
   }
   std::sort(step.candidates.begin(), step.candidates.end(),
             [](const Candidate& a, const Candidate& b) { return a.delta_bic < b.delta_bic; });
-  for (std::size_t i = 0; i < step.candidates.size(); ++i) {
-    if (step.candidates[i].supported) {
-      step.chosen = i;
-      break;
+  // The best supported by the flagged segments first: what the data show plainly is explained before
+  // what the base parameters absorb, which is then weighed against a model with less misfit elsewhere.
+  for (const bool where_they_differ : {false, true}) {
+    for (std::size_t i = 0; i < step.candidates.size() && !step.chosen; ++i) {
+      const auto& c = step.candidates[i];
+      if (c.supported && c.supported_where_they_differ == where_they_differ) step.chosen = i;
     }
   }
   return step;
@@ -455,69 +490,240 @@ std::string listed(const std::vector<SegmentStats>& segments) {
   return text;
 }
 
-std::string outlier_sentence(const std::vector<cal::OutlierTest>& outliers) {
+// "R_s0 from 3479 N to 3197 N (8.1 standard errors)".
+std::string shift_text(const ParameterShift& shift) {
+  std::ostringstream out;
+  out << std::setprecision(4) << shift.name << " from " << shift.without << (shift.unit.empty() ? "" : " ")
+      << shift.unit << " to " << shift.with << (shift.unit.empty() ? "" : " ") << shift.unit;
+  if (shift.standard_error && *shift.standard_error > 0.0) {
+    out << " (" << std::setprecision(2) << std::fabs(shift.with - shift.without) / *shift.standard_error
+        << " standard errors)";
+  }
+  return out.str();
+}
+
+std::string joined(const std::vector<std::string>& items, const char* last = " and ") {
+  std::string text;
+  for (std::size_t i = 0; i < items.size(); ++i)
+    text += (i == 0 ? "" : (i + 1 == items.size() ? last : ", ")) + items[i];
+  return text;
+}
+
+// How the result changes when the outliers are kept (Diagnosis::outliers_kept).
+std::string kept_sentence(const Diagnosis& d) {
+  if (!d.outliers_kept) return "";
+  const auto& kept = *d.outliers_kept;
+  std::vector<std::string> shifts;
+  for (const auto& shift : kept.shifts) shifts.push_back(shift_text(shift));
+  std::ostringstream out;
+  out << " Kept in the fit, " << (d.outliers.size() == 1 ? "it" : "they") << " would "
+      << (shifts.empty() ? "move no base parameter by more than " +
+                               std::to_string(int(kShiftStandardErrors)) + " standard errors"
+                         : "move " + joined(shifts))
+      << "; the diagnosis would name "
+      << (kept.missing_effects.empty() ? std::string("no missing effect") : joined(kept.missing_effects))
+      << (kept.missing_effects == d.missing_effects ? " as it does without" : "")
+      << ", the base law missing by rmse " << newtons(kept.base_rmse) << " = " << std::fixed
+      << std::setprecision(2) << (kept.noise_rms > 0.0 ? kept.base_rmse / kept.noise_rms : 0.0)
+      << " σ instead of " << std::defaultfloat << newtons(d.base.rmse) << " = " << std::fixed
+      << std::setprecision(2) << (d.noise_rms > 0.0 ? d.base.rmse / d.noise_rms : 0.0) << " σ";
+  if (!kept.degenerate.empty() && d.degenerate.empty())
+    out << ", and its fit would be degenerate: " << kept.degenerate.front();
+  out << ".";
+  return out.str();
+}
+
+std::string outlier_sentence(const Diagnosis& d) {
+  const auto& outliers = d.outliers;
   if (outliers.empty()) return "";
   std::string text = outliers.size() == 1 ? " Outlier test, left out of the fit and the effect search: "
                                           : " Outlier tests, left out of the fit and the effect search: ";
   for (std::size_t i = 0; i < outliers.size(); ++i) text += (i ? "; " : "") + outliers[i].describe();
-  return text + ".";
+  return text + "." + kept_sentence(d);
+}
+
+// "residual_cohesion (ΔBIC -648.1; where it and the base parameters differ — shear/residual/F_n=0kN,
+// ... — ΔBIC -402.3 against them refitted there) — <description>".
+std::string selected_part(const Candidate& c) {
+  std::ostringstream part;
+  part << c.effect->name() << " (ΔBIC " << std::fixed << std::setprecision(1) << c.delta_bic;
+  if (c.supported_where_they_differ && c.where_they_differ) {
+    constexpr std::size_t kShownSegments = 3;
+    const auto& w = *c.where_they_differ;
+    std::vector<std::string> shown(
+        w.segments.begin(),
+        w.segments.begin() + static_cast<std::ptrdiff_t>(std::min(w.segments.size(), kShownSegments)));
+    if (w.segments.size() > kShownSegments)
+      shown.push_back(std::to_string(w.segments.size() - kShownSegments) + " more");
+    part << "; where it and the model without it differ (" << joined(shown) << "), ΔBIC " << w.delta_bic
+         << " against that model refitted there";
+  } else if (c.flagged_before > 0.0) {
+    part << ", removes " << percent(std::max(removed_share(c), 0.0)) << " of the flagged error";
+  } else {
+    part << "; no segment was flagged: selected on the evidence alone";
+  }
+  part << ") — " << c.effect->description();
+  return part.str();
+}
+
+std::string effects_verdict(const Diagnosis& d, const DiagnoseOptions& options) {
+  std::string verdict = "Missing effect" + std::string(d.missing_effects.size() > 1 ? "s, in order: " : ": ");
+  bool later = false;
+  for (const auto& step : d.steps) {
+    if (!step.chosen) continue;
+    verdict += (later ? "; then " : "") + selected_part(step.candidates[*step.chosen]);
+    later = true;
+  }
+  verdict += ". With " + effect_list(d.final_model.effects) + " the rmse " +
+             rmse_change(d.base, d.final_model, d.noise_rms) + ".";
+  if (d.unexplained.empty()) return verdict;
+  const double final_in_noise = d.noise_rms > 0.0 ? d.final_model.rmse / d.noise_rms : 0.0;
+  if (final_in_noise >= options.far_above_noise) {
+    std::ostringstream part;
+    part << " The misfit stays far above the noise (rmse " << newtons(d.final_model.rmse) << " = "
+         << std::fixed << std::setprecision(2) << final_in_noise
+         << " σ); still unexplained: " << listed(d.unexplained) << ".";
+    return verdict + part.str();
+  }
+  return verdict + " Still beyond noise and not explained by any candidate: " + listed(d.unexplained) + ".";
+}
+
+std::string no_effect_verdict(const Diagnosis& d) {
+  std::ostringstream part;
+  part << "No missing effect is supported: the base law's misfit (rmse " << newtons(d.base.rmse) << ", "
+       << std::fixed << std::setprecision(2) << (d.noise_rms > 0.0 ? d.base.rmse / d.noise_rms : 0.0)
+       << " σ of the measurement noise σ = " << newtons(d.noise_rms)
+       << ") is measurement noise and specimen scatter; no segment shows a systematic, consistent error.";
+  return part.str();
+}
+
+std::string unexplained_verdict(const Diagnosis& d, const DiagnoseOptions& options) {
+  std::string verdict =
+      "No candidate explains the systematic misfit. Unexplained: " + listed(d.unexplained) + ".";
+  if (!d.steps.empty() && !d.steps.front().candidates.empty()) {
+    const auto& best = d.steps.front().candidates.front();
+    std::ostringstream part;
+    part << " The best candidate, " << best.effect->name() << ", removes "
+         << percent(std::max(removed_share(best), 0.0)) << " of the flagged error (at most "
+         << percent(std::max(best.explained, 0.0)) << " of one segment's; ΔBIC " << std::fixed
+         << std::setprecision(1) << best.delta_bic << "; with it the rmse "
+         << rmse_change(d.base, best.model, d.noise_rms) << "); an effect must remove at least "
+         << percent(options.min_removed_share) << " to be named.";
+    verdict += part.str();
+  }
+  if (!d.patterns.empty()) verdict += " Pattern: " + joined(d.patterns, "; ") + ".";
+  return verdict + " This is the lead for writing a new effect (docs/effects.md).";
 }
 
 std::string compose_verdict(const Diagnosis& d, const DiagnoseOptions& options) {
   const bool base_flagged =
       std::any_of(d.base.segments.begin(), d.base.segments.end(), [](auto& s) { return s.systematic; });
-  std::string verdict;
-  if (!d.missing_effects.empty()) {
-    verdict = "Missing effect" + std::string(d.missing_effects.size() > 1 ? "s, in order: " : ": ");
-    bool later = false;
-    for (const auto& step : d.steps) {
-      if (!step.chosen) continue;
-      const auto& c = step.candidates[*step.chosen];
-      std::ostringstream part;
-      part << (later ? "; then " : "") << c.effect->name() << " (ΔBIC " << std::fixed << std::setprecision(1)
-           << c.delta_bic;
-      if (c.flagged_before > 0.0) {
-        part << ", removes " << percent(std::max(removed_share(c), 0.0)) << " of the flagged error";
-      } else {
-        part << "; no segment was flagged: selected on the evidence alone";
-      }
-      part << ") — " << c.effect->description();
-      verdict += part.str();
-      later = true;
-    }
-    verdict += ". With " + effect_list(d.final_model.effects) + " the rmse " +
-               rmse_change(d.base, d.final_model, d.noise_rms) + ".";
-    if (!d.unexplained.empty())
-      verdict += " Still beyond noise and not explained by any candidate: " + listed(d.unexplained) + ".";
-  } else if (!base_flagged) {
-    std::ostringstream part;
-    part << "No missing effect is supported: the base law's misfit (rmse " << newtons(d.base.rmse) << ", "
-         << std::fixed << std::setprecision(2) << (d.noise_rms > 0.0 ? d.base.rmse / d.noise_rms : 0.0)
-         << " σ of the measurement noise σ = " << newtons(d.noise_rms)
-         << ") is measurement noise and specimen scatter; no segment shows a systematic, consistent error.";
-    verdict = part.str();
-  } else {
-    verdict = "No candidate explains the systematic misfit. Unexplained: " + listed(d.unexplained) + ".";
-    if (!d.steps.empty() && !d.steps.front().candidates.empty()) {
-      const auto& best = d.steps.front().candidates.front();
-      std::ostringstream part;
-      part << " The best candidate, " << best.effect->name() << ", removes "
-           << percent(std::max(removed_share(best), 0.0)) << " of the flagged error (at most "
-           << percent(std::max(best.explained, 0.0)) << " of one segment's; ΔBIC " << std::fixed
-           << std::setprecision(1) << best.delta_bic << "; with it the rmse "
-           << rmse_change(d.base, best.model, d.noise_rms) << "); an effect must remove at least "
-           << percent(options.min_removed_share) << " to be named.";
-      verdict += part.str();
-    }
-    if (!d.patterns.empty()) {
-      verdict += " Pattern: ";
-      for (std::size_t i = 0; i < d.patterns.size(); ++i) verdict += (i ? "; " : "") + d.patterns[i];
-      verdict += ".";
-    }
-    verdict += " This is the lead for writing a new effect (docs/effects.md).";
-  }
+  std::string verdict = !d.missing_effects.empty() ? effects_verdict(d, options)
+                        : !base_flagged            ? no_effect_verdict(d)
+                                                   : unexplained_verdict(d, options);
   for (const auto& note : d.degenerate) verdict += " Degenerate fit: " + note + ".";
-  return verdict + outlier_sentence(d.outliers);
+  return verdict + outlier_sentence(d);
+}
+
+// After the first step, later steps refit only the effects that showed promise in it: they improved
+// the fit, or explained a good part of a flagged segment while a larger misfit elsewhere masked the
+// gain (crushing and re-stiffening next to an unexplained softening).
+std::vector<const cl::Effect*> promising(const SelectionStep& first,
+                                         const std::vector<const cl::Effect*>& remaining) {
+  constexpr double kMaskedShare = 0.25;
+  std::vector<const cl::Effect*> kept;
+  for (const auto& c : first.candidates) {
+    const bool promising_here = c.delta_bic < 0.0 || c.explained >= kMaskedShare;
+    if (promising_here && std::find(remaining.begin(), remaining.end(), c.effect) != remaining.end())
+      kept.push_back(c.effect);
+  }
+  return kept;
+}
+
+// Greedy forward selection over the effects, from d.base. The search goes on once nothing is flagged
+// any more: an effect the base parameters partly absorb (a residual cohesion taken up by μ) shows no
+// segment of its own, and is then named only on overwhelming evidence or where it and the selection
+// so far differ (score()).
+void forward_selection(Diagnosis& d, const Search& search, const std::vector<const cl::Effect*>& pool,
+                       const DiagnoseOptions& options) {
+  ModelFit current = d.base;
+  std::vector<const cl::Effect*> remaining = pool;
+  while (!remaining.empty() && static_cast<int>(current.effects.size()) < options.max_effects) {
+    auto step =
+        selection_step(search, current, remaining, d.steps.empty() ? nullptr : &d.steps.front(), options);
+    if (d.steps.empty()) d.base = current;  // a nestedness repair of the base law is the base law
+    const bool chose = step.chosen.has_value();
+    if (chose) {
+      current = step.candidates[*step.chosen].model;
+      remaining.erase(std::find(remaining.begin(), remaining.end(), step.candidates[*step.chosen].effect));
+    }
+    if (d.steps.empty()) remaining = promising(step, remaining);
+    d.steps.push_back(std::move(step));
+    if (!chose) break;
+  }
+  d.final_model = current;
+  for (const auto* e : current.effects) d.missing_effects.emplace_back(e->name());
+  for (const auto& s : current.segments) {
+    if (s.systematic) d.unexplained.push_back(s);
+  }
+}
+
+// The base law calibrated on d.data as `bondlab calibrate` does, refitted the way every candidate is,
+// and the forward selection from it: every field of d that follows d.data.
+void search_effects(Diagnosis& d, const std::vector<const cl::Effect*>& pool,
+                    const DiagnoseOptions& options) {
+  const auto& dataset = d.data;
+  const auto calibration = cal::calibrate(dataset, options.calibration);
+  d.degenerate = calibration.degenerate;
+  d.calibrated = calibration.uncertainty;
+  const auto& analysed = calibration.staged.tests;
+  for (const auto& a : analysed) d.noise.push_back(a.features.noise);
+  d.noise_rms = noise_rms_of(d.noise, dataset);
+  d.peak_scatter = cal::replicate_scatter(dataset, analysed, "peak", /*robust=*/false);
+  const Search search{dataset,
+                      analysed,
+                      sigmas_of(calibration.joint),
+                      comparison_options(options.calibration.joint),
+                      options.thresholds,
+                      d.peak_scatter,
+                      calibration.staged.parameters};
+  d.base = refit_base(search, calibration.joint);
+  forward_selection(d, search, pool, options);
+  d.patterns = describe_envelope_pattern(d.base.segments);
+  for (auto& p : describe_patterns(d.base.segments)) d.patterns.push_back(std::move(p));
+}
+
+// The base parameters that move when the outliers are kept: by more than kShiftStandardErrors of
+// their standard error without them, or, without one, by more than kShiftShare of their value.
+std::vector<ParameterShift> parameter_shifts(const cal::Uncertainty& without, const cal::Uncertainty& with) {
+  std::vector<ParameterShift> shifts;
+  for (const auto& p : without.parameters) {
+    const auto q = std::find_if(with.parameters.begin(), with.parameters.end(),
+                                [&](const auto& other) { return other.name == p.name; });
+    if (q == with.parameters.end() || p.fixed || !std::isfinite(p.value) || !std::isfinite(q->value))
+      continue;
+    const double change = std::fabs(q->value - p.value);
+    const bool moved = p.standard_error && *p.standard_error > 0.0
+                           ? change > kShiftStandardErrors * *p.standard_error
+                           : change > kShiftShare * std::fabs(p.value);
+    if (moved) shifts.push_back({p.name, p.unit, p.value, q->value, p.standard_error});
+  }
+  return shifts;
+}
+
+// The same diagnosis on the dataset with the outliers kept.
+OutliersKept with_outliers_kept(const cal::Dataset& data, const Diagnosis& d,
+                                const std::vector<const cl::Effect*>& pool, const DiagnoseOptions& options) {
+  Diagnosis kept;
+  kept.data = data;
+  search_effects(kept, pool, options);
+  OutliersKept out;
+  out.missing_effects = kept.missing_effects;
+  out.degenerate = kept.degenerate;
+  out.base_rmse = kept.base.rmse;
+  out.noise_rms = kept.noise_rms;
+  out.shifts = parameter_shifts(d.calibrated, kept.calibrated);
+  return out;
 }
 
 }  // namespace
@@ -533,70 +739,18 @@ Diagnosis diagnose(const cal::Dataset& measured, const DiagnoseOptions& options)
   d.samples_compared = thinned.data.sample_count();
   for (const std::size_t k : thinned.stride) d.stride = std::max(d.stride, k);
 
-  // 1. Tests that disagree with their replicates are named and left out of everything that follows.
+  // 1. Tests that disagree with what the others predict for them are named and left out of
+  // everything that follows.
   d.outliers = cal::find_outliers(thinned.data, cal::analyse_dataset(thinned.data));
-  {
-    std::vector<std::size_t> left_out;
-    for (const auto& o : d.outliers) left_out.push_back(o.index);
-    d.data = cal::without_tests(thinned.data, left_out);
-  }
-  const auto& dataset = d.data;
+  std::vector<std::size_t> left_out;
+  for (const auto& o : d.outliers) left_out.push_back(o.index);
+  d.data = cal::without_tests(thinned.data, left_out);
 
-  // 2. The base law, calibrated as `bondlab calibrate` does.
-  const auto calibration = cal::calibrate(dataset, options.calibration);
-  d.degenerate = calibration.degenerate;
-  const auto& analysed = calibration.staged.tests;
-  for (const auto& a : analysed) d.noise.push_back(a.features.noise);
-  d.noise_rms = noise_rms_of(d.noise, dataset);
-  d.peak_scatter = cal::replicate_scatter(dataset, analysed, "peak", /*robust=*/false);
-  const Search search{dataset,
-                      analysed,
-                      sigmas_of(calibration.joint),
-                      comparison_options(options.calibration.joint),
-                      options.thresholds,
-                      d.peak_scatter,
-                      calibration.staged.parameters};
-  d.base = refit_base(search, calibration.joint);
+  // 2. The base law and the forward selection over the effects; with outliers, the same with them kept.
+  search_effects(d, pool, options);
+  if (!d.outliers.empty()) d.outliers_kept = with_outliers_kept(thinned.data, d, pool, options);
 
-  // 3. Greedy forward selection over the effects.
-  ModelFit current = d.base;
-  std::vector<const cl::Effect*> remaining = pool;
-  while (!remaining.empty() && static_cast<int>(current.effects.size()) < options.max_effects) {
-    auto step =
-        selection_step(search, current, remaining, d.steps.empty() ? nullptr : &d.steps.front(), options);
-    if (d.steps.empty()) d.base = current;  // a nestedness repair of the base law is the base law
-    const bool chose = step.chosen.has_value();
-    if (chose) {
-      current = step.candidates[*step.chosen].model;
-      remaining.erase(std::find(remaining.begin(), remaining.end(), step.candidates[*step.chosen].effect));
-    }
-    // Later steps refit only the effects that showed promise in the first step (improved the fit,
-    // or explained most of a flagged segment while a larger misfit elsewhere masked the gain).
-    if (d.steps.empty()) {
-      std::vector<const cl::Effect*> promising;
-      for (const auto& c : step.candidates) {
-        const bool promising_here = c.delta_bic < 0.0 || c.explained >= 0.5;  // a larger misfit may mask it
-        if (promising_here && std::find(remaining.begin(), remaining.end(), c.effect) != remaining.end()) {
-          promising.push_back(c.effect);
-        }
-      }
-      remaining = promising;
-    }
-    d.steps.push_back(std::move(step));
-    // The search goes on once nothing is flagged any more: an effect the base parameters partly
-    // absorb (a residual cohesion taken up by μ) shows no segment of its own, and is then named only
-    // on overwhelming evidence (score()).
-    if (!chose) break;
-  }
-  d.patterns = describe_envelope_pattern(d.base.segments);
-  for (auto& p : describe_patterns(d.base.segments)) d.patterns.push_back(std::move(p));
-  d.final_model = current;
-  for (const auto* e : current.effects) d.missing_effects.emplace_back(e->name());
-  for (const auto& s : current.segments) {
-    if (s.systematic) d.unexplained.push_back(s);
-  }
-
-  // 4. The verdict, in words.
+  // 3. The verdict, in words.
   d.verdict = compose_verdict(d, options);
   d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return d;

@@ -37,6 +37,17 @@ nlohmann::json candidate_json(const Candidate& c) {
     const auto& name = c.model.fit.parameters[i].name;
     if (name.starts_with(prefix)) effect_params[name.substr(prefix.size())] = c.model.fit.values[i];
   }
+  nlohmann::json where = nullptr;
+  if (c.where_they_differ) {
+    const auto& w = *c.where_they_differ;
+    where = {{"segments", w.segments},
+             {"samples", w.samples},
+             {"n_effective", w.n_effective},
+             {"sse_candidate", w.sse_candidate},
+             {"sse_refitted", w.sse_simpler},
+             {"delta_bic", w.delta_bic},
+             {"supported", c.supported_where_they_differ}};
+  }
   return {{"effect", c.effect->name()},
           {"description", c.effect->description()},
           {"delta_bic", c.delta_bic},
@@ -49,6 +60,7 @@ nlohmann::json candidate_json(const Candidate& c) {
           {"flagged_excess_before", c.flagged_before},
           {"flagged_excess_after", c.flagged_after},
           {"removed_per_segment", removed},
+          {"where_they_differ", where},
           {"converged", c.model.fit.converged},
           {"iterations", c.model.fit.iterations},
           {"solver_message", c.model.fit.message},

@@ -13,15 +13,19 @@
 // independent would "find" an effect in any dataset. The criteria therefore use an effective sample
 // size per test, n_eff = n (1 − ρ)/(1 + ρ) with ρ the lag-1 autocorrelation of the richer model's
 // normalised residuals, in a Gaussian likelihood of the noise-weighted residuals. An effect is selected only
-// when it is clearly supported (ΔBIC ≤ −10) *and* explains a flagged segment (removes ≥ 70 % of its excess
+// when it is clearly supported (ΔBIC ≤ −10) *and* explains a flagged segment (removes ≥ 80 % of its excess
 // error over noise) without making the flagged error as a whole worse — or, for effects that the base
 // parameters partly absorb so that no segment stands out, when the evidence is overwhelming
-// (ΔBIC ≤ −100) and no flagged segment gets worse. Either way it must remove at least
-// `min_removed_share` of the flagged error as a whole. The strength envelope enters as segments of
-// its own (segment_stats.hpp, "envelope_peak"), one number per test. Tests that disagree with their
-// replicates are found first (calibration/outliers.hpp), named and left out. Densely logged tests are
-// first thinned to an ordinary resolution (calibration/decimate.hpp), so that the logging rate does
-// not change the verdict.
+// (ΔBIC ≤ −100) and no flagged segment gets worse — and removes at least `min_removed_share` of the
+// flagged error as a whole; or, failing that, when it also wins where it and the model it extends
+// differ, against that model refitted on just those segments (where_they_differ.hpp), and leaves no
+// flagged segment worse (an effect the base parameters absorb elsewhere, next to a flagged error that
+// belongs to another effect). The strength envelope enters as segments of
+// its own (segment_stats.hpp, "envelope_peak"), one number per test. Tests that disagree with what the
+// other tests predict for them are found first (calibration/outliers.hpp), named and left out; the same
+// diagnosis with them kept says how the result would change (Diagnosis::outliers_kept). Densely logged tests
+// are first thinned to an ordinary resolution (calibration/decimate.hpp), so that the logging rate does not
+// change the verdict.
 
 #include <optional>
 #include <string>
@@ -32,6 +36,7 @@
 #include "bondlab/calibration/effect_search.hpp"
 #include "bondlab/calibration/outliers.hpp"
 #include "bondlab/diagnosis/segment_stats.hpp"
+#include "bondlab/diagnosis/where_they_differ.hpp"
 
 namespace bondlab::diagnosis {
 
@@ -44,7 +49,11 @@ struct DiagnoseOptions {
   // An effect is named as missing only if it removes at least this share of the flagged error (the
   // excess over noise summed over every flagged segment, envelope segments included).
   double min_removed_share = 0.1;
-  int max_effects = 3;
+  // Forward selection goes on while another effect is supported, up to this many.
+  int max_effects = 6;
+  // A final misfit at least this many noise σ (the dataset's rms noise) with a flagged segment left is
+  // said in the verdict: "still unexplained: ...".
+  double far_above_noise = 2.0;
   // Tests with at least twice this many samples are thinned to about this many before anything is
   // compared (calibration/decimate.hpp).
   std::size_t comparison_samples_per_test = calibration::kComparisonSamplesPerTest;
@@ -71,6 +80,11 @@ struct Candidate {
   double flagged_before = 0.0, flagged_after = 0.0;  // excess error over the flagged segments
   bool supported = false;
   std::vector<std::pair<std::string, double>> removed;  // flagged segment label -> share removed
+  // A candidate the evidence supports (ΔBIC ≤ support_delta_bic) but the flagged segments do not is
+  // weighed where it and the model it extends differ, against that model refitted there
+  // (where_they_differ.hpp); supported when it wins there too and leaves no flagged segment worse.
+  std::optional<Disagreement> where_they_differ;
+  bool supported_where_they_differ = false;
 };
 
 struct SelectionStep {
@@ -78,17 +92,38 @@ struct SelectionStep {
   std::optional<std::size_t> chosen;  // index into candidates
 };
 
+// How the result changes when the outlier tests are kept: the same diagnosis on the dataset as given.
+struct ParameterShift {
+  std::string name, unit;
+  double without = 0.0;                  // calibrated without the outliers
+  double with = 0.0;                     // ... with them
+  std::optional<double> standard_error;  // of `without`
+};
+struct OutliersKept {
+  std::vector<std::string> missing_effects;
+  std::vector<std::string> degenerate;
+  double base_rmse = 0.0;  // [N]
+  double noise_rms = 0.0;  // [N]
+  // Base parameters that move by more than kShiftStandardErrors standard errors (or, without one,
+  // by more than kShiftShare of their value).
+  std::vector<ParameterShift> shifts;
+};
+inline constexpr double kShiftStandardErrors = 2.0;
+inline constexpr double kShiftShare = 0.05;
+
 struct Diagnosis {
   // Densely logged tests are compared on every `stride`-th sample (calibration/decimate.hpp):
   // `samples_compared` of the `samples_measured` samples; stride 1 when nothing was thinned.
   std::size_t samples_measured = 0;
   std::size_t samples_compared = 0;
   std::size_t stride = 1;  // the largest stride over the tests
-  // Tests that disagree with their replicates (calibration/outliers.hpp): named, and left out of the
+  // Tests that disagree with the others (calibration/outliers.hpp): named, and left out of the
   // calibration and the effect search; `data` is the dataset without them, which every per-test
   // vector below follows.
   std::vector<calibration::OutlierTest> outliers;
   calibration::Dataset data;
+  std::optional<OutliersKept> outliers_kept;  // present when there are outliers
+  calibration::Uncertainty calibrated;        // the base law as `bondlab calibrate` fits `data`
   double peak_scatter = 0.0;  // relative replicate scatter of the strengths, the envelope segments' scale
   std::vector<std::string> degenerate;  // the base calibration's degenerate parameters, in words
   ModelFit base;
