@@ -35,17 +35,9 @@ struct DiagnoseCommandOptions {
   bool plots = true;
 };
 
-void print_report(std::ostream& out, const cal::Dataset& measured, const dg::Diagnosis& d) {
+// 1. How far: the base law's misfit overall and per test, and the outlier tests left out.
+void print_how_far(std::ostream& out, const cal::Dataset& measured, const dg::Diagnosis& d) {
   char line[400];
-  std::snprintf(line, sizeof line, "bondlab diagnose %s — %zu tests, %zu samples (%.2f s)\n\n",
-                measured.source.c_str(), measured.tests.size(), measured.sample_count(), d.seconds);
-  out << line;
-  if (d.stride > 1) {
-    out << "   densely logged: compared on one sample in " << d.stride << " of the longest tests ("
-        << d.samples_compared << " of " << d.samples_measured << " samples, each test's failure kept),\n"
-        << "   the resolution the verdict is stated at whatever the logging rate "
-           "(calibration/decimate.hpp)\n\n";
-  }
   const auto& data = d.data;  // without the outlier tests, which the per-test figures follow
   // One σ throughout (the rms noise of the dataset), as in the verdict; the per-test figure follows.
   std::snprintf(line, sizeof line,
@@ -71,6 +63,11 @@ void print_report(std::ostream& out, const cal::Dataset& measured, const dg::Dia
                   measured.tests[o.index].normal_force() / 1e3, o.describe().c_str());
     out << line;
   }
+}
+
+// 2. Where: the base law's segments, worst first, the flagged ones in words, the patterns.
+void print_where(std::ostream& out, const dg::Diagnosis& d) {
+  char line[400];
   out << "\n2. Where (segments, worst first; * = systematic: ≥ 3σ, runs z ≤ -3, consistent across "
          "specimens;\n   envelope_peak: the tests' peaks against the law's strength, n = tests, σ = their "
          "replicate scatter of "
@@ -95,23 +92,49 @@ void print_report(std::ostream& out, const cal::Dataset& measured, const dg::Dia
   }
   if (!any) out << "   no segment is systematically off: what remains is noise and specimen scatter\n";
   for (const auto& p : d.patterns) out << "   pattern: " << p << "\n";
+}
 
+// 3. Which effect: every step of the forward selection, its candidates ranked. "there": ΔBIC where the
+// candidate and the selection so far differ, both refitted there (where_they_differ.hpp), for the
+// candidates the flagged segments alone do not support.
+void print_which(std::ostream& out, const dg::Diagnosis& d) {
+  char line[400];
   out << "\n3. Which effect (each fitted as a nested extension; ΔBIC < -10 is clear support)\n";
   for (std::size_t k = 0; k < d.steps.size(); ++k) {
     const auto& step = d.steps[k];
     out << "   step " << k + 1 << (k == 0 ? " (on the base law)" : " (on the selection so far)") << ":\n";
-    std::snprintf(line, sizeof line, "   %-26s %10s %10s %10s %8s %9s  %s\n", "effect", "ΔBIC", "ΔAIC",
-                  "rmse[N]", "rmse/σ", "explains", "");
+    std::snprintf(line, sizeof line, "   %-26s %10s %10s %10s %8s %9s %9s  %s\n", "effect", "ΔBIC", "ΔAIC",
+                  "rmse[N]", "rmse/σ", "explains", "there", "");
     out << line;
     for (std::size_t i = 0; i < step.candidates.size(); ++i) {
       const auto& c = step.candidates[i];
-      std::snprintf(line, sizeof line, "   %-26s %10.1f %10.1f %10.4g %8.2f %8.0f%%  %s\n",
+      char there[32] = "-";
+      if (c.where_they_differ && !c.where_they_differ->segments.empty())
+        std::snprintf(there, sizeof there, "%.1f", c.where_they_differ->delta_bic);
+      std::snprintf(line, sizeof line, "   %-26s %10.1f %10.1f %10.4g %8.2f %8.0f%% %9s  %s\n",
                     std::string(c.effect->name()).c_str(), c.delta_bic, c.delta_aic, c.model.rmse,
                     d.noise_rms > 0.0 ? c.model.rmse / d.noise_rms : 0.0, 100.0 * std::max(c.explained, 0.0),
+                    there,
                     step.chosen && *step.chosen == i ? "<- selected" : (c.supported ? "supported" : ""));
       out << line;
     }
   }
+}
+
+void print_report(std::ostream& out, const cal::Dataset& measured, const dg::Diagnosis& d) {
+  char line[400];
+  std::snprintf(line, sizeof line, "bondlab diagnose %s — %zu tests, %zu samples (%.2f s)\n\n",
+                measured.source.c_str(), measured.tests.size(), measured.sample_count(), d.seconds);
+  out << line;
+  if (d.stride > 1) {
+    out << "   densely logged: compared on one sample in " << d.stride << " of the longest tests ("
+        << d.samples_compared << " of " << d.samples_measured << " samples, each test's failure kept),\n"
+        << "   the resolution the verdict is stated at whatever the logging rate "
+           "(calibration/decimate.hpp)\n\n";
+  }
+  print_how_far(out, measured, d);
+  print_where(out, d);
+  print_which(out, d);
   out << "\nVerdict: " << d.verdict << "\n";
 }
 

@@ -72,7 +72,7 @@ std::string OutlierTest::describe() const {
       << unit << " the other tests predict for it (" << std::abs(robust_z)
       << " times the specimens' scatter of " << 100.0 * scatter
       << " %, the prediction's own uncertainty included)";
-  if (replicates > 0.0) out << "; its replicates' " << replicates << unit;
+  if (replicates > 0.0) out << "; its replicates' median " << replicates << unit;
   return out.str();
 }
 

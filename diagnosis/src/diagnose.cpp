@@ -314,12 +314,15 @@ void score(Candidate& c, const ModelFit& current, const Search& search, const Di
   c.supported_where_they_differ = false;
   if (c.supported || c.delta_bic > options.support_delta_bic) return;
   const ExtendedLawModel simpler(base_specs_from(current.fit), current.effects, effect_values_of(current));
-  c.where_they_differ =
-      compare_where_they_differ(simpler, current.fit, c.model.fit, c.effect->parameters().size(),
-                                search.dataset, search.analysed, search.sigma, search.joint);
+  const ExtendedLawModel richer(base_specs_from(c.model.fit), c.model.effects, effect_values_of(c.model));
+  c.where_they_differ = compare_where_they_differ(simpler, current.fit, richer, c.model.fit, search.dataset,
+                                                  search.analysed, search.sigma, search.joint);
+  // "No worse" within kFlaggedNoWorse: the flagged segments belong to another effect, and a refit
+  // that moves their error by a few per cent has not made them worse.
+  constexpr double kFlaggedNoWorse = 1.02;
   c.supported_where_they_differ = !c.where_they_differ->segments.empty() &&
                                   c.where_they_differ->delta_bic <= options.support_delta_bic &&
-                                  c.flagged_after <= c.flagged_before * 1.001;
+                                  c.flagged_after <= c.flagged_before * kFlaggedNoWorse;
   c.supported = c.supported_where_they_differ;
 }
 

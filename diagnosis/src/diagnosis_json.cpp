@@ -109,6 +109,24 @@ nlohmann::json to_json(const Diagnosis& d) {
                                     {"replicate_scatter", o.scatter},
                                     {"description", o.describe()}});
   }
+  out["outliers_kept"] = nullptr;
+  if (d.outliers_kept) {
+    const auto& kept = *d.outliers_kept;
+    nlohmann::json shifts = nlohmann::json::array();
+    for (const auto& shift : kept.shifts) {
+      shifts.push_back({{"name", shift.name},
+                        {"unit", shift.unit},
+                        {"without", shift.without},
+                        {"with", shift.with},
+                        {"stderr_without", shift.standard_error ? nlohmann::json(*shift.standard_error)
+                                                                : nlohmann::json(nullptr)}});
+    }
+    out["outliers_kept"] = {{"missing_effects", kept.missing_effects},
+                            {"degenerate", kept.degenerate},
+                            {"base_rmse_N", kept.base_rmse},
+                            {"noise_N", kept.noise_rms},
+                            {"parameter_shifts", shifts}};
+  }
   out["peak_replicate_scatter"] = d.peak_scatter;
   out["degenerate"] = d.degenerate;
   nlohmann::json unexplained = nlohmann::json::array();

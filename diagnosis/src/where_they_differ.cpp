@@ -184,22 +184,26 @@ std::vector<std::vector<double>> refit_where_masked(const cal::ExtendedLawModel&
 
 Disagreement compare_where_they_differ(const cal::ExtendedLawModel& simpler,
                                        const cal::JointFitResult& simpler_fit,
-                                       const cal::JointFitResult& candidate_fit, std::size_t extra_parameters,
-                                       const cal::Dataset& dataset,
+                                       const cal::ExtendedLawModel& candidate,
+                                       const cal::JointFitResult& candidate_fit, const cal::Dataset& dataset,
                                        const std::vector<cal::AnalysedTest>& analysed,
                                        const std::vector<double>& sigma, const cal::JointFitOptions& joint) {
   Disagreement out;
   auto mask = differing_samples(simpler_fit, candidate_fit, dataset, analysed, sigma, out.segments);
   if (out.segments.empty()) return out;
-  const auto refit = refit_where_masked(simpler, simpler_fit, mask, dataset, analysed, joint);
+  const auto simpler_refit = refit_where_masked(simpler, simpler_fit, mask, dataset, analysed, joint);
+  const auto candidate_refit = refit_where_masked(candidate, candidate_fit, mask, dataset, analysed, joint);
   for (std::size_t t = 0; t < mask.size(); ++t) {
-    // Samples the refit catches between two branches are left out of both sums.
-    const auto [begin, end] = cal::switch_gap(analysed[t], refit[t], dataset.tests[t].type());
-    for (std::size_t i = begin; i < end && i < mask[t].size(); ++i) mask[t][i] = 0.0;
+    // Samples a refit catches between two branches are left out of both sums.
+    for (const auto* forces : {&simpler_refit[t], &candidate_refit[t]}) {
+      const auto [begin, end] = cal::switch_gap(analysed[t], *forces, dataset.tests[t].type());
+      for (std::size_t i = begin; i < end && i < mask[t].size(); ++i) mask[t][i] = 0.0;
+    }
     out.samples += static_cast<std::size_t>(std::count(mask[t].begin(), mask[t].end(), 1.0));
-    out.sse_candidate += masked_sse(candidate_fit.tests[t].model, dataset, sigma, mask, t);
-    // The simpler explanation at its best on this test: refitted there, or as fitted to everything.
-    out.sse_simpler += std::min(masked_sse(refit[t], dataset, sigma, mask, t),
+    // Each explanation at its best on this test: refitted there, or as fitted to everything.
+    out.sse_candidate += std::min(masked_sse(candidate_refit[t], dataset, sigma, mask, t),
+                                  masked_sse(candidate_fit.tests[t].model, dataset, sigma, mask, t));
+    out.sse_simpler += std::min(masked_sse(simpler_refit[t], dataset, sigma, mask, t),
                                 masked_sse(simpler_fit.tests[t].model, dataset, sigma, mask, t));
   }
   if (out.samples == 0) return out;
@@ -209,8 +213,9 @@ Disagreement compare_where_they_differ(const cal::ExtendedLawModel& simpler,
   const double delta_log_l =
       -0.5 * out.n_effective *
       (std::log(std::max(out.sse_candidate / n, 1.0)) - std::log(std::max(out.sse_simpler / n, 1.0)));
-  out.delta_bic =
-      -2.0 * delta_log_l + static_cast<double>(extra_parameters) * std::log(std::max(out.n_effective, 2.0));
+  const auto extra =
+      static_cast<double>(candidate_fit.free_count) - static_cast<double>(simpler_fit.free_count);
+  out.delta_bic = -2.0 * delta_log_l + extra * std::log(std::max(out.n_effective, 2.0));
   return out;
 }
 

@@ -5,14 +5,13 @@
 // flagged segments misses them. The two explanations still differ somewhere (at F_n = 0 a residual
 // cohesion leaves c_r, a larger μ leaves 0), and there the data decide. The segments where the
 // candidate's fit and the simpler model's differ by at least kDifferBy noise σ (rms over the segment)
-// are found; the simpler model is refitted on those samples alone — one law for all of them, then,
+// are found; both explanations are refitted on those samples alone — one law for all of them, then,
 // test by test, the specimen's own stiffnesses and strengths (what specimen scatter varies; m, n, μ and
-// the effects' parameters are the material's) — its best attempt at mimicking the effect there; and
-// the candidate is compared with it on the same samples by the same effective-sample-size BIC as the
-// search (diagnose.hpp). The candidate is one law fitted to everything, the simpler model refitted to
-// just these samples and to each specimen: a candidate that still wins is neither a
+// the effects' parameters are the material's) — the simpler one's best attempt at mimicking the effect
+// there, and the candidate's on the same terms; and the two are compared on those samples by the same
+// effective-sample-size BIC as the search (diagnose.hpp). A candidate that still wins is neither a
 // re-parametrisation of the base law nor specimen scatter (a shear stiffness that only seems to grow
-// with F_n).
+// with F_n, which each specimen's own k_s explains as well).
 
 #include <string>
 #include <vector>
@@ -29,17 +28,17 @@ struct Disagreement {
   std::vector<std::string> segments;  // labels, as segment_label gives them
   std::size_t samples = 0;
   double n_effective = 0.0;
-  double sse_candidate = 0.0;  // Σ (residual/σ)² over those samples
-  double sse_simpler = 0.0;    // ... of the simpler model refitted on them, test by test
+  double sse_candidate = 0.0;  // Σ (residual/σ)² over those samples, the candidate refitted there
+  double sse_simpler = 0.0;    // ... the simpler model refitted there
   double delta_bic = 0.0;  // candidate − simpler refitted there (< 0: the candidate explains them better)
 };
 
-// `simpler`: the model the candidate extends, with `simpler_fit` its fit to the whole dataset;
-// `candidate_fit`: the candidate's, with `extra_parameters` more free parameters. `sigma`: each test's
-// noise. Segments that are flagged in neither fit count as well as flagged ones.
+// `simpler`: the model the candidate extends, with `simpler_fit` its fit to the whole dataset (its
+// θ in the model's order); `candidate` and `candidate_fit` the same for the candidate. `sigma`: each
+// test's noise. Segments that are flagged in neither fit count as well as flagged ones.
 [[nodiscard]] Disagreement compare_where_they_differ(
     const calibration::ExtendedLawModel& simpler, const calibration::JointFitResult& simpler_fit,
-    const calibration::JointFitResult& candidate_fit, std::size_t extra_parameters,
+    const calibration::ExtendedLawModel& candidate, const calibration::JointFitResult& candidate_fit,
     const calibration::Dataset& dataset, const std::vector<calibration::AnalysedTest>& analysed,
     const std::vector<double>& sigma, const calibration::JointFitOptions& joint);
 
