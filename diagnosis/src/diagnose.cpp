@@ -505,10 +505,13 @@ std::string shift_text(const ParameterShift& shift) {
   return out.str();
 }
 
-std::string joined(const std::vector<std::string>& items, const char* last = " and ") {
+// "a, b and c"; with a separator, "a; b; c".
+std::string joined(const std::vector<std::string>& items, const char* separator = nullptr) {
   std::string text;
-  for (std::size_t i = 0; i < items.size(); ++i)
-    text += (i == 0 ? "" : (i + 1 == items.size() ? last : ", ")) + items[i];
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const char* before = separator != nullptr ? separator : (i + 1 == items.size() ? " and " : ", ");
+    text += (i == 0 ? "" : before) + items[i];
+  }
   return text;
 }
 
