@@ -338,7 +338,8 @@ TEST(Effects, RegistryRefusesBadNamesNullEffectsAndBadBoundsAndAddsNothing) {
   const auto parameter = [](double lower, double upper, double zero, double typical) {
     return EffectParameter{"p", "", lower, upper, zero, typical, "a parameter"};
   };
-  const auto good = parameter(0.0, 1.0, 0.0, 0.5);
+  auto good = parameter(0.0, 1.0, 0.0, 0.5);
+  good.name = "good";  // the bad tables' parameter is "p": two names, so only the bounds are wrong
   refused(std::make_unique<const Configurable>("shear_softening", std::vector{good}), "registered twice");
   refused(nullptr, "null effect");
   for (const char* name : {"", "two words", "a,b", "a.b", "a=b", "say\"hi\""}) {

@@ -224,7 +224,10 @@ class Law {
   [[nodiscard]] double peak_strength_floor() const noexcept { return r_s0_bound_; }
 
   // The constants of the base law's rules (without_bond, intact_trial), as update() uses them.
-  [[nodiscard]] LaneConstants<double> lane_constants() const noexcept requires kBase {
+  // (A member template, so that an explicit instantiation of the extended law does not define it:
+  // clang 14 ignores the constraint there.)
+  template <bool Base = kBase>
+  [[nodiscard]] LaneConstants<double> lane_constants() const noexcept requires Base {
     return {p_.k_c, p_.k_t, p_.k_s, p_.mu, inv_k_s_, -p_.R_tb, p_.R_cb, r_s0_bound_};
   }
 
@@ -314,8 +317,9 @@ class Law {
   // rests_open() leaves (springs at rest, no force). The rule is without_bond, which the DEM's SIMD
   // kernel runs in lanes. (Base law only: an effect may act on a contact without bond, which
   // update() handles.)
+  template <bool Base = kBase>
   ContactForces update_without_bond(State& s, double du_n, double du_s,
-                                    bool open) const noexcept requires kBase {
+                                    bool open) const noexcept requires Base {
     const auto u = without_bond(lane_constants(), open, s.u_n, du_n, s.u_s, du_s);
     s.u_n = u.u_n;
     s.u_s = u.u_s;
