@@ -19,6 +19,7 @@
 #include "bondlab/dem/rod_engine.hpp"
 #include "bondlab/dem/sample_file.hpp"
 #include "bondlab/dem/state.hpp"
+#include "effect_helpers.hpp"
 
 namespace bondlab::dem {
 namespace {
@@ -98,14 +99,7 @@ TEST(ExampleHistoryEffect, ABondedSampleKeepsTheHistoryThroughAFileAndResumesBit
   double largest = 0.0;
   for (const auto& c : state.contacts) largest = std::max(largest, c.state.history[0]);
   EXPECT_GT(largest, 0.0) << "the bonds were sheared: their path grew";
-  const auto file =
-      std::filesystem::temp_directory_path() / ("bondlab_example_" + std::to_string(::getpid()) + ".h5");
-  Config grading;
-  grading.d_min = 7.9e-3;
-  grading.d_max = 8.0e-3;
-  write_sample(file, Sample{grading, state, {}});
-  const auto back = read_sample(file).state;
-  std::filesystem::remove(file);
+  const auto back = test::through_sample_file(state, "example");
   for (std::size_t k = 0; k < back.contacts.size(); ++k)
     EXPECT_EQ(back.contacts[k].state, state.contacts[k].state);
   Engine resumed = restore_engine(back, law, s);

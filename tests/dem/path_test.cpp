@@ -11,22 +11,14 @@
 #include "bondlab/contactlaw/path_csv.hpp"
 #include "bondlab/contactlaw/rod_path.hpp"
 #include "bondlab/dem/rod_engine.hpp"
+#include "effect_helpers.hpp"
 
 namespace bondlab::dem {
 namespace {
 
 namespace cl = bondlab::contactlaw;
 
-cl::ActiveEffect effect(std::string_view name, std::vector<std::pair<std::string, double>> values) {
-  const cl::Effect* e = cl::EffectRegistry::instance().find(name);
-  EXPECT_NE(e, nullptr) << name;
-  cl::ActiveEffect a{e, {}};
-  for (const auto& p : e->parameters()) a.values.push_back(p.zero);
-  for (const auto& [key, v] : values)
-    for (std::size_t k = 0; k < e->parameters().size(); ++k)
-      if (e->parameters()[k].name == key) a.values[k] = v;
-  return a;
-}
+using test::effect;
 
 void expect_agreement(const cl::AnyLaw& law, const std::string& file, const std::string& what) {
   const auto path = cl::read_path_file(std::string(BONDLAB_SOURCE_DIR) + "/data/rod/paths/" + file);

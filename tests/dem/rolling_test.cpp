@@ -18,6 +18,7 @@
 #include "bondlab/dem/engine.hpp"
 #include "bondlab/dem/sample_file.hpp"
 #include "bondlab/dem/state.hpp"
+#include "effect_helpers.hpp"
 
 namespace bondlab::dem {
 namespace {
@@ -25,16 +26,7 @@ namespace {
 namespace cl = bondlab::contactlaw;
 constexpr double kRho = 2650.0, kR = 4.0e-3;
 
-cl::ActiveEffect effect(std::string_view name, std::vector<std::pair<std::string, double>> values) {
-  const cl::Effect* e = cl::EffectRegistry::instance().find(name);
-  EXPECT_NE(e, nullptr) << name;
-  cl::ActiveEffect a{e, {}};
-  for (const auto& p : e->parameters()) a.values.push_back(p.zero);
-  for (const auto& [key, v] : values)
-    for (std::size_t k = 0; k < e->parameters().size(); ++k)
-      if (e->parameters()[k].name == key) a.values[k] = v;
-  return a;
-}
+using test::effect;
 
 Walls no_walls() {
   Walls w;
@@ -168,14 +160,7 @@ TEST(DemScatter, TheBondsFactorsAndRollingSpringsSurviveASampleFile) {
   const auto state = capture(e);
   ASSERT_TRUE(state.layout.extended);
   ASSERT_EQ(state.layout.names, std::vector<std::string>{"strength_scatter.factor"});
-  const auto file =
-      std::filesystem::temp_directory_path() / ("bondlab_rolling_" + std::to_string(::getpid()) + ".h5");
-  Config grading;
-  grading.d_min = 7.9e-3;
-  grading.d_max = 8.0e-3;
-  write_sample(file, Sample{grading, state, {}});
-  const auto back = read_sample(file).state;
-  std::filesystem::remove(file);
+  const auto back = test::through_sample_file(state, "rolling");
   EXPECT_EQ(back.layout, state.layout);
   ASSERT_EQ(back.contacts.size(), state.contacts.size());
   for (std::size_t k = 0; k < back.contacts.size(); ++k) {
