@@ -427,7 +427,7 @@ TEST(CalibrationJointFit, ReportsLikelihoodAndResiduals) {
   const double log_likelihood = -0.5 * n * (std::log(2.0 * std::numbers::pi * s2) + 1.0) - log_sigma;
   double k = 1.0;
   for (const auto& spec : j.parameters) k += spec.fixed ? 0.0 : 1.0;
-  EXPECT_EQ(j.free_count + 1.0, k);
+  EXPECT_EQ(static_cast<double>(j.free_count) + 1.0, k);
   EXPECT_NEAR(j.log_likelihood, log_likelihood, 1e-9 * std::fabs(log_likelihood));
   EXPECT_NEAR(j.aic, 2.0 * k - 2.0 * log_likelihood, 1e-9 * std::fabs(log_likelihood));
   EXPECT_NEAR(j.bic, k * std::log(n) - 2.0 * log_likelihood, 1e-9 * std::fabs(log_likelihood));

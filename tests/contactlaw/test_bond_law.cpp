@@ -105,6 +105,38 @@ TEST(BondLaw, ElasticUnloadReloadBelowThePeakDissipatesNothing) {
   EXPECT_NEAR(law.update(n, 0.0, 0.0).f_n, 0.0, 1e-9);
 }
 
+// The energy a state stores is the work done on its springs to bring it there: integrated along a
+// path that compresses, shears, pulls into tension and shears back (the trapezoid rule is exact on
+// each linear piece; the path has a step boundary where the normal stiffness changes, at u_n = 0),
+// and after a bond is gone, an open contact stores nothing.
+TEST(BondLaw, ElasticEnergyIsTheWorkDoneOnTheSprings) {
+  const BondLaw law(paper_rod());
+  auto s = law.initial_state();
+  double work = 0.0;
+  ContactForces f{};
+  const auto move = [&](double du_n, double du_s, int steps) {
+    for (int k = 0; k < steps; ++k) {
+      const ContactForces before = f;
+      f = law.update(s, du_n / steps, du_s / steps);
+      work += 0.5 * (before.f_n + f.f_n) * du_n / steps + 0.5 * (before.f_s + f.f_s) * du_s / steps;
+      ASSERT_EQ(s.status, BondStatus::intact);
+      EXPECT_NEAR(law.elastic_energy(s), work, 1e-9 * work + 1e-15);
+    }
+  };
+  move(1.0e-5, 0.0, 10);   // compression to 2.1 kN (k_c)
+  move(0.0, 3.0e-5, 10);   // shear to 1.8 kN, below R_sb
+  move(-1.0e-5, 0.0, 10);  // back to u_n = 0 ...
+  move(-1.0e-5, 0.0, 10);  // ... and into tension to -0.8 kN (k_t)
+  move(0.0, -2.0e-5, 10);  // shear back to 0.6 kN
+  EXPECT_NEAR(law.elastic_energy(s), 0.5 * law.parameters().k_t * 1e-10 + 0.5 * law.parameters().k_s * 1e-10,
+              1e-9 * work);
+  // Break the bond in tension and open the contact: no spring is loaded.
+  (void)law.update(s, -1.0e-4, 0.0);
+  ASSERT_EQ(s.status, BondStatus::broken_tension);
+  EXPECT_EQ(law.elastic_energy(s), 0.5 * law.parameters().k_s * s.u_s * s.u_s);
+  EXPECT_EQ(s.u_s, 0.0);
+}
+
 TEST(BondLaw, ShearReversalAfterABreak) {
   const BondLaw law(paper_rod());
   const auto& p = law.parameters();

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "bondlab/contactlaw/envelope.hpp"
 #include "bondlab/contactlaw/paper_values.hpp"
@@ -93,6 +94,36 @@ TEST(Envelope, SampledTableHasBothSidesOfEachJump) {
   EXPECT_TRUE(saw_zero_strength_at_minus_R_tb);
   EXPECT_TRUE(saw_R_s0_just_above);
   EXPECT_TRUE(std::is_sorted(table.begin(), table.end(), [](auto& a, auto& b) { return a.f_n < b.f_n; }));
+}
+
+// sample_envelope's documented range and contents: from -1.25 R_tb to 1.25 R_cb (1.25 × the
+// friction crossover when R_cb is infinite, 40 kN when there is none; from -5 % of the upper end
+// without a bond), the grid plus both sides of each jump, each point the law's peak and residual
+// strengths at its F_n.
+TEST(Envelope, SampledTableSpansTheDocumentedRangeWithTheLawsStrengths) {
+  const auto check = [](const BondParameters& p, double lower, double upper) {
+    const auto table = sample_envelope(p, 400);
+    ASSERT_GE(table.size(), 401u);
+    EXPECT_LE(table.size(), 401u + 6u);  // at most two points per jump at -R_tb, 0, R_cb
+    EXPECT_DOUBLE_EQ(table.front().f_n, lower);
+    EXPECT_DOUBLE_EQ(table.back().f_n, upper);
+    for (const auto& point : table) {
+      EXPECT_EQ(point.peak, peak_shear_strength(p, point.f_n)) << point.f_n;
+      EXPECT_EQ(point.residual, residual_shear_strength(p, point.f_n)) << point.f_n;
+    }
+  };
+  const auto rod = paper_rod();
+  check(rod, -1.25 * rod.R_tb, 1.25 * rod.R_cb);
+  auto no_crushing = paper_rod();
+  no_crushing.R_cb = std::numeric_limits<double>::infinity();
+  const double crossover = friction_crossover_force(no_crushing);
+  ASSERT_TRUE(std::isfinite(crossover));
+  check(no_crushing, -1.25 * no_crushing.R_tb, 1.25 * crossover);
+  auto unbonded = no_crushing;
+  unbonded.R_tb = 0.0;
+  unbonded.R_s0 = 0.0;
+  ASSERT_FALSE(std::isfinite(friction_crossover_force(unbonded)));
+  check(unbonded, -0.05 * 40e3, 40e3);
 }
 
 TEST(Parameters, ValidationNamesTheProblem) {
