@@ -83,6 +83,27 @@ TEST(EnvelopeFit, NoiseFreePeaksGiveTheirParametersBackAlsoWhereTheFrictionCapBi
     EXPECT_NEAR(fit.peak(point.normal_force, p.R_tb, p.mu), point.peak, 1e-6 * point.peak);
 }
 
+// Eq. 1 is not convex in (m, n): from starts far from the truth (n at its upper bound, m near 0 or
+// large) the fit must still find the noise-free peaks' own parameters, the documented reason for its
+// several starts in n.
+TEST(EnvelopeFit, NoiseFreePeaksAreRecoveredFromStartsFarFromTheTruth) {
+  const auto p = cl::paper_rod();
+  std::vector<PeakPoint> points;
+  for (double f_n = -1500.0; f_n <= 8000.0; f_n += 500.0)
+    points.push_back({f_n, cl::peak_shear_strength(p, f_n), 10.0});
+  for (const double m_start : {1e-3, 50.0}) {
+    for (const double n_start : {1.0, 0.95}) {
+      SCOPED_TRACE("start m " + std::to_string(m_start) + ", n " + std::to_string(n_start));
+      auto options = options_for(p);
+      options.initial = {0.0, m_start, n_start};
+      const auto fit = fit_envelope(points, options);
+      ASSERT_TRUE(fit.converged);
+      EXPECT_NEAR(fit.values[1], p.m, 1e-4 * p.m);
+      EXPECT_NEAR(fit.values[2], p.n, 1e-4 * p.n);
+    }
+  }
+}
+
 TEST(EnvelopeFit, ResidualVarianceAndCovarianceAreThoseOfLinearisedWeightedLeastSquares) {
   const auto base = cl::paper_rod();
   const auto points = paper_peaks();
