@@ -205,5 +205,27 @@ TEST(DemBiaxial, ServoHoldsSigma3AndTheRateIsQuasiStatic) {
   EXPECT_THROW((void)run_biaxial(sample, run), std::invalid_argument);
 }
 
+// While shearing, a lateral wall must move at least as fast as the sample widens (ε̇·W/2 at constant
+// volume, more when it dilates): the protocol raises the servo's speed cap for the lateral walls.
+// With the configured cap at a quarter of that speed, σ3 is still held.
+TEST(DemBiaxial, LateralWallsOutrunTheServoCapWhileShearing) {
+  auto c = small_config();
+  const auto sample = prepare_sample(c);
+  c.max_axial_strain = 0.015;
+  c.checkpoint_every = 0;
+  const double strain_rate = c.inertial_number / (c.d50 * std::sqrt(c.density / c.sigma3));
+  c.servo_max_speed = 0.25 * strain_rate * sample.state.walls.width() / 2.0;
+  BiaxialRun run;
+  run.config = c;
+  run.law = {"paper-dem", "", dem_parameters(c, 1000.0), {}, {}};
+  run.law_origin = "test";
+  const auto result = run_biaxial(sample, run);
+  double worst = 0.0;
+  for (const auto& row : result.series) {
+    if (row.axial_strain >= kSettleStrain) worst = std::max(worst, std::fabs(row.sigma3_error));
+  }
+  EXPECT_LT(worst, c.stress_tolerance) << "cap " << c.servo_max_speed << " m/s";
+}
+
 }  // namespace
 }  // namespace bondlab::dem
