@@ -1,4 +1,5 @@
 // bondlab calibrate — fit the bond law to measured rod curves (Ceres), with uncertainty.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -12,6 +13,7 @@
 #include "bondlab/calibration/dataset.hpp"
 #include "bondlab/calibration/outliers.hpp"
 #include "bondlab/calibration/report.hpp"
+#include "bondlab/calibration/rotation_fit.hpp"
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/distributions.hpp"
 #include "bondlab/common/gnuplot.hpp"
@@ -53,16 +55,18 @@ units::Dimension dimension_of(std::string_view name) {
   return units::Dimension::dimensionless;
 }
 
-void write_curves(const std::filesystem::path& dir, const cal::Dataset& data,
-                  const cal::CalibrationResult& r) {
+// `curves`: the fit whose model curves are written (the law with effects when it was fitted).
+void write_curves(const std::filesystem::path& dir, const cal::Dataset& data, const cal::CalibrationResult& r,
+                  const cal::JointFitResult& curves) {
   write_file_atomically(dir / "fitted_curves.csv", [&](std::ostream& out) {
+    // A moment view (rotation tests) holds rotation [rad] and moment [N*m] in these columns.
     out << "test_id,displacement_m,measured_N,model_N\n";
     char line[160];
     for (std::size_t t = 0; t < data.tests.size(); ++t) {
       const auto& c = data.tests[t].curve;
       for (std::size_t i = 0; i < c.force.size(); ++i) {
         std::snprintf(line, sizeof line, ",%.10g,%.10g,%.10g\n", c.displacement[i], c.force[i],
-                      r.joint.tests[t].model[i]);
+                      curves.tests[t].model[i]);
         out << c.test_id << line;
       }
     }
@@ -190,6 +194,18 @@ int run_calibrate(const CalibrateOptions& options) {
   for (const auto& name : cl::parse_effect_list(options.effects, "--effects")) {
     effects.push_back(cl::EffectRegistry::instance().find(name));
   }
+  std::string effect_names = options.effects;
+  const bool rotation_data = cal::has_rotation_tests(dataset);
+  if (rotation_data &&
+      std::none_of(effects.begin(), effects.end(), [](const cl::Effect* e) { return e->uses_rotation(); })) {
+    // The base law has no moment: fitted alone it would leave every moment unexplained and its
+    // parameters nothing to say about them. Rotation data ask for the rolling direction; the
+    // complete model's bond_rolling is the paper's (--effects rolling_friction,... to choose another).
+    effects.push_back(cl::EffectRegistry::instance().find("bond_rolling"));
+    effect_names += std::string(effect_names.empty() ? "" : ",") + "bond_rolling";
+    std::cout << "the data hold rotation tests: the law is fitted with bond_rolling (the base law has no "
+                 "moment)\n";
+  }
   for (const auto& warning : dataset.warnings) std::cerr << "bondlab calibrate: WARNING: " << warning << "\n";
   const auto result = cal::calibrate(dataset, calibration);
   require_finite_fit(dataset, result);
@@ -215,16 +231,29 @@ int run_calibrate(const CalibrateOptions& options) {
     for (const auto& warning : dataset.warnings) joined += (joined.empty() ? "" : "; ") + warning;
     law.provenance["data_warnings"] = joined;
   }
+  std::optional<cal::JointFitResult> extended_fit;
   if (!effects.empty()) {
     // The base law extended by the named effects, refitted together (docs/effects.md).
-    const auto extended = calibration::fit_with_effects(dataset, result, effects);
-    const auto uncertainty = cal::summarise_uncertainty(extended.fit);
+    // bond_rolling starts from what the torsion curves say by themselves (rotation_fit.hpp).
+    std::vector<std::vector<double>> starts(effects.size());
+    for (std::size_t e = 0; e < effects.size(); ++e) {
+      if (effects[e]->name() != "bond_rolling") continue;
+      if (auto staged = cal::staged_rolling(dataset, result.staged.tests, result.parameters.R_tb))
+        starts[e] = std::move(*staged);
+    }
+    const auto extended = calibration::fit_with_effects(dataset, result, effects, {}, starts);
+    extended_fit = extended.fit;
+    auto uncertainty = cal::summarise_uncertainty(extended.fit);
+    cal::widen_rolling_to_profile(dataset, result.staged.tests, extended.fit, uncertainty);
     std::cout << "\nwith effects (base parameters refitted with them): rmse " << result.joint.rmse << " N -> "
               << extended.fit.rmse << " N\n";
     nlohmann::json effect_json = nlohmann::json::object();
     for (const auto& p : uncertainty.parameters) {
-      char line[200];
-      if (p.standard_error) {
+      char line[240];
+      if (p.standard_error && p.ci95_low && p.ci95_high) {
+        std::snprintf(line, sizeof line, "  %-34s %-14.6g ± %-10.3g 95 %% [%.6g, %.6g] %s\n", p.name.c_str(),
+                      p.value, *p.standard_error, *p.ci95_low, *p.ci95_high, p.unit.c_str());
+      } else if (p.standard_error) {
         std::snprintf(line, sizeof line, "  %-34s %-14.6g ± %.3g\n", p.name.c_str(), p.value,
                       *p.standard_error);
       } else {
@@ -232,14 +261,19 @@ int run_calibrate(const CalibrateOptions& options) {
       }
       std::cout << line;
       if (p.name.find('.') != std::string::npos) {
-        effect_json[p.name] = {
-            {"value", p.value},
-            {"stderr", p.standard_error ? nlohmann::json(*p.standard_error) : nlohmann::json(nullptr)}};
+        const auto optional = [](const std::optional<double>& v) {
+          return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+        };
+        effect_json[p.name] = {{"value", p.value},
+                               {"unit", p.unit},
+                               {"stderr", optional(p.standard_error)},
+                               {"ci95", {optional(p.ci95_low), optional(p.ci95_high)}},
+                               {"note", p.note}};
       }
     }
     law.parameters = extended.parameters;
     law.effects = cl::effects_table(extended.effects);
-    law.description += " + effects: " + options.effects;
+    law.description += " + effects: " + effect_names;
     report["effects"] = effect_json;
     report["rmse_N"]["with_effects"] = extended.fit.rmse;
   }
@@ -249,7 +283,7 @@ int run_calibrate(const CalibrateOptions& options) {
     const auto& dir = outputs.staging();
     cl::write_law_file(dir / "law.toml", law);
     write_json_file(dir / "report.json", report);
-    write_curves(dir, dataset, result);
+    write_curves(dir, dataset, result, extended_fit ? *extended_fit : result.joint);
     if (result.bootstrap) cal::write_bootstrap_laws_csv(dir / "bootstrap_laws.csv", *result.bootstrap);
     if (options.plots) draw_plots(dir, dataset);
     outputs.commit();

@@ -17,7 +17,8 @@ bondlab_add_library(calibration
   src/outliers.cpp
   src/decimate.cpp
   src/extended_model.cpp
-  src/effect_search.cpp)
+  src/effect_search.cpp
+  src/rotation_fit.cpp)
 # Threads: the bootstrap fits its resamples on a pool of std::jthread (bootstrap.cpp). The rod CSV is
 # read by bondlab::common's CSV layer (fast-cpp-csv-parser).
 find_package(Threads REQUIRED)

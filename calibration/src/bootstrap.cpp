@@ -34,8 +34,7 @@ BootstrapResult bootstrap_tests(const LawModel& model, const Dataset& dataset,
   options.weights.reset();
   options.variance_rounds = full_weights ? 0 : std::min(options.variance_rounds, 1);
   std::map<int, std::vector<std::size_t>> strata;
-  for (std::size_t t = 0; t < dataset.tests.size(); ++t)
-    strata[static_cast<int>(dataset.tests[t].type())].push_back(t);
+  for (std::size_t t = 0; t < dataset.tests.size(); ++t) strata[dataset.tests[t].kind()].push_back(t);
   // The resamples are drawn first, in order, so that a seed gives the same ones however many
   // threads then fit them.
   SplitMix64 rng(seed);

@@ -233,7 +233,8 @@ StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) 
         if (f.has_residual && test.normal_force() > 0.0)
           plateaus.push_back({test.normal_force(), f.residual_force});
         break;
-      // Rotation tests are paths, not measured curves: the rod CSV refuses them.
+      // Rotation tests inform the rolling direction (bond_rolling: rotation_fit.hpp), not the base
+      // law's staged estimates: a shear_torsion test fails on the ellipse, below R_sb.
       case cl::TestType::torsion:
       case cl::TestType::shear_torsion: break;
     }

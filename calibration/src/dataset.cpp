@@ -33,7 +33,17 @@ namespace cl = bondlab::contactlaw;
 // this file knows what the columns of a rod test mean: roles and units from the header, the
 // grouping of samples into tests, and what makes a test plausible and informative.
 
-enum class Role { test_id, test_type, normal_force, displacement, force, specimen, metadata };
+enum class Role {
+  test_id,
+  test_type,
+  normal_force,
+  displacement,
+  force,
+  rotation,
+  moment,
+  specimen,
+  metadata
+};
 
 struct Column {
   std::string name;
@@ -54,6 +64,9 @@ constexpr double kMaxForce = 1e8;            // [N] errors above (100 MN)
 constexpr double kLargeForce = 1e6;          // [N] warnings above (1 MN)
 constexpr double kMaxDisplacement = 1.0;     // [m] errors above
 constexpr double kLargeDisplacement = 0.05;  // [m] warnings above (50 mm)
+// A bonded rod fails within milliradians; a full turn is a unit mix-up (degrees in a _rad column).
+constexpr double kMaxRotation = 2.0 * 3.14159265358979323846;  // [rad] errors above
+constexpr double kMaxMoment = 1e7;                             // [N*m] errors above
 
 constexpr const char* kExpectedHeader = "test_id,test_type,normal_force_N,displacement_m,force_N";
 
@@ -76,7 +89,8 @@ class Parser {
     // A file that starts with data has no header: say so, instead of complaining about its "names".
     const auto is_known_name = [](std::string_view name) {
       return name == "test_id" || name == "test_type" || name == "specimen" || name.starts_with("force_") ||
-             name.starts_with("displacement_") || name.starts_with("normal_force_");
+             name.starts_with("displacement_") || name.starts_with("normal_force_") ||
+             name.starts_with("rotation_") || name.starts_with("moment_");
     };
     if (std::none_of(cells.begin(), cells.end(), [&](const auto& c) { return is_known_name(c.name); })) {
       for (const auto& cell : cells) {
@@ -106,6 +120,7 @@ class Parser {
                      : " (cells separated by " + csv::describe_delimiter(table_.delimiter()) + ")"));
       }
     }
+    check_rotation_pair();
     return selection;
   }
 
@@ -126,14 +141,17 @@ class Parser {
       }
       const auto type = cl::parse_test_type(type_text);
       if (!type) {
-        cells.fail(type_index, "test_type: expected tension, compression or shear, found '" +
-                                   std::string(type_text) + "'");
-      }
-      if (cl::has_rotation(*type)) {
         cells.fail(type_index,
-                   "test_type: " + std::string(type_text) +
-                       " tests are rotation tests, which need the columns rotation_rad and moment_Nm; "
-                       "this file has tension, compression and shear columns only");
+                   "test_type: expected tension, compression, shear, torsion or shear_torsion, found '" +
+                       std::string(type_text) + "'");
+      }
+      if (cl::has_rotation(*type) && index_of(Role::rotation) == columns_.size()) {
+        cells.fail(type_index, "test_type: " + std::string(type_text) +
+                                   " tests are rotation tests, which need the columns rotation_<unit> (" +
+                                   units::accepted_symbols(units::Dimension::angle) +
+                                   ") and moment_<unit> (" +
+                                   units::accepted_symbols(units::Dimension::moment) +
+                                   "), e.g. rotation_rad and moment_Nm; this file has neither");
       }
       dataset_tests_.emplace_back();
       current_ = &dataset_tests_.back();
@@ -177,7 +195,13 @@ class Parser {
     for (const auto& test : dataset_tests_) check_informative(test);
     Dataset dataset;
     dataset.source = source_;
-    dataset.tests = std::move(dataset_tests_);
+    for (auto& test : dataset_tests_) {
+      if (!test.is_rotation_test()) {
+        dataset.tests.push_back(std::move(test));
+        continue;
+      }
+      for (auto& view : rotation_views(test)) dataset.tests.push_back(std::move(view));
+    }
     dataset.unknown_columns = std::move(unknown_);
     dataset.warnings = unit_warnings();
     return dataset;
@@ -222,7 +246,9 @@ class Parser {
       column.role = Role::specimen;
     } else if (with_unit("normal_force_", Role::normal_force, units::Dimension::force) ||
                with_unit("displacement_", Role::displacement, units::Dimension::length) ||
-               with_unit("force_", Role::force, units::Dimension::force)) {
+               with_unit("force_", Role::force, units::Dimension::force) ||
+               with_unit("rotation_", Role::rotation, units::Dimension::angle) ||
+               with_unit("moment_", Role::moment, units::Dimension::moment)) {
     } else {
       column.role = Role::metadata;
       // rate_<unit> is part of the contract as metadata; anything else is kept but reported.
@@ -251,7 +277,8 @@ class Parser {
                      std::string(cells[u_index]) + "'");
     }
     auto& curve = current_->curve;
-    if (!curve.displacement.empty() && u < curve.displacement.back()) {
+    const auto& previous = current_->is_rotation_test() ? current_->rotation.slip : curve.displacement;
+    if (!previous.empty() && u < previous.back()) {
       cells.fail(u_index, u_name + ": displacement runs backwards (" + std::string(cells[u_index]) +
                               " after a larger value at line " + std::to_string(current_->lines.back()) +
                               "); samples of a test must be in loading order");
@@ -268,30 +295,104 @@ class Parser {
     }
     largest_force_ = std::max(largest_force_, std::fabs(f));
     largest_displacement_ = std::max(largest_displacement_, u);
+    current_->lines.push_back(cells.line());
+    if (current_->is_rotation_test()) {
+      rotation_sample(cells, u, f);
+      return;
+    }
+    // The rotation columns of a test without rotation are not used, but what they hold must be numbers.
+    for (const Role role : {Role::rotation, Role::moment}) {
+      const std::size_t index = index_of(role);
+      if (index < columns_.size() && !cells[index].empty()) (void)number(cells, index);
+    }
     curve.displacement.push_back(u);
     curve.force.push_back(f);
-    current_->lines.push_back(cells.line());
+  }
+
+  // A rotation test's rotation and moment (the slip and shear force are the displacement and force).
+  void rotation_sample(const csv::Row& cells, double slip, double shear_force) {
+    const std::size_t r_index = index_of(Role::rotation), m_index = index_of(Role::moment);
+    const double theta = number(cells, r_index);
+    const double moment = number(cells, m_index);
+    const auto& r_name = columns_[r_index].name;
+    auto& samples = current_->rotation;
+    if (theta < 0.0) {
+      cells.fail(r_index,
+                 r_name + ": expected a rotation >= 0 (a magnitude along the loading direction), found '" +
+                     std::string(cells[r_index]) + "'");
+    }
+    if (!samples.rotation.empty() && theta < samples.rotation.back()) {
+      cells.fail(r_index, r_name + ": rotation runs backwards (" + std::string(cells[r_index]) +
+                              " after a larger value at line " +
+                              std::to_string(current_->lines[current_->lines.size() - 2]) +
+                              "); samples of a test must be in loading order");
+    }
+    if (theta > kMaxRotation) {
+      cells.fail(r_index, r_name + ": " + format_number(theta) +
+                              " rad is not a plausible rotation for a bonded-contact test (at most " +
+                              format_number(kMaxRotation) + " rad); check the column's unit");
+    }
+    if (std::fabs(moment) > kMaxMoment) {
+      cells.fail(m_index, columns_[m_index].name + ": " + format_number(moment) +
+                              " N*m is not a plausible moment for a bonded-contact test (at most " +
+                              format_number(kMaxMoment) + " N*m); check the column's unit");
+    }
+    samples.slip.push_back(slip);
+    samples.rotation.push_back(theta);
+    samples.shear_force.push_back(shear_force);
+    samples.moment.push_back(moment);
+  }
+
+  // A moment is measured against a rotation: one column without the other is a file cut short.
+  void check_rotation_pair() const {
+    const std::size_t r = index_of(Role::rotation), m = index_of(Role::moment);
+    if ((r == columns_.size()) == (m == columns_.size())) return;
+    const auto& present = columns_[r == columns_.size() ? m : r];
+    const bool has_moment = present.role == Role::moment;
+    throw InputError(
+        SourceLocation{source_, header_line_, present.position},
+        "column '" + present.name + "' needs a " + (has_moment ? "rotation" : "moment") +
+            " column beside it (" +
+            (has_moment ? "rotation_<unit>, unit one of " : "moment_<unit>, unit one of ") +
+            units::accepted_symbols(has_moment ? units::Dimension::angle : units::Dimension::moment) +
+            "): a rotation test measures its moment against its rotation");
   }
 
   // A test needs enough samples, and a force and a displacement that change: a law "calibrated" on
   // a test without them would be made of its starting values.
   void check_informative(const MeasuredTest& test) const {
-    if (test.size() < kMinimumSamples) {
+    const std::size_t samples = test.lines.size();
+    if (samples < kMinimumSamples) {
       fail(test.lines.front(), 1,
-           "test '" + test.id() + "' has " + std::to_string(test.size()) + " sample" +
-               (test.size() == 1 ? "" : "s") + "; expected at least " + std::to_string(kMinimumSamples));
+           "test '" + test.id() + "' has " + std::to_string(samples) + " sample" + (samples == 1 ? "" : "s") +
+               "; expected at least " + std::to_string(kMinimumSamples));
     }
-    const auto& c = test.curve;
-    if (std::all_of(c.force.begin(), c.force.end(), [](double f) { return f == 0.0; })) {
-      fail(test.lines.front(), columns_[index_of(Role::force)].position,
-           "test '" + test.id() + "': every force is 0 (" + std::to_string(test.size()) +
-               " samples); a test without force carries no information (wrong column?)");
+    const auto& r = test.rotation;
+    // A torsion test measures its moment only; a shear_torsion test its shear force and its moment.
+    const bool force_channel = test.type() != cl::TestType::torsion;
+    if (force_channel) {
+      const auto& c = test.curve;
+      const auto& u = test.is_rotation_test() ? r.slip : c.displacement;
+      const auto& f = test.is_rotation_test() ? r.shear_force : c.force;
+      check_channel(test, f, Role::force, "force", u, Role::displacement, "displacement", " m");
     }
-    if (c.displacement.front() == c.displacement.back()) {
-      fail(test.lines.front(), columns_[index_of(Role::displacement)].position,
-           "test '" + test.id() + "': the displacement never changes (" +
-               format_number(c.displacement.front()) + " m in all " + std::to_string(test.size()) +
-               " samples); the test carries no information");
+    if (test.is_rotation_test()) {
+      check_channel(test, r.moment, Role::moment, "moment", r.rotation, Role::rotation, "rotation", " rad");
+    }
+  }
+
+  void check_channel(const MeasuredTest& test, const std::vector<double>& f, Role f_role, const char* f_name,
+                     const std::vector<double>& u, Role u_role, const char* u_name,
+                     const char* u_unit) const {
+    if (std::all_of(f.begin(), f.end(), [](double v) { return v == 0.0; })) {
+      fail(test.lines.front(), columns_[index_of(f_role)].position,
+           "test '" + test.id() + "': every " + f_name + " is 0 (" + std::to_string(f.size()) +
+               " samples); a test without " + f_name + " carries no information (wrong column?)");
+    }
+    if (u.front() == u.back()) {
+      fail(test.lines.front(), columns_[index_of(u_role)].position,
+           "test '" + test.id() + "': the " + u_name + " never changes (" + format_number(u.front()) +
+               u_unit + " in all " + std::to_string(u.size()) + " samples); the test carries no information");
     }
   }
 
@@ -317,19 +418,20 @@ class Parser {
 
   double normal_force(const csv::Row& cells, cl::TestType type) const {
     const std::size_t index = index_of(Role::normal_force);
+    const bool held = type == cl::TestType::shear || cl::has_rotation(type);
     if (index == columns_.size()) {
-      if (type == cl::TestType::shear) {
+      if (held) {
         fail(cells.line(), 1,
-             "shear test '" + std::string(cells[index_of(Role::test_id)]) +
+             std::string(cl::to_string(type)) + " test '" + std::string(cells[index_of(Role::test_id)]) +
                  "' needs the normal force it held, but the file has no normal_force_<unit> column");
       }
       return 0.0;
     }
     const std::string_view text = cells[index];
     if (text.empty()) {
-      if (type == cl::TestType::shear) {
-        cells.fail(index, columns_[index].name +
-                              ": empty cell; a shear test needs the normal force it held (0 if none)");
+      if (held) {
+        cells.fail(index, columns_[index].name + ": empty cell; a " + std::string(cl::to_string(type)) +
+                              " test needs the normal force it held (0 if none)");
       }
       return 0.0;
     }
@@ -339,7 +441,7 @@ class Parser {
                             " N is not a plausible normal force for a bonded-contact test (at most " +
                             format_number(kMaxForce) + " N); check the column's unit");
     }
-    if (type != cl::TestType::shear && value != 0.0) {
+    if (!held && value != 0.0) {
       cells.fail(index, columns_[index].name + ": expected 0 for a " + std::string(cl::to_string(type)) +
                             " test (the normal force is the loading itself), found '" + std::string(text) +
                             "'");
@@ -396,6 +498,37 @@ Dataset parse(csv::Table& table) {
 }
 
 }  // namespace
+
+std::string moment_view_id(std::string_view test_id) { return std::string(test_id) + ":moment"; }
+
+std::vector<MeasuredTest> rotation_views(const MeasuredTest& record) {
+  const auto& r = record.rotation;
+  auto view = [&](Channel channel, std::string id, const std::vector<double>& u,
+                  const std::vector<double>& f) {
+    MeasuredTest v;
+    v.curve.test_id = std::move(id);
+    v.curve.type = record.type();
+    v.curve.normal_force = record.normal_force();
+    v.curve.displacement = u;
+    v.curve.force = f;
+    v.channel = channel;
+    v.source_test = record.source_test.empty() ? record.id() : record.source_test;
+    v.rotation = r;
+    v.specimen = record.specimen;
+    v.metadata = record.metadata;
+    v.lines = record.lines;
+    return v;
+  };
+  const std::string id = record.source_test.empty() ? record.id() : record.source_test;
+  std::vector<MeasuredTest> views;
+  if (record.type() == cl::TestType::torsion) {
+    views.push_back(view(Channel::moment, id, r.rotation, r.moment));
+  } else {
+    views.push_back(view(Channel::force, id, r.slip, r.shear_force));
+    views.push_back(view(Channel::moment, moment_view_id(id), r.rotation, r.moment));
+  }
+  return views;
+}
 
 Dataset parse_rod_csv(std::string_view text, const std::string& source_name) {
   csv::Table table{std::string(text), source_name};

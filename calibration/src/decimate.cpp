@@ -19,12 +19,22 @@ MeasuredTest subset(const MeasuredTest& test, const std::vector<std::size_t>& in
   out.curve.normal_force = test.curve.normal_force;
   out.specimen = test.specimen;
   out.metadata = test.metadata;
+  out.channel = test.channel;
+  out.source_test = test.source_test;
+  const auto& r = test.rotation;
+  const bool rotation = !r.rotation.empty();
   out.curve.displacement.reserve(indices.size());
   out.curve.force.reserve(indices.size());
   for (const std::size_t i : indices) {
     out.curve.displacement.push_back(test.curve.displacement[i]);
     out.curve.force.push_back(test.curve.force[i]);
     if (i < test.lines.size()) out.lines.push_back(test.lines[i]);
+    if (rotation) {
+      out.rotation.slip.push_back(r.slip[i]);
+      out.rotation.rotation.push_back(r.rotation[i]);
+      out.rotation.shear_force.push_back(r.shear_force[i]);
+      out.rotation.moment.push_back(r.moment[i]);
+    }
   }
   return out;
 }

@@ -351,7 +351,8 @@ JointFitResult search_and_polish(ExtendedLawModel& model, std::vector<double> st
 
 ExtendedCalibration fit_with_effects(const Dataset& dataset, const CalibrationResult& base,
                                      const std::vector<const cl::Effect*>& effects,
-                                     const JointFitOptions& options) {
+                                     const JointFitOptions& options,
+                                     const std::vector<std::vector<double>>& staged_starts) {
   const auto& analysed = base.staged.tests;
   const auto sigma = sigmas_of(base.joint);
   JointFitOptions search = options;
@@ -370,8 +371,14 @@ ExtendedCalibration fit_with_effects(const Dataset& dataset, const CalibrationRe
       model.parameter(model.parameters()[j].name).initial = current.values[j];
     }
     const bool last = k + 1 == effects.size();
-    auto fit = search_and_polish(model, scanned_start(model, dataset, analysed, sigma), dataset, analysed,
-                                 sigma, last ? options : search);
+    auto start = model.initial_values();
+    if (k < staged_starts.size() && staged_starts[k].size() == effects[k]->parameters().size()) {
+      std::copy(staged_starts[k].begin(), staged_starts[k].end(),
+                start.end() - static_cast<std::ptrdiff_t>(staged_starts[k].size()));
+    } else {
+      start = scanned_start(model, dataset, analysed, sigma);
+    }
+    auto fit = search_and_polish(model, std::move(start), dataset, analysed, sigma, last ? options : search);
     current = std::move(fit);
     starts.clear();
     std::size_t j = cl::kParameterNames.size();

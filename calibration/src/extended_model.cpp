@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "bondlab/calibration/rotation_simulation.hpp"
+
 namespace bondlab::calibration {
 
 namespace cl = bondlab::contactlaw;
@@ -14,6 +16,7 @@ ExtendedLawModel::ExtendedLawModel(std::vector<ParameterSpec> base, std::vector<
     throw std::invalid_argument("the extended model needs the nine base parameters first");
   }
   for (std::size_t e = 0; e < effects_.size(); ++e) {
+    rotates_ = rotates_ || effects_[e]->uses_rotation();
     offsets_.push_back(specs_.size());
     const auto parameters = effects_[e]->parameters();
     for (std::size_t i = 0; i < parameters.size(); ++i) {
@@ -47,8 +50,11 @@ cl::ExtendedLaw ExtendedLawModel::law(std::span<const double> theta) const {
 std::vector<double> ExtendedLawModel::simulate(std::span<const double> theta,
                                                const MeasuredTest& test) const {
   const auto extended = law(theta);
+  if (test.is_rotation_test()) return simulate_rotation_view(extended, test);
   return cl::simulate_curve(extended, test.type(), test.normal_force(), test.curve.displacement);
 }
+
+bool ExtendedLawModel::responds_to(const MeasuredTest& test) const { return rotates_ || !test.is_moment(); }
 
 std::optional<double> ExtendedLawModel::peak_force(std::span<const double> theta,
                                                    const MeasuredTest& test) const {
@@ -57,9 +63,10 @@ std::optional<double> ExtendedLawModel::peak_force(std::span<const double> theta
     case cl::TestType::tension: return extended.parameters().R_tb;
     case cl::TestType::compression: return crush_force(theta, test);
     case cl::TestType::shear: return extended.peak_strength(test.normal_force());
-    // Rotation tests are paths, not measured curves: the rod CSV refuses them.
+    // Rotation tests fail on the ellipse of shear force and moment: where along the measured path
+    // is what the simulation finds.
     case cl::TestType::torsion:
-    case cl::TestType::shear_torsion: break;
+    case cl::TestType::shear_torsion: return RotationSimulation(extended, test).peak();
   }
   return std::nullopt;
 }

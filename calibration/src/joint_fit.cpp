@@ -227,6 +227,11 @@ void build(ceres::Problem& problem, std::vector<double>& x, const LawModel& mode
            const std::vector<TestSetup>& setups, double curve_scale, double peak_scale,
            std::vector<TestCost*>* costs, const std::vector<bool>& extra_fixed) {
   for (const auto& setup : setups) {
+    if (setup.samples.empty() && !setup.peak) {
+      // A test the model does not respond to (make_setups): nothing to solve for.
+      if (costs) costs->push_back(nullptr);
+      continue;
+    }
     auto* cost = new TestCost(model, scaling, setup, 1.0 / (setup.sigma * curve_scale),
                               1.0 / (setup.peak_sigma * peak_scale));
     if (costs) costs->push_back(cost);
@@ -267,6 +272,13 @@ std::vector<TestSetup> make_setups(const LawModel& model, const Dataset& dataset
     double force_scale = 0.0;
     for (const double f : test.curve.force) force_scale = std::max(force_scale, std::fabs(f));
     setup.jump = std::max(50.0 * a.features.noise, 1e-3 * std::max(force_scale, 1e-9));
+    if (!model.responds_to(test)) {
+      // No residual of this test depends on θ (a moment the law cannot produce): left out of the
+      // solve and of the variance factors, whose pooled noise it would only inflate.
+      setup.robust.clear();
+      setups.push_back(std::move(setup));
+      continue;
+    }
     if (options.peak_features && a.features.has_peak) {
       setup.compression_peak = test.type() == cl::TestType::compression;
       TestSetup probe = setup;
@@ -377,7 +389,10 @@ void inflate_by_clusters(JointFitResult& result, std::vector<double>& x, const L
     if (q > 0) {
       Eigen::MatrixXd A = Eigen::MatrixXd::Zero(q, q);
       Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(q, q);
+      std::size_t clusters_used = 0;
       for (const auto& setup : setups) {
+        if (setup.samples.empty() && !setup.peak) continue;
+        ++clusters_used;
         const TestCost cost(model, scaling, setup, 1.0 / (setup.sigma * curve_scale),
                             1.0 / (setup.peak_sigma * peak_scale));
         const auto rows = static_cast<std::size_t>(cost.num_residuals());
@@ -399,7 +414,7 @@ void inflate_by_clusters(JointFitResult& result, std::vector<double>& x, const L
         const Eigen::VectorXd g = J.transpose() * rv;
         meat += g * g.transpose();
       }
-      const double clusters = static_cast<double>(setups.size());
+      const double clusters = static_cast<double>(std::max<std::size_t>(clusters_used, 2));
       meat *= clusters / (clusters - 1.0);
       const Eigen::MatrixXd bread =
           Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(A).pseudoInverse();
@@ -553,6 +568,7 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
     std::vector<bool> is_peak_row;
     std::vector<double> jacobian_rows;  // row-major, p columns, whitened with the current factors
     for (std::size_t t = 0; t < setups.size(); ++t) {
+      if (costs[t] == nullptr) continue;
       const auto rows = static_cast<std::size_t>(costs[t]->num_residuals());
       std::vector<double> r(rows), J(rows * p);
       const double* parameters[] = {x.data()};

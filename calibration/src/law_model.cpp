@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "bondlab/calibration/rotation_simulation.hpp"
 #include "bondlab/contactlaw/bond_law.hpp"
 #include "bondlab/contactlaw/envelope.hpp"
 
@@ -61,6 +62,37 @@ std::vector<double> LawModel::initial_values() const {
 
 namespace {
 
+// The same for a rotation test: its path (slip and rotation) is cut after sample i + 1 and that
+// sample moved between i and i + 1 at one fraction for both.
+std::optional<double> rotation_peak(const LawModel& model, std::span<const double> theta,
+                                    const MeasuredTest& test, const std::vector<double>& values,
+                                    std::size_t i) {
+  MeasuredTest probe = test;
+  const auto keep = static_cast<std::ptrdiff_t>(i + 2);
+  for (auto* v : {&probe.curve.displacement, &probe.curve.force, &probe.rotation.slip,
+                  &probe.rotation.rotation, &probe.rotation.shear_force, &probe.rotation.moment}) {
+    if (static_cast<std::ptrdiff_t>(v->size()) > keep) v->erase(v->begin() + keep, v->end());
+  }
+  probe.lines.clear();
+  auto lerp = [&](const std::vector<double>& v, double t) { return v[i] + t * (v[i + 1] - v[i]); };
+  double lo = 0.0, hi = 1.0, best = values[i];
+  const double drop_threshold = values[i] - 0.5 * (values[i] - values[i + 1]);
+  for (int k = 0; k < 40 && hi - lo > 1e-14; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    probe.curve.displacement.back() = lerp(test.curve.displacement, mid);
+    probe.rotation.slip.back() = lerp(test.rotation.slip, mid);
+    probe.rotation.rotation.back() = lerp(test.rotation.rotation, mid);
+    const double f = model.simulate(theta, probe).back();
+    if (f > drop_threshold) {
+      lo = mid;
+      best = std::max(best, f);
+    } else {
+      hi = mid;
+    }
+  }
+  return best;
+}
+
 // Largest force on the simulated curve before its first significant drop, refined between samples.
 std::optional<double> simulated_peak(const LawModel& model, std::span<const double> theta,
                                      const MeasuredTest& test) {
@@ -70,6 +102,7 @@ std::optional<double> simulated_peak(const LawModel& model, std::span<const doub
   if (i + 1 >= forces.size()) return std::nullopt;  // still rising at the end: no failure on this path
   // The model failed between sample i and i+1 (or softened after i). Bisect on a copy of the test
   // whose last displacement is the probe: the largest force reached while the bond still holds.
+  if (test.is_rotation_test()) return rotation_peak(model, theta, test, forces, i);
   MeasuredTest probe;
   probe.curve.type = test.curve.type;
   probe.curve.normal_force = test.curve.normal_force;
@@ -143,6 +176,7 @@ BaseLawModel::BaseLawModel(const cl::BondParameters& initial) : LawModel(base_pa
 
 std::vector<double> BaseLawModel::simulate(std::span<const double> theta, const MeasuredTest& test) const {
   const cl::BondLaw law(to_bond_parameters(theta));
+  if (test.is_rotation_test()) return simulate_rotation_view(law, test);
   return cl::simulate_curve(law, test.type(), test.normal_force(), test.curve.displacement);
 }
 
@@ -153,9 +187,9 @@ std::optional<double> BaseLawModel::peak_force(std::span<const double> theta,
     case cl::TestType::tension: return p.R_tb;
     case cl::TestType::compression: return crush_force(theta, test);
     case cl::TestType::shear: return cl::peak_shear_strength(p, test.normal_force());
-    // Rotation tests are paths, not measured curves: the rod CSV refuses them.
+    // The base law has no moment: a shear_torsion test's shear force fails at R_sb as in shear.
     case cl::TestType::torsion:
-    case cl::TestType::shear_torsion: break;
+    case cl::TestType::shear_torsion: return RotationSimulation(cl::BondLaw(p), test).peak();
   }
   return std::nullopt;
 }

@@ -23,9 +23,7 @@ constexpr double kMinimumScatter = 1e-3;
 
 using Condition = std::pair<int, long long>;  // type, normal force rounded to the newton
 
-Condition condition_of(const MeasuredTest& test) {
-  return {static_cast<int>(test.type()), std::llround(test.normal_force())};
-}
+Condition condition_of(const MeasuredTest& test) { return {test.kind(), std::llround(test.normal_force())}; }
 
 std::optional<double> feature_of(const AnalysedTest& a, const std::string& feature) {
   if (feature == "peak") {
@@ -248,7 +246,7 @@ std::vector<Family> families_of(const Dataset& dataset, const std::vector<Analys
     const auto value = feature_of(analysed[t], feature);
     if (!value) continue;
     const auto& test = dataset.tests[t];
-    auto& family = by_type[static_cast<int>(test.type())];
+    auto& family = by_type[test.kind()];
     family.feature = feature;
     family.envelope = feature == "peak" && test.type() == cl::TestType::shear;
     const double x = family.envelope ? envelope_position(test.normal_force(), R_tb) : 0.0;

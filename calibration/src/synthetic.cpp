@@ -11,6 +11,8 @@
 #include "bondlab/contactlaw/bond_law.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
 #include "bondlab/contactlaw/envelope.hpp"
+#include "bondlab/contactlaw/paper_values.hpp"
+#include "bondlab/contactlaw/rod_path.hpp"
 #include "bondlab/contactlaw/rod_test.hpp"
 
 namespace bondlab::calibration {
@@ -152,6 +154,110 @@ void check_defect_names_a_test(const DefectiveSpecimen& defect, const std::vecto
                               "' is not a test of this suite (its tests: " + ids + ")");
 }
 
+// The specimen's effects: bond_rolling's k_r and M_b0 scatter as the stiffnesses and strengths do.
+std::vector<cl::ActiveEffect> specimen_effects(const SyntheticOptions& o, SplitMix64& rng) {
+  auto effects = o.effects;
+  if (o.noise_free) return effects;
+  for (auto& e : effects) {
+    if (e.effect->name() != "bond_rolling") continue;
+    const auto parameters = e.effect->parameters();
+    for (std::size_t i = 0; i < parameters.size(); ++i) {
+      if (parameters[i].name == "k_r") e.values[i] *= 1.0 + o.stiffness_scatter * rng.normal();
+      if (parameters[i].name == "M_b0") e.values[i] *= 1.0 + o.strength_scatter * rng.normal();
+    }
+  }
+  return effects;
+}
+
+// The rolling spring and the peak moment at F_n of the nominal law (bond_rolling's), for the paths.
+std::pair<double, double> nominal_rolling(const SyntheticOptions& o, double f_n) {
+  for (const auto& e : o.effects) {
+    if (e.effect->name() != "bond_rolling") continue;
+    const double k_r = e.values[0], m_b0 = e.values[1], m_r = e.values[2], n_r = e.values[3];
+    const double m_b = f_n <= 0.0 ? m_b0 : m_b0 * std::pow(1.0 + m_r * f_n / o.law.R_tb, n_r);
+    return {k_r, m_b};
+  }
+  throw std::invalid_argument("rotation tests need the effect bond_rolling among the dataset's effects");
+}
+
+// A torsion or shear_torsion path at a held F_n: the normal force first, then rotation (and slip, in
+// proportion to reach R_sb/√2 and M_b/√2 together) to twice the nominal failure.
+cl::RodPath rotation_path(const SyntheticOptions& o, cl::TestType type, double f_n, const std::string& id) {
+  const auto [k_r, m_b] = nominal_rolling(o, f_n);
+  const bool with_shear = type == cl::TestType::shear_torsion;
+  const double share = with_shear ? 1.0 / std::sqrt(2.0) : 1.0;
+  cl::RodPath path;
+  path.name = id;
+  path.type = type;
+  cl::PathSegment load;
+  load.steps = 1;
+  load[cl::Dof::normal] = {cl::DofControl::Mode::force, f_n};
+  cl::PathSegment twist;
+  twist.steps = o.samples_per_test;
+  twist[cl::Dof::normal] = {cl::DofControl::Mode::force, f_n};
+  twist[cl::Dof::rotation] = {cl::DofControl::Mode::displacement, 2.0 * share * m_b / k_r};
+  if (with_shear) {
+    const double slip = 2.0 * share * cl::peak_shear_strength(o.law, f_n) / o.law.k_s;
+    twist[cl::Dof::shear] = {cl::DofControl::Mode::displacement, slip};
+  }
+  path.segments = {load, twist};
+  return path;
+}
+
+// One rotation test of a specimen: the path run through its law, from the sample with the normal
+// force on; measurement noise on the shear force and the moment; the views the loader would make.
+std::vector<MeasuredTest> rotation_test(const SyntheticOptions& o, cl::TestType type, double f_n,
+                                        const std::string& id, const std::string& specimen, SplitMix64& rng) {
+  const auto path = rotation_path(o, type, f_n, id);
+  cl::BondParameters p = o.law;
+  cl::RodTestSpec spec;
+  spec.test_id = id;
+  spec.type = type;
+  spec.normal_force = f_n;
+  p = specimen_law(o, spec, rng);
+  const cl::ExtendedLaw law(p, specimen_effects(o, rng));
+  const auto run = cl::run_path(law, path);
+  MeasuredTest record;
+  record.curve.test_id = id;
+  record.curve.type = type;
+  record.curve.normal_force = f_n;
+  record.specimen = specimen;
+  record.metadata["specimen"] = specimen;
+  auto& r = record.rotation;
+  for (std::size_t i = 1; i < run.samples.size(); ++i) {
+    const auto& sample = run.samples[i];
+    r.slip.push_back(std::fabs(sample.u_s));
+    r.rotation.push_back(sample.theta);
+    r.shear_force.push_back(sample.f_s);
+    r.moment.push_back(sample.moment);
+  }
+  record.lines.assign(r.moment.size(), 0);
+  if (!o.noise_free) {
+    const auto largest = [](const std::vector<double>& v) {
+      double m = 0.0;
+      for (const double x : v) m = std::max(m, std::fabs(x));
+      return m;
+    };
+    // The scales of this specimen's own curves (as the suite's noise takes the test's force scale).
+    const double f_scale = type == cl::TestType::shear_torsion ? largest(r.shear_force) : 0.0;
+    const double m_scale = largest(r.moment);
+    const double f_sigma = o.noise_absolute + o.noise_relative * f_scale;
+    const double m_sigma = o.noise_absolute * bondlab::paper::rod_radius + o.noise_relative * m_scale;
+    if (type == cl::TestType::shear_torsion) {
+      for (double& f : r.shear_force) f += f_sigma * rng.normal();
+    }
+    for (double& m : r.moment) m += m_sigma * rng.normal();
+  }
+  return rotation_views(record);
+}
+
+std::string rotation_id(cl::TestType type, double f_n, int replicate) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%s%gkN-%c", type == cl::TestType::torsion ? "R" : "ST", f_n / 1e3,
+                static_cast<char>('a' + replicate));
+  return buffer;
+}
+
 Dataset make_dataset(const SyntheticOptions& options, bool paper_like) {
   Dataset dataset;
   dataset.source = paper_like ? "synthetic paper-like dataset" : "synthetic base-law dataset";
@@ -187,6 +293,16 @@ Dataset make_dataset(const SyntheticOptions& options, bool paper_like) {
       auto test = to_measured(std::move(curve), name);
       add_noise(test, options, scale, rng);
       dataset.tests.push_back(std::move(test));
+    }
+  }
+  for (const double f_n : options.torsion_normal_forces) {
+    for (const auto type : {cl::TestType::torsion, cl::TestType::shear_torsion}) {
+      for (int r = 0; r < options.replicates; ++r) {
+        char name[32];
+        std::snprintf(name, sizeof name, "rod-%02d", ++specimen);
+        for (auto& view : rotation_test(options, type, f_n, rotation_id(type, f_n, r), name, rng))
+          dataset.tests.push_back(std::move(view));
+      }
     }
   }
   return dataset;
@@ -240,6 +356,9 @@ bool apply_effect_kind(std::string_view kind, SyntheticOptions& o) {
                  registered_effect("residual_cohesion", {350.0}), registered_effect("prepeak_nonlinearity")};
   } else if (kind == "specimen-scatter") {
     o.strength_scatter = 0.04;
+  } else if (kind == "shear-torsion") {
+    o.effects = {registered_effect("bond_rolling")};
+    o.torsion_normal_forces = {0.0, 2000.0, 4000.0, 8000.0};
   } else {
     return false;
   }
@@ -280,15 +399,34 @@ Dataset make_base_dataset(const SyntheticOptions& options) { return make_dataset
 Dataset make_paper_like_dataset(const SyntheticOptions& options) { return make_dataset(options, true); }
 
 void write_dataset_csv(const std::filesystem::path& path, const Dataset& dataset) {
+  const bool rotation = std::any_of(dataset.tests.begin(), dataset.tests.end(),
+                                    [](const MeasuredTest& t) { return t.is_rotation_test(); });
   write_file_atomically(path, [&](std::ostream& out) {
-    out << "test_id,test_type,normal_force_N,displacement_m,force_N,specimen\n";
-    char line[200];
+    out << (rotation
+                ? "test_id,test_type,normal_force_N,displacement_m,force_N,rotation_rad,moment_Nm,specimen\n"
+                : "test_id,test_type,normal_force_N,displacement_m,force_N,specimen\n");
+    char line[256];
     for (const auto& test : dataset.tests) {
       const auto& c = test.curve;
-      for (std::size_t i = 0; i < c.force.size(); ++i) {
-        std::snprintf(line, sizeof line, "%s,%s,%.10g,%.10g,%.10g,%s\n", c.test_id.c_str(),
-                      std::string(cl::to_string(c.type)).c_str(), c.normal_force, c.displacement[i],
-                      c.force[i], test.specimen.c_str());
+      const std::string type(cl::to_string(c.type));
+      if (!test.is_rotation_test()) {
+        for (std::size_t i = 0; i < c.force.size(); ++i) {
+          std::snprintf(line, sizeof line,
+                        rotation ? "%s,%s,%.10g,%.10g,%.10g,0,0,%s\n" : "%s,%s,%.10g,%.10g,%.10g,%s\n",
+                        c.test_id.c_str(), type.c_str(), c.normal_force, c.displacement[i], c.force[i],
+                        test.specimen.c_str());
+          out << line;
+        }
+        continue;
+      }
+      // A rotation test's rows once, from its first view (a shear_torsion test's moment view follows).
+      if (test.is_moment() && c.type == cl::TestType::shear_torsion) continue;
+      const auto& r = test.rotation;
+      const std::string& id = test.source_test.empty() ? c.test_id : test.source_test;
+      for (std::size_t i = 0; i < r.moment.size(); ++i) {
+        std::snprintf(line, sizeof line, "%s,%s,%.10g,%.10g,%.10g,%.10g,%.10g,%s\n", id.c_str(), type.c_str(),
+                      c.normal_force, r.slip[i], r.shear_force[i], r.rotation[i], r.moment[i],
+                      test.specimen.c_str());
         out << line;
       }
     }

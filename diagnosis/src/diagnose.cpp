@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "bondlab/calibration/rotation_fit.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
 #include "bondlab/diagnosis/where_they_differ.hpp"
 
@@ -201,13 +202,15 @@ std::string newtons(double value) {
 }
 
 // Which effects compete: every registered one that can explain a rod curve (not one that draws a
-// property per bond, not one that acts in rotation on data without rotation tests), or the named ones.
-std::vector<const cl::Effect*> candidate_pool(const DiagnoseOptions& options) {
+// property per bond, not one that acts in rotation on data without rotation tests: nothing there
+// could tell it from the base law), or the named ones.
+std::vector<const cl::Effect*> candidate_pool(const DiagnoseOptions& options, bool rotation_data) {
   const auto& registry = cl::EffectRegistry::instance();
   if (options.effects.empty()) {
     std::vector<const cl::Effect*> pool;
     for (const auto* effect : registry.all())
-      if (effect->fitted_as_candidate() && !effect->uses_rotation()) pool.push_back(effect);
+      if (effect->fitted_as_candidate() && (rotation_data || !effect->uses_rotation()))
+        pool.push_back(effect);
     return pool;
   }
   std::vector<const cl::Effect*> pool;
@@ -353,6 +356,15 @@ std::vector<double> candidate_start(const Search& search, const ExtendedLawModel
                                     const std::vector<const cl::Effect*>& effects,
                                     const std::vector<std::vector<double>>& starts,
                                     const Candidate* first_step) {
+  // bond_rolling on torsion data starts where the moment curves put it by themselves (k_r from their
+  // slopes, M_b(F_n) from their peaks; rotation_fit.hpp) rather than from a scan of four parameters.
+  if (model.effects().back()->name() == "bond_rolling") {
+    if (const auto staged = cal::staged_rolling(search.dataset, search.analysed, search.staged.R_tb)) {
+      auto start = model.initial_values();
+      std::copy(staged->begin(), staged->end(), start.end() - static_cast<std::ptrdiff_t>(staged->size()));
+      return start;
+    }
+  }
   auto start = scanned_start(model, search.dataset, search.analysed, search.sigma);
   // The staged estimates read each branch on its own (a stiffness from the elastic branch's slope),
   // so they are not yet bent to compensate the missing effect the way the joint fit's are (a slack
@@ -743,7 +755,7 @@ OutliersKept with_outliers_kept(const cal::Dataset& data, const Diagnosis& d,
 Diagnosis diagnose(const cal::Dataset& measured, const DiagnoseOptions& options) {
   const auto started = std::chrono::steady_clock::now();
   Diagnosis d;
-  const auto pool = candidate_pool(options);
+  const auto pool = candidate_pool(options, cal::has_rotation_tests(measured));
 
   // 0. Densely logged tests thinned to the resolution the comparison works at.
   const auto thinned = cal::decimate(measured, options.comparison_samples_per_test);

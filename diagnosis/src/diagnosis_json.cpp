@@ -6,6 +6,7 @@ namespace cl = bondlab::contactlaw;
 
 nlohmann::json to_json(const SegmentStats& s) {
   return {{"test_type", cl::to_string(s.test_type)},
+          {"channel", s.moment ? "moment_Nm" : "force_N"},
           {"normal_force_N", s.normal_force},
           {"branch", s.branch},
           {"n", s.n},

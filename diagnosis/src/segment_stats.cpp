@@ -65,10 +65,10 @@ std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset
     const double s = sigma[t] > 0.0 ? sigma[t] : 1.0;
     for (const auto& branch : analysed[t].segments.branches()) {
       if (branch.range.empty()) continue;
-      const std::tuple key{static_cast<int>(test.type()), rounded(test.normal_force()),
-                           std::string(branch.name)};
+      const std::tuple key{test.kind(), rounded(test.normal_force()), std::string(branch.name)};
       auto& acc = groups[key];
       acc.stats.test_type = test.type();
+      acc.stats.moment = test.is_moment();
       acc.stats.normal_force = rounded(test.normal_force());
       acc.stats.branch = branch.name;
       acc.stats.tests += 1;
@@ -257,10 +257,17 @@ std::vector<std::string> describe_envelope_pattern(const std::vector<SegmentStat
   return patterns;
 }
 
+namespace {
+// A shear_torsion test has two curves, its shear force and its moment: the moment's segments say so.
+const char* channel_suffix(const SegmentStats& s) {
+  return s.moment && s.test_type == cl::TestType::shear_torsion ? ":moment" : "";
+}
+}  // namespace
+
 std::string segment_label(const SegmentStats& s) {
   char text[128];
-  std::snprintf(text, sizeof text, "%s/%s/F_n=%gkN", std::string(cl::to_string(s.test_type)).c_str(),
-                s.branch.c_str(), s.normal_force / 1e3);
+  std::snprintf(text, sizeof text, "%s%s/%s/F_n=%gkN", std::string(cl::to_string(s.test_type)).c_str(),
+                channel_suffix(s), s.branch.c_str(), s.normal_force / 1e3);
   return text;
 }
 
@@ -306,17 +313,33 @@ std::string describe(const SegmentStats& s) {
                      : "the measured elastic branch is softer than the model's";
       break;
     case cl::TestType::torsion:
-    case cl::TestType::shear_torsion:
-      what =
-          above ? "the measured moment lies above the model's" : "the measured moment lies below the model's";
+    case cl::TestType::shear_torsion: {
+      const char* quantity = s.moment ? "moment" : "shear force";
+      if (b == "pre_peak")
+        what = std::string("the measured ") + quantity +
+               (above ? " rises more steeply than the model's" : " rises less steeply than the model's");
+      else if (b == "peak")
+        what = std::string("the measured peak ") + quantity +
+               (above ? " is above the model's" : " is below the model's");
+      else if (b == "post_peak" || b == "residual")
+        what =
+            above ? std::string("the measured ") + quantity + " persists after the peak; the model's is lower"
+                  : std::string("the model carries ") + quantity + " the specimen no longer does";
+      else
+        what = std::string("the measured ") + quantity +
+               (above ? " lies above the model's" : " lies below the model's");
       break;
+    }
   }
   if (std::fabs(s.bias) < 0.3 * s.rmse && b != kEnvelopePeak)
     what = "the misfit changes sign along the branch (wrong shape, not a level)";
   char text[320];
-  std::snprintf(text, sizeof text, "%s, %s, F_n = %g kN: %s (rmse %.4g N = %.1f σ, bias %+.4g N, %zu test%s)",
-                std::string(cl::to_string(s.test_type)).c_str(), s.branch.c_str(), s.normal_force / 1e3,
-                what.c_str(), s.rmse, s.rmse_in_noise(), s.bias, s.tests, s.tests == 1 ? "" : "s");
+  const char* unit = s.moment ? "N*m" : "N";
+  std::snprintf(text, sizeof text,
+                "%s%s, %s, F_n = %g kN: %s (rmse %.4g %s = %.1f σ, bias %+.4g %s, %zu test%s)",
+                std::string(cl::to_string(s.test_type)).c_str(), channel_suffix(s), s.branch.c_str(),
+                s.normal_force / 1e3, what.c_str(), s.rmse, unit, s.rmse_in_noise(), s.bias, unit, s.tests,
+                s.tests == 1 ? "" : "s");
   return text;
 }
 
@@ -325,7 +348,7 @@ std::vector<std::string> describe_patterns(const std::vector<SegmentStats>& segm
   std::map<std::pair<int, std::string>, std::vector<const SegmentStats*>> by_branch;
   for (const auto& s : segments) {
     if (s.branch == kEnvelopePeak) continue;  // describe_envelope_pattern speaks for those
-    by_branch[{static_cast<int>(s.test_type), s.branch}].push_back(&s);
+    by_branch[{2 * static_cast<int>(s.test_type) + (s.moment ? 1 : 0), s.branch}].push_back(&s);
   }
   for (auto& [key, list] : by_branch) {
     std::vector<const SegmentStats*> positive;

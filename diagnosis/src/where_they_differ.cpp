@@ -53,9 +53,10 @@ std::map<std::tuple<int, double, std::string>, Spread> spreads(const cal::JointF
     for (const auto& branch : analysed[t].segments.branches()) {
       SegmentStats key_stats;
       key_stats.test_type = test.type();
+      key_stats.moment = test.is_moment();
       key_stats.normal_force = std::round(test.normal_force());
       key_stats.branch = std::string(branch.name);
-      auto& spread = groups[{static_cast<int>(test.type()), key_stats.normal_force, key_stats.branch}];
+      auto& spread = groups[{test.kind(), key_stats.normal_force, key_stats.branch}];
       spread.label = segment_label(key_stats);
       for (std::size_t i = branch.range.begin; i < branch.range.end; ++i) {
         if (in_gap(simpler_gaps, t, i) || in_gap(candidate_gaps, t, i)) continue;

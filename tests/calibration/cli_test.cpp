@@ -9,6 +9,7 @@
 #include <string>
 
 #include "../support/run_logged.hpp"
+#include "bondlab/contactlaw/effect_registry.hpp"
 #include "bondlab/contactlaw/envelope.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/contactlaw/paper_values.hpp"
@@ -99,7 +100,10 @@ TEST(CalibrationCommand, BadInputExitsTwoAndWritesNothing) {
   } files[] = {{"nan.csv", ":4:", "nan"},
                {"truncated.csv", ":5:", "truncated"},
                {"two_types.csv", ":4:", "T1"},
-               {"empty.csv", ":1:", "empty"}};
+               {"empty.csv", ":1:", "empty"},
+               {"torsion_without_rotation_columns.csv", ":5:", "rotation_<unit>"},
+               {"moment_without_rotation.csv", ":1:", "needs a rotation column"},
+               {"rotation_nan.csv", ":3:", "rotation_rad"}};
   const auto log_dir = scratch("bad_logs");
   fs::create_directories(log_dir);
   for (const auto& f : files) {
@@ -157,6 +161,38 @@ TEST(CalibrationCommand, LabLikeDataNamesTheOutlierAndWritesTheBootstrapLaws) {
   EXPECT_EQ(rows, report["bootstrap"]["replicates"].get<int>());
   EXPECT_GT(rows, 0);
   EXPECT_EQ(run("synth --kind no-such-kind --out '" + (out / "x.csv").string() + "'"), 2);
+}
+
+}  // namespace
+
+namespace {
+
+// `synth --kind shear-torsion` (made with bond_rolling at its typical values) then `calibrate`: the
+// rotation tests make calibrate fit bond_rolling, and its four parameters' 95 % intervals hold the
+// values the data were made with; law.toml carries the effect.
+TEST(CalibrationCommand, TorsionDataGiveBondRollingWithIntervalsThatHoldTheTruth) {
+  const auto dir = scratch("shear_torsion");
+  fs::create_directories(dir);
+  const auto data = dir / "data.csv";
+  const auto out = dir / "calibrated";
+  ASSERT_EQ(run("synth --kind shear-torsion --samples 120 --seed 3 --out '" + data.string() + "'"), 0);
+  ASSERT_EQ(run("calibrate '" + data.string() + "' --out '" + out.string() + "' --no-plots"), 0);
+  const auto report = read_json(out / "report.json");
+  ASSERT_TRUE(report.contains("effects")) << report.dump(1);
+  const auto* effect = cl::EffectRegistry::instance().find("bond_rolling");
+  ASSERT_NE(effect, nullptr);
+  for (const auto& p : effect->parameters()) {
+    const std::string name = "bond_rolling." + p.name;
+    SCOPED_TRACE(name);
+    ASSERT_TRUE(report["effects"].contains(name)) << report["effects"].dump(1);
+    const auto& e = report["effects"][name];
+    ASSERT_FALSE(e["ci95"][0].is_null()) << e.dump();
+    EXPECT_LE(e["ci95"][0].get<double>(), p.typical) << e.dump();
+    EXPECT_GE(e["ci95"][1].get<double>(), p.typical) << e.dump();
+  }
+  const auto law = cl::read_law_file(out / "law.toml");
+  ASSERT_TRUE(law.effects.count("bond_rolling")) << "law.toml without bond_rolling";
+  EXPECT_GT(law.effects.at("bond_rolling").at("k_r"), 0.0);
 }
 
 }  // namespace

@@ -53,7 +53,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"empty.csv", 1, 1, "empty file"},
         BadInput{"header_only.csv", 2, 1, "no samples after the header"},
         BadInput{"few_samples.csv", 5, 1, "test 'C1' has 2 samples; expected at least 3"},
-        BadInput{"unknown_type.csv", 2, 4, "expected tension, compression or shear, found 'bending'"},
+        BadInput{"unknown_type.csv", 2, 4,
+                 "expected tension, compression, shear, torsion or shear_torsion, found 'bending'"},
         BadInput{"backwards.csv", 4, 14, "displacement runs backwards"},
         BadInput{"shear_no_normal_force.csv", 2, 10, "a shear test needs the normal force"},
         BadInput{"shear_without_normal_force_column.csv", 2, 1, "no normal_force_<unit> column"},
@@ -70,7 +71,18 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"all_zero_force.csv", 2, 49, "test 'T1': every force is 0"},
         BadInput{"implausible_force.csv", 3, 19, "force_N: 1e+300 N is not a plausible force"},
         BadInput{"unclosed_quote.csv", 3, 1, "quoted cell is never closed"},
-        BadInput{"constant_displacement.csv", 2, 34, "the displacement never changes"}),
+        BadInput{"constant_displacement.csv", 2, 34, "the displacement never changes"},
+        // Rotation tests (torsion, shear_torsion) and their columns rotation_<unit>, moment_<unit>.
+        BadInput{"torsion_without_rotation_columns.csv", 5, 4,
+                 "torsion tests are rotation tests, which need the columns rotation_<unit>"},
+        BadInput{"moment_without_rotation.csv", 1, 57,
+                 "column 'moment_Nm' needs a rotation column beside it"},
+        BadInput{"rotation_without_moment.csv", 1, 57,
+                 "column 'rotation_rad' needs a moment column beside it"},
+        BadInput{"rotation_nan.csv", 3, 21, "rotation_rad: expected a finite number, found 'nan'"},
+        BadInput{"moment_inf.csv", 4, 27, "moment_Nm: expected a finite number, found 'inf'"},
+        BadInput{"rotation_backwards.csv", 4, 34, "rotation_rad: rotation runs backwards"},
+        BadInput{"torsion_zero_moment.csv", 2, 70, "test 'R1': every moment is 0"}),
     [](const testing::TestParamInfo<BadInput>& param_info) {
       std::string name = param_info.param.file;
       name = name.substr(0, name.find('.'));
@@ -85,7 +97,7 @@ TEST(CalibrationLoader, EveryCorpusFileIsListed) {
   std::size_t count = 0;
   for (const auto& entry : std::filesystem::directory_iterator(kCorpus))
     count += entry.path().extension() == ".csv";
-  EXPECT_EQ(count, 25u);
+  EXPECT_EQ(count, 32u);
 }
 
 TEST(CalibrationLoader, ConvertsUnitsAndKeepsReplicatesApart) {
@@ -124,6 +136,54 @@ TEST(CalibrationLoader, ConvertsUnitsAndKeepsReplicatesApart) {
   ASSERT_EQ(data.unknown_columns.size(), 1u);
   EXPECT_EQ(data.unknown_columns[0].name, "operator");
   EXPECT_EQ(data.unknown_columns[0].column, 82u);
+}
+
+// Rotation tests: the optional columns in their units, one view per measured channel (a torsion
+// test its moment, a shear_torsion test its shear force and its moment), each with the whole path.
+// Values read through a unit conversion, to the last few bits (EXPECT_DOUBLE_EQ).
+void expect_values(const std::vector<double>& actual, const std::vector<double>& expected) {
+  ASSERT_EQ(actual.size(), expected.size());
+  for (std::size_t i = 0; i < actual.size(); ++i) EXPECT_DOUBLE_EQ(actual[i], expected[i]) << "sample " << i;
+}
+
+TEST(CalibrationLoader, ReadsRotationTestsAsViewsOfTheirChannels) {
+  const std::string text =
+      "test_id,test_type,normal_force_kN,displacement_mm,force_kN,rotation_mrad,moment_kNm\n"
+      "T1,tension,0,0,0,,\n"
+      "T1,tension,0,0.001,0.08,0,0\n"
+      "T1,tension,0,0.002,0.16,,\n"
+      "R1,torsion,4,0,0,0,0\n"
+      "R1,torsion,4,0,0,1,0.002\n"
+      "R1,torsion,4,0,0,2,0.004\n"
+      "ST1,shear_torsion,2,0,0,0,0\n"
+      "ST1,shear_torsion,2,0.01,0.6,0.5,0.001\n"
+      "ST1,shear_torsion,2,0.02,1.2,1,0.002\n";
+  const auto data = cal::parse_rod_csv(text, "rotation.csv");
+  ASSERT_EQ(data.tests.size(), 4u);
+  const auto& r1 = data.tests[1];
+  EXPECT_EQ(r1.id(), "R1");
+  EXPECT_EQ(r1.type(), cl::TestType::torsion);
+  EXPECT_TRUE(r1.is_moment());
+  EXPECT_DOUBLE_EQ(r1.normal_force(), 4000.0);
+  expect_values(r1.curve.displacement, {0.0, 1e-3, 2e-3});  // rotation [rad]
+  expect_values(r1.curve.force, {0.0, 2.0, 4.0});           // moment [N*m]
+  expect_values(r1.rotation.slip, {0.0, 0.0, 0.0});
+  const auto& st_force = data.tests[2];
+  const auto& st_moment = data.tests[3];
+  EXPECT_EQ(st_force.id(), "ST1");
+  EXPECT_FALSE(st_force.is_moment());
+  expect_values(st_force.curve.displacement, {0.0, 1e-5, 2e-5});
+  expect_values(st_force.curve.force, {0.0, 600.0, 1200.0});
+  EXPECT_EQ(st_moment.id(), "ST1:moment");
+  EXPECT_EQ(st_moment.source_test, "ST1");
+  EXPECT_TRUE(st_moment.is_moment());
+  expect_values(st_moment.curve.displacement, {0.0, 5e-4, 1e-3});
+  expect_values(st_moment.curve.force, {0.0, 1.0, 2.0});
+  // Both views carry the whole path, as the simulation prescribes it.
+  EXPECT_EQ(st_moment.rotation.slip, st_force.curve.displacement);
+  EXPECT_EQ(st_force.rotation.rotation, st_moment.curve.displacement);
+  EXPECT_EQ(st_moment.lines, (std::vector<std::size_t>{8, 9, 10}));
+  EXPECT_NE(st_force.kind(), st_moment.kind());
 }
 
 // The dialects met in practice: spreadsheets in decimal-comma locales, RFC 4180 quoting, old Mac

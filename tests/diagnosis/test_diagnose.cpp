@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 
 #include "bondlab/calibration/synthetic.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
@@ -171,6 +172,34 @@ TEST(Diagnose, ADenselyLoggedDatasetGetsTheVerdictOfAnOrdinaryOne) {
     EXPECT_EQ(dense.missing_effects, expected) << dense.verdict;
     EXPECT_EQ(dense.outliers.size(), ordinary.outliers.size());
   }
+}
+
+// Data made with bond_rolling (synth --kind shear-torsion: the suite plus torsion and shear-torsion
+// tests), diagnosed from the base law: the moment curves are segmented like the others, flagged, and
+// bond_rolling — among candidates that act in the other directions and rolling_friction — is named,
+// and it alone.
+TEST(Diagnose, BondRollingIsNamedOnShearTorsionData) {
+  auto made = cal::lab_like_options("shear-torsion", 31);
+  made.samples_per_test = 100;
+  const auto data = cal::make_base_dataset(made);
+  DiagnoseOptions options;
+  options.effects = {"shear_softening", "prepeak_nonlinearity", "residual_cohesion", "rolling_friction",
+                     "bond_rolling"};
+  const auto d = diagnose(data, options);
+  std::set<std::string> torsion_branches;
+  bool torsion_flagged = false;
+  for (const auto& s : d.base.segments) {
+    if (s.test_type != cl::TestType::torsion) continue;
+    EXPECT_TRUE(s.moment);
+    torsion_branches.insert(s.branch);
+    torsion_flagged = torsion_flagged || s.systematic;
+  }
+  for (const char* branch : {"pre_peak", "peak", "post_peak"})
+    EXPECT_TRUE(torsion_branches.count(branch)) << branch;
+  EXPECT_TRUE(torsion_flagged) << d.verdict;
+  ASSERT_FALSE(d.missing_effects.empty()) << d.verdict;
+  EXPECT_EQ(d.missing_effects, std::vector<std::string>{"bond_rolling"}) << d.verdict;
+  for (const auto& s : d.unexplained) EXPECT_NE(s.test_type, cl::TestType::torsion) << describe(s);
 }
 
 TEST(Diagnose, UnknownEffectNameIsRefused) {

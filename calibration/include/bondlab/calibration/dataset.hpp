@@ -1,12 +1,20 @@
 #pragma once
 // Measured bonded-rod curves loaded from the rod CSV contract (DESIGN.md, "Data contract"):
 //
-//   test_id,test_type,normal_force_N,displacement_m,force_N[,specimen][,rate_m_per_s][,...]
+//   test_id,test_type,normal_force_N,displacement_m,force_N[,rotation_rad,moment_Nm][,specimen][,...]
 //
 // Everything inside is SI. Replicates (same type and normal force, different test_id) stay separate
 // tests: the fit sees each specimen, and the bootstrap resamples them.
+//
+// Rotation tests (torsion, shear_torsion; the rotation and moment columns) are loading paths with two
+// measured channels. The fit and the diagnosis work on one channel per MeasuredTest, so a rotation
+// test becomes one *view* per channel it measures, each holding the whole path (slip and rotation
+// per sample, what a simulation prescribes): a torsion test one view of its moment against its
+// rotation (id as in the file), a shear_torsion test a view of its shear force against its slip (id
+// as in the file) and one of its moment against its rotation (id "<test_id>:moment").
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -17,9 +25,26 @@
 
 namespace bondlab::calibration {
 
+// What a view's curve holds: the force along the test's direction, or the moment of a rotation test.
+enum class Channel : std::uint8_t { force, moment };
+
+// The samples of a rotation test as measured (all four channels, SI): the path a simulation
+// prescribes (slip, rotation) and what the specimen answered (shear force, moment).
+struct RotationSamples {
+  std::vector<double> slip;         // [m]
+  std::vector<double> rotation;     // [rad]
+  std::vector<double> shear_force;  // [N]
+  std::vector<double> moment;       // [N*m]
+};
+
 struct MeasuredTest {
-  contactlaw::RodCurve curve;  // test_id, type, normal force, displacement [m], force [N]
-  std::string specimen;        // the `specimen` column if present, else empty
+  // test_id, type, normal force, displacement [m], force [N]; for a moment view, the rotation [rad]
+  // as displacement and the moment [N*m] as force.
+  contactlaw::RodCurve curve;
+  Channel channel = Channel::force;
+  std::string source_test;   // a rotation test's test_id in the file (the views' ids differ); else empty
+  RotationSamples rotation;  // rotation tests only (empty otherwise)
+  std::string specimen;      // the `specimen` column if present, else empty
   // Every optional or unknown column, first value of the test, as written (e.g. rate_m_per_s).
   std::map<std::string, std::string> metadata;
   std::vector<std::size_t> lines;  // 1-based source line of each sample (same length as the curve)
@@ -28,7 +53,18 @@ struct MeasuredTest {
   [[nodiscard]] contactlaw::TestType type() const noexcept { return curve.type; }
   [[nodiscard]] double normal_force() const noexcept { return curve.normal_force; }
   [[nodiscard]] std::size_t size() const noexcept { return curve.force.size(); }
+  [[nodiscard]] bool is_rotation_test() const noexcept { return contactlaw::has_rotation(curve.type); }
+  [[nodiscard]] bool is_moment() const noexcept { return channel == Channel::moment; }
+  // The test type and channel as one key (2·type + 1 for a moment view): what groups tests whose
+  // curves are comparable (replicates, strata, segments), in the order of the types.
+  [[nodiscard]] int kind() const noexcept { return 2 * static_cast<int>(curve.type) + (is_moment() ? 1 : 0); }
 };
+
+// The id of a shear_torsion test's moment view.
+[[nodiscard]] std::string moment_view_id(std::string_view test_id);
+// The views of one rotation test (see above) from its samples: `record` carries the id, type, normal
+// force, specimen, metadata, lines and `rotation`; its curve is ignored.
+[[nodiscard]] std::vector<MeasuredTest> rotation_views(const MeasuredTest& record);
 
 // A column the contract does not know: kept as metadata, reported to the user.
 struct UnknownColumn {

@@ -69,8 +69,11 @@ struct ExtendedCalibration {
   contactlaw::BondParameters parameters;          // the base part of θ
   std::vector<contactlaw::ActiveEffect> effects;  // the effects with their fitted values
 };
+// `starts[k]`, when given and not empty, starts effect k there instead of the scan (a staged estimate,
+// rotation_fit.hpp).
 [[nodiscard]] ExtendedCalibration fit_with_effects(const Dataset& dataset, const CalibrationResult& base,
                                                    const std::vector<const contactlaw::Effect*>& effects,
-                                                   const JointFitOptions& options = {});
+                                                   const JointFitOptions& options = {},
+                                                   const std::vector<std::vector<double>>& starts = {});
 
 }  // namespace bondlab::calibration

@@ -23,6 +23,8 @@ class ExtendedLawModel : public LawModel {
 
   [[nodiscard]] std::vector<double> simulate(std::span<const double> theta,
                                              const MeasuredTest& test) const override;
+  // Moment views too, when an effect acts in the rolling direction (bond_rolling, rolling_friction).
+  [[nodiscard]] bool responds_to(const MeasuredTest& test) const override;
   // The strengths the extended law breaks at: R_tb, R_sb(F_n) after the effects' strength hooks, R_cb.
   [[nodiscard]] std::optional<double> peak_force(std::span<const double> theta,
                                                  const MeasuredTest& test) const override;
@@ -32,6 +34,7 @@ class ExtendedLawModel : public LawModel {
  private:
   std::vector<const contactlaw::Effect*> effects_;
   std::vector<std::size_t> offsets_;  // index in θ of each effect's first parameter
+  bool rotates_ = false;              // an effect acts in the rolling direction
 };
 
 }  // namespace bondlab::calibration

@@ -53,6 +53,12 @@ class LawModel {
   [[nodiscard]] virtual std::vector<double> simulate(std::span<const double> theta,
                                                      const MeasuredTest& test) const = 0;
 
+  // Whether the model's prediction for this test depends on θ at all. A law without a rolling
+  // direction predicts no moment whatever its parameters: the moment view of a rotation test then
+  // carries no information on them, and the joint fit leaves it out of the solve and of the variance
+  // factors (its residuals are still reported: the diagnosis weighs them).
+  [[nodiscard]] virtual bool responds_to(const MeasuredTest& test) const { return !test.is_moment(); }
+
   // The model's strength for this test — the force at which the bond fails along the test's path —
   // or nullopt if the model does not fail on it. Brittle failure makes the curve residuals of the
   // samples after the peak jump when a strength changes, so they carry no gradient for it; the joint

@@ -63,6 +63,12 @@ struct SyntheticOptions {
   // Normal forces of the shear tests [N]; empty: the paper's 0, 2, 4, 6, 8 kN. Negative values are
   // shear under a held tension.
   std::vector<double> shear_normal_forces;
+  // Rotation tests besides the suite [N]: at each of these normal forces a torsion test and a
+  // shear_torsion test (slip and rotation in proportion, so that the bond fails on the ellipse with
+  // both halves loaded alike), `replicates` times each, by rodtest's path driver. Each specimen's
+  // k_r and M_b0 (of bond_rolling, when the effects hold it) scatter as its stiffnesses and strengths;
+  // the moment gets noise σ_abs·r + σ_rel·max|M| (r the rod radius: the force noise at its lever).
+  std::vector<double> torsion_normal_forces;
   // Lab-like departures from the base law (see lab_like_options).
   std::optional<DefectiveSpecimen> defect;
   std::optional<RisingFallingEnvelope> envelope;
@@ -80,12 +86,15 @@ struct SyntheticOptions {
 //   three-effects            shear_softening + crush_restiffening + residual_cohesion (c_r = 350 N)
 //   four-effects             the same + prepeak_nonlinearity (typical)
 //   specimen-scatter         4 % strength scatter, 1 % stiffness scatter, 2 replicates, noise 15 N + 0.5 %
+//   shear-torsion            bond_rolling (typical), the suite plus torsion and shear_torsion tests at
+//                            F_n = 0, 2, 4, 8 kN; 1 % scatter, noise 15 N + 0.5 %, 2 replicates
 // The effects are looked up in contactlaw's registry. Throws std::invalid_argument for another kind.
 // make_base_dataset throws std::invalid_argument when the defect names a test the suite lacks (say,
 // after the shear normal forces were changed).
 inline constexpr std::string_view kLabLikeKinds[] = {
     "defective-specimen", "defective-single", "defective-pair", "rising-falling-envelope",
-    "prepeak-scatter",    "three-effects",    "four-effects",   "specimen-scatter"};
+    "prepeak-scatter",    "three-effects",    "four-effects",   "specimen-scatter",
+    "shear-torsion"};
 [[nodiscard]] SyntheticOptions lab_like_options(std::string_view kind, std::uint64_t seed = 1);
 
 [[nodiscard]] Dataset make_base_dataset(const SyntheticOptions& options);
@@ -93,6 +102,9 @@ inline constexpr std::string_view kLabLikeKinds[] = {
 
 // Writes a dataset in the rod CSV contract with a `specimen` column (atomically):
 //   test_id,test_type,normal_force_N,displacement_m,force_N,specimen
+// and, when it holds rotation tests, their columns (one row per sample of each test, its views joined;
+// 0 in them for the other tests):
+//   test_id,test_type,normal_force_N,displacement_m,force_N,rotation_rad,moment_Nm,specimen
 void write_dataset_csv(const std::filesystem::path& path, const Dataset& dataset);
 
 }  // namespace bondlab::calibration

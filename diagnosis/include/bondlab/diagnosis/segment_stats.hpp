@@ -18,6 +18,7 @@ namespace bondlab::diagnosis {
 
 struct SegmentStats {
   contactlaw::TestType test_type = contactlaw::TestType::shear;
+  bool moment = false;        // the moment of a rotation test (its values in N*m, not N)
   double normal_force = 0.0;  // [N] (replicates at the same normal force share a segment)
   std::string branch;
   std::size_t n = 0;                      // samples
