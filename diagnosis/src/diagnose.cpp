@@ -752,10 +752,15 @@ OutliersKept with_outliers_kept(const cal::Dataset& data, const Diagnosis& d,
 
 }  // namespace
 
+std::vector<const cl::Effect*> candidate_effects(const DiagnoseOptions& options,
+                                                 const cal::Dataset& dataset) {
+  return candidate_pool(options, cal::has_rotation_tests(dataset));
+}
+
 Diagnosis diagnose(const cal::Dataset& measured, const DiagnoseOptions& options) {
   const auto started = std::chrono::steady_clock::now();
   Diagnosis d;
-  const auto pool = candidate_pool(options, cal::has_rotation_tests(measured));
+  const auto pool = candidate_effects(options, measured);
 
   // 0. Densely logged tests thinned to the resolution the comparison works at.
   const auto thinned = cal::decimate(measured, options.comparison_samples_per_test);

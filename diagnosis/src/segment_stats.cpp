@@ -357,8 +357,8 @@ std::vector<std::string> describe_patterns(const std::vector<SegmentStats>& segm
     }
     std::sort(positive.begin(), positive.end(),
               [](auto* a, auto* b) { return a->normal_force < b->normal_force; });
-    const std::string where =
-        std::string(cl::to_string(static_cast<cl::TestType>(key.first))) + ", " + key.second;
+    const std::string where = std::string(cl::to_string(list.front()->test_type)) +
+                              channel_suffix(*list.front()) + ", " + key.second;
     if (positive.size() >= 2 && std::all_of(positive.begin(), positive.end(), [&](auto* s) {
           return s->systematic && (s->bias > 0.0) == (positive.front()->bias > 0.0);
         })) {

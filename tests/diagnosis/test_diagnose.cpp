@@ -175,9 +175,9 @@ TEST(Diagnose, ADenselyLoggedDatasetGetsTheVerdictOfAnOrdinaryOne) {
 }
 
 // Data made with bond_rolling (synth --kind shear-torsion: the suite plus torsion and shear-torsion
-// tests), diagnosed from the base law: the moment curves are segmented like the others, flagged, and
-// bond_rolling — among candidates that act in the other directions and rolling_friction — is named,
-// and it alone.
+// tests), diagnosed from the base law: the moment curves are segmented like the others (a brittle
+// drop: pre-peak, peak, residual), flagged, and bond_rolling — among candidates that act in the
+// other directions and rolling_friction — is named, and it alone.
 TEST(Diagnose, BondRollingIsNamedOnShearTorsionData) {
   auto made = cal::lab_like_options("shear-torsion", 31);
   made.samples_per_test = 100;
@@ -194,12 +194,33 @@ TEST(Diagnose, BondRollingIsNamedOnShearTorsionData) {
     torsion_branches.insert(s.branch);
     torsion_flagged = torsion_flagged || s.systematic;
   }
-  for (const char* branch : {"pre_peak", "peak", "post_peak"})
+  for (const char* branch : {"pre_peak", "peak", "residual"})
     EXPECT_TRUE(torsion_branches.count(branch)) << branch;
   EXPECT_TRUE(torsion_flagged) << d.verdict;
   ASSERT_FALSE(d.missing_effects.empty()) << d.verdict;
   EXPECT_EQ(d.missing_effects, std::vector<std::string>{"bond_rolling"}) << d.verdict;
   for (const auto& s : d.unexplained) EXPECT_NE(s.test_type, cl::TestType::torsion) << describe(s);
+}
+
+// The rotation effects compete where rotation tests could tell them from the base law, and only there.
+TEST(Diagnose, RotationEffectsAreCandidatesOnRotationDataOnly) {
+  auto made = cal::lab_like_options("shear-torsion", 31);
+  made.samples_per_test = 20;
+  const auto with_rotation = cal::make_base_dataset(made);
+  const auto without = make_data({}, 1);
+  const auto names = [](const std::vector<const cl::Effect*>& pool) {
+    std::set<std::string> out;
+    for (const auto* e : pool) out.insert(std::string(e->name()));
+    return out;
+  };
+  const auto rotating = names(candidate_effects({}, with_rotation));
+  const auto plain = names(candidate_effects({}, without));
+  for (const char* name : {"bond_rolling", "rolling_friction"}) {
+    EXPECT_TRUE(rotating.count(name)) << name;
+    EXPECT_FALSE(plain.count(name)) << name;
+  }
+  EXPECT_EQ(rotating.size(), plain.size() + 2);
+  EXPECT_FALSE(rotating.count("strength_scatter"));
 }
 
 TEST(Diagnose, UnknownEffectNameIsRefused) {

@@ -140,4 +140,10 @@ struct Diagnosis {
 
 [[nodiscard]] Diagnosis diagnose(const calibration::Dataset& dataset, const DiagnoseOptions& options = {});
 
+// The effects that compete in diagnose(): options.effects when named (std::invalid_argument for an
+// unknown one), else every registered effect that can explain a rod curve — those acting in the
+// rolling direction (bond_rolling, rolling_friction) only when the dataset holds rotation tests.
+[[nodiscard]] std::vector<const contactlaw::Effect*> candidate_effects(const DiagnoseOptions& options,
+                                                                       const calibration::Dataset& dataset);
+
 }  // namespace bondlab::diagnosis
