@@ -71,8 +71,14 @@ cal::SyntheticOptions preset_with_overrides(const SynthOptions& options, const C
 
 int write_dataset(const std::string& out, const cal::Dataset& data) {
   cal::write_dataset_csv(out, data);
-  std::cout << "wrote " << out << ": " << data.tests.size() << " tests, " << data.sample_count()
-            << " samples\n";
+  // Tests and rows as in the file: a shear_torsion test's moment view shares its rows.
+  std::size_t tests = 0, rows = 0;
+  for (const auto& test : data.tests) {
+    if (test.is_moment() && test.type() == contactlaw::TestType::shear_torsion) continue;
+    ++tests;
+    rows += test.size();
+  }
+  std::cout << "wrote " << out << ": " << tests << " tests, " << rows << " samples\n";
   return kExitOk;
 }
 

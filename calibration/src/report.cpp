@@ -1,5 +1,6 @@
 #include "bondlab/calibration/report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -146,7 +147,12 @@ cl::LawFile fitted_law_file(const Dataset& dataset, const CalibrationResult& res
 
 void print_summary(std::ostream& out, const Dataset& dataset, const CalibrationResult& result) {
   out << "bondlab calibrate: " << dataset.source << ": " << dataset.tests.size() << " tests, "
-      << dataset.sample_count() << " samples\n";
+      << dataset.sample_count() << " samples";
+  // A rotation test is fitted as one view per measured channel (dataset.hpp).
+  const auto views = std::count_if(dataset.tests.begin(), dataset.tests.end(),
+                                   [](const MeasuredTest& t) { return t.is_rotation_test(); });
+  if (views > 0) out << " (" << views << " of them views of rotation tests: shear force or moment)";
+  out << "\n";
   for (const auto& c : dataset.unknown_columns) {
     out << "  note: unknown column '" << c.name << "' (column " << c.column << ") kept as metadata\n";
   }
