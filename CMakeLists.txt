@@ -43,6 +43,20 @@ find_package(toml11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+# Python: the tests that open the HTML reports and, with its headers, pybind11 and numpy, the
+# bondlab module (python/). Debian's interpreter where there is one, for its python3-numpy; another
+# is chosen with -DPython3_EXECUTABLE=...
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter OPTIONAL_COMPONENTS Development.Module NumPy)
+find_package(pybind11 2.6 CONFIG QUIET)
+set(bondlab_python_default OFF)
+if(Python3_Development.Module_FOUND AND Python3_NumPy_FOUND AND pybind11_FOUND)
+  set(bondlab_python_default ON)
+endif()
+option(BONDLAB_PYTHON "Build the bondlab Python module (pybind11, python3-dev, python3-numpy)"
+       ${bondlab_python_default})
 
 add_subdirectory(common)
 add_subdirectory(contactlaw)
@@ -59,6 +73,9 @@ if(TARGET bondlab_dem)
 endif()
 add_subdirectory(effects)
 add_subdirectory(apps)
+if(BONDLAB_PYTHON AND TARGET bondlab_campaign AND TARGET bondlab_diagnosis)
+  add_subdirectory(python)
+endif()
 
 # ---- install + export so that find_package(bondlab) works from other projects
 install(EXPORT bondlabTargets NAMESPACE bondlab:: FILE bondlabTargets.cmake

@@ -67,6 +67,8 @@ Command make_campaign_command(CLI::App& parent) {
          "--measured", o->measured,
          "laboratory curves (sigma3_Pa, axial_strain, q_Pa, volumetric_strain): overlaid, rmse per segment")
       ->check(CLI::ExistingFile);
+  app->add_option("--html", o->html,
+                  "write the collected results as one self-contained HTML page (curves, envelopes, trends)");
   add_run_options(app, *o);
   return {app, [o] { return exit_code(campaign::run_campaign(*o, std::cout)); }};
 }

@@ -11,12 +11,14 @@
 #include "bondlab/calibration/dataset.hpp"
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/gnuplot.hpp"
+#include "bondlab/common/html_report.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/output_lock.hpp"
 #include "bondlab/common/output_set.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
 #include "bondlab/contactlaw/extended_law.hpp"
 #include "bondlab/diagnosis/diagnose.hpp"
+#include "bondlab/diagnosis/diagnosis_html.hpp"
 #include "bondlab/diagnosis/diagnosis_json.hpp"
 #include "command.hpp"
 #include "rod_output.hpp"
@@ -32,6 +34,7 @@ struct DiagnoseCommandOptions {
   std::string data;
   std::string effects = "all";
   std::string json;
+  std::string html;
   std::string out;
   int max_effects = dg::DiagnoseOptions{}.max_effects;
   bool plots = true;
@@ -258,6 +261,7 @@ void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, c
 
 int run_diagnose(const DiagnoseCommandOptions& options) {
   if (!options.out.empty()) check_output_directory(options.out, "--out");  // before the long search
+  if (!options.html.empty()) html::check_page_path(options.html, "--html");
   // One writer per directory (common/output_lock.hpp); a directory it had to create goes again with
   // the lock when nothing was written into it.
   std::optional<OutputLock> lock;
@@ -275,6 +279,7 @@ int run_diagnose(const DiagnoseCommandOptions& options) {
   const auto d = dg::diagnose(data, diagnose_options);
   print_report(std::cout, data, d);
   if (!options.json.empty()) write_json_file(options.json, dg::to_json(d));
+  if (!options.html.empty()) html::write_page(options.html, dg::diagnosis_html(data, d));
   if (!options.out.empty()) {
     // diagnosis.json, the CSVs and plots appear together or not at all (common/output_set.hpp).
     OutputSet outputs(options.out);
@@ -296,6 +301,8 @@ Command make_diagnose_command(CLI::App& parent) {
                   "candidate effects: all, or a comma-separated list (bondlab effects)")
       ->capture_default_str();
   app->add_option("--json", options->json, "write the diagnosis as JSON to this file");
+  app->add_option("--html", options->html,
+                  "write the diagnosis as one self-contained HTML page (curves, flagged segments, ranking)");
   app->add_option("--out", options->out,
                   "directory for plots and CSV (curves, residuals, ranking, before/after)");
   app->add_option("--max-effects", options->max_effects, "most effects the forward selection may add")

@@ -9,7 +9,8 @@ bondlab_add_library(campaign
   src/results.cpp
   src/trends.cpp
   src/measured.cpp
-  src/campaign.cpp)
+  src/campaign.cpp
+  src/campaign_html.cpp)
 target_link_libraries(bondlab_campaign PUBLIC bondlab::dem nlohmann_json::nlohmann_json
                       PRIVATE toml11::toml11 fmt::fmt)
 # MPI is optional: without it campaigns run locally (jobs, --only) and refuse mpirun.

@@ -10,7 +10,9 @@ bondlab_add_library(common
   src/distributions.cpp
   src/interrupt.cpp
   src/command_line.cpp
-  src/output_lock.cpp)
+  src/output_lock.cpp
+  src/svg_plot.cpp
+  src/html_report.cpp)
 # fast-cpp-csv-parser (libfccp-dev) splits every CSV file bondlab reads (csv_table.cpp); Boost.Math
 # (libboost-math-dev) computes every quantile (distributions.cpp). Both are header-only and used
 # only inside this library's sources, so that neither reaches the public headers or the consumers

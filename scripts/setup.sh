@@ -21,6 +21,8 @@ packages=(
   libcli11-dev libtoml11-dev nlohmann-json3-dev libfmt-dev
   libopenmpi-dev openmpi-bin
   gnuplot-nox
+  python3 python3-dev python3-numpy pybind11-dev  # the bondlab Python module (python/) and its examples
+  chromium  # tests/html: the HTML reports opened in headless Chromium
   clang-14 libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer targets
 )
 

@@ -16,6 +16,7 @@
 #include "bondlab/campaign/plan.hpp"
 #include "bondlab/campaign/runner.hpp"
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/html_report.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/interrupt.hpp"
 #include "bondlab/common/output_lock.hpp"
@@ -256,6 +257,11 @@ CampaignOutcome run_on_ranks(const CampaignOptions& o, std::ostream& report, con
   const auto plan = load_plan(o.config, o.overrides, o.law_samples);
   const auto measured = o.measured.empty() ? std::vector<MeasuredCurve>{} : read_measured(o.measured);
   check_options(o, plan);
+  if (!o.html.empty()) {
+    if (o.only)
+      throw InputError({"--html", 0, 0}, "--only runs one run and collects nothing; leave --html out");
+    html::check_page_path(o.html, "--html");  // before the runs, which take hours
+  }
   // One writer (common/output_lock.hpp): a whole campaign holds DIR; an --only task holds DIR
   // shared (beside the other tasks of its job array) and its run's directory.
   std::optional<OutputLock> campaign_lock, run_lock;
@@ -309,7 +315,7 @@ CampaignOutcome run_on_ranks(const CampaignOptions& o, std::ostream& report, con
     return outcome;
   }
   const auto collect_started = Clock::now();
-  const auto summary = collect(plan, o.out, o.plots, measured, report);
+  const auto summary = collect(plan, o.out, o.plots, measured, report, o.html);
   timings.collect = seconds_since(collect_started);
   timings.total = seconds_since(started);
   print_footer(report, plan, o, !measured.empty(), left.todo.size(), tally, timings);

@@ -10,11 +10,13 @@
 #include <set>
 #include <sstream>
 
+#include "bondlab/campaign/campaign_html.hpp"
 #include "bondlab/campaign/results.hpp"
 #include "bondlab/campaign/runner.hpp"
 #include "bondlab/campaign/trends.hpp"
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/gnuplot.hpp"
+#include "bondlab/common/html_report.hpp"
 #include "bondlab/dem/analysis.hpp"
 #include "bondlab/dem/campaign_file.hpp"
 
@@ -348,7 +350,8 @@ void write_figures(const Plan& plan, const std::filesystem::path& out, const std
 }  // namespace
 
 CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool plots,
-                       const std::vector<MeasuredCurve>& measured, std::ostream& report) {
+                       const std::vector<MeasuredCurve>& measured, std::ostream& report,
+                       const std::filesystem::path& html) {
   std::vector<RunRow> rows;
   CollectSummary summary;
   for (const auto& run : plan.runs) {
@@ -407,6 +410,7 @@ CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool 
       {"trends", trends}};
   write_file_atomically(out / "trends.json", [&](std::ostream& o) { o << trends_file.dump(2) << "\n"; });
   if (plots) write_figures(plan, out, rows, fits, measured);
+  if (!html.empty()) html::write_page(html, campaign_html(plan, rows, fits, trends, measured));
 
   // Laboratory curves: rmse per run at a measured sigma3 and per segment of the measured curve.
   std::ostringstream comparison;

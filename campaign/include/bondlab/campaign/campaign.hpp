@@ -26,6 +26,7 @@ struct CampaignOptions {
   std::filesystem::path law_samples;    // bondlab-law-samples/1 file, or empty
   std::filesystem::path measured;       // laboratory curves to compare with, or empty
   bool plots = true;                    // PNG figures
+  std::filesystem::path html;           // the collected results as one HTML page, or empty
   bool progress = true;                 // progress display on stderr
   double rank_timeout = 60.0;           // MPI: a rank silent this long [s] is lost (mpi_queue.hpp)
   std::int64_t kill_at_step = -1;       // testing aid: the process kills itself after this step

@@ -20,8 +20,10 @@ struct CollectSummary {
 
 // Reads every run's directory under `out`, writes the collected files and prints the run table,
 // the envelopes and the trends table to `report`. With `measured` curves: measured_comparison.csv
-// (rmse per run and segment) and the curves overlaid on the figures.
+// (rmse per run and segment) and the curves overlaid on the figures. With `html` (a file name): the
+// collected results as one HTML page there (campaign_html.hpp).
 CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool plots,
-                       const std::vector<MeasuredCurve>& measured, std::ostream& report);
+                       const std::vector<MeasuredCurve>& measured, std::ostream& report,
+                       const std::filesystem::path& html = {});
 
 }  // namespace bondlab::campaign

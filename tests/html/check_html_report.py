@@ -1,0 +1,281 @@
+#!/usr/bin/env python3
+"""Opens a bondlab HTML report in headless Chromium, as a user meets it, and checks what it shows.
+
+    check_html_report.py --bondlab EXE --chromium EXE --work DIR diagnose DATA.csv [--expect-effects A,B]
+    check_html_report.py --bondlab EXE --chromium EXE --work DIR campaign SOURCE_DIR
+
+The report is made by bondlab itself (`diagnose --html`, `campaign --html`), then loaded by
+Chromium (--dump-dom: the DOM after the page's script ran; --print-to-pdf: the printed pages).
+Checked: no script error reached the console, the page's script ran to its end (data-ready), nothing
+is fetched from the network, and the elements a reader looks for are there and agree with bondlab's
+JSON outputs and with what the inputs say (one plot per test of the CSV, one panel per sigma3 of the
+campaign file, the paper's six trends). Exit 0 when every check holds, 1 with the failed checks.
+Chromium missing is a failure, not a skip: scripts/setup.sh installs it.
+"""
+import argparse
+import csv
+import html.parser
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+FAILURES = []
+
+
+def check(condition, what):
+    if not condition:
+        FAILURES.append(what)
+    return condition
+
+
+class Dom(html.parser.HTMLParser):
+    """The elements of a page: (tag, attributes, text directly inside), in document order."""
+
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.elements = []
+        self.stack = []
+
+    def handle_starttag(self, tag, attrs):
+        element = {"tag": tag, "attrs": dict(attrs), "text": "", "parents": [e["tag"] for e in self.stack],
+                   "classes": list(self.stack[-1]["own_classes"]) if self.stack else []}
+        element["own_classes"] = (element["attrs"].get("class") or "").split()
+        element["ancestry"] = [id(e) for e in self.stack]
+        self.elements.append(element)
+        if tag not in ("meta", "br", "img", "input", "link", "circle", "line", "rect", "polyline", "polygon"):
+            self.stack.append(element)
+
+    def handle_startendtag(self, tag, attrs):
+        self.handle_starttag(tag, attrs)
+        if self.stack and self.stack[-1]["tag"] == tag:
+            self.stack.pop()
+
+    def handle_endtag(self, tag):
+        for k in range(len(self.stack) - 1, -1, -1):
+            if self.stack[k]["tag"] == tag:
+                del self.stack[k:]
+                break
+
+    def handle_data(self, data):
+        for element in self.stack:
+            element["text"] += data
+
+    def find(self, tag=None, cls=None, element_id=None):
+        return [e for e in self.elements
+                if (tag is None or e["tag"] == tag) and (cls is None or cls in e["own_classes"])
+                and (element_id is None or e["attrs"].get("id") == element_id)]
+
+    def inside(self, outer, tag=None, cls=None):
+        return [e for e in self.elements if id(outer) in e["ancestry"]
+                and (tag is None or e["tag"] == tag) and (cls is None or cls in e["own_classes"])]
+
+
+def run(command, **kwargs):
+    result = subprocess.run(command, capture_output=True, text=True, timeout=600, **kwargs)
+    return result.returncode, result.stdout, result.stderr
+
+
+def chromium_open(chromium, page, work):
+    """The rendered DOM, the console's errors and the printed PDF of `page`."""
+    profile = tempfile.mkdtemp(prefix="chromium-profile.", dir=work)
+    common = [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+              "--disable-extensions", "--user-data-dir=" + profile, "--enable-logging=stderr", "--v=0"]
+    url = "file://" + os.path.abspath(page)
+    code, dom, log = run(common + ["--dump-dom", url])
+    check(code == 0, f"chromium --dump-dom exited {code}: {log[-2000:]}")
+    console = [line for line in log.splitlines() if "CONSOLE" in line]
+    pdf = os.path.join(work, "printed.pdf")
+    code, _, plog = run(common + ["--no-pdf-header-footer", "--print-to-pdf=" + pdf, url])
+    check(code == 0 and os.path.exists(pdf), f"chromium --print-to-pdf exited {code}: {plog[-2000:]}")
+    shutil.rmtree(profile, ignore_errors=True)
+    return dom, console, pdf
+
+
+def check_page_basics(page, dom_text, console, pdf):
+    """What every report must do: render without a script error, offline, and print."""
+    for line in console:
+        check(not re.search(r"Uncaught|Error|error", line), "console error: " + line)
+    check(re.search(r"<html[^>]*data-ready=\"1\"", dom_text) is not None,
+          "the page's script did not run to its end (no data-ready on <html>)")
+    check("script-error" not in dom_text, "a script error was written into the page")
+    source = open(page, encoding="utf-8").read()
+    # Offline: the only URL is the SVG namespace; no element loads anything.
+    urls = set(re.findall(r"(?:https?:)?//[A-Za-z0-9.-]+\.[a-z]{2,}[^\s\"'<>)]*", source))
+    check(urls <= {"http://www.w3.org/2000/svg"}, f"the page refers to the network: {sorted(urls)}")
+    check(re.search(r"<(img|link|iframe|object|embed)\b|<script[^>]*\bsrc=", source) is None,
+          "the page loads an external resource")
+    if os.path.exists(pdf):
+        data = open(pdf, "rb").read()
+        pages = len(re.findall(rb"/Type\s*/Page[^s]", data))
+        check(data.startswith(b"%PDF") and pages >= 1, f"the printed report is not a PDF with pages ({pages})")
+
+
+def table_rows(dom, table_id):
+    tables = dom.find("table", element_id=table_id)
+    if not check(len(tables) == 1, f"one table #{table_id} (found {len(tables)})"):
+        return []
+    body = dom.inside(tables[0], "tbody")
+    rows = dom.inside(body[0], "tr") if body else []
+    return [(row, [c["text"].strip() for c in dom.inside(row, "td")]) for row in rows]
+
+
+def diagnose(args):
+    data = args.target[0]
+    page = os.path.join(args.work, "diagnosis.html")
+    report = os.path.join(args.work, "diagnosis.json")
+    code, out, err = run([args.bondlab, "diagnose", data, "--html", page, "--json", report])
+    if not check(code == 0, f"bondlab diagnose exited {code}: {err[-2000:]}"):
+        return
+    d = json.load(open(report))
+    dom_text, console, pdf = chromium_open(args.chromium, page, args.work)
+    check_page_basics(page, dom_text, console, pdf)
+    dom = Dom()
+    dom.feed(dom_text)
+
+    verdict = dom.find(element_id="verdict")
+    if check(len(verdict) == 1, "one #verdict element"):
+        shown = " ".join(verdict[0]["text"].split())
+        check(shown == " ".join(d["verdict"]["text"].split()), f"verdict shown '{shown[:200]}' is bondlab's")
+        check(("Verdict:" in out) and shown[:40] in " ".join(out.split()), "the printed verdict is the page's")
+
+    # One plot per test of the CSV (outlier tests, named by bondlab, left out).
+    with open(data, newline="") as f:
+        tests = {row["test_id"] for row in csv.DictReader(r for r in f if not r.startswith("#"))}
+    outliers = set(d["verdict"]["outlier_tests"])
+    plots = dom.find("svg", cls="test-curve")
+    check(len(plots) == len(tests - outliers), f"{len(tests - outliers)} test plots (found {len(plots)})")
+    shown_ids = {e["attrs"].get("data-test") for e in dom.find("figure", cls="test")}
+    check(shown_ids == tests - outliers, f"the plots are the CSV's tests: {sorted(shown_ids ^ (tests - outliers))}")
+    for svg in plots[:3]:
+        check(len(dom.inside(svg, "circle")) > 10, "measured samples drawn as points")
+        check(len(dom.inside(svg, "g", "model-base")) == 1, "the base law's curve in each plot")
+
+    # Flagged segments: as many coloured marks as bondlab flags, coloured darker for a larger misfit.
+    flagged = [s for s in d["segments"] if s["systematic"]]
+    rows = table_rows(dom, "segments")
+    check(len(rows) == len(d["segments"]), f"every segment in the table ({len(rows)} of {len(d['segments'])})")
+    flagged_rows = [r for r, _ in rows if "flagged" in r["own_classes"]]
+    check(len(flagged_rows) == len(flagged), f"{len(flagged)} flagged rows (found {len(flagged_rows)})")
+    marks = dom.find("g", cls="flagged-segment")
+    expected_marks = sum(s["tests"] for s in flagged)
+    check(len(marks) == expected_marks, f"{expected_marks} flagged marks in the plots (found {len(marks)})")
+    colours = []
+    for row, cells in rows:
+        swatch = [e for e in dom.inside(row, "span", "swatch")]
+        if swatch:
+            rgb = re.search(r"#([0-9a-f]{6})", swatch[0]["attrs"].get("style", ""))
+            colours.append((float(cells[5]), int(rgb.group(1)[2:4], 16)) if rgb else (float(cells[5]), None))
+    check(all(g is not None for _, g in colours), "every flagged row has a colour")
+    ordered = sorted((m, g) for m, g in colours if g is not None)
+    check(all(a[1] >= b[1] for a, b in zip(ordered, ordered[1:])),
+          f"a larger misfit is coloured darker (green channel falls): {ordered}")
+
+    # The ranking: every candidate of the first step, the selected effects marked as bondlab chose.
+    rows = table_rows(dom, "ranking")
+    check(len(rows) == len(d["candidates"]), f"{len(d['candidates'])} ranked candidates (found {len(rows)})")
+    check([c[1] for _, c in rows] == [c["effect"] for c in d["candidates"]], "the ranking is bondlab's order")
+    selected = [c[1] for step in range(len(d["steps"]))
+                for _, c in table_rows(dom, "ranking" if step == 0 else f"ranking-step-{step + 1}")
+                if c[-1] == "selected"]
+    check(selected == d["verdict"]["missing_effects"], f"selected {selected} = {d['verdict']['missing_effects']}")
+    if args.expect_effects is not None:
+        expected = [e for e in args.expect_effects.split(",") if e]
+        check(set(expected) <= set(selected), f"the generator's effects {expected} are selected ({selected})")
+        if not expected:
+            check(not selected, f"no effect is selected on data of the base law ({selected})")
+
+    # Before and after: the overall rmse as bondlab's JSON has it.
+    rows = table_rows(dom, "before-after")
+    if check(len(rows) == 2, "base and final rows in #before-after"):
+        check(abs(float(rows[0][1][1]) - d["base"]["rmse_N"]) <= 5e-4 * d["base"]["rmse_N"], "base rmse shown")
+        check(abs(float(rows[1][1][1]) - d["final"]["rmse_N"]) <= 5e-4 * d["final"]["rmse_N"], "final rmse shown")
+    check(len(table_rows(dom, "parameters")) > 0, "the calibrated parameters with intervals")
+
+
+CAMPAIGN = """format = "bondlab-campaign/1"
+[sample]
+config = "{source}/data/dem/paper.toml"
+set = ["sample.n_discs=200", "sample.width=0.08", "preparation.layers=2"]
+seeds = [3]
+[run]
+rtb = "1kN"
+set = ["biaxial.max_axial_strain=0.01"]
+[[axis]]
+key = "sigma3"
+values = ["50kPa", "100kPa"]
+"""
+
+
+def campaign(args):
+    source = args.target[0]
+    config = os.path.join(args.work, "small.toml")
+    with open(config, "w") as f:
+        f.write(CAMPAIGN.format(source=source))
+    page = os.path.join(args.work, "campaign.html")
+    out = os.path.join(args.work, "out")
+    code, _, err = run([args.bondlab, "campaign", "--config", config, "--out", out, "--no-plots", "--no-progress",
+                        "--threads-per-run", "1", "--html", page])
+    if not check(code == 0, f"bondlab campaign exited {code}: {err[-2000:]}"):
+        return
+    trends = json.load(open(os.path.join(out, "trends.json")))["trends"]
+    with open(os.path.join(out, "campaign.csv"), newline="") as f:
+        runs = list(csv.DictReader(f))
+    dom_text, console, pdf = chromium_open(args.chromium, page, args.work)
+    check_page_basics(page, dom_text, console, pdf)
+    dom = Dom()
+    dom.feed(dom_text)
+    # The campaign file has two sigma3 values and one bond strength: a panel per sigma3, a line per run.
+    for cls in ("campaign-q", "campaign-volumetric"):
+        panels = dom.find("svg", cls=cls)
+        check(len(panels) == 2, f"two {cls} panels (found {len(panels)})")
+        for svg in panels:
+            check(len(dom.inside(svg, "g", "run")) == 1, f"one run per {cls} panel")
+            check(len(dom.inside(svg, "polyline")) >= 1, f"its curve is drawn in {cls}")
+    envelopes = dom.find("svg", cls="envelope")
+    check(len(envelopes) == 2, f"peak and residual envelope plots (found {len(envelopes)})")
+    rows = table_rows(dom, "runs")
+    check(len(rows) == 2 and all(c[-1] == "done" for _, c in rows), f"two runs, done ({[c[-1] for _, c in rows]})")
+    for (_, cells), run_row in zip(rows, runs):
+        peak = float(run_row["peak_q_Pa"]) / 1e3
+        check(abs(float(cells[1]) - peak) <= 1e-3 * peak, f"peak q of {cells[0]}: {cells[1]} kPa vs {peak}")
+    # The paper's six findings (Section 3.3), each with PASS, FAIL or n/a as trends.json decides.
+    rows = table_rows(dom, "trends")
+    check(len(rows) == 6, f"the paper's six trends (found {len(rows)})")
+    for (_, cells), t in zip(rows, trends):
+        expected = "n/a" if t["pass"] is None else ("PASS" if t["pass"] else "FAIL")
+        check(cells[0] == t["id"] and cells[1] == expected, f"trend {cells[:2]} is {t['id']} {expected}")
+    rows = table_rows(dom, "envelopes")
+    check(len(rows) == 2, f"peak and residual envelope of the one family (found {len(rows)})")
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bondlab", required=True)
+    parser.add_argument("--chromium", required=True)
+    parser.add_argument("--work", required=True)
+    parser.add_argument("--expect-effects")
+    parser.add_argument("kind", choices=["diagnose", "campaign"])
+    parser.add_argument("target", nargs=1)
+    args = parser.parse_args()
+    chromium = shutil.which(args.chromium)
+    if chromium is None:
+        print(f"FAIL: chromium ('{args.chromium}') not found: install Debian's chromium (scripts/setup.sh)")
+        return 1
+    args.chromium = chromium
+    shutil.rmtree(args.work, ignore_errors=True)
+    os.makedirs(args.work)
+    (diagnose if args.kind == "diagnose" else campaign)(args)
+    for failure in FAILURES:
+        print("FAIL:", failure)
+    if not FAILURES:
+        print(f"OK: the {args.kind} report renders in {chromium} and shows what it should")
+        shutil.rmtree(args.work, ignore_errors=True)
+    return 1 if FAILURES else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
