@@ -20,7 +20,7 @@ h1 { font-size: 1.5em; margin-bottom: 0.2em; } h2 { font-size: 1.2em; border-bot
 .verdict.missing { border-left-color: #d62728; background: #fdf3f3; }
 table { border-collapse: collapse; margin: 0.6em 0; font-size: 0.88em; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.55em; text-align: right; vertical-align: top; }
-th { background: #f0f0f0; } td.text, th.text { text-align: left; }
+th { background: #f0f0f0; text-align: left; } td.text { text-align: left; }
 tr.flagged td, tr.selected td { font-weight: bold; } tr.selected td { background: #eef7ee; }
 tr.fail td { background: #fdf0f0; } tr.pass td.verdict-cell { color: #2a7a2a; }
 table.sortable th { cursor: pointer; } table.sortable th::after { content: " \2195"; color: #aaa; }

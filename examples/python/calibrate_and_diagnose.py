@@ -67,7 +67,11 @@ with tempfile.TemporaryDirectory() as work:
     print("verdict:", d["verdict"])
     assert d["missing_effects"] == [], d["missing_effects"]
     assert "No missing effect" in d["verdict"], d["verdict"]
-    assert len(d["ranking"]) == len(bondlab.effects()), (len(d["ranking"]), len(bondlab.effects()))
+    # Every effect a rod test can show is a candidate, once (those that need the rotation are not).
+    ranked = [c["effect"] for c in d["ranking"]]
+    rod_effects = [e["name"] for e in bondlab.effects() if e["name"] not in ("bond_rolling", "rolling_friction")]
+    assert len(set(ranked)) == len(ranked) and set(ranked) <= set(rod_effects), (ranked, rod_effects)
+    assert len(ranked) >= 9, ranked  # the nine built-in rod-test effects at least
     assert not any(c["selected"] for c in d["ranking"])
     assert "No missing effect" in open(page, encoding="utf-8").read()
 print("calibrate and diagnose: ok")

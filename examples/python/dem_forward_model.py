@@ -7,6 +7,7 @@ tool such as GrainLearning drives), read results.h5 back, and run a small campai
 """
 import json
 import os
+import shutil
 import sys
 import tempfile
 import threading
@@ -101,4 +102,5 @@ sigma3 = sorted(run["numbers"]["sigma3_Pa"] for run in runs.values())
 assert sigma3 == [50e3, 100e3], sigma3
 for name, run in runs.items():
     assert run["series"]["q"].size > 10, name
+shutil.rmtree(work)
 print("DEM forward model: ok")

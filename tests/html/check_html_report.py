@@ -123,8 +123,23 @@ def table_rows(dom, table_id):
     return [(row, [c["text"].strip() for c in dom.inside(row, "td")]) for row in rows]
 
 
+def refuses_unwritable(args, command, option, present=()):
+    """A report into a directory that cannot be written: exit 2 naming the option, before any work,
+    and nothing written."""
+    blocker = os.path.join(args.work, "a_file")
+    open(blocker, "w").close()
+    for target in (os.path.join(args.work, "missing_dir", "r.html"), os.path.join(blocker, "r.html"),
+                   args.work):
+        code, _, err = run([args.bondlab] + command + [option, target])
+        check(code == 2 and option in err, f"{option} {target}: exit {code} (expected 2 naming {option}): {err[-300:]}")
+    written = sorted(set(os.listdir(args.work)) - {"a_file", *present})
+    check(not written, f"nothing written: {written}")
+    os.remove(blocker)
+
+
 def diagnose(args):
     data = args.target[0]
+    refuses_unwritable(args, ["diagnose", data], "--html")
     page = os.path.join(args.work, "diagnosis.html")
     report = os.path.join(args.work, "diagnosis.json")
     code, out, err = run([args.bondlab, "diagnose", data, "--html", page, "--json", report])
@@ -202,8 +217,10 @@ config = "{source}/data/dem/paper.toml"
 set = ["sample.n_discs=200", "sample.width=0.08", "preparation.layers=2"]
 seeds = [3]
 [run]
-rtb = "1kN"
 set = ["biaxial.max_axial_strain=0.01"]
+[[axis]]
+key = "rtb"
+values = ["0kN", "1kN"]
 [[axis]]
 key = "sigma3"
 values = ["50kPa", "100kPa"]
@@ -215,6 +232,8 @@ def campaign(args):
     config = os.path.join(args.work, "small.toml")
     with open(config, "w") as f:
         f.write(CAMPAIGN.format(source=source))
+    refuses_unwritable(args, ["campaign", "--config", config, "--out", os.path.join(args.work, "refused")], "--html",
+                       present=["small.toml"])
     page = os.path.join(args.work, "campaign.html")
     out = os.path.join(args.work, "out")
     code, _, err = run([args.bondlab, "campaign", "--config", config, "--out", out, "--no-plots", "--no-progress",
@@ -228,17 +247,18 @@ def campaign(args):
     check_page_basics(page, dom_text, console, pdf)
     dom = Dom()
     dom.feed(dom_text)
-    # The campaign file has two sigma3 values and one bond strength: a panel per sigma3, a line per run.
+    # The campaign file has two sigma3 values and two bond strengths: a panel per sigma3, a line per
+    # bond strength in each.
     for cls in ("campaign-q", "campaign-volumetric"):
         panels = dom.find("svg", cls=cls)
         check(len(panels) == 2, f"two {cls} panels (found {len(panels)})")
         for svg in panels:
-            check(len(dom.inside(svg, "g", "run")) == 1, f"one run per {cls} panel")
-            check(len(dom.inside(svg, "polyline")) >= 1, f"its curve is drawn in {cls}")
+            check(len(dom.inside(svg, "g", "run")) == 2, f"two runs per {cls} panel")
+            check(len(dom.inside(svg, "polyline")) >= 2, f"their curves are drawn in {cls}")
     envelopes = dom.find("svg", cls="envelope")
     check(len(envelopes) == 2, f"peak and residual envelope plots (found {len(envelopes)})")
     rows = table_rows(dom, "runs")
-    check(len(rows) == 2 and all(c[-1] == "done" for _, c in rows), f"two runs, done ({[c[-1] for _, c in rows]})")
+    check(len(rows) == 4 and all(c[-1] == "done" for _, c in rows), f"four runs, done ({[c[-1] for _, c in rows]})")
     for (_, cells), run_row in zip(rows, runs):
         peak = float(run_row["peak_q_Pa"]) / 1e3
         check(abs(float(cells[1]) - peak) <= 1e-3 * peak, f"peak q of {cells[0]}: {cells[1]} kPa vs {peak}")
@@ -248,8 +268,9 @@ def campaign(args):
     for (_, cells), t in zip(rows, trends):
         expected = "n/a" if t["pass"] is None else ("PASS" if t["pass"] else "FAIL")
         check(cells[0] == t["id"] and cells[1] == expected, f"trend {cells[:2]} is {t['id']} {expected}")
+    check(any(t["pass"] is not None for t in trends), "the campaign decides some of the trends")
     rows = table_rows(dom, "envelopes")
-    check(len(rows) == 2, f"peak and residual envelope of the one family (found {len(rows)})")
+    check(len(rows) == 4, f"peak and residual envelopes of the two bond strengths (found {len(rows)})")
 
 
 def main():
