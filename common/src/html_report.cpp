@@ -111,7 +111,7 @@ void write_page(const std::filesystem::path& path, const std::string& html) {
 void check_page_path(const std::filesystem::path& path, const std::string& option) {
   std::error_code error;
   if (std::filesystem::is_directory(path, error))
-    throw InputError({option, 0, 0}, path.string() + " is a directory; expected the name of an HTML file");
+    throw InputError({option, 0, 0}, path.string() + " is a directory; expected the name of a file to write");
   require_writable_directory(path.parent_path(), option);
 }
 

@@ -41,8 +41,7 @@ class Dom(html.parser.HTMLParser):
         self.stack = []
 
     def handle_starttag(self, tag, attrs):
-        element = {"tag": tag, "attrs": dict(attrs), "text": "", "parents": [e["tag"] for e in self.stack],
-                   "classes": list(self.stack[-1]["own_classes"]) if self.stack else []}
+        element = {"tag": tag, "attrs": dict(attrs), "text": ""}
         element["own_classes"] = (element["attrs"].get("class") or "").split()
         element["ancestry"] = [id(e) for e in self.stack]
         self.elements.append(element)

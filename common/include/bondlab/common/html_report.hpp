@@ -39,8 +39,9 @@ struct Table {
 // Writes `html` to `path` atomically (common/atomic_file.hpp): a failed write leaves no file.
 void write_page(const std::filesystem::path& path, const std::string& html);
 
-// Throws InputError naming `option` (e.g. "--html") when the directory that is to hold `path`
-// does not exist or cannot be written, so that a long computation is not run for nothing.
+// Throws InputError naming `option` (e.g. "--html") when `path` is a directory, or the directory
+// that is to hold it does not exist or cannot be written, so that a long computation is not run
+// for nothing. (Any single output file may be checked so, not only a page.)
 void check_page_path(const std::filesystem::path& path, const std::string& option);
 
 }  // namespace bondlab::html
