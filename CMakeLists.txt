@@ -56,6 +56,7 @@ if(TARGET bondlab_calibration)
 endif()
 if(TARGET bondlab_dem)
   add_subdirectory(campaign)  # builds on the DEM library
+  add_subdirectory(specimen)  # builds on the campaign library
 endif()
 add_subdirectory(effects)
 add_subdirectory(apps)

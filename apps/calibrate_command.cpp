@@ -26,6 +26,9 @@
 #include "bondlab/diagnosis/diagnose.hpp"
 #include "command.hpp"
 #include "rod_output.hpp"
+#ifdef BONDLAB_HAVE_SPECIMEN
+#include "bondlab/specimen/calibration.hpp"
+#endif
 
 namespace bondlab::app {
 namespace {
@@ -45,6 +48,16 @@ struct CalibrateOptions {
   std::string effects;  // comma-separated effect names
   std::uint64_t seed = 1;
   bool plots = true;
+  // --triaxial: the specimen-level calibration (docs/specimen.md)
+  std::string triaxial, campaign;
+  int generations = 6;
+  std::optional<int> population;
+  int jobs = 1;
+  std::optional<int> threads_per_run;
+  bool progress = true;
+  std::int64_t kill_at_step = -1;
+  std::optional<std::size_t> kill_run;
+  std::optional<int> kill_generation;
 };
 
 units::Dimension dimension_of(std::string_view name) {
@@ -285,28 +298,99 @@ void add_specimen_scatter(cl::LawFile& law, nlohmann::json& report, const cal::D
                "draws N specimens, the DEM one strength per bond)\n";
 }
 
+// calibrate --triaxial: the DEM's parameters fitted to measured triaxial curves (the specimen library).
+int run_triaxial_calibration(const CalibrateOptions& options) {
+#ifdef BONDLAB_HAVE_SPECIMEN
+  if (!options.data.empty())
+    throw InputError("calibrate: give either rod curves (DATA) or --triaxial MEASURED.csv, not both");
+  if (options.campaign.empty())
+    throw InputError("--triaxial needs --campaign C.toml (samples, law, run settings)");
+  if (options.out.empty()) throw InputError("--triaxial needs --out DIR (its generations are kept there)");
+  if (!options.fix.empty() || options.bootstrap > 0 || !options.effects.empty())
+    throw InputError(
+        "--fix, --bootstrap and --effects are options of the rod calibration; with --triaxial, "
+        "fixed values go into the campaign file and the free ones into --free KEY=LO:HI");
+  specimen::CalibrationOptions o;
+  o.measured = options.triaxial;
+  o.campaign = options.campaign;
+  o.out = options.out;
+  o.free = options.free;
+  o.plots = options.plots;
+  o.fit.generations = options.generations;
+  o.fit.population = options.population;
+  o.fit.seed = static_cast<unsigned>(options.seed);
+  o.fit.runs.jobs = options.jobs;
+  o.fit.runs.threads_per_run = options.threads_per_run;
+  o.fit.runs.progress = options.progress;
+  o.fit.runs.plots = false;
+  o.fit.runs.kill_at_step = options.kill_at_step;
+  o.fit.runs.kill_run = options.kill_run;
+  o.fit.kill_generation = options.kill_generation;
+  (void)specimen::calibrate_specimens(o, std::cout);
+  return kExitOk;
+#else
+  (void)options;
+  throw InputError("--triaxial: this bondlab was built without the DEM (the specimen library)");
+#endif
+}
+
+void add_triaxial_options(CLI::App* app, CalibrateOptions& o) {
+  const std::string group = "specimen-level calibration (--triaxial)";
+  app->add_option(
+         "--triaxial", o.triaxial,
+         "measured triaxial curves (CSV: sigma3_kPa, axial_strain, q_kPa, volumetric_strain): fit the DEM's "
+         "--free parameters to them (docs/specimen.md)")
+      ->check(CLI::ExistingFile)
+      ->group(group);
+  app->add_option("--campaign", o.campaign,
+                  "campaign file: the samples with their replicate seeds, the law, the run "
+                  "settings (its sigma3 axis, if any, must match the measured curves)")
+      ->check(CLI::ExistingFile)
+      ->group(group);
+  app->add_option("--generations", o.generations, "CMA-ES generations after generation 0 (default 6)")
+      ->check(CLI::Range(0, 1000))
+      ->group(group);
+  app->add_option("--population", o.population, "candidates per generation (default max(5, 4 + 3 ln d))")
+      ->check(CLI::Range(5, 1000))
+      ->group(group);
+  app->add_option("--jobs", o.jobs, "DEM runs at once (default 1)")->check(CLI::Range(1, 4096))->group(group);
+  app->add_option("--threads-per-run", o.threads_per_run, "OpenMP threads of each run")->group(group);
+  app->add_flag("!--no-progress", o.progress, "no progress display")->group(group);
+  app->add_option("--kill-at-step", o.kill_at_step, "testing aid")->group("");
+  app->add_option("--kill-run", o.kill_run, "testing aid")->group("");
+  app->add_option("--kill-generation", o.kill_generation, "testing aid")->group("");
+}
+
 Command make_calibrate_command(CLI::App& parent) {
   auto options = std::make_shared<CalibrateOptions>();
   auto* app =
       parent.add_subcommand("calibrate", "Fit the bond law to measured rod curves (CSV), with uncertainty");
   app->add_option("data", options->data,
-                  "rod test CSV (test_id,test_type,normal_force_N,displacement_m,force_N)")
-      ->required();
+                  "rod test CSV (test_id,test_type,normal_force_N,displacement_m,force_N); or --triaxial");
   app->add_option("--out", options->out,
                   "output directory: law.toml, report.json, fitted curves and PNG plots");
   app->add_option("--fix", options->fix,
                   "hold a parameter, NAME=VALUE with unit (e.g. m=1, R_cb=64kN); repeatable");
-  app->add_option("--free", options->free,
-                  "fit a parameter the calibration would hold (e.g. R_cb); repeatable");
+  app->add_option(
+      "--free", options->free,
+      "fit a parameter the calibration would hold (e.g. R_cb); with --triaxial: KEY=LO:HI, a key of "
+      "R_tb (rtb), the configuration (contact.mu, ...) or an effect (effects.NAME.PARAM); repeatable");
   app->add_option("--bootstrap", options->bootstrap,
                   "resample tests N times as a second uncertainty estimate")
       ->check(CLI::Range(0, 100000));
-  app->add_option("--seed", options->seed, "seed of the bootstrap")->capture_default_str();
+  app->add_option("--seed", options->seed, "seed of the bootstrap (of the search with --triaxial)")
+      ->capture_default_str();
+  add_triaxial_options(app, *options);
   app->add_option("--effects", options->effects,
                   "also fit the law extended by these effects (comma-separated, see 'bondlab effects'); "
                   "law.toml then carries them");
   app->add_flag("!--no-plots", options->plots, "do not draw PNG plots");
-  return {app, [options] { return run_calibrate(*options); }};
+  return {app, [options] {
+            if (!options->triaxial.empty()) return run_triaxial_calibration(*options);
+            if (options->data.empty())
+              throw InputError("calibrate: give the rod curves (DATA) or --triaxial MEASURED.csv");
+            return run_calibrate(*options);
+          }};
 }
 
 const bool registered = register_command(20, make_calibrate_command);

@@ -3,7 +3,11 @@
 #include <memory>
 
 #include "bondlab/calibration/synthetic.hpp"
+#include "bondlab/common/input_error.hpp"
 #include "command.hpp"
+#ifdef BONDLAB_HAVE_SPECIMEN
+#include "bondlab/specimen/synthetic.hpp"
+#endif
 
 namespace bondlab::app {
 namespace {
@@ -15,13 +19,68 @@ struct SynthOptions {
   std::string out;
   cal::SyntheticOptions synthetic;
   std::vector<std::string> effects;
+  // --kind triaxial (docs/specimen.md)
+  std::string campaign;
+  std::vector<std::string> sigma3, set;
+  std::size_t points = 60;
+  std::optional<double> noise_q;
+  double noise_volumetric = 0.0;
+  int jobs = 1;
 };
+
+void add_triaxial_options(CLI::App& app, SynthOptions& o) {
+  const std::string group = "--kind triaxial";
+  app.add_option("--campaign", o.campaign, "campaign file: the specimen's preparation and run settings")
+      ->check(CLI::ExistingFile)
+      ->group(group);
+  app.add_option("--sigma3", o.sigma3,
+                 "confining stresses, e.g. 50kPa 100kPa (default: the campaign's sigma3 axis)")
+      ->group(group);
+  app.add_option("--set", o.set,
+                 "a hidden parameter value, KEY=VALUE (rtb=1.5kN, contact.mu=0.45, ...); repeatable")
+      ->group(group);
+  app.add_option("--points", o.points, "points per curve")->check(CLI::Range(3, 100000))->group(group);
+  add_quantity(&app, "--noise-q", o.noise_q, units::Dimension::pressure,
+               "measurement noise of q (sd), e.g. 1kPa")
+      ->group(group);
+  app.add_option("--noise-volumetric", o.noise_volumetric, "measurement noise of the volumetric strain (sd)")
+      ->check(finite_range(0.0, 0.1))
+      ->group(group);
+  app.add_option("--jobs", o.jobs, "DEM runs at once")->check(CLI::Range(1, 4096))->group(group);
+}
+
+int write_triaxial(const SynthOptions& options,
+                   const std::map<std::string, std::map<std::string, double>>& effects) {
+#ifdef BONDLAB_HAVE_SPECIMEN
+  if (options.campaign.empty()) throw InputError("--kind triaxial needs --campaign C.toml");
+  specimen::SyntheticTriaxialOptions o;
+  o.campaign = options.campaign;
+  o.out = options.out;
+  for (const auto& text : options.sigma3)
+    o.sigma3.push_back(units::parse_quantity(text, units::Dimension::pressure));
+  o.set = options.set;
+  o.effects = effects;
+  o.seed = options.synthetic.seed;
+  o.points = options.points;
+  o.noise_q = options.noise_q.value_or(0.0);
+  o.noise_volumetric = options.noise_volumetric;
+  o.runs.jobs = options.jobs;
+  o.runs.plots = false;
+  specimen::synthesise_triaxial(o, std::cout);
+  return kExitOk;
+#else
+  (void)options;
+  (void)effects;
+  throw InputError("--kind triaxial: this bondlab was built without the DEM (the specimen library)");
+#endif
+}
 
 std::string kind_help() {
   std::string kinds;
   for (const auto k : cal::kLabLikeKinds) kinds += (kinds.empty() ? "" : ", ") + std::string(k);
-  return "base (made by the base law), paper-like, or a lab-like preset (docs/calibration.md): " + kinds +
-         "; explicit options below override the preset's";
+  return "base (made by the base law), paper-like, triaxial (measured-like DEM curves of a hidden specimen, "
+         "docs/specimen.md), or a lab-like preset (docs/calibration.md): " +
+         kinds + "; explicit options below override the preset's";
 }
 
 void add_dataset_options(CLI::App& app, cal::SyntheticOptions& s) {
@@ -80,17 +139,19 @@ Command make_synth_command(CLI::App& parent) {
   auto options = std::make_shared<SynthOptions>();
   auto* app =
       parent.add_subcommand("synth", "Write a synthetic rod dataset (paper suite, seeded noise and scatter)");
-  std::vector<std::string> kinds{"base", "paper-like"};
+  std::vector<std::string> kinds{"base", "paper-like", "triaxial"};
   kinds.insert(kinds.end(), std::begin(cal::kLabLikeKinds), std::end(cal::kLabLikeKinds));
   app->add_option("--kind", options->kind, kind_help())->check(CLI::IsMember(kinds))->capture_default_str();
   app->add_option("--out", options->out, "CSV file to write")->required();
   add_dataset_options(*app, options->synthetic);
+  add_triaxial_options(*app, *options);
   app->add_option(
       "--effect", options->effects,
       "make the base dataset with an effect: NAME (typical values) or NAME.PARAM=VALUE, repeatable");
   return {app, [options, app] {
             std::map<std::string, std::map<std::string, double>> table;
             add_effect_settings(table, options->effects);
+            if (options->kind == "triaxial") return write_triaxial(*options, table);
             auto& given = options->synthetic;
             given.effects = contactlaw::effects_from(table, "--effect");
             if (options->kind == "base") return write_dataset(options->out, cal::make_base_dataset(given));

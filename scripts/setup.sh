@@ -20,6 +20,7 @@ packages=(
   libhdf5-dev
   libcli11-dev libtoml11-dev nlohmann-json3-dev libfmt-dev
   libopenmpi-dev openmpi-bin
+  libpagmo-dev  # calibrate --triaxial: CMA-ES
   gnuplot-nox
   clang-14 libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer targets
 )

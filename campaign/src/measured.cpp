@@ -131,24 +131,41 @@ std::vector<MeasuredCurve> parse_measured(std::string text, const std::string& s
   return curves_of(table);
 }
 
-std::vector<SegmentError> compare_with_measured(const MeasuredCurve& measured,
-                                                const std::vector<dem::SeriesRow>& series,
-                                                double residual_window) {
-  const std::vector<std::string> names{"pre_peak", "peak", "softening", "residual", "all"};
-  std::vector<SegmentError> out;
-  for (const auto& n : names) out.push_back({n, 0, 0.0, 0.0});
-  if (series.empty() || measured.q.empty()) return out;
+const std::vector<std::string>& segment_names() {
+  static const std::vector<std::string> names{"pre_peak", "peak", "softening", "residual"};
+  return names;
+}
+
+std::vector<std::size_t> measured_segments(const MeasuredCurve& measured, double residual_window) {
+  std::vector<std::size_t> out;
+  if (measured.q.empty()) return out;
   const auto peak = std::max_element(measured.q.begin(), measured.q.end()) - measured.q.begin();
   const double e_peak = measured.axial_strain[static_cast<std::size_t>(peak)];
   const double e_end = measured.axial_strain.back();
+  for (const double e : measured.axial_strain) {
+    out.push_back(e <= 0.8 * e_peak ? 0 : e <= 1.2 * e_peak ? 1 : e < e_end - residual_window ? 2 : 3);
+  }
+  return out;
+}
+
+double series_at(const std::vector<dem::SeriesRow>& series, double axial_strain, bool volumetric) {
+  return interpolate(series, axial_strain,
+                     volumetric ? &dem::SeriesRow::volumetric_strain : &dem::SeriesRow::q);
+}
+
+std::vector<SegmentError> compare_with_measured(const MeasuredCurve& measured,
+                                                const std::vector<dem::SeriesRow>& series,
+                                                double residual_window) {
+  std::vector<SegmentError> out;
+  for (const auto& n : segment_names()) out.push_back({n, 0, 0.0, 0.0});
+  out.push_back({"all", 0, 0.0, 0.0});
+  if (series.empty() || measured.q.empty()) return out;
+  const auto segments = measured_segments(measured, residual_window);
   const double e_max = series.back().axial_strain;
   for (std::size_t k = 0; k < measured.q.size(); ++k) {
     const double e = measured.axial_strain[k];
     if (e > e_max * (1.0 + 1e-9) + 1e-12) continue;  // beyond the simulation (allowing for rounding)
-    const std::size_t segment = e <= 0.8 * e_peak             ? 0
-                                : e <= 1.2 * e_peak           ? 1
-                                : e < e_end - residual_window ? 2
-                                                              : 3;
+    const std::size_t segment = segments[k];
     const double dq = interpolate(series, e, &dem::SeriesRow::q) - measured.q[k];
     const double dv =
         interpolate(series, e, &dem::SeriesRow::volumetric_strain) - measured.volumetric_strain[k];

@@ -28,6 +28,8 @@ int launcher_size() {
 
 }  // namespace
 
+int launcher_ranks() { return launcher_size(); }
+
 bool built_with_mpi() {
 #ifdef BONDLAB_HAVE_MPI
   return true;

@@ -92,7 +92,7 @@ std::filesystem::path relative_to(const std::filesystem::path& base, const std::
 std::string normalised_key(const std::string& key) { return key == "sigma3" ? "biaxial.sigma3" : key; }
 
 // The SI value of `key` after `key=text` is applied (read back from the configuration's TOML).
-double config_value_si(const std::string& key, const std::string& text) {
+double config_si(const std::string& key, const std::string& text) {
   dem::Config config = dem::default_config();
   dem::apply_override(config, key + "=" + text);
   const auto root = parse_toml(dem::to_toml(config), "configuration");
@@ -137,14 +137,16 @@ double effect_value(const std::string& key, const toml::value& v, const Source& 
   const std::string name = key.substr(first + 1, second - first - 1), parameter = key.substr(second + 1);
   const auto* effect = contactlaw::EffectRegistry::instance().find(name);
   if (effect == nullptr)
-    throw InputError(src.at(v), key + ": unknown effect '" + name + "'; known: " + contactlaw::EffectRegistry::instance().names());
+    throw InputError(src.at(v), key + ": unknown effect '" + name +
+                                    "'; known: " + contactlaw::EffectRegistry::instance().names());
   for (const auto& declared : effect->parameters()) {
     if (declared.name != parameter) continue;
     if (v.is_string()) {
       for (std::size_t c = 0; c < declared.choices.size(); ++c)
         if (declared.choices[c] == v.as_string().str) return static_cast<double>(c);
-      throw InputError(src.at(v), key + ": expected a number" +
-                                      (declared.choices.empty() ? std::string() : " or a choice of the parameter"));
+      throw InputError(src.at(v),
+                       key + ": expected a number" +
+                           (declared.choices.empty() ? std::string() : " or a choice of the parameter"));
     }
     if (v.is_floating()) return v.as_floating();
     if (v.is_integer()) return static_cast<double>(v.as_integer());
@@ -158,7 +160,8 @@ std::map<std::string, std::map<std::string, double>> effects_table(const toml::v
   if (!v.is_table()) throw InputError(src.at(v), "run.effects: expected a table of effects");
   std::map<std::string, std::map<std::string, double>> out;
   for (const auto& [name, settings] : v.as_table()) {
-    if (!settings.is_table()) throw InputError(src.at(settings), "run.effects." + name + ": expected a table");
+    if (!settings.is_table())
+      throw InputError(src.at(settings), "run.effects." + name + ": expected a table");
     auto& entry = out[name];
     for (const auto& [parameter, value] : settings.as_table())
       entry[parameter] = effect_value("effects." + name + "." + parameter, value, src);
@@ -167,7 +170,62 @@ std::map<std::string, std::map<std::string, double>> effects_table(const toml::v
   return out;
 }
 
+// The SI value of one axis value of `key` (an effect parameter, R_tb or a configuration key).
+double axis_value_si(const std::string& key, const std::string& text, const toml::value& v,
+                     const Source& src) {
+  if (key.rfind("effects.", 0) == 0) return effect_value(key, v, src);
+  try {
+    return key == "rtb" ? units::parse_quantity(text, Dimension::force) : config_si(key, text);
+  } catch (const InputError& error) {
+    throw InputError(src.at(v), "axis " + key + ": " + error.message());
+  }
+}
+
+// [[axis]] name = "candidate", keys = [...], values = [[...], ...]: one value per point, each
+// setting every key; the points are numbered (zero-padded) in run names.
+Axis parse_points_axis(const toml::value& table, const Source& src) {
+  only_keys(table, {"name", "keys", "values"}, "[[axis]] of points", src);
+  if (!table.contains("keys") || !table.contains("values"))
+    throw InputError(src.at(table), "[[axis]] with a name needs keys and values");
+  Axis axis;
+  axis.key = axis.label = axis.column = as_string(table.at("name"), "axis name", src);
+  const bool word = !axis.key.empty() &&
+                    axis.key.find_first_not_of("abcdefghijklmnopqrstuvwxyz_0123456789") == std::string::npos;
+  if (!word || axis.key == "rtb" || axis.key == "sigma3")
+    throw InputError(src.at(table.at("name")), "axis name '" + axis.key +
+                                                   "': expected a word of lower-case letters, digits and _ "
+                                                   "other than rtb and sigma3");
+  for (const auto& key : string_array(table.at("keys"), "axis keys", src)) {
+    const auto normalised = normalised_key(key);
+    if (std::find(axis.members.begin(), axis.members.end(), normalised) != axis.members.end())
+      throw InputError(src.at(table.at("keys")), "axis " + axis.key + ": key " + key + " twice");
+    axis.members.push_back(normalised);
+  }
+  if (axis.members.empty()) throw InputError(src.at(table.at("keys")), "axis " + axis.key + ": no keys");
+  const auto& values = table.at("values");
+  if (!values.is_array() || values.as_array().empty())
+    throw InputError(src.at(values), "axis " + axis.key + ": values must be a non-empty array of arrays");
+  const std::size_t width = std::to_string(values.as_array().size() - 1).size();
+  for (const auto& point : values.as_array()) {
+    if (!point.is_array() || point.as_array().size() != axis.members.size())
+      throw InputError(src.at(point), "axis " + axis.key + ": each value is an array of " +
+                                          std::to_string(axis.members.size()) + " values, one per key");
+    AxisValue value;
+    value.si = static_cast<double>(axis.values.size());
+    value.text = std::to_string(axis.values.size());
+    value.text.insert(0, width - value.text.size(), '0');
+    for (std::size_t k = 0; k < axis.members.size(); ++k) {
+      const auto& v = point.as_array()[k];
+      value.member_texts.push_back(value_text(v, "axis " + axis.key + " " + axis.members[k], src));
+      value.member_si.push_back(axis_value_si(axis.members[k], value.member_texts.back(), v, src));
+    }
+    axis.values.push_back(std::move(value));
+  }
+  return axis;
+}
+
 Axis parse_axis(const toml::value& table, const Source& src) {
+  if (table.is_table() && table.contains("name")) return parse_points_axis(table, src);
   only_keys(table, {"key", "values"}, "[[axis]]", src);
   if (!table.contains("key") || !table.contains("values"))
     throw InputError(src.at(table), "[[axis]] needs key and values");
@@ -187,7 +245,7 @@ Axis parse_axis(const toml::value& table, const Source& src) {
     }
     try {
       value.si = axis.is_rtb() ? units::parse_quantity(value.text, Dimension::force)
-                               : config_value_si(axis.key, value.text);
+                               : config_si(axis.key, value.text);
     } catch (const InputError& error) {
       throw InputError(src.at(v), "axis " + axis.key + ": " + error.message());
     }
@@ -210,6 +268,8 @@ Axis parse_axis(const toml::value& table, const Source& src) {
 }
 
 }  // namespace
+
+double config_value_si(const std::string& key, const std::string& text) { return config_si(key, text); }
 
 const Axis* Plan::axis(const std::string& key) const {
   for (const auto& a : axes)
@@ -264,6 +324,17 @@ std::vector<contactlaw::LawFile> read_bootstrap_laws_csv(const std::filesystem::
   if (laws.empty()) throw InputError({name, 1, 1}, "no law samples");
   return laws;
 }
+// What one axis value sets in a run: R_tb, an effect parameter or a configuration override.
+void set_axis_value(RunSpec& run, const std::string& key, const std::string& text, double si) {
+  if (key == "rtb") {
+    run.R_tb = si;
+  } else if (key.rfind("effects.", 0) == 0) {
+    const auto second = key.find('.', 8);
+    run.effects[key.substr(8, second - 8)][key.substr(second + 1)] = si;
+  } else {
+    run.overrides.push_back(key + "=" + text);
+  }
+}
 }  // namespace
 
 std::vector<contactlaw::LawFile> read_law_samples(const std::filesystem::path& file) {
@@ -291,9 +362,14 @@ std::vector<contactlaw::LawFile> read_law_samples(const std::filesystem::path& f
 
 Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>& cli_set,
                const std::filesystem::path& law_samples) {
+  return load_plan_text(file, read_text(file), cli_set, law_samples);
+}
+
+Plan load_plan_text(const std::filesystem::path& file, std::string text,
+                    const std::vector<std::string>& cli_set, const std::filesystem::path& law_samples) {
   Plan plan;
   plan.source = file;
-  plan.text = read_text(file);
+  plan.text = std::move(text);
   const Source src{file.string()};
   const auto root = parse_toml(plan.text, src.name);
   const auto base = file.parent_path();
@@ -386,6 +462,11 @@ Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>
     for (const auto& table : axes.as_array()) {
       auto axis = parse_axis(table, src);
       if (plan.axis(axis.key)) throw InputError(src.at(table), "axis " + axis.key + " given twice");
+      for (const auto& key : axis.is_points() ? axis.members : std::vector<std::string>{axis.key})
+        for (const auto& other : plan.axes)
+          if (other.key == key ||
+              std::find(other.members.begin(), other.members.end(), key) != other.members.end())
+            throw InputError(src.at(table), "key " + key + " is set by two axes");
       plan.axes.push_back(std::move(axis));
     }
   }
@@ -409,9 +490,10 @@ Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>
           const std::string text = value_text(value, "override.when." + key, src);
           double si = 0.0;
           try {
-            si = axis.is_effect() ? effect_value(axis.key, value, src)
-                 : axis.is_rtb()  ? units::parse_quantity(text, Dimension::force)
-                                  : config_value_si(axis.key, text);
+            si = axis.is_points()   ? static_cast<double>(units::parse_number(text).value_or(-1.0))
+                 : axis.is_effect() ? effect_value(axis.key, value, src)
+                 : axis.is_rtb()    ? units::parse_quantity(text, Dimension::force)
+                                    : config_si(axis.key, text);
           } catch (const InputError& error) {
             throw InputError(src.at(value), "override.when." + key + ": " + error.message());
           }
@@ -431,7 +513,10 @@ Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>
     plan.law_samples_file = law_samples;
     plan.law_samples = read_law_samples(law_samples);
   }
-  if (!plan.axis("rtb") && !plan.run_rtb)
+  const bool rtb_axis = std::any_of(plan.axes.begin(), plan.axes.end(), [](const Axis& a) {
+    return a.is_rtb() || std::find(a.members.begin(), a.members.end(), "rtb") != a.members.end();
+  });
+  if (!rtb_axis && !plan.run_rtb)
     throw InputError({src.name, 1, 1}, "no R_tb: give an axis with key = \"rtb\" or [run] rtb = \"1kN\"");
 
   // Check every override once, on the defaults, so that a bad key is reported before any run.
@@ -470,13 +555,11 @@ Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>
         for (std::size_t a = 0; a < plan.axes.size(); ++a) {
           const auto& axis = plan.axes[a];
           const auto& value = axis.values[run.values[a]];
-          if (axis.is_rtb()) {
-            run.R_tb = value.si;
-          } else if (axis.is_effect()) {
-            const auto second = axis.key.find('.', 8);
-            run.effects[axis.key.substr(8, second - 8)][axis.key.substr(second + 1)] = value.si;
+          if (axis.is_points()) {
+            for (std::size_t k = 0; k < axis.members.size(); ++k)
+              set_axis_value(run, axis.members[k], value.member_texts[k], value.member_si[k]);
           } else {
-            run.overrides.push_back(axis.key + "=" + value.text);
+            set_axis_value(run, axis.key, value.text, value.si);
           }
           name += (name.empty() ? "" : "_") + axis.label + "-" + sanitised(value.text);
         }

@@ -67,10 +67,11 @@ TEST(CampaignPlan, AxesSeedsAndOverridesMakeTheRuns) {
 }
 
 TEST(CampaignPlan, EffectsOfTheRunsLawAndEffectAxes) {
-  const auto file = write("effects.toml", kHead +
-                                              "[run]\nrtb = \"1kN\"\neffects = { rolling_friction = { k_r = 500.0 }, "
-                                              "strength_scatter = { distribution = \"weibull\", modulus = 6 } }\n"
-                                              "[[axis]]\nkey = \"effects.rolling_friction.mu_r\"\nvalues = [0.0, 0.05, 0.1]\n");
+  const auto file = write(
+      "effects.toml", kHead +
+                          "[run]\nrtb = \"1kN\"\neffects = { rolling_friction = { k_r = 500.0 }, "
+                          "strength_scatter = { distribution = \"weibull\", modulus = 6 } }\n"
+                          "[[axis]]\nkey = \"effects.rolling_friction.mu_r\"\nvalues = [0.0, 0.05, 0.1]\n");
   const auto plan = cp::load_plan(file, {}, {});
   ASSERT_EQ(plan.runs.size(), 2u * 3u);
   ASSERT_TRUE(plan.axes[0].is_effect());
@@ -113,9 +114,51 @@ TEST(CampaignPlan, MalformedFilesNameFileLineAndKey) {
   const auto effect = error_of(kHead + "[run]\nrtb = \"1kN\"\neffects = { no_such = { x = 1 } }\n");
   EXPECT_NE(effect.find("unknown effect 'no_such'"), std::string::npos) << effect;
   EXPECT_NE(effect.find("bad.toml:7:"), std::string::npos) << effect;
-  const auto parameter =
-      error_of(kHead + "[run]\nrtb = \"1kN\"\n[[axis]]\nkey = \"effects.rolling_friction.speed\"\nvalues = [1]\n");
+  const auto parameter = error_of(
+      kHead + "[run]\nrtb = \"1kN\"\n[[axis]]\nkey = \"effects.rolling_friction.speed\"\nvalues = [1]\n");
   EXPECT_NE(parameter.find("has no parameter 'speed'"), std::string::npos) << parameter;
+}
+
+TEST(CampaignPlan, AnAxisOfPointsSetsSeveralKeysTogether) {
+  const auto file =
+      write("points.toml", kHead +
+                               "[[axis]]\nname = \"candidate\"\nkeys = [\"rtb\", \"contact.mu\", "
+                               "\"effects.rolling_friction.mu_r\"]\n"
+                               "values = [[\"1kN\", 0.4, 0.01], [\"2.5kN\", \"0.6\", 0.02]]\n"
+                               "[[axis]]\nkey = \"sigma3\"\nvalues = [\"50kPa\", \"200kPa\"]\n"
+                               "[[override]]\nwhen = { candidate = 1 }\nset = [\"dem.local_damping=0.5\"]\n");
+  const auto plan = cp::load_plan(file, {}, {});
+  ASSERT_EQ(plan.runs.size(), 2u * 2u * 2u);  // seeds x points x sigma3
+  ASSERT_TRUE(plan.axes[0].is_points());
+  EXPECT_EQ(plan.axes[0].column, "candidate");
+  for (const auto& run : plan.runs) {
+    const bool second = run.values[0] == 1;
+    ASSERT_TRUE(run.R_tb.has_value());
+    EXPECT_DOUBLE_EQ(*run.R_tb, second ? 2500.0 : 1000.0) << run.name;
+    EXPECT_TRUE(has(run.overrides, second ? "contact.mu=0.6" : "contact.mu=0.4")) << run.name;
+    EXPECT_DOUBLE_EQ(run.effects.at("rolling_friction").at("mu_r"), second ? 0.02 : 0.01) << run.name;
+    EXPECT_EQ(has(run.overrides, "dem.local_damping=0.5"), second) << run.name;
+    EXPECT_EQ(run.name.rfind(second ? "candidate-1_sigma3-" : "candidate-0_sigma3-", 0), 0u) << run.name;
+  }
+  // A point of the wrong length, and a key that two axes set, are named.
+  try {
+    (void)cp::load_plan(
+        write("short.toml", kHead + "[run]\nrtb = \"1kN\"\n[[axis]]\nname = \"candidate\"\n"
+                                    "keys = [\"contact.mu\", \"dem.local_damping\"]\nvalues = [[0.5]]\n"),
+        {}, {});
+    ADD_FAILURE() << "a point with one value for two keys was accepted";
+  } catch (const bondlab::InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("one per key"), std::string::npos) << error.what();
+  }
+  try {
+    (void)cp::load_plan(
+        write("twice.toml", kHead + "[[axis]]\nkey = \"rtb\"\nvalues = [\"1kN\"]\n[[axis]]\n"
+                                    "name = \"candidate\"\nkeys = [\"rtb\"]\nvalues = [[\"2kN\"]]\n"),
+        {}, {});
+    ADD_FAILURE() << "rtb set by two axes was accepted";
+  } catch (const bondlab::InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("set by two axes"), std::string::npos) << error.what();
+  }
 }
 
 }  // namespace

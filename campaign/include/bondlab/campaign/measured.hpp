@@ -35,6 +35,17 @@ struct SegmentError {
   double rmse_q = 0.0, rmse_volumetric_strain = 0.0;  // [Pa], [-]
 };
 
+// The segment names in order (pre_peak, peak, softening, residual), and each measured point's
+// segment index by the rule above.
+[[nodiscard]] const std::vector<std::string>& segment_names();
+[[nodiscard]] std::vector<std::size_t> measured_segments(const MeasuredCurve& measured,
+                                                         double residual_window);
+
+// q or ε_v of a simulated series at an axial strain (linear interpolation between its records;
+// the end values beyond them).
+[[nodiscard]] double series_at(const std::vector<dem::SeriesRow>& series, double axial_strain,
+                               bool volumetric);
+
 [[nodiscard]] std::vector<SegmentError> compare_with_measured(const MeasuredCurve& measured,
                                                               const std::vector<dem::SeriesRow>& series,
                                                               double residual_window);

@@ -62,4 +62,7 @@ class MpiContext {
 // Whether this bondlab was built with MPI.
 [[nodiscard]] bool built_with_mpi();
 
+// The rank count an MPI launcher announced in this process's environment (0: not launched so).
+[[nodiscard]] int launcher_ranks();
+
 }  // namespace bondlab::campaign

@@ -21,6 +21,10 @@
 //   [[axis]]                 # axes, outermost first; key "rtb" or any configuration key
 //   key = "sigma3"           # short for biaxial.sigma3; "effects.NAME.PARAM" for an effect's parameter
 //   values = ["50kPa", "100kPa", "200kPa"]
+//   [[axis]]                 # an axis of points: several keys set together per value
+//   name = "candidate"       # its label in run names and its column (value: the point's index)
+//   keys = ["rtb", "contact.mu"]
+//   values = [["1kN", 0.5], ["1.5kN", 0.45]]
 //   [[override]]             # per-run settings where the axis values match
 //   when = { rtb = "0kN" }
 //   set = ["equilibrium.max_steps=4000000"]
@@ -43,8 +47,11 @@ inline constexpr const char* kCampaignFormat = "bondlab-campaign/1";
 inline constexpr const char* kLawSamplesFormat = "bondlab-law-samples/1";
 
 struct AxisValue {
-  std::string text;  // as written ("50kPa")
-  double si = 0.0;   // in SI
+  std::string text;  // as written ("50kPa"); for an axis of points, the point's index
+  double si = 0.0;   // in SI; for an axis of points, the point's index
+  // An axis of points: the value of each of the axis's keys, as written and in SI.
+  std::vector<std::string> member_texts;
+  std::vector<double> member_si;
 };
 
 struct Axis {
@@ -52,6 +59,8 @@ struct Axis {
   std::string label;   // short name used in run names ("sigma3", "rtb", "local_damping")
   std::string column;  // column in campaign.csv, unit in the name ("sigma3_Pa", "rtb_N")
   std::vector<AxisValue> values;
+  std::vector<std::string> members;  // an axis of points: the keys each value sets (else empty)
+  [[nodiscard]] bool is_points() const { return !members.empty(); }
   [[nodiscard]] bool is_rtb() const { return key == "rtb"; }
   [[nodiscard]] bool is_sigma3() const { return key == "biaxial.sigma3"; }
   // An effect parameter of the runs' law: "effects.NAME.PARAM" (a number in SI, or a choice's name).
@@ -108,6 +117,16 @@ struct Plan {
 // anything malformed, naming the file, line and key.
 [[nodiscard]] Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>& cli_set,
                              const std::filesystem::path& law_samples);
+
+// As load_plan, with the campaign file's text given: read as though it were `file`'s (relative
+// paths and the locations in error messages are `file`'s).
+[[nodiscard]] Plan load_plan_text(const std::filesystem::path& file, std::string text,
+                                  const std::vector<std::string>& cli_set,
+                                  const std::filesystem::path& law_samples);
+
+// The SI value of configuration key `key` after `key=text` is applied to the defaults (InputError
+// for an unknown key or a bad value).
+[[nodiscard]] double config_value_si(const std::string& key, const std::string& text);
 
 // The laws of a law-samples file (format "bondlab-law-samples/1": an array of [[law]] tables,
 // each a bondlab-law/1 law without its format line).

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The walkthrough of docs/specimen.md: measured-like triaxial curves from a hidden specimen (its own
+# sample seed, hidden R_tb and mu), then `calibrate --triaxial` with R_tb and mu free, and the
+# hidden values beside the fitted ones and their 95 % intervals.
+#   scripts/specimen_walkthrough.sh [OUT] [DISCS] [STRAIN] [GENERATIONS] [JOBS]
+#   (defaults: out/specimen_walkthrough 400 0.04 5 2; the issue's benchmark is 800 discs to 0.10)
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+bondlab=${BONDLAB:-build/bondlab}
+out=${1:-out/specimen_walkthrough}
+discs=${2:-400}
+strain=${3:-0.04}
+generations=${4:-5}
+jobs=${5:-2}
+mkdir -p "$out"
+cat >"$out/specimens.toml" <<TOML
+format = "bondlab-campaign/1"
+[sample]
+config = "$PWD/data/dem/paper.toml"
+set = ["sample.n_discs=$discs", "sample.width=$(python3 -c "print(round(0.4*($discs/5000)**0.5, 4))")", "preparation.layers=4"]
+seeds = [1, 2]
+[run]
+rtb = "1kN"
+set = ["biaxial.max_axial_strain=$strain"]
+TOML
+grep -m1 'model name' /proc/cpuinfo
+start=$(date +%s)
+"$bondlab" synth --kind triaxial --campaign "$out/specimens.toml" --sigma3 50kPa 100kPa 200kPa \
+  --set rtb=1.3kN --set contact.mu=0.42 --seed 101 --points 60 --noise-q 0.5kPa --jobs "$jobs" \
+  --out "$out/measured.csv"
+"$bondlab" calibrate --triaxial "$out/measured.csv" --campaign "$out/specimens.toml" \
+  --free rtb=0.4kN:2.5kN --free contact.mu=0.2:0.8 --generations "$generations" --seed 1 \
+  --jobs "$jobs" --no-progress --out "$out/fit"
+echo "hidden: rtb 1300 N, contact.mu 0.42 (in $out/measured.csv.truth.json)"
+echo "wall time $(( $(date +%s) - start )) s"
