@@ -365,11 +365,11 @@ Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>
   return load_plan_text(file, read_text(file), cli_set, law_samples);
 }
 
-Plan load_plan_text(const std::filesystem::path& file, std::string text,
+Plan load_plan_text(const std::filesystem::path& file, std::string campaign_text,
                     const std::vector<std::string>& cli_set, const std::filesystem::path& law_samples) {
   Plan plan;
   plan.source = file;
-  plan.text = std::move(text);
+  plan.text = std::move(campaign_text);
   const Source src{file.string()};
   const auto root = parse_toml(plan.text, src.name);
   const auto base = file.parent_path();

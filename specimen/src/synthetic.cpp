@@ -93,7 +93,7 @@ std::string specimen_campaign(const SyntheticTriaxialOptions& o, std::vector<dou
   root.as_table().erase("axis");
   std::ostringstream out;
   out << root << "\n[[axis]]\nkey = \"sigma3\"\nvalues = [";
-  for (const double s : sigma3) out << (&s == &sigma3.front() ? "\"" : ", \"") << exact(s) << "Pa\"";
+  for (std::size_t k = 0; k < sigma3.size(); ++k) out << (k ? ", \"" : "\"") << exact(sigma3[k]) << "Pa\"";
   out << "]\n";
   return out.str();
 }

@@ -14,8 +14,12 @@ using namespace bondlab::campaign;
 // R_tb = 0, 1, 2 kN x sigma3 = 50, 100, 200 kPa.
 Plan paper_plan() {
   Plan plan;
-  Axis rtb{"rtb", "rtb", "rtb_N", {{"0kN", 0.0}, {"1kN", 1e3}, {"2kN", 2e3}}};
-  Axis s3{"biaxial.sigma3", "sigma3", "sigma3_Pa", {{"50kPa", 50e3}, {"100kPa", 100e3}, {"200kPa", 200e3}}};
+  Axis rtb{"rtb", "rtb", "rtb_N", {{"0kN", 0.0, {}, {}}, {"1kN", 1e3, {}, {}}, {"2kN", 2e3, {}, {}}}, {}};
+  Axis s3{"biaxial.sigma3",
+          "sigma3",
+          "sigma3_Pa",
+          {{"50kPa", 50e3, {}, {}}, {"100kPa", 100e3, {}, {}}, {"200kPa", 200e3, {}, {}}},
+          {}};
   plan.axes = {s3, rtb};
   plan.seeds = {1};
   for (std::size_t s = 0; s < 3; ++s)

@@ -102,8 +102,8 @@ TEST(SpecimenMisfit, ReplicateScatterWeightsTheSegments) {
   EXPECT_NEAR(pre->replicate_volumetric, std::sqrt(2.0) * b, 1e-9 * b);
   EXPECT_NEAR(pre->floor_q, 0.005 * 100e3, 1e-9);
   // The measured curve is piecewise linear: its second differences vanish but at the kink of the
-  // peak, q(1.9 %) − 2 q(2 %) + q(2.1 %) = −0.075 σ3, over 48 differences; ε_v is a straight line.
-  EXPECT_NEAR(pre->measurement_q, 0.075 * 100e3 / std::sqrt(6.0 * 48.0), 1e-6);
+  // peak, q(1.9 %) − 2 q(2 %) + q(2.1 %) = (0.95 − 2 + 0.995) σ3 = −0.055 σ3, over 48 differences; ε_v is a straight line.
+  EXPECT_NEAR(pre->measurement_q, 0.055 * 100e3 / std::sqrt(6.0 * 48.0), 1e-6);
   EXPECT_NEAR(pre->measurement_volumetric, 0.0, 1e-12);
   const double v = pre->replicate_q * pre->replicate_q * 1.5 + pre->measurement_q * pre->measurement_q +
                    pre->floor_q * pre->floor_q;
@@ -150,7 +150,8 @@ TEST(SpecimenSearch, ReplayingTheRecordAsksForWhatTheUninterruptedSearchEvaluate
   std::vector<std::vector<double>> zero{{0.5, 0.5}};
   std::mt19937_64 engine(3);
   while (zero.size() < population)
-    zero.push_back({(engine() >> 11) * 0x1.0p-53, (engine() >> 11) * 0x1.0p-53});
+    zero.push_back(
+        {static_cast<double>(engine() >> 11) * 0x1.0p-53, static_cast<double>(engine() >> 11) * 0x1.0p-53});
   auto calls = std::make_shared<std::vector<std::pair<std::vector<double>, double>>>();
   pagmo::population pop{pagmo::problem{Recorded{calls}}, 0u, seed};
   for (const auto& u : zero) pop.push_back(u);
@@ -181,8 +182,8 @@ TEST(SpecimenUncertainty, AQuadraticObjectiveGivesItsMinimumAndCovariance) {
     sp::Evaluation e;
     e.generation = k / 8;
     e.ok = true;
-    e.unit = {u0[0] + 0.2 * ((engine() >> 11) * 0x1.0p-53 - 0.5),
-              u0[1] + 0.2 * ((engine() >> 11) * 0x1.0p-53 - 0.5)};
+    e.unit = {u0[0] + 0.2 * (static_cast<double>(engine() >> 11) * 0x1.0p-53 - 0.5),
+              u0[1] + 0.2 * (static_cast<double>(engine() >> 11) * 0x1.0p-53 - 0.5)};
     const double x = e.unit[0] - u0[0], y = e.unit[1] - u0[1];
     e.fitness = 10 + a11 * x * x + 2 * a12 * x * y + a22 * y * y;
     e.misfit.terms = 24;
