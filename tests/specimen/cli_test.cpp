@@ -85,10 +85,21 @@ TEST(SpecimenCalibration, RecoversHiddenParametersAndResumesAfterAKill) {
     EXPECT_TRUE(fs::exists(ref / file)) << file;
   EXPECT_NE(read(ref / "rmse_segments.csv").find("fitted,50000,peak,"), std::string::npos);
 
-  // Killed with SIGKILL inside generation 2 (its candidate 1's first run), then resumed: the same fit.
+  // Killed with SIGKILL inside generation 2, halfway through its run 4 (seed 3, candidate 2, the
+  // first σ3; the step from the reference's series), then resumed: the same fit.
+  std::istringstream series(
+      read(ref / "generations" / "002" / "runs" / "candidate-2_sigma3-50000Pa_seed-3" / "series.csv"));
+  std::string line, first, last;
+  std::getline(series, line);
+  std::getline(series, first);
+  while (std::getline(series, line))
+    if (!line.empty()) last = line;
+  const long long kill_step =
+      (std::stoll(first.substr(0, first.find(','))) + std::stoll(last.substr(0, last.find(',')))) / 2;
   const auto killed = work.path() / "killed";
-  const auto kill = run_bondlab(calibrate(measured, campaign, killed) +
-                                " --kill-generation 2 --kill-run 4 --kill-at-step 3000");
+  const auto kill =
+      run_bondlab(calibrate(measured, campaign, killed) +
+                  " --kill-generation 2 --kill-run 4 --kill-at-step " + std::to_string(kill_step));
   EXPECT_NE(kill.exit_code, 0) << kill.output;
   EXPECT_FALSE(fs::exists(killed / "report.json"));
   EXPECT_TRUE(fs::exists(killed / "generations" / "001" / "evaluations.json"));
