@@ -3,14 +3,14 @@
 # sample seed, hidden R_tb and mu), then `calibrate --triaxial` with R_tb and mu free, and the
 # hidden values beside the fitted ones and their 95 % intervals.
 #   scripts/specimen_walkthrough.sh [OUT] [DISCS] [STRAIN] [GENERATIONS] [JOBS]
-#   (defaults: out/specimen_walkthrough 400 0.04 5 2; the issue's benchmark is 800 discs to 0.10)
+#   (defaults: out/specimen_walkthrough 300 0.03 4 2, as in docs/specimen.md; the issue's benchmark is 800 discs to 0.10)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bondlab=${BONDLAB:-build/bondlab}
 out=${1:-out/specimen_walkthrough}
-discs=${2:-400}
-strain=${3:-0.04}
-generations=${4:-5}
+discs=${2:-300}
+strain=${3:-0.03}
+generations=${4:-4}
 jobs=${5:-2}
 mkdir -p "$out"
 cat >"$out/specimens.toml" <<TOML
@@ -26,10 +26,10 @@ TOML
 grep -m1 'model name' /proc/cpuinfo
 start=$(date +%s)
 "$bondlab" synth --kind triaxial --campaign "$out/specimens.toml" --sigma3 50kPa 100kPa 200kPa \
-  --set rtb=1.3kN --set contact.mu=0.42 --seed 101 --points 60 --noise-q 0.5kPa --jobs "$jobs" \
+  --set rtb=0.8kN --set contact.mu=0.32 --seed 101 --points 60 --noise-q 0.5kPa --jobs "$jobs" \
   --out "$out/measured.csv"
 "$bondlab" calibrate --triaxial "$out/measured.csv" --campaign "$out/specimens.toml" \
   --free rtb=0.4kN:2.5kN --free contact.mu=0.2:0.8 --generations "$generations" --seed 1 \
   --jobs "$jobs" --no-progress --out "$out/fit"
-echo "hidden: rtb 1300 N, contact.mu 0.42 (in $out/measured.csv.truth.json)"
+echo "hidden: rtb 800 N, contact.mu 0.32 (in $out/measured.csv.truth.json)"
 echo "wall time $(( $(date +%s) - start )) s"

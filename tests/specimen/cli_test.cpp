@@ -75,6 +75,7 @@ TEST(SpecimenCalibration, RecoversHiddenParametersAndResumesAfterAKill) {
     const double low = p.at("ci95")[0], high = p.at("ci95")[1];
     EXPECT_LE(low, value) << key << " " << p.dump();
     EXPECT_GE(high, value) << key << " " << p.dump();
+    EXPECT_DOUBLE_EQ(p.at("estimate").get<double>(), p.at("value").get<double>());  // as the rod report
   }
   // The fitted curves are nearer the measured ones than the box centre's (the objective falls).
   EXPECT_LT(report.at("objective").at("fitted").get<double>(),
