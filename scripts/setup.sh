@@ -20,6 +20,7 @@ packages=(
   libhdf5-dev
   libcli11-dev libtoml11-dev nlohmann-json3-dev libfmt-dev
   libopenmpi-dev openmpi-bin
+  libpagmo-dev  # calibrate --triaxial: CMA-ES
   gnuplot-nox
   python3 python3-dev python3-numpy pybind11-dev  # the bondlab Python module (python/) and its examples
   chromium  # tests/html: the HTML reports opened in headless Chromium
