@@ -25,6 +25,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
           __builtin_trap();
         if (k > 0 && test.lines[k] <= test.lines[k - 1]) __builtin_trap();
       }
+      // A rotation test's view holds its whole path, finite, sample for sample.
+      if (test.is_rotation_test()) {
+        const auto& r = test.rotation;
+        for (const auto* v : {&r.slip, &r.rotation, &r.shear_force, &r.moment}) {
+          if (v->size() != curve.force.size()) __builtin_trap();
+          for (const double x : *v) {
+            if (!std::isfinite(x)) __builtin_trap();
+          }
+        }
+      }
     }
   } catch (const bondlab::InputError& error) {
     if (error.where().file != "fuzz.csv" || error.where().line == 0) __builtin_trap();

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <optional>
+#include <stdexcept>
 #include <vector>
 
 #include "bondlab/calibration/dataset.hpp"
@@ -19,8 +20,15 @@ namespace bondlab::calibration {
 template <class Law>
 class RotationSimulation {
  public:
+  // std::invalid_argument for a view without its path (a rotation test made by hand, not by the
+  // loader or rotation_views): a fit then rejects the step instead of reading past the samples.
   RotationSimulation(const Law& law, const MeasuredTest& view)
-      : law_(law), view_(view), solver_{law, bondlab::paper::rod_radius} {}
+      : law_(law), view_(view), solver_{law, bondlab::paper::rod_radius} {
+    const auto n = view.size();
+    if (view.rotation.slip.size() != n || view.rotation.rotation.size() != n)
+      throw std::invalid_argument("rotation test '" + view.id() +
+                                  "' has no path (slip and rotation) per sample");
+  }
 
   // The view's channel at every sample.
   [[nodiscard]] std::vector<double> run() const {
