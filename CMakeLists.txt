@@ -52,7 +52,9 @@ endif()
 find_package(Python3 COMPONENTS Interpreter OPTIONAL_COMPONENTS Development.Module NumPy)
 find_package(pybind11 2.6 CONFIG QUIET)
 set(bondlab_python_default OFF)
-if(Python3_Development.Module_FOUND AND Python3_NumPy_FOUND AND pybind11_FOUND)
+# Not in the sanitized build: an interpreter that loads an ASan-instrumented module needs the ASan
+# runtime preloaded, and the module's code is the libraries' that the sanitized suite runs anyway.
+if(Python3_Development.Module_FOUND AND Python3_NumPy_FOUND AND pybind11_FOUND AND NOT BONDLAB_FUZZ)
   set(bondlab_python_default ON)
 endif()
 option(BONDLAB_PYTHON "Build the bondlab Python module (pybind11, python3-dev, python3-numpy)"

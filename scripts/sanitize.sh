@@ -14,6 +14,9 @@ cd "$(dirname "$0")/.."
 long_studies='NoiseOnly\.GivesNoEffect/[1-9]|EachEffect\.IsDiagnosedFirst/"(slip|residual|tension|normal|seating|crush|prepeak)'
 long_studies+='|CampaignCli\.(CollectsEvery|Replicate)|DemPreparation\.Reaches|DemQuasiStatic\.|DemBiaxial\.ServoHolds'
 long_studies+='|Diagnose\.(AnEffectInNoLibrary|TensileShear|TwoEffects)|LabLikeDiagnosis\.Defective'
+# The paper-like page runs the whole diagnosis once more (the base-law page checks the same writer);
+# the specimen fit's recovery runs campaigns of the DEM that the campaign tests run here.
+long_studies+='|html_report_diagnose$|SpecimenCalibration\.RecoversHidden'
 long_studies+='|CalibrationRecovery\.IntervalsCover'
 # The consumer test builds a project against the installed package with the system's flags, which
 # lack the sanitizers' runtime: it belongs to the optimized build.
