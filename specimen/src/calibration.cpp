@@ -19,6 +19,7 @@
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/dem/sample_file.hpp"
 #include "bondlab/specimen/uncertainty.hpp"
+#include "misfit_json.hpp"
 
 namespace bondlab::specimen {
 namespace {
@@ -157,19 +158,6 @@ contactlaw::LawFile fitted_law(const fs::path& fitted_dir, const Outcome& o,
                                                       number(o.estimates.high95[k]) + "] (95 %)";
   law.provenance["settings"] = "fitted_campaign.toml holds the run settings that reproduce the fit";
   return law;
-}
-
-json segments_json(const Misfit& m) {
-  json out = json::array();
-  for (const auto& s : m.segments)
-    out.push_back({{"sigma3_Pa", s.sigma3},
-                   {"segment", s.segment},
-                   {"points", s.points},
-                   {"rmse_q_Pa", s.rmse_q},
-                   {"rmse_volumetric_strain", s.rmse_volumetric},
-                   {"z2_q", s.z2_q},
-                   {"z2_volumetric_strain", s.z2_volumetric}});
-  return out;
 }
 
 json report_json(const Outcome& o, const CalibrationOptions& options) {

@@ -17,6 +17,7 @@
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "misfit_json.hpp"
 
 namespace bondlab::specimen {
 namespace {
@@ -75,16 +76,7 @@ double number_or_nan(const json& j) {
 }
 
 json misfit_json(const Misfit& m) {
-  json segments = json::array();
-  for (const auto& s : m.segments)
-    segments.push_back({{"sigma3_Pa", s.sigma3},
-                        {"segment", s.segment},
-                        {"points", s.points},
-                        {"rmse_q_Pa", s.rmse_q},
-                        {"rmse_volumetric_strain", s.rmse_volumetric},
-                        {"z2_q", s.z2_q},
-                        {"z2_volumetric_strain", s.z2_volumetric}});
-  return {{"objective", m.objective}, {"terms", m.terms}, {"segments", segments}};
+  return {{"objective", m.objective}, {"terms", m.terms}, {"segments", segments_json(m)}};
 }
 
 Misfit misfit_from(const json& j) {
