@@ -1,6 +1,7 @@
 // bondlab diagnose — how far and where the base law misses measured rod curves, and which effect
 // is missing (docs/effects.md).
-#include <cstdio>
+#include <fmt/ostream.h>
+
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -42,51 +43,41 @@ struct DiagnoseCommandOptions {
 
 // 1. How far: the base law's misfit overall and per test, and the outlier tests left out.
 void print_how_far(std::ostream& out, const cal::Dataset& measured, const dg::Diagnosis& d) {
-  char line[400];
   const auto& data = d.data;  // without the outlier tests, which the per-test figures follow
   // One σ throughout (the rms noise of the dataset), as in the verdict; the per-test figure follows.
-  std::snprintf(line, sizeof line,
-                "1. How far: the base law misses by rmse %.4g N = %.2f σ, measurement noise σ = %.4g N (rms, "
-                "from the data);\n   in each test's own noise units the misfit is %.2f (rms)\n",
-                d.base.rmse, d.noise_rms > 0.0 ? d.base.rmse / d.noise_rms : 0.0, d.noise_rms,
-                d.base.rmse_in_noise);
-  out << line;
-  std::snprintf(line, sizeof line, "   %-12s %-12s %9s %10s %9s %8s\n", "test", "type", "F_n[kN]", "rmse[N]",
-                "noise[N]", "rmse/σ");
-  out << line;
+  fmt::print(
+      out,
+      "1. How far: the base law misses by rmse {:.4g} N = {:.2f} σ, measurement noise σ = {:.4g} N (rms, "
+      "from the data);\n   in each test's own noise units the misfit is {:.2f} (rms)\n",
+      d.base.rmse, d.noise_rms > 0.0 ? d.base.rmse / d.noise_rms : 0.0, d.noise_rms, d.base.rmse_in_noise);
+  fmt::print(out, "   {:<12} {:<12} {:>9} {:>10} {:>9} {:>8}\n", "test", "type", "F_n[kN]", "rmse[N]",
+             "noise[N]", "rmse/σ");
   for (std::size_t t = 0; t < data.tests.size(); ++t) {
     const auto& fit = d.base.fit.tests[t];
-    std::snprintf(line, sizeof line, "   %-12s %-12s %9.3f %10.4g %9.4g %8.2f\n", fit.test_id.c_str(),
-                  std::string(cl::to_string(data.tests[t].type())).c_str(),
-                  data.tests[t].normal_force() / 1e3, d.base.test_rmse[t], d.noise[t],
-                  fit.sigma > 0 ? d.base.test_rmse[t] / fit.sigma : 0.0);
-    out << line;
+    fmt::print(out, "   {:<12} {:<12} {:9.3f} {:10.4g} {:9.4g} {:8.2f}\n", fit.test_id,
+               cl::to_string(data.tests[t].type()), data.tests[t].normal_force() / 1e3, d.base.test_rmse[t],
+               d.noise[t], fit.sigma > 0 ? d.base.test_rmse[t] / fit.sigma : 0.0);
   }
   for (const auto& o : d.outliers) {
-    std::snprintf(line, sizeof line, "   %-12s %-12s %9.3f   OUTLIER, left out: %s\n", o.test_id.c_str(),
-                  std::string(cl::to_string(measured.tests[o.index].type())).c_str(),
-                  measured.tests[o.index].normal_force() / 1e3, o.describe().c_str());
-    out << line;
+    fmt::print(out, "   {:<12} {:<12} {:9.3f}   OUTLIER, left out: {}\n", o.test_id,
+               cl::to_string(measured.tests[o.index].type()), measured.tests[o.index].normal_force() / 1e3,
+               o.describe());
   }
 }
 
 // 2. Where: the base law's segments, worst first, the flagged ones in words, the patterns.
 void print_where(std::ostream& out, const dg::Diagnosis& d) {
-  char line[400];
   out << "\n2. Where (segments, worst first; * = systematic: ≥ 3σ, runs z ≤ -3, consistent across "
          "specimens;\n   envelope_peak: the tests' peaks against the law's strength, n = tests, σ = their "
          "replicate scatter of "
       << std::to_string(100.0 * d.peak_scatter).substr(0, 4) << " % ⊕ the peak's own error)\n";
-  std::snprintf(line, sizeof line, "   %-36s %6s %10s %8s %10s %8s %8s\n", "segment", "n", "rmse[N]",
-                "rmse/σ", "bias[N]", "runs z", "agree t");
-  out << line;
+  fmt::print(out, "   {:<36} {:>6} {:>10} {:>8} {:>10} {:>8} {:>8}\n", "segment", "n", "rmse[N]", "rmse/σ",
+             "bias[N]", "runs z", "agree t");
   std::size_t shown = 0;
   for (const auto& s : d.base.segments) {
     if (++shown > 20 && !s.systematic) continue;
-    std::snprintf(line, sizeof line, " %s %-36s %6zu %10.4g %8.2f %+10.4g %8.1f %8.1f\n",
-                  s.systematic ? "*" : " ", dg::segment_label(s).c_str(), s.n, s.rmse, s.rmse_in_noise(),
-                  s.bias, s.runs_z, s.consistency_t);
-    out << line;
+    fmt::print(out, " {} {:<36} {:6} {:10.4g} {:8.2f} {:+10.4g} {:8.1f} {:8.1f}\n", s.systematic ? "*" : " ",
+               dg::segment_label(s), s.n, s.rmse, s.rmse_in_noise(), s.bias, s.runs_z, s.consistency_t);
   }
   bool any = false;
   for (const auto& s : d.base.segments) {
@@ -103,34 +94,28 @@ void print_where(std::ostream& out, const dg::Diagnosis& d) {
 // candidate and the selection so far differ, both refitted there (where_they_differ.hpp), for the
 // candidates the flagged segments alone do not support.
 void print_which(std::ostream& out, const dg::Diagnosis& d) {
-  char line[400];
   out << "\n3. Which effect (each fitted as a nested extension; ΔBIC < -10 is clear support)\n";
   for (std::size_t k = 0; k < d.steps.size(); ++k) {
     const auto& step = d.steps[k];
     out << "   step " << k + 1 << (k == 0 ? " (on the base law)" : " (on the selection so far)") << ":\n";
-    std::snprintf(line, sizeof line, "   %-26s %10s %10s %10s %8s %9s %9s  %s\n", "effect", "ΔBIC", "ΔAIC",
-                  "rmse[N]", "rmse/σ", "explains", "there", "");
-    out << line;
+    fmt::print(out, "   {:<26} {:>10} {:>10} {:>10} {:>8} {:>9} {:>9}  \n", "effect", "ΔBIC", "ΔAIC",
+               "rmse[N]", "rmse/σ", "explains", "there");
     for (std::size_t i = 0; i < step.candidates.size(); ++i) {
       const auto& c = step.candidates[i];
-      char there[32] = "-";
-      if (c.where_they_differ && !c.where_they_differ->segments.empty())
-        std::snprintf(there, sizeof there, "%.1f", c.where_they_differ->delta_bic);
-      std::snprintf(line, sizeof line, "   %-26s %10.1f %10.1f %10.4g %8.2f %8.0f%% %9s  %s\n",
-                    std::string(c.effect->name()).c_str(), c.delta_bic, c.delta_aic, c.model.rmse,
-                    d.noise_rms > 0.0 ? c.model.rmse / d.noise_rms : 0.0, 100.0 * std::max(c.explained, 0.0),
-                    there,
-                    step.chosen && *step.chosen == i ? "<- selected" : (c.supported ? "supported" : ""));
-      out << line;
+      const std::string there = c.where_they_differ && !c.where_they_differ->segments.empty()
+                                    ? fmt::format("{:.1f}", c.where_they_differ->delta_bic)
+                                    : "-";
+      fmt::print(out, "   {:<26} {:10.1f} {:10.1f} {:10.4g} {:8.2f} {:8.0f}% {:>9}  {}\n", c.effect->name(),
+                 c.delta_bic, c.delta_aic, c.model.rmse, d.noise_rms > 0.0 ? c.model.rmse / d.noise_rms : 0.0,
+                 100.0 * std::max(c.explained, 0.0), there,
+                 step.chosen && *step.chosen == i ? "<- selected" : (c.supported ? "supported" : ""));
     }
   }
 }
 
 void print_report(std::ostream& out, const cal::Dataset& measured, const dg::Diagnosis& d) {
-  char line[400];
-  std::snprintf(line, sizeof line, "bondlab diagnose %s — %zu tests, %zu samples (%.2f s)\n\n",
-                measured.source.c_str(), measured.tests.size(), measured.sample_count(), d.seconds);
-  out << line;
+  fmt::print(out, "bondlab diagnose {} — {} tests, {} samples ({:.2f} s)\n\n", measured.source,
+             measured.tests.size(), measured.sample_count(), d.seconds);
   if (d.stride > 1) {
     out << "   densely logged: compared on one sample in " << d.stride << " of the longest tests ("
         << d.samples_compared << " of " << d.samples_measured << " samples, each test's failure kept),\n"
@@ -153,7 +138,7 @@ void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, c
     if (!s.systematic) continue;
     for (const auto t : s.test_indices) {
       for (const auto& b : staged[t].segments.branches()) {
-        if (b.name != s.branch) continue;
+        if (b.kind != s.branch) continue;
         for (std::size_t i = b.range.begin; i < b.range.end; ++i) flagged.insert({t, i});
       }
     }
@@ -161,15 +146,14 @@ void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, c
   write_file_atomically(dir / "diagnosis_curves.csv", [&](std::ostream& out) {
     out << "test_id,test_type,normal_force_N,displacement_m,measured_N,base_model_N,final_model_N,branch,"
            "flagged\n";
-    char line[256];
     for (std::size_t t = 0; t < data.tests.size(); ++t) {
       const auto& c = data.tests[t].curve;
       for (std::size_t i = 0; i < c.force.size(); ++i) {
-        std::snprintf(line, sizeof line, ",%s,%.10g,%.10g,%.10g,%.10g,%.10g,%s,%d\n",
-                      std::string(cl::to_string(c.type)).c_str(), c.normal_force, c.displacement[i],
-                      c.force[i], d.base.fit.tests[t].model[i], d.final_model.fit.tests[t].model[i],
-                      std::string(staged[t].segments.branch_at(i)).c_str(), flagged.contains({t, i}) ? 1 : 0);
-        out << c.test_id << line;
+        const auto branch = staged[t].segments.branch_at(i);
+        fmt::print(out, "{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{}\n", c.test_id,
+                   cl::to_string(c.type), c.normal_force, c.displacement[i], c.force[i],
+                   d.base.fit.tests[t].model[i], d.final_model.fit.tests[t].model[i],
+                   branch ? cl::to_string(*branch) : "", flagged.contains({t, i}) ? 1 : 0);
       }
     }
   });
@@ -195,10 +179,9 @@ void write_outputs(const std::filesystem::path& dir, const cal::Dataset& data, c
       std::string b = body;
       for (std::size_t at = b.find("@ID@"); at != std::string::npos; at = b.find("@ID@"))
         b.replace(at, 4, test.id());
-      char label[96];
-      std::snprintf(label, sizeof label, "%s (%s, F_n = %g kN)", test.id().c_str(),
-                    std::string(cl::to_string(test.type())).c_str(), test.normal_force() / 1e3);
-      script += "set title '" + std::string(label) + "' font ',9'\n" + b + "\n";
+      const std::string label = fmt::format("{} ({}, F_n = {:g} kN)", test.id(), cl::to_string(test.type()),
+                                            test.normal_force() / 1e3);
+      script += "set title '" + label + "' font ',9'\n" + b + "\n";
     }
     return script + "unset multiplot\n";
   };

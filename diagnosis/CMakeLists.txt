@@ -3,4 +3,4 @@ find_package(Threads REQUIRED)
 bondlab_add_library(diagnosis src/segment_stats.cpp src/diagnose.cpp src/diagnosis_json.cpp src/where_they_differ.cpp
                     src/diagnosis_html.cpp)
 target_link_libraries(bondlab_diagnosis PUBLIC bondlab::calibration nlohmann_json::nlohmann_json
-                      PRIVATE Threads::Threads)
+                      PRIVATE Threads::Threads fmt::fmt)

@@ -72,7 +72,7 @@ json report_json(const Dataset& dataset, const CalibrationResult& result) {
     const auto& test = dataset.tests[t];
     const auto& a = result.staged.tests[t];
     json branches = json::object();
-    for (const auto& b : a.segments.branches()) branches[std::string(b.name)] = {b.range.begin, b.range.end};
+    for (const auto& b : a.segments.branches()) branches[std::string(b.name())] = {b.range.begin, b.range.end};
     tests.push_back(
         {{"test_id", test.id()},
          {"type", std::string(cl::to_string(test.type()))},

@@ -1,6 +1,7 @@
 #include "bondlab/calibration/segments.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -12,20 +13,21 @@ namespace cl = bondlab::contactlaw;
 
 std::vector<Branch> CurveSegments::branches() const {
   std::vector<Branch> out;
-  const std::array<Branch, 6> all{Branch{kPrePeak, pre_peak},   Branch{kPeak, peak},
-                                  Branch{kPostPeak, post_peak}, Branch{kResidual, residual},
-                                  Branch{kElastic, elastic},    Branch{kPostCrush, post_crush}};
+  using B = cl::CurveBranch;
+  const std::array<Branch, 6> all{Branch{B::pre_peak, pre_peak},   Branch{B::peak, peak},
+                                  Branch{B::post_peak, post_peak}, Branch{B::residual, residual},
+                                  Branch{B::elastic, elastic},     Branch{B::post_crush, post_crush}};
   for (const auto& branch : all) {
     if (!branch.range.empty()) out.push_back(branch);
   }
   return out;
 }
 
-std::string_view CurveSegments::branch_at(std::size_t i) const {
+std::optional<cl::CurveBranch> CurveSegments::branch_at(std::size_t i) const {
   for (const auto& branch : branches()) {
-    if (branch.range.contains(i)) return branch.name;
+    if (branch.range.contains(i)) return branch.kind;
   }
-  return {};
+  return std::nullopt;
 }
 
 namespace {

@@ -12,13 +12,14 @@ constexpr std::array<std::pair<TestType, std::string_view>, 5> kTestNames{
      {TestType::shear, "shear"},
      {TestType::torsion, "torsion"},
      {TestType::shear_torsion, "shear_torsion"}}};
-constexpr std::array<std::pair<CurveBranch, std::string_view>, 6> kBranchNames{
+constexpr std::array<std::pair<CurveBranch, std::string_view>, 7> kBranchNames{
     {{CurveBranch::pre_peak, "pre_peak"},
      {CurveBranch::peak, "peak"},
      {CurveBranch::post_peak, "post_peak"},
      {CurveBranch::residual, "residual"},
      {CurveBranch::elastic, "elastic"},
-     {CurveBranch::post_crush, "post_crush"}}};
+     {CurveBranch::post_crush, "post_crush"},
+     {CurveBranch::envelope_peak, "envelope_peak"}}};
 
 template <class Enum, std::size_t N>
 std::string_view name_of(const std::array<std::pair<Enum, std::string_view>, N>& names, Enum value) {

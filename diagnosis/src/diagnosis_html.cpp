@@ -113,12 +113,12 @@ std::vector<std::vector<Marked>> flagged_ranges(const Diagnosis& d,
     if (!s.systematic) continue;
     for (const auto t : s.test_indices) {
       if (t >= marked.size()) continue;
-      if (s.branch == kEnvelopePeak) {
+      if (s.branch == cl::CurveBranch::envelope_peak) {
         marked[t].push_back({&s, {}});
         continue;
       }
       for (const auto& b : staged[t].segments.branches())
-        if (b.name == s.branch) marked[t].push_back({&s, b.range});
+        if (b.kind == s.branch) marked[t].push_back({&s, b.range});
     }
   }
   return marked;

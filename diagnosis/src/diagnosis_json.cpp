@@ -8,7 +8,7 @@ nlohmann::json to_json(const SegmentStats& s) {
   return {{"test_type", cl::to_string(s.test_type)},
           {"channel", s.moment ? "moment_Nm" : "force_N"},
           {"normal_force_N", s.normal_force},
-          {"branch", s.branch},
+          {"branch", cl::to_string(s.branch)},
           {"n", s.n},
           {"rmse_N", s.rmse},
           {"bias_N", s.bias},

@@ -1,9 +1,10 @@
 #include "bondlab/diagnosis/segment_stats.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <tuple>
 
@@ -58,19 +59,19 @@ std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset
                                              const std::vector<std::vector<double>>& residuals,
                                              const std::vector<double>& sigma,
                                              const SegmentThresholds& thresholds) {
-  std::map<std::tuple<int, double, std::string>, Accumulator> groups;
+  std::map<std::tuple<int, double, cl::CurveBranch>, Accumulator> groups;
   for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
     const auto& test = dataset.tests[t];
     const auto& r = residuals[t];
     const double s = sigma[t] > 0.0 ? sigma[t] : 1.0;
     for (const auto& branch : analysed[t].segments.branches()) {
       if (branch.range.empty()) continue;
-      const std::tuple key{test.kind(), rounded(test.normal_force()), std::string(branch.name)};
+      const std::tuple key{test.kind(), rounded(test.normal_force()), branch.kind};
       auto& acc = groups[key];
       acc.stats.test_type = test.type();
       acc.stats.moment = test.is_moment();
       acc.stats.normal_force = rounded(test.normal_force());
-      acc.stats.branch = branch.name;
+      acc.stats.branch = branch.kind;
       acc.stats.tests += 1;
       acc.stats.test_indices.push_back(t);
       std::size_t positive = 0, negative = 0, runs = 0;
@@ -106,7 +107,7 @@ std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset
   }
 
   // Consistency classes: type × branch × sign of F_n, over every specimen in them.
-  std::map<std::tuple<int, int, std::string>, std::vector<const Piece*>> classes;
+  std::map<std::tuple<int, int, cl::CurveBranch>, std::vector<const Piece*>> classes;
   for (const auto& [key, acc] : groups) {
     for (const auto& piece : acc.pieces) {
       classes[{std::get<0>(key), sign_class(std::get<1>(key)), std::get<2>(key)}].push_back(&piece);
@@ -195,7 +196,7 @@ std::vector<SegmentStats> envelope_statistics(const calibration::Dataset& datase
     auto& level = levels[rounded(test.normal_force())];
     level.stats.test_type = cl::TestType::shear;
     level.stats.normal_force = rounded(test.normal_force());
-    level.stats.branch = kEnvelopePeak;
+    level.stats.branch = cl::CurveBranch::envelope_peak;
     level.stats.n += 1;
     level.stats.tests += 1;
     level.stats.test_indices.push_back(t);
@@ -223,15 +224,11 @@ std::vector<SegmentStats> envelope_statistics(const calibration::Dataset& datase
 std::vector<std::string> describe_envelope_pattern(const std::vector<SegmentStats>& segments) {
   std::vector<const SegmentStats*> levels;
   for (const auto& s : segments) {
-    if (s.branch == kEnvelopePeak) levels.push_back(&s);
+    if (s.branch == cl::CurveBranch::envelope_peak) levels.push_back(&s);
   }
   std::sort(levels.begin(), levels.end(), [](auto* a, auto* b) { return a->normal_force < b->normal_force; });
   std::vector<std::string> patterns;
-  auto kn = [](double f) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%g kN", f / 1e3);
-    return std::string(text);
-  };
+  auto kn = [](double f) { return fmt::format("{:g} kN", f / 1e3); };
   for (const int side : {-1, 1}) {
     auto flagged = [&](const SegmentStats* s) { return s->systematic && (s->bias > 0.0 ? 1 : -1) == side; };
     std::vector<double> where;
@@ -265,39 +262,38 @@ const char* channel_suffix(const SegmentStats& s) {
 }  // namespace
 
 std::string segment_label(const SegmentStats& s) {
-  char text[128];
-  std::snprintf(text, sizeof text, "%s%s/%s/F_n=%gkN", std::string(cl::to_string(s.test_type)).c_str(),
-                channel_suffix(s), s.branch.c_str(), s.normal_force / 1e3);
-  return text;
+  return fmt::format("{}{}/{}/F_n={:g}kN", cl::to_string(s.test_type), channel_suffix(s),
+                     cl::to_string(s.branch), s.normal_force / 1e3);
 }
 
 std::string describe(const SegmentStats& s) {
   const bool above = s.bias > 0.0;  // measured above the model
   std::string what;
-  const auto& b = s.branch;
+  using B = cl::CurveBranch;
+  const B b = s.branch;
   switch (s.test_type) {
     case cl::TestType::shear:
-      if (b == kEnvelopePeak)
+      if (b == B::envelope_peak)
         what = above ? "the measured peak strengths lie above the law's envelope"
                      : "the measured peak strengths lie below the law's envelope";
-      else if (b == "pre_peak")
+      else if (b == B::pre_peak)
         what = above ? "the measured branch is stiffer than the model's"
                      : "the measured branch is softer than the model's (it bends over or starts late)";
-      else if (b == "peak")
+      else if (b == B::peak)
         what = above ? "the measured peak is above the model's strength"
                      : "the measured peak is below the model's strength";
-      else if (b == "post_peak")
+      else if (b == B::post_peak)
         what = above ? "the model drops to the residual too early"
                      : "the model stays above the measured force after the peak";
-      else if (b == "residual")
+      else if (b == B::residual)
         what = above ? "the measured residual plateau lies above the model's"
                      : "the measured residual plateau lies below the model's";
       break;
     case cl::TestType::tension:
-      if (b == "pre_peak")
+      if (b == B::pre_peak)
         what = above ? "the measured tension branch is stiffer than the model's"
                      : "the measured tension branch is softer than the model's";
-      else if (b == "post_peak" || b == "residual")
+      else if (b == B::post_peak || b == B::residual)
         what = above ? "the measured force persists after the tensile peak; the model drops at once"
                      : "the model carries force the specimen no longer does";
       else
@@ -305,7 +301,7 @@ std::string describe(const SegmentStats& s) {
                      : "the measured tensile peak is below the model's";
       break;
     case cl::TestType::compression:
-      if (b == "post_crush")
+      if (b == B::post_crush)
         what = above ? "after crushing the measured force rises faster than the model's"
                      : "after crushing the measured force falls behind the model's (stiffness drop)";
       else
@@ -315,13 +311,13 @@ std::string describe(const SegmentStats& s) {
     case cl::TestType::torsion:
     case cl::TestType::shear_torsion: {
       const char* quantity = s.moment ? "moment" : "shear force";
-      if (b == "pre_peak")
+      if (b == B::pre_peak)
         what = std::string("the measured ") + quantity +
                (above ? " rises more steeply than the model's" : " rises less steeply than the model's");
-      else if (b == "peak")
+      else if (b == B::peak)
         what = std::string("the measured peak ") + quantity +
                (above ? " is above the model's" : " is below the model's");
-      else if (b == "post_peak" || b == "residual")
+      else if (b == B::post_peak || b == B::residual)
         what =
             above ? std::string("the measured ") + quantity + " persists after the peak; the model's is lower"
                   : std::string("the model carries ") + quantity + " the specimen no longer does";
@@ -331,23 +327,20 @@ std::string describe(const SegmentStats& s) {
       break;
     }
   }
-  if (std::fabs(s.bias) < 0.3 * s.rmse && b != kEnvelopePeak)
+  if (std::fabs(s.bias) < 0.3 * s.rmse && b != B::envelope_peak)
     what = "the misfit changes sign along the branch (wrong shape, not a level)";
-  char text[320];
   const char* unit = s.moment ? "N*m" : "N";
-  std::snprintf(text, sizeof text,
-                "%s%s, %s, F_n = %g kN: %s (rmse %.4g %s = %.1f σ, bias %+.4g %s, %zu test%s)",
-                std::string(cl::to_string(s.test_type)).c_str(), channel_suffix(s), s.branch.c_str(),
-                s.normal_force / 1e3, what.c_str(), s.rmse, unit, s.rmse_in_noise(), s.bias, unit, s.tests,
-                s.tests == 1 ? "" : "s");
-  return text;
+  return fmt::format("{}{}, {}, F_n = {:g} kN: {} (rmse {:.4g} {} = {:.1f} σ, bias {:+.4g} {}, {} test{})",
+                     cl::to_string(s.test_type), channel_suffix(s), cl::to_string(s.branch),
+                     s.normal_force / 1e3, what, s.rmse, unit, s.rmse_in_noise(), s.bias, unit, s.tests,
+                     s.tests == 1 ? "" : "s");
 }
 
 std::vector<std::string> describe_patterns(const std::vector<SegmentStats>& segments) {
   std::vector<std::string> patterns;
-  std::map<std::pair<int, std::string>, std::vector<const SegmentStats*>> by_branch;
+  std::map<std::pair<int, cl::CurveBranch>, std::vector<const SegmentStats*>> by_branch;
   for (const auto& s : segments) {
-    if (s.branch == kEnvelopePeak) continue;  // describe_envelope_pattern speaks for those
+    if (s.branch == cl::CurveBranch::envelope_peak) continue;  // describe_envelope_pattern speaks for those
     by_branch[{2 * static_cast<int>(s.test_type) + (s.moment ? 1 : 0), s.branch}].push_back(&s);
   }
   for (auto& [key, list] : by_branch) {
@@ -358,7 +351,7 @@ std::vector<std::string> describe_patterns(const std::vector<SegmentStats>& segm
     std::sort(positive.begin(), positive.end(),
               [](auto* a, auto* b) { return a->normal_force < b->normal_force; });
     const std::string where = std::string(cl::to_string(list.front()->test_type)) +
-                              channel_suffix(*list.front()) + ", " + key.second;
+                              channel_suffix(*list.front()) + ", " + std::string(cl::to_string(key.second));
     if (positive.size() >= 2 && std::all_of(positive.begin(), positive.end(), [&](auto* s) {
           return s->systematic && (s->bias > 0.0) == (positive.front()->bias > 0.0);
         })) {

@@ -11,6 +11,7 @@
 namespace bondlab::diagnosis {
 
 namespace cal = bondlab::calibration;
+namespace cl = bondlab::contactlaw;
 
 namespace {
 
@@ -40,12 +41,12 @@ bool in_gap(const Gaps& gaps, std::size_t t, std::size_t i) {
   return i >= gaps[t].first && i < gaps[t].second;
 }
 
-std::map<std::tuple<int, double, std::string>, Spread> spreads(const cal::JointFitResult& simpler,
+std::map<std::tuple<int, double, cl::CurveBranch>, Spread> spreads(const cal::JointFitResult& simpler,
                                                                const cal::JointFitResult& candidate,
                                                                const cal::Dataset& dataset,
                                                                const std::vector<cal::AnalysedTest>& analysed,
                                                                const std::vector<double>& sigma) {
-  std::map<std::tuple<int, double, std::string>, Spread> groups;
+  std::map<std::tuple<int, double, cl::CurveBranch>, Spread> groups;
   const auto simpler_gaps = gaps_of(simpler, dataset, analysed);
   const auto candidate_gaps = gaps_of(candidate, dataset, analysed);
   for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
@@ -55,7 +56,7 @@ std::map<std::tuple<int, double, std::string>, Spread> spreads(const cal::JointF
       key_stats.test_type = test.type();
       key_stats.moment = test.is_moment();
       key_stats.normal_force = std::round(test.normal_force());
-      key_stats.branch = std::string(branch.name);
+      key_stats.branch = branch.kind;
       auto& spread = groups[{test.kind(), key_stats.normal_force, key_stats.branch}];
       spread.label = segment_label(key_stats);
       for (std::size_t i = branch.range.begin; i < branch.range.end; ++i) {

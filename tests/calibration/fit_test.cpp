@@ -60,8 +60,8 @@ TEST(CalibrationSegments, FindsTheBranchesUnderNoise) {
   EXPECT_EQ(s.pre_peak.end, s.peak.begin);
   EXPECT_EQ(s.residual.end, shear.size());
   EXPECT_GT(s.residual.size(), shear.size() / 2);
-  EXPECT_EQ(s.branch_at(0), cal::kPrePeak);
-  EXPECT_EQ(s.branch_at(shear.size() - 1), cal::kResidual);
+  EXPECT_EQ(s.branch_at(0), bondlab::contactlaw::CurveBranch::pre_peak);
+  EXPECT_EQ(s.branch_at(shear.size() - 1), bondlab::contactlaw::CurveBranch::residual);
   // Base-law compression shows no crushing (crushing keeps k_c): one elastic branch.
   const auto c = cal::analyse_curve(find(data, "C-a").curve);
   EXPECT_FALSE(c.has_peak);
@@ -74,7 +74,7 @@ TEST(CalibrationSegments, FindsTheBranchesUnderNoise) {
   ASSERT_TRUE(cb.has_peak);
   EXPECT_FALSE(cb.post_crush.empty());
   EXPECT_NEAR(bc.curve.force[cb.peak_index], paper::eq1_R_cb, 0.08 * paper::eq1_R_cb);
-  EXPECT_EQ(cb.branches().back().name, cal::kPostCrush);
+  EXPECT_EQ(cb.branches().back().kind, bondlab::contactlaw::CurveBranch::post_crush);
   // Paper-like shear under F_n > 0: softening (post_peak) between peak and plateau.
   const auto bs = cal::analyse_curve(find(b, "S6kN-a").curve);
   EXPECT_TRUE(bs.has_peak);

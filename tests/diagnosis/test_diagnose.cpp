@@ -104,7 +104,7 @@ TEST_P(NoiseOnly, GivesNoEffect) {
     const auto d = diagnose(make_data({}, seed), builtins_only());
     EXPECT_TRUE(d.outliers.empty()) << "seed " << seed << ": " << d.verdict;
     for (const auto& s : d.base.segments) {
-      EXPECT_FALSE(s.branch == kEnvelopePeak && s.systematic) << "seed " << seed << ": " << describe(s);
+      EXPECT_FALSE(s.branch == cl::CurveBranch::envelope_peak && s.systematic) << "seed " << seed << ": " << describe(s);
     }
     if (!d.missing_effects.empty()) {
       ++false_positives;
@@ -126,7 +126,7 @@ TEST(Diagnose, AnEffectInNoLibraryIsUnexplainedThenFoundOnceRegistered) {
   int residual_segments = 0;
   for (const auto& s : without.unexplained) {
     EXPECT_EQ(s.test_type, cl::TestType::shear) << describe(s);
-    if (s.branch == "residual") ++residual_segments;
+    if (s.branch == cl::CurveBranch::residual) ++residual_segments;
   }
   EXPECT_GE(residual_segments, 3) << without.verdict;
   EXPECT_NE(without.verdict.find("No candidate explains"), std::string::npos) << without.verdict;
@@ -137,7 +137,7 @@ TEST(Diagnose, AnEffectInNoLibraryIsUnexplainedThenFoundOnceRegistered) {
   EXPECT_EQ(with.missing_effects.front(), "residual_hardening") << with.verdict;
   // The flagged residual segments' error falls to the level of noise and scatter.
   for (const auto& s : with.final_model.segments) {
-    if (s.branch == "residual" && s.test_type == cl::TestType::shear && s.normal_force > 0.0) {
+    if (s.branch == cl::CurveBranch::residual && s.test_type == cl::TestType::shear && s.normal_force > 0.0) {
       EXPECT_FALSE(s.systematic) << describe(s);
     }
   }
@@ -191,7 +191,7 @@ TEST(Diagnose, BondRollingIsNamedOnShearTorsionData) {
   for (const auto& s : d.base.segments) {
     if (s.test_type != cl::TestType::torsion) continue;
     EXPECT_TRUE(s.moment);
-    torsion_branches.insert(s.branch);
+    torsion_branches.insert(std::string(cl::to_string(s.branch)));
     torsion_flagged = torsion_flagged || s.systematic;
   }
   for (const char* branch : {"pre_peak", "peak", "residual"})

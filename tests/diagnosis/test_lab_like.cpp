@@ -98,7 +98,7 @@ TEST(LabLikeDiagnosis, EnvelopeOutsideEq1IsFlaggedWithItsPatternAndNoFalseEffect
   const auto d = diagnose(lab_like("rising-falling-envelope", 3), builtins_only());
   bool flagged_envelope = false;
   for (const auto& s : d.base.segments) {
-    if (s.branch == kEnvelopePeak && s.systematic) flagged_envelope = true;
+    if (s.branch == bondlab::contactlaw::CurveBranch::envelope_peak && s.systematic) flagged_envelope = true;
   }
   EXPECT_TRUE(flagged_envelope) << d.verdict;
   bool falls_above = false;

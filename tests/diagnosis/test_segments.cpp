@@ -50,7 +50,7 @@ std::vector<std::vector<double>> noise(const Fixture& f, double sigma, std::uint
 
 const SegmentStats* find(const std::vector<SegmentStats>& s, const std::string& branch) {
   for (const auto& x : s) {
-    if (x.branch == branch) return &x;
+    if (bondlab::contactlaw::to_string(x.branch) == branch) return &x;
   }
   return nullptr;
 }
@@ -81,7 +81,7 @@ TEST(Segments, AConsistentMisfitIsFlaggedAndDescribed) {
   auto r = noise(f, 10.0, 2);
   for (std::size_t t = 0; t < r.size(); ++t) {
     for (std::size_t i = 0; i < r[t].size(); ++i) {
-      if (f.analysed[t].segments.branch_at(i) == "residual") r[t][i] += 80.0;  // the model is 8σ low
+      if (f.analysed[t].segments.branch_at(i) == bondlab::contactlaw::CurveBranch::residual) r[t][i] += 80.0;  // the model is 8σ low
     }
   }
   const auto stats = segment_statistics(f.data, f.analysed, r, std::vector<double>(4, 10.0));
@@ -91,7 +91,7 @@ TEST(Segments, AConsistentMisfitIsFlaggedAndDescribed) {
   EXPECT_GT(residual->bias, 70.0);
   EXPECT_NE(describe(*residual).find("residual plateau lies above"), std::string::npos)
       << describe(*residual);
-  EXPECT_EQ(stats.front().branch, "residual");  // worst first
+  EXPECT_EQ(stats.front().branch, bondlab::contactlaw::CurveBranch::residual);  // worst first
 }
 
 TEST(Segments, ScatterBetweenSpecimensIsNotFlagged) {
@@ -100,7 +100,7 @@ TEST(Segments, ScatterBetweenSpecimensIsNotFlagged) {
   const double offsets[] = {80.0, -70.0, 60.0, -90.0};  // each specimen off in its own direction
   for (std::size_t t = 0; t < r.size(); ++t) {
     for (std::size_t i = 0; i < r[t].size(); ++i) {
-      if (f.analysed[t].segments.branch_at(i) == "residual") r[t][i] += offsets[t];
+      if (f.analysed[t].segments.branch_at(i) == bondlab::contactlaw::CurveBranch::residual) r[t][i] += offsets[t];
     }
   }
   const auto stats = segment_statistics(f.data, f.analysed, r, std::vector<double>(4, 10.0));

@@ -7,19 +7,13 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <string_view>
 #include <vector>
 
 #include "bondlab/contactlaw/rod_test.hpp"
 
 namespace bondlab::calibration {
-
-inline constexpr std::string_view kPrePeak = "pre_peak";
-inline constexpr std::string_view kPeak = "peak";
-inline constexpr std::string_view kPostPeak = "post_peak";
-inline constexpr std::string_view kResidual = "residual";
-inline constexpr std::string_view kElastic = "elastic";
-inline constexpr std::string_view kPostCrush = "post_crush";
 
 // Half-open range of sample indices [begin, end).
 struct IndexRange {
@@ -31,8 +25,9 @@ struct IndexRange {
 };
 
 struct Branch {
-  std::string_view name;
+  contactlaw::CurveBranch kind = contactlaw::CurveBranch::pre_peak;
   IndexRange range;
+  [[nodiscard]] std::string_view name() const { return contactlaw::to_string(kind); }
 };
 
 struct CurveSegments {
@@ -52,8 +47,8 @@ struct CurveSegments {
 
   // The non-empty branches in curve order, with their names.
   [[nodiscard]] std::vector<Branch> branches() const;
-  // Name of the branch sample i belongs to ("" if none).
-  [[nodiscard]] std::string_view branch_at(std::size_t i) const;
+  // The branch sample i belongs to (none: between branches or beyond the curve).
+  [[nodiscard]] std::optional<contactlaw::CurveBranch> branch_at(std::size_t i) const;
 };
 
 // Finds the branches. `noise` is the force noise [N] (estimate_noise); thresholds scale with it so

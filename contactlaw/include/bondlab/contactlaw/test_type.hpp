@@ -31,6 +31,9 @@ enum class CurveBranch : std::uint8_t {
   residual,    // the plateau after failure
   elastic,     // tension, compression: the linear branch
   post_crush,  // compression beyond crushing
+  // Not a stretch of one curve: the peaks of one test type's specimens at one normal force against
+  // the law's strength for them (the diagnosis's strength-envelope segment).
+  envelope_peak,
 };
 [[nodiscard]] std::string_view to_string(CurveBranch branch);
 [[nodiscard]] std::optional<CurveBranch> parse_curve_branch(std::string_view text);

@@ -20,10 +20,10 @@ struct SegmentStats {
   contactlaw::TestType test_type = contactlaw::TestType::shear;
   bool moment = false;        // the moment of a rotation test (its values in N*m, not N)
   double normal_force = 0.0;  // [N] (replicates at the same normal force share a segment)
-  std::string branch;
-  std::size_t n = 0;                      // samples
-  std::size_t tests = 0;                  // tests contributing
-  double rmse = 0.0;                      // [N]
+  contactlaw::CurveBranch branch = contactlaw::CurveBranch::pre_peak;  // envelope_peak: the strength envelope
+  std::size_t n = 0;                                                   // samples
+  std::size_t tests = 0;                                               // tests contributing
+  double rmse = 0.0;                                                   // [N]
   double bias = 0.0;                      // mean of measured − model [N]; > 0: the model is below the data
   double noise = 0.0;                     // rms measurement noise of these samples [N]
   double mean_square = 0.0;               // mean of (residual/σ)²: 1 for a perfect model
@@ -52,12 +52,11 @@ struct SegmentThresholds {
   double min_envelope_agreement = 0.8;
 };
 
-// The strength envelope as segments of its own, branch "envelope_peak": per normal force of the
+// The strength envelope as segments of its own, branch envelope_peak: per normal force of the
 // shear tests, each test's measured peak against the model's strength for it — one number per test,
 // not the few samples of a curve around the drop — in units of the replicate scatter of strengths
 // (`peak_scatter` × the model's strength, combined with the peak's own standard error). n is the
 // number of tests, so that excess() weighs an envelope segment by the tests it carries.
-inline constexpr const char* kEnvelopePeak = "envelope_peak";
 // model_peaks[t]: the model's strength for test t (NaN where it has none).
 [[nodiscard]] std::vector<SegmentStats> envelope_statistics(
     const calibration::Dataset& dataset, const std::vector<calibration::AnalysedTest>& analysed,
