@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# What an effect does to a sample (docs/dem.md, "Effects in the DEM"): calibrate the law on
+# What an effect does to a sample (docs/dem.md, "What an effect does to a sample"): calibrate the law on
 # data/rod/paper_like_synthetic.csv with and without the effects that `bondlab diagnose` selects
 # there, run the paper test (sigma3 = 100 kPa, R_tb = 1 kN) with each law as written, and print peak
 # q, residual q, softening and dilation side by side; draw both q and eps_v curves in one figure.
