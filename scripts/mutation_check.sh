@@ -36,10 +36,10 @@ state=dem/src/state_h5.cpp
 checkpoint=dem/src/checkpoint.cpp
 
 # The test programs that cover each part.
-law_tests="test_contactlaw dem_law_tests dem_engine_tests"
-envelope_tests="test_contactlaw calibration_fit_test"
+law_tests="contactlaw_tests dem_law_tests dem_engine_tests"
+envelope_tests="contactlaw_tests calibration_fit_tests"
 servo_tests="dem_protocol_tests dem_quasi_static_tests"
-fit_tests="calibration_fit_test calibration_lab_like_test calibration_round_trip_test"
+fit_tests="calibration_fit_tests calibration_lab_like_tests calibration_round_trip_tests"
 config_tests="dem_files_tests dem_protocol_tests robustness_tests"
 output_tests="dem_files_tests dem_cli_tests dem_law_cli_tests"
 

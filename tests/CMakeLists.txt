@@ -12,7 +12,7 @@ function(bondlab_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-foreach(dir common contactlaw calibration diagnosis dem campaign specimen apps robustness consumer html python)
+foreach(dir common contactlaw calibration diagnosis dem campaign specimen cli robustness consumer html python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,3 +1,3 @@
-bondlab_add_test(test_common SOURCES test_units.cpp test_atomic_file.cpp LIBRARIES bondlab::common)
-bondlab_add_test(test_common_csv_table SOURCES test_csv_table.cpp LIBRARIES bondlab::common)
-bondlab_add_test(test_common_distributions SOURCES test_distributions.cpp LIBRARIES bondlab::common)
+bondlab_add_test(common_tests SOURCES units_test.cpp atomic_file_test.cpp LIBRARIES bondlab::common)
+bondlab_add_test(common_csv_table_tests SOURCES csv_table_test.cpp LIBRARIES bondlab::common)
+bondlab_add_test(common_distributions_tests SOURCES distributions_test.cpp LIBRARIES bondlab::common)

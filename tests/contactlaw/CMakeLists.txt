@@ -1,3 +1,3 @@
-bondlab_add_test(test_contactlaw
-  SOURCES test_envelope.cpp test_bond_law.cpp test_rod_test.cpp test_law_file.cpp test_effects.cpp test_one_law.cpp test_rod_path.cpp
+bondlab_add_test(contactlaw_tests
+  SOURCES envelope_test.cpp bond_law_test.cpp rod_driver_test.cpp law_file_test.cpp effects_test.cpp one_law_test.cpp rod_path_test.cpp
   LIBRARIES bondlab::contactlaw)

@@ -1,7 +1,7 @@
 #pragma once
 // Runs a shell command for end-to-end tests that need the exact exit status (a signal shows as
 // 128 + its number, so "never a signal" can be asserted) and the output in a file of the test's
-// own work directory. (tests/apps/cli_runner.hpp reads the output through a pipe instead.)
+// own work directory. Every end-to-end test of the command line runs bondlab through these.
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -45,6 +45,34 @@ inline Outcome run_logged(const std::string& command_line, const std::filesystem
 inline Outcome run_bondlab(const std::string& arguments, const std::filesystem::path& work) {
   return run_logged(std::string("OMP_NUM_THREADS=1 ") + BONDLAB_EXECUTABLE + " " + arguments,
                     work / ("log." + std::to_string(::getpid())));
+}
+
+// A fresh, empty directory under the system temporary directory, removed by the destructor.
+class ScratchDirectory {
+ public:
+  explicit ScratchDirectory(const std::string& name)
+      : path_(std::filesystem::temp_directory_path() /
+              ("bondlab_" + name + "_" + std::to_string(::getpid()))) {
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~ScratchDirectory() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  ScratchDirectory(const ScratchDirectory&) = delete;
+  ScratchDirectory& operator=(const ScratchDirectory&) = delete;
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+  [[nodiscard]] std::string str() const { return path_.string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// The bondlab under test with `arguments`, logged in a scratch directory of its own.
+inline Outcome run_bondlab(const std::string& arguments) {
+  const ScratchDirectory log_directory("log");
+  return run_bondlab(arguments, log_directory.path());
 }
 #endif
 

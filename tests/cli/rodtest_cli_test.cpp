@@ -6,8 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include "../support/run_logged.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
-#include "cli_runner.hpp"
 
 namespace bondlab::testing {
 namespace {
@@ -15,7 +15,7 @@ namespace {
 TEST(RodtestCli, PaperSuiteWritesEveryOutput) {
   ScratchDirectory out("rodtest_suite");
   const auto result = run_bondlab("rodtest --law paper-rod --suite paper --out " + out.str());
-  ASSERT_EQ(result.exit_code, 0) << result.output;
+  ASSERT_EQ(result.status, 0) << result.out;
   for (const char* name : {"rod_tests.csv", "summary.json", "envelope.csv", "law.toml"}) {
     EXPECT_TRUE(std::filesystem::exists(out.path() / name)) << name;
   }
@@ -38,14 +38,14 @@ TEST(RodtestCli, PaperSuiteWritesEveryOutput) {
   EXPECT_EQ(shear, 5);
   // The law file it wrote is the law it ran.
   EXPECT_EQ(contactlaw::read_law_file(out.path() / "law.toml").parameters, contactlaw::paper_rod());
-  EXPECT_NE(result.output.find("4.9136"), std::string::npos) << result.output;
+  EXPECT_NE(result.out.find("4.9136"), std::string::npos) << result.out;
 }
 
 TEST(RodtestCli, SingleShearTestWithUnits) {
   ScratchDirectory out("rodtest_single");
   const auto result = run_bondlab(
       "rodtest --test shear --normal-force 4kN --max-displacement 0.3mm --no-plots --out " + out.str());
-  ASSERT_EQ(result.exit_code, 0) << result.output;
+  ASSERT_EQ(result.status, 0) << result.out;
   std::ifstream in(out.path() / "summary.json");
   const auto summary = nlohmann::json::parse(in);
   ASSERT_EQ(summary.size(), 1u);
@@ -57,9 +57,9 @@ TEST(RodtestCli, SingleShearTestWithUnits) {
 
 TEST(RodtestCli, PaperDemLawTakesTheBondStrength) {
   const auto result = run_bondlab("rodtest --law paper-dem --rtb 1kN --suite paper");
-  ASSERT_EQ(result.exit_code, 0) << result.output;
-  EXPECT_NE(result.output.find("paper-dem"), std::string::npos);
-  EXPECT_NE(result.output.find("1.6600"), std::string::npos) << result.output;  // R_s0 = 1.66 R_tb at F_n = 0
+  ASSERT_EQ(result.status, 0) << result.out;
+  EXPECT_NE(result.out.find("paper-dem"), std::string::npos);
+  EXPECT_NE(result.out.find("1.6600"), std::string::npos) << result.out;  // R_s0 = 1.66 R_tb at F_n = 0
 }
 
 TEST(RodtestCli, BadArgumentsGiveAClearMessageAndExitCode2) {
@@ -80,8 +80,8 @@ TEST(RodtestCli, BadArgumentsGiveAClearMessageAndExitCode2) {
   };
   for (const auto& c : cases) {
     const auto result = run_bondlab(c.arguments);
-    EXPECT_EQ(result.exit_code, 2) << c.arguments << "\n" << result.output;
-    EXPECT_NE(result.output.find(c.message), std::string::npos) << c.arguments << "\n" << result.output;
+    EXPECT_EQ(result.status, 2) << c.arguments << "\n" << result.out;
+    EXPECT_NE(result.out.find(c.message), std::string::npos) << c.arguments << "\n" << result.out;
   }
 }
 
@@ -92,8 +92,8 @@ TEST(RodtestCli, BadLawFileNamesFileAndLine) {
     law << "format = \"bondlab-law/1\"\nname = \"x\"\n[parameters]\nk_t_N_per_m = -1\n";
   }
   const auto result = run_bondlab("rodtest --law " + (dir.path() / "law.toml").string());
-  EXPECT_EQ(result.exit_code, 2) << result.output;
-  EXPECT_NE(result.output.find("law.toml:"), std::string::npos) << result.output;
+  EXPECT_EQ(result.status, 2) << result.out;
+  EXPECT_NE(result.out.find("law.toml:"), std::string::npos) << result.out;
 }
 
 // `bondlab --help` lists every subcommand, and each answers --help with its usage and options.
@@ -106,12 +106,12 @@ TEST(RodtestCli, HelpOnEveryCommand) {
                   {"prepare", "--config"},       {"biaxial", "--sample"},
                   {"campaign", "--law-samples"}, {"synth", "--kind"}};
   const auto top = run_bondlab("--help");
-  ASSERT_EQ(top.exit_code, 0) << top.output;
+  ASSERT_EQ(top.status, 0) << top.out;
   // The subcommands the top-level help lists: the first word of each line after "Subcommands:".
   std::set<std::string> listed;
-  const auto section = top.output.find("Subcommands:\n");
-  ASSERT_NE(section, std::string::npos) << top.output;
-  std::istringstream lines(top.output.substr(section + 13));
+  const auto section = top.out.find("Subcommands:\n");
+  ASSERT_NE(section, std::string::npos) << top.out;
+  std::istringstream lines(top.out.substr(section + 13));
   for (std::string line; std::getline(lines, line);) {
     std::istringstream words(line);
     if (std::string word; words >> word) listed.insert(word);
@@ -122,10 +122,10 @@ TEST(RodtestCli, HelpOnEveryCommand) {
   for (const auto& c : commands) {
     SCOPED_TRACE(c.command);
     const auto help = run_bondlab(std::string(c.command) + " --help");
-    EXPECT_EQ(help.exit_code, 0) << help.output;
-    EXPECT_NE(help.output.find(std::string(c.command) + " [OPTIONS]"), std::string::npos) << help.output;
-    EXPECT_NE(help.output.find("-h,--help"), std::string::npos) << help.output;
-    EXPECT_NE(help.output.find(c.option), std::string::npos) << help.output;
+    EXPECT_EQ(help.status, 0) << help.out;
+    EXPECT_NE(help.out.find(std::string(c.command) + " [OPTIONS]"), std::string::npos) << help.out;
+    EXPECT_NE(help.out.find("-h,--help"), std::string::npos) << help.out;
+    EXPECT_NE(help.out.find(c.option), std::string::npos) << help.out;
   }
 }
 

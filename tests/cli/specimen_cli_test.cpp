@@ -12,7 +12,7 @@
 #include <sstream>
 #include <string>
 
-#include "cli_runner.hpp"
+#include "../support/run_logged.hpp"
 
 namespace {
 
@@ -55,16 +55,16 @@ TEST(SpecimenCalibration, RecoversHiddenParametersAndResumesAfterAKill) {
       "synth --kind triaxial --campaign " + campaign.string() +
       " --sigma3 50kPa 150kPa --set rtb=1.4kN --set contact.mu=0.4 --seed 101 --points 40 --out " +
       measured.string());
-  ASSERT_EQ(synth.exit_code, 0) << synth.output;
+  ASSERT_EQ(synth.status, 0) << synth.out;
   ASSERT_TRUE(fs::exists(measured.string() + ".truth.json"));
   const auto refused = run_bondlab("synth --kind triaxial --campaign " + campaign.string() +
                                    " --sigma3 50kPa --seed 3 --out " + (work.path() / "x.csv").string());
-  EXPECT_EQ(refused.exit_code, 2) << refused.output;
-  EXPECT_NE(refused.output.find("replicate seeds"), std::string::npos) << refused.output;
+  EXPECT_EQ(refused.status, 2) << refused.out;
+  EXPECT_NE(refused.out.find("replicate seeds"), std::string::npos) << refused.out;
 
   const auto ref = work.path() / "ref";
   const auto fit = run_bondlab(calibrate(measured, campaign, ref));
-  ASSERT_EQ(fit.exit_code, 0) << fit.output;
+  ASSERT_EQ(fit.status, 0) << fit.out;
   const auto report = nlohmann::json::parse(read(ref / "report.json"));
   // At 200 discs the replicate samples' q differ by some 20-30 % (the noise model's s_rep): the
   // intervals are wide, and they must hold the hidden values. The recovery with narrow intervals is
@@ -101,13 +101,13 @@ TEST(SpecimenCalibration, RecoversHiddenParametersAndResumesAfterAKill) {
   const auto kill =
       run_bondlab(calibrate(measured, campaign, killed) +
                   " --kill-generation 2 --kill-run 4 --kill-at-step " + std::to_string(kill_step));
-  EXPECT_NE(kill.exit_code, 0) << kill.output;
+  EXPECT_NE(kill.status, 0) << kill.out;
   EXPECT_FALSE(fs::exists(killed / "report.json"));
   EXPECT_TRUE(fs::exists(killed / "generations" / "001" / "evaluations.json"));
   EXPECT_FALSE(fs::exists(killed / "generations" / "002" / "evaluations.json"));
   const auto resumed = run_bondlab(calibrate(measured, campaign, killed));
-  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
-  EXPECT_NE(resumed.output.find("(read back) generation   1"), std::string::npos) << resumed.output;
+  ASSERT_EQ(resumed.status, 0) << resumed.out;
+  EXPECT_NE(resumed.out.find("(read back) generation   1"), std::string::npos) << resumed.out;
   EXPECT_EQ(read(killed / "history.csv"), read(ref / "history.csv"));
   const auto again = nlohmann::json::parse(read(killed / "report.json"));
   EXPECT_EQ(again.at("parameters"), report.at("parameters"));
@@ -128,15 +128,15 @@ TEST(SpecimenCalibration, AFailedRunMakesAFailedCandidateAndTheFitGoesOn) {
       run_bondlab("calibrate --triaxial " + measured.string() + " --campaign " + campaign.string() +
                   " --free contact.mu=0.3:0.6 --free equilibrium.max_steps=20:2400 --out " + out.string() +
                   " --generations 0 --population 8 --seed 5 --jobs 2 --no-progress --no-plots");
-  ASSERT_EQ(fit.exit_code, 0) << fit.output;
+  ASSERT_EQ(fit.status, 0) << fit.out;
   const auto report = nlohmann::json::parse(read(out / "report.json"));
   const auto& failed = report.at("search").at("failed_candidates");
-  ASSERT_FALSE(failed.empty()) << fit.output;
+  ASSERT_FALSE(failed.empty()) << fit.out;
   for (const auto& f : failed) {
     EXPECT_LT(f.at("parameters").at("equilibrium.max_steps").get<double>(), 1210.0) << f.dump();
     EXPECT_NE(f.at("reason").get<std::string>().find("equilibrium"), std::string::npos) << f.dump();
   }
-  EXPECT_NE(fit.output.find("failed candidate"), std::string::npos) << fit.output;
+  EXPECT_NE(fit.out.find("failed candidate"), std::string::npos) << fit.out;
   EXPECT_NE(read(out / "history.csv").find(",failed,"), std::string::npos);
 }
 
@@ -192,9 +192,9 @@ TEST(SpecimenCalibration, BadInputIsRefusedNamingTheFileOrTheKey) {
     const auto out = dir / "out";
     const auto r = run_bondlab("calibrate --triaxial " + (dir / "measured.csv").string() + " --campaign " +
                                campaign.string() + c.free + " --out " + out.string() + kSearch);
-    EXPECT_EQ(r.exit_code, 2) << c.what << ": " << r.output;
+    EXPECT_EQ(r.status, 2) << c.what << ": " << r.out;
     for (const auto& text : c.expected)
-      EXPECT_NE(r.output.find(text), std::string::npos) << c.what << ": " << text << " in " << r.output;
+      EXPECT_NE(r.out.find(text), std::string::npos) << c.what << ": " << text << " in " << r.out;
     EXPECT_FALSE(fs::exists(out)) << c.what << ": bad input left " << out;
   }
 }

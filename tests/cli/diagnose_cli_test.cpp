@@ -5,10 +5,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "../support/run_logged.hpp"
 #include "bondlab/contactlaw/envelope.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/contactlaw/paper_values.hpp"
-#include "cli_runner.hpp"
 
 namespace bondlab::testing {
 namespace {
@@ -19,7 +19,7 @@ TEST(DiagnoseCli, JsonFollowsTheContractAndTheBaseDatasetHasNoMissingEffect) {
   ScratchDirectory out("diagnose_json");
   const auto json_path = (out.path() / "d.json").string();
   const auto result = run_bondlab("diagnose " + kDataDir + "base_law_paper_values.csv --json " + json_path);
-  ASSERT_EQ(result.exit_code, 0) << result.output;
+  ASSERT_EQ(result.status, 0) << result.out;
   std::ifstream in(json_path);
   const auto d = nlohmann::json::parse(in);
   EXPECT_GT(d["base"]["rmse_N"].get<double>(), 0.0);
@@ -35,7 +35,7 @@ TEST(DiagnoseCli, JsonFollowsTheContractAndTheBaseDatasetHasNoMissingEffect) {
   EXPECT_TRUE(d["verdict"]["missing_effects"].empty()) << d["verdict"]["text"];
   EXPECT_TRUE(d["verdict"]["unexplained_segments"].is_array());
   EXPECT_NE(d["verdict"]["text"].get<std::string>().find("No missing effect"), std::string::npos);
-  EXPECT_NE(result.output.find("Verdict:"), std::string::npos);
+  EXPECT_NE(result.out.find("Verdict:"), std::string::npos);
 }
 
 TEST(DiagnoseCli, BadInputExitsTwoAndNamesTheLine) {
@@ -46,10 +46,10 @@ TEST(DiagnoseCli, BadInputExitsTwoAndNamesTheLine) {
   }
   const auto result = run_bondlab("diagnose " + (dir.path() / "bad.csv").string() + " --out " +
                                   (dir.path() / "out").string());
-  EXPECT_EQ(result.exit_code, 2) << result.output;
-  EXPECT_NE(result.output.find("bad.csv:3:"), std::string::npos) << result.output;
+  EXPECT_EQ(result.status, 2) << result.out;
+  EXPECT_NE(result.out.find("bad.csv:3:"), std::string::npos) << result.out;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "out"));
-  EXPECT_EQ(run_bondlab("diagnose " + kDataDir + "base_law_paper_values.csv --effects no_such").exit_code, 2);
+  EXPECT_EQ(run_bondlab("diagnose " + kDataDir + "base_law_paper_values.csv --effects no_such").status, 2);
 }
 
 // data/rod/paper_like_synthetic.csv is drawn (data/rod/README.md, calibration/src/synthetic.cpp)
@@ -67,7 +67,7 @@ TEST(CalibrateCli, EffectsAreFittedAndWrittenToTheLawFile) {
   const auto result = run_bondlab(
       "calibrate " + kDataDir +
       "paper_like_synthetic.csv --effects shear_softening,crush_restiffening --no-plots --out " + out.str());
-  ASSERT_EQ(result.exit_code, 0) << result.output;
+  ASSERT_EQ(result.status, 0) << result.out;
   const auto law = contactlaw::read_law_file(out.path() / "law.toml");
   ASSERT_EQ(law.effects.size(), 2u);
   const auto truth = contactlaw::paper_rod();
@@ -94,8 +94,8 @@ TEST(CalibrateCli, EffectsAreFittedAndWrittenToTheLawFile) {
   EXPECT_EQ(effects.at("crush_restiffening.delta_r").at("value").get<double>(), delta_r);
   for (const auto& [name, entry] : effects.items()) EXPECT_GT(entry.at("stderr").get<double>(), 0.0) << name;
   // The extended law runs in rodtest as it is.
-  EXPECT_EQ(run_bondlab("rodtest --suite paper --law " + (out.path() / "law.toml").string()).exit_code, 0);
-  EXPECT_EQ(run_bondlab("calibrate " + kDataDir + "paper_like_synthetic.csv --effects nope").exit_code, 2);
+  EXPECT_EQ(run_bondlab("rodtest --suite paper --law " + (out.path() / "law.toml").string()).status, 0);
+  EXPECT_EQ(run_bondlab("calibrate " + kDataDir + "paper_like_synthetic.csv --effects nope").status, 2);
 }
 
 }  // namespace
