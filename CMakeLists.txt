@@ -74,7 +74,7 @@ if(TARGET bondlab_dem)
   add_subdirectory(campaign)  # builds on the DEM library
   add_subdirectory(specimen)  # builds on the campaign library
 endif()
-add_subdirectory(effects)
+add_subdirectory(user_effects)
 add_subdirectory(apps)
 if(BONDLAB_PYTHON AND TARGET bondlab_campaign AND TARGET bondlab_diagnosis)
   add_subdirectory(python)

@@ -11,6 +11,6 @@ bondlab_add_library(contactlaw
   src/extended_law.cpp
   src/any_law.cpp
   src/effect_registry.cpp)
-file(GLOB bondlab_builtin_effects CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/effects/*.cpp)
+file(GLOB bondlab_builtin_effects CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/builtin_effects/*.cpp)
 target_sources(bondlab_contactlaw PRIVATE ${bondlab_builtin_effects})
 target_link_libraries(bondlab_contactlaw PUBLIC bondlab::common PRIVATE toml11::toml11 fmt::fmt)

@@ -1,6 +1,6 @@
 #pragma once
 // The one registry of effects. Built-in effects are added on first use; an effect of your own is
-// one .cpp file in effects/ at the repository root (compiled into the bondlab program) with
+// one .cpp file in user_effects/ at the repository root (compiled into the bondlab program) with
 //
 //   const bool registered = bondlab::contactlaw::register_effect<MyEffect>();
 //

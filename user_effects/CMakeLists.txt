@@ -1,4 +1,4 @@
-# Effects of your own: every effects/*.cpp is compiled into the bondlab program (an OBJECT library,
+# Effects of your own: every user_effects/*.cpp is compiled into the bondlab program (an OBJECT library,
 # so the one-line static registration in each file is never dropped by the linker). One file per
 # effect; see docs/effects.md.
 file(GLOB bondlab_user_effect_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
