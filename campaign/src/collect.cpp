@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <set>
@@ -204,87 +205,112 @@ const MeasuredCurve* measured_at(const std::vector<MeasuredCurve>& measured, dou
   return nullptr;
 }
 
-void write_figures(const Plan& plan, const std::filesystem::path& out, const std::vector<RunRow>& rows,
-                   const std::vector<FamilyFit>& fits, const std::vector<MeasuredCurve>& measured) {
-  const auto dir = out / "figures";
-  std::filesystem::create_directories(dir);
+// The plot items of one panel of a curve figure: its data blocks (written before the plots that use
+// them) and the comma-separated items of its `plot` line.
+struct PanelPlot {
+  std::string& blocks;
+  std::ostream& script;
+  bool first = true;
+  void item() {
+    script << (first ? "" : ", ");
+    first = false;
+  }
+};
+
+// One line per run, read from its series.csv (no replicates).
+void plot_run_curves(PanelPlot& plot, const Plan& plan, const std::filesystem::path& out,
+                     const std::vector<RunRow>& rows, std::optional<std::size_t> s3_axis, std::size_t p,
+                     bool volumetric) {
+  for (const auto& row : rows) {
+    if (!row.ok || (s3_axis && row.spec->values[*s3_axis] != p)) continue;
+    plot.item();
+    plot.script << gnuplot_quote(run_directory(out, *row.spec) / "series.csv")
+                << " every ::1 using ($3*100):" << (volumetric ? "($4*100)" : "($8/1000)")
+                << " with lines lw 2 title '" << family_label(plan, family_of(plan, *row.spec, true), true)
+                << "'";
+  }
+}
+
+// Replicates (seeds, law samples): mean curve and a band of ± one standard deviation, on the axial
+// strains of the family's first replicate (the others interpolated linearly).
+void plot_replicate_bands(PanelPlot& plot, const Plan& plan, const std::vector<RunRow>& rows,
+                          std::optional<std::size_t> s3_axis, std::size_t p, bool volumetric) {
+  std::map<Family, std::vector<const RunRow*>> families;
+  for (const auto& row : rows)
+    if (row.ok && (!s3_axis || row.spec->values[*s3_axis] == p))
+      families[family_of(plan, *row.spec, false)].push_back(&row);
+  std::size_t colour = 1;
+  for (const auto& [family, members] : families) {
+    std::ostringstream data;
+    for (const auto& grid : members.front()->series) {
+      std::vector<double> v;
+      for (const auto* m : members) {
+        if (grid.axial_strain > m->series.back().axial_strain) continue;
+        v.push_back(interpolate_series(m->series, grid.axial_strain, volumetric));
+      }
+      const double sd = v.size() > 1 ? standard_deviation(v) : 0.0;
+      data << 100 * grid.axial_strain << "," << (volumetric ? 100 : 1e-3) * mean(v) << ","
+           << (volumetric ? 100 : 1e-3) * (mean(v) - sd) << "," << (volumetric ? 100 : 1e-3) * (mean(v) + sd)
+           << "\n";
+    }
+    const std::string name = "band" + std::to_string(p) + "_" + std::to_string(colour);
+    plot.blocks += datablock(name, data.str());
+    const std::string label = family_label(plan, family, false);
+    plot.item();
+    plot.script << "$" << name << " using 1:3:4 with filledcurves fs transparent solid 0.25 lc " << colour
+                << " notitle, $" << name << " using 1:2 with lines lw 2 lc " << colour << " title '" << label
+                << " (mean of " << members.size() << ", band: sd)'";
+    ++colour;
+  }
+}
+
+// The laboratory curve at the panel's σ3, as points.
+void plot_measured(PanelPlot& plot, const MeasuredCurve& lab, std::size_t p, bool volumetric) {
+  std::ostringstream data;
+  for (std::size_t k = 0; k < lab.q.size(); ++k)
+    data << 100 * lab.axial_strain[k] << "," << (volumetric ? 100 * lab.volumetric_strain[k] : lab.q[k] / 1e3)
+         << "\n";
+  const std::string name = "measured" + std::to_string(p);
+  plot.blocks += datablock(name, data.str());
+  plot.item();
+  plot.script << "$" << name << " using 1:2 with points pt 6 lc rgb 'black' title 'measured'";
+}
+
+// q (or ε_v) against axial strain, one panel per σ3.
+void write_curve_figure(const Plan& plan, const std::filesystem::path& out, const std::filesystem::path& dir,
+                        const std::vector<RunRow>& rows, const std::vector<MeasuredCurve>& measured,
+                        bool volumetric) {
   const auto s3_axis = plan.axis_index("biaxial.sigma3");
   const bool replicated = plan.seeds.size() > 1 || plan.law_samples.size() > 1;
   const std::size_t panels = s3_axis ? plan.axes[*s3_axis].values.size() : 1;
-  for (const bool volumetric : {false, true}) {
-    std::string blocks;  // data blocks come before the plots that use them
-    std::ostringstream script;
-    script << "set multiplot layout 1," << panels << "\nset grid\nset key top left font ',9'\n";
-    for (std::size_t p = 0; p < panels; ++p) {
-      script << "set title '"
-             << (s3_axis ? "sigma3 = " + plan.axes[*s3_axis].values[p].text : std::string("all runs"))
-             << "'\nset xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel '"
-             << (volumetric ? "volumetric strain {/Symbol e}_v [%] (dilation > 0)"
-                            : "q = ({/Symbol s}_1 - {/Symbol s}_3)/2 [kPa]")
-             << "'\nplot ";
-      bool first = true;
-      if (!replicated) {
-        for (const auto& row : rows) {
-          if (!row.ok || (s3_axis && row.spec->values[*s3_axis] != p)) continue;
-          script << (first ? "" : ", ") << gnuplot_quote(run_directory(out, *row.spec) / "series.csv")
-                 << " every ::1 using ($3*100):" << (volumetric ? "($4*100)" : "($8/1000)")
-                 << " with lines lw 2 title '" << family_label(plan, family_of(plan, *row.spec, true), true)
-                 << "'";
-          first = false;
-        }
-      } else {
-        // Replicates (seeds, law samples): mean curve and a band of ± one standard deviation, on the
-        // axial strains of the family's first replicate (the others interpolated linearly).
-        std::map<Family, std::vector<const RunRow*>> families;
-        for (const auto& row : rows)
-          if (row.ok && (!s3_axis || row.spec->values[*s3_axis] == p))
-            families[family_of(plan, *row.spec, false)].push_back(&row);
-        std::size_t colour = 1;
-        for (const auto& [family, members] : families) {
-          std::ostringstream data;
-          for (const auto& grid : members.front()->series) {
-            std::vector<double> v;
-            for (const auto* m : members) {
-              if (grid.axial_strain > m->series.back().axial_strain) continue;
-              v.push_back(interpolate_series(m->series, grid.axial_strain, volumetric));
-            }
-            const double sd = v.size() > 1 ? standard_deviation(v) : 0.0;
-            data << 100 * grid.axial_strain << "," << (volumetric ? 100 : 1e-3) * mean(v) << ","
-                 << (volumetric ? 100 : 1e-3) * (mean(v) - sd) << ","
-                 << (volumetric ? 100 : 1e-3) * (mean(v) + sd) << "\n";
-          }
-          const std::string name = "band" + std::to_string(p) + "_" + std::to_string(colour);
-          blocks += datablock(name, data.str());
-          const std::string label = family_label(plan, family, false);
-          script << (first ? "" : ", ") << "$" << name
-                 << " using 1:3:4 with filledcurves fs transparent solid 0.25 lc " << colour << " notitle, $"
-                 << name << " using 1:2 with lines lw 2 lc " << colour << " title '" << label << " (mean of "
-                 << members.size() << ", band: sd)'";
-          first = false;
-          ++colour;
-        }
-      }
-      const MeasuredCurve* lab = s3_axis ? measured_at(measured, plan.axes[*s3_axis].values[p].si) : nullptr;
-      if (lab) {
-        std::ostringstream data;
-        for (std::size_t k = 0; k < lab->q.size(); ++k)
-          data << 100 * lab->axial_strain[k] << ","
-               << (volumetric ? 100 * lab->volumetric_strain[k] : lab->q[k] / 1e3) << "\n";
-        const std::string name = "measured" + std::to_string(p);
-        blocks += datablock(name, data.str());
-        script << (first ? "" : ", ") << "$" << name
-               << " using 1:2 with points pt 6 lc rgb 'black' title 'measured'";
-        first = false;
-      }
-      if (first) script << "NaN notitle";
-      script << "\n";
-    }
-    script << "unset multiplot\n";
-    render_png(dir / (volumetric ? "volumetric_axial_strain.png" : "q_axial_strain.png"),
-               blocks + script.str(), static_cast<int>(500 * panels + 100), 600);
+  std::string blocks;  // data blocks come before the plots that use them
+  std::ostringstream script;
+  script << "set multiplot layout 1," << panels << "\nset grid\nset key top left font ',9'\n";
+  for (std::size_t p = 0; p < panels; ++p) {
+    script << "set title '"
+           << (s3_axis ? "sigma3 = " + plan.axes[*s3_axis].values[p].text : std::string("all runs"))
+           << "'\nset xlabel 'axial strain {/Symbol e}_a [%]'\nset ylabel '"
+           << (volumetric ? "volumetric strain {/Symbol e}_v [%] (dilation > 0)"
+                          : "q = ({/Symbol s}_1 - {/Symbol s}_3)/2 [kPa]")
+           << "'\nplot ";
+    PanelPlot plot{blocks, script};
+    if (!replicated)
+      plot_run_curves(plot, plan, out, rows, s3_axis, p, volumetric);
+    else
+      plot_replicate_bands(plot, plan, rows, s3_axis, p, volumetric);
+    const MeasuredCurve* lab = s3_axis ? measured_at(measured, plan.axes[*s3_axis].values[p].si) : nullptr;
+    if (lab) plot_measured(plot, *lab, p, volumetric);
+    if (plot.first) script << "NaN notitle";
+    script << "\n";
   }
-  if (!s3_axis) return;
-  // Envelopes in s–t space (points and fitted lines), peak and residual.
+  script << "unset multiplot\n";
+  render_png(dir / (volumetric ? "volumetric_axial_strain.png" : "q_axial_strain.png"), blocks + script.str(),
+             static_cast<int>(500 * panels + 100), 600);
+}
+
+// Envelopes in s–t space (points and fitted lines), peak and residual.
+void write_envelope_figure(const Plan& plan, const std::filesystem::path& dir,
+                           const std::vector<RunRow>& rows, const std::vector<FamilyFit>& fits) {
   std::ostringstream script;
   script << "set multiplot layout 1,2\nset grid\nset key top left font ',9'\n"
             "set xlabel 's = ({/Symbol s}_1 + {/Symbol s}_3)/2 [kPa]'\nset ylabel 't = ({/Symbol s}_1 - "
@@ -319,12 +345,14 @@ void write_figures(const Plan& plan, const std::filesystem::path& out, const std
   }
   script << "unset multiplot\n";
   render_png(dir / "envelopes.png", script.str(), 1300, 600);
-  // c and φ against R_tb (peak and residual, with the regression's 95 % intervals).
-  const auto rtb_axis = plan.axis_index("rtb");
-  if (!rtb_axis) return;
+}
+
+// c and φ against R_tb (peak and residual, with the regression's 95 % intervals).
+void write_strength_parameter_figure(const Plan& plan, const std::filesystem::path& dir,
+                                     const std::vector<FamilyFit>& fits, std::size_t rtb_axis) {
   std::ostringstream data_peak, data_residual;
   for (const auto& fit : fits) {
-    const double rtb = plan.axes[*rtb_axis].values[fit.family.values[*rtb_axis]].si / 1e3;
+    const double rtb = plan.axes[rtb_axis].values[fit.family.values[rtb_axis]].si / 1e3;
     for (const bool peak : {true, false}) {
       const auto& e = peak ? fit.peak : fit.residual;
       if (!e.valid) continue;
@@ -347,13 +375,23 @@ void write_figures(const Plan& plan, const std::filesystem::path& out, const std
   render_png(dir / "strength_parameters.png", cphi.str(), 1200, 500);
 }
 
-}  // namespace
+void write_figures(const Plan& plan, const std::filesystem::path& out, const std::vector<RunRow>& rows,
+                   const std::vector<FamilyFit>& fits, const std::vector<MeasuredCurve>& measured) {
+  const auto dir = out / "figures";
+  std::filesystem::create_directories(dir);
+  for (const bool volumetric : {false, true}) write_curve_figure(plan, out, dir, rows, measured, volumetric);
+  if (!plan.axis_index("biaxial.sigma3")) return;
+  write_envelope_figure(plan, dir, rows, fits);
+  const auto rtb_axis = plan.axis_index("rtb");
+  if (!rtb_axis) return;
+  write_strength_parameter_figure(plan, dir, fits, *rtb_axis);
+}
 
-CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool plots,
-                       const std::vector<MeasuredCurve>& measured, std::ostream& report,
-                       const std::filesystem::path& html) {
+// ---- collecting
+
+// Each planned run's marker and, where it is done, its series and scalars.
+std::vector<RunRow> read_rows(const Plan& plan, const std::filesystem::path& out, CollectSummary& summary) {
   std::vector<RunRow> rows;
-  CollectSummary summary;
   for (const auto& run : plan.runs) {
     RunRow row;
     row.spec = &run;
@@ -374,12 +412,11 @@ CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool 
     (row.ok ? summary.done : summary.failed) += 1;
     rows.push_back(std::move(row));
   }
-  const auto fits = fit_families(plan, rows);
-  write_campaign_csv(plan, out / "campaign.csv", rows);
-  write_envelopes_csv(plan, out / "envelopes.csv", fits);
-  const bool replicated = plan.seeds.size() > 1 || plan.law_samples.size() > 1;
-  if (replicated) write_replicates(plan, out, rows, fits);
+  return rows;
+}
 
+// campaign.h5: every run's axis values, scalars, status and series.
+void write_campaign_h5(const Plan& plan, const std::filesystem::path& out, const std::vector<RunRow>& rows) {
   std::vector<dem::CampaignRunRecord> records;
   for (const auto& row : rows) {
     dem::CampaignRunRecord record;
@@ -396,8 +433,10 @@ CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool 
     records.push_back(std::move(record));
   }
   dem::write_campaign_file(out / "campaign.h5", plan.text, records);
+}
 
-  auto trends = evaluate_trends(plan, rows, fits);
+void write_trends_file(const Plan& plan, const std::filesystem::path& out, const CollectSummary& summary,
+                       const nlohmann::json& trends) {
   const nlohmann::json trends_file{
       {"format", "bondlab-trends/1"},
       {"basis",
@@ -409,40 +448,45 @@ CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool 
       {"runs_failed", summary.failed},
       {"trends", trends}};
   write_file_atomically(out / "trends.json", [&](std::ostream& o) { o << trends_file.dump(2) << "\n"; });
-  if (plots) write_figures(plan, out, rows, fits, measured);
-  if (!html.empty()) html::write_page(html, campaign_html(plan, rows, fits, trends, measured));
+}
 
-  // Laboratory curves: rmse per run at a measured sigma3 and per segment of the measured curve.
+// Laboratory curves: rmse per run at a measured sigma3 and per segment of the measured curve, written
+// to measured_comparison.csv; returns the lines for the printed summary.
+std::string compare_measured(const Plan& plan, const std::filesystem::path& out,
+                             const std::vector<RunRow>& rows, const std::vector<MeasuredCurve>& measured) {
   std::ostringstream comparison;
-  if (!measured.empty()) {
-    const auto s3_axis = plan.axis_index("biaxial.sigma3");
-    std::ostringstream csv;
-    csv << "name,sigma3_Pa,segment,points,rmse_q_Pa,rmse_volumetric_strain\n";
-    comparison << "measured curves (rmse of simulation - measurement; q in kPa, eps_v in %):\n";
-    for (const auto& row : rows) {
-      if (!row.ok) continue;
-      const double sigma3 = s3_axis ? plan.axes[*s3_axis].values[row.spec->values[*s3_axis]].si
-                                    : (row.series.empty() ? 0.0 : row.series.front().sigma3);
-      const MeasuredCurve* lab = measured_at(measured, sigma3);
-      if (!lab) continue;
-      comparison << "  " << row.spec->name << ":";
-      for (const auto& e : compare_with_measured(*lab, row.series, plan.residual_window)) {
-        csv << row.spec->name << "," << number(lab->sigma3) << "," << e.segment << "," << e.points << ","
-            << number(e.rmse_q) << "," << number(e.rmse_volumetric_strain) << "\n";
-        char cell[128];
-        if (e.points == 0)
-          std::snprintf(cell, sizeof cell, " %s -", e.segment.c_str());
-        else
-          std::snprintf(cell, sizeof cell, " %s %.2f / %.3f (%zu)", e.segment.c_str(), e.rmse_q / 1e3,
-                        100 * e.rmse_volumetric_strain, e.points);
-        comparison << cell;
-      }
-      comparison << "\n";
+  if (measured.empty()) return comparison.str();
+  const auto s3_axis = plan.axis_index("biaxial.sigma3");
+  std::ostringstream csv;
+  csv << "name,sigma3_Pa,segment,points,rmse_q_Pa,rmse_volumetric_strain\n";
+  comparison << "measured curves (rmse of simulation - measurement; q in kPa, eps_v in %):\n";
+  for (const auto& row : rows) {
+    if (!row.ok) continue;
+    const double sigma3 = s3_axis ? plan.axes[*s3_axis].values[row.spec->values[*s3_axis]].si
+                                  : (row.series.empty() ? 0.0 : row.series.front().sigma3);
+    const MeasuredCurve* lab = measured_at(measured, sigma3);
+    if (!lab) continue;
+    comparison << "  " << row.spec->name << ":";
+    for (const auto& e : compare_with_measured(*lab, row.series, plan.residual_window)) {
+      csv << row.spec->name << "," << number(lab->sigma3) << "," << e.segment << "," << e.points << ","
+          << number(e.rmse_q) << "," << number(e.rmse_volumetric_strain) << "\n";
+      char cell[128];
+      if (e.points == 0)
+        std::snprintf(cell, sizeof cell, " %s -", e.segment.c_str());
+      else
+        std::snprintf(cell, sizeof cell, " %s %.2f / %.3f (%zu)", e.segment.c_str(), e.rmse_q / 1e3,
+                      100 * e.rmse_volumetric_strain, e.points);
+      comparison << cell;
     }
-    write_file_atomically(out / "measured_comparison.csv", [&](std::ostream& o) { o << csv.str(); });
+    comparison << "\n";
   }
+  write_file_atomically(out / "measured_comparison.csv", [&](std::ostream& o) { o << csv.str(); });
+  return comparison.str();
+}
 
-  // ---- the printed summary
+// ---- the printed summary
+
+void print_runs(std::ostream& report, const std::vector<RunRow>& rows, const CollectSummary& summary) {
   char line[512];
   report << "\nruns (" << summary.done << " done, " << summary.failed << " failed):\n";
   std::snprintf(line, sizeof line, "  %-36s %10s %9s %10s %9s %9s %8s %8s\n", "run", "peak q kPa", "eps_a pk",
@@ -460,6 +504,10 @@ CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool 
                   100 * s.bonds_broken_fraction, row.wall_time_s);
     report << line;
   }
+}
+
+void print_envelopes(std::ostream& report, const Plan& plan, const std::vector<FamilyFit>& fits) {
+  char line[512];
   report << "envelopes (least squares t = c cos phi + s sin phi; 95 % intervals: Student t, n-2 dof, delta "
             "method):\n";
   for (const auto& fit : fits) {
@@ -480,7 +528,9 @@ CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool 
       report << line;
     }
   }
-  report << comparison.str();
+}
+
+void print_trends(std::ostream& report, const nlohmann::json& trends) {
   report << "paper trends (trends.json):\n";
   for (const auto& t : trends) {
     const std::string verdict = t["pass"].is_null() ? "n/a " : (t["pass"].get<bool>() ? "PASS" : "FAIL");
@@ -492,6 +542,32 @@ CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool 
       report << "          " << failed[k].get<std::string>() << "\n";
     if (failed.size() > 3) report << "          ... and " << failed.size() - 3 << " more (trends.json)\n";
   }
+}
+
+}  // namespace
+
+CollectSummary collect(const Plan& plan, const std::filesystem::path& out, bool plots,
+                       const std::vector<MeasuredCurve>& measured, std::ostream& report,
+                       const std::filesystem::path& html) {
+  CollectSummary summary;
+  const auto rows = read_rows(plan, out, summary);
+  const auto fits = fit_families(plan, rows);
+  write_campaign_csv(plan, out / "campaign.csv", rows);
+  write_envelopes_csv(plan, out / "envelopes.csv", fits);
+  const bool replicated = plan.seeds.size() > 1 || plan.law_samples.size() > 1;
+  if (replicated) write_replicates(plan, out, rows, fits);
+  write_campaign_h5(plan, out, rows);
+
+  auto trends = evaluate_trends(plan, rows, fits);
+  write_trends_file(plan, out, summary, trends);
+  if (plots) write_figures(plan, out, rows, fits, measured);
+  if (!html.empty()) html::write_page(html, campaign_html(plan, rows, fits, trends, measured));
+  const std::string comparison = compare_measured(plan, out, rows, measured);
+
+  print_runs(report, rows, summary);
+  print_envelopes(report, plan, fits);
+  report << comparison;
+  print_trends(report, trends);
   return summary;
 }
 

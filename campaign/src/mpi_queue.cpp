@@ -221,89 +221,77 @@ void send_to_workers(const std::vector<Peer>& peers, int tag, int value, Select 
   }
 }
 
-}  // namespace
+std::string rank_name(int r) { return " (rank " + std::to_string(r) + ")"; }
 
-QueueReport MpiContext::run_queue(const std::vector<std::size_t>& indices,
-                                  const std::function<RunOutcome(std::size_t)>& run_here, Progress& progress,
-                                  const std::vector<std::string>& names, double rank_timeout) const {
-  if (rank_ != 0) return work_for_root(run_here, rank_timeout, finalize_);
-  std::mutex mutex;
-  std::size_t position = 0;
-  const auto take = [&]() -> std::optional<std::size_t> {
-    const std::lock_guard lock(mutex);
-    if (position < indices.size() && !interrupt_requested()) return indices[position++];
-    return std::nullopt;
-  };
-  std::atomic<bool> local_done{false};
-  std::thread local([&] {
-    while (const auto k = take()) (void)run_here(*k);
-    local_done = true;
-  });
+// Rank 0's side of the queue: the workers' states, the runs they hold and what they reported.
+struct Coordinator {
+  std::vector<Peer> peers;
+  int active;  // workers neither released nor lost
   QueueReport report;
-  std::vector<Peer> peers(static_cast<std::size_t>(size_));
-  int active = size_ - 1;  // neither released nor lost
-  bool stops_sent = false;
-  std::optional<Clock::time_point> stopped_here;  // when this rank's own run stopped after a signal
-  const auto rank_name = [](int r) { return " (rank " + std::to_string(r) + ")"; };
-  for (auto beat = Clock::now(); active > 0;) {
-    if (interrupt_requested() && !stops_sent) {
-      send_to_workers(peers, kTagStop, 1, [](const Peer& p) { return p.run >= 0 && !p.lost; });
-      stops_sent = true;
-    }
-    if (stops_sent && local_done && !stopped_here) stopped_here = Clock::now();
-    if (stopped_here && seconds_since(*stopped_here) > kStopGrace) {
-      // mpirun kills the job a second after its SIGTERM: report now what did not answer.
-      for (int r = 1; r < size_; ++r)
-        if (peers[r].run >= 0 && !peers[r].released && !peers[r].lost)
-          report.unanswered.push_back(names.at(static_cast<std::size_t>(peers[r].run)) + rank_name(r));
-      break;
-    }
-    if (Clock::now() - beat > kBeat) {  // the workers that wait for the verdict
-      for (int r = 1; r < size_; ++r)
-        if (peers[r].released) send_heartbeat(r);
-      beat = Clock::now();
-    }
-    int flag = 0;
-    MPI_Status status;
-    MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
-    if (!flag) {
-      for (int r = 1; r < size_; ++r) {
-        auto& peer = peers[r];
-        if (peer.released || peer.lost || seconds_since(peer.heard) <= rank_timeout) continue;
-        peer.lost = true;
-        --active;
-        if (peer.run >= 0) {
-          const auto index = static_cast<std::size_t>(peer.run);
-          report.lost.push_back(names.at(index) + rank_name(r));
-          progress.stopped(index, names.at(index),
-                           "lost with rank " + std::to_string(r) + " (no word for " +
-                               std::to_string(static_cast<int>(rank_timeout)) + " s)");
-        }
+  Progress& progress;
+  const std::vector<std::string>& names;
+  double rank_timeout;
+  const std::function<std::optional<std::size_t>()>& take;
+
+  // After a signal: the runs of the workers that did not answer in time.
+  void record_unanswered() {
+    for (std::size_t r = 1; r < peers.size(); ++r)
+      if (peers[r].run >= 0 && !peers[r].released && !peers[r].lost)
+        report.unanswered.push_back(names.at(static_cast<std::size_t>(peers[r].run)) +
+                                    rank_name(static_cast<int>(r)));
+  }
+
+  // The workers that wait for the verdict hear from rank 0 now and then.
+  void beat_released() const {
+    for (std::size_t r = 1; r < peers.size(); ++r)
+      if (peers[r].released) send_heartbeat(static_cast<int>(r));
+  }
+
+  // A worker silent for longer than the timeout is lost, with the run it held.
+  void declare_silent_lost() {
+    for (std::size_t r = 1; r < peers.size(); ++r) {
+      auto& peer = peers[r];
+      if (peer.released || peer.lost || seconds_since(peer.heard) <= rank_timeout) continue;
+      peer.lost = true;
+      --active;
+      if (peer.run >= 0) {
+        const auto index = static_cast<std::size_t>(peer.run);
+        report.lost.push_back(names.at(index) + rank_name(static_cast<int>(r)));
+        progress.stopped(index, names.at(index),
+                         "lost with rank " + std::to_string(r) + " (no word for " +
+                             std::to_string(static_cast<int>(rank_timeout)) + " s)");
       }
-      std::this_thread::sleep_for(kPoll);
-      continue;
     }
+  }
+
+  // The run a request reports as finished (or stopped), if any.
+  void record_finished(int r, const double (&message)[4]) {
+    if (message[0] < 0.0) return;
+    const auto index = static_cast<std::size_t>(message[0]);
+    if (message[1] == kInterrupted) {
+      report.interrupted.push_back(names.at(index) + rank_name(r));
+      progress.stopped(index, names.at(index), "on rank " + std::to_string(r) + " (checkpoint written)");
+    } else {
+      progress.finished(index, names.at(index), message[1] == kDone,
+                        "on rank " + std::to_string(r) + " (see its campaign_run.json)", message[2]);
+    }
+  }
+
+  // One message from a worker: a heartbeat, or a request (its last run's outcome) answered with
+  // the next run or -1: no more.
+  void serve(const MPI_Status& status) {
     const int r = status.MPI_SOURCE;
     auto& peer = peers[r];
     peer.heard = Clock::now();
     if (status.MPI_TAG != kTagRequest) {  // a heartbeat
       int ignored = 0;
       MPI_Recv(&ignored, 1, MPI_INT, r, status.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-      continue;
+      return;
     }
     double message[4];
     MPI_Recv(message, 4, MPI_DOUBLE, r, kTagRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-    if (peer.lost) continue;  // declared lost before it spoke again: it gets nothing more
-    if (message[0] >= 0.0) {
-      const auto index = static_cast<std::size_t>(message[0]);
-      if (message[1] == kInterrupted) {
-        report.interrupted.push_back(names.at(index) + rank_name(r));
-        progress.stopped(index, names.at(index), "on rank " + std::to_string(r) + " (checkpoint written)");
-      } else {
-        progress.finished(index, names.at(index), message[1] == kDone,
-                          "on rank " + std::to_string(r) + " (see its campaign_run.json)", message[2]);
-      }
-    }
+    if (peer.lost) return;  // declared lost before it spoke again: it gets nothing more
+    record_finished(r, message);
     peer.run = -1;
     const auto next = message[3] != 0.0 ? std::nullopt : take();
     if (next) {
@@ -316,13 +304,62 @@ QueueReport MpiContext::run_queue(const std::vector<std::size_t>& indices,
     long long reply = next ? static_cast<long long>(*next) : -1;
     MPI_Send(&reply, 1, MPI_LONG_LONG, r, kTagWork, MPI_COMM_WORLD);
   }
+};
+
+}  // namespace
+
+QueueReport MpiContext::run_queue(const std::vector<std::size_t>& indices,
+                                  const std::function<RunOutcome(std::size_t)>& run_here, Progress& progress,
+                                  const std::vector<std::string>& names, double rank_timeout) const {
+  if (rank_ != 0) return work_for_root(run_here, rank_timeout, finalize_);
+  std::mutex mutex;
+  std::size_t position = 0;
+  const std::function<std::optional<std::size_t>()> take = [&]() -> std::optional<std::size_t> {
+    const std::lock_guard lock(mutex);
+    if (position < indices.size() && !interrupt_requested()) return indices[position++];
+    return std::nullopt;
+  };
+  std::atomic<bool> local_done{false};
+  std::thread local([&] {
+    while (const auto k = take()) (void)run_here(*k);
+    local_done = true;
+  });
+  Coordinator c{
+      std::vector<Peer>(static_cast<std::size_t>(size_)), size_ - 1, {}, progress, names, rank_timeout, take};
+  bool stops_sent = false;
+  std::optional<Clock::time_point> stopped_here;  // when this rank's own run stopped after a signal
+  for (auto beat = Clock::now(); c.active > 0;) {
+    if (interrupt_requested() && !stops_sent) {
+      send_to_workers(c.peers, kTagStop, 1, [](const Peer& p) { return p.run >= 0 && !p.lost; });
+      stops_sent = true;
+    }
+    if (stops_sent && local_done && !stopped_here) stopped_here = Clock::now();
+    if (stopped_here && seconds_since(*stopped_here) > kStopGrace) {
+      // mpirun kills the job a second after its SIGTERM: report now what did not answer.
+      c.record_unanswered();
+      break;
+    }
+    if (Clock::now() - beat > kBeat) {
+      c.beat_released();
+      beat = Clock::now();
+    }
+    int flag = 0;
+    MPI_Status status;
+    MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
+    if (flag) {
+      c.serve(status);
+    } else {
+      c.declare_silent_lost();
+      std::this_thread::sleep_for(kPoll);
+    }
+  }
   // Every worker is released or lost (or, after a signal, did not answer in time): tell the
   // released ones whether MPI_Finalize can complete.
-  const int verdict = report.lost.empty() && report.unanswered.empty() ? 0 : 1;
-  send_to_workers(peers, kTagVerdict, verdict, [](const Peer& p) { return p.released; });
+  const int verdict = c.report.lost.empty() && c.report.unanswered.empty() ? 0 : 1;
+  send_to_workers(c.peers, kTagVerdict, verdict, [](const Peer& p) { return p.released; });
   if (verdict != 0) finalize_ = false;
   local.join();
-  return report;
+  return c.report;
 }
 
 #else

@@ -360,6 +360,222 @@ std::vector<contactlaw::LawFile> read_law_samples(const std::filesystem::path& f
   return laws;
 }
 
+namespace {
+
+// [sample]: a sample file, or a configuration with its overrides and seeds.
+void read_sample_section(Plan& plan, const toml::value& root, const std::filesystem::path& base,
+                         const std::vector<std::string>& cli_set, const Source& src) {
+  if (!root.contains("sample"))
+    throw InputError({src.name, 1, 1}, "missing [sample] (file, or config + seeds)");
+  const auto& sample = root.at("sample");
+  only_keys(sample, {"file", "config", "set", "seeds"}, "[sample]", src);
+  if (sample.contains("file")) {
+    if (sample.contains("config") || sample.contains("seeds") || sample.contains("set"))
+      throw InputError(src.at(sample.at("file")), "[sample]: give either file or config/set/seeds, not both");
+    plan.sample_file = relative_to(base, as_string(sample.at("file"), "sample.file", src));
+    if (!std::filesystem::exists(plan.sample_file))
+      throw InputError(src.at(sample.at("file")),
+                       "sample file " + plan.sample_file.string() + " does not exist");
+    plan.seeds.push_back(dem::read_sample(plan.sample_file).config.seed);  // recorded in campaign.csv
+    return;
+  }
+  if (sample.contains("config")) {
+    plan.sample_config = relative_to(base, as_string(sample.at("config"), "sample.config", src));
+    if (!std::filesystem::exists(plan.sample_config))
+      throw InputError(src.at(sample.at("config")),
+                       "configuration " + plan.sample_config.string() + " does not exist");
+  }
+  if (sample.contains("set")) plan.sample_set = string_array(sample.at("set"), "sample.set", src);
+  if (sample.contains("seeds")) {
+    const auto& seeds = sample.at("seeds");
+    if (!seeds.is_array() || seeds.as_array().empty())
+      throw InputError(src.at(seeds), "sample.seeds: expected a non-empty array of integers");
+    for (const auto& s : seeds.as_array()) {
+      if (!s.is_integer() || s.as_integer() < 0)
+        throw InputError(src.at(s), "sample.seeds: expected non-negative integers");
+      const auto seed = static_cast<std::uint64_t>(s.as_integer());
+      for (const auto other : plan.seeds)
+        if (other == seed)
+          throw InputError(src.at(s), "sample.seeds: seed " + std::to_string(seed) + " twice");
+      plan.seeds.push_back(seed);
+    }
+  } else {
+    std::vector<std::string> all = plan.sample_set;
+    for (const auto& assignment : cli_set)
+      if (assignment.rfind("biaxial.", 0) != 0) all.push_back(assignment);
+    plan.seeds.push_back(dem::load_config(plan.sample_config, all).seed);
+  }
+}
+
+// [run]: the settings every run shares.
+void read_run_section(Plan& plan, const toml::value& run, const std::filesystem::path& base,
+                      const Source& src) {
+  only_keys(run, {"config", "set", "rtb", "threads", "effects"}, "[run]", src);
+  if (run.contains("effects")) plan.run_effects = effects_table(run.at("effects"), src);
+  if (run.contains("config")) {
+    plan.run_config = relative_to(base, as_string(run.at("config"), "run.config", src));
+    if (!std::filesystem::exists(plan.run_config))
+      throw InputError(src.at(run.at("config")),
+                       "configuration " + plan.run_config.string() + " does not exist");
+  }
+  if (run.contains("set")) plan.run_set = string_array(run.at("set"), "run.set", src);
+  if (run.contains("rtb")) {
+    try {
+      plan.run_rtb = units::parse_quantity(value_text(run.at("rtb"), "run.rtb", src), Dimension::force);
+    } catch (const InputError& error) {
+      throw InputError(src.at(run.at("rtb")), "run.rtb: " + error.message());
+    }
+  }
+  if (run.contains("threads")) {
+    const auto& t = run.at("threads");
+    if (!t.is_integer() || t.as_integer() < 1)
+      throw InputError(src.at(t), "run.threads: expected a positive integer");
+    plan.threads_per_run = static_cast<int>(t.as_integer());
+  }
+}
+
+// [analysis]: how the runs' curves are read.
+void read_analysis_section(Plan& plan, const toml::value& analysis, const Source& src) {
+  only_keys(analysis, {"residual_strain_window"}, "[analysis]", src);
+  if (analysis.contains("residual_strain_window")) {
+    const auto& w = analysis.at("residual_strain_window");
+    if (!(w.is_floating() || w.is_integer()))
+      throw InputError(src.at(w), "analysis.residual_strain_window: expected a number");
+    plan.residual_window = w.is_floating() ? w.as_floating() : static_cast<double>(w.as_integer());
+    if (!(plan.residual_window > 0.0))
+      throw InputError(src.at(w), "analysis.residual_strain_window must be positive");
+  }
+}
+
+// [[axis]] tables; no key may be set by two axes.
+void read_axes(Plan& plan, const toml::value& axes, const Source& src) {
+  if (!axes.is_array()) throw InputError(src.at(axes), "axes are written as [[axis]] tables");
+  for (const auto& table : axes.as_array()) {
+    auto axis = parse_axis(table, src);
+    if (plan.axis(axis.key)) throw InputError(src.at(table), "axis " + axis.key + " given twice");
+    for (const auto& key : axis.is_points() ? axis.members : std::vector<std::string>{axis.key})
+      for (const auto& other : plan.axes)
+        if (other.key == key ||
+            std::find(other.members.begin(), other.members.end(), key) != other.members.end())
+          throw InputError(src.at(table), "key " + key + " is set by two axes");
+    plan.axes.push_back(std::move(axis));
+  }
+}
+
+// One `axis = value` of an override's `when`: the axis and the index of its value.
+std::pair<std::size_t, std::size_t> override_condition(const Plan& plan, const std::string& key,
+                                                       const toml::value& value, const Source& src) {
+  const auto axis_index = plan.axis_index(normalised_key(key));
+  if (!axis_index) throw InputError(src.at(value), "override.when: '" + key + "' is not an axis");
+  const auto& axis = plan.axes[*axis_index];
+  const std::string text = value_text(value, "override.when." + key, src);
+  double si = 0.0;
+  try {
+    si = axis.is_points()   ? static_cast<double>(units::parse_number(text).value_or(-1.0))
+         : axis.is_effect() ? effect_value(axis.key, value, src)
+         : axis.is_rtb()    ? units::parse_quantity(text, Dimension::force)
+                            : config_si(axis.key, text);
+  } catch (const InputError& error) {
+    throw InputError(src.at(value), "override.when." + key + ": " + error.message());
+  }
+  std::optional<std::size_t> match;
+  for (std::size_t k = 0; k < axis.values.size(); ++k)
+    if (std::fabs(axis.values[k].si - si) <= 1e-12 * std::max(1.0, std::fabs(si))) match = k;
+  if (!match)
+    throw InputError(src.at(value), "override.when." + key + ": " + text + " is not a value of the axis");
+  return {*axis_index, *match};
+}
+
+// [[override]] tables, read after the axes their conditions name.
+void read_overrides(Plan& plan, const toml::value& overrides, const Source& src) {
+  if (!overrides.is_array())
+    throw InputError(src.at(overrides), "overrides are written as [[override]] tables");
+  for (const auto& table : overrides.as_array()) {
+    only_keys(table, {"when", "set"}, "[[override]]", src);
+    Override o;
+    if (!table.contains("set")) throw InputError(src.at(table), "[[override]] needs set = [...]");
+    o.set = string_array(table.at("set"), "override.set", src);
+    if (table.contains("when")) {
+      const auto& when = table.at("when");
+      if (!when.is_table())
+        throw InputError(src.at(when), "override.when: expected a table { axis = value }");
+      for (const auto& [key, value] : when.as_table())
+        o.when.push_back(override_condition(plan, key, value, src));
+    }
+    plan.overrides.push_back(std::move(o));
+  }
+}
+
+// Every override once, on the defaults, so that a bad key is reported before any run.
+void check_overrides(const Plan& plan, const std::vector<std::string>& cli_set) {
+  for (const auto& list : {plan.sample_set, plan.run_set, cli_set}) {
+    dem::Config check = dem::default_config();
+    for (const auto& assignment : list) dem::apply_override(check, assignment);
+  }
+  for (const auto& o : plan.overrides) {
+    dem::Config check = dem::default_config();
+    for (const auto& assignment : o.set) dem::apply_override(check, assignment);
+  }
+}
+
+// One run: its axis values (the combination's digits, last axis fastest), settings and name.
+RunSpec make_run(const Plan& plan, std::size_t index, std::size_t seed_index, std::size_t law,
+                 std::size_t combination, const std::vector<std::string>& cli_set, const Source& src) {
+  RunSpec run;
+  run.index = index;
+  run.seed_index = seed_index;
+  run.seed = plan.seeds.empty() ? 0 : plan.seeds[seed_index];
+  if (!plan.law_samples.empty()) run.law_sample = law;
+  run.values.resize(plan.axes.size());
+  std::size_t rest = combination;
+  for (std::size_t a = plan.axes.size(); a-- > 0;) {
+    run.values[a] = rest % plan.axes[a].values.size();
+    rest /= plan.axes[a].values.size();
+  }
+  run.overrides = plan.run_set;
+  run.R_tb = plan.run_rtb;
+  run.effects = plan.run_effects;
+  std::string name;
+  for (std::size_t a = 0; a < plan.axes.size(); ++a) {
+    const auto& axis = plan.axes[a];
+    const auto& value = axis.values[run.values[a]];
+    if (axis.is_points()) {
+      for (std::size_t k = 0; k < axis.members.size(); ++k)
+        set_axis_value(run, axis.members[k], value.member_texts[k], value.member_si[k]);
+    } else {
+      set_axis_value(run, axis.key, value.text, value.si);
+    }
+    name += (name.empty() ? "" : "_") + axis.label + "-" + sanitised(value.text);
+  }
+  for (const auto& o : plan.overrides) {
+    bool matches = true;
+    for (const auto& [a, v] : o.when) matches = matches && run.values[a] == v;
+    if (matches) run.overrides.insert(run.overrides.end(), o.set.begin(), o.set.end());
+  }
+  run.overrides.insert(run.overrides.end(), cli_set.begin(), cli_set.end());
+  if (name.empty()) name = "run";
+  if (plan.seeds.size() > 1) name += "_seed-" + std::to_string(run.seed);
+  if (run.law_sample) name += "_law-" + std::to_string(*run.law_sample);
+  run.name = name;
+  // Effect values out of their bounds, or a combination the effect refuses, before any run.
+  if (!run.effects.empty()) (void)contactlaw::effects_from(run.effects, src.name);
+  return run;
+}
+
+// The runs: seeds × law samples × the product of the axes (first axis outermost).
+void enumerate_runs(Plan& plan, const std::vector<std::string>& cli_set, const Source& src) {
+  std::size_t product = 1;
+  for (const auto& axis : plan.axes) product *= axis.values.size();
+  const std::size_t law_count = std::max<std::size_t>(plan.law_samples.size(), 1);
+  std::size_t index = 0;
+  for (std::size_t seed_index = 0; seed_index < std::max<std::size_t>(plan.seeds.size(), 1); ++seed_index)
+    for (std::size_t law = 0; law < law_count; ++law)
+      for (std::size_t combination = 0; combination < product; ++combination)
+        plan.runs.push_back(make_run(plan, index++, seed_index, law, combination, cli_set, src));
+}
+
+}  // namespace
+
 Plan load_plan(const std::filesystem::path& file, const std::vector<std::string>& cli_set,
                const std::filesystem::path& law_samples) {
   return load_plan_text(file, read_text(file), cli_set, law_samples);
@@ -378,137 +594,11 @@ Plan load_plan_text(const std::filesystem::path& file, std::string campaign_text
   if (!root.contains("format") || as_string(root.at("format"), "format", src) != kCampaignFormat)
     throw InputError({src.name, 1, 1}, std::string("expected format = \"") + kCampaignFormat + "\"");
 
-  if (!root.contains("sample"))
-    throw InputError({src.name, 1, 1}, "missing [sample] (file, or config + seeds)");
-  const auto& sample = root.at("sample");
-  only_keys(sample, {"file", "config", "set", "seeds"}, "[sample]", src);
-  if (sample.contains("file")) {
-    if (sample.contains("config") || sample.contains("seeds") || sample.contains("set"))
-      throw InputError(src.at(sample.at("file")), "[sample]: give either file or config/set/seeds, not both");
-    plan.sample_file = relative_to(base, as_string(sample.at("file"), "sample.file", src));
-    if (!std::filesystem::exists(plan.sample_file))
-      throw InputError(src.at(sample.at("file")),
-                       "sample file " + plan.sample_file.string() + " does not exist");
-    plan.seeds.push_back(dem::read_sample(plan.sample_file).config.seed);  // recorded in campaign.csv
-  } else {
-    if (sample.contains("config")) {
-      plan.sample_config = relative_to(base, as_string(sample.at("config"), "sample.config", src));
-      if (!std::filesystem::exists(plan.sample_config))
-        throw InputError(src.at(sample.at("config")),
-                         "configuration " + plan.sample_config.string() + " does not exist");
-    }
-    if (sample.contains("set")) plan.sample_set = string_array(sample.at("set"), "sample.set", src);
-    if (sample.contains("seeds")) {
-      const auto& seeds = sample.at("seeds");
-      if (!seeds.is_array() || seeds.as_array().empty())
-        throw InputError(src.at(seeds), "sample.seeds: expected a non-empty array of integers");
-      for (const auto& s : seeds.as_array()) {
-        if (!s.is_integer() || s.as_integer() < 0)
-          throw InputError(src.at(s), "sample.seeds: expected non-negative integers");
-        const auto seed = static_cast<std::uint64_t>(s.as_integer());
-        for (const auto other : plan.seeds)
-          if (other == seed)
-            throw InputError(src.at(s), "sample.seeds: seed " + std::to_string(seed) + " twice");
-        plan.seeds.push_back(seed);
-      }
-    } else {
-      std::vector<std::string> all = plan.sample_set;
-      for (const auto& assignment : cli_set)
-        if (assignment.rfind("biaxial.", 0) != 0) all.push_back(assignment);
-      plan.seeds.push_back(dem::load_config(plan.sample_config, all).seed);
-    }
-  }
-
-  if (root.contains("run")) {
-    const auto& run = root.at("run");
-    only_keys(run, {"config", "set", "rtb", "threads", "effects"}, "[run]", src);
-    if (run.contains("effects")) plan.run_effects = effects_table(run.at("effects"), src);
-    if (run.contains("config")) {
-      plan.run_config = relative_to(base, as_string(run.at("config"), "run.config", src));
-      if (!std::filesystem::exists(plan.run_config))
-        throw InputError(src.at(run.at("config")),
-                         "configuration " + plan.run_config.string() + " does not exist");
-    }
-    if (run.contains("set")) plan.run_set = string_array(run.at("set"), "run.set", src);
-    if (run.contains("rtb")) {
-      try {
-        plan.run_rtb = units::parse_quantity(value_text(run.at("rtb"), "run.rtb", src), Dimension::force);
-      } catch (const InputError& error) {
-        throw InputError(src.at(run.at("rtb")), "run.rtb: " + error.message());
-      }
-    }
-    if (run.contains("threads")) {
-      const auto& t = run.at("threads");
-      if (!t.is_integer() || t.as_integer() < 1)
-        throw InputError(src.at(t), "run.threads: expected a positive integer");
-      plan.threads_per_run = static_cast<int>(t.as_integer());
-    }
-  }
-  if (root.contains("analysis")) {
-    const auto& analysis = root.at("analysis");
-    only_keys(analysis, {"residual_strain_window"}, "[analysis]", src);
-    if (analysis.contains("residual_strain_window")) {
-      const auto& w = analysis.at("residual_strain_window");
-      if (!(w.is_floating() || w.is_integer()))
-        throw InputError(src.at(w), "analysis.residual_strain_window: expected a number");
-      plan.residual_window = w.is_floating() ? w.as_floating() : static_cast<double>(w.as_integer());
-      if (!(plan.residual_window > 0.0))
-        throw InputError(src.at(w), "analysis.residual_strain_window must be positive");
-    }
-  }
-  if (root.contains("axis")) {
-    const auto& axes = root.at("axis");
-    if (!axes.is_array()) throw InputError(src.at(axes), "axes are written as [[axis]] tables");
-    for (const auto& table : axes.as_array()) {
-      auto axis = parse_axis(table, src);
-      if (plan.axis(axis.key)) throw InputError(src.at(table), "axis " + axis.key + " given twice");
-      for (const auto& key : axis.is_points() ? axis.members : std::vector<std::string>{axis.key})
-        for (const auto& other : plan.axes)
-          if (other.key == key ||
-              std::find(other.members.begin(), other.members.end(), key) != other.members.end())
-            throw InputError(src.at(table), "key " + key + " is set by two axes");
-      plan.axes.push_back(std::move(axis));
-    }
-  }
-  if (root.contains("override")) {
-    const auto& overrides = root.at("override");
-    if (!overrides.is_array())
-      throw InputError(src.at(overrides), "overrides are written as [[override]] tables");
-    for (const auto& table : overrides.as_array()) {
-      only_keys(table, {"when", "set"}, "[[override]]", src);
-      Override o;
-      if (!table.contains("set")) throw InputError(src.at(table), "[[override]] needs set = [...]");
-      o.set = string_array(table.at("set"), "override.set", src);
-      if (table.contains("when")) {
-        const auto& when = table.at("when");
-        if (!when.is_table())
-          throw InputError(src.at(when), "override.when: expected a table { axis = value }");
-        for (const auto& [key, value] : when.as_table()) {
-          const auto axis_index = plan.axis_index(normalised_key(key));
-          if (!axis_index) throw InputError(src.at(value), "override.when: '" + key + "' is not an axis");
-          const auto& axis = plan.axes[*axis_index];
-          const std::string text = value_text(value, "override.when." + key, src);
-          double si = 0.0;
-          try {
-            si = axis.is_points()   ? static_cast<double>(units::parse_number(text).value_or(-1.0))
-                 : axis.is_effect() ? effect_value(axis.key, value, src)
-                 : axis.is_rtb()    ? units::parse_quantity(text, Dimension::force)
-                                    : config_si(axis.key, text);
-          } catch (const InputError& error) {
-            throw InputError(src.at(value), "override.when." + key + ": " + error.message());
-          }
-          std::optional<std::size_t> match;
-          for (std::size_t k = 0; k < axis.values.size(); ++k)
-            if (std::fabs(axis.values[k].si - si) <= 1e-12 * std::max(1.0, std::fabs(si))) match = k;
-          if (!match)
-            throw InputError(src.at(value),
-                             "override.when." + key + ": " + text + " is not a value of the axis");
-          o.when.emplace_back(*axis_index, *match);
-        }
-      }
-      plan.overrides.push_back(std::move(o));
-    }
-  }
+  read_sample_section(plan, root, base, cli_set, src);
+  if (root.contains("run")) read_run_section(plan, root.at("run"), base, src);
+  if (root.contains("analysis")) read_analysis_section(plan, root.at("analysis"), src);
+  if (root.contains("axis")) read_axes(plan, root.at("axis"), src);
+  if (root.contains("override")) read_overrides(plan, root.at("override"), src);
   if (!law_samples.empty()) {
     plan.law_samples_file = law_samples;
     plan.law_samples = read_law_samples(law_samples);
@@ -518,67 +608,8 @@ Plan load_plan_text(const std::filesystem::path& file, std::string campaign_text
   });
   if (!rtb_axis && !plan.run_rtb)
     throw InputError({src.name, 1, 1}, "no R_tb: give an axis with key = \"rtb\" or [run] rtb = \"1kN\"");
-
-  // Check every override once, on the defaults, so that a bad key is reported before any run.
-  for (const auto& list : {plan.sample_set, plan.run_set, cli_set}) {
-    dem::Config check = dem::default_config();
-    for (const auto& assignment : list) dem::apply_override(check, assignment);
-  }
-  for (const auto& o : plan.overrides) {
-    dem::Config check = dem::default_config();
-    for (const auto& assignment : o.set) dem::apply_override(check, assignment);
-  }
-
-  // The runs: seeds × law samples × the product of the axes (first axis outermost).
-  std::size_t product = 1;
-  for (const auto& axis : plan.axes) product *= axis.values.size();
-  const std::size_t law_count = std::max<std::size_t>(plan.law_samples.size(), 1);
-  std::size_t index = 0;
-  for (std::size_t seed_index = 0; seed_index < std::max<std::size_t>(plan.seeds.size(), 1); ++seed_index) {
-    for (std::size_t law = 0; law < law_count; ++law) {
-      for (std::size_t combination = 0; combination < product; ++combination) {
-        RunSpec run;
-        run.index = index++;
-        run.seed_index = seed_index;
-        run.seed = plan.seeds.empty() ? 0 : plan.seeds[seed_index];
-        if (!plan.law_samples.empty()) run.law_sample = law;
-        run.values.resize(plan.axes.size());
-        std::size_t rest = combination;
-        for (std::size_t a = plan.axes.size(); a-- > 0;) {
-          run.values[a] = rest % plan.axes[a].values.size();
-          rest /= plan.axes[a].values.size();
-        }
-        run.overrides = plan.run_set;
-        run.R_tb = plan.run_rtb;
-        run.effects = plan.run_effects;
-        std::string name;
-        for (std::size_t a = 0; a < plan.axes.size(); ++a) {
-          const auto& axis = plan.axes[a];
-          const auto& value = axis.values[run.values[a]];
-          if (axis.is_points()) {
-            for (std::size_t k = 0; k < axis.members.size(); ++k)
-              set_axis_value(run, axis.members[k], value.member_texts[k], value.member_si[k]);
-          } else {
-            set_axis_value(run, axis.key, value.text, value.si);
-          }
-          name += (name.empty() ? "" : "_") + axis.label + "-" + sanitised(value.text);
-        }
-        for (const auto& o : plan.overrides) {
-          bool matches = true;
-          for (const auto& [a, v] : o.when) matches = matches && run.values[a] == v;
-          if (matches) run.overrides.insert(run.overrides.end(), o.set.begin(), o.set.end());
-        }
-        run.overrides.insert(run.overrides.end(), cli_set.begin(), cli_set.end());
-        if (name.empty()) name = "run";
-        if (plan.seeds.size() > 1) name += "_seed-" + std::to_string(run.seed);
-        if (run.law_sample) name += "_law-" + std::to_string(*run.law_sample);
-        run.name = name;
-        // Effect values out of their bounds, or a combination the effect refuses, before any run.
-        if (!run.effects.empty()) (void)contactlaw::effects_from(run.effects, src.name);
-        plan.runs.push_back(std::move(run));
-      }
-    }
-  }
+  check_overrides(plan, cli_set);
+  enumerate_runs(plan, cli_set, src);
   return plan;
 }
 
