@@ -176,9 +176,7 @@ void widen_to_envelope_profile(const StagedFit& staged, const JointFitResult& fi
   }
 }
 
-}  // namespace
-
-StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) {
+void check_options(const CalibrationOptions& options) {
   {
     // --fix values must make a usable law: the same bounds as the fit's (BaseLawModel::fix checks).
     BaseLawModel bounds(options.defaults);
@@ -202,36 +200,41 @@ StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) 
     if (options.fix.contains(name))
       throw std::invalid_argument("parameter '" + name + "' is both fixed and free");
   }
-  StagedFit staged;
-  staged.tests = analyse_dataset(dataset);
-  auto& p = staged.parameters;
-  p = options.defaults;
+}
+
+// What stage 1 reads from the tests' features, per test type.
+struct StageFeatures {
   std::vector<double> k_t, k_c, k_s, tension_peaks, crush_forces;
-  std::vector<std::array<double, 2>> plateaus;
+  std::vector<std::array<double, 2>> plateaus;  // (normal force, residual force) of shear tests
   double largest_compression = 0.0;
-  std::set<double> positive_levels;
+  std::set<double> positive_levels;  // normal forces > 0 of the shear peaks
+};
+
+// The features of every test, sorted by what they estimate; the shear peaks go to staged.shear_peaks.
+StageFeatures gather_features(const Dataset& dataset, StagedFit& staged) {
+  StageFeatures s;
   for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
     const auto& test = dataset.tests[t];
     const auto& f = staged.tests[t].features;
     switch (test.type()) {
       case cl::TestType::tension:
-        if (f.stiffness > 0.0) k_t.push_back(f.stiffness);
-        if (f.has_peak) tension_peaks.push_back(f.peak_force);
+        if (f.stiffness > 0.0) s.k_t.push_back(f.stiffness);
+        if (f.has_peak) s.tension_peaks.push_back(f.peak_force);
         break;
       case cl::TestType::compression:
-        if (f.stiffness > 0.0) k_c.push_back(f.stiffness);
-        if (f.has_peak) crush_forces.push_back(f.peak_force);
-        largest_compression = std::max(largest_compression,
-                                       *std::max_element(test.curve.force.begin(), test.curve.force.end()));
+        if (f.stiffness > 0.0) s.k_c.push_back(f.stiffness);
+        if (f.has_peak) s.crush_forces.push_back(f.peak_force);
+        s.largest_compression = std::max(s.largest_compression,
+                                         *std::max_element(test.curve.force.begin(), test.curve.force.end()));
         break;
       case cl::TestType::shear:
-        if (f.stiffness > 0.0) k_s.push_back(f.stiffness);
+        if (f.stiffness > 0.0) s.k_s.push_back(f.stiffness);
         if (f.has_peak) {
           staged.shear_peaks.push_back({test.normal_force(), f.peak_force, f.peak_stderr});
-          if (test.normal_force() > 0.0) positive_levels.insert(test.normal_force());
+          if (test.normal_force() > 0.0) s.positive_levels.insert(test.normal_force());
         }
         if (f.has_residual && test.normal_force() > 0.0)
-          plateaus.push_back({test.normal_force(), f.residual_force});
+          s.plateaus.push_back({test.normal_force(), f.residual_force});
         break;
       // Rotation tests inform the rolling direction (bond_rolling: rotation_fit.hpp), not the base
       // law's staged estimates: a shear_torsion test fails on the ellipse, below R_sb.
@@ -239,12 +242,21 @@ StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) 
       case cl::TestType::shear_torsion: break;
     }
   }
-  auto hold = [&](const std::string& name, const std::string& why) {
+  return s;
+}
+
+// Stage 1's estimates, written into staged.parameters; a parameter without one is held (unless
+// --free) with the reason.
+struct Stage {
+  StagedFit& staged;
+  const CalibrationOptions& options;
+
+  void hold(const std::string& name, const std::string& why) {
     if (!options.free.contains(name))
-      staged.held[name] = why + "; held at " + number(cl::get_parameter(p, name));
-  };
-  auto estimate_stiffness = [&](const std::string& name, const std::vector<double>& values,
-                                const char* test) {
+      staged.held[name] = why + "; held at " + number(cl::get_parameter(staged.parameters, name));
+  }
+
+  void estimate_stiffness(const std::string& name, const std::vector<double>& values, const char* test) {
     if (values.empty()) {
       hold(name, std::string("not identified: no ") + test + " test with a rising elastic branch");
       return;
@@ -252,46 +264,57 @@ StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) 
     auto e = *mean_estimate(values);
     e.value = median(values);  // robust to one odd specimen
     staged.estimates[name] = e;
-    cl::set_parameter(p, name, e.value);
-  };
-  estimate_stiffness("k_t", k_t, "tension");
-  estimate_stiffness("k_c", k_c, "compression");
-  estimate_stiffness("k_s", k_s, "shear");
-  if (const auto e = mean_estimate(tension_peaks)) {
-    staged.estimates["R_tb"] = *e;
-    p.R_tb = e->value;
-  } else {
-    hold("R_tb", "not identified: no tension test with a visible failure");
+    cl::set_parameter(staged.parameters, name, e.value);
   }
-  if (const auto e = mean_estimate(crush_forces)) {
-    staged.estimates["R_cb"] = *e;
-    p.R_cb = e->value;
-  } else {
-    hold("R_cb", crush_forces.empty() && largest_compression > 0.0
-                     ? "not identified: no crushing visible on the compression curves (forces up to " +
-                           number(largest_compression) + " N)"
-                     : "not identified: no compression test");
-  }
-  if (const auto e = fit_friction(plateaus)) {
-    staged.estimates["mu"] = *e;
-    p.mu = e->value;
-  } else {
-    hold("mu", "not identified: no residual plateau in a shear test with F_n > 0");
-  }
-  // --fix values take effect before Eq. 1 is fitted, so that e.g. m = 1 shapes R_s0 and n.
-  for (const auto& [name, value] : options.fix) {
-    cl::set_parameter(p, name, value);
-    staged.held[name] = "fixed by --fix";
-  }
-  for (const auto& [name, tie] : options.tie) {
-    cl::set_parameter(p, name, tie.second * cl::get_parameter(p, tie.first));
-    staged.held[name] = "tied: " + name + " = " + number(tie.second) + " " + tie.first;
-  }
-  if (staged.shear_peaks.empty()) {
-    for (const auto* name : {"R_s0", "m", "n"}) {
-      if (!staged.held.contains(name)) hold(name, "not identified: no shear test with a visible peak");
+
+  // R_tb from the tension peaks, R_cb from the crushing forces, μ from the shear plateaus.
+  void estimate_strengths(const StageFeatures& s) {
+    auto& p = staged.parameters;
+    if (const auto e = mean_estimate(s.tension_peaks)) {
+      staged.estimates["R_tb"] = *e;
+      p.R_tb = e->value;
+    } else {
+      hold("R_tb", "not identified: no tension test with a visible failure");
     }
-  } else {
+    if (const auto e = mean_estimate(s.crush_forces)) {
+      staged.estimates["R_cb"] = *e;
+      p.R_cb = e->value;
+    } else {
+      hold("R_cb", s.crush_forces.empty() && s.largest_compression > 0.0
+                       ? "not identified: no crushing visible on the compression curves (forces up to " +
+                             number(s.largest_compression) + " N)"
+                       : "not identified: no compression test");
+    }
+    if (const auto e = fit_friction(s.plateaus)) {
+      staged.estimates["mu"] = *e;
+      p.mu = e->value;
+    } else {
+      hold("mu", "not identified: no residual plateau in a shear test with F_n > 0");
+    }
+  }
+
+  // --fix values take effect before Eq. 1 is fitted, so that e.g. m = 1 shapes R_s0 and n.
+  void apply_fixes_and_ties() {
+    auto& p = staged.parameters;
+    for (const auto& [name, value] : options.fix) {
+      cl::set_parameter(p, name, value);
+      staged.held[name] = "fixed by --fix";
+    }
+    for (const auto& [name, tie] : options.tie) {
+      cl::set_parameter(p, name, tie.second * cl::get_parameter(p, tie.first));
+      staged.held[name] = "tied: " + name + " = " + number(tie.second) + " " + tie.first;
+    }
+  }
+
+  // R_s0, m and n of Eq. 1 from the shear peaks (those held keep their values).
+  void fit_shear_envelope(const std::set<double>& positive_levels) {
+    auto& p = staged.parameters;
+    if (staged.shear_peaks.empty()) {
+      for (const auto* name : {"R_s0", "m", "n"}) {
+        if (!staged.held.contains(name)) hold(name, "not identified: no shear test with a visible peak");
+      }
+      return;
+    }
     if (positive_levels.size() < 2) {
       // One positive level fixes one point of the power law: m and n cannot both be read from it.
       for (const auto* name : {"m", "n"}) {
@@ -313,6 +336,23 @@ StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) 
       if (!envelope.fixed[2]) p.n = fit.values[2];
     }
   }
+};
+
+}  // namespace
+
+StagedFit staged_fit(const Dataset& dataset, const CalibrationOptions& options) {
+  check_options(options);
+  StagedFit staged;
+  staged.tests = analyse_dataset(dataset);
+  staged.parameters = options.defaults;
+  const StageFeatures features = gather_features(dataset, staged);
+  Stage stage{staged, options};
+  stage.estimate_stiffness("k_t", features.k_t, "tension");
+  stage.estimate_stiffness("k_c", features.k_c, "compression");
+  stage.estimate_stiffness("k_s", features.k_s, "shear");
+  stage.estimate_strengths(features);
+  stage.apply_fixes_and_ties();
+  stage.fit_shear_envelope(features.positive_levels);
   // Held parameters keep their default or --fix value.
   return staged;
 }

@@ -222,6 +222,106 @@ std::vector<double> compass_search(const ExtendedLawModel& model, std::vector<do
   return theta;
 }
 
+namespace {
+
+// The free parameters of a simplex search and the magnitude each is scaled by; `newest`: the index
+// of the newest effect's first parameter.
+struct SimplexCoordinates {
+  std::vector<std::size_t> free;
+  std::vector<double> scale;
+  std::size_t newest = 0;
+};
+
+SimplexCoordinates simplex_coordinates(const ExtendedLawModel& model, const std::vector<double>& theta) {
+  const auto& specs = model.parameters();
+  SimplexCoordinates c;
+  c.newest =
+      model.effects().empty() ? theta.size() : theta.size() - model.effects().back()->parameters().size();
+  for (std::size_t j = 0; j < theta.size(); ++j) {
+    if (specs[j].fixed) continue;
+    double s = std::fabs(theta[j]);
+    if (j >= c.newest) s = std::max(s, std::fabs(model.effects().back()->parameters()[j - c.newest].typical));
+    if (j >= cl::kParameterNames.size() && s == 0.0)
+      s = std::max(std::fabs(specs[j].upper - specs[j].lower) * kSimplexScaleShareOfRange, 1e-12);
+    c.free.push_back(j);
+    c.scale.push_back(s > 0.0 ? s : 1.0);
+  }
+  return c;
+}
+
+// The start vertex (theta, scaled) and one vertex displaced along each free coordinate.
+std::vector<std::vector<double>> initial_simplex(const SimplexCoordinates& c,
+                                                 const std::vector<double>& theta) {
+  const std::size_t n = c.free.size();
+  std::vector<std::vector<double>> simplex(n + 1, std::vector<double>(n));
+  for (std::size_t k = 0; k < n; ++k) simplex[0][k] = theta[c.free[k]] / c.scale[k];
+  for (std::size_t i = 1; i <= n; ++i) {
+    simplex[i] = simplex[0];
+    // Base parameters: kSimplexBaseStep of their value. The newest effect's: kSimplexEffectStep of its
+    // typical value, whatever it starts at, so that the simplex explores the effect's scale at once.
+    const bool effect_parameter = c.free[i - 1] >= c.newest;
+    simplex[i][i - 1] += effect_parameter
+                             ? kSimplexEffectStep
+                             : (simplex[0][i - 1] != 0.0 ? kSimplexBaseStep * std::fabs(simplex[0][i - 1])
+                                                         : kSimplexEffectStep);
+  }
+  return simplex;
+}
+
+// One iteration of Nelder–Mead (reflect, expand, contract or shrink) with the adaptive
+// coefficients; false when the simplex has converged (and nothing was evaluated).
+template <class Misfit>
+bool nelder_mead_iteration(std::vector<std::vector<double>>& simplex, std::vector<double>& value, Misfit& f) {
+  const std::size_t n = simplex.size() - 1;
+  const double dn = static_cast<double>(n);
+  const double alpha = 1.0, beta = 1.0 + 2.0 / dn, gamma = 0.75 - 1.0 / (2.0 * dn), delta = 1.0 - 1.0 / dn;
+  std::vector<std::size_t> order(n + 1);
+  for (std::size_t i = 0; i <= n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return value[a] < value[b]; });
+  const std::size_t best = order.front(), worst = order.back(), second = order[n - 1];
+  if (value[worst] - value[best] <= kSimplexTolerance * std::fabs(value[best])) return false;
+  std::vector<double> centroid(n, 0.0);
+  for (std::size_t i = 0; i <= n; ++i) {
+    if (i == worst) continue;
+    for (std::size_t k = 0; k < n; ++k) centroid[k] += simplex[i][k] / dn;
+  }
+  auto along = [&](double t) {
+    std::vector<double> y(n);
+    for (std::size_t k = 0; k < n; ++k) y[k] = centroid[k] + t * (simplex[worst][k] - centroid[k]);
+    return y;
+  };
+  const auto reflected = along(-alpha);
+  const double fr = f(reflected);
+  if (fr < value[best]) {
+    const auto expanded = along(-alpha * beta);
+    const double fe = f(expanded);
+    if (fe < fr) {
+      simplex[worst] = expanded, value[worst] = fe;
+    } else {
+      simplex[worst] = reflected, value[worst] = fr;
+    }
+  } else if (fr < value[second]) {
+    simplex[worst] = reflected, value[worst] = fr;
+  } else {
+    const bool outside = fr < value[worst];
+    const auto contracted = along(outside ? -alpha * gamma : gamma);
+    const double fc = f(contracted);
+    if (fc < std::min(fr, value[worst])) {
+      simplex[worst] = contracted, value[worst] = fc;
+    } else {
+      for (std::size_t i = 0; i <= n; ++i) {
+        if (i == best) continue;
+        for (std::size_t k = 0; k < n; ++k)
+          simplex[i][k] = simplex[best][k] + delta * (simplex[i][k] - simplex[best][k]);
+        value[i] = f(simplex[i]);
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 // Nelder–Mead on the free parameters, in coordinates scaled by each parameter's magnitude (the
 // adaptive coefficients of Gao & Han 2012 for a dozen dimensions). Derivative-free, so it steps over
 // the misfit's jumps where a failure moves past a sample, and as a simplex it follows the valleys
@@ -230,19 +330,9 @@ std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<do
                                    const Dataset& dataset, const std::vector<AnalysedTest>& analysed,
                                    const std::vector<double>& sigma, int max_evaluations) {
   const auto& specs = model.parameters();
-  std::vector<std::size_t> free;
-  std::vector<double> scale;
-  const std::size_t newest =
-      model.effects().empty() ? theta.size() : theta.size() - model.effects().back()->parameters().size();
-  for (std::size_t j = 0; j < theta.size(); ++j) {
-    if (specs[j].fixed) continue;
-    double s = std::fabs(theta[j]);
-    if (j >= newest) s = std::max(s, std::fabs(model.effects().back()->parameters()[j - newest].typical));
-    if (j >= cl::kParameterNames.size() && s == 0.0)
-      s = std::max(std::fabs(specs[j].upper - specs[j].lower) * kSimplexScaleShareOfRange, 1e-12);
-    free.push_back(j);
-    scale.push_back(s > 0.0 ? s : 1.0);
-  }
+  const SimplexCoordinates coordinates = simplex_coordinates(model, theta);
+  const auto& free = coordinates.free;
+  const auto& scale = coordinates.scale;
   const std::size_t n = free.size();
   if (n == 0) return theta;
   auto to_theta = [&](const std::vector<double>& y) {
@@ -261,65 +351,10 @@ std::vector<double> simplex_search(const ExtendedLawModel& model, std::vector<do
       return std::numeric_limits<double>::infinity();
     }
   };
-  const double dn = static_cast<double>(n);
-  const double alpha = 1.0, beta = 1.0 + 2.0 / dn, gamma = 0.75 - 1.0 / (2.0 * dn), delta = 1.0 - 1.0 / dn;
-  std::vector<std::vector<double>> simplex(n + 1, std::vector<double>(n));
-  for (std::size_t k = 0; k < n; ++k) simplex[0][k] = theta[free[k]] / scale[k];
-  for (std::size_t i = 1; i <= n; ++i) {
-    simplex[i] = simplex[0];
-    // Base parameters: kSimplexBaseStep of their value. The newest effect's: kSimplexEffectStep of its
-    // typical value, whatever it starts at, so that the simplex explores the effect's scale at once.
-    const bool effect_parameter = free[i - 1] >= newest;
-    simplex[i][i - 1] += effect_parameter
-                             ? kSimplexEffectStep
-                             : (simplex[0][i - 1] != 0.0 ? kSimplexBaseStep * std::fabs(simplex[0][i - 1])
-                                                         : kSimplexEffectStep);
-  }
+  auto simplex = initial_simplex(coordinates, theta);
   std::vector<double> value(n + 1);
   for (std::size_t i = 0; i <= n; ++i) value[i] = f(simplex[i]);
-  while (evaluations < max_evaluations) {
-    std::vector<std::size_t> order(n + 1);
-    for (std::size_t i = 0; i <= n; ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](auto a, auto b) { return value[a] < value[b]; });
-    const std::size_t best = order.front(), worst = order.back(), second = order[n - 1];
-    if (value[worst] - value[best] <= kSimplexTolerance * std::fabs(value[best])) break;
-    std::vector<double> centroid(n, 0.0);
-    for (std::size_t i = 0; i <= n; ++i) {
-      if (i == worst) continue;
-      for (std::size_t k = 0; k < n; ++k) centroid[k] += simplex[i][k] / dn;
-    }
-    auto along = [&](double t) {
-      std::vector<double> y(n);
-      for (std::size_t k = 0; k < n; ++k) y[k] = centroid[k] + t * (simplex[worst][k] - centroid[k]);
-      return y;
-    };
-    const auto reflected = along(-alpha);
-    const double fr = f(reflected);
-    if (fr < value[best]) {
-      const auto expanded = along(-alpha * beta);
-      const double fe = f(expanded);
-      if (fe < fr) {
-        simplex[worst] = expanded, value[worst] = fe;
-      } else {
-        simplex[worst] = reflected, value[worst] = fr;
-      }
-    } else if (fr < value[second]) {
-      simplex[worst] = reflected, value[worst] = fr;
-    } else {
-      const bool outside = fr < value[worst];
-      const auto contracted = along(outside ? -alpha * gamma : gamma);
-      const double fc = f(contracted);
-      if (fc < std::min(fr, value[worst])) {
-        simplex[worst] = contracted, value[worst] = fc;
-      } else {
-        for (std::size_t i = 0; i <= n; ++i) {
-          if (i == best) continue;
-          for (std::size_t k = 0; k < n; ++k)
-            simplex[i][k] = simplex[best][k] + delta * (simplex[i][k] - simplex[best][k]);
-          value[i] = f(simplex[i]);
-        }
-      }
-    }
+  while (evaluations < max_evaluations && nelder_mead_iteration(simplex, value, f)) {
   }
   const auto best = static_cast<std::size_t>(std::min_element(value.begin(), value.end()) - value.begin());
   return to_theta(simplex[best]);

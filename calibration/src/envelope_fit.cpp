@@ -57,12 +57,13 @@ double EnvelopeFit::peak_stderr(double f_n, double R_tb, double mu) const {
   return std::sqrt(std::max(variance, 0.0));
 }
 
-EnvelopeFit fit_envelope(const std::vector<PeakPoint>& points, const EnvelopeFitOptions& options) {
-  EnvelopeFit best;
-  if (points.empty() || !(options.R_tb > 0.0)) return best;
+namespace {
+
+// R_s0's scale (so that all three unknowns are O(1)): its start value, or from the data: the mean
+// peak at F_n <= 0, else the smallest peak.
+double envelope_scale(const std::vector<PeakPoint>& points, const EnvelopeFitOptions& options) {
   double scale = options.initial[0];
   if (!(scale > 0.0)) {
-    // From the data: the mean peak at F_n <= 0, else the smallest peak.
     double sum = 0.0;
     int count = 0;
     double smallest = points.front().peak;
@@ -75,74 +76,104 @@ EnvelopeFit fit_envelope(const std::vector<PeakPoint>& points, const EnvelopeFit
     }
     scale = count > 0 ? sum / count : smallest;
   }
-  scale = std::max(scale, 1e-9);
+  return std::max(scale, 1e-9);
+}
+
+// One Huber-weighted residual per peak on the unknowns x (R_s0/scale, m, n), within their bounds.
+void add_peak_residuals(ceres::Problem& problem, const std::vector<PeakPoint>& points,
+                        const EnvelopeFitOptions& options, double scale, double* x) {
+  for (const auto& p : points) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PeakResidual, 1, 3>(new PeakResidual{
+                                 p.normal_force, p.peak, p.sigma, options.R_tb, options.mu, scale}),
+                             new ceres::HuberLoss(3.0), x);
+  }
+  problem.SetParameterLowerBound(x, 0, 1e-9);
+  problem.SetParameterLowerBound(x, 1, 0.0);
+  problem.SetParameterLowerBound(x, 2, 1e-6);
+  problem.SetParameterUpperBound(x, 2, 1.0);
+}
+
+ceres::Solver::Options envelope_solver_options() {
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_QR;
+  solver.max_num_iterations = 200;
+  solver.function_tolerance = 1e-12;
+  solver.parameter_tolerance = 1e-12;
+  solver.num_threads = 1;
+  return solver;
+}
+
+// The residual variance of the fitted envelope (per degree of freedom, 1 without any).
+double envelope_residual_variance(const EnvelopeFit& fit, const std::vector<PeakPoint>& points,
+                                  const EnvelopeFitOptions& options, double free_count) {
+  double ss = 0.0;
+  for (const auto& p : points) {
+    const double r =
+        (eq1(fit.values[0], fit.values[1], fit.values[2], p.normal_force, options.R_tb, options.mu) -
+         p.peak) /
+        p.sigma;
+    ss += r * r;
+  }
+  const auto count = static_cast<double>(points.size());
+  return count > free_count ? ss / (count - free_count) : 1.0;
+}
+
+// The covariance of (R_s0, m, n) from the solved problem, scaled back and by the residual variance
+// (zeros where it cannot be computed).
+void envelope_covariance(EnvelopeFit& fit, ceres::Problem& problem, double* x, double scale) {
+  fit.covariance.fill(0.0);
+  ceres::Covariance::Options covariance_options;
+  covariance_options.algorithm_type = ceres::DENSE_SVD;
+  covariance_options.null_space_rank = -1;
+  covariance_options.min_reciprocal_condition_number = 1e-14;
+  ceres::Covariance covariance(covariance_options);
+  std::vector<std::pair<const double*, const double*>> blocks{{x, x}};
+  if (covariance.Compute(blocks, &problem)) {
+    double c[9];
+    covariance.GetCovarianceBlock(x, x, c);
+    for (std::size_t a = 0; a < 3; ++a) {
+      for (std::size_t b = 0; b < 3; ++b) {
+        const double sa = a == 0 ? scale : 1.0;
+        const double sb = b == 0 ? scale : 1.0;
+        fit.covariance[3 * a + b] = c[3 * a + b] * sa * sb * fit.residual_variance;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+EnvelopeFit fit_envelope(const std::vector<PeakPoint>& points, const EnvelopeFitOptions& options) {
+  EnvelopeFit best;
+  if (points.empty() || !(options.R_tb > 0.0)) return best;
+  const double scale = envelope_scale(points, options);
   double best_cost = std::numeric_limits<double>::infinity();
+  std::vector<int> fixed;
+  for (int j = 0; j < 3; ++j) {
+    if (options.fixed[static_cast<std::size_t>(j)]) fixed.push_back(j);
+  }
   // Eq. 1 is not convex in (m, n): a few starts for n, the best kept.
   const std::array<double, 3> n_starts{options.initial[2], 0.6, 0.1};
   for (const double n_start : n_starts) {
     double x[3] = {options.fixed[0] ? options.initial[0] / scale : 1.0, options.initial[1],
                    options.fixed[2] ? options.initial[2] : n_start};
-    ceres::Problem problem;
-    for (const auto& p : points) {
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PeakResidual, 1, 3>(new PeakResidual{
-                                   p.normal_force, p.peak, p.sigma, options.R_tb, options.mu, scale}),
-                               new ceres::HuberLoss(3.0), x);
-    }
-    problem.SetParameterLowerBound(x, 0, 1e-9);
-    problem.SetParameterLowerBound(x, 1, 0.0);
-    problem.SetParameterLowerBound(x, 2, 1e-6);
-    problem.SetParameterUpperBound(x, 2, 1.0);
-    std::vector<int> fixed;
-    for (int j = 0; j < 3; ++j) {
-      if (options.fixed[static_cast<std::size_t>(j)]) fixed.push_back(j);
-    }
     if (fixed.size() == 3) {
       best.values = {x[0] * scale, x[1], x[2]};
       best.converged = true;
       return best;
     }
+    ceres::Problem problem;
+    add_peak_residuals(problem, points, options, scale, x);
     if (!fixed.empty()) problem.SetManifold(x, new ceres::SubsetManifold(3, fixed));
-    ceres::Solver::Options solver;
-    solver.linear_solver_type = ceres::DENSE_QR;
-    solver.max_num_iterations = 200;
-    solver.function_tolerance = 1e-12;
-    solver.parameter_tolerance = 1e-12;
-    solver.num_threads = 1;
     ceres::Solver::Summary summary;
-    ceres::Solve(solver, &problem, &summary);
+    ceres::Solve(envelope_solver_options(), &problem, &summary);
     if (!(summary.final_cost < best_cost)) continue;
     best_cost = summary.final_cost;
     best.values = {x[0] * scale, x[1], x[2]};
     best.converged = summary.IsSolutionUsable();
-    const auto free_count = static_cast<double>(3 - fixed.size());
-    double ss = 0.0;
-    for (const auto& p : points) {
-      const double r =
-          (eq1(best.values[0], best.values[1], best.values[2], p.normal_force, options.R_tb, options.mu) -
-           p.peak) /
-          p.sigma;
-      ss += r * r;
-    }
-    const auto count = static_cast<double>(points.size());
-    best.residual_variance = count > free_count ? ss / (count - free_count) : 1.0;
-    best.covariance.fill(0.0);
-    ceres::Covariance::Options covariance_options;
-    covariance_options.algorithm_type = ceres::DENSE_SVD;
-    covariance_options.null_space_rank = -1;
-    covariance_options.min_reciprocal_condition_number = 1e-14;
-    ceres::Covariance covariance(covariance_options);
-    std::vector<std::pair<const double*, const double*>> blocks{{x, x}};
-    if (covariance.Compute(blocks, &problem)) {
-      double c[9];
-      covariance.GetCovarianceBlock(x, x, c);
-      for (std::size_t a = 0; a < 3; ++a) {
-        for (std::size_t b = 0; b < 3; ++b) {
-          const double sa = a == 0 ? scale : 1.0;
-          const double sb = b == 0 ? scale : 1.0;
-          best.covariance[3 * a + b] = c[3 * a + b] * sa * sb * best.residual_variance;
-        }
-      }
-    }
+    best.residual_variance =
+        envelope_residual_variance(best, points, options, static_cast<double>(3 - fixed.size()));
+    envelope_covariance(best, problem, x, scale);
   }
   return best;
 }

@@ -507,6 +507,170 @@ void collect_residuals(JointFitResult& result, const LawModel& model, const Scal
   result.bic = k * std::log(std::max(n, 1.0)) - 2.0 * result.log_likelihood;
 }
 
+// The starting point in scaled coordinates: each parameter's initial value (0 where it has none),
+// clamped to its bounds.
+std::vector<double> initial_point(const LawModel& model, const Scaling& scaling) {
+  const std::size_t p = model.size();
+  std::vector<double> x(p);
+  for (std::size_t j = 0; j < p; ++j) {
+    const double v = std::isfinite(model.parameters()[j].initial) ? model.parameters()[j].initial : 0.0;
+    x[j] = std::clamp(v / scaling.scale[j], scaling.lower[j], scaling.upper[j]);
+  }
+  return x;
+}
+
+// Weights given by the caller (a bootstrap replicate): the variance factors and each sample's
+// robust weight.
+void apply_given_weights(std::vector<TestSetup>& setups, const JointFitOptions& options, double& curve_scale,
+                         double& peak_scale) {
+  if (!options.weights) return;
+  curve_scale = options.weights->curve_scale;
+  peak_scale = options.weights->peak_scale;
+  for (std::size_t t = 0; t < setups.size() && t < options.weights->robust.size(); ++t) {
+    const auto& robust = options.weights->robust[t];
+    if (robust.size() != setups[t].test->size()) continue;
+    for (std::size_t r = 0; r < setups[t].samples.size(); ++r)
+      setups[t].robust[r] = robust[setups[t].samples[r]];
+  }
+}
+
+ceres::Solver::Options solver_options(const JointFitOptions& options) {
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_QR;
+  solver.max_num_iterations = options.max_iterations;
+  solver.function_tolerance = 1e-9;
+  solver.gradient_tolerance = 1e-12;
+  solver.parameter_tolerance = 1e-8;
+  solver.num_threads = 1;
+  solver.logging_type = ceres::SILENT;
+  return solver;
+}
+
+// Every residual row of a solved problem in σ-units (the variance factors taken out again), which
+// rows are peaks, and the Jacobian rows (row-major, p columns, whitened with the current factors).
+struct WhitenedRows {
+  std::vector<double> residual;
+  std::vector<bool> is_peak;
+  std::vector<double> jacobian;
+};
+
+WhitenedRows whitened_rows(const std::vector<TestCost*>& costs, const std::vector<TestSetup>& setups,
+                           const std::vector<double>& x, double curve_scale, double peak_scale) {
+  const std::size_t p = x.size();
+  WhitenedRows rows_out;
+  for (std::size_t t = 0; t < setups.size(); ++t) {
+    if (costs[t] == nullptr) continue;
+    const auto rows = static_cast<std::size_t>(costs[t]->num_residuals());
+    std::vector<double> r(rows), J(rows * p);
+    const double* parameters[] = {x.data()};
+    double* jac[] = {J.data()};
+    if (!costs[t]->Evaluate(parameters, r.data(), jac)) {
+      // Cannot happen at an accepted point; zeros keep the rows aligned with the setups.
+      std::fill(r.begin(), r.end(), 0.0);
+      std::fill(J.begin(), J.end(), 0.0);
+    }
+    for (std::size_t k = 0; k < rows; ++k) {
+      const bool peak_row = setups[t].peak && k + 1 == rows;
+      rows_out.residual.push_back(r[k] * (peak_row ? peak_scale : curve_scale));
+      rows_out.is_peak.push_back(peak_row);
+      rows_out.jacobian.insert(rows_out.jacobian.end(), J.begin() + static_cast<std::ptrdiff_t>(k * p),
+                               J.begin() + static_cast<std::ptrdiff_t>((k + 1) * p));
+    }
+  }
+  return rows_out;
+}
+
+// The Jacobian's columns of the parameters still free.
+Eigen::MatrixXd free_jacobian(const WhitenedRows& rows, const std::vector<std::size_t>& free_columns,
+                              std::size_t p) {
+  const auto n_rows = rows.residual.size();
+  Eigen::MatrixXd J(static_cast<Eigen::Index>(n_rows), static_cast<Eigen::Index>(free_columns.size()));
+  for (std::size_t k = 0; k < n_rows; ++k) {
+    for (std::size_t c = 0; c < free_columns.size(); ++c) {
+      J(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(c)) = rows.jacobian[k * p + free_columns[c]];
+    }
+  }
+  return J;
+}
+
+// Parameters the data do not constrain at all (a zero Jacobian column, e.g. R_cb without visible
+// crushing) are held where they are and flagged; the others keep the normal matrix regular. True
+// when any was newly held.
+bool hold_unconstrained(const Eigen::MatrixXd& J, const std::vector<std::size_t>& free_columns,
+                        std::vector<bool>& extra_fixed) {
+  const double largest = J.size() > 0 ? J.colwise().norm().maxCoeff() : 0.0;
+  bool refix = false;
+  for (std::size_t c = 0; c < free_columns.size(); ++c) {
+    const double norm = J.col(static_cast<Eigen::Index>(c)).norm();
+    if (!(norm > 1e-12 * largest) || norm == 0.0) {
+      extra_fixed[free_columns[c]] = true;
+      refix = true;
+    }
+  }
+  return refix;
+}
+
+// The leverage of each row: the diagonal of the hat matrix J (JᵀJ)⁺ Jᵀ.
+Eigen::VectorXd leverages(const Eigen::MatrixXd& J) {
+  Eigen::VectorXd leverage = Eigen::VectorXd::Zero(J.rows());
+  if (J.cols() > 0) {
+    const Eigen::MatrixXd normal = J.transpose() * J;
+    const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> inverse(normal);
+    const Eigen::MatrixXd projected = J * inverse.pseudoInverse();
+    leverage = (projected.array() * J.array()).rowwise().sum();
+  }
+  return leverage;
+}
+
+// Variance factors from the whitened residuals, leverage-corrected.
+void estimate_variance_factors(const WhitenedRows& rows, const Eigen::VectorXd& leverage,
+                               const JointFitOptions& options, double& curve_scale, double& peak_scale) {
+  double ss_curve = 0, ss_peak = 0, dof_curve = 0, dof_peak = 0;
+  const double clip =
+      options.huber > 0.0 ? options.huber * curve_scale : std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < rows.residual.size(); ++k) {
+    const double r = rows.residual[k];
+    const double h = leverage(static_cast<Eigen::Index>(k));
+    if (rows.is_peak[k]) {
+      ss_peak += r * r;
+      dof_peak += 1.0 - h;
+    } else {
+      ss_curve += std::min(r * r, clip * clip);  // winsorised: a switched sample is not noise
+      dof_curve += 1.0 - h;
+    }
+  }
+  if (dof_curve > 0.5) curve_scale = std::sqrt(std::max(ss_curve / dof_curve, 1e-12));
+  // With few peaks the factor is poorly determined; it is never taken below 1 (the peak's own noise).
+  if (dof_peak > 0.5) peak_scale = std::max(1.0, std::sqrt(ss_peak / dof_peak));
+}
+
+// Huber weights for the next solve, from the current residuals and the clip c.
+void update_robust_weights(std::vector<TestSetup>& setups, const WhitenedRows& rows, double c) {
+  std::size_t k = 0;
+  for (std::size_t t = 0; t < setups.size(); ++t) {
+    auto& setup = setups[t];
+    for (std::size_t r = 0; r < setup.samples.size(); ++r, ++k) {
+      // residual holds the current weighted residual; undo the previous robust weight.
+      const double raw = std::fabs(rows.residual[k]) / std::max(setup.robust[r], 1e-300);
+      setup.robust[r] = raw > c ? std::sqrt(c / raw) : 1.0;
+    }
+    if (setup.peak) ++k;
+  }
+}
+
+// The weights of the last solve (the robust weights are updated only between solves, so the setups
+// hold the last solve's), per sample of each test.
+void record_weights(JointFitResult& result, const std::vector<TestSetup>& setups, double solved_curve_scale,
+                    double solved_peak_scale) {
+  result.weights.curve_scale = solved_curve_scale;
+  result.weights.peak_scale = solved_peak_scale;
+  for (const auto& setup : setups) {
+    std::vector<double> robust(setup.test->size(), 1.0);
+    for (std::size_t r = 0; r < setup.samples.size(); ++r) robust[setup.samples[r]] = setup.robust[r];
+    result.weights.robust.push_back(std::move(robust));
+  }
+}
+
 }  // namespace
 
 JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
@@ -517,44 +681,24 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
   result.parameters = model.parameters();
   const std::size_t p = model.size();
   const Scaling scaling = make_scaling(model);
-  std::vector<double> x(p);
-  for (std::size_t j = 0; j < p; ++j) {
-    const double v = std::isfinite(model.parameters()[j].initial) ? model.parameters()[j].initial : 0.0;
-    x[j] = std::clamp(v / scaling.scale[j], scaling.lower[j], scaling.upper[j]);
-  }
+  std::vector<double> x = initial_point(model, scaling);
 
   auto setups = make_setups(model, dataset, analysed, options, scaling.theta(x.data()));
 
   std::vector<bool> extra_fixed(p, false);
   double curve_scale = 1.0;
   double peak_scale = 1.0;
-  if (options.weights) {
-    curve_scale = options.weights->curve_scale;
-    peak_scale = options.weights->peak_scale;
-    for (std::size_t t = 0; t < setups.size() && t < options.weights->robust.size(); ++t) {
-      const auto& robust = options.weights->robust[t];
-      if (robust.size() != setups[t].test->size()) continue;
-      for (std::size_t r = 0; r < setups[t].samples.size(); ++r)
-        setups[t].robust[r] = robust[setups[t].samples[r]];
-    }
-  }
+  apply_given_weights(setups, options, curve_scale, peak_scale);
   double solved_curve_scale = curve_scale;
   double solved_peak_scale = peak_scale;
   ceres::Solver::Summary summary;
+  const ceres::Solver::Options solver = solver_options(options);
   const int rounds = std::max(1, options.variance_rounds + 1);
   for (int round = 0; round < rounds; ++round) {
     ceres::Problem::Options problem_options;
     ceres::Problem problem(problem_options);
     std::vector<TestCost*> costs;
     build(problem, x, model, scaling, setups, curve_scale, peak_scale, &costs, extra_fixed);
-    ceres::Solver::Options solver;
-    solver.linear_solver_type = ceres::DENSE_QR;
-    solver.max_num_iterations = options.max_iterations;
-    solver.function_tolerance = 1e-9;
-    solver.gradient_tolerance = 1e-12;
-    solver.parameter_tolerance = 1e-8;
-    solver.num_threads = 1;
-    solver.logging_type = ceres::SILENT;
     ceres::Solve(solver, &problem, &summary);
     solved_curve_scale = curve_scale;
     solved_peak_scale = peak_scale;
@@ -564,103 +708,23 @@ JointFitResult fit_joint(const LawModel& model, const Dataset& dataset,
     if (options.weights && !options.covariance && round + 1 == rounds) break;
 
     // Variance factors from the whitened residuals (σ-units, without the factors), leverage-corrected.
-    std::vector<double> residual_rows;
-    std::vector<bool> is_peak_row;
-    std::vector<double> jacobian_rows;  // row-major, p columns, whitened with the current factors
-    for (std::size_t t = 0; t < setups.size(); ++t) {
-      if (costs[t] == nullptr) continue;
-      const auto rows = static_cast<std::size_t>(costs[t]->num_residuals());
-      std::vector<double> r(rows), J(rows * p);
-      const double* parameters[] = {x.data()};
-      double* jac[] = {J.data()};
-      if (!costs[t]->Evaluate(parameters, r.data(), jac)) {
-        // Cannot happen at an accepted point; zeros keep the rows aligned with the setups.
-        std::fill(r.begin(), r.end(), 0.0);
-        std::fill(J.begin(), J.end(), 0.0);
-      }
-      for (std::size_t k = 0; k < rows; ++k) {
-        const bool peak_row = setups[t].peak && k + 1 == rows;
-        residual_rows.push_back(r[k] * (peak_row ? peak_scale : curve_scale));
-        is_peak_row.push_back(peak_row);
-        jacobian_rows.insert(jacobian_rows.end(), J.begin() + static_cast<std::ptrdiff_t>(k * p),
-                             J.begin() + static_cast<std::ptrdiff_t>((k + 1) * p));
-      }
-    }
+    const WhitenedRows rows = whitened_rows(costs, setups, x, curve_scale, peak_scale);
     std::vector<std::size_t> free_columns;
     for (std::size_t j = 0; j < p; ++j) {
       if (scaling.free[j] && !extra_fixed[j]) free_columns.push_back(j);
     }
-    const auto n_rows = residual_rows.size();
-    Eigen::MatrixXd J(static_cast<Eigen::Index>(n_rows), static_cast<Eigen::Index>(free_columns.size()));
-    for (std::size_t k = 0; k < n_rows; ++k) {
-      for (std::size_t c = 0; c < free_columns.size(); ++c) {
-        J(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(c)) =
-            jacobian_rows[k * p + free_columns[c]];
-      }
-    }
-    // Parameters the data do not constrain at all (a zero Jacobian column, e.g. R_cb without visible
-    // crushing) are held where they are and flagged; the others keep the normal matrix regular.
-    const double largest = J.size() > 0 ? J.colwise().norm().maxCoeff() : 0.0;
-    bool refix = false;
-    for (std::size_t c = 0; c < free_columns.size(); ++c) {
-      const double norm = J.col(static_cast<Eigen::Index>(c)).norm();
-      if (!(norm > 1e-12 * largest) || norm == 0.0) {
-        extra_fixed[free_columns[c]] = true;
-        refix = true;
-      }
-    }
-    if (refix) {
+    const Eigen::MatrixXd J = free_jacobian(rows, free_columns, p);
+    if (hold_unconstrained(J, free_columns, extra_fixed)) {
       --round;  // redo this round without them (it happens at most once per parameter)
       continue;
     }
-    Eigen::VectorXd leverage = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n_rows));
-    if (J.cols() > 0) {
-      const Eigen::MatrixXd normal = J.transpose() * J;
-      const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> inverse(normal);
-      const Eigen::MatrixXd projected = J * inverse.pseudoInverse();
-      leverage = (projected.array() * J.array()).rowwise().sum();
-    }
-    double ss_curve = 0, ss_peak = 0, dof_curve = 0, dof_peak = 0;
-    const double clip =
-        options.huber > 0.0 ? options.huber * curve_scale : std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < n_rows; ++k) {
-      const double r = residual_rows[k];
-      const double h = leverage(static_cast<Eigen::Index>(k));
-      if (is_peak_row[k]) {
-        ss_peak += r * r;
-        dof_peak += 1.0 - h;
-      } else {
-        ss_curve += std::min(r * r, clip * clip);  // winsorised: a switched sample is not noise
-        dof_curve += 1.0 - h;
-      }
-    }
-    if (dof_curve > 0.5) curve_scale = std::sqrt(std::max(ss_curve / dof_curve, 1e-12));
-    // With few peaks the factor is poorly determined; it is never taken below 1 (the peak's own noise).
-    if (dof_peak > 0.5) peak_scale = std::max(1.0, std::sqrt(ss_peak / dof_peak));
-    if (options.huber > 0.0 && round + 1 < rounds) {
-      const double c = options.huber * curve_scale;
-      std::size_t k = 0;
-      for (std::size_t t = 0; t < setups.size(); ++t) {
-        auto& setup = setups[t];
-        for (std::size_t r = 0; r < setup.samples.size(); ++r, ++k) {
-          // residual_rows holds the current weighted residual; undo the previous robust weight.
-          const double raw = std::fabs(residual_rows[k]) / std::max(setup.robust[r], 1e-300);
-          setup.robust[r] = raw > c ? std::sqrt(c / raw) : 1.0;
-        }
-        if (setup.peak) ++k;
-      }
-    }
+    estimate_variance_factors(rows, leverages(J), options, curve_scale, peak_scale);
+    if (options.huber > 0.0 && round + 1 < rounds)
+      update_robust_weights(setups, rows, options.huber * curve_scale);
   }
   result.curve_scale = curve_scale;
   result.peak_scale = peak_scale;
-  // The robust weights are updated only between solves, so the setups hold the last solve's.
-  result.weights.curve_scale = solved_curve_scale;
-  result.weights.peak_scale = solved_peak_scale;
-  for (const auto& setup : setups) {
-    std::vector<double> robust(setup.test->size(), 1.0);
-    for (std::size_t r = 0; r < setup.samples.size(); ++r) robust[setup.samples[r]] = setup.robust[r];
-    result.weights.robust.push_back(std::move(robust));
-  }
+  record_weights(result, setups, solved_curve_scale, solved_peak_scale);
   result.converged = summary.IsSolutionUsable();
   result.message = summary.message;
   result.values = scaling.theta(x.data());

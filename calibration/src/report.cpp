@@ -22,11 +22,7 @@ std::string format(double v, int precision = 4) {
   return buffer;
 }
 
-}  // namespace
-
-json report_json(const Dataset& dataset, const CalibrationResult& result) {
-  json report;
-  report["source"] = dataset.source;
+json parameters_json(const CalibrationResult& result) {
   json parameters = json::object();
   for (const auto& e : result.uncertainty.parameters) {
     json p;
@@ -44,8 +40,10 @@ json report_json(const Dataset& dataset, const CalibrationResult& result) {
     p["note"] = e.note;
     parameters[e.name] = p;
   }
-  report["parameters"] = parameters;
-  const auto& u = result.uncertainty;
+  return parameters;
+}
+
+json correlation_json(const Uncertainty& u) {
   json matrix = json::array();
   const std::size_t k = u.correlation_names.size();
   for (std::size_t a = 0; a < k; ++a) {
@@ -56,16 +54,11 @@ json report_json(const Dataset& dataset, const CalibrationResult& result) {
   json strong = json::array();
   for (const auto& pair : u.strongly_correlated)
     strong.push_back({{"pair", {pair.first, pair.second}}, {"rho", pair.correlation}});
-  report["correlation"] = {
-      {"names", u.correlation_names}, {"matrix", matrix}, {"strongly_correlated", strong}};
-  json per_test = json::object();
-  json noise = json::object();
-  for (std::size_t t = 0; t < result.joint.tests.size(); ++t) {
-    per_test[result.joint.tests[t].test_id] = result.joint.tests[t].rmse;
-    noise[result.joint.tests[t].test_id] = result.staged.tests[t].features.noise;
-  }
-  report["rmse_N"] = {{"overall", result.joint.rmse}, {"per_test", per_test}};
-  report["noise_N"] = noise;
+  return {{"names", u.correlation_names}, {"matrix", matrix}, {"strongly_correlated", strong}};
+}
+
+// Stage 1: each test's features and branches, the staged parameters and why some were held.
+json stages_json(const Dataset& dataset, const CalibrationResult& result) {
   json stages = json::object();
   json tests = json::array();
   for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
@@ -95,36 +88,60 @@ json report_json(const Dataset& dataset, const CalibrationResult& result) {
   json held = json::object();
   for (const auto& [name, why] : result.staged.held) held[name] = why;
   stages["held"] = held;
-  report["stages"] = stages;
+  return stages;
+}
+
+json fit_json(const CalibrationResult& result) {
   const auto& j = result.joint;
-  report["fit"] = {{"converged", j.converged},
-                   {"message", j.message},
-                   {"iterations", j.iterations},
-                   {"samples", j.sample_count},
-                   {"peak_features", j.peak_count},
-                   {"free_parameters", j.free_count},
-                   {"curve_variance_factor", j.curve_scale * j.curve_scale},
-                   {"peak_variance_factor", j.peak_scale * j.peak_scale},
-                   {"log_likelihood", j.log_likelihood},
-                   {"aic", j.aic},
-                   {"bic", j.bic},
-                   {"seconds", result.seconds}};
+  return {{"converged", j.converged},
+          {"message", j.message},
+          {"iterations", j.iterations},
+          {"samples", j.sample_count},
+          {"peak_features", j.peak_count},
+          {"free_parameters", j.free_count},
+          {"curve_variance_factor", j.curve_scale * j.curve_scale},
+          {"peak_variance_factor", j.peak_scale * j.peak_scale},
+          {"log_likelihood", j.log_likelihood},
+          {"aic", j.aic},
+          {"bic", j.bic},
+          {"seconds", result.seconds}};
+}
+
+// The bootstrap's mean, standard error and interval of each free parameter.
+json bootstrap_json(const BootstrapResult& b, const JointFitResult& j) {
+  json out = json::object();
+  for (std::size_t i = 0; i < b.names.size(); ++i) {
+    if (j.parameters[i].fixed) continue;
+    out[b.names[i]] = {
+        {"mean", b.mean[i]}, {"stderr", b.standard_error[i]}, {"ci95", {b.ci95_low[i], b.ci95_high[i]}}};
+  }
+  return {{"replicates", b.replicates}, {"failed", b.failed}, {"parameters", out}};
+}
+
+}  // namespace
+
+json report_json(const Dataset& dataset, const CalibrationResult& result) {
+  json report;
+  report["source"] = dataset.source;
+  report["parameters"] = parameters_json(result);
+  report["correlation"] = correlation_json(result.uncertainty);
+  json per_test = json::object();
+  json noise = json::object();
+  for (std::size_t t = 0; t < result.joint.tests.size(); ++t) {
+    per_test[result.joint.tests[t].test_id] = result.joint.tests[t].rmse;
+    noise[result.joint.tests[t].test_id] = result.staged.tests[t].features.noise;
+  }
+  report["rmse_N"] = {{"overall", result.joint.rmse}, {"per_test", per_test}};
+  report["noise_N"] = noise;
+  report["stages"] = stages_json(dataset, result);
+  report["fit"] = fit_json(result);
   if (!dataset.unknown_columns.empty()) {
     json unknown = json::array();
     for (const auto& c : dataset.unknown_columns) unknown.push_back({{"name", c.name}, {"column", c.column}});
     report["unknown_columns"] = unknown;
   }
   report["degenerate"] = result.degenerate;
-  if (result.bootstrap) {
-    const auto& b = *result.bootstrap;
-    json out = json::object();
-    for (std::size_t i = 0; i < b.names.size(); ++i) {
-      if (j.parameters[i].fixed) continue;
-      out[b.names[i]] = {
-          {"mean", b.mean[i]}, {"stderr", b.standard_error[i]}, {"ci95", {b.ci95_low[i], b.ci95_high[i]}}};
-    }
-    report["bootstrap"] = {{"replicates", b.replicates}, {"failed", b.failed}, {"parameters", out}};
-  }
+  if (result.bootstrap) report["bootstrap"] = bootstrap_json(*result.bootstrap, result.joint);
   return report;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "bondlab/calibration/noise.hpp"
 
@@ -59,14 +60,14 @@ double median_of(std::vector<double> values) {
   return 0.5 * (lower + upper);
 }
 
-void analyse_compression(const cl::RodCurve& curve, const std::vector<double>& smooth, CurveSegments& s) {
-  const auto& u = curve.displacement;
+// Initial stiffness: least squares through the samples below 30 % of the maximum force (at least
+// the first three), where crushing has certainly not begun. `last`: the last sample used; a
+// non-positive denominator (no spread in u) gives nothing.
+std::optional<double> initial_stiffness(const std::vector<double>& u, const std::vector<double>& smooth,
+                                        std::size_t& last) {
   const std::size_t n = u.size();
-  s.elastic = {0, n};
-  // Initial stiffness: least squares through the samples below 30 % of the maximum force (at least
-  // the first three), where crushing has certainly not begun.
   const double f_max = *std::max_element(smooth.begin(), smooth.end());
-  std::size_t last = 0;
+  last = 0;
   while (last + 1 < n && (smooth[last + 1] <= 0.3 * f_max || last + 1 < 3)) ++last;
   double su = 0, sf = 0, suu = 0, suf = 0;
   const double count = static_cast<double>(last + 1);
@@ -77,8 +78,60 @@ void analyse_compression(const cl::RodCurve& curve, const std::vector<double>& s
     suf += u[i] * smooth[i];
   }
   const double denominator = count * suu - su * su;
-  if (!(denominator > 0.0)) return;
-  const double k = (count * suf - su * sf) / denominator;
+  if (!(denominator > 0.0)) return std::nullopt;
+  return (count * suf - su * sf) / denominator;
+}
+
+// Whether the local slope over samples [i, i + w) has softened below half the initial stiffness k,
+// and by more than three standard errors of the local slope (σ/sqrt(Σ(u-ū)²)), so that heavy noise
+// does not fake a knee.
+bool softened_window(const std::vector<double>& u, const std::vector<double>& smooth, std::size_t i,
+                     std::size_t w, double k, double noise) {
+  double mean_u = 0, mean_f = 0;
+  for (std::size_t j = i; j < i + w; ++j) {
+    mean_u += u[j];
+    mean_f += smooth[j];
+  }
+  mean_u /= static_cast<double>(w);
+  mean_f /= static_cast<double>(w);
+  double s_uu = 0, s_uf = 0;
+  for (std::size_t j = i; j < i + w; ++j) {
+    s_uu += (u[j] - mean_u) * (u[j] - mean_u);
+    s_uf += (u[j] - mean_u) * (smooth[j] - mean_f);
+  }
+  if (!(s_uu > 0.0)) return false;
+  const double local = s_uf / s_uu;
+  return local < 0.5 * k && k - local > 3.0 * noise / std::sqrt(s_uu);
+}
+
+// The knee near sample i: the sample farthest above the chord from w samples before to 2w after
+// (the curve is concave there).
+std::size_t knee_near(const std::vector<double>& u, const std::vector<double>& smooth, std::size_t i,
+                      std::size_t w) {
+  const std::size_t n = u.size();
+  const std::size_t lo = i >= w ? i - w : 0;
+  const std::size_t hi = std::min(n - 1, i + 2 * w);
+  const double chord = (smooth[hi] - smooth[lo]) / (u[hi] - u[lo]);
+  std::size_t c = lo;
+  double best = -std::numeric_limits<double>::infinity();
+  for (std::size_t j = lo; j <= hi; ++j) {
+    const double above = smooth[j] - (smooth[lo] + chord * (u[j] - u[lo]));
+    if (above > best) {
+      best = above;
+      c = j;
+    }
+  }
+  return c;
+}
+
+void analyse_compression(const cl::RodCurve& curve, const std::vector<double>& smooth, CurveSegments& s) {
+  const auto& u = curve.displacement;
+  const std::size_t n = u.size();
+  s.elastic = {0, n};
+  std::size_t last = 0;
+  const auto initial = initial_stiffness(u, smooth, last);
+  if (!initial) return;
+  const double k = *initial;
   // Crushing is a sudden drop of the *local* slope (least squares over a window of w samples) below
   // half the initial stiffness, held over several windows. Comparing slopes rather than the
   // distance from the initial line keeps a slight global non-linearity from passing for crushing.
@@ -86,25 +139,6 @@ void analyse_compression(const cl::RodCurve& curve, const std::vector<double>& s
   // curve a window of a few dozen noisy samples spans a sliver of the loading, its slope is mostly
   // noise, and among thousands of windows a run of "softened" ones turns up by chance.
   const std::size_t w = std::max<std::size_t>(n / 30, 5);
-  auto softened = [&](std::size_t i) {
-    double mean_u = 0, mean_f = 0;
-    for (std::size_t j = i; j < i + w; ++j) {
-      mean_u += u[j];
-      mean_f += smooth[j];
-    }
-    mean_u /= static_cast<double>(w);
-    mean_f /= static_cast<double>(w);
-    double s_uu = 0, s_uf = 0;
-    for (std::size_t j = i; j < i + w; ++j) {
-      s_uu += (u[j] - mean_u) * (u[j] - mean_u);
-      s_uf += (u[j] - mean_u) * (smooth[j] - mean_f);
-    }
-    // Below half the initial stiffness, and by more than three standard errors of the local slope
-    // (σ/sqrt(Σ(u-ū)²)), so that heavy noise does not fake a knee.
-    if (!(s_uu > 0.0)) return false;
-    const double local = s_uf / s_uu;
-    return local < 0.5 * k && k - local > 3.0 * s.noise / std::sqrt(s_uu);
-  };
   constexpr std::size_t kRun = 4;
   const auto maximum = [&] {
     return static_cast<std::size_t>(std::max_element(curve.force.begin(), curve.force.end()) -
@@ -116,22 +150,9 @@ void analyse_compression(const cl::RodCurve& curve, const std::vector<double>& s
   }
   for (std::size_t i = last + 1; i + w + kRun <= n; ++i) {
     bool run = true;
-    for (std::size_t j = i; j < i + kRun && run; ++j) run = softened(j);
+    for (std::size_t j = i; j < i + kRun && run; ++j) run = softened_window(u, smooth, j, w, k, s.noise);
     if (!run) continue;
-    // The knee: the sample farthest above the chord from w samples before to 2w after (the curve is
-    // concave there).
-    const std::size_t lo = i >= w ? i - w : 0;
-    const std::size_t hi = std::min(n - 1, i + 2 * w);
-    const double chord = (smooth[hi] - smooth[lo]) / (u[hi] - u[lo]);
-    std::size_t c = lo;
-    double best = -std::numeric_limits<double>::infinity();
-    for (std::size_t j = lo; j <= hi; ++j) {
-      const double above = smooth[j] - (smooth[lo] + chord * (u[j] - u[lo]));
-      if (above > best) {
-        best = above;
-        c = j;
-      }
-    }
+    const std::size_t c = knee_near(u, smooth, i, w);
     if (c == 0 || c + 1 >= n) break;
     s.elastic = {0, c + 1};
     s.post_crush = {c + 1, n};

@@ -120,6 +120,175 @@ std::string stop_point(const Engine& engine, const ProtocolState& ps,
   return where.str();
 }
 
+void check_biaxial_config(const Config& c) {
+  if (!(c.sigma3 > 0.0)) throw std::invalid_argument("biaxial.sigma3 must be positive");
+  if (!(c.max_axial_strain > 0.0 && c.max_axial_strain < 0.9)) {
+    throw std::invalid_argument("biaxial.max_axial_strain must lie in (0, 0.9)");
+  }
+  if (!(c.record_every > 0.0) || !(c.snapshot_every > 0.0)) {
+    throw std::invalid_argument("biaxial.record_every and biaxial.snapshot_every must be positive");
+  }
+}
+
+// ε̇ from the inertial number: I = ε̇ d50 √(ρ/σ3); a rate too fast for a quasi-static test is refused.
+void set_strain_rate(BiaxialInfo& info, const Config& c) {
+  const double inertia_scale = c.d50 * std::sqrt(c.density / c.sigma3);
+  info.strain_rate = c.strain_rate > 0.0 ? c.strain_rate : c.inertial_number / inertia_scale;
+  info.inertial_number = info.strain_rate * inertia_scale;
+  if (info.inertial_number > c.max_inertial_number) {
+    std::ostringstream message;
+    message << "axial strain rate " << info.strain_rate
+            << " 1/s gives the inertial number I = " << info.inertial_number
+            << " > biaxial.max_inertial_number = " << c.max_inertial_number
+            << ": the test would not be quasi-static (lower biaxial.strain_rate)";
+    throw std::invalid_argument(message.str());
+  }
+}
+
+// The engine at the checkpoint (resumed), or at the prepared sample with its walls at rest and its
+// bonds formed.
+Engine start_engine(const Sample& sample, const BiaxialRun& run, const cl::AnyLaw& law,
+                    const EngineSettings& settings, const std::string& sig, ProtocolState& ps) {
+  const bool have_checkpoint =
+      run.resume && !run.checkpoint.empty() && std::filesystem::exists(run.checkpoint);
+  if (have_checkpoint) return restore_engine(read_checkpoint(run.checkpoint, sig, ps), law, settings);
+  Engine fresh = restore_engine(sample.state, law, settings);
+  fresh.walls().vel = {0.0, 0.0, 0.0, 0.0};
+  fresh.walls().servo_integral = {0.0, 0.0, 0.0, 0.0};
+  ps.info.bonds_formed = fresh.bond_contacts(ps.info.bond_gap);
+  return fresh;
+}
+
+// The two stages of the test on a started engine, with what each step does besides stepping.
+struct BiaxialProtocol {
+  const BiaxialRun& run;
+  const Config& c;
+  const std::string& sig;
+  Engine& engine;
+  ProtocolState& ps;
+  StressServo servo;
+  double dt, k_wall;
+
+  void report(bool consolidating, double strain, double q, double error) const {
+    if (!run.progress) return;
+    const auto counts = engine.bond_counts();
+    run.progress({consolidating, strain, c.max_axial_strain, q, error,
+                  counts.broken_tension + counts.broken_shear, engine.steps_done()});
+  }
+
+  void after_step() {
+    const std::int64_t s = engine.steps_done();
+    const bool periodic = c.checkpoint_every > 0 && !run.checkpoint.empty() && s % c.checkpoint_every == 0;
+    if (periodic) write_checkpoint(run.checkpoint, sig, capture(engine), ps);
+    // A non-finite or impossible state stops the run (exit 1, with its step) instead of looping on.
+    if (s % 100 == 0) check_physical_state(engine.particles(), engine.walls(), s, engine.time());
+    if (s == run.kill_at_step) std::raise(run.kill_signal);  // testing aid: killed, or signalled
+    // A signal (common/interrupt.hpp): stop here, between two steps, where a checkpoint resumes.
+    if (interrupt_requested()) {
+      if (!periodic && !run.checkpoint.empty()) write_checkpoint(run.checkpoint, sig, capture(engine), ps);
+      throw Interrupted(interrupt_signal(), stop_point(engine, ps, run.checkpoint),
+                        Continuation::resume_flag);
+    }
+  }
+
+  // Consolidated: the reference sizes, the first record and snapshot, the shearing stage.
+  void start_shearing(Walls& walls) {
+    auto& info = ps.info;
+    ps.stage = 1;
+    walls.vel = {0.0, 0.0, 0.0, 0.0};
+    info.H0 = walls.height();
+    info.W0 = walls.width();
+    info.A0 = info.H0 * info.W0;
+    info.shear_start_step = engine.steps_done();
+    ps.series.push_back(measure(engine, info, c));
+    ps.snapshots.push_back(snapshot(engine, 0.0));
+    ps.next_record = c.record_every;
+    ps.next_snapshot = c.snapshot_every;
+    ps.interval.restart(engine);
+  }
+
+  // ---- consolidation: all four walls servo-controlled to σ3
+  void consolidate() {
+    auto& info = ps.info;
+    while (ps.stage == 0) {
+      auto& walls = engine.walls();
+      for (int w = 0; w < 4; ++w) walls.vel[w] = servo.velocity(walls, w, c.sigma3, c.thickness, k_wall, dt);
+      engine.step();
+      ++info.consolidation_steps;
+      if (info.consolidation_steps % 100 == 0) {
+        double worst = 0.0;
+        for (int w = 0; w < 4; ++w)
+          worst = std::max(worst, std::fabs(walls.stress(w, c.thickness) / c.sigma3 - 1.0));
+        if (info.consolidation_steps % 1000 == 0) report(true, 0.0, 0.0, worst);
+        if (worst < c.stress_tolerance && engine.unbalanced_force_ratio() < c.unbalanced_force_ratio) {
+          start_shearing(walls);
+        } else if (info.consolidation_steps >= c.max_steps) {
+          throw std::runtime_error("consolidation did not reach equilibrium within equilibrium.max_steps");
+        }
+      }
+      after_step();
+    }
+  }
+
+  // The affine field of local damping follows the lateral walls' smoothed servo velocities.
+  void update_affine_field(Walls& walls, double v_axial) {
+    for (int side = 0; side < 2; ++side) {
+      double& mean = ps.lateral_mean_velocity[side];
+      mean += (walls.vel[side == 0 ? kLeft : kRight] - mean) / kAffineSmoothingSteps;
+    }
+    // The reference is the deformation alone, without the lateral walls' common drift. Between
+    // frictionless platens nothing but the two servos holds the sample sideways, and a reference
+    // that moved with them would push every disc lagging behind it the same way (a damping force
+    // opposes the velocity relative to the reference): a sideways slip of the sample, once a
+    // band forms, fed itself, and both walls ran at the speed cap with σ3 off by 3.5 and 7.4 %
+    // for two of four 800-disc samples (R_tb = 2 kN, σ3 = 50 kPa; within 0.14 % without it).
+    const double drift = 0.5 * (ps.lateral_mean_velocity[0] + ps.lateral_mean_velocity[1]);
+    walls.affine_vel = {ps.lateral_mean_velocity[0] - drift, ps.lateral_mean_velocity[1] - drift, v_axial,
+                        -v_axial};
+  }
+
+  // A record (with the interval's means) and a snapshot when the strain has passed their next marks.
+  void record_if_due(double strain, bool done) {
+    if (strain >= ps.next_record || done) {
+      ps.series.push_back(measure(engine, ps.info, c, &ps.interval));
+      ps.interval.restart(engine);
+      while (ps.next_record <= strain) ps.next_record += c.record_every;
+      const auto& row = ps.series.back();
+      report(false, strain, row.q, row.sigma3_error);
+    }
+    if (strain >= ps.next_snapshot || done) {
+      ps.snapshots.push_back(snapshot(engine, strain));
+      while (ps.next_snapshot <= strain) ps.next_snapshot += c.snapshot_every;
+    }
+  }
+
+  // ---- drained compression at constant ε̇, lateral walls servo-controlled to σ3
+  void shear() {
+    const auto& info = ps.info;
+    const double v_axial = 0.5 * info.strain_rate * info.H0;
+    // While shearing, a lateral wall must follow the sample's lateral expansion (ε̇·W0/2 and more when
+    // it dilates) and, once a shear band has formed, the block that slides on it towards one wall (up
+    // to the axial walls' closing speed ε̇·H0): the servo's speed cap is raised to twice their sum.
+    StressServo lateral = servo;
+    lateral.v_max = std::max(servo.v_max, 2.0 * info.strain_rate * (info.W0 + info.H0));
+    while (ps.stage == 1) {
+      auto& walls = engine.walls();
+      walls.vel[kTop] = -v_axial;
+      walls.vel[kBottom] = v_axial;
+      for (const int w : {kLeft, kRight})
+        walls.vel[w] = lateral.velocity(walls, w, c.sigma3, c.thickness, k_wall, dt);
+      if (c.damp_fluctuation != 0) update_affine_field(walls, v_axial);
+      engine.step();
+      ps.interval.add(walls, c.thickness);
+      const double strain = (info.H0 - walls.height()) / info.H0;
+      const bool done = strain >= c.max_axial_strain;
+      record_if_due(strain, done);
+      if (done) ps.stage = 2;
+      after_step();
+    }
+  }
+};
+
 }  // namespace
 
 std::pair<double, double> peak_q(const std::vector<SeriesRow>& series) {
@@ -136,13 +305,7 @@ std::pair<double, double> peak_q(const std::vector<SeriesRow>& series) {
 BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
   const auto started = std::chrono::steady_clock::now();
   const Config& c = run.config;
-  if (!(c.sigma3 > 0.0)) throw std::invalid_argument("biaxial.sigma3 must be positive");
-  if (!(c.max_axial_strain > 0.0 && c.max_axial_strain < 0.9)) {
-    throw std::invalid_argument("biaxial.max_axial_strain must lie in (0, 0.9)");
-  }
-  if (!(c.record_every > 0.0) || !(c.snapshot_every > 0.0)) {
-    throw std::invalid_argument("biaxial.record_every and biaxial.snapshot_every must be positive");
-  }
+  check_biaxial_config(c);
   apply_threads(c);
   // The law as the file gives it, effects and all (InputError for effects it cannot build).
   const cl::AnyLaw law = cl::make_law(run.law, run.law_origin);
@@ -153,18 +316,7 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
   info.law = run.law;
   info.sigma3 = c.sigma3;
   info.solid_area = sample.state.particles.solid_area();
-  // ε̇ from the inertial number: I = ε̇ d50 √(ρ/σ3).
-  const double inertia_scale = c.d50 * std::sqrt(c.density / c.sigma3);
-  info.strain_rate = c.strain_rate > 0.0 ? c.strain_rate : c.inertial_number / inertia_scale;
-  info.inertial_number = info.strain_rate * inertia_scale;
-  if (info.inertial_number > c.max_inertial_number) {
-    std::ostringstream message;
-    message << "axial strain rate " << info.strain_rate
-            << " 1/s gives the inertial number I = " << info.inertial_number
-            << " > biaxial.max_inertial_number = " << c.max_inertial_number
-            << ": the test would not be quasi-static (lower biaxial.strain_rate)";
-    throw std::invalid_argument(message.str());
-  }
+  set_strain_rate(info, c);
   const std::string sig = signature(run);
   const EngineSettings settings = engine_settings(c);
 
@@ -172,122 +324,23 @@ BiaxialResult run_biaxial(const Sample& sample, const BiaxialRun& run) {
   for (const double r : sample.state.particles.r) d_min = std::min(d_min, 2.0 * r);
   info.bond_gap = c.bond_gap_tolerance * d_min;
 
-  const bool have_checkpoint =
-      run.resume && !run.checkpoint.empty() && std::filesystem::exists(run.checkpoint);
-  Engine engine = [&] {
-    if (have_checkpoint) return restore_engine(read_checkpoint(run.checkpoint, sig, ps), law, settings);
-    Engine fresh = restore_engine(sample.state, law, settings);
-    fresh.walls().vel = {0.0, 0.0, 0.0, 0.0};
-    fresh.walls().servo_integral = {0.0, 0.0, 0.0, 0.0};
-    info.bonds_formed = fresh.bond_contacts(info.bond_gap);
-    return fresh;
-  }();
+  Engine engine = start_engine(sample, run, law, settings, sig, ps);
   info.time_step = engine.time_step();
   info.critical_time_step = engine.critical_time_step();
   info.contact_kernel = engine.contact_kernel();
-  const StressServo servo{c.servo_alpha, c.servo_max_speed, c.servo_integral};
-  const double dt = engine.time_step();
-  const double k_wall = engine.wall_stiffness();
   const std::int64_t start_steps = engine.steps_done();
   const std::size_t n = engine.particles().size();
 
-  const auto report = [&](bool consolidating, double strain, double q, double error) {
-    if (!run.progress) return;
-    const auto counts = engine.bond_counts();
-    run.progress({consolidating, strain, c.max_axial_strain, q, error,
-                  counts.broken_tension + counts.broken_shear, engine.steps_done()});
-  };
-  const auto after_step = [&] {
-    const std::int64_t s = engine.steps_done();
-    const bool periodic = c.checkpoint_every > 0 && !run.checkpoint.empty() && s % c.checkpoint_every == 0;
-    if (periodic) write_checkpoint(run.checkpoint, sig, capture(engine), ps);
-    // A non-finite or impossible state stops the run (exit 1, with its step) instead of looping on.
-    if (s % 100 == 0) check_physical_state(engine.particles(), engine.walls(), s, engine.time());
-    if (s == run.kill_at_step) std::raise(run.kill_signal);  // testing aid: killed, or signalled
-    // A signal (common/interrupt.hpp): stop here, between two steps, where a checkpoint resumes.
-    if (interrupt_requested()) {
-      if (!periodic && !run.checkpoint.empty()) write_checkpoint(run.checkpoint, sig, capture(engine), ps);
-      throw Interrupted(interrupt_signal(), stop_point(engine, ps, run.checkpoint),
-                        Continuation::resume_flag);
-    }
-  };
-
-  // ---- consolidation: all four walls servo-controlled to σ3
-  while (ps.stage == 0) {
-    auto& walls = engine.walls();
-    for (int w = 0; w < 4; ++w) walls.vel[w] = servo.velocity(walls, w, c.sigma3, c.thickness, k_wall, dt);
-    engine.step();
-    ++info.consolidation_steps;
-    if (info.consolidation_steps % 100 == 0) {
-      double worst = 0.0;
-      for (int w = 0; w < 4; ++w)
-        worst = std::max(worst, std::fabs(walls.stress(w, c.thickness) / c.sigma3 - 1.0));
-      if (info.consolidation_steps % 1000 == 0) report(true, 0.0, 0.0, worst);
-      if (worst < c.stress_tolerance && engine.unbalanced_force_ratio() < c.unbalanced_force_ratio) {
-        ps.stage = 1;
-        walls.vel = {0.0, 0.0, 0.0, 0.0};
-        info.H0 = walls.height();
-        info.W0 = walls.width();
-        info.A0 = info.H0 * info.W0;
-        info.shear_start_step = engine.steps_done();
-        ps.series.push_back(measure(engine, info, c));
-        ps.snapshots.push_back(snapshot(engine, 0.0));
-        ps.next_record = c.record_every;
-        ps.next_snapshot = c.snapshot_every;
-        ps.interval.restart(engine);
-      } else if (info.consolidation_steps >= c.max_steps) {
-        throw std::runtime_error("consolidation did not reach equilibrium within equilibrium.max_steps");
-      }
-    }
-    after_step();
-  }
-
-  // ---- drained compression at constant ε̇, lateral walls servo-controlled to σ3
-  const double v_axial = 0.5 * info.strain_rate * info.H0;
-  // While shearing, a lateral wall must follow the sample's lateral expansion (ε̇·W0/2 and more when
-  // it dilates) and, once a shear band has formed, the block that slides on it towards one wall (up
-  // to the axial walls' closing speed ε̇·H0): the servo's speed cap is raised to twice their sum.
-  StressServo lateral = servo;
-  lateral.v_max = std::max(servo.v_max, 2.0 * info.strain_rate * (info.W0 + info.H0));
-  while (ps.stage == 1) {
-    auto& walls = engine.walls();
-    walls.vel[kTop] = -v_axial;
-    walls.vel[kBottom] = v_axial;
-    for (const int w : {kLeft, kRight})
-      walls.vel[w] = lateral.velocity(walls, w, c.sigma3, c.thickness, k_wall, dt);
-    if (c.damp_fluctuation != 0) {
-      for (int side = 0; side < 2; ++side) {
-        double& mean = ps.lateral_mean_velocity[side];
-        mean += (walls.vel[side == 0 ? kLeft : kRight] - mean) / kAffineSmoothingSteps;
-      }
-      // The reference is the deformation alone, without the lateral walls' common drift. Between
-      // frictionless platens nothing but the two servos holds the sample sideways, and a reference
-      // that moved with them would push every disc lagging behind it the same way (a damping force
-      // opposes the velocity relative to the reference): a sideways slip of the sample, once a
-      // band forms, fed itself, and both walls ran at the speed cap with σ3 off by 3.5 and 7.4 %
-      // for two of four 800-disc samples (R_tb = 2 kN, σ3 = 50 kPa; within 0.14 % without it).
-      const double drift = 0.5 * (ps.lateral_mean_velocity[0] + ps.lateral_mean_velocity[1]);
-      walls.affine_vel = {ps.lateral_mean_velocity[0] - drift, ps.lateral_mean_velocity[1] - drift, v_axial,
-                          -v_axial};
-    }
-    engine.step();
-    ps.interval.add(walls, c.thickness);
-    const double strain = (info.H0 - walls.height()) / info.H0;
-    const bool done = strain >= c.max_axial_strain;
-    if (strain >= ps.next_record || done) {
-      ps.series.push_back(measure(engine, info, c, &ps.interval));
-      ps.interval.restart(engine);
-      while (ps.next_record <= strain) ps.next_record += c.record_every;
-      const auto& row = ps.series.back();
-      report(false, strain, row.q, row.sigma3_error);
-    }
-    if (strain >= ps.next_snapshot || done) {
-      ps.snapshots.push_back(snapshot(engine, strain));
-      while (ps.next_snapshot <= strain) ps.next_snapshot += c.snapshot_every;
-    }
-    if (done) ps.stage = 2;
-    after_step();
-  }
+  BiaxialProtocol protocol{run,
+                           c,
+                           sig,
+                           engine,
+                           ps,
+                           StressServo{c.servo_alpha, c.servo_max_speed, c.servo_integral},
+                           engine.time_step(),
+                           engine.wall_stiffness()};
+  protocol.consolidate();
+  protocol.shear();
 
   BiaxialResult result;
   result.info = info;

@@ -35,12 +35,14 @@ void write_biaxial_plots(const std::filesystem::path& dir, const std::string& ti
                  " every ::1 using ($3*100):(100.0*($12+$13)/" + formed + ") with lines lw 2 title 'total'");
 }
 
-// summary.json: every figure with its unit in the key and its definition under "definitions".
-nlohmann::json biaxial_summary_json(const dem::BiaxialSummary& f, const dem::BiaxialResult& result,
-                                    const dem::Config& config, const std::string& sample_name,
-                                    const std::string& origin, const cl::LawFile& law, std::size_t discs) {
+namespace {
+
+// summary.json's settings of the run: sample, law, rates, time step, damping, and its cost.
+nlohmann::json run_settings_json(const dem::BiaxialSummary& f, const dem::BiaxialResult& result,
+                                 const dem::Config& config, const std::string& sample_name,
+                                 const std::string& origin, const cl::LawFile& law, std::size_t discs) {
   const auto& info = result.info;
-  nlohmann::json j{
+  return {
       {"sample", sample_name},
       {"discs", discs},
       {"law_origin", origin},
@@ -63,6 +65,15 @@ nlohmann::json biaxial_summary_json(const dem::BiaxialSummary& f, const dem::Bia
       {"damp_fluctuation", config.damp_fluctuation != 0},
       {"bond_gap_tolerance_m", info.bond_gap},
       {"consolidation_steps", info.consolidation_steps},
+      {"wall_seconds_this_process", result.wall_seconds},
+      {"particle_steps_per_second",
+       static_cast<double>(result.particle_steps) / std::max(result.wall_seconds, 1e-9)},
+  };
+}
+
+// summary.json's figures of the curves: peak, residual, volumetric strain, bonds, σ3 held.
+nlohmann::json curve_figures_json(const dem::BiaxialSummary& f, const dem::BiaxialResult& result) {
+  return {
       {"peak_q_Pa", f.peak_q},
       {"axial_strain_at_peak", f.axial_strain_at_peak},
       {"peak_is_distinct", f.peak_is_distinct},
@@ -85,13 +96,13 @@ nlohmann::json biaxial_summary_json(const dem::BiaxialSummary& f, const dem::Bia
       {"bonds_broken_fraction", f.bonds_broken_fraction},
       {"sigma3_error_max", f.sigma3_error_max},
       {"sigma3_error_mean", f.sigma3_error_mean},
-      {"wall_seconds_this_process", result.wall_seconds},
-      {"particle_steps_per_second",
-       static_cast<double>(result.particle_steps) / std::max(result.wall_seconds, 1e-9)},
   };
+}
+
+nlohmann::json summary_definitions() {
   char window[64];
   std::snprintf(window, sizeof window, "%g", dem::kPeakWindow);
-  j["definitions"] = {
+  return {
       {"q",
        "q = (sigma1 - sigma3)/2 and p = (sigma1 + sigma3)/2 (paper Section 3.3); sigma1, sigma3 are wall "
        "stresses (force / (wall length x thickness)) averaged over the steps of each record interval"},
@@ -115,6 +126,17 @@ nlohmann::json biaxial_summary_json(const dem::BiaxialSummary& f, const dem::Bia
       {"sigma3_error", "|sigma3 - target| / target over the records after 0.005 axial strain"},
       {"bonds_broken_fraction", "(bonds broken in tension + in shear) / bonds formed"},
   };
+}
+
+}  // namespace
+
+// summary.json: every figure with its unit in the key and its definition under "definitions".
+nlohmann::json biaxial_summary_json(const dem::BiaxialSummary& f, const dem::BiaxialResult& result,
+                                    const dem::Config& config, const std::string& sample_name,
+                                    const std::string& origin, const cl::LawFile& law, std::size_t discs) {
+  nlohmann::json j = run_settings_json(f, result, config, sample_name, origin, law, discs);
+  j.update(curve_figures_json(f, result));
+  j["definitions"] = summary_definitions();
   return j;
 }
 

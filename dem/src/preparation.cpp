@@ -87,147 +87,162 @@ void stop_if_interrupted(const Engine& engine, std::int64_t steps, int layer) {
       Continuation::rerun);
 }
 
-}  // namespace
-
-Sample prepare_sample(const Config& c, const LogFunction& log) {
-  const auto started = std::chrono::steady_clock::now();
-  const auto say = [&](const std::string& line) {
-    if (log) log(line);
-  };
+void check_preparation_config(const Config& c) {
   if (c.n_discs < 2) throw std::invalid_argument("sample.n_discs must be at least 2");
   if (c.layers < 1) throw std::invalid_argument("preparation.layers must be at least 1");
   if (!(c.void_ratio > 0.0)) throw std::invalid_argument("sample.void_ratio must be positive");
   if (!(c.width > 0.0)) throw std::invalid_argument("sample.width must be positive");
   if (!(c.compaction_rate > 0.0)) throw std::invalid_argument("preparation.compaction_rate must be positive");
   if (!(c.pressure > 0.0)) throw std::invalid_argument("preparation.pressure must be positive");
-  apply_threads(c);
+}
 
-  const GradingTarget target{c.size_classes, c.d_min, c.d_max, c.d50, c.C_u};
-  const auto diameters = generate_diameters(target, c.n_discs, c.seed);
-  PreparationReport report;
-  report.grading = grading_stats(diameters);
+std::string grading_line(const GradingStats& g, const Config& c) {
   std::ostringstream line;
-  line << "grading: " << report.grading.classes << " classes, d10 " << report.grading.d10 * 1e3 << " mm, d50 "
-       << report.grading.d50 * 1e3 << " mm (target " << c.d50 * 1e3 << "), d60 " << report.grading.d60 * 1e3
-       << " mm, C_u " << report.grading.C_u << " (target " << c.C_u << ")";
-  say(line.str());
+  line << "grading: " << g.classes << " classes, d10 " << g.d10 * 1e3 << " mm, d50 " << g.d50 * 1e3
+       << " mm (target " << c.d50 * 1e3 << "), d60 " << g.d60 * 1e3 << " mm, C_u " << g.C_u << " (target "
+       << c.C_u << ")";
+  return line.str();
+}
 
-  auto parameters = frictional_parameters(c);
-  if (c.friction >= 0.0) parameters.mu = c.friction;
-  const contactlaw::BondLaw law(parameters);
-  const EngineSettings settings = engine_settings(c);
-  const double W = c.width;
-  std::mt19937_64 rng(c.seed * 0x9E3779B97F4A7C15ull + 1);
-
+// What the stages of a preparation share: the settings, the state between stages, the solid
+// area placed so far and the steps taken so far.
+struct Preparation {
+  const Config& c;
+  const contactlaw::BondLaw& law;
+  const EngineSettings& settings;
+  const LogFunction& log;
   EngineState state;
-  state.walls.pos = {0.0, W, 0.0, 0.0};
   double solid_before = 0.0;
   std::int64_t total_steps = 0;
-  const int L = std::min(c.layers, c.n_discs);
-  for (int k = 1; k <= L; ++k) {
-    const std::size_t first = static_cast<std::size_t>(c.n_discs) * (k - 1) / L;
-    const std::size_t last = static_cast<std::size_t>(c.n_discs) * k / L;
-    std::vector<double> radii;
-    double layer_area = 0.0;
-    for (std::size_t a = first; a < last; ++a) {
-      radii.push_back(0.5 * diameters[a]);
-      layer_area += std::numbers::pi * radii.back() * radii.back();
-    }
-    double base = 0.0;
-    for (std::size_t a = 0; a < state.particles.size(); ++a) {
-      base = std::max(base, state.particles.y[a] + state.particles.r[a]);
-    }
-    // Loose placement at a solid fraction of about 0.4 (random sequential addition jams at 0.55).
-    double top = base + layer_area / (W * 0.4);
-    const auto placed = place_layer(radii, W, base, top, rng);
-    for (std::size_t a = 0; a < radii.size(); ++a) {
-      state.particles.add(placed[a].first, placed[a].second, radii[a], c.density, c.thickness);
-    }
-    state.walls.pos[kTop] = top;
-    state.walls.vel = {0.0, 0.0, 0.0, 0.0};
-    const double solid = solid_before + layer_area;
-    const double U_k = L > 1 ? c.under_compaction * static_cast<double>(L - k) / (L - 1) : 0.0;
-    const double e_k = c.void_ratio * (1.0 + U_k);
-    const double H_k = (1.0 + e_k) * solid / W;
-    Engine engine = restore_engine(state, law, settings);
-    const double dt = engine.time_step();
-    // Compact: the top wall moves down at a constant speed and stops exactly at H_k.
-    const double speed = c.compaction_rate * (top - H_k > 0.0 ? top - base : 0.0);
-    std::int64_t steps = 0;
-    while (engine.walls().pos[kTop] > H_k) {
-      const double remaining = engine.walls().pos[kTop] - H_k;
-      engine.walls().vel[kTop] = -std::min(speed, remaining / dt);
-      engine.step();
-      if (++steps > c.max_steps) throw std::runtime_error("layer compaction did not reach its height");
-      if (steps % 100 == 0) stop_if_interrupted(engine, total_steps + steps, k);
-      if (steps % 1000 == 0) check_physical_state(engine.particles(), engine.walls(), steps, engine.time());
-    }
-    engine.walls().vel[kTop] = 0.0;
-    engine.walls().pos[kTop] = H_k;
-    // Let the layer settle (lighter criterion between layers, the full one at the end).
-    const double ratio_goal = k == L ? c.unbalanced_force_ratio : 10.0 * c.unbalanced_force_ratio;
-    for (std::int64_t s = 0; s < c.max_steps; s += 100) {
-      engine.run(100);
-      steps += 100;
-      check_physical_state(engine.particles(), engine.walls(), steps, engine.time());
-      stop_if_interrupted(engine, total_steps + steps, k);
-      if (engine.unbalanced_force_ratio() < ratio_goal) break;
-    }
-    total_steps += steps;
-    state = capture(engine);
-    solid_before = solid;
-    std::ostringstream msg;
-    msg << "layer " << k << "/" << L << ": " << radii.size() << " discs, void ratio of layers 1-" << k << " "
-        << void_ratio(engine.walls(), solid) << " (target " << e_k << "), " << steps << " steps";
-    say(msg.str());
-  }
-  report.void_ratio_ucm = void_ratio(state.walls, solid_before);
 
-  // 1D compression: top wall servo-controlled at `pressure`, bottom and lateral walls fixed.
-  // How far a packing at e settles under the pressure depends on its friction; with
-  // preparation.void_ratio_tolerance > 0 the friction of this stage is calibrated by bisection
-  // (each try restarts from the under-compacted state) until the settled sample has the target
-  // void ratio: looser than the target -> less friction, denser -> more. The tests then run with
-  // contact.mu. This is the friction-controlled target-porosity technique of DEM practice.
+  void say(const std::string& line) const {
+    if (log) log(line);
+  }
+};
+
+// Compacts a layer: the top wall moves down at a constant speed and stops exactly at H_k. Returns
+// the steps taken.
+std::int64_t compact_layer(const Preparation& p, Engine& engine, double H_k, double speed, int k) {
+  const double dt = engine.time_step();
+  std::int64_t steps = 0;
+  while (engine.walls().pos[kTop] > H_k) {
+    const double remaining = engine.walls().pos[kTop] - H_k;
+    engine.walls().vel[kTop] = -std::min(speed, remaining / dt);
+    engine.step();
+    if (++steps > p.c.max_steps) throw std::runtime_error("layer compaction did not reach its height");
+    if (steps % 100 == 0) stop_if_interrupted(engine, p.total_steps + steps, k);
+    if (steps % 1000 == 0) check_physical_state(engine.particles(), engine.walls(), steps, engine.time());
+  }
+  engine.walls().vel[kTop] = 0.0;
+  engine.walls().pos[kTop] = H_k;
+  return steps;
+}
+
+// Lets the layer settle (lighter criterion between layers, the full one at the end); `steps`
+// counts on from the compaction's.
+void settle_layer(const Preparation& p, Engine& engine, std::int64_t& steps, int k, int L) {
+  const double ratio_goal = k == L ? p.c.unbalanced_force_ratio : 10.0 * p.c.unbalanced_force_ratio;
+  for (std::int64_t s = 0; s < p.c.max_steps; s += 100) {
+    engine.run(100);
+    steps += 100;
+    check_physical_state(engine.particles(), engine.walls(), steps, engine.time());
+    stop_if_interrupted(engine, p.total_steps + steps, k);
+    if (engine.unbalanced_force_ratio() < ratio_goal) break;
+  }
+}
+
+// Layer k of L of the under-compaction: placed loosely on the layers below, compacted to the
+// layer's target height, settled.
+void add_layer(Preparation& p, int k, int L, const std::vector<double>& diameters, std::mt19937_64& rng) {
+  const Config& c = p.c;
+  const double W = c.width;
+  const std::size_t first = static_cast<std::size_t>(c.n_discs) * (k - 1) / L;
+  const std::size_t last = static_cast<std::size_t>(c.n_discs) * k / L;
+  std::vector<double> radii;
+  double layer_area = 0.0;
+  for (std::size_t a = first; a < last; ++a) {
+    radii.push_back(0.5 * diameters[a]);
+    layer_area += std::numbers::pi * radii.back() * radii.back();
+  }
+  double base = 0.0;
+  for (std::size_t a = 0; a < p.state.particles.size(); ++a) {
+    base = std::max(base, p.state.particles.y[a] + p.state.particles.r[a]);
+  }
+  // Loose placement at a solid fraction of about 0.4 (random sequential addition jams at 0.55).
+  double top = base + layer_area / (W * 0.4);
+  const auto placed = place_layer(radii, W, base, top, rng);
+  for (std::size_t a = 0; a < radii.size(); ++a) {
+    p.state.particles.add(placed[a].first, placed[a].second, radii[a], c.density, c.thickness);
+  }
+  p.state.walls.pos[kTop] = top;
+  p.state.walls.vel = {0.0, 0.0, 0.0, 0.0};
+  const double solid = p.solid_before + layer_area;
+  const double U_k = L > 1 ? c.under_compaction * static_cast<double>(L - k) / (L - 1) : 0.0;
+  const double e_k = c.void_ratio * (1.0 + U_k);
+  const double H_k = (1.0 + e_k) * solid / W;
+  Engine engine = restore_engine(p.state, p.law, p.settings);
+  const double speed = c.compaction_rate * (top - H_k > 0.0 ? top - base : 0.0);
+  std::int64_t steps = compact_layer(p, engine, H_k, speed, k);
+  settle_layer(p, engine, steps, k, L);
+  p.total_steps += steps;
+  p.state = capture(engine);
+  p.solid_before = solid;
+  std::ostringstream msg;
+  msg << "layer " << k << "/" << L << ": " << radii.size() << " discs, void ratio of layers 1-" << k << " "
+      << void_ratio(engine.walls(), solid) << " (target " << e_k << "), " << steps << " steps";
+  p.say(msg.str());
+}
+
+// 1D compression with friction mu from the under-compacted state: top wall servo-controlled at
+// `pressure`, bottom and lateral walls fixed, until the stress and the unbalanced force settle.
+Engine compress_1d(const Preparation& p, double mu, std::int64_t& steps) {
+  const Config& c = p.c;
   const StressServo servo{c.servo_alpha, c.servo_max_speed, c.servo_integral};
-  const auto compress = [&](double mu, std::int64_t& steps) {
-    auto p = law.parameters();
-    p.mu = mu;
-    Engine engine = restore_engine(state, contactlaw::BondLaw(p), settings);
-    steps = 0;
-    bool settled = false;
-    while (steps < c.max_steps && !settled) {
-      for (int s = 0; s < 100; ++s) {
-        engine.walls().vel[kTop] = servo.velocity(engine.walls(), kTop, c.pressure, c.thickness,
-                                                  engine.wall_stiffness(), engine.time_step());
-        engine.step();
-      }
-      steps += 100;
-      check_physical_state(engine.particles(), engine.walls(), steps, engine.time());
-      stop_if_interrupted(engine, total_steps + steps, 0);
-      const double error = std::fabs(engine.walls().stress(kTop, c.thickness) / c.pressure - 1.0);
-      settled = error < c.stress_tolerance && engine.unbalanced_force_ratio() < c.unbalanced_force_ratio;
+  auto parameters = p.law.parameters();
+  parameters.mu = mu;
+  Engine engine = restore_engine(p.state, contactlaw::BondLaw(parameters), p.settings);
+  steps = 0;
+  bool settled = false;
+  while (steps < c.max_steps && !settled) {
+    for (int s = 0; s < 100; ++s) {
+      engine.walls().vel[kTop] = servo.velocity(engine.walls(), kTop, c.pressure, c.thickness,
+                                                engine.wall_stiffness(), engine.time_step());
+      engine.step();
     }
-    if (!settled)
-      throw std::runtime_error("1D compression did not reach equilibrium within equilibrium.max_steps");
-    engine.walls().vel = {0.0, 0.0, 0.0, 0.0};
-    engine.walls().servo_integral = {0.0, 0.0, 0.0, 0.0};
-    return engine;
-  };
-  double mu = law.parameters().mu;
+    steps += 100;
+    check_physical_state(engine.particles(), engine.walls(), steps, engine.time());
+    stop_if_interrupted(engine, p.total_steps + steps, 0);
+    const double error = std::fabs(engine.walls().stress(kTop, c.thickness) / c.pressure - 1.0);
+    settled = error < c.stress_tolerance && engine.unbalanced_force_ratio() < c.unbalanced_force_ratio;
+  }
+  if (!settled)
+    throw std::runtime_error("1D compression did not reach equilibrium within equilibrium.max_steps");
+  engine.walls().vel = {0.0, 0.0, 0.0, 0.0};
+  engine.walls().servo_integral = {0.0, 0.0, 0.0, 0.0};
+  return engine;
+}
+
+// How far a packing at e settles under the pressure depends on its friction; with
+// preparation.void_ratio_tolerance > 0 the friction of this stage is calibrated by bisection
+// (each try restarts from the under-compacted state) until the settled sample has the target
+// void ratio: looser than the target -> less friction, denser -> more. The tests then run with
+// contact.mu. This is the friction-controlled target-porosity technique of DEM practice.
+// `best` receives the compressed sample closest to the target.
+void compress_to_void_ratio(Preparation& p, PreparationReport& report, std::optional<Engine>& best) {
+  const Config& c = p.c;
+  double mu = p.law.parameters().mu;
   double mu_lo = 0.0, mu_hi = -1.0;  // -1: no upper bound found yet
-  std::optional<Engine> best;
   double best_error = std::numeric_limits<double>::infinity();
   const int tries = c.void_ratio_tolerance > 0.0 ? 8 : 1;
   for (int attempt = 0; attempt < tries; ++attempt) {
     std::int64_t steps = 0;
-    Engine engine = compress(mu, steps);
-    total_steps += steps;
-    const double e = void_ratio(engine.walls(), solid_before);
+    Engine engine = compress_1d(p, mu, steps);
+    p.total_steps += steps;
+    const double e = void_ratio(engine.walls(), p.solid_before);
     std::ostringstream msg;
     msg << "1D compression at " << c.pressure / 1e3 << " kPa with mu " << mu << ": void ratio " << e << ", "
         << steps << " steps";
-    say(msg.str());
+    p.say(msg.str());
     const double error = e - c.void_ratio;
     if (std::fabs(error) < best_error) {
       best_error = std::fabs(error);
@@ -241,19 +256,52 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
       mu_hi = mu;
     mu = mu_hi < 0.0 ? 2.0 * std::max(mu, 0.05) : 0.5 * (mu_lo + mu_hi);
   }
-  Engine& engine = *best;
+}
+
+void report_prepared(const Preparation& p, const Engine& engine, PreparationReport& report) {
   report.height = engine.walls().height();
-  report.void_ratio = void_ratio(engine.walls(), solid_before);
-  report.sigma_y = engine.walls().stress(kTop, c.thickness);
+  report.void_ratio = void_ratio(engine.walls(), p.solid_before);
+  report.sigma_y = engine.walls().stress(kTop, p.c.thickness);
   report.unbalanced_force_ratio = engine.unbalanced_force_ratio();
   report.coordination = engine.coordination_number();
-  report.steps = total_steps;
+  report.steps = p.total_steps;
   std::ostringstream msg;
   msg << "prepared: sigma_y " << report.sigma_y / 1e3 << " kPa, void ratio " << report.void_ratio
-      << " (after under-compaction " << report.void_ratio_ucm << ", target " << c.void_ratio
+      << " (after under-compaction " << report.void_ratio_ucm << ", target " << p.c.void_ratio
       << "), 1D friction " << report.friction_1d << ", height " << report.height * 1e3 << " mm, coordination "
       << report.coordination;
-  say(msg.str());
+  p.say(msg.str());
+}
+
+}  // namespace
+
+Sample prepare_sample(const Config& c, const LogFunction& log) {
+  const auto started = std::chrono::steady_clock::now();
+  check_preparation_config(c);
+  apply_threads(c);
+
+  const GradingTarget target{c.size_classes, c.d_min, c.d_max, c.d50, c.C_u};
+  const auto diameters = generate_diameters(target, c.n_discs, c.seed);
+  PreparationReport report;
+  report.grading = grading_stats(diameters);
+  if (log) log(grading_line(report.grading, c));
+
+  auto parameters = frictional_parameters(c);
+  if (c.friction >= 0.0) parameters.mu = c.friction;
+  const contactlaw::BondLaw law(parameters);
+  const EngineSettings settings = engine_settings(c);
+  std::mt19937_64 rng(c.seed * 0x9E3779B97F4A7C15ull + 1);
+
+  Preparation p{c, law, settings, log, {}};
+  p.state.walls.pos = {0.0, c.width, 0.0, 0.0};
+  const int L = std::min(c.layers, c.n_discs);
+  for (int k = 1; k <= L; ++k) add_layer(p, k, L, diameters, rng);
+  report.void_ratio_ucm = void_ratio(p.state.walls, p.solid_before);
+
+  std::optional<Engine> best;
+  compress_to_void_ratio(p, report, best);
+  Engine& engine = *best;
+  report_prepared(p, engine, report);
   report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   // Renumbered so that neighbours have nearby numbers (cache, thread ranges); see spatially_ordered.
   return {c, spatially_ordered(capture(engine)), report};
