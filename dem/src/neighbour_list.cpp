@@ -61,6 +61,128 @@ void Engine::merge_list(const Law& law, History<typename Law::State>& h) {
   h.state.swap(h.new_state);
 }
 
+namespace {
+
+// The cell grid of the candidate search over the discs' bounding box.
+struct CellGrid {
+  double xmin = 0.0, ymin = 0.0, cell = 0.0;
+  int nx = 1, ny = 1;
+
+  [[gnu::always_inline]] inline void cell_of(const Particles& p, std::int32_t a, int& cx, int& cy) const {
+    cx = std::min(nx - 1, static_cast<int>((p.x[a] - xmin) / cell));
+    cy = std::min(ny - 1, static_cast<int>((p.y[a] - ymin) / cell));
+  }
+};
+
+// A cell is at least one cutoff wide, so every candidate lies in the 3×3 cells around a disc;
+// the grid is coarsened for dilute clouds so that it never has many more cells than discs.
+[[gnu::always_inline]] inline CellGrid make_cell_grid(const Particles& p, std::int32_t n, double skin) {
+  double xmin = p.x[0], xmax = p.x[0], ymin = p.y[0], ymax = p.y[0], rmax = 0.0;
+  for (std::int32_t a = 0; a < n; ++a) {
+    xmin = std::min(xmin, p.x[a]);
+    xmax = std::max(xmax, p.x[a]);
+    ymin = std::min(ymin, p.y[a]);
+    ymax = std::max(ymax, p.y[a]);
+    rmax = std::max(rmax, p.r[a]);
+  }
+  double cell = 2.0 * rmax + skin;
+  const double extent_x = xmax - xmin, extent_y = ymax - ymin;
+  while ((extent_x / cell + 1.0) * (extent_y / cell + 1.0) > 4.0 * n + 16.0) cell *= 1.5;
+  const int nx = static_cast<int>(extent_x / cell) + 1;
+  const int ny = static_cast<int>(extent_y / cell) + 1;
+  return {xmin, ymin, cell, nx, ny};
+}
+
+// Discs sorted into their cells: cell c holds cell_items[cell_start[c] .. cell_start[c+1]),
+// ascending within each cell.
+[[gnu::always_inline]] inline void bin_discs(const Particles& p, std::int32_t n, const CellGrid& g,
+                                             std::vector<std::int32_t>& cell_start,
+                                             std::vector<std::int32_t>& cell_items,
+                                             std::vector<std::int32_t>& scratch) {
+  cell_start.assign(static_cast<std::size_t>(g.nx) * g.ny + 1, 0);
+  cell_items.resize(n);
+  for (std::int32_t a = 0; a < n; ++a) {
+    int cx, cy;
+    g.cell_of(p, a, cx, cy);
+    ++cell_start[static_cast<std::size_t>(cy) * g.nx + cx + 1];
+  }
+  for (std::size_t c = 1; c < cell_start.size(); ++c) cell_start[c] += cell_start[c - 1];
+  scratch.assign(cell_start.begin(), cell_start.end() - 1);
+  for (std::int32_t a = 0; a < n; ++a) {  // ascending a within each cell
+    int cx, cy;
+    g.cell_of(p, a, cx, cy);
+    cell_items[scratch[static_cast<std::size_t>(cy) * g.nx + cx]++] = a;
+  }
+}
+
+// The search for candidates runs on all threads, each over a contiguous block of discs i with
+// its own list; the merge reads the lists in block order, i.e. in (i, j) order.
+void find_candidates(const Particles& p, std::int32_t n, const CellGrid& g, double skin, int blocks,
+                     const std::vector<std::int32_t>& cell_start, const std::vector<std::int32_t>& cell_items,
+                     std::vector<std::vector<std::int32_t>>& candidates,
+                     std::vector<std::int32_t>& candidate_count) {
+  candidates.resize(static_cast<std::size_t>(blocks));
+  candidate_count.resize(static_cast<std::size_t>(n));
+  const int nx = g.nx, ny = g.ny;
+#pragma omp parallel for schedule(static, 1) num_threads(blocks) if (blocks > 1)
+  for (int b = 0; b < blocks; ++b) {
+    auto& found = candidates[b];
+    found.clear();
+    const auto first = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * b / blocks);
+    const auto last = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * (b + 1) / blocks);
+    for (std::int32_t i = first; i < last; ++i) {
+      int cx, cy;
+      g.cell_of(p, i, cx, cy);
+      const std::size_t start = found.size();
+      const double xi = p.x[i], yi = p.y[i], ri = p.r[i] + skin;
+      for (int gy = std::max(0, cy - 1); gy <= std::min(ny - 1, cy + 1); ++gy) {
+        for (int gx = std::max(0, cx - 1); gx <= std::min(nx - 1, cx + 1); ++gx) {
+          const std::size_t c = static_cast<std::size_t>(gy) * nx + gx;
+          for (std::int32_t q = cell_start[c]; q < cell_start[c + 1]; ++q) {
+            const std::int32_t j = cell_items[q];
+            if (j <= i) continue;
+            const double dx = p.x[j] - xi, dy = p.y[j] - yi, cut = ri + p.r[j];
+            if (dx * dx + dy * dy < cut * cut) found.push_back(j);
+          }
+        }
+      }
+      std::sort(found.begin() + static_cast<std::ptrdiff_t>(start), found.end());
+      candidate_count[i] = static_cast<std::int32_t>(found.size() - start);
+    }
+  }
+}
+
+// Disc -> its contacts as i: a range of the sorted list; `lane_span`: the largest j − i.
+[[gnu::always_inline]] inline void index_by_i(const std::vector<std::int32_t>& ci,
+                                              const std::vector<std::int32_t>& cj, std::int32_t n,
+                                              std::vector<std::int32_t>& i_begin, std::int32_t& lane_span) {
+  const std::size_t m = ci.size();
+  i_begin.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (std::size_t k = 0; k < m; ++k) ++i_begin[ci[k] + 1];
+  for (std::int32_t a = 0; a < n; ++a) i_begin[a + 1] += i_begin[a];
+  lane_span = 0;
+  for (std::int32_t a = 0; a < n; ++a) {
+    if (i_begin[a + 1] > i_begin[a]) lane_span = std::max(lane_span, cj[i_begin[a + 1] - 1] - a);
+  }
+}
+
+// Discs that may reach a wall before the next build.
+[[gnu::always_inline]] inline void find_near_walls(const Particles& p, std::int32_t n, const Walls& walls,
+                                                   double skin,
+                                                   std::array<std::vector<std::int32_t>, 4>& near_wall) {
+  for (int w = 0; w < 4; ++w) near_wall[w].clear();
+  if (!walls.active) return;
+  for (std::int32_t a = 0; a < n; ++a) {
+    const double reach = p.r[a] + skin;
+    if (p.x[a] - walls.pos[kLeft] < reach) near_wall[kLeft].push_back(a);
+    if (walls.pos[kRight] - p.x[a] < reach) near_wall[kRight].push_back(a);
+    if (p.y[a] - walls.pos[kBottom] < reach) near_wall[kBottom].push_back(a);
+    if (walls.pos[kTop] - p.y[a] < reach) near_wall[kTop].push_back(a);
+  }
+}
+
+}  // namespace
+
 void Engine::build_list() {
   const auto n = static_cast<std::int32_t>(p_.size());
   ++builds_;
@@ -72,73 +194,12 @@ void Engine::build_list() {
   new_gap0_.clear();
   if (n == 0) candidates_.clear();  // no blocks: the merge only drops the old list
   if (n > 0) {
-    double xmin = p_.x[0], xmax = p_.x[0], ymin = p_.y[0], ymax = p_.y[0], rmax = 0.0;
-    for (std::int32_t a = 0; a < n; ++a) {
-      xmin = std::min(xmin, p_.x[a]);
-      xmax = std::max(xmax, p_.x[a]);
-      ymin = std::min(ymin, p_.y[a]);
-      ymax = std::max(ymax, p_.y[a]);
-      rmax = std::max(rmax, p_.r[a]);
-    }
-    // A cell is at least one cutoff wide, so every candidate lies in the 3×3 cells around a disc;
-    // the grid is coarsened for dilute clouds so that it never has many more cells than discs.
-    double cell = 2.0 * rmax + s_.skin;
-    const double extent_x = xmax - xmin, extent_y = ymax - ymin;
-    while ((extent_x / cell + 1.0) * (extent_y / cell + 1.0) > 4.0 * n + 16.0) cell *= 1.5;
-    const int nx = static_cast<int>(extent_x / cell) + 1;
-    const int ny = static_cast<int>(extent_y / cell) + 1;
-    const auto cell_of = [&](std::int32_t a, int& cx, int& cy) {
-      cx = std::min(nx - 1, static_cast<int>((p_.x[a] - xmin) / cell));
-      cy = std::min(ny - 1, static_cast<int>((p_.y[a] - ymin) / cell));
-    };
-    cell_start_.assign(static_cast<std::size_t>(nx) * ny + 1, 0);
-    cell_items_.resize(n);
-    for (std::int32_t a = 0; a < n; ++a) {
-      int cx, cy;
-      cell_of(a, cx, cy);
-      ++cell_start_[static_cast<std::size_t>(cy) * nx + cx + 1];
-    }
-    for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
-    scratch_.assign(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::int32_t a = 0; a < n; ++a) {  // ascending a within each cell
-      int cx, cy;
-      cell_of(a, cx, cy);
-      cell_items_[scratch_[static_cast<std::size_t>(cy) * nx + cx]++] = a;
-    }
-
-    // The search for candidates runs on all threads, each over a contiguous block of discs i with
-    // its own list; the merge below reads the lists in block order, i.e. in (i, j) order.
+    const CellGrid grid = make_cell_grid(p_, n, s_.skin);
+    bin_discs(p_, n, grid, cell_start_, cell_items_, scratch_);
     // As many threads as the step that called for the build (the tuner's choice), else OpenMP's.
     const int blocks =
         n >= kParallelMinimum ? std::max(1, step_team_ > 0 ? step_team_ : omp_get_max_threads()) : 1;
-    candidates_.resize(static_cast<std::size_t>(blocks));
-    candidate_count_.resize(static_cast<std::size_t>(n));
-#pragma omp parallel for schedule(static, 1) num_threads(blocks) if (blocks > 1)
-    for (int b = 0; b < blocks; ++b) {
-      auto& found = candidates_[b];
-      found.clear();
-      const auto first = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * b / blocks);
-      const auto last = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * (b + 1) / blocks);
-      for (std::int32_t i = first; i < last; ++i) {
-        int cx, cy;
-        cell_of(i, cx, cy);
-        const std::size_t start = found.size();
-        const double xi = p_.x[i], yi = p_.y[i], ri = p_.r[i] + s_.skin;
-        for (int gy = std::max(0, cy - 1); gy <= std::min(ny - 1, cy + 1); ++gy) {
-          for (int gx = std::max(0, cx - 1); gx <= std::min(nx - 1, cx + 1); ++gx) {
-            const std::size_t c = static_cast<std::size_t>(gy) * nx + gx;
-            for (std::int32_t q = cell_start_[c]; q < cell_start_[c + 1]; ++q) {
-              const std::int32_t j = cell_items_[q];
-              if (j <= i) continue;
-              const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, cut = ri + p_.r[j];
-              if (dx * dx + dy * dy < cut * cut) found.push_back(j);
-            }
-          }
-        }
-        std::sort(found.begin() + static_cast<std::ptrdiff_t>(start), found.end());
-        candidate_count_[i] = static_cast<std::int32_t>(found.size() - start);
-      }
-    }
+    find_candidates(p_, n, grid, s_.skin, blocks, cell_start_, cell_items_, candidates_, candidate_count_);
   }
   with_law([&](const auto& law, auto& h) { merge_list(law, h); });
   ci_.swap(new_i_);
@@ -159,29 +220,10 @@ void Engine::build_list() {
   // The moments of laws with effects (the base law has none, and no array for them).
   cfm_.assign(std::holds_alternative<cl::ExtendedLaw>(law_) ? m : 0, 0.0);
   intact_in_list_ = count_intact_bonds();
-
-  // Disc -> its contacts as i: a range of the sorted list.
-  i_begin_.assign(static_cast<std::size_t>(n) + 1, 0);
-  for (std::size_t k = 0; k < m; ++k) ++i_begin_[ci_[k] + 1];
-  for (std::int32_t a = 0; a < n; ++a) i_begin_[a + 1] += i_begin_[a];
-  lane_span_ = 0;
-  for (std::int32_t a = 0; a < n; ++a) {
-    if (i_begin_[a + 1] > i_begin_[a]) lane_span_ = std::max(lane_span_, cj_[i_begin_[a + 1] - 1] - a);
-  }
+  index_by_i(ci_, cj_, n, i_begin_, lane_span_);
   partitioned_for_ = 0;  // the ranges' cross contacts are those of the old list
   thread_cap_ = 0;
-
-  // Discs that may reach a wall before the next build.
-  for (int w = 0; w < 4; ++w) near_wall_[w].clear();
-  if (walls_.active) {
-    for (std::int32_t a = 0; a < n; ++a) {
-      const double reach = p_.r[a] + s_.skin;
-      if (p_.x[a] - walls_.pos[kLeft] < reach) near_wall_[kLeft].push_back(a);
-      if (walls_.pos[kRight] - p_.x[a] < reach) near_wall_[kRight].push_back(a);
-      if (p_.y[a] - walls_.pos[kBottom] < reach) near_wall_[kBottom].push_back(a);
-      if (walls_.pos[kTop] - p_.y[a] < reach) near_wall_[kTop].push_back(a);
-    }
-  }
+  find_near_walls(p_, n, walls_, s_.skin, near_wall_);
 }
 
 }  // namespace bondlab::dem
