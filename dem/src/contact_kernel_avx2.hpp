@@ -39,6 +39,110 @@ __attribute__((target("avx2"), always_inline)) inline Avx2Columns avx2_columns(
           _mm256_insertf128_pd(r_ab, _mm_unpackhi_pd(wc, we), 1)};
 }
 
+// The software prefetches of the pairs kAhead after pair k (a bed too large for the cache).
+template <bool kDamped>
+__attribute__((target("avx2"), always_inline)) inline void prefetch_quad(
+    const cl::BondState* state, const double* damping, const std::int32_t* ci, const std::int32_t* cj,
+    const double* cfn, const double* cfs, std::int32_t k) {
+  constexpr std::int32_t kAhead = 96;  // pairs
+  prefetch(state, k + kAhead);
+  prefetch(state, k + kAhead + 2);
+  if constexpr (kDamped) prefetch(damping, k + kAhead);
+  prefetch(ci, k + kAhead);
+  prefetch(cj, k + kAhead);
+  prefetch_write(cfn, k + kAhead);
+  prefetch_write(cfs, k + kAhead);
+}
+
+// The geometry of contacts k .. k+3: the unit normal, the overlap, the relative velocity, the
+// tangential displacement increment over dt and the lanes whose discs are apart.
+struct QuadGeometry {
+  __m256d nx, ny, overlap, dvx, dvy, open;
+  cl::lanes::Lanes4 du_s;
+};
+
+__attribute__((target("avx2"), always_inline)) inline QuadGeometry quad_geometry(
+    const double* m, std::int32_t lane_mask, const std::int32_t* ci, const std::int32_t* cj, std::int32_t k,
+    __m256d step) {
+  const __m256d sign = _mm256_set1_pd(-0.0), one = _mm256_set1_pd(1.0);
+  const Avx2Columns di =
+      avx2_columns(m, ci[k] & lane_mask, ci[k + 1] & lane_mask, ci[k + 2] & lane_mask, ci[k + 3] & lane_mask);
+  const Avx2Columns dj =
+      avx2_columns(m, cj[k] & lane_mask, cj[k + 1] & lane_mask, cj[k + 2] & lane_mask, cj[k + 3] & lane_mask);
+  const __m256d dx = _mm256_sub_pd(dj.x, di.x);
+  const __m256d dy = _mm256_sub_pd(dj.y, di.y);
+  const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+  const __m256d ri = di.r, rj = dj.r;
+  const __m256d rs = _mm256_add_pd(ri, rj);
+  const __m256d open = _mm256_cmp_pd(d2, _mm256_mul_pd(rs, rs), _CMP_GE_OQ);
+  const __m256d dist = _mm256_sqrt_pd(d2);
+  const __m256d inv_d = _mm256_div_pd(one, dist);
+  const __m256d nx = _mm256_mul_pd(dx, inv_d), ny = _mm256_mul_pd(dy, inv_d);
+  const __m256d overlap = _mm256_sub_pd(rs, dist);
+  const __m256d dvx = _mm256_sub_pd(dj.vx, di.vx);
+  const __m256d dvy = _mm256_sub_pd(dj.vy, di.vy);
+  const __m256d spin = _mm256_add_pd(_mm256_mul_pd(di.w, ri), _mm256_mul_pd(dj.w, rj));
+  const __m256d vt =
+      _mm256_sub_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_xor_pd(dvx, sign), ny), _mm256_mul_pd(dvy, nx)), spin);
+  return {nx, ny, overlap, dvx, dvy, open, cl::lanes::Lanes4(_mm256_mul_pd(vt, step))};
+}
+
+// The lanes of contacts s[0..3] whose bond is intact (all bits set).
+__attribute__((target("avx2"), always_inline)) inline __m256d intact_lanes(const cl::BondState* s) {
+  return _mm256_castsi256_pd(_mm256_cmpeq_epi64(
+      _mm256_set_epi64x(static_cast<long long>(s[3].status), static_cast<long long>(s[2].status),
+                        static_cast<long long>(s[1].status), static_cast<long long>(s[0].status)),
+      _mm256_set1_epi64x(static_cast<long long>(cl::BondStatus::intact))));
+}
+
+// A quad's forces and new displacements, lane by lane.
+struct QuadForces {
+  __m256d fn, f_s, u_n, u_s;
+};
+
+// Intact bonds on their elastic branches: the law's rule. The bonds that may fail keep their
+// displacements for the full law, and their indices go to `full`; returns the new count.
+template <class Law, bool kDamped, class LawLanes>
+__attribute__((target("avx2"), always_inline)) inline std::int32_t intact_bonds_quad(
+    const LawLanes& law, __m256d intact, const QuadGeometry& g, const double* gap0, std::int32_t k,
+    cl::lanes::Lanes4 u_n0, cl::lanes::Lanes4 u_s0, __m256d dashpot, QuadForces& out, std::int32_t* full,
+    std::int32_t full_count) {
+  using cl::lanes::Lanes4;
+  const __m256d du_n = _mm256_sub_pd(_mm256_sub_pd(g.overlap, _mm256_loadu_pd(gap0 + k)), u_n0.v);
+  const auto bond = Law::intact_trial(law, u_n0, Lanes4(du_n), u_s0, g.du_s);
+  const __m256d needs_law = _mm256_and_pd(intact, reinterpret_cast<__m256d>(bond.may_fail.bits));
+  // An intact bond's dashpot acts across a gap too.
+  const __m256d fn_b = kDamped ? _mm256_add_pd(bond.elastic.f_n.v, dashpot) : bond.elastic.f_n.v;
+  out.fn = _mm256_blendv_pd(out.fn, fn_b, intact);
+  out.f_s = _mm256_blendv_pd(out.f_s, bond.elastic.f_s.v, intact);
+  out.u_n = _mm256_blendv_pd(_mm256_blendv_pd(out.u_n, bond.elastic.u_n.v, intact), u_n0.v, needs_law);
+  out.u_s = _mm256_blendv_pd(_mm256_blendv_pd(out.u_s, bond.elastic.u_s.v, intact), u_s0.v, needs_law);
+  const int law_lanes = _mm256_movemask_pd(needs_law);
+  for (int l = 0; law_lanes != 0 && l < 4; ++l) {
+    if ((law_lanes >> l) & 1) full[full_count++] = k + l;
+  }
+  return full_count;
+}
+
+// The quad's new displacements into its states, its forces into the list's and the chunk's arrays
+// (offset o in the chunk).
+__attribute__((target("avx2"), always_inline)) inline void store_quad(
+    const QuadForces& q, const QuadGeometry& g, cl::BondState* s, double* cfn, double* cfs, std::int32_t k,
+    double* out_fx, double* out_fy, double* out_fs, std::int32_t o) {
+  alignas(32) double un_lanes[4], us_lanes[4];
+  _mm256_store_pd(un_lanes, q.u_n);
+  _mm256_store_pd(us_lanes, q.u_s);
+  for (int l = 0; l < 4; ++l) {
+    s[l].u_n = un_lanes[l];
+    s[l].u_s = us_lanes[l];
+  }
+  _mm256_storeu_pd(cfn + k, q.fn);
+  _mm256_storeu_pd(cfs + k, q.f_s);
+  _mm256_storeu_pd(out_fx + o, _mm256_add_pd(_mm256_mul_pd(q.fn, g.nx), _mm256_mul_pd(q.f_s, g.ny)));
+  _mm256_storeu_pd(out_fy + o, _mm256_sub_pd(_mm256_mul_pd(q.fn, g.ny), _mm256_mul_pd(q.f_s, g.nx)));
+  _mm256_storeu_pd(out_fs + o, q.f_s);
+}
+
 // The first pass of a chunk four contacts at a time in AVX2 lanes, for k0 <= k < k0 + 4·quads:
 // contacts without bond by the law's rule Law::without_bond, intact bonds by Law::intact_trial
 // where that rule says they stay on their elastic branches. A bond that may fail is left untouched
@@ -59,94 +163,36 @@ __attribute__((target("avx2"))) std::int32_t contact_quads_avx2(
   const auto law = constants.as<Lanes4>();
   const __m256d zero = _mm256_setzero_pd();
   const __m256d sign = _mm256_set1_pd(-0.0);
-  const __m256d step = _mm256_set1_pd(dt), one = _mm256_set1_pd(1.0);
+  const __m256d step = _mm256_set1_pd(dt);
   std::int32_t full_count = 0;
   for (std::int32_t q = 0; q < quads; ++q) {
     const std::int32_t k = k0 + 4 * q;
-    if constexpr (kPrefetch) {
-      constexpr std::int32_t kAhead = 96;  // pairs
-      prefetch(state, k + kAhead);
-      prefetch(state, k + kAhead + 2);
-      if constexpr (kDamped) prefetch(damping, k + kAhead);
-      prefetch(ci, k + kAhead);
-      prefetch(cj, k + kAhead);
-      prefetch_write(cfn, k + kAhead);
-      prefetch_write(cfs, k + kAhead);
-    }
-    const Avx2Columns di = avx2_columns(m, ci[k] & lane_mask, ci[k + 1] & lane_mask, ci[k + 2] & lane_mask,
-                                        ci[k + 3] & lane_mask);
-    const Avx2Columns dj = avx2_columns(m, cj[k] & lane_mask, cj[k + 1] & lane_mask, cj[k + 2] & lane_mask,
-                                        cj[k + 3] & lane_mask);
-    const __m256d dx = _mm256_sub_pd(dj.x, di.x);
-    const __m256d dy = _mm256_sub_pd(dj.y, di.y);
-    const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
-    const __m256d ri = di.r, rj = dj.r;
-    const __m256d rs = _mm256_add_pd(ri, rj);
-    const __m256d open = _mm256_cmp_pd(d2, _mm256_mul_pd(rs, rs), _CMP_GE_OQ);
+    if constexpr (kPrefetch) prefetch_quad<kDamped>(state, damping, ci, cj, cfn, cfs, k);
+    const QuadGeometry g = quad_geometry(m, lane_mask, ci, cj, k, step);
     cl::BondState* s = state + k;
-    const __m256d intact = _mm256_castsi256_pd(_mm256_cmpeq_epi64(
-        _mm256_set_epi64x(static_cast<long long>(s[3].status), static_cast<long long>(s[2].status),
-                          static_cast<long long>(s[1].status), static_cast<long long>(s[0].status)),
-        _mm256_set1_epi64x(static_cast<long long>(cl::BondStatus::intact))));
-    const __m256d dist = _mm256_sqrt_pd(d2);
-    const __m256d inv_d = _mm256_div_pd(one, dist);
-    const __m256d nx = _mm256_mul_pd(dx, inv_d), ny = _mm256_mul_pd(dy, inv_d);
-    const __m256d overlap = _mm256_sub_pd(rs, dist);
-    const __m256d dvx = _mm256_sub_pd(dj.vx, di.vx);
-    const __m256d dvy = _mm256_sub_pd(dj.vy, di.vy);
-    const __m256d spin = _mm256_add_pd(_mm256_mul_pd(di.w, ri), _mm256_mul_pd(dj.w, rj));
-    const __m256d vt = _mm256_sub_pd(
-        _mm256_add_pd(_mm256_mul_pd(_mm256_xor_pd(dvx, sign), ny), _mm256_mul_pd(dvy, nx)), spin);
-    const Lanes4 du_s = _mm256_mul_pd(vt, step);
+    const __m256d intact = intact_lanes(s);
     const Lanes4 u_n0 = _mm256_set_pd(s[3].u_n, s[2].u_n, s[1].u_n, s[0].u_n);
     const Lanes4 u_s0 = _mm256_set_pd(s[3].u_s, s[2].u_s, s[1].u_s, s[0].u_s);
 
     // Without bond (the open ones put at rest): the law's rule.
-    const auto loose = Law::without_bond(law, Mask4{reinterpret_cast<cl::lanes::Bits4>(open)}, u_n0,
-                                         Lanes4(_mm256_sub_pd(overlap, u_n0.v)), u_s0, du_s);
-    __m256d fn = loose.f_n.v;
-    __m256d f_s = loose.f_s.v;
-    __m256d new_u_n = loose.u_n.v;
-    __m256d new_u_s = loose.u_s.v;
+    const auto loose = Law::without_bond(law, Mask4{reinterpret_cast<cl::lanes::Bits4>(g.open)}, u_n0,
+                                         Lanes4(_mm256_sub_pd(g.overlap, u_n0.v)), u_s0, g.du_s);
+    QuadForces out{loose.f_n.v, loose.f_s.v, loose.u_n.v, loose.u_s.v};
 
     __m256d dashpot = zero;
     if constexpr (kDamped) {
       const __m256d approach =
-          _mm256_xor_pd(_mm256_add_pd(_mm256_mul_pd(dvx, nx), _mm256_mul_pd(dvy, ny)), sign);
+          _mm256_xor_pd(_mm256_add_pd(_mm256_mul_pd(g.dvx, g.nx), _mm256_mul_pd(g.dvy, g.ny)), sign);
       dashpot = _mm256_mul_pd(_mm256_loadu_pd(damping + k), approach);
-      const __m256d pressed = _mm256_andnot_pd(open, _mm256_cmp_pd(overlap, zero, _CMP_GT_OQ));
-      fn = _mm256_blendv_pd(fn, _mm256_add_pd(fn, dashpot), pressed);
+      const __m256d pressed = _mm256_andnot_pd(g.open, _mm256_cmp_pd(g.overlap, zero, _CMP_GT_OQ));
+      out.fn = _mm256_blendv_pd(out.fn, _mm256_add_pd(out.fn, dashpot), pressed);
     }
-    // Intact bonds on their elastic branches: the law's rule (skipped where the quad has none, as in
-    // unbonded samples: a branch the processor predicts).
-    if (_mm256_movemask_pd(intact) != 0) {
-      const __m256d du_n = _mm256_sub_pd(_mm256_sub_pd(overlap, _mm256_loadu_pd(gap0 + k)), u_n0.v);
-      const auto bond = Law::intact_trial(law, u_n0, Lanes4(du_n), u_s0, du_s);
-      const __m256d needs_law = _mm256_and_pd(intact, reinterpret_cast<__m256d>(bond.may_fail.bits));
-      // An intact bond's dashpot acts across a gap too.
-      const __m256d fn_b = kDamped ? _mm256_add_pd(bond.elastic.f_n.v, dashpot) : bond.elastic.f_n.v;
-      fn = _mm256_blendv_pd(fn, fn_b, intact);
-      f_s = _mm256_blendv_pd(f_s, bond.elastic.f_s.v, intact);
-      new_u_n = _mm256_blendv_pd(_mm256_blendv_pd(new_u_n, bond.elastic.u_n.v, intact), u_n0.v, needs_law);
-      new_u_s = _mm256_blendv_pd(_mm256_blendv_pd(new_u_s, bond.elastic.u_s.v, intact), u_s0.v, needs_law);
-      const int law_lanes = _mm256_movemask_pd(needs_law);
-      for (int l = 0; law_lanes != 0 && l < 4; ++l) {
-        if ((law_lanes >> l) & 1) full[full_count++] = k + l;
-      }
-    }
-    alignas(32) double un_lanes[4], us_lanes[4];
-    _mm256_store_pd(un_lanes, new_u_n);
-    _mm256_store_pd(us_lanes, new_u_s);
-    for (int l = 0; l < 4; ++l) {
-      s[l].u_n = un_lanes[l];
-      s[l].u_s = us_lanes[l];
-    }
-    const std::int32_t o = k - k0;
-    _mm256_storeu_pd(cfn + k, fn);
-    _mm256_storeu_pd(cfs + k, f_s);
-    _mm256_storeu_pd(out_fx + o, _mm256_add_pd(_mm256_mul_pd(fn, nx), _mm256_mul_pd(f_s, ny)));
-    _mm256_storeu_pd(out_fy + o, _mm256_sub_pd(_mm256_mul_pd(fn, ny), _mm256_mul_pd(f_s, nx)));
-    _mm256_storeu_pd(out_fs + o, f_s);
+    // Intact bonds on their elastic branches (skipped where the quad has none, as in unbonded
+    // samples: a branch the processor predicts).
+    if (_mm256_movemask_pd(intact) != 0)
+      full_count = intact_bonds_quad<Law, kDamped>(law, intact, g, gap0, k, u_n0, u_s0, dashpot, out, full,
+                                                   full_count);
+    store_quad(out, g, s, cfn, cfs, k, out_fx, out_fy, out_fs, k - k0);
   }
   return full_count;
 }

@@ -49,6 +49,22 @@ class Engine::StepPass {
   template <bool kCross>
   void contact_loop(std::int32_t from, std::int32_t to, std::int32_t end, std::int32_t& next_cross,
                     RangeTally& c, const DiscLanes* own_lanes);
+  // The arrays the contact loop writes, as local copies (see contact_loop).
+  struct LoopArrays {
+    const std::int32_t* cj;
+    const double* damping;
+    State* state;
+    double *gap0, *cfn, *cfs, *fx, *fy, *tq, *mq, *cfm;
+  };
+  // The forces on one disc, summed over its contacts in registers.
+  struct DiscSums {
+    double x, y, t, m;
+  };
+  [[gnu::always_inline]] inline void own_contacts(const Law& law, const DiscView& view, double step,
+                                                  const LoopArrays& a, std::int32_t i, std::int32_t first,
+                                                  std::int32_t first_cross, DiscSums& s, RangeTally& c);
+  [[gnu::always_inline]] inline void take_cross_contact(std::int32_t q, std::int32_t k, const LoopArrays& a,
+                                                        DiscSums& s);
   template <bool kCross>
   void walk(int t);
   void affine_field();
@@ -288,6 +304,65 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::head(int t) {
   std::atomic_ref<std::int64_t>(cross_ready_[t].pass).store(token_, std::memory_order_release);
 }
 
+// Disc i's contacts [first, first_cross) with discs of its own range: each pair's force, added to
+// disc j and to i's sums.
+template <class Law, bool kDamped, bool kLocalDamping, bool kGravity>
+[[gnu::always_inline]] inline void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::own_contacts(
+    const Law& law, const DiscView& view, double step, const LoopArrays& a, std::int32_t i,
+    std::int32_t first, std::int32_t first_cross, DiscSums& s, RangeTally& c) {
+  for (std::int32_t k = first; k < first_cross; ++k) {
+    const std::int32_t j = a.cj[k];
+    PairForce f;
+    if (!contact_force<kDamped>(law, view, i, j, kDamped ? a.damping[k] : 0.0, a.state[k], a.gap0[k], step, f,
+                                c.breaks)) {
+      if (a.cfn[k] != 0.0 || a.cfs[k] != 0.0) a.cfn[k] = a.cfs[k] = 0.0;
+      if constexpr (kMoment) a.cfm[k] = 0.0;
+      continue;
+    }
+    s.x -= f.fx;
+    s.y -= f.fy;
+    s.t += f.fs;
+    a.fx[j] += f.fx;
+    a.fy[j] += f.fy;
+    a.tq[j] += f.fs;
+    a.cfn[k] = f.fn;
+    a.cfs[k] = f.fs;
+    if constexpr (kMoment) {
+      s.m += f.m;  // +M on i, -M on j: the moment resists θ_j − θ_i
+      a.mq[j] -= f.m;
+      a.cfm[k] = f.m;
+    }
+  }
+}
+
+// Cross contact q of this range (list entry k of disc i): computed by the range that owns j, whose
+// head reads disc i, so disc i waits for it (it is long done: discs with cross contacts sit at the
+// end of the range), then takes its force and the pair's state.
+template <class Law, bool kDamped, bool kLocalDamping, bool kGravity>
+[[gnu::always_inline]] inline void
+Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::take_cross_contact(std::int32_t q, std::int32_t k,
+                                                                            const LoopArrays& a,
+                                                                            DiscSums& s) {
+  const std::atomic_ref<std::int64_t> ready(cross_ready_[cross_owner_[q]].pass);
+  for (int spin = 0; ready.load(std::memory_order_acquire) != token_;) {
+    if (spin < 1000)
+      ++spin;
+    else
+      std::this_thread::yield();  // the owner was descheduled
+  }
+  if (cross_active_[q]) {
+    s.x -= cross_fx_[q];
+    s.y -= cross_fy_[q];
+    s.t += cross_fs_[q];
+    if constexpr (kMoment) s.m += cross_m_[q];
+  }
+  a.state[k] = cross_state_[q];
+  a.gap0[k] = cross_gap0_[q];
+  a.cfn[k] = cross_fn_[q];
+  a.cfs[k] = cross_fs_[q];
+  if constexpr (kMoment) a.cfm[k] = cross_m_[q];
+}
+
 // The contact loop over discs [from, to) of a range ending at `end`. kCross: the discs may have
 // cross contacts. Only the last discs of a range have any (the numbering is spatial), so the
 // others run the loop without cross-contact code, which the compiler rewards with tighter code.
@@ -303,27 +378,24 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
   LawHeld local_law = law_;
   const DiscView view = discs_;
   const double step = dt_;
-  const std::int32_t *ci = ci_, *cj = cj_, *ib = ib_;
-  const double* damping = damping_;
-  State* state = state_;
-  double *gap0 = gap0_, *cfn = cfn_, *cfs = cfs_, *fx = fx_, *fy = fy_, *tq = tq_;
-  [[maybe_unused]] double *mq = mq_, *cfm = cfm_;
+  const std::int32_t* ib = ib_;
+  const LoopArrays a{cj_, damping_, state_, gap0_, cfn_, cfs_, fx_, fy_, tq_, mq_, cfm_};
 #ifdef BONDLAB_DEM_AVX2
   if constexpr (Law::kBase && !kCross) {
     if (use_avx2_) {
       const TwoPassWalk walk_data{reinterpret_cast<const double*>(own_lanes),
                                   lane_mask_,
-                                  ci,
-                                  cj,
+                                  ci_,
+                                  a.cj,
                                   ib,
-                                  damping,
-                                  gap0,
-                                  state,
-                                  cfn,
-                                  cfs,
-                                  fx,
-                                  fy,
-                                  tq,
+                                  a.damping,
+                                  a.gap0,
+                                  a.state,
+                                  a.cfn,
+                                  a.cfs,
+                                  a.fx,
+                                  a.fy,
+                                  a.tq,
                                   step,
                                   large_bed_};
       from = two_pass_walk<kDamped>(local_law, lane_constants_, view, walk_data, from, to, c.breaks);
@@ -335,63 +407,19 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
   for (std::int32_t i = from; i < to; ++i) {
     // Disc i's contacts as j were all added before (their i is smaller); now its own. They are
     // sorted by j, so its cross contacts (j in a later range) are the last ones.
-    double sx = fx[i], sy = fy[i], st = tq[i];
-    [[maybe_unused]] double sm = kMoment ? mq[i] : 0.0;
+    DiscSums s{a.fx[i], a.fy[i], a.tq[i], kMoment ? a.mq[i] : 0.0};
     const std::int32_t first = ib[i], last = ib[i + 1];
     std::int32_t first_cross = last;
     if constexpr (kCross) {
-      while (first_cross > first && cj[first_cross - 1] >= end) --first_cross;
+      while (first_cross > first && a.cj[first_cross - 1] >= end) --first_cross;
     }
-    for (std::int32_t k = first; k < first_cross; ++k) {
-      const std::int32_t j = cj[k];
-      PairForce f;
-      if (!contact_force<kDamped>(local_law, view, i, j, kDamped ? damping[k] : 0.0, state[k], gap0[k], step,
-                                  f, c.breaks)) {
-        if (cfn[k] != 0.0 || cfs[k] != 0.0) cfn[k] = cfs[k] = 0.0;
-        if constexpr (kMoment) cfm[k] = 0.0;
-        continue;
-      }
-      sx -= f.fx;
-      sy -= f.fy;
-      st += f.fs;
-      fx[j] += f.fx;
-      fy[j] += f.fy;
-      tq[j] += f.fs;
-      cfn[k] = f.fn;
-      cfs[k] = f.fs;
-      if constexpr (kMoment) {
-        sm += f.m;  // +M on i, -M on j: the moment resists θ_j − θ_i
-        mq[j] -= f.m;
-        cfm[k] = f.m;
-      }
-    }
-    for (std::int32_t k = first_cross; kCross && k < last; ++k) {
-      // Computed by the range that owns j, whose head reads disc i, so disc i waits for it
-      // (it is long done: discs with cross contacts sit at the end of the range).
-      const std::int32_t q = next_cross++;  // this range's cross contacts come in list order
-      const std::atomic_ref<std::int64_t> ready(cross_ready_[cross_owner_[q]].pass);
-      for (int spin = 0; ready.load(std::memory_order_acquire) != token_;) {
-        if (spin < 1000)
-          ++spin;
-        else
-          std::this_thread::yield();  // the owner was descheduled
-      }
-      if (cross_active_[q]) {
-        sx -= cross_fx_[q];
-        sy -= cross_fy_[q];
-        st += cross_fs_[q];
-        if constexpr (kMoment) sm += cross_m_[q];
-      }
-      state[k] = cross_state_[q];
-      gap0[k] = cross_gap0_[q];
-      cfn[k] = cross_fn_[q];
-      cfs[k] = cross_fs_[q];
-      if constexpr (kMoment) cfm[k] = cross_m_[q];
-    }
-    fx[i] = sx;
-    fy[i] = sy;
-    tq[i] = st;
-    if constexpr (kMoment) mq[i] = sm;
+    own_contacts(local_law, view, step, a, i, first, first_cross, s, c);
+    // This range's cross contacts come in list order.
+    for (std::int32_t k = first_cross; kCross && k < last; ++k) take_cross_contact(next_cross++, k, a, s);
+    a.fx[i] = s.x;
+    a.fy[i] = s.y;
+    a.tq[i] = s.t;
+    if constexpr (kMoment) a.mq[i] = s.m;
   }
 }
 
