@@ -51,7 +51,7 @@ struct CalibrateOptions {
   std::uint64_t seed = 1;
   bool plots = true;
   // --triaxial: the specimen-level calibration (docs/specimen.md)
-  std::string triaxial, campaign;
+  std::string triaxial, campaign, html;
   int generations = 6;
   std::optional<int> population;
   int jobs = 1;
@@ -164,6 +164,10 @@ void require_finite_fit(const cal::Dataset& dataset, const cal::CalibrationResul
 }
 
 int run_calibrate(const CalibrateOptions& options) {
+  if (!options.html.empty())
+    throw InputError(
+        "--html: the HTML page of a fit is made with --triaxial; for rod curves, `bondlab diagnose "
+        "DATA --html FILE` reports the fit with its misfits");
   if (!options.out.empty()) check_output_directory(options.out, "--out");  // before the fit
   // One writer per directory (common/output_lock.hpp); a directory it had to create goes again with
   // the lock when nothing was written into it.
@@ -350,6 +354,7 @@ int run_triaxial_calibration(const CalibrateOptions& options) {
   o.out = options.out;
   o.free = options.free;
   o.plots = options.plots;
+  o.html = options.html;
   o.fit.generations = options.generations;
   o.fit.population = options.population;
   o.fit.seed = static_cast<unsigned>(options.seed);
@@ -380,6 +385,10 @@ void add_triaxial_options(CLI::App* app, CalibrateOptions& o) {
                   "campaign file: the samples with their replicate seeds, the law, the run "
                   "settings (its sigma3 axis, if any, must match the measured curves)")
       ->check(CLI::ExistingFile)
+      ->group(group);
+  app->add_option("--html", o.html,
+                  "also write the fit as one self-contained HTML page: curves, misfit segments, fitted "
+                  "values, rmse per segment, the search's history")
       ->group(group);
   app->add_option("--generations", o.generations, "CMA-ES generations after generation 0 (default 6)")
       ->check(CLI::Range(0, 1000))

@@ -1,7 +1,9 @@
 // The `bondlab` Python module (docs/python.md): laws, rod tests, calibration and diagnosis of rod
 // data, the DEM (prepare, biaxial, campaign) and readers of its HDF5 files, with numpy arrays for
-// curves and series. Long calls release the GIL. bondlab's input errors become ValueError (with
-// file:line:column), failed runs RuntimeError.
+// curves and series. Long calls release the GIL and take a progress callable, called with the GIL
+// held; one that raises stops the run as a signal would (checkpoints kept, resumable) and its
+// exception is raised by the call. bondlab's input errors become ValueError (with file:line:column),
+// failed runs RuntimeError.
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -9,6 +11,7 @@
 #include <pybind11/stl/filesystem.h>
 
 #include <cmath>
+#include <csignal>
 #include <sstream>
 #include <stdexcept>
 
@@ -18,6 +21,7 @@
 #include "bondlab/common/html_report.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/interrupt.hpp"
+#include "bondlab/common/output_lock.hpp"
 #include "bondlab/common/output_set.hpp"
 #include "bondlab/contactlaw/any_law.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
@@ -46,6 +50,93 @@ namespace {
 
 py::array_t<double> array(const std::vector<double>& values) {
   return py::array_t<double>(static_cast<py::ssize_t>(values.size()), values.data());
+}
+
+// ---- progress callables
+
+// A Python callable told of a long call's progress with one dict per event. It is called with the
+// GIL held, from the thread that reports (a campaign's run threads too, one call at a time). The
+// first exception it raises (KeyboardInterrupt from Ctrl-C included: the signals Python received
+// are checked at each call) is kept, the callable is not called again, and a stop is requested as
+// a signal would (common/interrupt.hpp): the loops stop at their next step boundary, writing their
+// checkpoints. finish() then raises that exception, with a note saying where the run stopped.
+class PythonProgress {
+ public:
+  PythonProgress(const py::object& callable, const char* function) {
+    if (callable.is_none()) return;
+    if (!PyCallable_Check(callable.ptr()))
+      throw py::type_error(std::string(function) + "(): progress must be a callable (or None), not " +
+                           py::cast<std::string>(py::str(py::type::of(callable).attr("__name__"))));
+    callable_ = callable;
+  }
+  PythonProgress(const PythonProgress&) = delete;
+  PythonProgress& operator=(const PythonProgress&) = delete;
+  ~PythonProgress() {
+    py::gil_scoped_acquire acquire;
+    error_.reset();
+    callable_ = py::object();
+  }
+
+  [[nodiscard]] bool active() const noexcept { return static_cast<bool>(callable_); }
+
+  // Calls the callable with make() (which builds the dict, under the GIL); never throws.
+  template <class Make>
+  void operator()(const Make& make) noexcept {
+    py::gil_scoped_acquire acquire;
+    if (error_) return;
+    try {
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+      callable_(make());
+    } catch (py::error_already_set& e) {
+      error_.emplace(std::move(e));
+      bondlab::request_interrupt(SIGINT);
+    } catch (const std::exception& e) {  // a cast that failed building the dict
+      PyErr_SetString(PyExc_RuntimeError, e.what());
+      error_.emplace();
+      bondlab::request_interrupt(SIGINT);
+    }
+  }
+
+  // After the call (the GIL held): raises the callable's exception, if it raised one, with `where`
+  // (the Interrupted's account of what was kept) as a note; the stop it requested is cleared.
+  void finish(const std::string& where) {
+    if (!error_) return;
+    bondlab::clear_interrupt();
+    auto error = std::move(*error_);
+    error_.reset();
+    const auto value = error.value();
+    if (!where.empty() && py::hasattr(value, "add_note"))
+      value.attr("add_note")("bondlab: the run stopped " + where);
+    throw error;
+  }
+
+ private:
+  py::object callable_;
+  std::optional<py::error_already_set> error_;
+};
+
+// Runs work() without the GIL; a stop the progress callable caused comes back as its exception.
+template <class Work>
+auto run_with_progress(PythonProgress& progress, const Work& work) {
+  using Result = decltype(work());
+  std::optional<std::conditional_t<std::is_void_v<Result>, int, Result>> result;
+  try {
+    py::gil_scoped_release release;
+    if constexpr (std::is_void_v<Result>) {
+      work();
+      result.emplace(0);
+    } else {
+      result.emplace(work());
+    }
+  } catch (const bondlab::Interrupted& stop) {
+    progress.finish(stop.where());
+    throw;
+  } catch (...) {
+    progress.finish("");
+    throw;
+  }
+  progress.finish("");  // the callable raised at the run's last report: the run is whole
+  if constexpr (!std::is_void_v<Result>) return std::move(*result);
 }
 
 // ---- laws
@@ -322,18 +413,33 @@ py::dict series_dict(const std::vector<dem::SeriesRow>& series) {
 }
 
 std::size_t prepare(const std::filesystem::path& out, const std::optional<std::filesystem::path>& config,
-                    const std::vector<std::string>& set) {
+                    const std::vector<std::string>& set, const py::object& progress_callable) {
+  PythonProgress progress(progress_callable, "prepare");
   const auto cfg = dem::load_config(config.value_or(std::filesystem::path()), set);
   bondlab::html::check_page_path(out, "out");  // the directory that is to hold the sample
-  py::gil_scoped_release release;
-  const auto sample = dem::prepare_sample(cfg);
-  dem::write_sample(out, sample);
-  return sample.state.particles.size();
+  dem::LogFunction log;
+  if (progress.active())
+    log = [&](const std::string& line) {
+      progress([&] { return py::dict(py::arg("stage") = "prepare", py::arg("message") = line); });
+    };
+  return run_with_progress(progress, [&] {
+    const auto sample = dem::prepare_sample(cfg, log);
+    dem::write_sample(out, sample);
+    return sample.state.particles.size();
+  });
+}
+
+py::dict biaxial_state(const dem::BiaxialProgress& p) {
+  return py::dict(py::arg("consolidating") = p.consolidating, py::arg("axial_strain") = p.axial_strain,
+                  py::arg("target_strain") = p.target_strain, py::arg("q") = p.q,
+                  py::arg("sigma3_error") = p.sigma3_error, py::arg("broken") = p.broken,
+                  py::arg("steps") = p.steps);
 }
 
 py::dict biaxial(const std::filesystem::path& sample_file, const std::filesystem::path& out,
                  std::optional<double> sigma3, std::optional<double> rtb, const std::string& law_file,
-                 const std::vector<std::string>& set, const std::optional<py::function>& progress) {
+                 const std::vector<std::string>& set, const py::object& progress_callable, bool resume) {
+  PythonProgress progress(progress_callable, "biaxial");
   const auto sample = dem::read_sample(sample_file);
   auto config = dem::load_config(dem::test_config(sample.config), {}, set);
   if (sigma3) config.sigma3 = *sigma3;
@@ -343,43 +449,60 @@ py::dict biaxial(const std::filesystem::path& sample_file, const std::filesystem
   choice.R_tb = rtb;
   const auto [law, origin] = dem::choose_law(choice, config);
   bondlab::create_output_directory(out, "out");
+  const bondlab::OutputLock lock(out, "out");  // one writer per directory, as `bondlab biaxial`
   dem::BiaxialRun run;
   run.config = config;
   run.law = law;
   run.law_origin = origin;
   run.sample_name = sample_file.filename().string();
-  // A Python callback that raises is not called again; its exception is raised when the run ends.
-  std::optional<py::error_already_set> callback_error;
-  if (progress) {
-    run.progress = [&](const dem::BiaxialProgress& p) {
-      py::gil_scoped_acquire acquire;
-      if (callback_error) return;
-      try {
-        (*progress)(p.axial_strain, p.q, p.steps);
-      } catch (py::error_already_set& e) {
-        callback_error = std::move(e);
-      }
-    };
-  }
-  dem::BiaxialResult result;
-  {
-    py::gil_scoped_release release;
+  // As `bondlab biaxial`: a checkpoint in `out` while it runs (kept when it stops), resume=True
+  // goes on from it, and it is removed once the results are committed.
+  run.checkpoint = out / "checkpoint.h5";
+  run.resume = resume && std::filesystem::exists(run.checkpoint);
+  if (progress.active())
+    run.progress = [&](const dem::BiaxialProgress& p) { progress([&] { return biaxial_state(p); }); };
+  const auto result = run_with_progress(progress, [&] {
     bondlab::OutputSet outputs(out, "out");
-    result = dem::run_biaxial(sample, run);
-    dem::check_series_is_physical(result.series);
-    (void)dem::write_biaxial_outputs(outputs.staging(), result, config, run.sample_name, origin, law,
+    auto r = dem::run_biaxial(sample, run);
+    dem::check_series_is_physical(r.series);
+    (void)dem::write_biaxial_outputs(outputs.staging(), r, config, run.sample_name, origin, law,
                                      sample.state.particles.size(), false, {});
     outputs.commit();
-  }
-  if (callback_error) throw std::move(*callback_error);
+    std::error_code ignored;
+    std::filesystem::remove(run.checkpoint, ignored);  // the results hold everything
+    return r;
+  });
   auto series = series_dict(result.series);
   series["wall_seconds"] = result.wall_seconds;
   return series;
 }
 
+py::dict campaign_event(const cp::ProgressEvent& e) {
+  py::dict out(py::arg("event") = e.event, py::arg("run") = e.run, py::arg("index") = e.index,
+               py::arg("done") = e.done, py::arg("failed") = e.failed, py::arg("stopped") = e.stopped,
+               py::arg("running") = e.running, py::arg("to_run") = e.to_run,
+               py::arg("finished_before") = e.finished_before);
+  if (e.event == "step") {
+    out["consolidating"] = e.consolidating;
+    out["axial_strain"] = e.axial_strain;
+    out["target_strain"] = e.target_strain;
+    out["q"] = e.q;
+    out["steps"] = e.steps;
+  } else if (e.event != "started") {
+    out["reason"] = e.reason;
+    out["seconds"] = e.seconds;
+  }
+  return out;
+}
+
 py::dict campaign(const std::filesystem::path& config, const std::filesystem::path& out, int jobs,
                   const std::vector<std::string>& set, const std::optional<std::filesystem::path>& html,
-                  bool progress) {
+                  const py::object& progress_argument) {
+  // progress: False/None (quiet), True (the command's display on stderr) or a callable.
+  const bool display = py::isinstance<py::bool_>(progress_argument) && py::cast<bool>(progress_argument);
+  PythonProgress progress(py::isinstance<py::bool_>(progress_argument) ? py::none() : progress_argument,
+                          "campaign");
+  if (jobs < 1) throw py::value_error("campaign(): jobs must be at least 1");
   cp::CampaignOptions o;
   o.config = config;
   o.out = out;
@@ -387,13 +510,11 @@ py::dict campaign(const std::filesystem::path& config, const std::filesystem::pa
   o.overrides = set;
   o.html = html.value_or(std::filesystem::path());
   o.plots = false;
-  o.progress = progress;
-  cp::CampaignOutcome outcome;
+  o.progress = display;
+  if (progress.active())
+    o.observer = [&](const cp::ProgressEvent& e) { progress([&] { return campaign_event(e); }); };
   std::ostringstream report;
-  {
-    py::gil_scoped_release release;
-    outcome = cp::run_campaign(o, report);
-  }
+  const auto outcome = run_with_progress(progress, [&] { return cp::run_campaign(o, report); });
   if (outcome.status == cp::CampaignStatus::runs_failed)
     throw std::runtime_error("campaign: " + std::to_string(outcome.failed) + " of " +
                              std::to_string(outcome.runs) + " runs failed (runs/<name>/campaign_run.json)\n" +
@@ -469,15 +590,19 @@ PYBIND11_MODULE(bondlab, m) {
         py::arg("html") = py::none(), "how far, where and which effect: verdict, ranking, segments");
 
   m.def("prepare", &prepare, py::arg("out"), py::arg("config") = py::none(),
-        py::arg("set") = std::vector<std::string>{},
-        "prepare a DEM sample into the file `out`; returns the number of discs");
+        py::arg("set") = std::vector<std::string>{}, py::arg("progress") = py::none(),
+        "prepare a DEM sample into the file `out`; progress({'stage', 'message'}) after each stage; returns "
+        "the number of discs");
   m.def("biaxial", &biaxial, py::arg("sample"), py::arg("out"), py::arg("sigma3") = py::none(),
         py::arg("rtb") = py::none(), py::arg("law") = "", py::arg("set") = std::vector<std::string>{},
-        py::arg("progress") = py::none(),
-        "a drained biaxial test; progress(axial_strain, q, steps) is called as it runs; returns the series");
+        py::arg("progress") = py::none(), py::arg("resume") = false,
+        "a drained biaxial test into `out`; progress(dict) at each record (axial_strain, q, steps, ...); "
+        "resume=True goes on from out/checkpoint.h5; returns the series");
   m.def("campaign", &campaign, py::arg("config"), py::arg("out"), py::arg("jobs") = 1,
         py::arg("set") = std::vector<std::string>{}, py::arg("html") = py::none(),
-        py::arg("progress") = false, "a campaign of biaxial tests (resumes in `out`)");
+        py::arg("progress") = false,
+        "a campaign of biaxial tests (resumes in `out`); progress: True (display on stderr) or a callable "
+        "given a dict per event (run started, a record, run finished/failed/interrupted, with the tally)");
   m.def(
       "read_results", [](const std::filesystem::path& p) { return series_dict(dem::read_result_series(p)); },
       py::arg("path"), "the series of a results.h5 as numpy arrays");

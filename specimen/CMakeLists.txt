@@ -12,6 +12,7 @@ bondlab_add_library(specimen
   src/fit.cpp
   src/uncertainty.cpp
   src/calibration.cpp
+  src/fit_html.cpp
   src/synthetic.cpp)
 target_link_libraries(bondlab_specimen PUBLIC bondlab::campaign
                       PRIVATE Pagmo::pagmo Eigen3::Eigen toml11::toml11 nlohmann_json::nlohmann_json)

@@ -142,7 +142,7 @@ struct RunTally {
 RunTally execute_runs(const Plan& plan, const std::vector<std::size_t>& todo, std::size_t finished_before,
                       const CampaignOptions& o, const RunnerOptions& runner, const MpiContext* mpi) {
   const bool root = mpi == nullptr || mpi->rank() == 0;
-  Progress progress(todo.size(), finished_before, o.progress && root);
+  Progress progress(todo.size(), finished_before, o.progress && root, root ? o.observer : ProgressObserver());
   Progress silent(0, 0, false);
   Progress& mine = root ? progress : silent;
   std::mutex tally_mutex;

@@ -153,18 +153,36 @@ MarkerInfo read_marker(const std::filesystem::path& run_dir) {
   return info;
 }
 
-Progress::Progress(std::size_t to_run, std::size_t skipped, bool enabled)
+Progress::Progress(std::size_t to_run, std::size_t skipped, bool enabled, ProgressObserver observer)
     : to_run_(to_run),
       skipped_(skipped),
       enabled_(enabled),
       tty_(::isatty(STDERR_FILENO) != 0),
+      observer_(std::move(observer)),
       start_(std::chrono::steady_clock::now()),
       last_(start_) {}
+
+// Under the mutex: the observer sees the events one at a time, in the order of the tally.
+void Progress::notify_locked(ProgressEvent event) {
+  if (!observer_) return;
+  event.done = done_;
+  event.failed = failed_;
+  event.stopped = stopped_;
+  event.running = running_.size();
+  event.to_run = to_run_;
+  event.finished_before = skipped_;
+  observer_(event);
+}
 
 void Progress::started(std::size_t index, const std::string& name) {
   const std::lock_guard lock(mutex_);
   running_[index] = 0.0;
   print_locked("started " + name);
+  ProgressEvent event;
+  event.event = "started";
+  event.run = name;
+  event.index = index;
+  notify_locked(std::move(event));
 }
 
 void Progress::fraction(std::size_t index, double fraction) {
@@ -174,6 +192,22 @@ void Progress::fraction(std::size_t index, double fraction) {
   if (tty_ && now - last_ > std::chrono::seconds(1)) print_locked("");
 }
 
+void Progress::step(std::size_t index, const std::string& name, const dem::BiaxialProgress& state) {
+  if (!state.consolidating && state.target_strain > 0.0)
+    fraction(index, state.axial_strain / state.target_strain);
+  const std::lock_guard lock(mutex_);
+  ProgressEvent event;
+  event.event = "step";
+  event.run = name;
+  event.index = index;
+  event.consolidating = state.consolidating;
+  event.axial_strain = state.axial_strain;
+  event.target_strain = state.target_strain;
+  event.q = state.q;
+  event.steps = state.steps;
+  notify_locked(std::move(event));
+}
+
 void Progress::finished(std::size_t index, const std::string& name, bool ok, const std::string& reason,
                         double seconds) {
   const std::lock_guard lock(mutex_);
@@ -181,6 +215,13 @@ void Progress::finished(std::size_t index, const std::string& name, bool ok, con
   (ok ? done_ : failed_) += 1;
   print_locked(ok ? "finished " + name + " (" + format_seconds(seconds) + ")"
                   : "FAILED " + name + ": " + reason);
+  ProgressEvent event;
+  event.event = ok ? "finished" : "failed";
+  event.run = name;
+  event.index = index;
+  event.reason = ok ? std::string() : reason;
+  event.seconds = seconds;
+  notify_locked(std::move(event));
 }
 
 void Progress::stopped(std::size_t index, const std::string& name, const std::string& where) {
@@ -188,6 +229,12 @@ void Progress::stopped(std::size_t index, const std::string& name, const std::st
   running_.erase(index);
   ++stopped_;
   print_locked("interrupted " + name + " " + where);
+  ProgressEvent event;
+  event.event = "interrupted";
+  event.run = name;
+  event.index = index;
+  event.reason = where;
+  notify_locked(std::move(event));
 }
 
 void Progress::print_locked(const std::string& event) {
@@ -255,10 +302,7 @@ RunOutcome run_one(const Plan& plan, const RunSpec& spec, const RunnerOptions& o
       run.kill_at_step = options.kill_at_step;
       run.kill_signal = options.kill_signal;
     }
-    run.progress = [&](const dem::BiaxialProgress& p) {
-      if (!p.consolidating && p.target_strain > 0.0)
-        progress.fraction(spec.index, p.axial_strain / p.target_strain);
-    };
+    run.progress = [&](const dem::BiaxialProgress& p) { progress.step(spec.index, spec.name, p); };
     // Threads of this run: the configuration's dem.threads when set, else the campaign's choice.
     // (Set on this thread only; the configuration, and so the checkpoint's signature, is unchanged.)
     if (run.config.threads == 0 && options.threads_per_run > 0) omp_set_num_threads(options.threads_per_run);

@@ -29,6 +29,7 @@ table.sortable th { cursor: pointer; } table.sortable th::after { content: " \21
 figure { margin: 0; break-inside: avoid; page-break-inside: avoid; } figcaption { font-size: 0.8em; color: #555; }
 svg.plot { width: 100%; height: auto; background: #fff; }
 svg.misfit-scale { width: 300px; height: 34px; }
+svg.misfit-strip { width: 100%; height: auto; display: block; }
 .bar { display: inline-block; height: 0.7em; background: #1f77b4; vertical-align: middle; }
 .bar.final { background: #2ca02c; }
 @media print {

@@ -67,6 +67,8 @@ void request_interrupt(int signal) noexcept {
   received.compare_exchange_strong(none, signal);
 }
 
+void clear_interrupt() noexcept { received.store(0, std::memory_order_relaxed); }
+
 std::string signal_name(int signal) {
   switch (signal) {
     case SIGTERM: return "SIGTERM";

@@ -17,7 +17,7 @@ import numpy as np
 
 import bondlab
 
-source = sys.argv[1] if len(sys.argv) > 1 else "."
+source = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else ".")
 config = os.path.join(source, "data", "dem", "paper.toml")
 # A small sample (200 discs, 80 mm wide) keeps the example to seconds; the paper's is 5,000 discs.
 SMALL = ["sample.n_discs=200", "sample.width=0.08", "preparation.layers=2"]
@@ -26,8 +26,11 @@ GRID = np.linspace(0.0, STRAIN, 26)
 
 work = tempfile.mkdtemp(prefix="bondlab-python-")
 sample = os.path.join(work, "sample.h5")
-discs = bondlab.prepare(sample, config=config, set=SMALL)
+stages = []
+discs = bondlab.prepare(sample, config=config, set=SMALL, progress=lambda info: stages.append(info["message"]))
 assert discs == 200, discs
+# The preparation reports its grading, each layer, the 1D compression and the prepared sample.
+assert stages[0].startswith("grading") and stages[-1].startswith("prepared"), stages
 
 
 def forward_model(theta, tag):
@@ -67,7 +70,7 @@ counter.start()
 started = ticks[0]
 bondlab.biaxial(sample, os.path.join(work, "run_gil"), sigma3=100e3, rtb=1000.0,
                 set=[f"biaxial.max_axial_strain={STRAIN}"],
-                progress=lambda strain, q, steps: progress.append((strain, q, steps)))
+                progress=lambda info: progress.append((info["axial_strain"], info["q"], info["steps"])))
 during = ticks[0] - started
 stop.set()
 counter.join()
@@ -94,8 +97,15 @@ with open(campaign_file, "w") as f:
     f.write(f'format = "bondlab-campaign/1"\n[sample]\nconfig = {json.dumps(config)}\nset = {json.dumps(SMALL)}\n'
             f'seeds = [3]\n[run]\nrtb = "1kN"\nset = ["biaxial.max_axial_strain={STRAIN}"]\n'
             '[[axis]]\nkey = "sigma3"\nvalues = ["50kPa", "100kPa"]\n')
-outcome = bondlab.campaign(campaign_file, os.path.join(work, "campaign"), html=os.path.join(work, "campaign.html"))
+# progress=True shows the command's display on stderr; a callable gets a dict per event.
+events = []
+outcome = bondlab.campaign(campaign_file, os.path.join(work, "campaign"), html=os.path.join(work, "campaign.html"),
+                           progress=lambda info: events.append(info))
 assert outcome["runs"] == 2 and outcome["failed"] == 0, outcome
+finished = [e for e in events if e["event"] == "finished"]
+assert len(finished) == 2 and finished[-1]["done"] == 2 and finished[-1]["to_run"] == 2, finished
+assert any(e["event"] == "step" and e["axial_strain"] > 0 for e in events), "no record reported"
+print("campaign progress events:", len(events), "runs finished:", [e["run"] for e in finished])
 runs = bondlab.read_campaign(os.path.join(work, "campaign", "campaign.h5"))
 assert len(runs) == 2, list(runs)
 sigma3 = sorted(run["numbers"]["sigma3_Pa"] for run in runs.values())

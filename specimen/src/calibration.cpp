@@ -13,11 +13,13 @@
 #include "bondlab/campaign/runner.hpp"
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/gnuplot.hpp"
+#include "bondlab/common/html_report.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/output_lock.hpp"
 #include "bondlab/common/output_set.hpp"
 #include "bondlab/contactlaw/law_file.hpp"
 #include "bondlab/dem/sample_file.hpp"
+#include "bondlab/specimen/fit_html.hpp"
 #include "bondlab/specimen/uncertainty.hpp"
 #include "misfit_json.hpp"
 
@@ -297,6 +299,7 @@ void check_not_under_mpi() {
 CalibrationSummary calibrate_specimens(const CalibrationOptions& options, std::ostream& report) {
   check_not_under_mpi();
   check_output_directory(options.out, "--out");
+  if (!options.html.empty()) html::check_page_path(options.html, "--html");  // before hours of runs
   const auto setup = load_setup(options.measured, options.campaign, options.free);
   const OutputLock lock(options.out);
   report << "bondlab calibrate --triaxial: " << setup.curves.size() << " measured curves, "
@@ -329,6 +332,12 @@ CalibrationSummary calibrate_specimens(const CalibrationOptions& options, std::o
          << "/{report.json, law.toml, fitted_campaign.toml, history.csv, rmse_segments.csv, curves.csv"
          << (options.plots ? ", fitted_curves.png, history.png" : "") << "}, generations/ and fitted/ ("
          << o.dem_runs << " DEM runs)\n";
+  if (!options.html.empty()) {
+    html::write_page(options.html,
+                     specimen_fit_html({setup, fit, o.estimates, o.start_runs.curves, o.fitted_runs.curves,
+                                        o.start, o.fitted, o.fitted_note}));
+    report << "wrote " << options.html.string() << " (the fit as one HTML page)\n";
+  }
   CalibrationSummary summary;
   for (const auto& p : setup.free) summary.keys.push_back(p.key);
   summary.estimate = o.estimates.value;

@@ -30,3 +30,11 @@ if(TARGET bondlab_campaign)
                    --work ${work}/campaign campaign ${PROJECT_SOURCE_DIR})
   set_tests_properties(html_report_campaign PROPERTIES TIMEOUT 300)
 endif()
+if(TARGET bondlab_specimen)
+  # A tiny specimen-level fit (100 discs to 1 % strain, two sigma3, two replicate samples, R_tb free,
+  # generations 0 and 1: 44 DEM runs) and its page, checked against the fit's own files.
+  add_test(NAME html_report_specimen
+           COMMAND Python3::Interpreter ${check} --bondlab $<TARGET_FILE:bondlab> --chromium ${BONDLAB_CHROMIUM}
+                   --work ${work}/specimen specimen ${PROJECT_SOURCE_DIR})
+  set_tests_properties(html_report_specimen PROPERTIES TIMEOUT 300)
+endif()

@@ -3,13 +3,15 @@
 
     check_html_report.py --bondlab EXE --chromium EXE --work DIR diagnose DATA.csv [--expect-effects A,B]
     check_html_report.py --bondlab EXE --chromium EXE --work DIR campaign SOURCE_DIR
+    check_html_report.py --bondlab EXE --chromium EXE --work DIR specimen SOURCE_DIR
 
-The report is made by bondlab itself (`diagnose --html`, `campaign --html`), then loaded by
+The report is made by bondlab itself (`diagnose --html`, `campaign --html`, `calibrate --triaxial
+--html`), then loaded by
 Chromium (--dump-dom: the DOM after the page's script ran; --print-to-pdf: the printed pages).
 Checked: no script error reached the console, the page's script ran to its end (data-ready), nothing
 is fetched from the network, and the elements a reader looks for are there and agree with bondlab's
 JSON outputs and with what the inputs say (one plot per test of the CSV, one panel per sigma3 of the
-campaign file, the paper's six trends). Exit 0 when every check holds, 1 with the failed checks.
+campaign file, the paper's six trends, the fit's report.json and rmse_segments.csv). Exit 0 when every check holds, 1 with the failed checks.
 Chromium missing is a failure, not a skip: scripts/setup.sh installs it.
 """
 import argparse
@@ -271,6 +273,140 @@ def campaign(args):
     rows = table_rows(dom, "envelopes")
     check(len(rows) == 4, f"peak and residual envelopes of the two bond strengths (found {len(rows)})")
 
+SPECIMENS = """format = "bondlab-campaign/1"
+[sample]
+config = "{source}/data/dem/paper.toml"
+set = ["sample.n_discs=100", "sample.width=0.06", "preparation.layers=2"]
+seeds = [1, 2]
+[run]
+rtb = "1kN"
+set = ["biaxial.max_axial_strain=0.01"]
+"""
+
+
+def specimen(args):
+    """A tiny fit (100 discs, 1 % strain, two sigma3, one free parameter, generation 0 and 1) and its page."""
+    source = args.target[0]
+    config = os.path.join(args.work, "specimens.toml")
+    with open(config, "w") as f:
+        f.write(SPECIMENS.format(source=source))
+    measured = os.path.join(args.work, "measured.csv")
+    code, _, err = run([args.bondlab, "synth", "--kind", "triaxial", "--campaign", config, "--sigma3", "50kPa",
+                        "100kPa", "--set", "rtb=0.7kN", "--seed", "101", "--points", "25", "--noise-q", "0.5kPa",
+                        "--jobs", "2", "--out", measured])
+    if not check(code == 0, f"bondlab synth --kind triaxial exited {code}: {err[-2000:]}"):
+        return
+    present = sorted(os.listdir(args.work))
+    fit = ["calibrate", "--triaxial", measured, "--campaign", config, "--free", "rtb=0.3kN:2kN",
+           "--generations", "1", "--population", "5", "--seed", "1", "--jobs", "2", "--threads-per-run", "1",
+           "--no-progress", "--no-plots"]
+    refuses_unwritable(args, fit + ["--out", os.path.join(args.work, "refused")], "--html", present=present)
+    page = os.path.join(args.work, "fit.html")
+    out = os.path.join(args.work, "fit")
+    code, stdout, err = run([args.bondlab] + fit + ["--out", out, "--html", page])
+    if not check(code == 0, f"bondlab calibrate --triaxial exited {code}: {err[-2000:]}"):
+        return
+    check(page in stdout, "calibrate says where the page was written")
+    report = json.load(open(os.path.join(out, "report.json")))
+    with open(os.path.join(out, "rmse_segments.csv"), newline="") as f:
+        segments = list(csv.DictReader(f))
+    with open(os.path.join(out, "history.csv"), newline="") as f:
+        history = list(csv.DictReader(f))
+    dom_text, console, pdf = chromium_open(args.chromium, page, args.work)
+    check_page_basics(page, dom_text, console, pdf)
+    dom = Dom()
+    dom.feed(dom_text)
+
+    summary = dom.find(element_id="summary")
+    if check(len(summary) == 1, "one #summary element"):
+        shown = float(summary[0]["attrs"]["data-start"]), float(summary[0]["attrs"]["data-fitted"])
+        wanted = report["objective"]["start"], report["objective"]["fitted"]
+        check(all(abs(a - b) <= 1e-6 * abs(b) for a, b in zip(shown, wanted)), f"objective {shown} is {wanted}")
+    # The fitted value and its 95 % interval as report.json has them.
+    rows = table_rows(dom, "parameters")
+    if check(len(rows) == 1 and rows[0][1][0] == "rtb", f"one fitted parameter, rtb ({[c[0] for _, c in rows]})"):
+        p = report["parameters"]["rtb"]
+        cells = rows[0][1]
+        for shown, wanted, what in ((float(cells[1].split()[0]), p["estimate"], "estimate"),
+                                    (float(cells[2]), p["ci95"][0], "95 % low"),
+                                    (float(cells[3]), p["ci95"][1], "95 % high")):
+            check(abs(shown - wanted) <= 1e-4 * abs(wanted), f"rtb {what}: {shown} vs {wanted}")
+    kind = dom.find(element_id="interval-kind")
+    check(len(kind) == 1 and kind[0]["attrs"].get("data-confidence") ==
+          ("1" if report["parameters"]["rtb"]["ci95_is_confidence_interval"] else "0"),
+          "the page says whether the range is a confidence interval, as report.json does")
+
+    # Per sigma3 a q and an eps_v plot with the measured, start and fitted curves, and under each a
+    # strip of misfit segments (start and fitted) with the z of rmse_segments.csv.
+    sigma3 = sorted({float(r["sigma3_Pa"]) for r in segments})
+    check(len(sigma3) == 2, f"two sigma3 in rmse_segments.csv ({sigma3})")
+    for cls in ("specimen-q", "specimen-volumetric"):
+        panels = dom.find("svg", cls=cls)
+        check(len(panels) == len(sigma3), f"{len(sigma3)} {cls} panels (found {len(panels)})")
+        for svg in panels:
+            for series in ("measured", "model-start", "model-fitted"):
+                check(len(dom.inside(svg, "g", series)) == 1, f"{series} in each {cls} panel")
+            check(len(dom.inside(svg, "circle")) >= 20, f"the measured points drawn in {cls}")
+    z_wanted = {}
+    for r in segments:
+        if r["segment"] == "all":
+            continue
+        for quantity, column in (("q", "z2_q"), ("volumetric", "z2_volumetric_strain")):
+            value = float(r[column]) if r[column] else float("nan")
+            z_wanted[(r["point"], float(r["sigma3_Pa"]), quantity, r["segment"])] = value ** 0.5
+    strips = dom.find("svg", cls="misfit-strip")
+    check(len(strips) == 2 * len(sigma3), f"{2 * len(sigma3)} misfit strips (found {len(strips)})")
+    seen, colours = set(), []
+    for strip in strips:
+        s3, quantity = float(strip["attrs"]["data-sigma3"]), strip["attrs"]["data-quantity"]
+        for g in dom.inside(strip, "g", "misfit-segment"):
+            key = (g["attrs"]["data-point"], s3, quantity, g["attrs"]["data-segment"])
+            seen.add(key)
+            shown = float(g["attrs"]["data-z"])
+            wanted = z_wanted.get(key)
+            check(wanted is not None and abs(shown - wanted) <= 1e-4 * max(wanted, 1e-9),
+                  f"misfit of {key}: z {shown} is sqrt(z2) of rmse_segments.csv ({wanted})")
+            fill = [e["attrs"].get("fill", "") for e in dom.inside(g, "rect")]
+            if fill and re.match(r"#[0-9a-f]{6}$", fill[0]):
+                colours.append((shown, fill[0]))
+    check(seen == set(z_wanted), f"every segment of rmse_segments.csv in the strips: {sorted(seen ^ set(z_wanted))}")
+    within = {c for z, c in colours if z <= 1.0}
+    beyond = sorted((z, int(c[3:5], 16)) for z, c in colours if z > 1.0)
+    check(len(within) <= 1, f"one colour for the segments within the noise ({within})")
+    check(all(a[1] >= b[1] for a, b in zip(beyond, beyond[1:])),
+          f"a larger misfit is coloured darker (green channel falls): {beyond}")
+    check(len({c for _, c in colours}) >= 2, "the segments' colours differ with their misfit")
+
+    # rmse per segment before and after, as rmse_segments.csv has them.
+    rows = table_rows(dom, "segments")
+    start_rows = [r for r in segments if r["point"] == "start"]
+    fitted_rows = {(r["sigma3_Pa"], r["segment"]): r for r in segments if r["point"] == "fitted"}
+    check(len(rows) == len(start_rows), f"every segment in #segments ({len(rows)} of {len(start_rows)})")
+    for (_, cells), r in zip(rows, start_rows):
+        f = fitted_rows[(r["sigma3_Pa"], r["segment"])]
+        for shown, wanted, what in ((cells[3], float(r["rmse_q_Pa"]) / 1e3, "rmse q start"),
+                                    (cells[4], float(f["rmse_q_Pa"]) / 1e3, "rmse q fitted"),
+                                    (cells[5], 100 * float(r["rmse_volumetric_strain"]), "rmse eps_v start"),
+                                    (cells[6], 100 * float(f["rmse_volumetric_strain"]), "rmse eps_v fitted")):
+            check(abs(float(shown) - wanted) <= 1e-3 * abs(wanted) + 1e-12,
+                  f"{what} at {r['sigma3_Pa']} {r['segment']}: {shown} vs {wanted}")
+
+    # The history: a row per generation with its best objective, as history.csv has them.
+    best = {}
+    for r in history:
+        if r["status"] == "done":
+            g = int(r["generation"])
+            best[g] = min(best.get(g, float("inf")), float(r["objective"]))
+    rows = table_rows(dom, "generations")
+    check(len(rows) == 2 and len(best) == 2, f"generations 0 and 1 ({len(rows)} rows, history {sorted(best)})")
+    for _, cells in rows:
+        g = int(cells[0])
+        check(abs(float(cells[3]) - best[g]) <= 1e-4 * best[g], f"best objective of generation {g}: {cells[3]}")
+    plots = dom.find("svg", cls="history")
+    done = sum(r["status"] == "done" for r in history)
+    marks = [c for g in (dom.inside(plots[0], "g", "candidate") if plots else []) for c in dom.inside(g, "circle")]
+    check(len(plots) == 1 and len(marks) == done, f"the history plot shows every candidate run ({len(marks)} of {done})")
+
 
 def main():
     parser = argparse.ArgumentParser()
@@ -278,7 +414,7 @@ def main():
     parser.add_argument("--chromium", required=True)
     parser.add_argument("--work", required=True)
     parser.add_argument("--expect-effects")
-    parser.add_argument("kind", choices=["diagnose", "campaign"])
+    parser.add_argument("kind", choices=["diagnose", "campaign", "specimen"])
     parser.add_argument("target", nargs=1)
     args = parser.parse_args()
     chromium = shutil.which(args.chromium)
@@ -288,7 +424,7 @@ def main():
     args.chromium = chromium
     shutil.rmtree(args.work, ignore_errors=True)
     os.makedirs(args.work)
-    (diagnose if args.kind == "diagnose" else campaign)(args)
+    {"diagnose": diagnose, "campaign": campaign, "specimen": specimen}[args.kind](args)
     for failure in FAILURES:
         print("FAIL:", failure)
     if not FAILURES:

@@ -10,3 +10,10 @@ foreach(example laws_and_rod_tests calibrate_and_diagnose dem_forward_model)
   set_tests_properties(python.${example} PROPERTIES TIMEOUT 300
                        ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:bondlab_python>;OMP_NUM_THREADS=1")
 endforeach()
+# The progress callables of prepare, biaxial and campaign (a stop from the callable, resumed), and the
+# errors: RuntimeError for failed runs, TypeError/ValueError naming the argument, file:line:column.
+add_test(NAME python.progress_and_errors
+         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/python/test_progress_and_errors.py
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(python.progress_and_errors PROPERTIES TIMEOUT 300
+                     ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:bondlab_python>;OMP_NUM_THREADS=1")

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "bondlab/campaign/progress_event.hpp"
+
 namespace bondlab::campaign {
 
 struct CampaignOptions {
@@ -28,6 +30,7 @@ struct CampaignOptions {
   bool plots = true;                    // PNG figures
   std::filesystem::path html;           // the collected results as one HTML page, or empty
   bool progress = true;                 // progress display on stderr
+  ProgressObserver observer;            // told of every run's start, records and end (may be empty)
   double rank_timeout = 60.0;           // MPI: a rank silent this long [s] is lost (mpi_queue.hpp)
   std::int64_t kill_at_step = -1;       // testing aid: the process kills itself after this step
   std::optional<std::size_t> kill_run;  // ... in this run only

@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "bondlab/campaign/plan.hpp"
+#include "bondlab/campaign/progress_event.hpp"
+#include "bondlab/dem/biaxial.hpp"
 #include "bondlab/dem/sample_file.hpp"
 
 namespace bondlab::campaign {
@@ -66,12 +68,14 @@ struct MarkerInfo {
 };
 [[nodiscard]] MarkerInfo read_marker(const std::filesystem::path& run_dir);
 
-// Thread-safe progress display on stderr.
+// Thread-safe progress display on stderr, and the observer's events (progress_event.hpp).
 class Progress {
  public:
-  Progress(std::size_t to_run, std::size_t skipped, bool enabled);
+  Progress(std::size_t to_run, std::size_t skipped, bool enabled, ProgressObserver observer = {});
   void started(std::size_t index, const std::string& name);
   void fraction(std::size_t index, double fraction);
+  // A record of a running test: its fraction of the target strain, and the observer's "step".
+  void step(std::size_t index, const std::string& name, const dem::BiaxialProgress& state);
   void finished(std::size_t index, const std::string& name, bool ok, const std::string& reason,
                 double seconds);
   // A run stopped by a signal (checkpoint written): neither done nor failed.
@@ -79,10 +83,12 @@ class Progress {
 
  private:
   void print_locked(const std::string& event);
+  void notify_locked(ProgressEvent event);
   std::mutex mutex_;
   std::size_t to_run_, skipped_, done_ = 0, failed_ = 0, stopped_ = 0;
   std::map<std::size_t, double> running_;
   bool enabled_, tty_;
+  ProgressObserver observer_;
   std::chrono::steady_clock::time_point start_, last_;
 };
 

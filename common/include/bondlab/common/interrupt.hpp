@@ -24,6 +24,10 @@ void install_interrupt_handlers();
 [[nodiscard]] int interrupt_signal() noexcept;
 // Records `signal` as if it had arrived: another MPI rank's stop message, tests.
 void request_interrupt(int signal) noexcept;
+// Forgets a stop that was requested, so that the next long call runs: for a library embedding
+// bondlab that requested the stop itself and goes on after it (the Python module, whose progress
+// callable raised). A command never calls it: it ends after a stop.
+void clear_interrupt() noexcept;
 
 // "SIGTERM", "SIGINT", "SIGHUP", else "signal N".
 [[nodiscard]] std::string signal_name(int signal);

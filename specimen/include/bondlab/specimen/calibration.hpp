@@ -6,7 +6,8 @@
 // calibration's shape: parameters.<key>.estimate/.value, .ci95), law.toml, fitted_campaign.toml
 // (the campaign settings that reproduce the fit), history.csv (every candidate of every
 // generation), rmse_segments.csv (per σ3 and segment, at the start point and fitted), curves.csv
-// and the figures fitted_curves.png and history.png.
+// and the figures fitted_curves.png and history.png; with `html`, the fit as one HTML page
+// (fit_html.hpp), written after them.
 
 #include <filesystem>
 #include <iosfwd>
@@ -22,6 +23,7 @@ struct CalibrationOptions {
   std::vector<std::string> free;  // KEY=LO:HI
   FitOptions fit;
   bool plots = true;
+  std::filesystem::path html;  // the fit as one HTML page (checked before the fit), or empty
 };
 
 struct CalibrationSummary {
