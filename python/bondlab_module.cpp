@@ -465,7 +465,8 @@ py::dict biaxial(const std::filesystem::path& sample_file, const std::filesystem
     bondlab::OutputSet outputs(out, "out");
     auto r = dem::run_biaxial(sample, run);
     dem::check_series_is_physical(r.series);
-    (void)dem::write_biaxial_outputs(outputs.staging(), r, config, run.sample_name, origin, law,
+    // run.law_origin and run.law, not the structured bindings: clang 14 cannot capture those.
+    (void)dem::write_biaxial_outputs(outputs.staging(), r, config, run.sample_name, run.law_origin, run.law,
                                      sample.state.particles.size(), false, {});
     outputs.commit();
     std::error_code ignored;
