@@ -1,18 +1,23 @@
 // The campaign library's whole-campaign call: a small campaign runs, is collected and marked
 // complete; called again it skips what is finished; a run whose directory is gone is run again and
-// the collected table is the same as before (but for its wall time).
+// the collected table is the same as before (but for its wall time). The observer of the runs'
+// progress sees every run start, its records and its end, with the tally; a stop it requests stops
+// the campaign as a signal does, and the next call resumes it.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "bondlab/campaign/campaign.hpp"
 #include "bondlab/campaign/plan.hpp"
 #include "bondlab/campaign/runner.hpp"
 #include "bondlab/common/input_error.hpp"
+#include "bondlab/common/interrupt.hpp"
 #include "bondlab/common/output_set.hpp"
 
 namespace {
@@ -96,6 +101,68 @@ TEST(CampaignRun, RunsCollectsSkipsWhatIsFinishedAndRerunsWhatIsMissing) {
   EXPECT_EQ(third.finished_before, 1u);
   EXPECT_EQ(third.ran, 1u);
   EXPECT_EQ(table_without_wall_time(o.out / "campaign.csv"), table);
+  fs::remove_all(kWork);
+}
+
+TEST(CampaignRun, TheObserverSeesEveryRunAndAStopItRequestsIsResumed) {
+  fs::remove_all(kWork);
+  auto o = small_campaign();
+  std::vector<cp::ProgressEvent> events;
+  bool stop = true;
+  o.observer = [&](const cp::ProgressEvent& e) {
+    events.push_back(e);
+    // As the Python module does when its callable raises: a stop, halfway through the second run.
+    if (stop && e.event == "step" && e.index == 1 && e.axial_strain > 0.005)
+      bondlab::request_interrupt(SIGINT);
+  };
+  std::ostringstream report;
+  EXPECT_THROW((void)cp::run_campaign(o, report), bondlab::Interrupted);
+  bondlab::clear_interrupt();
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.front().event, "started");
+  EXPECT_EQ(events.front().index, 0u);
+  EXPECT_EQ(events.front().to_run, 2u);
+  std::size_t finished = 0, stopped = 0;
+  double strain = -1.0;
+  for (const auto& e : events) {
+    if (e.event == "step" && e.index == 0 && !e.consolidating) {
+      EXPECT_GE(e.axial_strain, strain);  // the records of a run in order
+      EXPECT_DOUBLE_EQ(e.target_strain, 0.01);
+      EXPECT_GT(e.steps, 0);
+      strain = e.axial_strain;
+    }
+    if (e.event == "finished") {
+      ++finished;
+      EXPECT_EQ(e.run, events.front().run);
+      EXPECT_EQ(e.done, 1u);
+      EXPECT_EQ(e.failed, 0u);
+      EXPECT_GT(e.seconds, 0.0);
+    }
+    if (e.event == "interrupted") {
+      ++stopped;
+      EXPECT_EQ(e.index, 1u);
+      EXPECT_EQ(e.stopped, 1u);
+      EXPECT_NE(e.reason.find("checkpoint"), std::string::npos) << e.reason;
+    }
+  }
+  EXPECT_GT(strain, 0.009);  // the first run's records reach its target strain
+  EXPECT_EQ(finished, 1u);
+  EXPECT_EQ(stopped, 1u);
+  const auto plan = cp::load_plan(o.config, {}, {});
+  EXPECT_TRUE(fs::exists(cp::run_directory(o.out, plan.runs[1]) / "checkpoint.h5"));
+  EXPECT_FALSE(fs::exists(o.out / bondlab::kCompletionMarker));
+
+  events.clear();
+  stop = false;
+  const auto resumed = cp::run_campaign(o, report);
+  EXPECT_EQ(resumed.status, cp::CampaignStatus::complete) << report.str();
+  EXPECT_EQ(resumed.finished_before, 1u);
+  EXPECT_EQ(resumed.ran, 1u);
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back().event, "finished");
+  EXPECT_EQ(events.back().finished_before, 1u);
+  EXPECT_NE(read(cp::run_directory(o.out, plan.runs[1]) / cp::kMarkerName).find("\"resumed\": true"),
+            std::string::npos);
   fs::remove_all(kWork);
 }
 
