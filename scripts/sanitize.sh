@@ -15,9 +15,10 @@ long_studies='NoiseOnly\.GivesNoEffect/[1-9]|EachEffect\.IsDiagnosedFirst/"(slip
 long_studies+='|CampaignCli\.(CollectsEvery|Replicate)|DemPreparation\.Reaches|DemQuasiStatic\.|DemBiaxial\.ServoHolds'
 long_studies+='|Diagnose\.(AnEffectInNoLibrary|TensileShear|TwoEffects)|LabLikeDiagnosis\.Defective'
 # The paper-like page runs the whole diagnosis once more (the base-law page checks the same writer);
-# the specimen fits (recovery, a failed candidate) run generations of DEM campaigns, past their
-# 300 s limit here; the campaign tests run the same code under the sanitizers.
-long_studies+='|html_report_diagnose$|SpecimenCalibration\.(RecoversHidden|AFailedRun)'
+# the specimen fits (recovery, a failed candidate, the specimen page's small fit) run generations of
+# DEM campaigns, past their 300 s limit here; the campaign tests run the same code under the
+# sanitizers.
+long_studies+='|html_report_diagnose$|html_report_specimen$|SpecimenCalibration\.(RecoversHidden|AFailedRun)'
 long_studies+='|CalibrationRecovery\.IntervalsCover'
 # The consumer test builds a project against the installed package with the system's flags, which
 # lack the sanitizers' runtime: it belongs to the optimized build.

@@ -1,6 +1,6 @@
 if(TARGET bondlab::specimen)
   find_package(pagmo REQUIRED)
-  bondlab_add_test(specimen_tests SOURCES unit_test.cpp LIBRARIES bondlab::specimen Pagmo::pagmo)
+  bondlab_add_test(specimen_tests SOURCES unit_test.cpp fit_html_test.cpp LIBRARIES bondlab::specimen Pagmo::pagmo)
   bondlab_add_test(specimen_cli_tests SOURCES cli_test.cpp LIBRARIES bondlab::specimen nlohmann_json::nlohmann_json)
   target_include_directories(specimen_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../apps)
 endif()
