@@ -106,7 +106,7 @@ class PythonProgress {
     error_.reset();
     const auto value = error.value();
     if (!where.empty() && py::hasattr(value, "add_note"))
-      value.attr("add_note")("bondlab: the run stopped " + where);
+      value.attr("add_note")("bondlab: stopped " + where);
     throw error;
   }
 
