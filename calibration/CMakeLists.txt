@@ -18,10 +18,12 @@ bondlab_add_library(calibration
   src/decimate.cpp
   src/extended_model.cpp
   src/effect_search.cpp
-  src/rotation_fit.cpp)
+  src/rotation_fit.cpp
+  src/rod_calibration.cpp
+  src/rod_calibration_files.cpp)
 # Threads: the bootstrap fits its resamples on a pool of std::jthread (bootstrap.cpp). The rod CSV is
 # read by bondlab::common's CSV layer (fast-cpp-csv-parser).
 find_package(Threads REQUIRED)
 target_link_libraries(bondlab_calibration
   PUBLIC bondlab::contactlaw nlohmann_json::nlohmann_json
-  PRIVATE Ceres::ceres Eigen3::Eigen Threads::Threads)
+  PRIVATE Ceres::ceres Eigen3::Eigen Threads::Threads fmt::fmt)

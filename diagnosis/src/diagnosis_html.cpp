@@ -124,38 +124,27 @@ std::vector<std::vector<Marked>> flagged_ranges(const Diagnosis& d,
   return marked;
 }
 
-std::string test_plot(const Diagnosis& d, std::size_t t, const cal::AnalysedTest& staged,
-                      const std::vector<Marked>& marked) {
-  const auto& curve = d.data.tests[t].curve;
-  const std::size_t stride = std::max<std::size_t>(1, (curve.force.size() + kPlotSamples - 1) / kPlotSamples);
-  const auto take = [&](const std::vector<double>& v, double scale, cal::IndexRange range) {
+// A curve's samples for the page: every sample of a short branch, one in `stride` of a long one.
+struct PlotSamples {
+  std::size_t stride = 1;
+  [[nodiscard]] std::vector<double> operator()(const std::vector<double>& v, double scale,
+                                               cal::IndexRange range) const {
     std::vector<double> out;
     for (std::size_t i = range.begin; i < std::min(range.end, v.size());
          i += (range.size() > kPlotSamples ? stride : 1))
       out.push_back(v[i] * scale);
     return out;
-  };
-  const cal::IndexRange all{0, curve.force.size()};
-  svg::Plot plot;
-  plot.title = test_label(d.data.tests[t]);
-  plot.x_label = "displacement [mm]";
-  plot.y_label = "force [kN]";
-  plot.css_class = "plot test-curve";
-  plot.id = "curve-" + std::to_string(t);
-  plot.include_zero_y = true;
-  plot.series.push_back({"measured",
-                         take(curve.displacement, 1e3, all),
-                         take(curve.force, 1e-3, all),
-                         {},
-                         "#9a9a9a",
-                         svg::Style::points,
-                         1.3,
-                         "measured",
-                         ""});
+  }
+};
+
+// The flagged segments over the measured curve, coloured by their misfit in noise units; an
+// envelope segment rings the measured peak.
+void add_flagged_series(svg::Plot& plot, const cl::RodCurve& curve, const cal::AnalysedTest& staged,
+                        const std::vector<Marked>& marked, const PlotSamples& take) {
   for (const auto& m : marked) {
     const std::string colour = svg::misfit_colour(m.segment->rmse_in_noise());
     const std::string tip = segment_label(*m.segment) + ": " + describe(*m.segment);
-    if (m.range.empty()) {  // envelope: the measured peak, ringed
+    if (m.range.empty()) {
       const std::size_t k = std::min(staged.segments.peak_index, curve.force.size() - 1);
       plot.series.push_back({"",
                              {curve.displacement[k] * 1e3},
@@ -178,6 +167,39 @@ std::string test_plot(const Diagnosis& d, std::size_t t, const cal::AnalysedTest
                            "flagged-segment",
                            tip});
   }
+}
+
+std::string test_caption(const Diagnosis& d, std::size_t t, const std::vector<Marked>& marked) {
+  std::string caption = "rmse " + format_number(d.base.test_rmse[t], 4) +
+                        " N = " + ratio(d.base.test_rmse[t], d.base.fit.tests[t].sigma) + " σ (base)";
+  if (!d.missing_effects.empty())
+    caption += ", " + ratio(d.final_model.test_rmse[t], d.final_model.fit.tests[t].sigma) + " σ (final)";
+  for (const auto& m : marked) caption += "; flagged: " + segment_label(*m.segment);
+  return caption;
+}
+
+std::string test_plot(const Diagnosis& d, std::size_t t, const cal::AnalysedTest& staged,
+                      const std::vector<Marked>& marked) {
+  const auto& curve = d.data.tests[t].curve;
+  const PlotSamples take{std::max<std::size_t>(1, (curve.force.size() + kPlotSamples - 1) / kPlotSamples)};
+  const cal::IndexRange all{0, curve.force.size()};
+  svg::Plot plot;
+  plot.title = test_label(d.data.tests[t]);
+  plot.x_label = "displacement [mm]";
+  plot.y_label = "force [kN]";
+  plot.css_class = "plot test-curve";
+  plot.id = "curve-" + std::to_string(t);
+  plot.include_zero_y = true;
+  plot.series.push_back({"measured",
+                         take(curve.displacement, 1e3, all),
+                         take(curve.force, 1e-3, all),
+                         {},
+                         "#9a9a9a",
+                         svg::Style::points,
+                         1.3,
+                         "measured",
+                         ""});
+  add_flagged_series(plot, curve, staged, marked, take);
   plot.series.push_back({"base law",
                          take(curve.displacement, 1e3, all),
                          take(d.base.fit.tests[t].model, 1e-3, all),
@@ -197,13 +219,8 @@ std::string test_plot(const Diagnosis& d, std::size_t t, const cal::AnalysedTest
                            1.8,
                            "model-final",
                            ""});
-  std::string caption = "rmse " + format_number(d.base.test_rmse[t], 4) +
-                        " N = " + ratio(d.base.test_rmse[t], d.base.fit.tests[t].sigma) + " σ (base)";
-  if (!d.missing_effects.empty())
-    caption += ", " + ratio(d.final_model.test_rmse[t], d.final_model.fit.tests[t].sigma) + " σ (final)";
-  for (const auto& m : marked) caption += "; flagged: " + segment_label(*m.segment);
   return "<figure class=\"test\" data-test=\"" + escape(curve.test_id) + "\">" + svg::render(plot) +
-         "<figcaption>" + escape(caption) + "</figcaption></figure>";
+         "<figcaption>" + escape(test_caption(d, t, marked)) + "</figcaption></figure>";
 }
 
 std::string curves_section(const Diagnosis& d) {

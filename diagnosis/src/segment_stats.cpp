@@ -54,64 +54,129 @@ double rounded(double f_n) { return std::round(f_n); }  // replicates share F_n 
 
 }  // namespace
 
-std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset,
-                                             const std::vector<calibration::AnalysedTest>& analysed,
-                                             const std::vector<std::vector<double>>& residuals,
-                                             const std::vector<double>& sigma,
-                                             const SegmentThresholds& thresholds) {
-  std::map<std::tuple<int, double, cl::CurveBranch>, Accumulator> groups;
+namespace {
+
+using GroupKey = std::tuple<int, double, cl::CurveBranch>;  // test kind, F_n, branch
+using ClassKey = std::tuple<int, int, cl::CurveBranch>;     // test kind, sign of F_n, branch
+
+// One test's samples over one branch into its segment: the sums of the misfit, and the runs of the
+// residual's signs against those expected of noise (Wald–Wolfowitz).
+void accumulate_branch(Accumulator& acc, const std::vector<double>& r, const calibration::IndexRange& range,
+                       double s) {
+  std::size_t positive = 0, negative = 0, runs = 0;
+  int previous = 0;
+  for (std::size_t i = range.begin; i < range.end; ++i) {
+    if (!std::isfinite(r[i])) continue;  // left out of the comparison (between two branches)
+    acc.sum_r += r[i];
+    acc.sum_r2 += r[i] * r[i];
+    acc.sum_z2 += (r[i] / s) * (r[i] / s);
+    acc.sum_s2 += s * s;
+    acc.stats.n += 1;
+    const int sign = r[i] > 0.0 ? 1 : (r[i] < 0.0 ? -1 : 0);
+    if (sign == 0) continue;
+    (sign > 0 ? positive : negative) += 1;
+    if (sign != previous) ++runs;
+    previous = sign;
+  }
+  const double n = static_cast<double>(positive + negative);
+  if (positive > 0 && negative > 0 && n > 2.0) {
+    const double mean = 2.0 * static_cast<double>(positive * negative) / n + 1.0;
+    acc.runs += static_cast<double>(runs);
+    acc.runs_mean += mean;
+    acc.runs_var += (mean - 1.0) * (mean - 2.0) / (n - 1.0);
+  } else if (n > 2.0) {
+    // Every residual has the same sign: one run where ~n/2 were expected.
+    acc.runs += 1.0;
+    acc.runs_mean += n / 2.0 + 1.0;
+    acc.runs_var += n / 4.0;
+  }
+  acc.pieces.push_back({0, range.begin, range.end, shape_of(r, range.begin, range.end, s)});
+}
+
+std::map<GroupKey, Accumulator> accumulate_segments(const calibration::Dataset& dataset,
+                                                    const std::vector<calibration::AnalysedTest>& analysed,
+                                                    const std::vector<std::vector<double>>& residuals,
+                                                    const std::vector<double>& sigma) {
+  std::map<GroupKey, Accumulator> groups;
   for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
     const auto& test = dataset.tests[t];
-    const auto& r = residuals[t];
     const double s = sigma[t] > 0.0 ? sigma[t] : 1.0;
     for (const auto& branch : analysed[t].segments.branches()) {
       if (branch.range.empty()) continue;
-      const std::tuple key{test.kind(), rounded(test.normal_force()), branch.kind};
-      auto& acc = groups[key];
+      auto& acc = groups[GroupKey{test.kind(), rounded(test.normal_force()), branch.kind}];
       acc.stats.test_type = test.type();
       acc.stats.moment = test.is_moment();
       acc.stats.normal_force = rounded(test.normal_force());
       acc.stats.branch = branch.kind;
       acc.stats.tests += 1;
       acc.stats.test_indices.push_back(t);
-      std::size_t positive = 0, negative = 0, runs = 0;
-      int previous = 0;
-      for (std::size_t i = branch.range.begin; i < branch.range.end; ++i) {
-        if (!std::isfinite(r[i])) continue;  // left out of the comparison (between two branches)
-        acc.sum_r += r[i];
-        acc.sum_r2 += r[i] * r[i];
-        acc.sum_z2 += (r[i] / s) * (r[i] / s);
-        acc.sum_s2 += s * s;
-        acc.stats.n += 1;
-        const int sign = r[i] > 0.0 ? 1 : (r[i] < 0.0 ? -1 : 0);
-        if (sign == 0) continue;
-        (sign > 0 ? positive : negative) += 1;
-        if (sign != previous) ++runs;
-        previous = sign;
-      }
-      const double n = static_cast<double>(positive + negative);
-      if (positive > 0 && negative > 0 && n > 2.0) {
-        const double mean = 2.0 * static_cast<double>(positive * negative) / n + 1.0;
-        acc.runs += static_cast<double>(runs);
-        acc.runs_mean += mean;
-        acc.runs_var += (mean - 1.0) * (mean - 2.0) / (n - 1.0);
-      } else if (n > 2.0) {
-        // Every residual has the same sign: one run where ~n/2 were expected.
-        acc.runs += 1.0;
-        acc.runs_mean += n / 2.0 + 1.0;
-        acc.runs_var += n / 4.0;
-      }
-      acc.pieces.push_back(
-          {t, branch.range.begin, branch.range.end, shape_of(r, branch.range.begin, branch.range.end, s)});
+      accumulate_branch(acc, residuals[t], branch.range, s);
+      acc.pieces.back().test = t;
     }
   }
+  return groups;
+}
+
+ClassKey class_of(const GroupKey& key) {
+  return {std::get<0>(key), sign_class(std::get<1>(key)), std::get<2>(key)};
+}
+
+// Shape agreement of a segment across the specimens of its class; the segment's own mean shape must
+// point the same way as the class's on the coefficient that agrees best.
+void judge_consistency(SegmentStats& s, const Accumulator& acc, const std::vector<const Piece*>& members,
+                       const SegmentThresholds& thresholds) {
+  Shape own{0.0, 0.0, 0.0};
+  for (const auto& piece : acc.pieces) {
+    for (std::size_t j = 0; j < 3; ++j) own[j] += piece.shape[j] / static_cast<double>(acc.pieces.size());
+  }
+  const std::size_t T = members.size();
+  if (T >= 3) {
+    double best_t = 0.0;
+    for (std::size_t j = 0; j < 3; ++j) {
+      double mean = 0.0;
+      for (const auto* piece : members) mean += piece->shape[j];
+      mean /= static_cast<double>(T);
+      double var = 0.0;
+      for (const auto* piece : members) var += (piece->shape[j] - mean) * (piece->shape[j] - mean);
+      var /= static_cast<double>(T - 1);
+      const double sem = std::sqrt(var / static_cast<double>(T));
+      const double t = sem > 0.0 ? mean / sem : (mean != 0.0 ? 1e6 * (mean > 0 ? 1.0 : -1.0) : 0.0);
+      if (std::fabs(t) > std::fabs(best_t) && own[j] * mean > 0.0) best_t = t;
+    }
+    s.consistency_t = std::fabs(best_t);
+    s.consistent = s.consistency_t >= thresholds.min_consistency_t;
+  } else if (T == 2) {
+    // Two specimens: they must agree in sign and roughly in size on the dominant coefficient.
+    std::size_t j = 0;
+    for (std::size_t k = 1; k < 3; ++k) {
+      if (std::fabs(own[k]) > std::fabs(own[j])) j = k;
+    }
+    const double a = members[0]->shape[j];
+    const double b = members[1]->shape[j];
+    s.consistent =
+        a * b > 0.0 && std::min(std::fabs(a), std::fabs(b)) >= 0.3 * std::max(std::fabs(a), std::fabs(b));
+    s.consistency_t = s.consistent ? thresholds.min_consistency_t : 0.0;
+  } else {
+    // A single specimen of its kind: the fit already adapted the parameters it alone determines,
+    // so what remains is the shape; nothing to compare it with.
+    s.consistent = true;
+    s.consistency_t = 0.0;
+  }
+}
+
+}  // namespace
+
+std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset,
+                                             const std::vector<calibration::AnalysedTest>& analysed,
+                                             const std::vector<std::vector<double>>& residuals,
+                                             const std::vector<double>& sigma,
+                                             const SegmentThresholds& thresholds) {
+  auto groups = accumulate_segments(dataset, analysed, residuals, sigma);
 
   // Consistency classes: type × branch × sign of F_n, over every specimen in them.
-  std::map<std::tuple<int, int, cl::CurveBranch>, std::vector<const Piece*>> classes;
+  std::map<ClassKey, std::vector<const Piece*>> classes;
   for (const auto& [key, acc] : groups) {
-    for (const auto& piece : acc.pieces) {
-      classes[{std::get<0>(key), sign_class(std::get<1>(key)), std::get<2>(key)}].push_back(&piece);
-    }
+    for (const auto& piece : acc.pieces) classes[class_of(key)].push_back(&piece);
   }
 
   std::vector<SegmentStats> out;
@@ -124,47 +189,7 @@ std::vector<SegmentStats> segment_statistics(const calibration::Dataset& dataset
     s.noise = std::sqrt(acc.sum_s2 / n);
     s.mean_square = acc.sum_z2 / n;
     s.runs_z = acc.runs_var > 0.0 ? (acc.runs - acc.runs_mean) / std::sqrt(acc.runs_var) : 0.0;
-
-    // Shape agreement across the class's specimens; the segment's own mean shape must point the
-    // same way as the class's on the coefficient that agrees best.
-    const auto& members = classes[{std::get<0>(key), sign_class(std::get<1>(key)), std::get<2>(key)}];
-    Shape own{0.0, 0.0, 0.0};
-    for (const auto& piece : acc.pieces) {
-      for (std::size_t j = 0; j < 3; ++j) own[j] += piece.shape[j] / static_cast<double>(acc.pieces.size());
-    }
-    const std::size_t T = members.size();
-    if (T >= 3) {
-      double best_t = 0.0;
-      for (std::size_t j = 0; j < 3; ++j) {
-        double mean = 0.0;
-        for (const auto* piece : members) mean += piece->shape[j];
-        mean /= static_cast<double>(T);
-        double var = 0.0;
-        for (const auto* piece : members) var += (piece->shape[j] - mean) * (piece->shape[j] - mean);
-        var /= static_cast<double>(T - 1);
-        const double sem = std::sqrt(var / static_cast<double>(T));
-        const double t = sem > 0.0 ? mean / sem : (mean != 0.0 ? 1e6 * (mean > 0 ? 1.0 : -1.0) : 0.0);
-        if (std::fabs(t) > std::fabs(best_t) && own[j] * mean > 0.0) best_t = t;
-      }
-      s.consistency_t = std::fabs(best_t);
-      s.consistent = s.consistency_t >= thresholds.min_consistency_t;
-    } else if (T == 2) {
-      // Two specimens: they must agree in sign and roughly in size on the dominant coefficient.
-      std::size_t j = 0;
-      for (std::size_t k = 1; k < 3; ++k) {
-        if (std::fabs(own[k]) > std::fabs(own[j])) j = k;
-      }
-      const double a = members[0]->shape[j];
-      const double b = members[1]->shape[j];
-      s.consistent =
-          a * b > 0.0 && std::min(std::fabs(a), std::fabs(b)) >= 0.3 * std::max(std::fabs(a), std::fabs(b));
-      s.consistency_t = s.consistent ? thresholds.min_consistency_t : 0.0;
-    } else {
-      // A single specimen of its kind: the fit already adapted the parameters it alone determines,
-      // so what remains is the shape; nothing to compare it with.
-      s.consistent = true;
-      s.consistency_t = 0.0;
-    }
+    judge_consistency(s, acc, classes[class_of(key)], thresholds);
     s.systematic = s.rmse_in_noise() >= thresholds.min_rmse_in_noise && s.runs_z <= thresholds.max_runs_z &&
                    s.consistent;
     out.push_back(std::move(s));

@@ -69,7 +69,13 @@ TEST(CalibrateCli, EffectsAreFittedAndWrittenToTheLawFile) {
       "paper_like_synthetic.csv --effects shear_softening,crush_restiffening --no-plots --out " + out.str());
   ASSERT_EQ(result.status, 0) << result.out;
   const auto law = contactlaw::read_law_file(out.path() / "law.toml");
-  ASSERT_EQ(law.effects.size(), 2u);
+  // The two effects fitted, and the replicates' scatter of the strengths beside them (about the
+  // generator's 1 %): the DEM inherits both.
+  ASSERT_EQ(law.effects.size(), 3u);
+  ASSERT_TRUE(law.effects.count("shear_softening") && law.effects.count("crush_restiffening"));
+  ASSERT_TRUE(law.effects.count("strength_scatter"));
+  EXPECT_GT(law.effects.at("strength_scatter").at("cv"), 0.002);
+  EXPECT_LT(law.effects.at("strength_scatter").at("cv"), 0.05);
   const auto truth = contactlaw::paper_rod();
   const double scatter = 3.0 * std::sqrt(2.0) * 0.01;
   const auto softening_slip = [&](double f_n) {
