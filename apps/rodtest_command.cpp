@@ -1,5 +1,4 @@
 // bondlab rodtest — virtual bonded-rod tests (paper Section 2) on any law.
-#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -63,17 +62,9 @@ int run_rodtest(const RodtestOptions& options) {
   if (!options.test.empty()) {
     const auto type = cl::parse_test_type(options.test);
     if (!type) throw InputError("--test: expected tension, compression or shear, got '" + options.test + "'");
-    // Defaults for a single test come from the suite's scaling for that test type.
-    const auto suite = cl::paper_suite(parameters, options.samples);
-    auto spec = *std::find_if(suite.begin(), suite.end(), [&](const auto& s) { return s.type == *type; });
-    spec.test_id = std::string(1, static_cast<char>(std::toupper(options.test[0]))) + "1";
-    spec.normal_force = *type == cl::TestType::shear ? options.normal_force.value_or(0.0) : 0.0;
-    if (options.normal_force && *type != cl::TestType::shear) {
-      throw InputError("--normal-force applies to shear tests only");
-    }
-    if (options.max_displacement) spec.max_displacement = *options.max_displacement;
-    spec.increment = options.increment.value_or(spec.max_displacement / options.samples);
-    specs.push_back(spec);
+    specs.push_back(cl::single_test_spec(
+        parameters, {*type, options.normal_force, options.max_displacement, options.increment},
+        options.samples));
   } else {
     if (options.normal_force || options.max_displacement || options.increment) {
       throw InputError("--normal-force, --max-displacement and --increment need --test");
@@ -97,14 +88,9 @@ int run_rodtest(const RodtestOptions& options) {
     // and of the law (a user's effect) in it, not a second opinion.
     constexpr double kAgreement = 1e-9;
     const auto agreement = dem::compare_drivers(runs, rod_runs);
-    std::printf(
-        "\nDEM engine (two discs) vs rod driver: largest force difference %.3g of the test's force "
-        "scale (%s, sample %zu; %zu samples compared, %zu at failure points not compared; required "
-        "<= %.0e)\n",
-        agreement.worst_relative, agreement.test_id.c_str(), agreement.sample, agreement.samples,
-        agreement.at_failure, kAgreement);
+    std::cout << "\n" << dem::describe(agreement, kAgreement) << "\n";
     if (!agreement.consistent || !(agreement.worst_relative <= kAgreement)) {
-      std::fflush(stdout);
+      std::cout.flush();
       std::cerr << "bondlab rodtest: the DEM engine disagrees with the rod driver"
                 << (agreement.consistent ? "" : " (" + agreement.inconsistency + ")") << "\n";
       return kExitFailure;

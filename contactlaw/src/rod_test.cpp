@@ -1,8 +1,11 @@
 #include "bondlab/contactlaw/rod_test.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <stdexcept>
 #include <string>
 
+#include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/paper_values.hpp"
 
 namespace bondlab::contactlaw {
@@ -135,6 +138,20 @@ std::vector<RodTestSpec> paper_suite(const BondParameters& p, int samples) {
     suite.push_back({"S" + std::to_string(index++), TestType::shear, f_n, shear_max, shear_max / n});
   }
   return suite;
+}
+
+RodTestSpec single_test_spec(const BondParameters& p, const SingleTestRequest& request, int samples) {
+  if (request.normal_force && request.type != TestType::shear)
+    throw InputError("--normal-force applies to shear tests only");
+  const auto suite = paper_suite(p, samples);
+  auto spec =
+      *std::find_if(suite.begin(), suite.end(), [&](const auto& s) { return s.type == request.type; });
+  const auto name = to_string(request.type);
+  spec.test_id = std::string(1, static_cast<char>(std::toupper(static_cast<unsigned char>(name[0])))) + "1";
+  spec.normal_force = request.type == TestType::shear ? request.normal_force.value_or(0.0) : 0.0;
+  if (request.max_displacement) spec.max_displacement = *request.max_displacement;
+  spec.increment = request.increment.value_or(spec.max_displacement / samples);
+  return spec;
 }
 
 }  // namespace bondlab::contactlaw

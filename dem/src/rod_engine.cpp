@@ -1,5 +1,7 @@
 #include "bondlab/dem/rod_engine.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -132,6 +134,14 @@ DriverAgreement compare_drivers(const std::vector<cl::RodTestRun>& a, const std:
     }
   }
   return out;
+}
+
+std::string describe(const DriverAgreement& agreement, double required) {
+  return fmt::format(
+      "DEM engine (two discs) vs rod driver: largest force difference {:.3g} of the test's force scale ({}, "
+      "sample {}; {} samples compared, {} at failure points not compared; required <= {:.0e})",
+      agreement.worst_relative, agreement.test_id, agreement.sample, agreement.samples, agreement.at_failure,
+      required);
 }
 
 }  // namespace bondlab::dem

@@ -220,4 +220,14 @@ template <class Law>
 // stretch of the post-failure response is on the curve; `samples` increments per test.
 [[nodiscard]] std::vector<RodTestSpec> paper_suite(const BondParameters& p, int samples = 500);
 
+// One test of the suite's type (its id the type's initial + "1"), scaled as the suite scales it unless
+// told otherwise: a normal force (shear only; InputError for the other types), a maximum displacement,
+// an increment (default: the maximum displacement over `samples`).
+struct SingleTestRequest {
+  TestType type = TestType::shear;
+  std::optional<double> normal_force, max_displacement, increment;
+};
+[[nodiscard]] RodTestSpec single_test_spec(const BondParameters& p, const SingleTestRequest& request,
+                                           int samples = 500);
+
 }  // namespace bondlab::contactlaw

@@ -77,5 +77,7 @@ struct DriverAgreement {
 };
 [[nodiscard]] DriverAgreement compare_drivers(const std::vector<contactlaw::RodTestRun>& a,
                                               const std::vector<contactlaw::RodTestRun>& b);
+// The agreement in one sentence, against the `required` bound (`rodtest --engine dem` prints it).
+[[nodiscard]] std::string describe(const DriverAgreement& agreement, double required);
 
 }  // namespace bondlab::dem
