@@ -18,12 +18,20 @@ bondlab_add_fuzzer(rod_csv_fuzz SOURCES rod_csv_fuzz.cpp ${PROJECT_SOURCE_DIR}/c
                    LIBRARIES bondlab::contactlaw nlohmann_json::nlohmann_json)
 target_include_directories(rod_csv_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/calibration/include)
 bondlab_add_fuzzer(law_toml_fuzz SOURCES law_toml_fuzz.cpp LIBRARIES bondlab::contactlaw)
+# The loading paths of `rodtest --path` (bondlab-path/1), read and run by the contact-law library.
+bondlab_add_fuzzer(rod_path_fuzz SOURCES rod_path_fuzz.cpp LIBRARIES bondlab::contactlaw)
 if(TARGET bondlab_dem)
   bondlab_add_fuzzer(dem_config_fuzz SOURCES dem_config_fuzz.cpp LIBRARIES bondlab::dem)
   # The measured curves of `campaign --measured`: its reader is compiled on its own (no MPI, no runs).
   bondlab_add_fuzzer(measured_csv_fuzz SOURCES measured_csv_fuzz.cpp ${PROJECT_SOURCE_DIR}/campaign/src/measured.cpp
                      LIBRARIES bondlab::dem)
   target_include_directories(measured_csv_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/campaign/include)
+  # The --free / --set specifications of the specimen-level calibration: their parser compiled on its
+  # own with the campaign plan's reader of configuration values (no pagmo, no runs).
+  bondlab_add_fuzzer(free_spec_fuzz SOURCES free_spec_fuzz.cpp ${PROJECT_SOURCE_DIR}/specimen/src/free_parameter.cpp
+                     ${PROJECT_SOURCE_DIR}/campaign/src/plan.cpp LIBRARIES bondlab::dem toml11::toml11)
+  target_include_directories(free_spec_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/specimen/include
+                             ${PROJECT_SOURCE_DIR}/campaign/include)
   bondlab_add_fuzzer(sample_file_fuzz SOURCES sample_file_fuzz.cpp LIBRARIES bondlab::dem)
   # Hostile content in well-formed, sealed files: writes them with libhdf5 and dem's private seal.
   find_package(HDF5 REQUIRED COMPONENTS CXX)

@@ -11,7 +11,7 @@ seconds=${1:-60}
 shift || true
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=(rod_csv_fuzz law_toml_fuzz dem_config_fuzz sample_file_fuzz sample_content_fuzz
-                                   measured_csv_fuzz)
+                                   measured_csv_fuzz rod_path_fuzz free_spec_fuzz)
 build=${BONDLAB_SANITIZE_BUILD:-build-sanitize}  # shared with scripts/sanitize.sh
 jobs=${BONDLAB_JOBS:-2}
 

@@ -36,6 +36,9 @@ double quantity(const toml::value& value, units::Dimension dimension, const std:
   if (value.is_string()) {
     text = value.as_string().str;
   } else if (value.is_floating()) {
+    // TOML has nan and inf literals: a target or a radius must be a number the driver can reach.
+    if (!std::isfinite(value.as_floating()))
+      throw InputError(where(value, source), key + ": expected a finite quantity");
     return value.as_floating();
   } else if (value.is_integer()) {
     return static_cast<double>(value.as_integer());
