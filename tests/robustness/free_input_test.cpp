@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -25,6 +26,14 @@ struct BadFree {
 };
 
 class FreeInput : public ::testing::TestWithParam<BadFree> {};
+
+// "contact.mu=0.7:0.3" -> "contact_mu_0_7_0_3" (CTest names the cases by it; the index keeps them apart).
+std::string case_name(const ::testing::TestParamInfo<BadFree>& info) {
+  std::string name = std::to_string(info.index) + "_" + info.param.text;
+  for (auto& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return name;
+}
 
 TEST_P(FreeInput, IsRefusedNamingItsKey) {
   const auto& bad = GetParam();
@@ -61,7 +70,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadFree{"effects.rolling_friction.no_such=0:1",
                 "--free effects.rolling_friction.no_such: effect rolling_friction has no parameter"},
         BadFree{"effects.rolling_friction.mu_r=0:1e9",
-                "--free effects.rolling_friction.mu_r: 1e9 is outside the parameter's bounds"}));
+                "--free effects.rolling_friction.mu_r: 1e9 is outside the parameter's bounds"}),
+    case_name);
 
 TEST(FreeInputList, AKeyGivenTwiceOrNoneIsRefused) {
   EXPECT_THROW((void)bondlab::specimen::parse_free_parameters({}), bondlab::InputError);
@@ -83,7 +93,8 @@ TEST(FreeInputCli, BadSpecificationsStopTheCalibrationBeforeAnythingIsWritten) {
                              "seeds = [3]\n[run]\nrtb = \"1kN\"\n";
   const std::string header = "sigma3_kPa,axial_strain,q_kPa,volumetric_strain\n";
   std::ofstream(work / "measured.csv")
-      << header << "50,0.001,20,0\n50,0.002,30,0\n150,0.001,50,0\n150,0.002,80,0\n";
+      << header
+      << "50,0.001,20,0\n50,0.002,30,0\n50,0.003,35,0\n150,0.001,50,0\n150,0.002,80,0\n150,0.003,90,0\n";
   std::ofstream(work / "percent.csv") << header << "50,0.001,20,0\n50,2,30,0\n";
   const auto out = work / "out";
   const auto calibrate = [&](const std::string& measured, const std::string& free) {
@@ -104,7 +115,7 @@ TEST(FreeInputCli, BadSpecificationsStopTheCalibrationBeforeAnythingIsWritten) {
       {"measured.csv", " --free contact.mu=0.3:0.7 --free contact.mu=0.2:0.6",
        "--free contact.mu: given twice"},
       {"measured.csv", " --free contact.mu", "--free contact.mu: expected KEY=LO:HI"},
-      {"percent.csv", " --free contact.mu=0.3:0.7", "percent.csv:3:9: axial_strain: 2 is not a strain"},
+      {"percent.csv", " --free contact.mu=0.3:0.7", "percent.csv:3:4: axial_strain: 2 is not a strain"},
   };
   for (const auto& c : cases) {
     const auto o = calibrate(c.measured, c.free);

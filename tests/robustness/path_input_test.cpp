@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -26,6 +27,14 @@ struct BadPath {
 };
 
 class PathInput : public ::testing::TestWithParam<BadPath> {};
+
+// "a NaN target (a TOML literal)" -> "a_NaN_target__a_TOML_literal_": CTest names the cases by it.
+std::string case_name(const ::testing::TestParamInfo<BadPath>& info) {
+  std::string name = info.param.what;
+  for (auto& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return name;
+}
 
 TEST_P(PathInput, IsRefusedAtItsLineAndColumn) {
   const auto& bad = GetParam();
@@ -64,7 +73,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "path.toml:3:9: segment[0].steps: expected an integer"},
         BadPath{"a length for a rotation",
                 kHead + "[[segment]]\nsteps = 2\nrotation = { displacement = \"1mm\" }\n",
-                "path.toml:4:28: segment[0].rotation.displacement:"},
+                "path.toml:4:29: segment[0].rotation.displacement: '1mm':"},
         BadPath{"a pressure for a force", kHead + "[[segment]]\nsteps = 2\nnormal = { force = \"4kPa\" }\n",
                 "path.toml:4:20: segment[0].normal.force:"},
         BadPath{"a NaN target (a TOML literal)", kHead + "[[segment]]\nsteps = 2\nnormal = { force = nan }\n",
@@ -80,7 +89,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadPath{"unknown key", kHead + "steps = 3\n[[segment]]\nsteps = 1\n",
                 "path.toml:2:9: unknown or malformed key 'steps'"},
         BadPath{"a segment that is not a table", kHead + "segment = [1]\n",
-                "path.toml:2:12: segment[0]: expected a table"}));
+                "path.toml:2:12: segment[0]: expected a table"}),
+    case_name);
 
 // End to end: exit 2, the file's line and column in the message, no output directory.
 TEST(PathInputCli, ABadPathFileStopsTheRodTestBeforeAnythingIsWritten) {
