@@ -6,7 +6,9 @@
 # directory. After KILLS kills the last round is let finish. Every exit must be one of the
 # contract's: SIGTERM -> 3 (stopped, checkpoints written) or 0 (it came after the work was done),
 # never 1 or 2, never death by the signal; SIGKILL -> 137 (or 0). A SIGTERM'd attempt must leave no
-# temporary, staging directory or lock behind.
+# temporary, staging directory or lock of its own behind (those of the SIGKILL'd attempt before it are
+# removed by the first attempt that writes into their directory again), and a completed round no
+# temporary or staging directory of any attempt.
 #   scripts/soak_campaign.sh [KILLS (100)] [WORK_DIR (out/soak)] [SEED (1)]
 # Needs build/bondlab (scripts/setup.sh). docs/campaign.md, "Reliability", gives its figures.
 set -euo pipefail
@@ -42,6 +44,7 @@ campaign() { "$bondlab" campaign --config "$work/campaign.toml" --out "$1" "${op
 now() { date +%s.%N; }
 seconds() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.3f", b - a }'; }
 
+soak_start=$(now)
 echo "reference: the campaign uninterrupted"
 start=$(now)
 campaign "$work/reference" >"$work/reference.log" 2>&1
@@ -89,6 +92,7 @@ killed=0
 max_stop=0
 dir="$work/round-$round"
 failures=0
+matched=0
 while true; do
   attempts=$((attempts + 1))
   log="$work/attempt-$attempts.log"
@@ -117,7 +121,9 @@ while true; do
         if [ "$status" -ne 3 ] && [ "$status" -ne 0 ]; then
           echo "FAIL: attempt $attempts: SIGTERM during $phase gave exit $status"; failures=$((failures + 1))
         fi
-        leftovers=$(find "$dir" \( -name '*.tmp.*' -o -name '.partial.*' -o -name .bondlab-lock \) 2>/dev/null)
+        # Its own: temporaries and staging directories carry its pid, a lock names its holder.
+        leftovers=$( (find "$dir" \( -name "*.tmp.$pid.*" -o -name ".partial.$pid" \) 2>/dev/null
+                      find "$dir" -name .bondlab-lock -exec grep -l "^pid=$pid\$" {} + 2>/dev/null) || true)
         if [ -n "$leftovers" ]; then
           echo "FAIL: attempt $attempts: left after SIGTERM: $leftovers"; failures=$((failures + 1))
         fi
@@ -132,8 +138,13 @@ while true; do
   if [ "$status" -eq 0 ] && [ -f "$dir/.bondlab-complete" ]; then
     if problems=$(same_as_reference "$dir"); then
       echo "round $round complete after attempt $attempts ($killed kills so far): same as the reference"
+      matched=$((matched + 1))
     else
       echo "FAIL: round $round differs from the reference: $problems"; failures=$((failures + 1))
+    fi
+    leftovers=$(find "$dir" \( -name '*.tmp.*' -o -name '.partial.*' \) 2>/dev/null || true)
+    if [ -n "$leftovers" ]; then
+      echo "FAIL: round $round complete with temporaries left: $leftovers"; failures=$((failures + 1))
     fi
     [ "$killed" -ge "$kills" ] && break
     round=$((round + 1))
@@ -141,7 +152,8 @@ while true; do
   fi
 done
 
-echo "kills: $killed in $attempts attempts over $round rounds; uninterrupted campaign $reference_s s"
+echo "kills: $killed in $attempts attempts over $round rounds ($matched the same as the reference);" \
+  "uninterrupted campaign $reference_s s; soak $(seconds "$soak_start" "$(now)") s"
 echo "longest time from SIGTERM to exit: $max_stop s"
 echo "signal/phase/exit code: count"
 for key in $(printf '%s\n' "${!tally[@]}" | sort); do echo "  $key: ${tally[$key]}"; done

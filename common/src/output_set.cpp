@@ -32,12 +32,17 @@ std::optional<long> parse_pid(std::string_view digits) {
   return pid;
 }
 
-// The process that owns a temporary, from its name: NAME.tmp.PID.N or .partial.PID.
+// The suffixes of render_png's temporaries (common/gnuplot.cpp): NAME.png.tmp.PID.{gp,png,log}.
+bool is_plot_suffix(std::string_view suffix) { return suffix == "gp" || suffix == "png" || suffix == "log"; }
+
+// The process that owns a temporary, from its name: NAME.tmp.PID.N (write_file_atomically),
+// NAME.tmp.PID.{gp,png,log} (a plot being drawn) or .partial.PID.
 std::optional<long> owner_of(std::string_view name) {
   if (name.starts_with(kStagingPrefix)) return parse_pid(name.substr(kStagingPrefix.size()));
   const auto counter_dot = name.rfind('.');
   if (counter_dot == std::string_view::npos || counter_dot == 0) return std::nullopt;
-  if (!parse_pid(name.substr(counter_dot + 1)) && name.substr(counter_dot + 1) != "0") return std::nullopt;
+  const auto suffix = name.substr(counter_dot + 1);
+  if (!parse_pid(suffix) && suffix != "0" && !is_plot_suffix(suffix)) return std::nullopt;
   const auto pid_dot = name.rfind('.', counter_dot - 1);
   if (pid_dot == std::string_view::npos || pid_dot < 4) return std::nullopt;
   if (name.substr(pid_dot - 4, 4) != ".tmp") return std::nullopt;

@@ -84,12 +84,19 @@ TEST(OutputSet, StaleTemporariesOfDeadProcessesAreRemovedLiveOnesKept) {
   const std::string live = std::to_string(::getppid());  // our parent runs while we do
   touch(dir / ("checkpoint.h5.tmp." + dead + ".3"));
   touch(dir / ("report.json.tmp." + dead + ".0"));
+  // A plot being drawn when its run was killed (found by scripts/soak_campaign.sh: a SIGKILL during
+  // a campaign run's plots left these in the run's directory after the resumed run had finished).
+  for (const char* suffix : {".gp", ".png", ".log"}) touch(dir / ("q_axial_strain.png.tmp." + dead + suffix));
+  touch(dir / ("q_axial_strain.png.tmp." + live + ".png"));
   fs::create_directories(dir / (".partial." + dead) / "inner");
   touch(dir / ("summary.json.tmp." + live + ".1"));
   touch(dir / "results.tmp.notapid.1");  // not one of ours: kept
   touch(dir / "series.csv");
-  EXPECT_EQ(bondlab::remove_stale_temporaries(dir), 3u);
+  EXPECT_EQ(bondlab::remove_stale_temporaries(dir), 6u);
   EXPECT_FALSE(fs::exists(dir / ("checkpoint.h5.tmp." + dead + ".3")));
+  EXPECT_FALSE(fs::exists(dir / ("q_axial_strain.png.tmp." + dead + ".gp")));
+  EXPECT_FALSE(fs::exists(dir / ("q_axial_strain.png.tmp." + dead + ".png")));
+  EXPECT_TRUE(fs::exists(dir / ("q_axial_strain.png.tmp." + live + ".png")));
   EXPECT_FALSE(fs::exists(dir / (".partial." + dead)));
   EXPECT_TRUE(fs::exists(dir / ("summary.json.tmp." + live + ".1")));
   EXPECT_TRUE(fs::exists(dir / "results.tmp.notapid.1"));

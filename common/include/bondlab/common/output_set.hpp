@@ -44,8 +44,9 @@ class OutputSet {
 void remove_completion_marker(const std::filesystem::path& directory);
 void write_completion_marker(const std::filesystem::path& directory, const std::vector<std::string>& files);
 
-// Removes, in `directory`, the temporaries of AtomicOutputFile (NAME.tmp.PID.N) and the staging
-// directories of OutputSet (.partial.PID) whose process PID no longer runs. Never throws; returns
+// Removes, in `directory`, the temporaries of AtomicOutputFile (NAME.tmp.PID.N) and of render_png
+// (NAME.tmp.PID.gp, .png, .log) and the staging directories of OutputSet (.partial.PID) whose process
+// PID no longer runs. Never throws; returns
 // how many entries it removed.
 std::size_t remove_stale_temporaries(const std::filesystem::path& directory) noexcept;
 
