@@ -7,6 +7,8 @@
 #include <iostream>
 #include <system_error>
 
+#include "bondlab/common/output_set.hpp"
+
 namespace bondlab {
 
 std::string gnuplot_quote(const std::filesystem::path& path) {
@@ -21,6 +23,9 @@ std::string gnuplot_quote(const std::filesystem::path& path) {
 }
 
 bool render_png(const std::filesystem::path& png, const std::string& script, int width, int height) {
+  // A directory that holds only plots (a campaign's figures/) is written by nothing else that would
+  // remove the temporaries a killed process left there.
+  remove_stale_temporaries(png.parent_path());
   const std::string stem = png.string() + ".tmp." + std::to_string(::getpid());
   const std::filesystem::path script_path = stem + ".gp";
   const std::filesystem::path image_path = stem + ".png";

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/gnuplot.hpp"
 #include "bondlab/common/input_error.hpp"
 
 namespace {
@@ -111,6 +112,18 @@ TEST(OutputSet, AtomicOutputFileCleansItsDirectoryOnFirstUse) {
   bondlab::write_file_atomically(dir / "sample.csv", [](std::ostream& out) { out << "a\n"; });
   EXPECT_FALSE(fs::exists(dir / ("sample.h5.tmp." + dead + ".0")));
   EXPECT_EQ(read(dir / "sample.csv"), "a\n");
+  fs::remove_all(dir);
+}
+
+// A directory that only plots are drawn into (a campaign's figures/, found by
+// scripts/soak_campaign.sh: a SIGKILL while the figures were drawn left their temporaries there).
+TEST(OutputSet, APlotCleansItsDirectoryToo) {
+  const auto dir = fresh_directory("plot_clean");
+  const std::string dead = std::to_string(dead_pid());
+  for (const char* suffix : {".gp", ".png", ".log"}) touch(dir / ("envelopes.png.tmp." + dead + suffix));
+  (void)bondlab::render_png(dir / "q.png", "plot x", 200, 100);  // drawn or not (without gnuplot)
+  for (const char* suffix : {".gp", ".png", ".log"})
+    EXPECT_FALSE(fs::exists(dir / ("envelopes.png.tmp." + dead + suffix))) << suffix;
   fs::remove_all(dir);
 }
 
