@@ -2,10 +2,10 @@
 # Each target links only the library that holds its reader; scripts/fuzz.sh builds and runs them.
 # The seed corpus is fuzz/corpus/<target>/.
 #
-# A new input (a rod loading path file, torsion columns of the rod CSV, --free specifications):
-# one NAME_fuzz.cpp beside these (accept, or throw InputError naming a line, and check what was
-# accepted), a bondlab_add_fuzzer() line here, seeds in corpus/NAME/, its name in scripts/fuzz.sh's
-# list, and its bad-input CTest cases in tests/robustness/ (as measured_input_test.cpp does).
+# A new input: one NAME_fuzz.cpp beside these (accept, or throw InputError naming a line, and
+# check what was accepted), a bondlab_add_fuzzer() line here, seeds in corpus/NAME/, its name in
+# scripts/fuzz.sh's list, and its bad-input CTest cases in tests/robustness/ (as
+# measured_input_test.cpp, path_input_test.cpp and free_input_test.cpp do).
 function(bondlab_add_fuzzer name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
