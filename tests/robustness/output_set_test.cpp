@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/gnuplot.hpp"
 #include "bondlab/common/input_error.hpp"
 
 namespace {
@@ -84,12 +85,19 @@ TEST(OutputSet, StaleTemporariesOfDeadProcessesAreRemovedLiveOnesKept) {
   const std::string live = std::to_string(::getppid());  // our parent runs while we do
   touch(dir / ("checkpoint.h5.tmp." + dead + ".3"));
   touch(dir / ("report.json.tmp." + dead + ".0"));
+  // A plot being drawn when its run was killed (found by scripts/soak_campaign.sh: a SIGKILL during
+  // a campaign run's plots left these in the run's directory after the resumed run had finished).
+  for (const char* suffix : {".gp", ".png", ".log"}) touch(dir / ("q_axial_strain.png.tmp." + dead + suffix));
+  touch(dir / ("q_axial_strain.png.tmp." + live + ".png"));
   fs::create_directories(dir / (".partial." + dead) / "inner");
   touch(dir / ("summary.json.tmp." + live + ".1"));
   touch(dir / "results.tmp.notapid.1");  // not one of ours: kept
   touch(dir / "series.csv");
-  EXPECT_EQ(bondlab::remove_stale_temporaries(dir), 3u);
+  EXPECT_EQ(bondlab::remove_stale_temporaries(dir), 6u);
   EXPECT_FALSE(fs::exists(dir / ("checkpoint.h5.tmp." + dead + ".3")));
+  EXPECT_FALSE(fs::exists(dir / ("q_axial_strain.png.tmp." + dead + ".gp")));
+  EXPECT_FALSE(fs::exists(dir / ("q_axial_strain.png.tmp." + dead + ".png")));
+  EXPECT_TRUE(fs::exists(dir / ("q_axial_strain.png.tmp." + live + ".png")));
   EXPECT_FALSE(fs::exists(dir / (".partial." + dead)));
   EXPECT_TRUE(fs::exists(dir / ("summary.json.tmp." + live + ".1")));
   EXPECT_TRUE(fs::exists(dir / "results.tmp.notapid.1"));
@@ -104,6 +112,18 @@ TEST(OutputSet, AtomicOutputFileCleansItsDirectoryOnFirstUse) {
   bondlab::write_file_atomically(dir / "sample.csv", [](std::ostream& out) { out << "a\n"; });
   EXPECT_FALSE(fs::exists(dir / ("sample.h5.tmp." + dead + ".0")));
   EXPECT_EQ(read(dir / "sample.csv"), "a\n");
+  fs::remove_all(dir);
+}
+
+// A directory that only plots are drawn into (a campaign's figures/, found by
+// scripts/soak_campaign.sh: a SIGKILL while the figures were drawn left their temporaries there).
+TEST(OutputSet, APlotCleansItsDirectoryToo) {
+  const auto dir = fresh_directory("plot_clean");
+  const std::string dead = std::to_string(dead_pid());
+  for (const char* suffix : {".gp", ".png", ".log"}) touch(dir / ("envelopes.png.tmp." + dead + suffix));
+  (void)bondlab::render_png(dir / "q.png", "plot x", 200, 100);  // drawn or not (without gnuplot)
+  for (const char* suffix : {".gp", ".png", ".log"})
+    EXPECT_FALSE(fs::exists(dir / ("envelopes.png.tmp." + dead + suffix))) << suffix;
   fs::remove_all(dir);
 }
 
