@@ -1,7 +1,9 @@
 #include "rod_output.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
 #include <algorithm>
-#include <cstdio>
 #include <set>
 
 #include "bondlab/common/atomic_file.hpp"
@@ -15,17 +17,14 @@ namespace cl = bondlab::contactlaw;
 void print_rod_summary_table(std::ostream& out, const cl::LawFile& law,
                              const std::vector<cl::RodTestRun>& runs) {
   out << "law: " << law.name << (law.description.empty() ? "" : " — " + law.description) << "\n";
-  char line[200];
-  std::snprintf(line, sizeof line, "%-8s %-12s %9s %13s %11s %10s %12s  %s\n", "test", "type", "F_n[kN]",
-                "k[N/m]", "peak[kN]", "at[mm]", "resid[kN]", "failure");
-  out << line;
+  fmt::print(out, "{:<8} {:<12} {:>9} {:>13} {:>11} {:>10} {:>12}  {}\n", "test", "type", "F_n[kN]", "k[N/m]",
+             "peak[kN]", "at[mm]", "resid[kN]", "failure");
   for (const auto& run : runs) {
     const auto s = cl::summarize(run);
-    std::snprintf(line, sizeof line, "%-8s %-12s %9.3f %13.4e %11.4f %10.5f %12.4f  %s\n", s.test_id.c_str(),
-                  std::string(cl::to_string(s.type)).c_str(), s.normal_force / 1e3, s.stiffness,
-                  s.peak_force / 1e3, s.peak_displacement * 1e3, s.residual_force / 1e3,
-                  s.failure ? std::string(cl::to_string(*s.failure)).c_str() : "-");
-    out << line;
+    fmt::print(out, "{:<8} {:<12} {:>9.3f} {:>13.4e} {:>11.4f} {:>10.5f} {:>12.4f}  {}\n", s.test_id,
+               cl::to_string(s.type), s.normal_force / 1e3, s.stiffness, s.peak_force / 1e3,
+               s.peak_displacement * 1e3, s.residual_force / 1e3,
+               s.failure ? cl::to_string(*s.failure) : std::string_view("-"));
   }
 }
 
@@ -60,11 +59,8 @@ void write_rod_outputs(const std::filesystem::path& directory, const cl::LawFile
   write_json_file(directory / "summary.json", summary_json(runs));
   write_file_atomically(directory / "envelope.csv", [&](std::ostream& out) {
     out << "normal_force_N,R_sb_N,R_sbr_N\n";
-    char line[96];
-    for (const auto& point : cl::sample_envelope(law.parameters)) {
-      std::snprintf(line, sizeof line, "%.10g,%.10g,%.10g\n", point.f_n, point.peak, point.residual);
-      out << line;
-    }
+    for (const auto& point : cl::sample_envelope(law.parameters))
+      fmt::print(out, "{:.10g},{:.10g},{:.10g}\n", point.f_n, point.peak, point.residual);
   });
   cl::write_law_file(directory / "law.toml", law);
   if (!plots) return;
@@ -88,11 +84,9 @@ void write_rod_outputs(const std::filesystem::path& directory, const cl::LawFile
     bool first = true;
     for (const auto& curve : curves) {
       if (curve.type != type) continue;
-      char label[64];
-      if (type == cl::TestType::shear)
-        std::snprintf(label, sizeof label, "F_n = %.3g kN", curve.normal_force / 1e3);
-      else
-        std::snprintf(label, sizeof label, "%s", curve.test_id.c_str());
+      const std::string label = type == cl::TestType::shear
+                                    ? fmt::format("F_n = {:.3g} kN", curve.normal_force / 1e3)
+                                    : curve.test_id;
       script += std::string(first ? "" : ", ") + data + " skip 1 using ($4*1e3):(strcol(1) eq '" +
                 curve.test_id + "' ? $5/1e3 : NaN) with lines lw 2 title '" + label + "'";
       first = false;

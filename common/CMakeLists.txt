@@ -21,4 +21,4 @@ bondlab_add_library(common
 find_path(BONDLAB_FCCP_INCLUDE_DIR libfccp/csv.h REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 target_include_directories(bondlab_common SYSTEM PRIVATE ${BONDLAB_FCCP_INCLUDE_DIR})
-target_link_libraries(bondlab_common PRIVATE $<BUILD_INTERFACE:Boost::headers>)
+target_link_libraries(bondlab_common PRIVATE $<BUILD_INTERFACE:Boost::headers> fmt::fmt)

@@ -15,4 +15,5 @@ bondlab_add_library(specimen
   src/fit_html.cpp
   src/synthetic.cpp)
 target_link_libraries(bondlab_specimen PUBLIC bondlab::campaign
-                      PRIVATE Pagmo::pagmo Eigen3::Eigen toml11::toml11 nlohmann_json::nlohmann_json)
+                      PRIVATE Pagmo::pagmo Eigen3::Eigen toml11::toml11 nlohmann_json::nlohmann_json
+                              fmt::fmt)

@@ -1,11 +1,11 @@
 #include "bondlab/calibration/joint_fit.hpp"
 
 #include <ceres/ceres.h>
+#include <fmt/format.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -448,12 +448,9 @@ void propagate_ties(JointFitResult& result, const Scaling& scaling) {
       result.covariance[b * p + j] = f * result.covariance[b * p + o];
     }
     result.covariance[j * p + j] = f * f * result.covariance[o * p + o];
-    if (result.parameters[j].note.empty()) {
-      char note[96];
-      std::snprintf(note, sizeof note, "tied: %s = %g %s", result.parameters[j].name.c_str(), f,
-                    result.parameters[o].name.c_str());
-      result.parameters[j].note = note;
-    }
+    if (result.parameters[j].note.empty())
+      result.parameters[j].note =
+          fmt::format("tied: {} = {:g} {}", result.parameters[j].name, f, result.parameters[o].name);
   }
 }
 

@@ -1,8 +1,10 @@
 #include "bondlab/calibration/report.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <iomanip>
 #include <sstream>
 
@@ -17,9 +19,7 @@ json number_or_null(const std::optional<double>& v) { return v ? json(*v) : json
 
 std::string format(double v, int precision = 4) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*g", precision, v);
-  return buffer;
+  return fmt::format("{:.{}g}", v, precision);
 }
 
 json parameters_json(const CalibrationResult& result) {
@@ -65,7 +65,8 @@ json stages_json(const Dataset& dataset, const CalibrationResult& result) {
     const auto& test = dataset.tests[t];
     const auto& a = result.staged.tests[t];
     json branches = json::object();
-    for (const auto& b : a.segments.branches()) branches[std::string(b.name())] = {b.range.begin, b.range.end};
+    for (const auto& b : a.segments.branches())
+      branches[std::string(b.name())] = {b.range.begin, b.range.end};
     tests.push_back(
         {{"test_id", test.id()},
          {"type", std::string(cl::to_string(test.type()))},
@@ -178,13 +179,10 @@ void print_summary(std::ostream& out, const Dataset& dataset, const CalibrationR
   for (std::size_t t = 0; t < dataset.tests.size(); ++t) {
     const auto& test = dataset.tests[t];
     const auto& f = result.staged.tests[t].features;
-    char line[256];
-    std::snprintf(line, sizeof line, "  %-13s %-12s %8.3g  %7zu  %-10.4g  %-9s  %-12s  %.3g\n",
-                  test.id().c_str(), std::string(cl::to_string(test.type())).c_str(),
-                  test.normal_force() / 1e3, test.size(), f.stiffness,
-                  f.has_peak ? format(f.peak_force, 5).c_str() : "-",
-                  f.has_residual ? format(f.residual_force, 4).c_str() : "-", f.noise);
-    out << line;
+    fmt::print(out, "  {:<13} {:<12} {:>8.3g}  {:7}  {:<10.4g}  {:<9}  {:<12}  {:.3g}\n", test.id(),
+               cl::to_string(test.type()), test.normal_force() / 1e3, test.size(), f.stiffness,
+               f.has_peak ? format(f.peak_force, 5) : "-", f.has_residual ? format(f.residual_force, 4) : "-",
+               f.noise);
   }
   out << "\nstage 2 - across tests (start of the joint fit)\n  ";
   for (const auto name : cl::kParameterNames)
@@ -204,13 +202,11 @@ void print_summary(std::ostream& out, const Dataset& dataset, const CalibrationR
          "test-clustered sandwich; 95 % interval with a t quantile over the informing tests)\n";
   out << "  name   value         stderr       95 % interval               \n";
   for (const auto& e : result.uncertainty.parameters) {
-    char line[256];
     const std::string interval =
         e.ci95_low ? "[" + format(*e.ci95_low, 5) + ", " + format(*e.ci95_high, 5) + "]" : "-";
-    std::snprintf(line, sizeof line, "  %-5s  %-12s  %-11s  %-26s %s%s\n", e.name.c_str(),
-                  format(e.value, 6).c_str(), e.standard_error ? format(*e.standard_error, 3).c_str() : "-",
-                  interval.c_str(), e.unit.empty() ? "" : ("[" + e.unit + "] ").c_str(), e.note.c_str());
-    out << line;
+    fmt::print(out, "  {:<5}  {:<12}  {:<11}  {:<26} {}{}\n", e.name, format(e.value, 6),
+               e.standard_error ? format(*e.standard_error, 3) : "-", interval,
+               e.unit.empty() ? "" : "[" + e.unit + "] ", e.note);
   }
   if (!result.uncertainty.strongly_correlated.empty()) {
     out << "  strongly correlated:";

@@ -1,8 +1,10 @@
 #include "bondlab/calibration/synthetic.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <functional>
 #include <stdexcept>
 
@@ -25,9 +27,7 @@ std::string condition_id(const cl::RodTestSpec& spec, int replicate) {
   const char letter = static_cast<char>('a' + replicate);
   if (spec.type == cl::TestType::tension) return std::string("T-") + letter;
   if (spec.type == cl::TestType::compression) return std::string("C-") + letter;
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "S%gkN-%c", spec.normal_force / 1e3, letter);
-  return buffer;
+  return fmt::format("S{:g}kN-{}", spec.normal_force / 1e3, letter);
 }
 
 cl::BondParameters specimen_law(const SyntheticOptions& o, const cl::RodTestSpec& spec, SplitMix64& rng) {
@@ -252,10 +252,8 @@ std::vector<MeasuredTest> rotation_test(const SyntheticOptions& o, cl::TestType 
 }
 
 std::string rotation_id(cl::TestType type, double f_n, int replicate) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%s%gkN-%c", type == cl::TestType::torsion ? "R" : "ST", f_n / 1e3,
-                static_cast<char>('a' + replicate));
-  return buffer;
+  return fmt::format("{}{:g}kN-{}", type == cl::TestType::torsion ? "R" : "ST", f_n / 1e3,
+                     static_cast<char>('a' + replicate));
 }
 
 Dataset make_dataset(const SyntheticOptions& options, bool paper_like) {
@@ -283,8 +281,7 @@ Dataset make_dataset(const SyntheticOptions& options, bool paper_like) {
       auto spec = nominal;
       spec.test_id = condition_id(nominal, r);
       const auto law = specimen_law(options, spec, rng);
-      char name[32];
-      std::snprintf(name, sizeof name, "rod-%02d", ++specimen);
+      const std::string name = fmt::format("rod-{:02d}", ++specimen);
       cl::RodCurve curve = paper_like ? paper_like_curve(law, spec)
                            : options.effects.empty()
                                ? cl::run_rod_test(cl::BondLaw(law), spec).curve
@@ -298,8 +295,7 @@ Dataset make_dataset(const SyntheticOptions& options, bool paper_like) {
   for (const double f_n : options.torsion_normal_forces) {
     for (const auto type : {cl::TestType::torsion, cl::TestType::shear_torsion}) {
       for (int r = 0; r < options.replicates; ++r) {
-        char name[32];
-        std::snprintf(name, sizeof name, "rod-%02d", ++specimen);
+        const std::string name = fmt::format("rod-{:02d}", ++specimen);
         for (auto& view : rotation_test(options, type, f_n, rotation_id(type, f_n, r), name, rng))
           dataset.tests.push_back(std::move(view));
       }
@@ -337,9 +333,7 @@ DefectiveSpecimen drawn_defect(std::uint64_t seed, int replicates) {
   SplitMix64 rng(seed ^ 0xD1CE5EEDull);  // a stream of its own: the specimens' draws stay the seed's
   const double f_n = kShearForcesKn[rng.below(std::size(kShearForcesKn))];
   const char letter = static_cast<char>('a' + rng.below(static_cast<std::size_t>(replicates)));
-  char id[32];
-  std::snprintf(id, sizeof id, "S%gkN-%c", f_n, letter);
-  return {id, kDefectStrengthFactor};
+  return {fmt::format("S{:g}kN-{}", f_n, letter), kDefectStrengthFactor};
 }
 
 // The kinds without a defect or an envelope of their own: scatter and effects.
@@ -405,17 +399,13 @@ void write_dataset_csv(const std::filesystem::path& path, const Dataset& dataset
     out << (rotation
                 ? "test_id,test_type,normal_force_N,displacement_m,force_N,rotation_rad,moment_Nm,specimen\n"
                 : "test_id,test_type,normal_force_N,displacement_m,force_N,specimen\n");
-    char line[256];
     for (const auto& test : dataset.tests) {
       const auto& c = test.curve;
       const std::string type(cl::to_string(c.type));
       if (!test.is_rotation_test()) {
         for (std::size_t i = 0; i < c.force.size(); ++i) {
-          std::snprintf(line, sizeof line,
-                        rotation ? "%s,%s,%.10g,%.10g,%.10g,0,0,%s\n" : "%s,%s,%.10g,%.10g,%.10g,%s\n",
-                        c.test_id.c_str(), type.c_str(), c.normal_force, c.displacement[i], c.force[i],
-                        test.specimen.c_str());
-          out << line;
+          fmt::print(out, "{},{},{:.10g},{:.10g},{:.10g},{}{}\n", c.test_id, type, c.normal_force,
+                     c.displacement[i], c.force[i], rotation ? "0,0," : "", test.specimen);
         }
         continue;
       }
@@ -424,10 +414,8 @@ void write_dataset_csv(const std::filesystem::path& path, const Dataset& dataset
       const auto& r = test.rotation;
       const std::string& id = test.source_test.empty() ? c.test_id : test.source_test;
       for (std::size_t i = 0; i < r.moment.size(); ++i) {
-        std::snprintf(line, sizeof line, "%s,%s,%.10g,%.10g,%.10g,%.10g,%.10g,%s\n", id.c_str(), type.c_str(),
-                      c.normal_force, r.slip[i], r.shear_force[i], r.rotation[i], r.moment[i],
-                      test.specimen.c_str());
-        out << line;
+        fmt::print(out, "{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{}\n", id, type, c.normal_force,
+                   r.slip[i], r.shear_force[i], r.rotation[i], r.moment[i], test.specimen);
       }
     }
   });

@@ -1,8 +1,11 @@
 #include "bondlab/campaign/collect.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -26,9 +29,7 @@ namespace {
 
 std::string number(double v) {
   if (!std::isfinite(v)) return "";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.10g", v);
-  return text;
+  return fmt::format("{:.10g}", v);
 }
 
 std::string csv_text(const std::string& text) {
@@ -331,11 +332,10 @@ void write_envelope_figure(const Plan& plan, const std::filesystem::path& dir,
       plot += (plot.empty() ? "" : ", ") + std::string("$") + name + " using 1:2 with points pt 7 lc " +
               std::to_string(k + 1) + " title '" + label + "'";
       if (e.valid) {
-        char line[256];
-        std::snprintf(line, sizeof line,
-                      ", %.10g + %.10g*x with lines lc %zu title 'c %.1f kPa, {/Symbol f} %.1f deg'",
-                      e.a / 1e3, e.b, k + 1, e.c / 1e3, e.phi_deg);
-        plot += line;
+        fmt::format_to(
+            std::back_inserter(plot),
+            ", {:.10g} + {:.10g}*x with lines lc {} title 'c {:.1f} kPa, {{/Symbol f}} {:.1f} deg'",
+            e.a / 1e3, e.b, k + 1, e.c / 1e3, e.phi_deg);
       }
       ++k;
     }
@@ -470,13 +470,11 @@ std::string compare_measured(const Plan& plan, const std::filesystem::path& out,
     for (const auto& e : compare_with_measured(*lab, row.series, plan.residual_window)) {
       csv << row.spec->name << "," << number(lab->sigma3) << "," << e.segment << "," << e.points << ","
           << number(e.rmse_q) << "," << number(e.rmse_volumetric_strain) << "\n";
-      char cell[128];
       if (e.points == 0)
-        std::snprintf(cell, sizeof cell, " %s -", e.segment.c_str());
+        fmt::print(comparison, " {} -", e.segment);
       else
-        std::snprintf(cell, sizeof cell, " %s %.2f / %.3f (%zu)", e.segment.c_str(), e.rmse_q / 1e3,
-                      100 * e.rmse_volumetric_strain, e.points);
-      comparison << cell;
+        fmt::print(comparison, " {} {:.2f} / {:.3f} ({})", e.segment, e.rmse_q / 1e3,
+                   100 * e.rmse_volumetric_strain, e.points);
     }
     comparison << "\n";
   }
@@ -487,45 +485,40 @@ std::string compare_measured(const Plan& plan, const std::filesystem::path& out,
 // ---- the printed summary
 
 void print_runs(std::ostream& report, const std::vector<RunRow>& rows, const CollectSummary& summary) {
-  char line[512];
   report << "\nruns (" << summary.done << " done, " << summary.failed << " failed):\n";
-  std::snprintf(line, sizeof line, "  %-36s %10s %9s %10s %9s %9s %8s %8s\n", "run", "peak q kPa", "eps_a pk",
-                "resid kPa", "min eps_v", "fin eps_v", "broken", "wall s");
-  report << line;
+  fmt::print(report, "  {:<36} {:>10} {:>9} {:>10} {:>9} {:>9} {:>8} {:>8}\n", "run", "peak q kPa",
+             "eps_a pk", "resid kPa", "min eps_v", "fin eps_v", "broken", "wall s");
   for (const auto& row : rows) {
     if (!row.ok) {
       report << "  " << row.spec->name << ": FAILED: " << row.reason << "\n";
       continue;
     }
     const auto& s = row.scalars;
-    std::snprintf(line, sizeof line, "  %-36s %10.2f %8.3f%% %10.2f %8.3f%% %8.3f%% %7.1f%% %8.1f\n",
-                  row.spec->name.c_str(), s.peak_q / 1e3, 100 * s.axial_strain_at_peak, s.residual_q / 1e3,
-                  100 * s.min_volumetric_strain, 100 * s.final_volumetric_strain,
-                  100 * s.bonds_broken_fraction, row.wall_time_s);
-    report << line;
+    fmt::print(report, "  {:<36} {:>10.2f} {:>8.3f}% {:>10.2f} {:>8.3f}% {:>8.3f}% {:>7.1f}% {:>8.1f}\n",
+               row.spec->name, s.peak_q / 1e3, 100 * s.axial_strain_at_peak, s.residual_q / 1e3,
+               100 * s.min_volumetric_strain, 100 * s.final_volumetric_strain, 100 * s.bonds_broken_fraction,
+               row.wall_time_s);
   }
 }
 
 void print_envelopes(std::ostream& report, const Plan& plan, const std::vector<FamilyFit>& fits) {
-  char line[512];
   report << "envelopes (least squares t = c cos phi + s sin phi; 95 % intervals: Student t, n-2 dof, delta "
             "method):\n";
   for (const auto& fit : fits) {
     for (const bool peak : {true, false}) {
       const auto& e = peak ? fit.peak : fit.residual;
       if (e.valid && e.has_interval)
-        std::snprintf(line, sizeof line,
-                      "  %-28s %-8s c %8.2f kPa [%.2f, %.2f]  phi %6.2f deg [%.2f, %.2f]\n",
-                      family_label(plan, fit.family, true).c_str(), peak ? "peak" : "residual", e.c / 1e3,
-                      e.c_low / 1e3, e.c_high / 1e3, e.phi_deg, e.phi_low_deg, e.phi_high_deg);
+        fmt::print(report,
+                   "  {:<28} {:<8} c {:>8.2f} kPa [{:.2f}, {:.2f}]  phi {:>6.2f} deg [{:.2f}, {:.2f}]\n",
+                   family_label(plan, fit.family, true), peak ? "peak" : "residual", e.c / 1e3, e.c_low / 1e3,
+                   e.c_high / 1e3, e.phi_deg, e.phi_low_deg, e.phi_high_deg);
       else if (e.valid)
-        std::snprintf(line, sizeof line, "  %-28s %-8s c %8.2f kPa  phi %6.2f deg  (%s)\n",
-                      family_label(plan, fit.family, true).c_str(), peak ? "peak" : "residual", e.c / 1e3,
-                      e.phi_deg, e.note.c_str());
+        fmt::print(report, "  {:<28} {:<8} c {:>8.2f} kPa  phi {:>6.2f} deg  ({})\n",
+                   family_label(plan, fit.family, true), peak ? "peak" : "residual", e.c / 1e3, e.phi_deg,
+                   e.note);
       else
-        std::snprintf(line, sizeof line, "  %-28s %-8s %s\n", family_label(plan, fit.family, true).c_str(),
-                      peak ? "peak" : "residual", e.note.c_str());
-      report << line;
+        fmt::print(report, "  {:<28} {:<8} {}\n", family_label(plan, fit.family, true),
+                   peak ? "peak" : "residual", e.note);
     }
   }
 }

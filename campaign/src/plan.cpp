@@ -1,8 +1,9 @@
 #include "bondlab/campaign/plan.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -76,11 +77,7 @@ std::vector<std::string> string_array(const toml::value& v, const std::string& w
 std::string value_text(const toml::value& v, const std::string& what, const Source& src) {
   if (v.is_string()) return v.as_string().str;
   if (v.is_integer()) return std::to_string(v.as_integer());
-  if (v.is_floating()) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.10g", v.as_floating());
-    return text;
-  }
+  if (v.is_floating()) return fmt::format("{:.10g}", v.as_floating());
   throw InputError(src.at(v), what + ": expected a number or a quantity string such as \"100kPa\"");
 }
 

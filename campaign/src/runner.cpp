@@ -1,5 +1,6 @@
 #include "bondlab/campaign/runner.hpp"
 
+#include <fmt/format.h>
 #include <fmt/printf.h>
 #include <omp.h>
 #include <unistd.h>
@@ -50,14 +51,9 @@ dem::Config preparation_config(const Plan& plan, const std::vector<std::string>&
 }
 
 std::string format_seconds(double seconds) {
-  char text[32];
-  if (seconds < 90.0)
-    std::snprintf(text, sizeof text, "%.0f s", seconds);
-  else if (seconds < 5400.0)
-    std::snprintf(text, sizeof text, "%.1f min", seconds / 60.0);
-  else
-    std::snprintf(text, sizeof text, "%.1f h", seconds / 3600.0);
-  return text;
+  if (seconds < 90.0) return fmt::format("{:.0f} s", seconds);
+  if (seconds < 5400.0) return fmt::format("{:.1f} min", seconds / 60.0);
+  return fmt::format("{:.1f} h", seconds / 3600.0);
 }
 
 }  // namespace
@@ -94,7 +90,7 @@ ResolvedRun resolve_run(const Plan& plan, const RunSpec& run, const dem::Sample&
   r.sample_name = sample_name;
   const double R_tb = run.R_tb.value_or(0.0);
   auto p = dem::dem_parameters(r.config, R_tb);
-  char text[512];
+  std::string text;
   if (run.law_sample) {
     // A calibrated (bootstrap) rod law: its envelope shape with the DEM's stiffnesses, μ and R_tb,
     // as `biaxial --envelope-from` (paper Eq. 1 -> Eq. 2).
@@ -104,18 +100,16 @@ ResolvedRun resolve_run(const Plan& plan, const RunSpec& run, const dem::Sample&
                        "law sample " + std::to_string(*run.law_sample) + " has R_tb = 0: no envelope shape");
     const double ratio = sample_law.parameters.R_s0 / sample_law.parameters.R_tb;
     p = dem::with_envelope_shape(p, sample_law.parameters);
-    std::snprintf(text, sizeof text,
-                  "law sample %zu of %s (R_s0/R_tb = %.6g, m = %.6g, n = %.6g) with the DEM's stiffnesses "
-                  "(k_n %g N/m, k_s %g N/m), mu %g and R_tb = %g N",
-                  *run.law_sample, plan.law_samples_file.string().c_str(), ratio, p.m, p.n, p.k_c, p.k_s,
-                  p.mu, p.R_tb);
+    text = fmt::format(
+        "law sample {} of {} (R_s0/R_tb = {:.6g}, m = {:.6g}, n = {:.6g}) with the DEM's stiffnesses "
+        "(k_n {:g} N/m, k_s {:g} N/m), mu {:g} and R_tb = {:g} N",
+        *run.law_sample, plan.law_samples_file.string(), ratio, p.m, p.n, p.k_c, p.k_s, p.mu, p.R_tb);
     r.law = cl::LawFile{"dem-law-sample", text, p, {}, {{"law_samples", plan.law_samples_file.string()}}};
   } else {
     cl::validate(p);
-    std::snprintf(
-        text, sizeof text,
-        "paper-dem: Table 1 stiffnesses (k_n %g N/m, k_s %g N/m), mu %g, Eq. 2 envelope, R_tb = %g N", p.k_c,
-        p.k_s, p.mu, p.R_tb);
+    text = fmt::format(
+        "paper-dem: Table 1 stiffnesses (k_n {:g} N/m, k_s {:g} N/m), mu {:g}, Eq. 2 envelope, R_tb = {:g} N",
+        p.k_c, p.k_s, p.mu, p.R_tb);
     r.law = cl::LawFile{"paper-dem", text, p, {}, {}};
   }
   r.law_origin = text;
@@ -250,18 +244,17 @@ void Progress::print_locked(const std::string& event) {
                               ? "ETA " + format_seconds(elapsed * (1.0 - fraction) / fraction)
                               : (fraction >= 1.0 ? "all runs finished" : "ETA -");
   const std::size_t left = to_run_ - finished - running_.size();
-  char line[256];
-  std::snprintf(line, sizeof line, "%zu done, %zu failed, %zu running, %zu left%s; %s, %s elapsed", done_,
-                failed_, running_.size(), left,
-                skipped_ > 0 ? (" (" + std::to_string(skipped_) + " finished before)").c_str() : "",
-                eta.c_str(), format_seconds(elapsed).c_str());
+  const std::string line = fmt::format(
+      "{} done, {} failed, {} running, {} left{}; {}, {} elapsed", done_, failed_, running_.size(), left,
+      skipped_ > 0 ? " (" + std::to_string(skipped_) + " finished before)" : std::string(), eta,
+      format_seconds(elapsed));
   if (tty_) {  // one status line, rewritten in place; events scroll above it
     std::fputs("\r\033[K", stderr);
     if (!event.empty()) std::fprintf(stderr, "campaign: %s\n", event.c_str());
-    std::fprintf(stderr, "campaign: %s", line);
+    std::fprintf(stderr, "campaign: %s", line.c_str());
     if (finished == to_run_) std::fputc('\n', stderr);
   } else if (!event.empty()) {
-    std::fprintf(stderr, "campaign: %s -- %s\n", event.c_str(), line);
+    std::fprintf(stderr, "campaign: %s -- %s\n", event.c_str(), line.c_str());
   }
   std::fflush(stderr);
 }

@@ -1,8 +1,9 @@
 #include "bondlab/campaign/trends.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -29,16 +30,8 @@ struct Verdict {
   }
 };
 
-std::string kpa(double pascal) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.4g kPa", pascal / 1e3);
-  return text;
-}
-std::string value(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.4g", v);
-  return text;
-}
+std::string kpa(double pascal) { return fmt::format("{:.4g} kPa", pascal / 1e3); }
+std::string value(double v) { return fmt::format("{:.4g}", v); }
 
 nlohmann::json trend(const std::string& id, const std::string& claim, const std::string& tolerance,
                      nlohmann::json numbers, const Verdict& verdict, const std::string& note = "") {

@@ -1,10 +1,11 @@
 #include "bondlab/common/svg_plot.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <sstream>
 
@@ -33,11 +34,7 @@ struct Range {
   }
 };
 
-std::string px(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.1f", v);
-  return text;
-}
+std::string px(double v) { return fmt::format("{:.1f}", v); }
 
 struct Frame {
   double x0, x1, y0, y1;  // data range
@@ -214,13 +211,11 @@ std::string misfit_colour(double rmse_in_noise, double low, double high) {
   const double at = 2.0 * w;
   const auto k = static_cast<std::size_t>(std::min(at, 1.0 + 1e-12));
   const double frac = at - static_cast<double>(k);
-  char text[16];
   std::array<int, 3> rgb{};
   for (std::size_t c = 0; c < 3; ++c)
     rgb[c] = static_cast<int>(
         std::lround(stops[k][c] + frac * (stops[std::min<std::size_t>(k + 1, 2)][c] - stops[k][c])));
-  std::snprintf(text, sizeof text, "#%02x%02x%02x", rgb[0], rgb[1], rgb[2]);
-  return text;
+  return fmt::format("#{:02x}{:02x}{:02x}", rgb[0], rgb[1], rgb[2]);
 }
 
 std::string misfit_scale(double low, double high) {
@@ -244,9 +239,7 @@ std::string misfit_scale(double low, double high) {
 
 std::string format_number(double value, int significant) {
   if (!std::isfinite(value)) return "–";
-  char text[40];
-  std::snprintf(text, sizeof text, "%.*g", significant, value);
-  return text;
+  return fmt::format("{:.{}g}", value, significant);
 }
 
 std::string escape(std::string_view text) {

@@ -1,13 +1,17 @@
 #include "bondlab/contactlaw/law_file.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
-#include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <toml.hpp>
+#include <utility>
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/input_error.hpp"
@@ -240,9 +244,7 @@ std::string quoted(const std::string& text) {
       case '\t': out += "\\t"; break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
-          char escaped[8];
-          std::snprintf(escaped, sizeof escaped, "\\u%04x", static_cast<unsigned>(c));
-          out += escaped;
+          fmt::format_to(std::back_inserter(out), "\\u{:04x}", static_cast<unsigned>(c));
         } else {
           out += c;
         }
@@ -253,14 +255,12 @@ std::string quoted(const std::string& text) {
 
 std::string toml_float(double value) {
   if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.17g", value);
-  std::string out = text;
+  std::string out = fmt::format("{:.17g}", value);
   // Prefer the shortest text that round-trips exactly.
   for (int digits = 6; digits < 17; ++digits) {
-    std::snprintf(text, sizeof text, "%.*g", digits, value);
-    if (std::strtod(text, nullptr) == value) {
-      out = text;
+    std::string text = fmt::format("{:.{}g}", value, digits);
+    if (std::strtod(text.c_str(), nullptr) == value) {
+      out = std::move(text);
       break;
     }
   }

@@ -1,6 +1,6 @@
 #include "bondlab/contactlaw/rod_csv.hpp"
 
-#include <cstdio>
+#include <fmt/ostream.h>
 
 #include "bondlab/common/atomic_file.hpp"
 
@@ -8,12 +8,10 @@ namespace bondlab::contactlaw {
 
 void write_rod_csv(std::ostream& out, std::span<const RodCurve> curves) {
   out << "test_id,test_type,normal_force_N,displacement_m,force_N\n";
-  char line[160];
   for (const auto& curve : curves) {
     for (std::size_t i = 0; i < curve.force.size(); ++i) {
-      std::snprintf(line, sizeof line, ",%s,%.17g,%.17g,%.17g\n", std::string(to_string(curve.type)).c_str(),
-                    curve.normal_force, curve.displacement[i], curve.force[i]);
-      out << curve.test_id << line;
+      fmt::print(out, "{},{},{:.17g},{:.17g},{:.17g}\n", curve.test_id, to_string(curve.type),
+                 curve.normal_force, curve.displacement[i], curve.force[i]);
     }
   }
 }

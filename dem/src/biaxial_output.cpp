@@ -1,8 +1,9 @@
 #include "bondlab/dem/biaxial_output.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "bondlab/common/atomic_file.hpp"
 #include "bondlab/common/gnuplot.hpp"
@@ -100,8 +101,7 @@ nlohmann::json curve_figures_json(const dem::BiaxialSummary& f, const dem::Biaxi
 }
 
 nlohmann::json summary_definitions() {
-  char window[64];
-  std::snprintf(window, sizeof window, "%g", dem::kPeakWindow);
+  const std::string window = fmt::format("{:g}", dem::kPeakWindow);
   return {
       {"q",
        "q = (sigma1 - sigma3)/2 and p = (sigma1 + sigma3)/2 (paper Section 3.3); sigma1, sigma3 are wall "
@@ -180,16 +180,15 @@ nlohmann::json convergence_json(const std::vector<dem::ConvergenceChange>& chang
         {"sigma3_error_max", c.figures.sigma3_error_max},
     });
   }
-  char definition[900];
-  std::snprintf(definition, sizeof definition,
-                "the test run again from the same sample with one numerical setting halved (settings); "
-                "peak_q_change and residual_q_change are relative (halved / this run - 1), "
-                "max_dilation_change absolute (strain); within_tolerance: |q changes| < %g and |dilation "
-                "change| < %g. One sample is one realisation: half the time step changes no physics, so "
-                "its changes are the scatter between two runs of the same test, the floor of the others "
-                "(beyond_tolerance_and_scatter: the figures whose change exceeds both the tolerance and "
-                "that scatter)",
-                dem::kConvergenceToleranceQ, dem::kConvergenceToleranceDilation);
+  const std::string definition = fmt::format(
+      "the test run again from the same sample with one numerical setting halved (settings); "
+      "peak_q_change and residual_q_change are relative (halved / this run - 1), "
+      "max_dilation_change absolute (strain); within_tolerance: |q changes| < {:g} and |dilation "
+      "change| < {:g}. One sample is one realisation: half the time step changes no physics, so "
+      "its changes are the scatter between two runs of the same test, the floor of the others "
+      "(beyond_tolerance_and_scatter: the figures whose change exceeds both the tolerance and "
+      "that scatter)",
+      dem::kConvergenceToleranceQ, dem::kConvergenceToleranceDilation);
   return {{"convergence",
            {{"tolerance_q", dem::kConvergenceToleranceQ},
             {"tolerance_dilation", dem::kConvergenceToleranceDilation},
@@ -216,10 +215,9 @@ dem::BiaxialSummary write_biaxial_outputs(const std::filesystem::path& dir, cons
   }
   write_file_atomically(dir / "summary.json", [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
   if (plots) {
-    char title[256];
-    std::snprintf(title, sizeof title,
-                  "drained biaxial: sigma3 = %g kPa, R_tb = %g kN, sample %s (%zu discs)",
-                  config.sigma3 / 1e3, law.parameters.R_tb / 1e3, sample_name.c_str(), discs);
+    const std::string title =
+        fmt::format("drained biaxial: sigma3 = {:g} kPa, R_tb = {:g} kN, sample {} ({} discs)",
+                    config.sigma3 / 1e3, law.parameters.R_tb / 1e3, sample_name, discs);
     write_biaxial_plots(dir, title, figures.bonds_formed);
   }
   if (!checkpoint.empty()) {

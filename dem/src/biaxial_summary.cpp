@@ -1,8 +1,9 @@
 #include "bondlab/dem/biaxial_summary.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "bondlab/dem/analysis.hpp"
 
@@ -15,11 +16,6 @@ double median(std::vector<double> v) {
   std::nth_element(v.begin(), mid, v.end());
   if (v.size() % 2 == 1) return *mid;
   return 0.5 * (*mid + *std::max_element(v.begin(), mid));
-}
-std::string format(const char* pattern, double a, double b) {
-  char text[160];
-  std::snprintf(text, sizeof text, pattern, a, b);
-  return text;
 }
 }  // namespace
 
@@ -101,13 +97,13 @@ BiaxialSummary summarize(const BiaxialResult& result, double max_inertial_number
   s.fluctuation_ratio_median = median(fluctuation);
   if (s.inertial_number_median > max_inertial_number) {
     s.quasi_static_violations.push_back(
-        format("median measured inertial number %.3g exceeds biaxial.max_inertial_number %.3g",
-               s.inertial_number_median, max_inertial_number));
+        fmt::format("median measured inertial number {:.3g} exceeds biaxial.max_inertial_number {:.3g}",
+                    s.inertial_number_median, max_inertial_number));
   }
   if (s.unbalanced_force_ratio_median > max_unbalanced_force_ratio) {
     s.quasi_static_violations.push_back(
-        format("median unbalanced-force ratio %.3g exceeds biaxial.max_unbalanced_force_ratio %.3g",
-               s.unbalanced_force_ratio_median, max_unbalanced_force_ratio));
+        fmt::format("median unbalanced-force ratio {:.3g} exceeds biaxial.max_unbalanced_force_ratio {:.3g}",
+                    s.unbalanced_force_ratio_median, max_unbalanced_force_ratio));
   }
   s.quasi_static = s.quasi_static_violations.empty();
   return s;

@@ -1,8 +1,9 @@
 #include "bondlab/dem/convergence_check.hpp"
 
+#include <fmt/format.h>
+
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 
 namespace bondlab::dem {
 namespace {
@@ -15,11 +16,7 @@ std::string setting(const char* key, double value) {
   return std::string(key) + "=" + std::string(text, end);
 }
 
-std::string percent(double fraction) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%+.2f %%", 100.0 * fraction);
-  return text;
-}
+std::string percent(double fraction) { return fmt::format("{:+.2f} %", 100.0 * fraction); }
 
 }  // namespace
 
@@ -94,9 +91,7 @@ std::vector<std::string> convergence_violations(const ConvergenceChange& c) {
   const std::string what =
       "half the " +
       std::string(halving_name(c.halving) == "time_step" ? "time step" : halving_name(c.halving));
-  char tolerance[48];
-  std::snprintf(tolerance, sizeof tolerance, " (tolerance %g %%)", 100.0 * kConvergenceToleranceQ);
-  const std::string q_tolerance = tolerance;
+  const std::string q_tolerance = fmt::format(" (tolerance {:g} %)", 100.0 * kConvergenceToleranceQ);
   if (!(std::abs(c.peak_q_change) < kConvergenceToleranceQ)) {
     out.push_back(what + " moves the peak q by " + percent(c.peak_q_change) + q_tolerance);
   }
@@ -104,10 +99,8 @@ std::vector<std::string> convergence_violations(const ConvergenceChange& c) {
     out.push_back(what + " moves the residual q by " + percent(c.residual_q_change) + q_tolerance);
   }
   if (!(std::abs(c.max_dilation_change) < kConvergenceToleranceDilation)) {
-    char text[160];
-    std::snprintf(text, sizeof text, " moves the maximum dilation by %+.3f %% strain (tolerance %g %%)",
-                  100.0 * c.max_dilation_change, 100.0 * kConvergenceToleranceDilation);
-    out.push_back(what + text);
+    out.push_back(what + fmt::format(" moves the maximum dilation by {:+.3f} % strain (tolerance {:g} %)",
+                                     100.0 * c.max_dilation_change, 100.0 * kConvergenceToleranceDilation));
   }
   return out;
 }

@@ -1,12 +1,11 @@
 #include "h5_seal.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <unistd.h>
 
-#include <array>
 #include <cerrno>
-#include <cinttypes>
-#include <cstdio>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -43,9 +42,7 @@ Content hash_after_user_block(std::ifstream& in) {
 }
 
 std::string format_seal(const Content& c) {
-  std::array<char, 96> text{};
-  std::snprintf(text.data(), text.size(), "bytes=%" PRIu64 "\nfnv1a64=%016" PRIx64 "\n", c.bytes, c.hash);
-  return std::string(kSealMagic) + text.data();
+  return fmt::format("{}bytes={}\nfnv1a64={:016x}\n", kSealMagic, c.bytes, c.hash);
 }
 
 // The file's image as HDF5 holds it in memory: everything after the user block.

@@ -1,6 +1,7 @@
 #include "bondlab/dem/results.hpp"
 
-#include <cstdio>
+#include <fmt/format.h>
+
 #include <fstream>
 #include <sstream>
 
@@ -53,11 +54,7 @@ const std::vector<Column>& columns() {
 }
 #undef COLUMN
 
-std::string number(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.10g", v);
-  return text;
-}
+std::string number(double v) { return fmt::format("{:.10g}", v); }
 }  // namespace
 
 const std::vector<std::string>& series_columns() {
@@ -157,8 +154,7 @@ void write_xdmf(std::ostream& x, const std::vector<Snapshot>& snapshots) {
   for (std::size_t k = 0; k < snapshots.size(); ++k) {
     const auto& s = snapshots[k];
     const std::size_t n = s.particles.size(), m = s.contacts.size();
-    char group[64];
-    std::snprintf(group, sizeof group, "results.h5:/snapshots/%04zu/", k);
+    const std::string group = fmt::format("results.h5:/snapshots/{:04d}/", k);
     const auto item = [&](const char* dataset, std::size_t rows, int columns, const char* type, int bytes) {
       std::ostringstream d;
       d << "<DataItem Dimensions=\"" << rows;
@@ -227,9 +223,7 @@ void write_results(const std::filesystem::path& dir, const BiaxialResult& result
     write_series(series, result.series);
     auto snaps = file.createGroup("snapshots");
     for (std::size_t k = 0; k < result.snapshots.size(); ++k) {
-      char name[32];
-      std::snprintf(name, sizeof name, "%04zu", k);
-      auto g = snaps.createGroup(name);
+      auto g = snaps.createGroup(fmt::format("{:04d}", k));
       write_snapshot(g, result.snapshots[k], true);
     }
   });

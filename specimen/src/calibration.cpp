@@ -1,7 +1,9 @@
 #include "bondlab/specimen/calibration.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -31,9 +33,7 @@ using json = nlohmann::json;
 
 std::string number(double v) {
   if (!std::isfinite(v)) return "";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.10g", v);
-  return text;
+  return fmt::format("{:.10g}", v);
 }
 
 std::string column(const FreeParameter& p) { return p.key + (p.unit.empty() ? "" : "_" + p.unit); }
@@ -223,37 +223,32 @@ json report_json(const Outcome& o, const CalibrationOptions& options) {
 
 void print_segments(std::ostream& report, const Outcome& o) {
   report << "rmse per sigma3 and segment (q in kPa / eps_v in %), start point -> fitted:\n";
-  char line[256];
   for (std::size_t k = 0; k < o.start.segments.size() && k < o.fitted.segments.size(); ++k) {
     const auto& a = o.start.segments[k];
     const auto& b = o.fitted.segments[k];
-    std::snprintf(line, sizeof line, "  %8.1f kPa %-10s %4zu pts  q %9.3f -> %9.3f   eps_v %7.4f -> %7.4f\n",
-                  a.sigma3 / 1e3, a.segment.c_str(), a.points, a.rmse_q / 1e3, b.rmse_q / 1e3,
-                  100 * a.rmse_volumetric, 100 * b.rmse_volumetric);
-    report << line;
+    fmt::print(report,
+               "  {:>8.1f} kPa {:<10} {:4} pts  q {:>9.3f} -> {:>9.3f}   eps_v {:>7.4f} -> {:>7.4f}\n",
+               a.sigma3 / 1e3, a.segment, a.points, a.rmse_q / 1e3, b.rmse_q / 1e3, 100 * a.rmse_volumetric,
+               100 * b.rmse_volumetric);
   }
 }
 
 void print_summary(std::ostream& report, const Outcome& o) {
   const auto& est = o.estimates;
-  char line[320];
   report << "\nfitted (" << est.estimate_from << "; " << est.method << ", " << est.points
          << " evaluations):\n";
   for (std::size_t k = 0; k < o.setup.free.size(); ++k) {
     const auto& p = o.setup.free[k];
-    std::snprintf(line, sizeof line, "  %-32s %12.6g %s  95 %% [%.6g, %.6g]%s\n", p.key.c_str(), est.value[k],
-                  p.unit.c_str(), est.low95[k], est.high95[k], est.at_bound[k] ? "  (reaches the box)" : "");
-    report << line;
+    fmt::print(report, "  {:<32} {:>12.6g} {}  95 % [{:.6g}, {:.6g}]{}\n", p.key, est.value[k], p.unit,
+               est.low95[k], est.high95[k], est.at_bound[k] ? "  (reaches the box)" : "");
   }
   for (std::size_t i = 0; i < o.setup.free.size(); ++i)
     for (std::size_t j = i + 1; j < o.setup.free.size(); ++j) {
-      std::snprintf(line, sizeof line, "  correlation %s / %s: %.3f\n", o.setup.free[i].key.c_str(),
-                    o.setup.free[j].key.c_str(), est.correlation[i][j]);
-      report << line;
+      fmt::print(report, "  correlation {} / {}: {:.3f}\n", o.setup.free[i].key, o.setup.free[j].key,
+                 est.correlation[i][j]);
     }
-  std::snprintf(line, sizeof line, "objective (sum of %zu z^2 terms): start %.4g -> fitted %.4g\n",
-                o.fitted.terms, o.fit.evaluations.at(o.fit.start).fitness, o.fitted.objective);
-  report << line;
+  fmt::print(report, "objective (sum of {} z^2 terms): start {:.4g} -> fitted {:.4g}\n", o.fitted.terms,
+             o.fit.evaluations.at(o.fit.start).fitness, o.fitted.objective);
   print_segments(report, o);
 }
 
@@ -278,8 +273,7 @@ void run_fitted(Outcome& o, const CalibrationOptions& options, std::ostream& rep
                   "); the curves and rmse 'fitted' are the best evaluated candidate's";
   report << "WARNING: " << o.fitted_note << "\n";
   const auto& best = o.fit.evaluations.at(o.fit.best);
-  char name[16];
-  std::snprintf(name, sizeof name, "%03d", best.generation);
+  const std::string name = fmt::format("{:03d}", best.generation);
   o.fitted_runs = read_candidates(o.setup, options.out / "generations" / name).at(best.candidate);
   o.fitted = best.misfit;
 }

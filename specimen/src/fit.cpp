@@ -1,8 +1,10 @@
 #include "bondlab/specimen/fit.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -65,11 +67,7 @@ std::vector<std::vector<double>> generation_zero(std::size_t dimension, int popu
   return out;
 }
 
-std::string generation_name(int g) {
-  char text[16];
-  std::snprintf(text, sizeof text, "%03d", g);
-  return text;
-}
+std::string generation_name(int g) { return fmt::format("{:03d}", g); }
 
 double number_or_nan(const json& j) {
   return j.is_number() ? j.get<double>() : std::numeric_limits<double>::quiet_NaN();
@@ -194,15 +192,11 @@ void print_generation(Search& s, int g, std::size_t first) {
     if (e.fitness < s.result.evaluations[best].fitness) best = k;
   }
   const auto& b = s.result.evaluations[best];
-  char line[256];
-  std::snprintf(line, sizeof line, "generation %3d: %zu candidates, %zu failed; best objective %.4g (", g,
-                s.result.evaluations.size() - first, failed, b.fitness);
-  s.report << line;
-  for (std::size_t k = 0; k < b.x.size(); ++k) {
-    std::snprintf(line, sizeof line, "%s%s %.6g%s", k ? ", " : "", s.setup.free[k].key.c_str(), b.x[k],
-                  s.setup.free[k].unit.empty() ? "" : (" " + s.setup.free[k].unit).c_str());
-    s.report << line;
-  }
+  fmt::print(s.report, "generation {:3d}: {} candidates, {} failed; best objective {:.4g} (", g,
+             s.result.evaluations.size() - first, failed, b.fitness);
+  for (std::size_t k = 0; k < b.x.size(); ++k)
+    fmt::print(s.report, "{}{} {:.6g}{}{}", k ? ", " : "", s.setup.free[k].key, b.x[k],
+               s.setup.free[k].unit.empty() ? "" : " ", s.setup.free[k].unit);
   s.report << ")\n";
   for (std::size_t k = first; k < s.result.evaluations.size(); ++k) {
     const auto& e = s.result.evaluations[k];

@@ -1,8 +1,9 @@
 #include "bondlab/specimen/forward_model.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <ostream>
 #include <sstream>
@@ -26,17 +27,9 @@ std::string read_text(const fs::path& file) {
   return buffer.str();
 }
 
-std::string exact(double v) {
-  char text[40];
-  std::snprintf(text, sizeof text, "%.17g", v);
-  return text;
-}
+std::string exact(double v) { return fmt::format("{:.17g}", v); }
 
-std::string kpa(double pa) {
-  char text[40];
-  std::snprintf(text, sizeof text, "%g kPa", pa / 1e3);
-  return text;
-}
+std::string kpa(double pa) { return fmt::format("{:g} kPa", pa / 1e3); }
 
 void check_curves(const fs::path& file, const std::vector<campaign::MeasuredCurve>& curves) {
   for (const auto& c : curves) {

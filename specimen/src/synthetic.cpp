@@ -1,7 +1,9 @@
 #include "bondlab/specimen/synthetic.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -23,11 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string exact(double v) {
-  char text[40];
-  std::snprintf(text, sizeof text, "%.17g", v);
-  return text;
-}
+std::string exact(double v) { return fmt::format("{:.17g}", v); }
 
 toml::value parse_campaign(const fs::path& file) {
   try {
@@ -135,9 +133,7 @@ void synthesise_triaxial(const SyntheticTriaxialOptions& o, std::ostream& report
       const double e = end * static_cast<double>(k) / static_cast<double>(o.points);
       const double q = campaign::series_at(series, e, false) + o.noise_q * normal(engine);
       const double ev = campaign::series_at(series, e, true) + o.noise_volumetric * normal(engine);
-      char line[160];
-      std::snprintf(line, sizeof line, "%.10g,%.10g,%.10g,%.10g\n", s3 / 1e3, e, q / 1e3, ev);
-      csv << line;
+      fmt::print(csv, "{:.10g},{:.10g},{:.10g},{:.10g}\n", s3 / 1e3, e, q / 1e3, ev);
     }
   }
   write_file_atomically(o.out, [&](std::ostream& s) { s << csv.str(); });

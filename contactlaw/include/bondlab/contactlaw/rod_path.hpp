@@ -20,9 +20,9 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -262,10 +262,13 @@ class PathDriver {
            std::string(to_string(reached.status)) + ", last sample at u_n " + format(last.u_n) + " m, u_s " +
            format(last.u_s) + " m, theta " + format(last.theta) + " rad)";
   }
+  // std::to_chars rather than {fmt}: this header is public, and {fmt} is a private dependency of the
+  // library. With a precision, general format is the same text as printf's %.6g.
   static std::string format(double v) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.6g", v);
-    return text;
+    std::array<char, 32> text{};
+    const auto end =
+        std::to_chars(text.data(), text.data() + text.size(), v, std::chars_format::general, 6).ptr;
+    return {text.data(), end};
   }
 
   const Law& law_;
