@@ -18,6 +18,8 @@ bondlab_add_library(common
 # only inside this library's sources, so that neither reaches the public headers or the consumers
 # of an installed bondlab. fccp's read-ahead thread is compiled out (CSV_IO_NO_THREAD): bondlab hands
 # it text already in memory.
+# {fmt} formats the numbers of the SVG figures (svg_plot.cpp); private, as in the other libraries
+# (bondlabConfig.cmake finds it for the consumers of the static libraries).
 find_path(BONDLAB_FCCP_INCLUDE_DIR libfccp/csv.h REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 target_include_directories(bondlab_common SYSTEM PRIVATE ${BONDLAB_FCCP_INCLUDE_DIR})
