@@ -1,7 +1,8 @@
 #include "bondlab/specimen/free_parameter.hpp"
 
+#include <array>
+#include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <map>
 
 #include "bondlab/campaign/plan.hpp"
@@ -14,10 +15,11 @@
 namespace bondlab::specimen {
 namespace {
 
+// %.17g: the value read back bit for bit.
 std::string exact(double v) {
-  char text[40];
-  std::snprintf(text, sizeof text, "%.17g", v);
-  return text;
+  std::array<char, 40> text{};
+  const auto end = std::to_chars(text.data(), text.data() + text.size(), v, std::chars_format::general, 17).ptr;
+  return {text.data(), end};
 }
 
 // Whether configuration key `key` holds an integer (its TOML value has no fraction).
