@@ -468,12 +468,12 @@ std::string compare_measured(const Plan& plan, const std::filesystem::path& out,
     if (!lab) continue;
     comparison << "  " << row.spec->name << ":";
     for (const auto& e : compare_with_measured(*lab, row.series, plan.residual_window)) {
-      csv << row.spec->name << "," << number(lab->sigma3) << "," << e.segment << "," << e.points << ","
-          << number(e.rmse_q) << "," << number(e.rmse_volumetric_strain) << "\n";
+      csv << row.spec->name << "," << number(lab->sigma3) << "," << to_string(e.segment) << "," << e.points
+          << "," << number(e.rmse_q) << "," << number(e.rmse_volumetric_strain) << "\n";
       if (e.points == 0)
-        fmt::print(comparison, " {} -", e.segment);
+        fmt::print(comparison, " {} -", to_string(e.segment));
       else
-        fmt::print(comparison, " {} {:.2f} / {:.3f} ({})", e.segment, e.rmse_q / 1e3,
+        fmt::print(comparison, " {} {:.2f} / {:.3f} ({})", to_string(e.segment), e.rmse_q / 1e3,
                    100 * e.rmse_volumetric_strain, e.points);
     }
     comparison << "\n";

@@ -131,19 +131,36 @@ std::vector<MeasuredCurve> parse_measured(std::string text, const std::string& s
   return curves_of(table);
 }
 
-const std::vector<std::string>& segment_names() {
-  static const std::vector<std::string> names{"pre_peak", "peak", "softening", "residual"};
-  return names;
+std::string_view to_string(TriaxialSegment segment) {
+  switch (segment) {
+    case TriaxialSegment::pre_peak: return "pre_peak";
+    case TriaxialSegment::peak: return "peak";
+    case TriaxialSegment::softening: return "softening";
+    case TriaxialSegment::residual: return "residual";
+    case TriaxialSegment::all: return "all";
+  }
+  return "unknown";
 }
 
-std::vector<std::size_t> measured_segments(const MeasuredCurve& measured, double residual_window) {
-  std::vector<std::size_t> out;
+std::optional<TriaxialSegment> parse_triaxial_segment(std::string_view name) {
+  for (const auto segment : {TriaxialSegment::pre_peak, TriaxialSegment::peak, TriaxialSegment::softening,
+                             TriaxialSegment::residual, TriaxialSegment::all})
+    if (to_string(segment) == name) return segment;
+  return std::nullopt;
+}
+
+std::vector<TriaxialSegment> measured_segments(const MeasuredCurve& measured, double residual_window) {
+  using S = TriaxialSegment;
+  std::vector<TriaxialSegment> out;
   if (measured.q.empty()) return out;
   const auto peak = std::max_element(measured.q.begin(), measured.q.end()) - measured.q.begin();
   const double e_peak = measured.axial_strain[static_cast<std::size_t>(peak)];
   const double e_end = measured.axial_strain.back();
   for (const double e : measured.axial_strain) {
-    out.push_back(e <= 0.8 * e_peak ? 0 : e <= 1.2 * e_peak ? 1 : e < e_end - residual_window ? 2 : 3);
+    out.push_back(e <= 0.8 * e_peak             ? S::pre_peak
+                  : e <= 1.2 * e_peak           ? S::peak
+                  : e < e_end - residual_window ? S::softening
+                                                : S::residual);
   }
   return out;
 }
@@ -157,15 +174,15 @@ std::vector<SegmentError> compare_with_measured(const MeasuredCurve& measured,
                                                 const std::vector<dem::SeriesRow>& series,
                                                 double residual_window) {
   std::vector<SegmentError> out;
-  for (const auto& n : segment_names()) out.push_back({n, 0, 0.0, 0.0});
-  out.push_back({"all", 0, 0.0, 0.0});
+  for (const auto segment : kCurveSegments) out.push_back({segment, 0, 0.0, 0.0});
+  out.push_back({TriaxialSegment::all, 0, 0.0, 0.0});
   if (series.empty() || measured.q.empty()) return out;
   const auto segments = measured_segments(measured, residual_window);
   const double e_max = series.back().axial_strain;
   for (std::size_t k = 0; k < measured.q.size(); ++k) {
     const double e = measured.axial_strain[k];
     if (e > e_max * (1.0 + 1e-9) + 1e-12) continue;  // beyond the simulation (allowing for rounding)
-    const std::size_t segment = segments[k];
+    const auto segment = static_cast<std::size_t>(segments[k]);  // out is in the enum's order
     const double dq = interpolate(series, e, &dem::SeriesRow::q) - measured.q[k];
     const double dv =
         interpolate(series, e, &dem::SeriesRow::volumetric_strain) - measured.volumetric_strain[k];

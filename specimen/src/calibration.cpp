@@ -60,7 +60,7 @@ void write_history(const fs::path& file, const Outcome& o) {
     double sq = 0.0, sv = 0.0;
     std::size_t n = 0;
     for (const auto& s : e.misfit.segments)
-      if (s.segment == "all" && s.points > 0) {
+      if (s.segment == campaign::TriaxialSegment::all && s.points > 0) {
         sq += s.rmse_q * s.rmse_q * static_cast<double>(s.points);
         sv += s.rmse_volumetric * s.rmse_volumetric * static_cast<double>(s.points);
         n += s.points;
@@ -81,8 +81,8 @@ void write_segments(const fs::path& file, const Outcome& o) {
   for (const auto* which : {"start", "fitted"}) {
     const auto& m = std::string(which) == "start" ? o.start : o.fitted;
     for (const auto& s : m.segments)
-      out << which << "," << number(s.sigma3) << "," << s.segment << "," << s.points << ","
-          << number(s.rmse_q) << "," << number(s.rmse_volumetric) << "," << number(s.z2_q) << ","
+      out << which << "," << number(s.sigma3) << "," << campaign::to_string(s.segment) << "," << s.points
+          << "," << number(s.rmse_q) << "," << number(s.rmse_volumetric) << "," << number(s.z2_q) << ","
           << number(s.z2_volumetric) << "\n";
   }
   write_file_atomically(file, [&](std::ostream& s) { s << out.str(); });
@@ -228,8 +228,8 @@ void print_segments(std::ostream& report, const Outcome& o) {
     const auto& b = o.fitted.segments[k];
     fmt::print(report,
                "  {:>8.1f} kPa {:<10} {:4} pts  q {:>9.3f} -> {:>9.3f}   eps_v {:>7.4f} -> {:>7.4f}\n",
-               a.sigma3 / 1e3, a.segment, a.points, a.rmse_q / 1e3, b.rmse_q / 1e3, 100 * a.rmse_volumetric,
-               100 * b.rmse_volumetric);
+               a.sigma3 / 1e3, campaign::to_string(a.segment), a.points, a.rmse_q / 1e3, b.rmse_q / 1e3,
+               100 * a.rmse_volumetric, 100 * b.rmse_volumetric);
   }
 }
 

@@ -77,12 +77,20 @@ json misfit_json(const Misfit& m) {
   return {{"objective", m.objective}, {"terms", m.terms}, {"segments", segments_json(m)}};
 }
 
+// A segment's name in the fit's own files; another is a file bondlab did not write.
+campaign::TriaxialSegment segment_from(const json& j) {
+  const auto name = j.get<std::string>();
+  const auto segment = campaign::parse_triaxial_segment(name);
+  if (!segment) throw std::runtime_error("unknown segment '" + name + "' in the fit's history");
+  return *segment;
+}
+
 Misfit misfit_from(const json& j) {
   Misfit m;
   m.objective = number_or_nan(j.at("objective"));
   m.terms = j.at("terms").get<std::size_t>();
   for (const auto& s : j.at("segments"))
-    m.segments.push_back({s.at("sigma3_Pa").get<double>(), s.at("segment").get<std::string>(),
+    m.segments.push_back({s.at("sigma3_Pa").get<double>(), segment_from(s.at("segment")),
                           s.at("points").get<std::size_t>(), number_or_nan(s.at("rmse_q_Pa")),
                           number_or_nan(s.at("rmse_volumetric_strain")), number_or_nan(s.at("z2_q")),
                           number_or_nan(s.at("z2_volumetric_strain"))});
@@ -93,7 +101,7 @@ json noise_json(const NoiseModel& noise) {
   json terms = json::array();
   for (const auto& t : noise.terms)
     terms.push_back({{"sigma3_Pa", t.sigma3},
-                     {"segment", t.segment},
+                     {"segment", campaign::to_string(t.segment)},
                      {"replicate_q_Pa", t.replicate_q},
                      {"replicate_volumetric_strain", t.replicate_volumetric},
                      {"measurement_q_Pa", t.measurement_q},
@@ -110,11 +118,11 @@ NoiseModel noise_from(const json& j) {
   noise.replicates = j.at("replicates").get<std::size_t>();
   for (const auto& t : j.at("terms"))
     noise.terms.push_back(
-        {t.at("sigma3_Pa").get<double>(), t.at("segment").get<std::string>(),
-         t.at("replicate_q_Pa").get<double>(), t.at("replicate_volumetric_strain").get<double>(),
-         t.at("measurement_q_Pa").get<double>(), t.at("measurement_volumetric_strain").get<double>(),
-         t.at("floor_q_Pa").get<double>(), t.at("floor_volumetric_strain").get<double>(),
-         t.at("total_q_Pa").get<double>(), t.at("total_volumetric_strain").get<double>()});
+        {t.at("sigma3_Pa").get<double>(), segment_from(t.at("segment")), t.at("replicate_q_Pa").get<double>(),
+         t.at("replicate_volumetric_strain").get<double>(), t.at("measurement_q_Pa").get<double>(),
+         t.at("measurement_volumetric_strain").get<double>(), t.at("floor_q_Pa").get<double>(),
+         t.at("floor_volumetric_strain").get<double>(), t.at("total_q_Pa").get<double>(),
+         t.at("total_volumetric_strain").get<double>()});
   return noise;
 }
 

@@ -36,7 +36,7 @@ std::string swatch(double z) {
   return "<span class=\"swatch\" style=\"background:" + z_colour(z) + "\"></span> " + format_number(z, 3);
 }
 
-const SegmentMisfit* find_segment(const Misfit& m, double sigma3, const std::string& segment) {
+const SegmentMisfit* find_segment(const Misfit& m, double sigma3, campaign::TriaxialSegment segment) {
   for (const auto& s : m.segments)
     if (s.segment == segment && std::fabs(s.sigma3 - sigma3) <= 1e-9 * std::fabs(sigma3)) return &s;
   return nullptr;
@@ -82,7 +82,6 @@ std::string curve_plot(const FitPage& page, std::size_t c, bool volumetric) {
 std::string misfit_strip(const FitPage& page, std::size_t c, bool volumetric) {
   const auto& m = page.setup.curves[c];
   const auto index = campaign::measured_segments(m, page.setup.residual_window);
-  const auto& names = campaign::segment_names();
   const double e_max = m.axial_strain.empty() ? 1.0 : std::max(m.axial_strain.back(), 1e-12);
   constexpr double kLeft = 64, kWidth = 366, kRow = 15;
   const auto x_of = [&](double strain) { return kLeft + kWidth * std::clamp(strain / e_max, 0.0, 1.0); };
@@ -95,7 +94,8 @@ std::string misfit_strip(const FitPage& page, std::size_t c, bool volumetric) {
     const auto& misfit = std::string(point) == "start" ? page.start : page.fitted;
     const double y = 2 + row * kRow;
     out << "<text x=\"0\" y=\"" << y + 10 << "\">" << (row == 0 ? "start" : "fitted") << "</text>";
-    for (std::size_t s = 0; s < names.size(); ++s) {
+    for (const auto s : campaign::kCurveSegments) {
+      const auto name = campaign::to_string(s);
       // The segment's extent: from midway to the point before it to midway to the point after it.
       std::optional<std::size_t> first, last;
       for (std::size_t k = 0; k < index.size(); ++k)
@@ -108,11 +108,11 @@ std::string misfit_strip(const FitPage& page, std::size_t c, bool volumetric) {
       const double hi = *last + 1 >= m.axial_strain.size()
                             ? m.axial_strain[*last]
                             : 0.5 * (m.axial_strain[*last] + m.axial_strain[*last + 1]);
-      const auto* seg = find_segment(misfit, m.sigma3, names[s]);
+      const auto* seg = find_segment(misfit, m.sigma3, s);
       const double z = seg ? z_of(volumetric ? seg->z2_volumetric : seg->z2_q) : std::nan("");
       const double x0 = x_of(lo), x1 = std::max(x_of(hi), x0 + 1.0);
-      out << "<g class=\"misfit-segment\" data-point=\"" << point << "\" data-segment=\"" << names[s]
-          << "\" data-z=\"" << format_number(z, 6) << "\"><title>" << point << ", " << names[s]
+      out << "<g class=\"misfit-segment\" data-point=\"" << point << "\" data-segment=\"" << name
+          << "\" data-z=\"" << format_number(z, 6) << "\"><title>" << point << ", " << name
           << ": z = " << format_number(z, 3) << " σ (" << (seg ? seg->points : 0)
           << " points)</title><rect x=\"" << x0 << "\" y=\"" << y << "\" width=\"" << x1 - x0
           << "\" height=\"" << kRow - 3 << "\" fill=\""
@@ -198,9 +198,10 @@ std::string segments_section(const FitPage& page) {
       {}};
   for (const auto& a : page.start.segments) {
     const auto* b = find_segment(page.fitted, a.sigma3, a.segment);
-    const bool all = a.segment == "all";
+    const bool all = a.segment == campaign::TriaxialSegment::all;
     const auto z = [&](double z2) { return all ? html::text("–") : html::markup(swatch(z_of(z2))); };
-    table.rows.push_back({html::text(format_number(a.sigma3 / 1e3, 4)), html::text(a.segment, "text"),
+    table.rows.push_back({html::text(format_number(a.sigma3 / 1e3, 4)),
+                          html::text(std::string(campaign::to_string(a.segment)), "text"),
                           html::text(std::to_string(a.points)), html::text(format_number(a.rmse_q / 1e3, 4)),
                           html::text(b ? format_number(b->rmse_q / 1e3, 4) : "–"),
                           html::text(format_number(100 * a.rmse_volumetric, 4)),

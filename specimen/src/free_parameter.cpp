@@ -18,7 +18,8 @@ namespace {
 // %.17g: the value read back bit for bit.
 std::string exact(double v) {
   std::array<char, 40> text{};
-  const auto end = std::to_chars(text.data(), text.data() + text.size(), v, std::chars_format::general, 17).ptr;
+  const auto end =
+      std::to_chars(text.data(), text.data() + text.size(), v, std::chars_format::general, 17).ptr;
   return {text.data(), end};
 }
 

@@ -61,7 +61,7 @@ double mean_of(const std::vector<double>& v) {
 
 }  // namespace
 
-const NoiseTerm* NoiseModel::find(double sigma3, const std::string& segment) const {
+const NoiseTerm* NoiseModel::find(double sigma3, campaign::TriaxialSegment segment) const {
   for (const auto& t : terms)
     if (t.segment == segment && std::fabs(t.sigma3 - sigma3) <= 1e-9 * std::fabs(sigma3)) return &t;
   return nullptr;
@@ -89,7 +89,7 @@ NoiseModel estimate_noise(const std::vector<campaign::MeasuredCurve>& measured,
         std::minmax_element(curve.volumetric_strain.begin(), curve.volumetric_strain.end());
     const double meas_q = second_difference_sd(curve.q),
                  meas_ev = second_difference_sd(curve.volumetric_strain);
-    for (std::size_t s = 0; s < campaign::segment_names().size(); ++s) {
+    for (const auto s : campaign::kCurveSegments) {
       std::vector<double> var_q, var_ev;
       for (std::size_t k = 0; k < segments.size(); ++k) {
         if (segments[k] != s || q[k].empty()) continue;
@@ -99,7 +99,7 @@ NoiseModel estimate_noise(const std::vector<campaign::MeasuredCurve>& measured,
       if (var_q.empty()) continue;
       NoiseTerm t;
       t.sigma3 = curve.sigma3;
-      t.segment = campaign::segment_names()[s];
+      t.segment = s;
       t.replicate_q = std::sqrt(mean_of(var_q));
       t.replicate_volumetric = std::sqrt(mean_of(var_ev));
       t.measurement_q = meas_q;
@@ -124,9 +124,9 @@ Misfit misfit(const std::vector<campaign::MeasuredCurve>& measured, const std::v
     const auto& curve = measured[c];
     const auto segments = campaign::measured_segments(curve, residual_window);
     const auto q = mean_curve(curve, model.at(c), false), ev = mean_curve(curve, model.at(c), true);
-    SegmentMisfit all{curve.sigma3, "all", 0, 0.0, 0.0, kNaN, kNaN};
-    for (std::size_t s = 0; s < campaign::segment_names().size(); ++s) {
-      SegmentMisfit m{curve.sigma3, campaign::segment_names()[s], 0, 0.0, 0.0, 0.0, 0.0};
+    SegmentMisfit all{curve.sigma3, campaign::TriaxialSegment::all, 0, 0.0, 0.0, kNaN, kNaN};
+    for (const auto s : campaign::kCurveSegments) {
+      SegmentMisfit m{curve.sigma3, s, 0, 0.0, 0.0, 0.0, 0.0};
       for (std::size_t k = 0; k < segments.size(); ++k) {
         if (segments[k] != s || std::isnan(q[k])) continue;
         const double dq = q[k] - curve.q[k], dv = ev[k] - curve.volumetric_strain[k];

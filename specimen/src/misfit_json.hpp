@@ -11,7 +11,7 @@ inline nlohmann::json segments_json(const Misfit& m) {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& s : m.segments)
     out.push_back({{"sigma3_Pa", s.sigma3},
-                   {"segment", s.segment},
+                   {"segment", campaign::to_string(s.segment)},
                    {"points", s.points},
                    {"rmse_q_Pa", s.rmse_q},
                    {"rmse_volumetric_strain", s.rmse_volumetric},

@@ -69,8 +69,8 @@ TEST(SpecimenFitPage, ColoursEachSegmentByItsMisfitAndShowsTheIntervalsAndTheHis
   const auto after = sp::misfit(setup.curves, fitted, fit.noise, setup.residual_window);
   ASSERT_EQ(after.terms, 16u);  // q and ε_v in four segments of two curves
   for (const auto& s : before.segments)
-    if (s.segment != "all") {
-      ASSERT_GT(std::min(s.z2_q, s.z2_volumetric), 4.0) << s.segment;
+    if (s.segment != bondlab::campaign::TriaxialSegment::all) {
+      ASSERT_GT(std::min(s.z2_q, s.z2_volumetric), 4.0) << to_string(s.segment);
     }
   fit.evaluations = {{0, 0, {0.5}, {1150.0}, true, "", before.objective, before},
                      {0, 1, {0.9}, {1830.0}, false, "consolidation did not reach equilibrium", 1e30, {}},
@@ -104,7 +104,7 @@ TEST(SpecimenFitPage, ColoursEachSegmentByItsMisfitAndShowsTheIntervalsAndTheHis
   EXPECT_EQ(count(page, "data-point=\"fitted\""), 16u);
   EXPECT_EQ(count(page, "fill=\"#66bb6a\""), 16u);
   const auto& peak = before.segments[1];
-  ASSERT_EQ(peak.segment, "peak");
+  ASSERT_EQ(peak.segment, bondlab::campaign::TriaxialSegment::peak);
   EXPECT_NE(page.find("data-point=\"start\" data-segment=\"peak\" data-z=\"" +
                       bondlab::svg::format_number(std::sqrt(peak.z2_q), 6) + "\""),
             std::string::npos);

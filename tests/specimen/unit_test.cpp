@@ -96,13 +96,14 @@ TEST(SpecimenMisfit, ReplicateScatterWeightsTheSegments) {
   sp::CurveSet start{100e3, {series_of(curve, a, b), series_of(curve, -a, -b)}};
   const auto noise = sp::estimate_noise({curve}, {start}, 0.02);
   ASSERT_EQ(noise.replicates, 2u);
-  const auto* pre = noise.find(100e3, "pre_peak");
+  const auto* pre = noise.find(100e3, bondlab::campaign::TriaxialSegment::pre_peak);
   ASSERT_NE(pre, nullptr);
   EXPECT_NEAR(pre->replicate_q, std::sqrt(2.0) * a, 1e-6 * a);
   EXPECT_NEAR(pre->replicate_volumetric, std::sqrt(2.0) * b, 1e-9 * b);
   EXPECT_NEAR(pre->floor_q, 0.005 * 100e3, 1e-9);
   // The measured curve is piecewise linear: its second differences vanish but at the kink of the
-  // peak, q(1.9 %) − 2 q(2 %) + q(2.1 %) = (0.95 − 2 + 0.995) σ3 = −0.055 σ3, over 48 differences; ε_v is a straight line.
+  // peak, q(1.9 %) − 2 q(2 %) + q(2.1 %) = (0.95 − 2 + 0.995) σ3 = −0.055 σ3, over 48 differences; ε_v is a
+  // straight line.
   EXPECT_NEAR(pre->measurement_q, 0.055 * 100e3 / std::sqrt(6.0 * 48.0), 1e-6);
   EXPECT_NEAR(pre->measurement_volumetric, 0.0, 1e-12);
   const double v = pre->replicate_q * pre->replicate_q * 1.5 + pre->measurement_q * pre->measurement_q +
@@ -119,11 +120,11 @@ TEST(SpecimenMisfit, ReplicateScatterWeightsTheSegments) {
   const auto m = sp::misfit({curve}, {off}, noise, 0.02);
   double sum = 0.0;
   for (const auto& s : m.segments) {
-    EXPECT_NEAR(s.rmse_q, d, 1e-6 * d) << s.segment;
-    if (s.segment == "all") continue;
+    EXPECT_NEAR(s.rmse_q, d, 1e-6 * d) << to_string(s.segment);
+    if (s.segment == bondlab::campaign::TriaxialSegment::all) continue;
     const auto* t = noise.find(100e3, s.segment);
     ASSERT_NE(t, nullptr);
-    EXPECT_NEAR(s.z2_q, d * d / (t->total_q * t->total_q), 1e-9) << s.segment;
+    EXPECT_NEAR(s.z2_q, d * d / (t->total_q * t->total_q), 1e-9) << to_string(s.segment);
     sum += s.z2_q + s.z2_volumetric;
   }
   EXPECT_NEAR(m.objective, sum, 1e-12 * sum);

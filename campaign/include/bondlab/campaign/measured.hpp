@@ -8,8 +8,12 @@
 //   softening 1.2 ε_p < ε_a < ε_end − w;  residual  ε_a >= ε_end − w  (w: the residual window),
 // the first matching segment counting; measured points beyond the simulated strain are left out.
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "bondlab/dem/biaxial.hpp"
@@ -29,17 +33,22 @@ struct MeasuredCurve {
 // The same on text in memory (`source` names it in errors).
 [[nodiscard]] std::vector<MeasuredCurve> parse_measured(std::string text, const std::string& source);
 
+// The segments of a measured curve by the rule above, in order, and `all`: the whole curve.
+enum class TriaxialSegment : std::uint8_t { pre_peak, peak, softening, residual, all };
+inline constexpr std::array<TriaxialSegment, 4> kCurveSegments{
+    TriaxialSegment::pre_peak, TriaxialSegment::peak, TriaxialSegment::softening, TriaxialSegment::residual};
+[[nodiscard]] std::string_view to_string(TriaxialSegment segment);
+[[nodiscard]] std::optional<TriaxialSegment> parse_triaxial_segment(std::string_view name);
+
 struct SegmentError {
-  std::string segment;  // pre_peak, peak, softening, residual, all
+  TriaxialSegment segment = TriaxialSegment::all;
   std::size_t points = 0;
   double rmse_q = 0.0, rmse_volumetric_strain = 0.0;  // [Pa], [-]
 };
 
-// The segment names in order (pre_peak, peak, softening, residual), and each measured point's
-// segment index by the rule above.
-[[nodiscard]] const std::vector<std::string>& segment_names();
-[[nodiscard]] std::vector<std::size_t> measured_segments(const MeasuredCurve& measured,
-                                                         double residual_window);
+// Each measured point's segment by the rule above.
+[[nodiscard]] std::vector<TriaxialSegment> measured_segments(const MeasuredCurve& measured,
+                                                             double residual_window);
 
 // q or ε_v of a simulated series at an axial strain (linear interpolation between its records;
 // the end values beyond them).

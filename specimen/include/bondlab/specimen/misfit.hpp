@@ -32,7 +32,7 @@ struct CurveSet {
 // The noise of one σ3 and segment [Pa for q, − for ε_v], as standard deviations.
 struct NoiseTerm {
   double sigma3 = 0.0;
-  std::string segment;
+  campaign::TriaxialSegment segment = campaign::TriaxialSegment::all;
   double replicate_q = 0.0, replicate_volumetric = 0.0;      // s_rep
   double measurement_q = 0.0, measurement_volumetric = 0.0;  // s_meas
   double floor_q = 0.0, floor_volumetric = 0.0;              // resolution floor
@@ -42,7 +42,7 @@ struct NoiseTerm {
 struct NoiseModel {
   std::size_t replicates = 0;
   std::vector<NoiseTerm> terms;  // per measured curve, per segment with points
-  [[nodiscard]] const NoiseTerm* find(double sigma3, const std::string& segment) const;
+  [[nodiscard]] const NoiseTerm* find(double sigma3, campaign::TriaxialSegment segment) const;
 };
 
 // The noise model from the replicate curves at the start point (one CurveSet per measured curve, in
@@ -52,7 +52,7 @@ struct NoiseModel {
 
 struct SegmentMisfit {
   double sigma3 = 0.0;
-  std::string segment;  // a segment name, or "all" (rmse only, no z²)
+  campaign::TriaxialSegment segment = campaign::TriaxialSegment::all;  // all: rmse only, no z²
   std::size_t points = 0;
   double rmse_q = 0.0, rmse_volumetric = 0.0;  // of the replicates' mean curve [Pa], [−]
   double z2_q = 0.0, z2_volumetric = 0.0;      // the noise-weighted terms
