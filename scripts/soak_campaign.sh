@@ -5,7 +5,8 @@
 # run's series.csv must equal those of an uninterrupted campaign, and a new round begins in a new
 # directory. After KILLS kills the last round is let finish. Every exit must be one of the
 # contract's: SIGTERM -> 3 (stopped, checkpoints written) or 0 (it came after the work was done),
-# never 1 or 2, never death by the signal; SIGKILL -> 137 (or 0). A SIGTERM'd attempt must leave no
+# never 1 or 2, never death by the signal (except while the process is still being loaded, before
+# any bondlab code runs: an empty log within 0.1 s, counted as phase "startup"); SIGKILL -> 137 (or 0). A SIGTERM'd attempt must leave no
 # temporary, staging directory or lock of its own behind (those of the SIGKILL'd attempt before it are
 # removed by the first attempt that writes into their directory again), and a completed round no
 # temporary or staging directory of any attempt.
@@ -109,6 +110,9 @@ while true; do
     pid=$!
     sleep "$delay"
     phase=$(phase_of "$log")
+    # Within the first moments the process is still being loaded (72 shared libraries, ~20 ms):
+    # no bondlab code runs yet, so a SIGTERM there ends it by the signal with nothing written.
+    if [ ! -s "$log" ] && awk -v d="$delay" 'BEGIN { exit !(d < 0.1) }'; then phase=startup; fi
     sent=$(now)
     if kill -s "$signal" "$pid" 2>/dev/null; then
       set +e; wait "$pid" 2>/dev/null; status=$?; set -e
@@ -118,7 +122,7 @@ while true; do
       tally[$key]=$(( ${tally[$key]:-0} + 1 ))
       if [ "$signal" = TERM ]; then
         max_stop=$(awk -v a="$max_stop" -v b="$stop" 'BEGIN { print (b > a ? b : a) }')
-        if [ "$status" -ne 3 ] && [ "$status" -ne 0 ]; then
+        if [ "$status" -ne 3 ] && [ "$status" -ne 0 ] && ! { [ "$phase" = startup ] && [ "$status" -eq 143 ]; }; then
           echo "FAIL: attempt $attempts: SIGTERM during $phase gave exit $status"; failures=$((failures + 1))
         fi
         # Its own: temporaries and staging directories carry its pid, a lock names its holder.
