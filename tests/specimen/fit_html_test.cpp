@@ -12,36 +12,15 @@
 
 #include "bondlab/common/svg_plot.hpp"
 #include "bondlab/specimen/misfit.hpp"
+#include "triaxial_curves.hpp"
 
 namespace {
 
 namespace sp = bondlab::specimen;
 namespace cp = bondlab::campaign;
 
-// A measured curve with a peak at 2 % (q in Pa): every segment (pre-peak, peak, softening, residual).
-cp::MeasuredCurve measured_curve(double sigma3) {
-  cp::MeasuredCurve c;
-  c.sigma3 = sigma3;
-  for (int k = 1; k <= 50; ++k) {
-    const double e = 0.001 * k;
-    c.axial_strain.push_back(e);
-    c.q.push_back(sigma3 * (e < 0.02 ? e / 0.02 : 1.0 - 5.0 * (e - 0.02)));
-    c.volumetric_strain.push_back(0.3 * e - 0.002);
-  }
-  return c;
-}
-
-std::vector<bondlab::dem::SeriesRow> series_of(const cp::MeasuredCurve& c, double dq, double dv) {
-  std::vector<bondlab::dem::SeriesRow> s(c.q.size() + 1);
-  for (std::size_t k = 0; k < c.q.size(); ++k) {
-    s[k + 1].axial_strain = c.axial_strain[k];
-    s[k + 1].q = c.q[k] + dq;
-    s[k + 1].volumetric_strain = c.volumetric_strain[k] + dv;
-  }
-  s[0].q = s[1].q;
-  s[0].volumetric_strain = s[1].volumetric_strain;
-  return s;
-}
+using bondlab::testing::measured_curve;
+using bondlab::testing::series_of;
 
 std::size_t count(const std::string& text, const std::string& what) {
   std::size_t n = 0;

@@ -18,6 +18,7 @@
 #include "bondlab/specimen/free_parameter.hpp"
 #include "bondlab/specimen/misfit.hpp"
 #include "bondlab/specimen/uncertainty.hpp"
+#include "triaxial_curves.hpp"
 
 namespace {
 
@@ -64,30 +65,8 @@ TEST(SpecimenFreeParameters, KeysUnitsAndBoxes) {
                bondlab::InputError);
 }
 
-// A measured curve with a peak at 2 % (q in Pa) and its series, offset by dq in q.
-cp::MeasuredCurve measured_curve(double sigma3) {
-  cp::MeasuredCurve c;
-  c.sigma3 = sigma3;
-  for (int k = 1; k <= 50; ++k) {
-    const double e = 0.001 * k;
-    c.axial_strain.push_back(e);
-    c.q.push_back(sigma3 * (e < 0.02 ? e / 0.02 : 1.0 - 5.0 * (e - 0.02)));
-    c.volumetric_strain.push_back(0.3 * e - 0.002);
-  }
-  return c;
-}
-
-std::vector<bondlab::dem::SeriesRow> series_of(const cp::MeasuredCurve& c, double dq, double dv) {
-  std::vector<bondlab::dem::SeriesRow> s(c.q.size() + 1);
-  for (std::size_t k = 0; k < c.q.size(); ++k) {
-    s[k + 1].axial_strain = c.axial_strain[k];
-    s[k + 1].q = c.q[k] + dq;
-    s[k + 1].volumetric_strain = c.volumetric_strain[k] + dv;
-  }
-  s[0].q = s[1].q;  // at zero strain, as the first record
-  s[0].volumetric_strain = s[1].volumetric_strain;
-  return s;
-}
+using bondlab::testing::measured_curve;
+using bondlab::testing::series_of;
 
 TEST(SpecimenMisfit, ReplicateScatterWeightsTheSegments) {
   const auto curve = measured_curve(100e3);
