@@ -89,11 +89,18 @@ std::filesystem::path relative_to(const std::filesystem::path& base, const std::
 std::string normalised_key(const std::string& key) { return key == "sigma3" ? "biaxial.sigma3" : key; }
 
 // The SI value of `key` after `key=text` is applied (read back from the configuration's TOML).
-double config_si(const std::string& key, const std::string& text) {
+double config_si(const std::string& key_as_given, const std::string& text) {
   dem::Config config = dem::default_config();
-  dem::apply_override(config, key + "=" + text);
+  dem::apply_override(config, key_as_given + "=" + text);
+  // apply_override reads the key without its surrounding blanks: so must the look-up.
+  const auto first = key_as_given.find_first_not_of(" \t");
+  const auto last = key_as_given.find_last_not_of(" \t");
+  const std::string key = first == std::string::npos ? "" : key_as_given.substr(first, last - first + 1);
   const auto root = parse_toml(dem::to_toml(config), "configuration");
   const auto dot = key.find('.');
+  if (dot == std::string::npos || !root.contains(key.substr(0, dot)) ||
+      !toml::find(root, key.substr(0, dot)).contains(key.substr(dot + 1)))
+    throw InputError(key_as_given + ": not a key of the configuration written back");
   const auto& value = toml::find(root, key.substr(0, dot), key.substr(dot + 1));
   return value.is_integer() ? static_cast<double>(value.as_integer()) : value.as_floating();
 }

@@ -34,6 +34,16 @@ std::string error_of(const std::string& text) {
   return "";
 }
 
+// Found by free_spec_fuzz: blanks around a configuration key were accepted by the configuration
+// and then not found when its SI value was read back (an uncaught out_of_range).
+TEST(SpecimenFreeParameters, BlanksAroundAKeyAreTheKey) {
+  const auto p = sp::parse_free_parameter("contact.k_n\t\t=1e4:8e4");
+  EXPECT_EQ(p.key, "contact.k_n");
+  EXPECT_DOUBLE_EQ(p.low, 1e4);
+  EXPECT_DOUBLE_EQ(p.high, 8e4);
+  EXPECT_EQ(sp::parse_free_parameter(" contact.mu =0.3:0.7").key, "contact.mu");
+}
+
 TEST(SpecimenFreeParameters, KeysUnitsAndBoxes) {
   const auto rtb = sp::parse_free_parameter("rtb=0.5kN:3kN");
   EXPECT_EQ(rtb.key, "rtb");
