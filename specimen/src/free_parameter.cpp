@@ -126,6 +126,9 @@ FreeParameter parse_parameter_value(const std::string& text) {
   const std::string where = "--set " + text.substr(0, equals);
   auto p = parameter_key(text.substr(0, equals), where);
   p.low = p.high = value_si(p, text.substr(equals + 1), where);
+  // "inf" reads as a number; a hidden specimen's parameter must be one a run can hold.
+  if (!std::isfinite(p.low))
+    throw InputError(where + ": the value must be finite, got '" + text.substr(equals + 1) + "'");
   if (p.key != "rtb" && p.key.rfind("effects.", 0) != 0) p.integer = integer_key(p.key);
   return p;
 }

@@ -44,6 +44,13 @@ TEST(SpecimenFreeParameters, BlanksAroundAKeyAreTheKey) {
   EXPECT_EQ(sp::parse_free_parameter(" contact.mu =0.3:0.7").key, "contact.mu");
 }
 
+// Found by free_spec_fuzz: `--set rtb=infkN` was taken as an infinite hidden strength.
+TEST(SpecimenFreeParameters, AHiddenValueMustBeFinite) {
+  EXPECT_THROW((void)sp::parse_parameter_value("rtb=infkN"), bondlab::InputError);
+  EXPECT_THROW((void)sp::parse_parameter_value("contact.mu=inf"), bondlab::InputError);
+  EXPECT_DOUBLE_EQ(sp::parse_parameter_value("rtb=1.5kN").low, 1500.0);
+}
+
 TEST(SpecimenFreeParameters, KeysUnitsAndBoxes) {
   const auto rtb = sp::parse_free_parameter("rtb=0.5kN:3kN");
   EXPECT_EQ(rtb.key, "rtb");
