@@ -92,10 +92,7 @@ std::string normalised_key(const std::string& key) { return key == "sigma3" ? "b
 double config_si(const std::string& key_as_given, const std::string& text) {
   dem::Config config = dem::default_config();
   dem::apply_override(config, key_as_given + "=" + text);
-  // apply_override reads the key without its surrounding blanks: so must the look-up.
-  const auto first = key_as_given.find_first_not_of(" \t");
-  const auto last = key_as_given.find_last_not_of(" \t");
-  const std::string key = first == std::string::npos ? "" : key_as_given.substr(first, last - first + 1);
+  const std::string key = dem::without_blanks(key_as_given);  // as apply_override read it
   const auto root = parse_toml(dem::to_toml(config), "configuration");
   const auto dot = key.find('.');
   if (dot == std::string::npos || !root.contains(key.substr(0, dot)) ||

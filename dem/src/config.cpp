@@ -243,19 +243,19 @@ Config default_config() {
   return c;
 }
 
+std::string without_blanks(std::string_view text) {
+  const auto first = text.find_first_not_of(" \t");
+  if (first == std::string_view::npos) return {};
+  return std::string(text.substr(first, text.find_last_not_of(" \t") - first + 1));
+}
+
 void apply_override(Config& config, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos) {
     throw InputError("--set '" + assignment + "': expected section.key=value (e.g. sample.n_discs=800)");
   }
-  std::string name = assignment.substr(0, eq);
-  std::string text = assignment.substr(eq + 1);
-  const auto trim = [](std::string& s) {
-    s.erase(0, s.find_first_not_of(" \t"));
-    s.erase(s.find_last_not_of(" \t") + 1);
-  };
-  trim(name);
-  trim(text);
+  const std::string name = without_blanks(std::string_view(assignment).substr(0, eq));
+  std::string text = without_blanks(std::string_view(assignment).substr(eq + 1));
   if (text.size() >= 2 && text.front() == '"' && text.back() == '"') text = text.substr(1, text.size() - 2);
   const Key* key = find_key(name);
   const SourceLocation where{"--set " + name, 0, 0};

@@ -59,10 +59,10 @@ namespace {
 using GroupKey = std::tuple<int, double, cl::CurveBranch>;  // test kind, F_n, branch
 using ClassKey = std::tuple<int, int, cl::CurveBranch>;     // test kind, sign of F_n, branch
 
-// One test's samples over one branch into its segment: the sums of the misfit, and the runs of the
+// Test t's samples over one branch into its segment: the sums of the misfit, and the runs of the
 // residual's signs against those expected of noise (Wald–Wolfowitz).
-void accumulate_branch(Accumulator& acc, const std::vector<double>& r, const calibration::IndexRange& range,
-                       double s) {
+void accumulate_branch(Accumulator& acc, std::size_t t, const std::vector<double>& r,
+                       const calibration::IndexRange& range, double s) {
   std::size_t positive = 0, negative = 0, runs = 0;
   int previous = 0;
   for (std::size_t i = range.begin; i < range.end; ++i) {
@@ -90,7 +90,7 @@ void accumulate_branch(Accumulator& acc, const std::vector<double>& r, const cal
     acc.runs_mean += n / 2.0 + 1.0;
     acc.runs_var += n / 4.0;
   }
-  acc.pieces.push_back({0, range.begin, range.end, shape_of(r, range.begin, range.end, s)});
+  acc.pieces.push_back({t, range.begin, range.end, shape_of(r, range.begin, range.end, s)});
 }
 
 std::map<GroupKey, Accumulator> accumulate_segments(const calibration::Dataset& dataset,
@@ -110,8 +110,7 @@ std::map<GroupKey, Accumulator> accumulate_segments(const calibration::Dataset& 
       acc.stats.branch = branch.kind;
       acc.stats.tests += 1;
       acc.stats.test_indices.push_back(t);
-      accumulate_branch(acc, residuals[t], branch.range, s);
-      acc.pieces.back().test = t;
+      accumulate_branch(acc, t, residuals[t], branch.range, s);
     }
   }
   return groups;

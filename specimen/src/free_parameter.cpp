@@ -101,9 +101,7 @@ namespace {
 FreeParameter parameter_key(const std::string& key, const std::string& where) {
   FreeParameter p;
   // The key without surrounding blanks, as the configuration reads it ("contact.mu =0.3:0.7").
-  const auto first = key.find_first_not_of(" \t");
-  const auto last = key.find_last_not_of(" \t");
-  const std::string bare = first == std::string::npos ? "" : key.substr(first, last - first + 1);
+  const std::string bare = dem::without_blanks(key);
   p.key = bare == "R_tb" ? "rtb" : bare == "sigma3" ? "biaxial.sigma3" : bare;
   if (p.key.rfind("sample.", 0) == 0 || p.key.rfind("preparation.", 0) == 0)
     throw InputError(where +

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace bondlab::dem {
@@ -75,6 +76,8 @@ struct Config {
 [[nodiscard]] Config test_config(const Config& sample_config);
 // Applies one "section.key=value" override.
 void apply_override(Config& config, const std::string& assignment);
+// A key or value of an override as apply_override reads it: without surrounding blanks.
+[[nodiscard]] std::string without_blanks(std::string_view text);
 // All keys with their SI values as TOML (recorded in every output file).
 [[nodiscard]] std::string to_toml(const Config& config);
 // Key names, for documentation and error messages.
