@@ -51,6 +51,14 @@ EffectList::EffectList(std::vector<ActiveEffect> effects) : effects_(std::move(e
     writes_history_ = writes_history_ || sizes_.back() > 0;
     scatters_ = scatters_ || active.effect->scales_strength();
   }
+  if (effects_.size() > std::numeric_limits<std::uint8_t>::max())
+    throw std::invalid_argument("a law takes at most 255 effects");
+  for (std::size_t hook = 0; hook < kForceHookCount; ++hook) {
+    for (std::size_t e = 0; e < effects_.size(); ++e) {
+      if (effect(e)->overrides(static_cast<ForceHook>(hook)))
+        by_hook_[hook].push_back(static_cast<std::uint8_t>(e));
+    }
+  }
   if (history_size_ > kEffectHistoryCapacity) {
     std::string names;
     for (const auto& active : effects_)

@@ -272,6 +272,106 @@ class Configurable final : public Effect {
   }
 };
 
+// A registered effect seen through a wrapper that overrides every hook and forwards it, built by
+// hand (not by make_effect): the list calls it at every hook, as it would an effect it knows
+// nothing about.
+class EveryHook final : public Effect {
+ public:
+  explicit EveryHook(const Effect& inner)
+      : Effect(std::string(inner.name()) + "_every_hook", "forwarding"), inner_(inner) {
+    for (const auto& p : inner.parameters()) (void)parameter(p);
+    for (const auto& h : inner.history_variables()) (void)history(h);
+    if (inner.uses_rotation()) uses_rotation_direction();
+    if (inner.scales_strength()) scales_bond_strength();
+  }
+  std::string check(const EffectValues& v) const override { return inner_.check(v); }
+  double elastic_normal(const ElasticNormal& at, const Own& o) const override {
+    return inner_.elastic_normal(at, o);
+  }
+  double elastic_shear(const ElasticShear& at, const Own& o) const override {
+    return inner_.elastic_shear(at, o);
+  }
+  double peak_shear(const PeakShear& at, const Own& o) const override { return inner_.peak_shear(at, o); }
+  double residual_shear(const ResidualShear& at, const Own& o) const override {
+    return inner_.residual_shear(at, o);
+  }
+  double post_peak_shear(const PostPeakShear& at, const Own& o) const override {
+    return inner_.post_peak_shear(at, o);
+  }
+  double post_crush_normal(const PostCrushNormal& at, const Own& o) const override {
+    return inner_.post_crush_normal(at, o);
+  }
+  double post_break_tension(const PostBreakTension& at, const Own& o) const override {
+    return inner_.post_break_tension(at, o);
+  }
+  double rolling_stiffness(const Rolling& at, const Own& o) const override {
+    return inner_.rolling_stiffness(at, o);
+  }
+  double peak_moment(const Rolling& at, const Own& o) const override { return inner_.peak_moment(at, o); }
+  double rolling_limit(const Rolling& at, const Own& o) const override { return inner_.rolling_limit(at, o); }
+  double strength_factor(const Own& o) const override { return inner_.strength_factor(o); }
+  void on_bond_formed(const BondFormation& at, const OwnMutable& o) const override {
+    inner_.on_bond_formed(at, o);
+  }
+  void after_increment(const Increment& at, const OwnMutable& o) const override {
+    inner_.after_increment(at, o);
+  }
+
+ private:
+  const Effect& inner_;
+};
+
+TEST(Effects, MakeEffectKnowsTheHooksAnEffectOverrides) {
+  const auto& registry = EffectRegistry::instance();
+  const Effect* softening = registry.find("shear_softening");
+  ASSERT_NE(softening, nullptr);
+  EXPECT_TRUE(softening->overrides(ForceHook::post_peak_shear));
+  EXPECT_FALSE(softening->overrides(ForceHook::peak_shear));
+  EXPECT_FALSE(softening->overrides(ForceHook::elastic_normal));
+  const Effect* prepeak = registry.find("prepeak_nonlinearity");
+  ASSERT_NE(prepeak, nullptr);
+  EXPECT_TRUE(prepeak->overrides(ForceHook::elastic_shear));
+  EXPECT_FALSE(prepeak->overrides(ForceHook::post_peak_shear));
+  // An effect made by hand is taken to override every hook.
+  const EveryHook by_hand(*softening);
+  for (std::size_t h = 0; h < kForceHookCount; ++h) EXPECT_TRUE(by_hand.overrides(static_cast<ForceHook>(h)));
+  const auto made = make_effect<Configurable>("plain", std::vector<EffectParameter>{});
+  for (std::size_t h = 0; h < kForceHookCount; ++h) EXPECT_FALSE(made->overrides(static_cast<ForceHook>(h)));
+}
+
+// Calling a hook only on the effects that override it is exact: every registered effect, alone and
+// all force effects together, gives the same curves, bit for bit, as the same effects called at
+// every hook.
+TEST(Effects, HooksCalledOnlyWhereOverriddenGiveTheSameCurves) {
+  std::vector<std::unique_ptr<EveryHook>> wrappers;
+  std::vector<ActiveEffect> together, together_everywhere;
+  const auto compare = [](const std::vector<ActiveEffect>& known, const std::vector<ActiveEffect>& everywhere,
+                          const std::string& what) {
+    const ExtendedLaw fast(paper_rod(), known);
+    const ExtendedLaw slow(paper_rod(), everywhere);
+    for (const auto& spec : suite_with_tension_shear()) {
+      const auto a = run_rod_test(fast, spec).curve;
+      const auto b = run_rod_test(slow, spec).curve;
+      EXPECT_EQ(a.force, b.force) << what << " on " << spec.test_id;
+      EXPECT_EQ(a.displacement, b.displacement) << what << " on " << spec.test_id;
+    }
+  };
+  for (const auto* effect : EffectRegistry::instance().all()) {
+    wrappers.push_back(std::make_unique<EveryHook>(*effect));
+    const auto known = at_typical(effect);
+    const ActiveEffect everywhere{wrappers.back().get(), known.values};
+    compare({known}, {everywhere}, std::string(effect->name()));
+    if (!effect->uses_rotation() && !effect->scales_strength() &&
+        (effect->name() == "shear_softening" || effect->name() == "prepeak_nonlinearity" ||
+         effect->name() == "slip_weakening_friction" || effect->name() == "crush_restiffening")) {
+      together.push_back(known);
+      together_everywhere.push_back(everywhere);
+    }
+  }
+  ASSERT_EQ(together.size(), 4u);
+  compare(together, together_everywhere, "four effects together");
+}
+
 TEST(Effects, RegistryRefusesDuplicatesAndBadTables) {
   class Twin final : public Effect {
    public:

@@ -47,5 +47,5 @@ class BondRolling final : public Effect {
   ParameterSlot k_r_, m_b0_, m_r_, n_r_;
 };
 }  // namespace
-std::unique_ptr<const Effect> bond_rolling() { return std::make_unique<BondRolling>(); }
+std::unique_ptr<const Effect> bond_rolling() { return make_effect<BondRolling>(); }
 }  // namespace bondlab::contactlaw::builtin

@@ -26,5 +26,5 @@ class CrushRestiffening final : public Effect {
   ParameterSlot drop_, delta_;
 };
 }  // namespace
-std::unique_ptr<const Effect> crush_restiffening() { return std::make_unique<CrushRestiffening>(); }
+std::unique_ptr<const Effect> crush_restiffening() { return make_effect<CrushRestiffening>(); }
 }  // namespace bondlab::contactlaw::builtin

@@ -25,5 +25,5 @@ class NormalStiffening final : public Effect {
   ParameterSlot gamma_;
 };
 }  // namespace
-std::unique_ptr<const Effect> normal_stiffening() { return std::make_unique<NormalStiffening>(); }
+std::unique_ptr<const Effect> normal_stiffening() { return make_effect<NormalStiffening>(); }
 }  // namespace bondlab::contactlaw::builtin

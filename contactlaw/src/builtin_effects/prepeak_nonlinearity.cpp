@@ -37,5 +37,5 @@ class PrepeakNonlinearity final : public Effect {
   ParameterSlot beta_s_, beta_n_;
 };
 }  // namespace
-std::unique_ptr<const Effect> prepeak_nonlinearity() { return std::make_unique<PrepeakNonlinearity>(); }
+std::unique_ptr<const Effect> prepeak_nonlinearity() { return make_effect<PrepeakNonlinearity>(); }
 }  // namespace bondlab::contactlaw::builtin

@@ -21,5 +21,5 @@ class ResidualCohesion final : public Effect {
   ParameterSlot c_r_;
 };
 }  // namespace
-std::unique_ptr<const Effect> residual_cohesion() { return std::make_unique<ResidualCohesion>(); }
+std::unique_ptr<const Effect> residual_cohesion() { return make_effect<ResidualCohesion>(); }
 }  // namespace bondlab::contactlaw::builtin

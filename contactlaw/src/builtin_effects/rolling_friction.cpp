@@ -32,5 +32,5 @@ class RollingFriction final : public Effect {
   ParameterSlot k_r_, mu_r_;
 };
 }  // namespace
-std::unique_ptr<const Effect> rolling_friction() { return std::make_unique<RollingFriction>(); }
+std::unique_ptr<const Effect> rolling_friction() { return make_effect<RollingFriction>(); }
 }  // namespace bondlab::contactlaw::builtin

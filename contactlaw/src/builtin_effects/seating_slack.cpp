@@ -34,5 +34,5 @@ class SeatingSlack final : public Effect {
   ParameterSlot u0_;
 };
 }  // namespace
-std::unique_ptr<const Effect> seating_slack() { return std::make_unique<SeatingSlack>(); }
+std::unique_ptr<const Effect> seating_slack() { return make_effect<SeatingSlack>(); }
 }  // namespace bondlab::contactlaw::builtin

@@ -27,5 +27,5 @@ class ShearSoftening final : public Effect {
   ParameterSlot delta_;
 };
 }  // namespace
-std::unique_ptr<const Effect> shear_softening() { return std::make_unique<ShearSoftening>(); }
+std::unique_ptr<const Effect> shear_softening() { return make_effect<ShearSoftening>(); }
 }  // namespace bondlab::contactlaw::builtin

@@ -24,5 +24,5 @@ class SlipWeakeningFriction final : public Effect {
   ParameterSlot d_, lambda_;
 };
 }  // namespace
-std::unique_ptr<const Effect> slip_weakening_friction() { return std::make_unique<SlipWeakeningFriction>(); }
+std::unique_ptr<const Effect> slip_weakening_friction() { return make_effect<SlipWeakeningFriction>(); }
 }  // namespace bondlab::contactlaw::builtin

@@ -80,5 +80,5 @@ class StrengthScatter final : public Effect {
   HistorySlot factor_;
 };
 }  // namespace
-std::unique_ptr<const Effect> strength_scatter() { return std::make_unique<StrengthScatter>(); }
+std::unique_ptr<const Effect> strength_scatter() { return make_effect<StrengthScatter>(); }
 }  // namespace bondlab::contactlaw::builtin

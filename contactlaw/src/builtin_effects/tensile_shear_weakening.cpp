@@ -27,5 +27,5 @@ class TensileShearWeakening final : public Effect {
   ParameterSlot alpha_;
 };
 }  // namespace
-std::unique_ptr<const Effect> tensile_shear_weakening() { return std::make_unique<TensileShearWeakening>(); }
+std::unique_ptr<const Effect> tensile_shear_weakening() { return make_effect<TensileShearWeakening>(); }
 }  // namespace bondlab::contactlaw::builtin

@@ -27,5 +27,5 @@ class TensionSoftening final : public Effect {
   ParameterSlot delta_;
 };
 }  // namespace
-std::unique_ptr<const Effect> tension_softening() { return std::make_unique<TensionSoftening>(); }
+std::unique_ptr<const Effect> tension_softening() { return make_effect<TensionSoftening>(); }
 }  // namespace bondlab::contactlaw::builtin

@@ -37,9 +37,12 @@
 
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "bondlab/contactlaw/parameters.hpp"
@@ -174,6 +177,24 @@ struct BondFormation {    // a bond forms at a contact
   const BondParameters& law;
 };
 
+// The force hooks, by name: an effect list calls each hook only on the effects that override it
+// (make_effect finds them at compile time), so that a law with a few effects pays for the hooks
+// they have, not for every hook of every effect.
+enum class ForceHook : std::uint8_t {
+  elastic_normal,
+  elastic_shear,
+  peak_shear,
+  residual_shear,
+  post_peak_shear,
+  post_crush_normal,
+  post_break_tension,
+};
+inline constexpr std::size_t kForceHookCount = 7;
+
+class Effect;
+template <class E, class... Args>
+[[nodiscard]] std::unique_ptr<const Effect> make_effect(Args&&... args);
+
 class Effect {
  public:
   virtual ~Effect() = default;
@@ -193,6 +214,11 @@ class Effect {
   [[nodiscard]] bool fitted_as_candidate() const { return fitted_as_candidate_; }
   // Whether the effect scales a bond's strengths (strength_factor).
   [[nodiscard]] bool scales_strength() const { return scales_strength_; }
+  // Whether the effect overrides a force hook: known for an effect made by make_effect (the
+  // registry's way), assumed for any other (an effect built by hand still acts everywhere it may).
+  [[nodiscard]] bool overrides(ForceHook hook) const {
+    return (force_hooks_ >> static_cast<unsigned>(hook)) & 1u;
+  }
 
   // Checks a set of values beyond each parameter's bounds (combinations); returns what is wrong, or
   // "" when they are fine.
@@ -267,6 +293,46 @@ class Effect {
   bool uses_rotation_ = false;
   bool fitted_as_candidate_ = true;
   bool scales_strength_ = false;
+  std::uint32_t force_hooks_ = (1u << kForceHookCount) - 1;  // see overrides()
+
+  template <class E, class... Args>
+  friend std::unique_ptr<const Effect> make_effect(Args&&... args);
 };
+
+namespace detail {
+// The force hooks E (or a class between it and Effect) declares: its member's type names that class
+// instead of Effect. Evaluated where the effect's type is complete, at make_effect.
+template <class E>
+[[nodiscard]] constexpr std::uint32_t overridden_force_hooks() {
+  std::uint32_t mask = 0;
+  const auto mark = [&mask](bool overridden, ForceHook hook) {
+    if (overridden) mask |= 1u << static_cast<unsigned>(hook);
+  };
+  mark(!std::is_same_v<decltype(&E::elastic_normal), decltype(&Effect::elastic_normal)>,
+       ForceHook::elastic_normal);
+  mark(!std::is_same_v<decltype(&E::elastic_shear), decltype(&Effect::elastic_shear)>,
+       ForceHook::elastic_shear);
+  mark(!std::is_same_v<decltype(&E::peak_shear), decltype(&Effect::peak_shear)>, ForceHook::peak_shear);
+  mark(!std::is_same_v<decltype(&E::residual_shear), decltype(&Effect::residual_shear)>,
+       ForceHook::residual_shear);
+  mark(!std::is_same_v<decltype(&E::post_peak_shear), decltype(&Effect::post_peak_shear)>,
+       ForceHook::post_peak_shear);
+  mark(!std::is_same_v<decltype(&E::post_crush_normal), decltype(&Effect::post_crush_normal)>,
+       ForceHook::post_crush_normal);
+  mark(!std::is_same_v<decltype(&E::post_break_tension), decltype(&Effect::post_break_tension)>,
+       ForceHook::post_break_tension);
+  return mask;
+}
+}  // namespace detail
+
+// Makes an effect of type E knowing which force hooks it overrides: how built-in and registered
+// effects are made.
+template <class E, class... Args>
+std::unique_ptr<const Effect> make_effect(Args&&... args) {
+  static_assert(std::is_base_of_v<Effect, E>, "an effect derives from bondlab::contactlaw::Effect");
+  auto effect = std::make_unique<E>(std::forward<Args>(args)...);
+  effect->force_hooks_ = detail::overridden_force_hooks<E>();
+  return effect;
+}
 
 }  // namespace bondlab::contactlaw

@@ -30,7 +30,7 @@ class EffectRegistry {
 
 template <class E>
 bool register_effect() {
-  EffectRegistry::instance().add(std::make_unique<const E>());
+  EffectRegistry::instance().add(make_effect<E>());
   return true;
 }
 

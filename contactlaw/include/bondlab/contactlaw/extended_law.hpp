@@ -10,6 +10,7 @@
 // list order, from the sizes the effects declare, so that drivers, sample files and checkpoints
 // store any effect's history without knowing it (history_names()).
 
+#include <array>
 #include <cstdint>
 #include <initializer_list>
 #include <map>
@@ -53,44 +54,50 @@ class EffectList {
   [[nodiscard]] std::size_t history_size() const noexcept { return history_size_; }
   [[nodiscard]] std::vector<std::string> history_names() const;
 
-  // ---- the force hooks
+  // ---- the force hooks, each along the effects that override it
   [[nodiscard]] double elastic_normal(double f, double u_n, const BondParameters& p, const State& s) const {
-    for (std::size_t e = 0; e < effects_.size(); ++e) f = effect(e)->elastic_normal({f, u_n, p}, own(e, s));
+    for (const auto e : along(ForceHook::elastic_normal))
+      f = effect(e)->elastic_normal({f, u_n, p}, own(e, s));
     return f;
   }
   [[nodiscard]] double elastic_shear(double f, double u_e, double f_n, double peak, const BondParameters& p,
                                      const State& s) const {
-    for (std::size_t e = 0; e < effects_.size(); ++e)
+    for (const auto e : along(ForceHook::elastic_shear))
       f = effect(e)->elastic_shear({f, u_e, f_n, peak, p}, own(e, s));
     return f;
   }
   [[nodiscard]] double peak_shear(double r, double f_n, const BondParameters& p, const State& s) const {
-    for (std::size_t e = 0; e < effects_.size(); ++e) r = effect(e)->peak_shear({r, f_n, p}, own(e, s));
+    for (const auto e : along(ForceHook::peak_shear)) r = effect(e)->peak_shear({r, f_n, p}, own(e, s));
     return r;
   }
   [[nodiscard]] double residual_shear(double r, double f_n, double slip, const BondParameters& p,
                                       const State& s) const {
-    for (std::size_t e = 0; e < effects_.size(); ++e)
+    for (const auto e : along(ForceHook::residual_shear))
       r = effect(e)->residual_shear({r, f_n, slip, p}, own(e, s));
     return r;
   }
   [[nodiscard]] double post_peak_shear(double limit, double peak, double residual, double slip, double f_n,
                                        const BondParameters& p, const State& s) const {
-    for (std::size_t e = 0; e < effects_.size(); ++e)
+    for (const auto e : along(ForceHook::post_peak_shear))
       limit = effect(e)->post_peak_shear({limit, peak, residual, slip, f_n, p}, own(e, s));
     return limit;
   }
   [[nodiscard]] double post_crush_normal(double f, double closure, const BondParameters& p,
                                          const State& s) const {
-    for (std::size_t e = 0; e < effects_.size(); ++e)
+    for (const auto e : along(ForceHook::post_crush_normal))
       f = effect(e)->post_crush_normal({f, closure, p}, own(e, s));
     return f;
   }
   [[nodiscard]] double post_break_tension(double t, double opening, const BondParameters& p,
                                           const State& s) const {
-    for (std::size_t e = 0; e < effects_.size(); ++e)
+    for (const auto e : along(ForceHook::post_break_tension))
       t = effect(e)->post_break_tension({t, opening, p}, own(e, s));
     return t;
+  }
+  // Whether an intact bond's shear strength, or its elastic shear branch, depends on an effect: if
+  // not, the base law's floor max(R_s0, μF_n) <= R_sb tells an elastic step without the power law.
+  [[nodiscard]] bool shapes_shear_strength() const noexcept {
+    return !along(ForceHook::peak_shear).empty() || !along(ForceHook::elastic_shear).empty();
   }
 
   // ---- the rolling direction: the largest stiffness and limit, the smallest peak moment
@@ -124,6 +131,9 @@ class EffectList {
 
  private:
   [[nodiscard]] const Effect* effect(std::size_t e) const { return effects_[e].effect; }
+  [[nodiscard]] std::span<const std::uint8_t> along(ForceHook hook) const noexcept {
+    return by_hook_[static_cast<std::size_t>(hook)];
+  }
   [[nodiscard]] Own own(std::size_t e, const State& s) const {
     return {EffectValues(effects_[e].values),
             EffectHistory(std::span<const double>(s.history.data() + offsets_[e], sizes_[e]))};
@@ -135,6 +145,8 @@ class EffectList {
 
   std::vector<ActiveEffect> effects_;
   std::vector<std::size_t> offsets_, sizes_;  // each effect's history slots
+  // Per force hook, the effects (indices in list order) that override it.
+  std::array<std::vector<std::uint8_t>, kForceHookCount> by_hook_;
   std::size_t history_size_ = 0;
   bool rolling_ = false, writes_history_ = false, scatters_ = false;
 };

@@ -442,6 +442,14 @@ class Law {
     const double u_e = s.u_s + k.du_s;
     s.u_s = u_e;
     double f_s = p_.k_s * u_e;
+    if constexpr (!kBase) {
+      // With the strength and the elastic branch the base law's, the base law's floor holds: below
+      // max(R_s0, μF_n) <= R_sb the bond is certainly elastic, and the power law is not needed.
+      if (!effects_.rolling() && !effects_.shapes_shear_strength() &&
+          std::fabs(f_s) <= certain_shear_strength(f_n, bp)) [[likely]] {
+        return {f_n, f_s, 0.0};
+      }
+    }
     // The elastic hook may need the strength (a branch that bends over towards it).
     const double peak = peak_for(f_n, s, bp);
     double moment = 0.0;
@@ -541,6 +549,13 @@ class Law {
       s.u_r = k_r > 0.0 ? capped / k_r : 0.0;
       return capped;
     }
+  }
+
+  // A lower bound of R_sb at f_n for the bond's strengths `bp` (intact_trial's, for one contact):
+  // R_s0 above −R_tb when the law has a bond, μF_n in compression.
+  [[nodiscard]] double certain_shear_strength(double f_n, const BondParameters& bp) const {
+    const double floor = r_s0_bound_ > 0.0 && f_n > -bp.R_tb ? bp.R_s0 : 0.0;
+    return std::max(floor, coulomb_residual(p_.mu, f_n));
   }
 
   // (a/b)², 0 where a is 0 (so that a zero moment against a zero peak moment adds nothing).

@@ -113,15 +113,14 @@ class RodPathDriver {
     if (target_ == 0.0) return law_.update(state, 0.0, du);
     const auto& p = law_.parameters();
     double du_n = 0.0;
-    State trial = state;
-    ContactForces out = law_.update(trial, du_n, du);
+    const State before = state;  // each Newton trial starts from it (one copy when none is needed)
+    ContactForces out = law_.update(state, du_n, du);
     for (int iteration = 0; iteration < 20 && std::fabs(out.f_n - target_) > tolerance_; ++iteration) {
-      if (cannot_hold(trial, out)) break;
+      if (cannot_hold(state, out)) break;
       du_n += (target_ - out.f_n) / (target_ >= 0.0 ? p.k_c : p.k_t);
-      trial = state;
-      out = law_.update(trial, du_n, du);
+      state = before;
+      out = law_.update(state, du_n, du);
     }
-    state = trial;
     return out;
   }
 
