@@ -19,6 +19,9 @@
 #include "bondlab/diagnosis/diagnosis_report.hpp"
 #include "command.hpp"
 #include "rod_output.hpp"
+#ifdef BONDLAB_HAVE_SPECIMEN
+#include "bondlab/specimen/diagnosis.hpp"
+#endif
 
 namespace bondlab::app {
 namespace {
@@ -35,7 +38,94 @@ struct DiagnoseCommandOptions {
   std::string out;
   int max_effects = dg::DiagnoseOptions{}.max_effects;
   bool plots = true;
+  // --triaxial: the specimen-level diagnosis (docs/specimen.md, "Diagnosis")
+  std::string triaxial, campaign;
+  std::vector<std::string> free, candidate_ranges;
+  int generations = 4, candidate_generations = 3;
+  std::optional<int> population;
+  unsigned seed = 1;
+  int jobs = 1;
+  std::optional<int> threads_per_run;
+  bool progress = true;
+  bool max_effects_given = false;
 };
+
+int run_triaxial_diagnosis(const DiagnoseCommandOptions& options) {
+#ifdef BONDLAB_HAVE_SPECIMEN
+  if (!options.data.empty())
+    throw InputError("diagnose: give either rod curves (DATA) or --triaxial MEASURED.csv, not both");
+  if (options.campaign.empty())
+    throw InputError("--triaxial needs --campaign C.toml (samples, law, run settings)");
+  if (options.out.empty()) throw InputError("--triaxial needs --out DIR (its fits are kept there)");
+  if (options.free.empty())
+    throw InputError("--triaxial needs the base fit's --free KEY=LO:HI (e.g. rtb=0.5kN:3kN)");
+  if (!options.json.empty() || !options.html.empty())
+    throw InputError(
+        "--json and --html are options of the rod diagnosis; with --triaxial, DIR/report.json holds it");
+  specimen::SpecimenDiagnosisOptions o;
+  o.measured = options.triaxial;
+  o.campaign = options.campaign;
+  o.out = options.out;
+  o.free = options.free;
+  o.effects = options.effects == "all" ? std::vector<std::string>{}
+                                       : cl::parse_effect_list(options.effects, "--effects");
+  o.candidate_ranges = options.candidate_ranges;
+  o.fit.generations = options.generations;
+  o.fit.population = options.population;
+  o.fit.seed = options.seed;
+  o.fit.runs.jobs = options.jobs;
+  o.fit.runs.threads_per_run = options.threads_per_run;
+  o.fit.runs.progress = options.progress;
+  o.fit.runs.plots = false;
+  o.candidate_generations = options.candidate_generations;
+  if (options.max_effects_given) o.max_effects = options.max_effects;
+  (void)specimen::diagnose_specimens(o, std::cout);
+  return kExitOk;
+#else
+  (void)options;
+  throw InputError("--triaxial: this bondlab was built without the DEM (the specimen library)");
+#endif
+}
+
+void add_triaxial_options(CLI::App* app, DiagnoseCommandOptions& o) {
+  const std::string group = "specimen-level diagnosis (--triaxial)";
+  app->add_option(
+         "--triaxial", o.triaxial,
+         "measured triaxial curves (CSV: sigma3_kPa, axial_strain, q_kPa, volumetric_strain): where the "
+         "DEM misses them and which effect is missing (docs/specimen.md)")
+      ->check(CLI::ExistingFile)
+      ->group(group);
+  app->add_option("--campaign", o.campaign,
+                  "campaign file: the samples with their replicate seeds, the law, the run settings")
+      ->check(CLI::ExistingFile)
+      ->group(group);
+  app->add_option("--free", o.free,
+                  "a base parameter refitted with every candidate, KEY=LO:HI (rtb, contact.mu, ...)")
+      ->group(group);
+  app->add_option("--candidate-range", o.candidate_ranges,
+                  "a candidate parameter's range, effects.NAME.PARAM=LO:HI (default: its zero to 4x its "
+                  "typical value)")
+      ->group(group);
+  app->add_option("--generations", o.generations, "CMA-ES generations of the base fit after generation 0")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str()
+      ->group(group);
+  app->add_option("--candidate-generations", o.candidate_generations,
+                  "CMA-ES generations of each candidate's fit")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str()
+      ->group(group);
+  app->add_option("--population", o.population, "candidates per generation (default max(5, 4 + 3 ln d))")
+      ->check(CLI::Range(5, 1000))
+      ->group(group);
+  app->add_option("--seed", o.seed, "seed of the searches")->capture_default_str()->group(group);
+  app->add_option("--jobs", o.jobs, "DEM runs at once")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str()
+      ->group(group);
+  app->add_option("--threads-per-run", o.threads_per_run, "OpenMP threads of each run")->group(group);
+  app->add_flag("!--no-progress", o.progress, "no progress display")->group(group);
+}
 
 int run_diagnose(const DiagnoseCommandOptions& options) {
   if (!options.out.empty()) check_output_directory(options.out, "--out");  // before the long search
@@ -73,8 +163,8 @@ Command make_diagnose_command(CLI::App& parent) {
   auto* app = parent.add_subcommand(
       "diagnose",
       "Compare the base law with measured rod curves: how far, where, and which effect is missing");
-  app->add_option("DATA", options->data, "rod CSV file (see DESIGN.md: test_id,test_type,normal_force_N,...)")
-      ->required();
+  app->add_option("DATA", options->data,
+                  "rod CSV file (see DESIGN.md: test_id,test_type,normal_force_N,...); or --triaxial");
   app->add_option("--effects", options->effects,
                   "candidate effects: all, or a comma-separated list (bondlab effects)")
       ->capture_default_str();
@@ -83,11 +173,21 @@ Command make_diagnose_command(CLI::App& parent) {
                   "write the diagnosis as one self-contained HTML page (curves, flagged segments, ranking)");
   app->add_option("--out", options->out,
                   "directory for plots and CSV (curves, residuals, ranking, before/after)");
-  app->add_option("--max-effects", options->max_effects, "most effects the forward selection may add")
-      ->check(CLI::Range(0, 10))
-      ->capture_default_str();
+  auto* max_effects =
+      app->add_option("--max-effects", options->max_effects, "most effects the forward selection may add")
+          ->check(CLI::Range(0, 10))
+          ->capture_default_str();
   app->add_flag("!--no-plots", options->plots, "do not draw PNG plots");
-  return {app, [options] { return run_diagnose(*options); }};
+  add_triaxial_options(app, *options);
+  return {app, [options, max_effects] {
+            options->max_effects_given = max_effects->count() > 0;
+            if (!options->triaxial.empty()) return run_triaxial_diagnosis(*options);
+            if (options->data.empty())
+              throw InputError("diagnose: give the rod curves (DATA) or --triaxial MEASURED.csv");
+            if (!options->campaign.empty() || !options->free.empty())
+              throw InputError("--campaign and --free are options of --triaxial");
+            return run_diagnose(*options);
+          }};
 }
 
 const bool registered = register_command(30, make_diagnose_command);

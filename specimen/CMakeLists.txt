@@ -13,7 +13,10 @@ bondlab_add_library(specimen
   src/uncertainty.cpp
   src/calibration.cpp
   src/fit_html.cpp
-  src/synthetic.cpp)
+  src/synthetic.cpp
+  src/features.cpp
+  src/diagnosis.cpp
+  src/diagnosis_report.cpp)
 target_link_libraries(bondlab_specimen PUBLIC bondlab::campaign
                       PRIVATE Pagmo::pagmo Eigen3::Eigen toml11::toml11 nlohmann_json::nlohmann_json
                               fmt::fmt)

@@ -54,19 +54,6 @@ struct ReplayProblem {
   }
 };
 
-// Generation 0: the box centre, then uniform points from the seed (53-bit fractions of a 64-bit
-// Mersenne twister: the same on every platform).
-std::vector<std::vector<double>> generation_zero(std::size_t dimension, int population, unsigned seed) {
-  std::vector<std::vector<double>> out{std::vector<double>(dimension, 0.5)};
-  std::mt19937_64 engine(seed);
-  while (out.size() < static_cast<std::size_t>(population)) {
-    std::vector<double> u(dimension);
-    for (auto& v : u) v = static_cast<double>(engine() >> 11) * 0x1.0p-53;
-    out.push_back(std::move(u));
-  }
-  return out;
-}
-
 std::string generation_name(int g) { return fmt::format("{:03d}", g); }
 
 double number_or_nan(const json& j) {
@@ -145,6 +132,31 @@ json read_json(const fs::path& file) {
 int default_population(std::size_t free_parameters) {
   const double d = static_cast<double>(std::max<std::size_t>(free_parameters, 1));
   return std::max(5, 4 + static_cast<int>(std::floor(3.0 * std::log(d))));
+}
+
+// Generation 0: the start point, then uniform points from the seed (53-bit fractions of a 64-bit
+// Mersenne twister: the same on every platform), in the box or within the spread of the start.
+std::vector<std::vector<double>> generation_zero(std::size_t dimension, int population,
+                                                 const FitOptions& options) {
+  std::vector<std::vector<double>> out = options.initial;
+  if (out.empty()) out.emplace_back(dimension, 0.5);
+  const auto start = out.front();
+  for (const auto& u : out)
+    if (u.size() != dimension) throw std::logic_error("generation_zero: a point of the wrong dimension");
+  if (!options.spread.empty() && options.spread.size() != dimension)
+    throw std::logic_error("generation_zero: the spread has the wrong dimension");
+  std::mt19937_64 engine(options.seed);
+  while (out.size() < static_cast<std::size_t>(population)) {
+    std::vector<double> u(dimension);
+    for (std::size_t k = 0; k < dimension; ++k) {
+      const double fraction = static_cast<double>(engine() >> 11) * 0x1.0p-53;
+      const double w = options.spread.empty() ? 1.0 : options.spread[k];
+      const double low = std::max(0.0, start[k] - w), high = std::min(1.0, start[k] + w);
+      u[k] = low + fraction * (high - low);
+    }
+    out.push_back(std::move(u));
+  }
+  return out;
 }
 
 std::vector<double> to_si(const SpecimenSetup& setup, const std::vector<double>& unit) {
@@ -261,8 +273,12 @@ void evaluate_generation(Search& s, int g, const std::vector<std::vector<double>
   if (s.options.kill_generation && *s.options.kill_generation != g) settings.kill_at_step = -1;
   fs::create_directories(gen_dir);
   std::ofstream log(gen_dir / "campaign.log", std::ios::app);  // the campaign's own report
-  const auto runs = run_candidates(s.setup, xs, gen_dir, s.dir, settings, log);
-  if (g == 0) {
+  const auto samples_root = s.options.samples_root.empty() ? s.dir : s.options.samples_root;
+  const auto runs = run_candidates(s.setup, xs, gen_dir, samples_root, settings, log);
+  if (g == 0 && s.options.noise) {
+    s.result.noise = *s.options.noise;
+    write_json(gen_dir / "noise.json", noise_json(s.result.noise));
+  } else if (g == 0) {
     const auto& start = runs.candidates.at(0);
     if (!start.ok)
       throw std::runtime_error("the start point (the box centre) failed, so there is no noise model: " +
@@ -299,7 +315,7 @@ FitResult run_fit(const SpecimenSetup& setup, const FitOptions& options, const f
   s.population = options.population.value_or(default_population(setup.free.size()));
   if (s.population < 5) throw InputError("--population: CMA-ES needs 5 candidates or more per generation");
   s.result.population = s.population;
-  const auto zero = generation_zero(setup.free.size(), s.population, options.seed);
+  const auto zero = generation_zero(setup.free.size(), s.population, options);
   evaluate_generation(s, 0, zero);
   for (int g = 1; g <= options.generations; ++g) {
     std::vector<std::pair<std::vector<double>, double>> record;

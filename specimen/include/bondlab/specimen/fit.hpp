@@ -36,6 +36,16 @@ struct FitOptions {
   double sigma0 = 0.3;                 // CMA-ES's initial step, in units of the box's width
   campaign::CampaignOptions runs;      // jobs, threads, progress and testing aids of every campaign
   std::optional<int> kill_generation;  // testing aid: runs.kill_* apply in this generation only
+  // Generation 0's first points, in the unit box, the first of them the start point (a diagnosis's
+  // candidate fit starts at the base fit's best with the effect off); empty: the box centre.
+  std::vector<std::vector<double>> initial;
+  // Generation 0's other points are drawn uniformly within ±spread[k] box widths of the start point
+  // (clipped to the box); empty: the whole box.
+  std::vector<double> spread;
+  // The noise model to weigh the misfit with; none: estimated from the start point's replicates.
+  std::optional<NoiseModel> noise;
+  // Where the replicate samples are prepared (root/samples); empty: the fit's own directory.
+  std::filesystem::path samples_root;
 };
 
 struct Evaluation {
@@ -58,6 +68,10 @@ struct FitResult {
 };
 
 [[nodiscard]] int default_population(std::size_t free_parameters);
+// Generation 0 in the unit box: options.initial (or the box centre), then points drawn from the seed (within
+// options.spread of the start point when given).
+[[nodiscard]] std::vector<std::vector<double>> generation_zero(std::size_t dimension, int population,
+                                                               const FitOptions& options);
 // The unit-box point of a parameter vector and back.
 [[nodiscard]] std::vector<double> to_si(const SpecimenSetup& setup, const std::vector<double>& unit);
 
