@@ -192,7 +192,12 @@ std::vector<CandidateEffect> candidate_effects(const std::vector<std::string>& n
                                                const std::vector<std::string>& ranges) {
   std::vector<FreeParameter> parsed;
   for (const auto& text : ranges) {
-    auto p = parse_free_parameter(text);
+    FreeParameter p;
+    try {
+      p = parse_free_parameter(text);
+    } catch (const InputError& error) {
+      throw InputError("--candidate-range " + text + ": " + error.message());
+    }
     if (p.key.rfind("effects.", 0) != 0)
       throw InputError("--candidate-range " + p.key +
                        ": a candidate's range is of an effect parameter, effects.NAME.PARAM");
@@ -262,6 +267,13 @@ SpecimenDiagnosis diagnose_specimens(const SpecimenDiagnosisOptions& options, st
         if (f.key == p.key)
           throw InputError("--free " + f.key +
                            ": also a candidate effect's parameter; leave it to the candidate");
+  for (const auto& c : candidates) {
+    // Every candidate's setup checked now, before hours of the base fit (one σ3 and a strength
+    // parameter, say).
+    auto free = options.free;
+    for (const auto& p : c.parameters) free.push_back(free_text(p));
+    (void)load_setup(options.measured, options.campaign, free);
+  }
   const OutputLock lock(options.out);
   report << "bondlab diagnose --triaxial: " << setup.curves.size() << " measured curves, "
          << setup.free.size() << " base free parameters, " << candidates.size() << " candidate effects, "

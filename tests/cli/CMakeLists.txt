@@ -27,3 +27,9 @@ if(TARGET bondlab::specimen)
   bondlab_add_cli_test(specimen_cli_tests SOURCES specimen_cli_test.cpp
                        LIBRARIES bondlab::specimen nlohmann_json::nlohmann_json)
 endif()
+if(TARGET bondlab::specimen)
+  # The hidden effect of the diagnosis's end-to-end test: one whose signature exceeds the scatter
+  # between 200-disc specimens (docs/specimen.md, "Diagnosis").
+  bondlab_add_cli_test(specimen_diagnose_cli_tests SOURCES specimen_diagnose_cli_test.cpp
+                       LIBRARIES nlohmann_json::nlohmann_json)
+endif()
