@@ -61,8 +61,9 @@ nlohmann::json report_of(const fs::path& out) {
   return nlohmann::json::parse(in);
 }
 
-TEST(SpecimenDiagnosis, NamesAHiddenEffectBeyondTheScatterAndNoneOnBaseLawData) {
-  const ScratchDirectory work("specimen_diagnose");
+// Each of the two end-to-end tests makes 2 + 10 × 4 DEM runs of 200 discs: about a minute of CPU.
+TEST(SpecimenDiagnosis, NamesAHiddenEffectBeyondTheScatter) {
+  const ScratchDirectory work("specimen_diagnose_hidden");
   const auto campaign = write_campaign(work.path());
   const auto hidden = synthesise(campaign, work.path() / "hidden.csv", kHidden);
   const auto found = run_bondlab(diagnose(hidden, campaign, work.path() / "hidden"));
@@ -75,7 +76,11 @@ TEST(SpecimenDiagnosis, NamesAHiddenEffectBeyondTheScatterAndNoneOnBaseLawData) 
   EXPECT_TRUE(h["candidates"][0]["identifiable"].get<bool>());
   EXPECT_LT(h["final"]["objective"].get<double>(), h["base"]["objective"].get<double>());
   EXPECT_EQ(h["base"]["features"].size(), 2U * 8U);  // eight features per σ3
+}
 
+TEST(SpecimenDiagnosis, NamesNoEffectOnBaseLawDataAndReadsItsFitsBack) {
+  const ScratchDirectory work("specimen_diagnose_plain");
+  const auto campaign = write_campaign(work.path());
   const auto plain = synthesise(campaign, work.path() / "plain.csv", "");
   const auto none = run_bondlab(diagnose(plain, campaign, work.path() / "plain"));
   ASSERT_EQ(none.status, 0) << none.out;
