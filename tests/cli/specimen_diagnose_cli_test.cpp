@@ -61,7 +61,7 @@ nlohmann::json report_of(const fs::path& out) {
   return nlohmann::json::parse(in);
 }
 
-// Each of the two end-to-end tests makes 2 + 10 × 4 DEM runs of 200 discs: about a minute of CPU.
+// Each of the two end-to-end tests makes 2 + 10 × 4 DEM runs of 200 discs: about two minutes of CPU.
 TEST(SpecimenDiagnosis, NamesAHiddenEffectBeyondTheScatter) {
   const ScratchDirectory work("specimen_diagnose_hidden");
   const auto campaign = write_campaign(work.path());
