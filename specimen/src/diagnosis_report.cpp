@@ -206,9 +206,14 @@ void write_diagnosis_text(std::ostream& out, const SpecimenDiagnosis& d, const S
   const auto base_failures = failures(d.base.misfit);
   out << "base law beyond the specimen scatter: "
       << (base_failures.empty() ? "nowhere" : joined(base_failures)) << "\n";
-  out << "\ncandidates (dBIC = dJ + dk ln " << d.base.misfit.terms << "; selected below " << kSelectionBic
-      << "):\n";
-  for (const auto& r : d.candidates)
+  out << "\ncandidates, by their evidence (dBIC = dJ + dk ln " << d.base.misfit.terms << "; selected below "
+      << kSelectionBic << "):\n";
+  // Ranked by their evidence within each round.
+  auto ranked = d.candidates;
+  std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
+    return a.round != b.round ? a.round < b.round : a.delta_bic < b.delta_bic;
+  });
+  for (const auto& r : ranked)
     fmt::print(out, "  round {} {:<26} objective {:>9.4g}  dBIC {:>+8.2f}  signature z^2 {:>8.3g}{}{}\n",
                r.round, r.effect, r.objective, r.delta_bic, r.at_top.z2,
                r.identifiable ? "" : "  not identifiable", r.selected ? "  selected" : "");
