@@ -20,6 +20,9 @@ long_studies+='|Diagnose\.(AnEffectInNoLibrary|TensileShear|TwoEffects)|LabLikeD
 # sanitizers.
 long_studies+='|html_report_diagnose$|html_report_specimen$|SpecimenCalibration\.(RecoversHidden|AFailedRun)'
 long_studies+='|CalibrationRecovery\.IntervalsCover'
+# The specimen diagnosis end to end: two DEM fits of 20 runs each (the unit tests and the specimen
+# calibration's tests run the same code).
+long_studies+='|SpecimenDiagnosis\.Names'
 # The consumer test builds a project against the installed package with the system's flags, which
 # lack the sanitizers' runtime: it belongs to the optimized build.
 consumer='consumer\.find_package_bondlab'
