@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "effect_laws.hpp"
 #include "engine_internal.hpp"
 
 namespace bondlab::dem::engine_detail {
@@ -36,8 +37,8 @@ inline bool contact_force(const Law& law, const DiscView& d, std::int32_t i, std
   if (s.status != cl::BondStatus::intact && d2 >= rs * rs) {
     // Open and without a bond: the law returns no force and resets the springs (so that the state
     // does not depend on when the list was built), unless an effect acts across the gap. The base
-    // law does not look at the opening, so its open contacts cost no square root.
-    const double u_n = Law::kBase ? 0.0 : rs - std::sqrt(d2);
+    // law and the fast laws do not look at the opening, so their open contacts cost no square root.
+    const double u_n = LawTraits<Law>::kOpening ? rs - std::sqrt(d2) : 0.0;
     if (law.rests_open(s, u_n)) return false;
   }
   const double dist = std::sqrt(d2);
@@ -49,7 +50,7 @@ inline bool contact_force(const Law& law, const DiscView& d, std::int32_t i, std
   const double dvx = d.vx[j] - d.vx[i], dvy = d.vy[j] - d.vy[i];
   const double vt = -dvx * ny + dvy * nx - (d.w[i] * d.r[i] + d.w[j] * d.r[j]);
   cl::ContactKinematics kinematics{target - s.u_n, vt * dt};
-  if constexpr (!Law::kBase) {
+  if constexpr (LawTraits<Law>::kRolling) {
     // The rolling direction: the relative rotation over the step and the contact's size.
     kinematics.dtheta = (d.w[j] - d.w[i]) * dt;
     kinematics.mean_radius = 0.5 * rs;

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "effect_laws.hpp"
 #include "engine_internal.hpp"
 
 namespace bondlab::dem {
@@ -27,7 +28,21 @@ bool Engine::simd_contacts_active() const noexcept {
 }
 
 std::string Engine::contact_kernel() const {
-  if (const auto* extended = std::get_if<cl::ExtendedLaw>(&law_)) {
+  const auto lanes = [&] {
+    return "AVX2 lanes while intact bonds are at most " +
+           std::to_string(static_cast<int>(100.0 * s_.simd_max_intact_share + 0.5)) +
+           " % of the pairs, the scalar walk above";
+  };
+  const auto* extended = std::get_if<cl::ExtendedLaw>(&law_);
+  if (extended != nullptr && s_.effect_fast_paths &&
+      engine_detail::fast_effect_of(*extended) != engine_detail::FastEffect::none) {
+    const std::string law = "the base law with " +
+                            std::string(extended->effects().list().front().effect->name()) +
+                            ", statically typed: ";
+    if (!simd_contacts_active()) return law + "scalar walk";
+    return law + lanes();
+  }
+  if (extended != nullptr) {
     std::string names;
     for (const auto& e : extended->effects())
       names += (names.empty() ? "" : ", ") + std::string(e.effect->name());
@@ -36,9 +51,7 @@ std::string Engine::contact_kernel() const {
   }
   if (!s_.simd_contacts) return "scalar walk (the SIMD kernel is switched off)";
   if (!simd_contacts_active()) return "scalar walk (this processor has no AVX2)";
-  return "AVX2 lanes for the base law while intact bonds are at most " +
-         std::to_string(static_cast<int>(100.0 * s_.simd_max_intact_share + 0.5)) +
-         " % of the pairs, the scalar walk above";
+  return "the base law: " + lanes();
 }
 
 ContactHistoryLayout history_layout(const cl::AnyLaw& law) {

@@ -5,7 +5,8 @@
 // neighbour_list.cpp (cell grid, Verlet list, history carried over), thread_partition.cpp (disc
 // ranges, cross contacts, work shares), wall_forces.cpp (the walls' totals), step.cpp (one step:
 // the phases of a pass), with the kernels in contact_kernel.hpp (one contact, scalar),
-// contact_kernel_avx2.hpp (four contacts in AVX2 lanes) and integration.hpp (leapfrog).
+// contact_kernel_avx2.hpp (four contacts in AVX2 lanes) and integration.hpp (leapfrog), and the
+// statically typed laws of one effect in effect_laws.hpp.
 
 #include <chrono>
 #include <cmath>

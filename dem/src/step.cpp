@@ -3,8 +3,8 @@
 //   1. head     — the cross contacts whose j the range owns, computed first and handed to i's range;
 //   2. prepare  — a block of the range's discs made ready for the walk: forces zeroed, AVX2 lanes
 //                 refreshed, wall forces added;
-//   3. walk     — the block's contacts (scalar, or the base law's two-pass AVX2 walk), each disc's
-//                 forces summed in one fixed order;
+//   3. walk     — the block's contacts (scalar, or the two-pass AVX2 walk of the base law and of
+//                 the fast laws of effect_laws.hpp), each disc's forces summed in one fixed order;
 //   4. integrate — the block's leapfrog, once no later contact of the step reads it.
 // Then, on one thread (Engine::finish_step): the bonds broken, the work shares, the walls' totals
 // and motion, and a list build when a disc or a wall has moved more than half the skin.
@@ -16,6 +16,7 @@
 
 #include "contact_kernel.hpp"
 #include "contact_kernel_avx2.hpp"
+#include "effect_laws.hpp"
 #include "engine_internal.hpp"
 #include "integration.hpp"
 
@@ -32,9 +33,10 @@ class Engine::StepPass {
   using State = typename Law::State;
   // Laws with effects may have a rolling direction: their contacts' moments are summed per disc.
   static constexpr bool kMoment = !Law::kBase;
-  // A local copy of the base law: the update inlines against registers. The extended law (a list
-  // of effects behind virtual calls) is used where it is, to copy no vector per step.
-  using LawHeld = std::conditional_t<Law::kBase, const Law, const Law&>;
+  // A local copy of the base law or a fast law (effect_laws.hpp): the update inlines against
+  // registers. The extended law (a list of effects behind virtual calls) is used where it is, to
+  // copy no vector per step.
+  using LawHeld = std::conditional_t<Law::kBase || LawTraits<Law>::kFast, const Law, const Law&>;
 
   StepPass(Engine& e, const Law& law, History<State>& h, int ranges);
   void run();  // heads and walks of every range, on one thread or one per range
@@ -120,11 +122,12 @@ Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::StepPass(Engine& e, con
   const std::size_t lane_slots = ring_ > 0
                                      ? static_cast<std::size_t>(ring_) * static_cast<std::size_t>(ranges)
                                      : static_cast<std::size_t>(n);
-  if (Law::kBase && use_avx2_ && e.lanes_.size() != lane_slots) e.lanes_.resize(lane_slots);
-  lanes_ = Law::kBase && use_avx2_ ? e.lanes_.data() : nullptr;
+  constexpr bool kLanes = LawTraits<Law>::kLanes;  // the base law and the fast laws
+  if (kLanes && use_avx2_ && e.lanes_.size() != lane_slots) e.lanes_.resize(lane_slots);
+  lanes_ = kLanes && use_avx2_ ? e.lanes_.data() : nullptr;
   lane_mask_ = ring_ > 0 ? ring_ - 1 : -1;
 #ifdef BONDLAB_DEM_AVX2
-  if constexpr (Law::kBase) lane_constants_ = law.lane_constants();
+  if constexpr (LawTraits<Law>::kLanes) lane_constants_ = law.lane_constants();
 #endif
   ci_ = e.ci_.data();
   cj_ = e.cj_.data();
@@ -381,23 +384,29 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
   const std::int32_t* ib = ib_;
   const LoopArrays a{cj_, damping_, state_, gap0_, cfn_, cfs_, fx_, fy_, tq_, mq_, cfm_};
 #ifdef BONDLAB_DEM_AVX2
-  if constexpr (Law::kBase && !kCross) {
+  if constexpr (LawTraits<Law>::kLanes && !kCross) {
     if (use_avx2_) {
-      const TwoPassWalk walk_data{reinterpret_cast<const double*>(own_lanes),
-                                  lane_mask_,
-                                  ci_,
-                                  a.cj,
-                                  ib,
-                                  a.damping,
-                                  a.gap0,
-                                  a.state,
-                                  a.cfn,
-                                  a.cfs,
-                                  a.fx,
-                                  a.fy,
-                                  a.tq,
-                                  step,
-                                  large_bed_};
+      TwoPassWalk<State> walk_data{reinterpret_cast<const double*>(own_lanes),
+                                   lane_mask_,
+                                   ci_,
+                                   a.cj,
+                                   ib,
+                                   a.damping,
+                                   a.gap0,
+                                   a.state,
+                                   a.cfn,
+                                   a.cfs,
+                                   a.fx,
+                                   a.fy,
+                                   a.tq,
+                                   step,
+                                   large_bed_};
+      if constexpr (LawTraits<Law>::kFast) {
+        walk_data.cfm = a.cfm;
+        walk_data.mq = a.mq;
+        walk_data.k_r = local_law.rolling_stiffness();
+        walk_data.mu_r = local_law.rolling_friction();
+      }
       from = two_pass_walk<kDamped>(local_law, lane_constants_, view, walk_data, from, to, c.breaks);
     }
   }
@@ -581,7 +590,7 @@ void Engine::advance() {
   const bool damped = s_.contact_damping > 0.0, local = s_.local_damping > 0.0, gravity = s_.gravity_y != 0.0;
   // One dispatch per step on the law, then one instantiation per combination of settings, so that
   // the walk carries no branch on either.
-  with_law([&]<class Law>(const Law& law, History<typename Law::State>& h) {
+  const auto run = [&]<class Law>(const Law& law, History<typename Law::State>& h) {
     if (damped) {
       if (local)
         gravity ? advance_impl<Law, true, true, true>(law, h) : advance_impl<Law, true, true, false>(law, h);
@@ -596,6 +605,17 @@ void Engine::advance() {
         gravity ? advance_impl<Law, false, false, true>(law, h)
                 : advance_impl<Law, false, false, false>(law, h);
     }
+  };
+  with_law([&]<class Law>(const Law& law, History<typename Law::State>& h) {
+    if constexpr (std::is_same_v<Law, cl::ExtendedLaw>) {
+      // An effect list that is exactly one of the fast laws' effects runs that law (effect_laws.hpp).
+      switch (s_.effect_fast_paths ? fast_effect_of(law) : FastEffect::none) {
+        case FastEffect::strength_scatter: return run(ScatterLaw(law), h);
+        case FastEffect::rolling_friction: return run(RollingFrictionLaw(law), h);
+        case FastEffect::none: break;
+      }
+    }
+    run(law, h);
   });
 }
 

@@ -1,4 +1,5 @@
 bondlab_add_test(dem_engine_tests SOURCES engine_test.cpp LIBRARIES bondlab::dem)
+bondlab_add_test(dem_effect_fast_path_tests SOURCES effect_fast_path_test.cpp LIBRARIES bondlab::dem)
 bondlab_add_test(dem_protocol_tests SOURCES protocol_test.cpp LIBRARIES bondlab::dem)
 bondlab_add_test(dem_analysis_tests SOURCES analysis_test.cpp LIBRARIES bondlab::dem)
 bondlab_add_test(dem_convergence_check_tests SOURCES convergence_check_test.cpp LIBRARIES bondlab::dem)

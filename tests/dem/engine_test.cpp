@@ -526,8 +526,9 @@ TEST(DemEngine, SimdContactKernelMatchesTheScalarWalkBitForBit) {
 // Every built-in law (the paper's DEM law unbonded and bonded, the rod law) and the base law
 // extended by each built-in effect at its typical values, on the SIMD kernel's setting and off:
 // the same bits, bonds that break and all. The base laws run their contacts in AVX2 lanes by the
-// law's own rules where the processor has AVX2; a law with an effect runs the scalar walk either
-// way, and the engine says so, naming the effect.
+// law's own rules where the processor has AVX2, and so do the fast laws of strength_scatter and
+// rolling_friction (effect_fast_path_test.cpp compares them with the general path); a law with
+// any other effect runs the scalar walk either way. The engine names the effect.
 TEST(DemEngine, EveryBuiltInLawAndEffectGivesTheSameBitsOnTheSimdAndTheScalarPath) {
   const Particles shuffled = packed_shuffled(24, 13);  // 576 discs
   const Walls walls = closing_walls(24, 0.6);          // fast enough to break bonds

@@ -75,6 +75,11 @@ struct EngineSettings {
   // bonded shearing with 56 % of the pairs intact: the SIMD walk 10-13 % slower; the LAMMPS
   // problem, no bonds: 23-32 % faster; about even at 40 %).
   double simd_max_intact_share = 0.4;
+  // A law whose effect list is exactly [strength_scatter] or [rolling_friction] runs a statically
+  // typed law with that effect (the base law's rules, scalar and in AVX2 lanes, plus the effect's)
+  // instead of the effect list's virtual hooks; false: the general path of the extended law. The
+  // results are the same bit for bit either way (tests/dem/effect_fast_path_test.cpp).
+  bool effect_fast_paths = true;
 };
 
 // One contact as stored in files (snapshots, checkpoints): the pair, its law state and the
@@ -163,7 +168,8 @@ class Engine {
   [[nodiscard]] bool simd_contacts_active() const noexcept;
   // Which contact kernel the steps run and, where it is the scalar walk, why (the run's log and
   // summary.json record it): the AVX2 lanes run the base law's own rules (Law::without_bond,
-  // Law::intact_trial); a law with effects, which the lanes cannot honour, runs on the scalar walk.
+  // Law::intact_trial), alone or with strength_scatter or rolling_friction as the only effect
+  // (EngineSettings::effect_fast_paths); any other law with effects runs on the scalar walk.
   [[nodiscard]] std::string contact_kernel() const;
   void set_team_tuning(const TeamTuner::Options& options) { tuner_ = TeamTuner(options); }
 

@@ -1,0 +1,178 @@
+// The statically typed laws of the extended law with strength_scatter alone and with
+// rolling_friction alone (dem/src/effect_laws.hpp) against the general path of the extended law
+// (EngineSettings::effect_fast_paths = false): a bonded packing squeezed until bonds break, with
+// contact and local damping and gravity, gives the same bits on the fast path's AVX2 walk, on its
+// scalar walk and on the general path (positions, velocities, spins, wall forces and every
+// contact's state, forces and moment), and on one thread and two.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "bondlab/contactlaw/effect_registry.hpp"
+#include "bondlab/contactlaw/extended_law.hpp"
+#include "bondlab/contactlaw/paper_values.hpp"
+#include "bondlab/dem/engine.hpp"
+#include "effect_helpers.hpp"
+
+namespace bondlab::dem {
+namespace {
+
+namespace cl = bondlab::contactlaw;
+constexpr double kRho = 2650.0;
+
+// An n_side × n_side lattice of discs of radius about 4 mm at 8 mm spacing, with random
+// velocities and spins, numbered at random (contacts join the ranges of two threads).
+Particles shuffled_lattice(int n_side, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Particles lattice;
+  for (int a = 0; a < n_side; ++a) {
+    for (int b = 0; b < n_side; ++b) {
+      lattice.add(a * 8.0e-3, b * 8.0e-3, 4.0e-3 - 0.02e-3 * (1.0 + u(rng)), kRho, 1.0);
+      lattice.vx.back() = 0.05 * u(rng);
+      lattice.vy.back() = 0.05 * u(rng);
+      lattice.omega.back() = 5.0 * u(rng);
+    }
+  }
+  std::vector<std::size_t> order(lattice.size());
+  for (std::size_t a = 0; a < order.size(); ++a) order[a] = a;
+  std::shuffle(order.begin(), order.end(), rng);
+  Particles shuffled;
+  for (const std::size_t a : order) {
+    shuffled.add(lattice.x[a], lattice.y[a], lattice.r[a], kRho, 1.0);
+    shuffled.vx.back() = lattice.vx[a];
+    shuffled.vy.back() = lattice.vy[a];
+    shuffled.omega.back() = lattice.omega[a];
+  }
+  return shuffled;
+}
+
+// Walls about touching the lattice's outer discs, closing at `speed` [m/s] from every side.
+Walls closing_walls(int n_side, double speed) {
+  Walls walls;
+  const double edge = (n_side - 1) * 8.0e-3;
+  walls.pos = {-4.0e-3, edge + 4.0e-3, -4.0e-3, edge + 4.0e-3};
+  walls.vel = {speed, -speed, speed, -speed};
+  return walls;
+}
+
+enum class Path { fast_simd, fast_scalar, general };
+
+// A run's results: the discs' kinematics and the walls' forces, then every contact's record, the
+// bonds broken and the moments' largest magnitude, and the engine's account of its kernel.
+struct Outcome {
+  std::vector<double> values;
+  std::int64_t broken = 0;
+  double largest_moment = 0.0;
+  std::string kernel;
+};
+
+Outcome run(const Particles& discs, const Walls& walls, const cl::ExtendedLaw& law, Path path, int threads) {
+  omp_set_num_threads(threads);
+  EngineSettings s;
+  s.contact_damping = 0.05;
+  s.local_damping = 0.1;
+  s.gravity_y = -9.81;
+  s.adapt_threads = false;
+  s.simd_contacts = path == Path::fast_simd;
+  s.simd_max_intact_share = 1.0;  // the AVX2 walk at every step, intact bonds and all
+  s.effect_fast_paths = path != Path::general;
+  Engine e(discs, walls, law, s);
+  e.run(30);
+  e.bond_contacts(1e-4);
+  e.run(300);
+  Outcome out;
+  const Particles& p = e.particles();
+  for (const auto* field : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.theta})
+    out.values.insert(out.values.end(), field->begin(), field->end());
+  for (int w = 0; w < 4; ++w) out.values.push_back(e.walls().force[w]);
+  for (const auto& c : e.contact_records()) {
+    const auto& st = c.state;
+    out.values.insert(
+        out.values.end(),
+        {static_cast<double>(c.i), static_cast<double>(c.j), st.u_n, st.u_s, static_cast<double>(st.status),
+         st.slip, st.u_n_at_event, st.peak_at_break, st.u_r, st.history[0], c.gap0, c.f_n, c.f_s, c.moment});
+    out.largest_moment = std::max(out.largest_moment, std::abs(c.moment));
+  }
+  const auto b = e.bond_counts();
+  out.broken = b.broken_tension + b.broken_shear + b.crushed;
+  out.kernel = e.contact_kernel();
+  omp_set_num_threads(1);
+  return out;
+}
+
+// The same doubles bit for bit (a −0 against a +0 counts as a difference).
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return false;
+  return std::equal(a.begin(), a.end(), b.begin(), [](double x, double y) {
+    return std::bit_cast<std::uint64_t>(x) == std::bit_cast<std::uint64_t>(y);
+  });
+}
+
+cl::ExtendedLaw law_with(const std::string& name, const std::vector<std::pair<std::string, double>>& values) {
+  return cl::ExtendedLaw(cl::paper_dem(300.0), {test::effect(name, values)});
+}
+
+TEST(DemEffectFastPath, EachFastLawGivesTheGeneralPathsBitsOnTheSimdAndTheScalarWalk) {
+  const Particles discs = shuffled_lattice(14, 13);  // 196 discs
+  const Walls walls = closing_walls(14, 0.6);        // fast enough to break bonds
+  const std::vector<std::tuple<std::string, cl::ExtendedLaw>> laws{
+      {"strength_scatter", law_with("strength_scatter", {{"cv", 0.3}, {"seed", 7.0}})},
+      {"rolling_friction", law_with("rolling_friction", {{"k_r", 5.0}, {"mu_r", 0.05}})}};
+  for (const auto& [name, law] : laws) {
+    const Outcome general = run(discs, walls, law, Path::general, 1);
+    EXPECT_GT(general.broken, 10) << name << ": bonds broken";
+    if (name == "rolling_friction") {
+      EXPECT_GT(general.largest_moment, 0.0) << "contacts carry moments";
+    }
+    EXPECT_EQ(general.kernel.find("statically typed"), std::string::npos) << general.kernel;
+    for (const Path path : {Path::fast_simd, Path::fast_scalar}) {
+      const Outcome fast = run(discs, walls, law, path, 1);
+      EXPECT_TRUE(same_bits(general.values, fast.values))
+          << name << (path == Path::fast_simd ? " SIMD" : " scalar");
+      EXPECT_EQ(general.broken, fast.broken) << name;
+      EXPECT_NE(fast.kernel.find("statically typed"), std::string::npos) << fast.kernel;
+      EXPECT_NE(fast.kernel.find(name), std::string::npos) << fast.kernel;
+    }
+  }
+}
+
+// Strength scatter without bonds that draw (cv 0: every factor 1) and a rolling spring with no
+// cap (μ_r 0: the moment of a contact without bond is always cut back to zero) are edge cases of
+// the lanes' arithmetic: still the general path's bits.
+TEST(DemEffectFastPath, TheFastLawsAtTheirZeroValuesGiveTheGeneralPathsBits) {
+  const Particles discs = shuffled_lattice(12, 3);
+  const Walls walls = closing_walls(12, 0.6);
+  for (const auto& law : {law_with("strength_scatter", {}), law_with("rolling_friction", {{"k_r", 5.0}}),
+                          law_with("rolling_friction", {{"mu_r", 0.05}})}) {
+    const Outcome general = run(discs, walls, law, Path::general, 1);
+    EXPECT_TRUE(same_bits(general.values, run(discs, walls, law, Path::fast_simd, 1).values));
+    EXPECT_TRUE(same_bits(general.values, run(discs, walls, law, Path::fast_scalar, 1).values));
+  }
+}
+
+// Enough pairs (more than 2,048) for the step to split the discs between two threads, whose
+// cross contacts the fast laws compute in the heads: the bits of one thread and of the general path.
+TEST(DemEffectFastPath, TheFastLawsGiveTheSameBitsOnOneAndTwoThreads) {
+  const Particles discs = shuffled_lattice(34, 5);  // 1,156 discs, about 2,200 pairs
+  const Walls walls = closing_walls(34, 0.6);
+  for (const auto& law : {law_with("strength_scatter", {{"cv", 0.3}}),
+                          law_with("rolling_friction", {{"k_r", 5.0}, {"mu_r", 0.05}})}) {
+    const Outcome general = run(discs, walls, law, Path::general, 1);
+    for (const Path path : {Path::fast_simd, Path::fast_scalar}) {
+      EXPECT_TRUE(same_bits(general.values, run(discs, walls, law, path, 1).values));
+      EXPECT_TRUE(same_bits(general.values, run(discs, walls, law, path, 2).values));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace bondlab::dem
