@@ -188,12 +188,16 @@ cl::AnyLaw shear_law(const dem::Config& c, const std::string& effect) {
 
 // --simd 0: the scalar contact walk throughout (EngineSettings::simd_contacts), for comparison.
 bool g_simd_contacts = true;
+// --simd-max-intact-share X: the SIMD walk while intact bonds are at most this share of the list's
+// pairs (EngineSettings::simd_max_intact_share; 1: at every step, the bonded sample's too).
+double g_simd_max_intact_share = dem::EngineSettings{}.simd_max_intact_share;
 
 Timing shear_sample(const dem::Sample& sample, const cl::AnyLaw& law, std::int64_t steps,
                     const std::string& label) {
   const auto& c = sample.config;
   dem::EngineSettings settings = dem::engine_settings(c);
   settings.simd_contacts = g_simd_contacts;
+  settings.simd_max_intact_share = g_simd_max_intact_share;
   dem::Engine e = dem::restore_engine(sample.state, law, settings);
   e.bond_contacts(c.bond_gap_tolerance * c.d_min);
   const double rate = c.inertial_number / (c.d50 * std::sqrt(c.density / c.sigma3));
@@ -513,7 +517,7 @@ int main(int argc, char** argv) {
   constexpr const char* kUsage =
       "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads N] [--repeat "
       "R] [--effect NAME|none] [--mode threads-under-load|sizes] [--steps-warm N] [--copies N] [--chunks "
-      "N] [--bed FILE] [--simd 0|1]\n";
+      "N] [--bed FILE] [--simd 0|1] [--simd-max-intact-share X]\n";
   if (argc % 2 == 0) {
     std::fputs(kUsage, stderr);
     return 2;
@@ -547,6 +551,8 @@ int main(int argc, char** argv) {
       chunks = static_cast<int>(value);
     else if (key == "--simd" && (value == 0 || value == 1))
       g_simd_contacts = value == 1;
+    else if (key == "--simd-max-intact-share" && std::atof(argv[k + 1]) >= 0.0)
+      g_simd_max_intact_share = std::atof(argv[k + 1]);
     else {
       std::fputs(kUsage, stderr);
       return 2;
