@@ -169,10 +169,11 @@ Timing lammps_phase_c(const dem::EngineState& start, const dem::EngineSettings& 
   return t;
 }
 
-// The bonded law of the shearing benchmark: the base law, or the extended law with the named
-// effect at its typical values ("none": the extended law without effects).
-cl::AnyLaw shear_law(const dem::Config& c, const std::string& effect) {
-  const auto p = dem::dem_parameters(c, 1000.0);
+// The bonded law of the shearing benchmark (bonds of strength R_tb = r_tb; 0: none, frictional
+// contacts): the base law, or the extended law with the named effect at its typical values
+// ("none": the extended law without effects).
+cl::AnyLaw shear_law(const dem::Config& c, const std::string& effect, double r_tb) {
+  const auto p = dem::dem_parameters(c, r_tb);
   if (effect.empty()) return cl::BondLaw(p);
   if (effect == "none") return cl::ExtendedLaw(p, {});
   const auto* found = cl::EffectRegistry::instance().find(effect);
@@ -191,6 +192,9 @@ bool g_simd_contacts = true;
 // --simd-max-intact-share X: the SIMD walk while intact bonds are at most this share of the list's
 // pairs (EngineSettings::simd_max_intact_share; 1: at every step, the bonded sample's too).
 double g_simd_max_intact_share = dem::EngineSettings{}.simd_max_intact_share;
+// --effect-fast-paths 0: the extended law's general path for every effect list
+// (EngineSettings::effect_fast_paths), for comparison with the fast laws.
+bool g_effect_fast_paths = true;
 
 Timing shear_sample(const dem::Sample& sample, const cl::AnyLaw& law, std::int64_t steps,
                     const std::string& label) {
@@ -198,6 +202,7 @@ Timing shear_sample(const dem::Sample& sample, const cl::AnyLaw& law, std::int64
   dem::EngineSettings settings = dem::engine_settings(c);
   settings.simd_contacts = g_simd_contacts;
   settings.simd_max_intact_share = g_simd_max_intact_share;
+  settings.effect_fast_paths = g_effect_fast_paths;
   dem::Engine e = dem::restore_engine(sample.state, law, settings);
   e.bond_contacts(c.bond_gap_tolerance * c.d_min);
   const double rate = c.inertial_number / (c.d50 * std::sqrt(c.density / c.sigma3));
@@ -507,6 +512,7 @@ int threads_under_load(const dem::EngineState& start, dem::EngineSettings s, std
 int main(int argc, char** argv) {
   std::int64_t steps_a = 30000, steps_b = 40000, steps_c = 40000;
   std::string sample_path, effect;
+  double r_tb = 1000.0;  // --rtb: the bonds' tensile strength in the shearing benchmark [N]
   int max_threads = 2;
   const int default_team = omp_get_max_threads();  // OpenMP's default (OMP_NUM_THREADS or the CPUs)
   int repeat = 1;
@@ -517,7 +523,7 @@ int main(int argc, char** argv) {
   constexpr const char* kUsage =
       "usage: dem_bench [--steps-a N] [--steps-b N] [--steps-c N] [--sample FILE] [--threads N] [--repeat "
       "R] [--effect NAME|none] [--mode threads-under-load|sizes] [--steps-warm N] [--copies N] [--chunks "
-      "N] [--bed FILE] [--simd 0|1] [--simd-max-intact-share X]\n";
+      "N] [--bed FILE] [--simd 0|1] [--simd-max-intact-share X] [--rtb N] [--effect-fast-paths 0|1]\n";
   if (argc % 2 == 0) {
     std::fputs(kUsage, stderr);
     return 2;
@@ -553,6 +559,10 @@ int main(int argc, char** argv) {
       g_simd_contacts = value == 1;
     else if (key == "--simd-max-intact-share" && std::atof(argv[k + 1]) >= 0.0)
       g_simd_max_intact_share = std::atof(argv[k + 1]);
+    else if (key == "--rtb" && std::atof(argv[k + 1]) >= 0.0)
+      r_tb = std::atof(argv[k + 1]);
+    else if (key == "--effect-fast-paths" && (value == 0 || value == 1))
+      g_effect_fast_paths = value == 1;
     else {
       std::fputs(kUsage, stderr);
       return 2;
@@ -566,8 +576,8 @@ int main(int argc, char** argv) {
   print_machine();
   if (!sample_path.empty()) {
     const auto sample = dem::read_sample(sample_path);
-    const auto law = shear_law(sample.config, effect);
-    std::printf("bondlab biaxial shearing, bonded (R_tb 1 kN), %s: %zu discs, %lld steps\n",
+    const auto law = shear_law(sample.config, effect, r_tb);
+    std::printf("bondlab biaxial shearing, bonded (R_tb %g N), %s: %zu discs, %lld steps\n", r_tb,
                 effect.empty() ? "base law" : ("extended law, effect " + effect).c_str(),
                 sample.state.particles.size(), static_cast<long long>(steps_c));
     thread_scaling("bondlab_shear", max_threads, repeat,

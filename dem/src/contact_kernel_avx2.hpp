@@ -92,14 +92,17 @@ __attribute__((target("avx2"), always_inline)) inline QuadGeometry quad_geometry
       rs};
 }
 
-// The lanes of contacts s[0..3] whose status is `status` (all bits set): intact bonds, say.
+// The statuses of contacts s[0..3], one per lane.
 template <class State>
+__attribute__((target("avx2"), always_inline)) inline __m256i quad_status(const State* s) {
+  return _mm256_set_epi64x(static_cast<long long>(s[3].status), static_cast<long long>(s[2].status),
+                           static_cast<long long>(s[1].status), static_cast<long long>(s[0].status));
+}
+// The lanes whose status is `status` (all bits set): intact bonds, say.
 __attribute__((target("avx2"), always_inline)) inline __m256d status_lanes(
-    const State* s, cl::BondStatus status = cl::BondStatus::intact) {
-  return _mm256_castsi256_pd(_mm256_cmpeq_epi64(
-      _mm256_set_epi64x(static_cast<long long>(s[3].status), static_cast<long long>(s[2].status),
-                        static_cast<long long>(s[1].status), static_cast<long long>(s[0].status)),
-      _mm256_set1_epi64x(static_cast<long long>(status))));
+    __m256i statuses, cl::BondStatus status = cl::BondStatus::intact) {
+  return _mm256_castsi256_pd(
+      _mm256_cmpeq_epi64(statuses, _mm256_set1_epi64x(static_cast<long long>(status))));
 }
 
 // A quad's forces and new displacements, lane by lane.
@@ -156,6 +159,7 @@ __attribute__((target("avx2"), always_inline)) inline void store_quad(
 struct RollingLanes {
   double k_r = 0.0, mu_r = 0.0;
   double* moment = nullptr;  // the chunk's moments, offset as its forces
+  double* cfm = nullptr;     // each pair's last moment
 };
 
 // An intact bond's trial bounds: the law's, or scaled by each bond's strength factor as update()
@@ -180,9 +184,10 @@ __attribute__((target("avx2"), always_inline)) inline LawLanes bond_lanes(const 
 // The slip under load of the quad's bonds broken in shear (the extended state's bookkeeping):
 // update() adds |du_s| while F_n > 0 (which the open lanes, at rest, do not have).
 template <class State>
-__attribute__((target("avx2"), always_inline)) inline void slip_under_load(State* s, __m256d loose_fn,
+__attribute__((target("avx2"), always_inline)) inline void slip_under_load(State* s, __m256i statuses,
+                                                                           __m256d loose_fn,
                                                                            cl::lanes::Lanes4 du_s) {
-  const __m256d sliding = _mm256_and_pd(status_lanes(s, cl::BondStatus::broken_shear),
+  const __m256d sliding = _mm256_and_pd(status_lanes(statuses, cl::BondStatus::broken_shear),
                                         _mm256_cmp_pd(loose_fn, _mm256_setzero_pd(), _CMP_GT_OQ));
   const int lanes = _mm256_movemask_pd(sliding);
   if (lanes == 0) [[likely]]
@@ -202,7 +207,7 @@ __attribute__((target("avx2"), always_inline)) inline void rolling_quad(const Ro
                                                                         const QuadGeometry& g, __m256d intact,
                                                                         __m256d loose_fn, int law_bits,
                                                                         __m256d step, cl::ExtendedState* s,
-                                                                        std::int32_t o) {
+                                                                        std::int32_t k, std::int32_t o) {
   const __m256d zero = _mm256_setzero_pd(), sign = _mm256_set1_pd(-0.0);
   const __m256d u_r0 = _mm256_set_pd(s[3].u_r, s[2].u_r, s[1].u_r, s[0].u_r);
   const __m256d u_r1 = _mm256_add_pd(u_r0, _mm256_mul_pd(g.dw, step));
@@ -216,7 +221,11 @@ __attribute__((target("avx2"), always_inline)) inline void rolling_quad(const Ro
   const __m256d limit = _mm256_and_pd(cap, _mm256_and_pd(pressed, _mm256_cmp_pd(zero, cap, _CMP_LT_OQ)));
   const __m256d keep = _mm256_cmp_pd(_mm256_andnot_pd(sign, trial), limit, _CMP_LE_OQ);
   const __m256d capped = _mm256_or_pd(_mm256_and_pd(trial, sign), limit);  // copysign(limit, trial)
-  const __m256d u_capped = r.k_r > 0.0 ? _mm256_div_pd(capped, k_r) : zero;
+  // The spring cut back to the cap, where a touching contact without bond is capped (the division
+  // only where one is).
+  const __m256d capped_loose = _mm256_andnot_pd(keep, _mm256_andnot_pd(_mm256_or_pd(intact, g.open), sign));
+  const __m256d u_capped =
+      r.k_r > 0.0 && _mm256_movemask_pd(capped_loose) != 0 ? _mm256_div_pd(capped, k_r) : zero;
   const __m256d loose_moment = _mm256_blendv_pd(capped, trial, keep);
   const __m256d loose_u_r = _mm256_blendv_pd(u_capped, u_r1, keep);
   // Open without bond: at rest (a spring at ±0 is left as it is).
@@ -231,6 +240,7 @@ __attribute__((target("avx2"), always_inline)) inline void rolling_quad(const Ro
   _mm256_store_pd(u_lanes, u_r);
   for (int l = 0; l < 4; ++l) s[l].u_r = u_lanes[l];
   _mm256_storeu_pd(r.moment + o, moment);
+  _mm256_storeu_pd(r.cfm + k, moment);  // the full law's lanes are overwritten after
 }
 
 // The first pass of a chunk four contacts at a time in AVX2 lanes, for k0 <= k < k0 + 4·quads:
@@ -261,7 +271,8 @@ __attribute__((target("avx2"))) std::int32_t contact_quads_avx2(
     if constexpr (kPrefetch) prefetch_quad<kDamped>(state, damping, ci, cj, cfn, cfs, k);
     const QuadGeometry g = quad_geometry(m, lane_mask, ci, cj, k, step);
     typename Law::State* s = state + k;
-    const __m256d intact = status_lanes(s);
+    const __m256i statuses = quad_status(s);
+    const __m256d intact = status_lanes(statuses);
     const Lanes4 u_n0 = _mm256_set_pd(s[3].u_n, s[2].u_n, s[1].u_n, s[0].u_n);
     const Lanes4 u_s0 = _mm256_set_pd(s[3].u_s, s[2].u_s, s[1].u_s, s[0].u_s);
 
@@ -285,11 +296,11 @@ __attribute__((target("avx2"))) std::int32_t contact_quads_avx2(
       full_count = intact_bonds_quad<Law, kDamped>(bond_lanes<Law>(law, s), intact, g, gap0, k, u_n0, u_s0,
                                                    dashpot, out, full, full_count);
     if constexpr (LawTraits<Law>::kFast) {
-      slip_under_load(s, loose.f_n.v, g.du_s);
+      slip_under_load(s, statuses, loose.f_n.v, g.du_s);
       if constexpr (LawTraits<Law>::kRolling) {
         int law_bits = 0;
         for (std::int32_t e = quad_full; e < full_count; ++e) law_bits |= 1 << (full[e] - k);
-        rolling_quad(rolling, g, intact, loose.f_n.v, law_bits, step, s, k - k0);
+        rolling_quad(rolling, g, intact, loose.f_n.v, law_bits, step, s, k, k - k0);
       }
     }
     store_quad(out, g, s, cfn, cfs, k, out_fx, out_fy, out_fs, k - k0);
@@ -344,7 +355,6 @@ template <bool kFast, bool kRolling>
         const double moment = c.m[k - k0];
         sm += moment;
         mq[j] -= moment;
-        cfm[k] = moment;
       } else if constexpr (kFast) {
         cfm[k] = 0.0;
       }
@@ -387,7 +397,7 @@ template <bool kDamped, class Law>
   [[maybe_unused]] double *const cfm = w.cfm, *const mq = w.mq;
   double chunk_fx[kChunkContacts], chunk_fy[kChunkContacts], chunk_fs[kChunkContacts];
   [[maybe_unused]] double chunk_m[kRolling ? kChunkContacts : 1];
-  const RollingLanes rolling{w.k_r, w.mu_r, chunk_m};
+  const RollingLanes rolling{w.k_r, w.mu_r, chunk_m, cfm};
   std::int32_t chunk_full[kChunkContacts];  // the contacts left to the full law
   std::int32_t i = from;
   while (i < to) {
@@ -415,7 +425,7 @@ template <bool kDamped, class Law>
       chunk_fx[k - k0] = f.fx;
       chunk_fy[k - k0] = f.fy;
       chunk_fs[k - k0] = f.fs;
-      if constexpr (kRolling) chunk_m[k - k0] = f.m;
+      if constexpr (kRolling) chunk_m[k - k0] = cfm[k] = f.m;
       cfn[k] = f.fn;
       cfs[k] = f.fs;
     }
