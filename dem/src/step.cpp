@@ -31,8 +31,12 @@ template <class Law, bool kDamped, bool kLocalDamping, bool kGravity>
 class Engine::StepPass {
  public:
   using State = typename Law::State;
-  // Laws with effects may have a rolling direction: their contacts' moments are summed per disc.
+  // Laws with effects may have a rolling direction: their contacts' moments are recorded per pair
+  // and summed per disc. A fast law without one (strength_scatter) records its zero moments but
+  // sums none: the sums would stay +0, and a disc's torque, a sum from +0 that is never −0, plus
+  // +0 is itself.
   static constexpr bool kMoment = !Law::kBase;
+  static constexpr bool kMomentSums = LawTraits<Law>::kRolling;
   // A local copy of the base law or a fast law (effect_laws.hpp): the update inlines against
   // registers. The extended law (a list of effects behind virtual calls) is used where it is, to
   // copy no vector per step.
@@ -90,7 +94,8 @@ class Engine::StepPass {
   DiscView discs_;
   State* state_;
   double *gap0_, *cfs_, *cfn_, *fx_, *fy_, *tq_;
-  double *mq_ = nullptr, *cfm_ = nullptr, *cross_m_ = nullptr;  // kMoment
+  double* mq_ = nullptr;                        // kMomentSums
+  double *cfm_ = nullptr, *cross_m_ = nullptr;  // kMoment
   const std::int32_t *range_begin_, *cross_, *cross_begin_, *cross_by_j_, *cross_in_begin_, *cross_owner_;
   double *cross_fx_, *cross_fy_, *cross_fs_, *cross_fn_, *cross_gap0_;
   State* cross_state_;
@@ -152,11 +157,13 @@ Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::StepPass(Engine& e, con
   fx_ = e.fx_.data();
   fy_ = e.fy_.data();
   tq_ = e.tq_.data();
-  if constexpr (kMoment) {
+  if constexpr (kMomentSums) {
     if (e.mq_.size() != e.p_.size()) e.mq_.assign(e.p_.size(), 0.0);
+    mq_ = e.mq_.data();
+  }
+  if constexpr (kMoment) {
     if (e.cfm_.size() != e.ci_.size()) e.cfm_.assign(e.ci_.size(), 0.0);
     if (e.cross_m_.size() != e.cross_fn_.size()) e.cross_m_.assign(e.cross_fn_.size(), 0.0);
-    mq_ = e.mq_.data();
     cfm_ = e.cfm_.data();
     cross_m_ = e.cross_m_.data();
   }
@@ -228,7 +235,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::prepare(int t, std
     zero_x[a] = 0.0;
     zero_y[a] = 0.0;
     zero_t[a] = 0.0;
-    if constexpr (kMoment) mq_[a] = 0.0;
+    if constexpr (kMomentSums) mq_[a] = 0.0;
     if (own != nullptr) own[a & mask] = {v.x[a], v.y[a], v.vx[a], v.vy[a], v.w[a], v.r[a], 0.0, 0.0};
   }
   prepare_wall_forces(t, to);
@@ -302,7 +309,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::head(int t) {
     fx_[j] += f.fx;
     fy_[j] += f.fy;
     tq_[j] += f.fs;
-    if constexpr (kMoment) mq_[j] -= f.m;
+    if constexpr (kMomentSums) mq_[j] -= f.m;
   }
   std::atomic_ref<std::int64_t>(cross_ready_[t].pass).store(token_, std::memory_order_release);
 }
@@ -330,11 +337,11 @@ template <class Law, bool kDamped, bool kLocalDamping, bool kGravity>
     a.tq[j] += f.fs;
     a.cfn[k] = f.fn;
     a.cfs[k] = f.fs;
-    if constexpr (kMoment) {
+    if constexpr (kMomentSums) {
       s.m += f.m;  // +M on i, -M on j: the moment resists θ_j − θ_i
       a.mq[j] -= f.m;
-      a.cfm[k] = f.m;
     }
+    if constexpr (kMoment) a.cfm[k] = f.m;
   }
 }
 
@@ -357,7 +364,7 @@ Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::take_cross_contact(std:
     s.x -= cross_fx_[q];
     s.y -= cross_fy_[q];
     s.t += cross_fs_[q];
-    if constexpr (kMoment) s.m += cross_m_[q];
+    if constexpr (kMomentSums) s.m += cross_m_[q];
   }
   a.state[k] = cross_state_[q];
   a.gap0[k] = cross_gap0_[q];
@@ -416,7 +423,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
   for (std::int32_t i = from; i < to; ++i) {
     // Disc i's contacts as j were all added before (their i is smaller); now its own. They are
     // sorted by j, so its cross contacts (j in a later range) are the last ones.
-    DiscSums s{a.fx[i], a.fy[i], a.tq[i], kMoment ? a.mq[i] : 0.0};
+    DiscSums s{a.fx[i], a.fy[i], a.tq[i], kMomentSums ? a.mq[i] : 0.0};
     const std::int32_t first = ib[i], last = ib[i + 1];
     std::int32_t first_cross = last;
     if constexpr (kCross) {
@@ -428,7 +435,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
     a.fx[i] = s.x;
     a.fy[i] = s.y;
     a.tq[i] = s.t;
-    if constexpr (kMoment) a.mq[i] = s.m;
+    if constexpr (kMomentSums) a.mq[i] = s.m;
   }
 }
 
@@ -471,10 +478,11 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::walk(int t) {
                                        large_bed_};
   const auto integrate_block = [&](std::int32_t from, std::int32_t to) {
 #ifdef BONDLAB_DEM_AVX2
-    const double d2 = has_avx2_ ? integrate_avx2<kLocalDamping, kGravity, kMoment>(discs_of_range, from, to)
-                                : integrate<kLocalDamping, kGravity, kMoment>(discs_of_range, from, to);
+    const double d2 = has_avx2_
+                          ? integrate_avx2<kLocalDamping, kGravity, kMomentSums>(discs_of_range, from, to)
+                          : integrate<kLocalDamping, kGravity, kMomentSums>(discs_of_range, from, to);
 #else
-    const double d2 = integrate<kLocalDamping, kGravity, kMoment>(discs_of_range, from, to);
+    const double d2 = integrate<kLocalDamping, kGravity, kMomentSums>(discs_of_range, from, to);
 #endif
     c.max_d2 = std::max(c.max_d2, d2);
   };
