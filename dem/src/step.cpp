@@ -3,8 +3,8 @@
 //   1. head     — the cross contacts whose j the range owns, computed first and handed to i's range;
 //   2. prepare  — a block of the range's discs made ready for the walk: forces zeroed, AVX2 lanes
 //                 refreshed, wall forces added;
-//   3. walk     — the block's contacts (scalar, or the base law's two-pass AVX2 walk), each disc's
-//                 forces summed in one fixed order;
+//   3. walk     — the block's contacts (scalar, or the two-pass AVX2 walk of the base law and of
+//                 the fast laws of effect_laws.hpp), each disc's forces summed in one fixed order;
 //   4. integrate — the block's leapfrog, once no later contact of the step reads it.
 // Then, on one thread (Engine::finish_step): the bonds broken, the work shares, the walls' totals
 // and motion, and a list build when a disc or a wall has moved more than half the skin.
@@ -16,6 +16,7 @@
 
 #include "contact_kernel.hpp"
 #include "contact_kernel_avx2.hpp"
+#include "effect_laws.hpp"
 #include "engine_internal.hpp"
 #include "integration.hpp"
 
@@ -30,11 +31,16 @@ template <class Law, bool kDamped, bool kLocalDamping, bool kGravity>
 class Engine::StepPass {
  public:
   using State = typename Law::State;
-  // Laws with effects may have a rolling direction: their contacts' moments are summed per disc.
+  // Laws with effects may have a rolling direction: their contacts' moments are recorded per pair
+  // and summed per disc. A fast law without one (strength_scatter) records its zero moments but
+  // sums none: the sums would stay +0, and a disc's torque, a sum from +0 that is never −0, plus
+  // +0 is itself.
   static constexpr bool kMoment = !Law::kBase;
-  // A local copy of the base law: the update inlines against registers. The extended law (a list
-  // of effects behind virtual calls) is used where it is, to copy no vector per step.
-  using LawHeld = std::conditional_t<Law::kBase, const Law, const Law&>;
+  static constexpr bool kMomentSums = LawTraits<Law>::kRolling;
+  // A local copy of the base law or a fast law (effect_laws.hpp): the update inlines against
+  // registers. The extended law (a list of effects behind virtual calls) is used where it is, to
+  // copy no vector per step.
+  using LawHeld = std::conditional_t<Law::kBase || LawTraits<Law>::kFast, const Law, const Law&>;
 
   StepPass(Engine& e, const Law& law, History<State>& h, int ranges);
   void run();  // heads and walks of every range, on one thread or one per range
@@ -88,7 +94,8 @@ class Engine::StepPass {
   DiscView discs_;
   State* state_;
   double *gap0_, *cfs_, *cfn_, *fx_, *fy_, *tq_;
-  double *mq_ = nullptr, *cfm_ = nullptr, *cross_m_ = nullptr;  // kMoment
+  double* mq_ = nullptr;                        // kMomentSums
+  double *cfm_ = nullptr, *cross_m_ = nullptr;  // kMoment
   const std::int32_t *range_begin_, *cross_, *cross_begin_, *cross_by_j_, *cross_in_begin_, *cross_owner_;
   double *cross_fx_, *cross_fy_, *cross_fs_, *cross_fn_, *cross_gap0_;
   State* cross_state_;
@@ -120,11 +127,12 @@ Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::StepPass(Engine& e, con
   const std::size_t lane_slots = ring_ > 0
                                      ? static_cast<std::size_t>(ring_) * static_cast<std::size_t>(ranges)
                                      : static_cast<std::size_t>(n);
-  if (Law::kBase && use_avx2_ && e.lanes_.size() != lane_slots) e.lanes_.resize(lane_slots);
-  lanes_ = Law::kBase && use_avx2_ ? e.lanes_.data() : nullptr;
+  constexpr bool kLanes = LawTraits<Law>::kLanes;  // the base law and the fast laws
+  if (kLanes && use_avx2_ && e.lanes_.size() != lane_slots) e.lanes_.resize(lane_slots);
+  lanes_ = kLanes && use_avx2_ ? e.lanes_.data() : nullptr;
   lane_mask_ = ring_ > 0 ? ring_ - 1 : -1;
 #ifdef BONDLAB_DEM_AVX2
-  if constexpr (Law::kBase) lane_constants_ = law.lane_constants();
+  if constexpr (LawTraits<Law>::kLanes) lane_constants_ = law.lane_constants();
 #endif
   ci_ = e.ci_.data();
   cj_ = e.cj_.data();
@@ -149,11 +157,13 @@ Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::StepPass(Engine& e, con
   fx_ = e.fx_.data();
   fy_ = e.fy_.data();
   tq_ = e.tq_.data();
-  if constexpr (kMoment) {
+  if constexpr (kMomentSums) {
     if (e.mq_.size() != e.p_.size()) e.mq_.assign(e.p_.size(), 0.0);
+    mq_ = e.mq_.data();
+  }
+  if constexpr (kMoment) {
     if (e.cfm_.size() != e.ci_.size()) e.cfm_.assign(e.ci_.size(), 0.0);
     if (e.cross_m_.size() != e.cross_fn_.size()) e.cross_m_.assign(e.cross_fn_.size(), 0.0);
-    mq_ = e.mq_.data();
     cfm_ = e.cfm_.data();
     cross_m_ = e.cross_m_.data();
   }
@@ -225,7 +235,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::prepare(int t, std
     zero_x[a] = 0.0;
     zero_y[a] = 0.0;
     zero_t[a] = 0.0;
-    if constexpr (kMoment) mq_[a] = 0.0;
+    if constexpr (kMomentSums) mq_[a] = 0.0;
     if (own != nullptr) own[a & mask] = {v.x[a], v.y[a], v.vx[a], v.vy[a], v.w[a], v.r[a], 0.0, 0.0};
   }
   prepare_wall_forces(t, to);
@@ -299,7 +309,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::head(int t) {
     fx_[j] += f.fx;
     fy_[j] += f.fy;
     tq_[j] += f.fs;
-    if constexpr (kMoment) mq_[j] -= f.m;
+    if constexpr (kMomentSums) mq_[j] -= f.m;
   }
   std::atomic_ref<std::int64_t>(cross_ready_[t].pass).store(token_, std::memory_order_release);
 }
@@ -327,11 +337,11 @@ template <class Law, bool kDamped, bool kLocalDamping, bool kGravity>
     a.tq[j] += f.fs;
     a.cfn[k] = f.fn;
     a.cfs[k] = f.fs;
-    if constexpr (kMoment) {
+    if constexpr (kMomentSums) {
       s.m += f.m;  // +M on i, -M on j: the moment resists θ_j − θ_i
       a.mq[j] -= f.m;
-      a.cfm[k] = f.m;
     }
+    if constexpr (kMoment) a.cfm[k] = f.m;
   }
 }
 
@@ -354,7 +364,7 @@ Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::take_cross_contact(std:
     s.x -= cross_fx_[q];
     s.y -= cross_fy_[q];
     s.t += cross_fs_[q];
-    if constexpr (kMoment) s.m += cross_m_[q];
+    if constexpr (kMomentSums) s.m += cross_m_[q];
   }
   a.state[k] = cross_state_[q];
   a.gap0[k] = cross_gap0_[q];
@@ -381,23 +391,29 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
   const std::int32_t* ib = ib_;
   const LoopArrays a{cj_, damping_, state_, gap0_, cfn_, cfs_, fx_, fy_, tq_, mq_, cfm_};
 #ifdef BONDLAB_DEM_AVX2
-  if constexpr (Law::kBase && !kCross) {
+  if constexpr (LawTraits<Law>::kLanes && !kCross) {
     if (use_avx2_) {
-      const TwoPassWalk walk_data{reinterpret_cast<const double*>(own_lanes),
-                                  lane_mask_,
-                                  ci_,
-                                  a.cj,
-                                  ib,
-                                  a.damping,
-                                  a.gap0,
-                                  a.state,
-                                  a.cfn,
-                                  a.cfs,
-                                  a.fx,
-                                  a.fy,
-                                  a.tq,
-                                  step,
-                                  large_bed_};
+      TwoPassWalk<State> walk_data{reinterpret_cast<const double*>(own_lanes),
+                                   lane_mask_,
+                                   ci_,
+                                   a.cj,
+                                   ib,
+                                   a.damping,
+                                   a.gap0,
+                                   a.state,
+                                   a.cfn,
+                                   a.cfs,
+                                   a.fx,
+                                   a.fy,
+                                   a.tq,
+                                   step,
+                                   large_bed_};
+      if constexpr (LawTraits<Law>::kFast) {
+        walk_data.cfm = a.cfm;
+        walk_data.mq = a.mq;
+        walk_data.k_r = local_law.rolling_stiffness();
+        walk_data.mu_r = local_law.rolling_friction();
+      }
       from = two_pass_walk<kDamped>(local_law, lane_constants_, view, walk_data, from, to, c.breaks);
     }
   }
@@ -407,7 +423,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
   for (std::int32_t i = from; i < to; ++i) {
     // Disc i's contacts as j were all added before (their i is smaller); now its own. They are
     // sorted by j, so its cross contacts (j in a later range) are the last ones.
-    DiscSums s{a.fx[i], a.fy[i], a.tq[i], kMoment ? a.mq[i] : 0.0};
+    DiscSums s{a.fx[i], a.fy[i], a.tq[i], kMomentSums ? a.mq[i] : 0.0};
     const std::int32_t first = ib[i], last = ib[i + 1];
     std::int32_t first_cross = last;
     if constexpr (kCross) {
@@ -419,7 +435,7 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::contact_loop(std::
     a.fx[i] = s.x;
     a.fy[i] = s.y;
     a.tq[i] = s.t;
-    if constexpr (kMoment) a.mq[i] = s.m;
+    if constexpr (kMomentSums) a.mq[i] = s.m;
   }
 }
 
@@ -462,10 +478,11 @@ void Engine::StepPass<Law, kDamped, kLocalDamping, kGravity>::walk(int t) {
                                        large_bed_};
   const auto integrate_block = [&](std::int32_t from, std::int32_t to) {
 #ifdef BONDLAB_DEM_AVX2
-    const double d2 = has_avx2_ ? integrate_avx2<kLocalDamping, kGravity, kMoment>(discs_of_range, from, to)
-                                : integrate<kLocalDamping, kGravity, kMoment>(discs_of_range, from, to);
+    const double d2 = has_avx2_
+                          ? integrate_avx2<kLocalDamping, kGravity, kMomentSums>(discs_of_range, from, to)
+                          : integrate<kLocalDamping, kGravity, kMomentSums>(discs_of_range, from, to);
 #else
-    const double d2 = integrate<kLocalDamping, kGravity, kMoment>(discs_of_range, from, to);
+    const double d2 = integrate<kLocalDamping, kGravity, kMomentSums>(discs_of_range, from, to);
 #endif
     c.max_d2 = std::max(c.max_d2, d2);
   };
@@ -581,7 +598,7 @@ void Engine::advance() {
   const bool damped = s_.contact_damping > 0.0, local = s_.local_damping > 0.0, gravity = s_.gravity_y != 0.0;
   // One dispatch per step on the law, then one instantiation per combination of settings, so that
   // the walk carries no branch on either.
-  with_law([&]<class Law>(const Law& law, History<typename Law::State>& h) {
+  const auto run = [&]<class Law>(const Law& law, History<typename Law::State>& h) {
     if (damped) {
       if (local)
         gravity ? advance_impl<Law, true, true, true>(law, h) : advance_impl<Law, true, true, false>(law, h);
@@ -596,6 +613,17 @@ void Engine::advance() {
         gravity ? advance_impl<Law, false, false, true>(law, h)
                 : advance_impl<Law, false, false, false>(law, h);
     }
+  };
+  with_law([&]<class Law>(const Law& law, History<typename Law::State>& h) {
+    if constexpr (std::is_same_v<Law, cl::ExtendedLaw>) {
+      // An effect list that is exactly one of the fast laws' effects runs that law (effect_laws.hpp).
+      switch (s_.effect_fast_paths ? fast_effect_of(law) : FastEffect::none) {
+        case FastEffect::strength_scatter: return run(ScatterLaw(law), h);
+        case FastEffect::rolling_friction: return run(RollingFrictionLaw(law), h);
+        case FastEffect::none: break;
+      }
+    }
+    run(law, h);
   });
 }
 
