@@ -106,9 +106,17 @@ double config_si(const std::string& key_as_given, const std::string& text) {
 std::string unit_suffix(const std::string& text) {
   if (units::parse_number(text)) return "";
   static const std::vector<std::pair<Dimension, const char*>> suffixes{
-      {Dimension::pressure, "_Pa"},       {Dimension::force, "_N"}, {Dimension::length, "_m"},
-      {Dimension::stiffness, "_N_per_m"}, {Dimension::time, "_s"},  {Dimension::strain_rate, "_per_s"},
-      {Dimension::density, "_kg_per_m3"}};
+      {Dimension::pressure, "_Pa"},
+      {Dimension::force, "_N"},
+      {Dimension::length, "_m"},
+      {Dimension::stiffness, "_N_per_m"},
+      {Dimension::time, "_s"},
+      {Dimension::strain_rate, "_per_s"},
+      {Dimension::density, "_kg_per_m3"},
+      {Dimension::velocity, "_m_per_s"},
+      {Dimension::angle, "_rad"},
+      {Dimension::moment, "_N_m"},
+      {Dimension::rotational_stiffness, "_N_m_per_rad"}};
   for (const auto& [dimension, suffix] : suffixes) {
     try {
       (void)units::parse_quantity(text, dimension);

@@ -55,6 +55,9 @@ constexpr std::array kUnits{
     UnitEntry{"kNm", Dimension::moment, 1e3},
     UnitEntry{"N*m/rad", Dimension::rotational_stiffness, 1.0},
     UnitEntry{"Nm/rad", Dimension::rotational_stiffness, 1.0},
+    UnitEntry{"m/s", Dimension::velocity, 1.0},
+    UnitEntry{"mm/s", Dimension::velocity, 1e-3},
+    UnitEntry{"um/s", Dimension::velocity, 1e-6},
     UnitEntry{"kg/m3", Dimension::density, 1.0},
     UnitEntry{"g/cm3", Dimension::density, 1e3},
 };
@@ -81,6 +84,7 @@ std::string_view name(Dimension dimension) {
     case Dimension::angle: return "angle";
     case Dimension::moment: return "moment";
     case Dimension::rotational_stiffness: return "rotational stiffness";
+    case Dimension::velocity: return "velocity";
   }
   return "quantity";
 }

@@ -87,7 +87,7 @@ const std::vector<Key>& keys() {
       REAL("biaxial.strain_rate", strain_rate, Dimension::strain_rate),
       REAL("biaxial.servo_alpha", servo_alpha, Dimension::dimensionless),
       REAL("biaxial.servo_integral", servo_integral, Dimension::dimensionless),
-      REAL("biaxial.servo_max_speed", servo_max_speed, Dimension::dimensionless),
+      REAL("biaxial.servo_max_speed", servo_max_speed, Dimension::velocity),
       REAL("biaxial.record_every", record_every, Dimension::dimensionless),
       REAL("biaxial.snapshot_every", snapshot_every, Dimension::dimensionless),
       INT("biaxial.checkpoint_every", checkpoint_every),

@@ -1,9 +1,10 @@
+#include "bondlab/common/units.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "bondlab/common/input_error.hpp"
-#include "bondlab/common/units.hpp"
 
 namespace bondlab::units {
 namespace {
@@ -18,6 +19,9 @@ TEST(Units, ParsesQuantitiesWithSuffixes) {
   EXPECT_DOUBLE_EQ(parse_quantity("1.5e-3 MN/m", Dimension::stiffness), 1.5e3);
   EXPECT_DOUBLE_EQ(parse_quantity("0.1%/min", Dimension::strain_rate), 0.001 / 60.0);
   EXPECT_DOUBLE_EQ(parse_quantity("2.65g/cm3", Dimension::density), 2650.0);
+  EXPECT_DOUBLE_EQ(parse_quantity("50mm/s", Dimension::velocity), 0.05);
+  EXPECT_DOUBLE_EQ(parse_quantity("0.1 m/s", Dimension::velocity), 0.1);
+  EXPECT_THROW((void)parse_quantity("0.1kN", Dimension::velocity), InputError);
   EXPECT_DOUBLE_EQ(parse_quantity("1e3", Dimension::force), 1000.0);  // bare number: SI
   EXPECT_TRUE(std::isinf(parse_quantity("inf N", Dimension::force)));
 }

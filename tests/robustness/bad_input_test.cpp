@@ -268,6 +268,7 @@ TEST_F(Robustness, PrepareRefusesConfigurationValuesOutOfRange) {
            ConfigCase{"dem.local_damping=1", "dem.local_damping: value 1 is out of range"},
            ConfigCase{"biaxial.servo_max_speed=1e300",
                       "biaxial.servo_max_speed: value 1e+300 is out of range"},
+           ConfigCase{"biaxial.servo_max_speed=0.1kN", "expected a velocity"},
            ConfigCase{"sample.d_max=2mm", "sample.d_max: value 0.002 is out of range"},
            ConfigCase{"contact.k_n=0", "contact.k_n: value 0 is out of range"},
            ConfigCase{"dem.skin=1e300", "dem.skin: value 1e+300 is out of range"},

@@ -21,6 +21,7 @@ enum class Dimension {
   angle,                 // rad mrad deg
   moment,                // N*m Nm kN*m kNm
   rotational_stiffness,  // N*m/rad Nm/rad
+  velocity,              // m/s mm/s um/s
 };
 
 [[nodiscard]] std::string_view name(Dimension dimension);
@@ -28,7 +29,7 @@ enum class Dimension {
 // Scale to SI for a unit symbol of the given dimension ("kN" -> 1e3), or nullopt if the symbol
 // is not a unit of that dimension. Symbols: N kN MN | m mm um µm | Pa kPa MPa GPa |
 // N/m kN/m MN/m N/mm kN/mm (also written N_per_m, kN_per_mm, ...) | s ms min h |
-// 1/s %/s %/min | kg/m3 g/cm3 | rad mrad deg | N*m Nm kN*m kNm | N*m/rad Nm/rad.
+// 1/s %/s %/min | kg/m3 g/cm3 | rad mrad deg | N*m Nm kN*m kNm | N*m/rad Nm/rad | m/s mm/s um/s.
 [[nodiscard]] std::optional<double> scale_to_si(std::string_view symbol, Dimension dimension);
 
 // The symbols accepted for a dimension, for error messages ("N, kN, MN").
