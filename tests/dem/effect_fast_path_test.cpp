@@ -21,48 +21,14 @@
 #include "bondlab/contactlaw/paper_values.hpp"
 #include "bondlab/dem/engine.hpp"
 #include "effect_helpers.hpp"
+#include "lattice.hpp"
 
 namespace bondlab::dem {
 namespace {
 
 namespace cl = bondlab::contactlaw;
-constexpr double kRho = 2650.0;
-
-// An n_side × n_side lattice of discs of radius about 4 mm at 8 mm spacing, with random
-// velocities and spins, numbered at random (contacts join the ranges of two threads).
-Particles shuffled_lattice(int n_side, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Particles lattice;
-  for (int a = 0; a < n_side; ++a) {
-    for (int b = 0; b < n_side; ++b) {
-      lattice.add(a * 8.0e-3, b * 8.0e-3, 4.0e-3 - 0.02e-3 * (1.0 + u(rng)), kRho, 1.0);
-      lattice.vx.back() = 0.05 * u(rng);
-      lattice.vy.back() = 0.05 * u(rng);
-      lattice.omega.back() = 5.0 * u(rng);
-    }
-  }
-  std::vector<std::size_t> order(lattice.size());
-  for (std::size_t a = 0; a < order.size(); ++a) order[a] = a;
-  std::shuffle(order.begin(), order.end(), rng);
-  Particles shuffled;
-  for (const std::size_t a : order) {
-    shuffled.add(lattice.x[a], lattice.y[a], lattice.r[a], kRho, 1.0);
-    shuffled.vx.back() = lattice.vx[a];
-    shuffled.vy.back() = lattice.vy[a];
-    shuffled.omega.back() = lattice.omega[a];
-  }
-  return shuffled;
-}
-
-// Walls about touching the lattice's outer discs, closing at `speed` [m/s] from every side.
-Walls closing_walls(int n_side, double speed) {
-  Walls walls;
-  const double edge = (n_side - 1) * 8.0e-3;
-  walls.pos = {-4.0e-3, edge + 4.0e-3, -4.0e-3, edge + 4.0e-3};
-  walls.vel = {speed, -speed, speed, -speed};
-  return walls;
-}
+using test::closing_walls;
+using test::packed_shuffled;
 
 enum class Path { fast_simd, fast_scalar, general };
 
@@ -122,8 +88,8 @@ cl::ExtendedLaw law_with(const std::string& name, const std::vector<std::pair<st
 }
 
 TEST(DemEffectFastPath, EachFastLawGivesTheGeneralPathsBitsOnTheSimdAndTheScalarWalk) {
-  const Particles discs = shuffled_lattice(14, 13);  // 196 discs
-  const Walls walls = closing_walls(14, 0.6);        // fast enough to break bonds
+  const Particles discs = packed_shuffled(14, 13);  // 196 discs
+  const Walls walls = closing_walls(14, 0.6);       // fast enough to break bonds
   const std::vector<std::tuple<std::string, cl::ExtendedLaw>> laws{
       {"strength_scatter", law_with("strength_scatter", {{"cv", 0.3}, {"seed", 7.0}})},
       {"rolling_friction", law_with("rolling_friction", {{"k_r", 5.0}, {"mu_r", 0.05}})}};
@@ -149,7 +115,7 @@ TEST(DemEffectFastPath, EachFastLawGivesTheGeneralPathsBitsOnTheSimdAndTheScalar
 // cap (μ_r 0: the moment of a contact without bond is always cut back to zero) are edge cases of
 // the lanes' arithmetic: still the general path's bits.
 TEST(DemEffectFastPath, TheFastLawsAtTheirZeroValuesGiveTheGeneralPathsBits) {
-  const Particles discs = shuffled_lattice(12, 3);
+  const Particles discs = packed_shuffled(12, 3);
   const Walls walls = closing_walls(12, 0.6);
   for (const auto& law : {law_with("strength_scatter", {}), law_with("rolling_friction", {{"k_r", 5.0}}),
                           law_with("rolling_friction", {{"mu_r", 0.05}})}) {
@@ -162,7 +128,7 @@ TEST(DemEffectFastPath, TheFastLawsAtTheirZeroValuesGiveTheGeneralPathsBits) {
 // Enough pairs (more than 2,048) for the step to split the discs between two threads, whose
 // cross contacts the fast laws compute in the heads: the bits of one thread and of the general path.
 TEST(DemEffectFastPath, TheFastLawsGiveTheSameBitsOnOneAndTwoThreads) {
-  const Particles discs = shuffled_lattice(34, 5);  // 1,156 discs, about 2,200 pairs
+  const Particles discs = packed_shuffled(34, 5);  // 1,156 discs, about 2,200 pairs
   const Walls walls = closing_walls(34, 0.6);
   for (const auto& law : {law_with("strength_scatter", {{"cv", 0.3}}),
                           law_with("rolling_friction", {{"k_r", 5.0}, {"mu_r", 0.05}})}) {

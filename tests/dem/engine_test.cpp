@@ -21,6 +21,7 @@
 #include "bondlab/contactlaw/extended_law.hpp"
 #include "bondlab/contactlaw/paper_values.hpp"
 #include "bondlab/dem/state.hpp"
+#include "lattice.hpp"
 
 namespace bondlab::dem {
 namespace {
@@ -28,6 +29,8 @@ namespace {
 namespace cl = bondlab::contactlaw;
 
 constexpr double kRho = 2650.0;
+using test::closing_walls;
+using test::packed_shuffled;
 constexpr double kR = 4.0e-3;
 
 cl::BondLaw frictional(double mu = bondlab::paper::dem_mu) {
@@ -344,43 +347,6 @@ TEST(DemEngine, ResultsDoNotDependOnTheThreadCount) {
   ASSERT_EQ(one.size(), 2500u);
   EXPECT_EQ(one, two);
   EXPECT_EQ(one, three);
-}
-
-// A square lattice of nearly touching discs (gaps below 0.08 mm, so a bond tolerance of 0.1 mm
-// bonds every lattice neighbour) numbered in random order, with small random velocities.
-Particles packed_shuffled(int n_side, std::uint64_t seed, bool shuffle = true) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Particles lattice;
-  for (int a = 0; a < n_side; ++a) {
-    for (int b = 0; b < n_side; ++b) {
-      lattice.add(a * 8.0e-3, b * 8.0e-3, 4.0e-3 - 0.02e-3 * (1.0 + u(rng)), kRho, 1.0);
-      lattice.vx.back() = 0.05 * u(rng);
-      lattice.vy.back() = 0.05 * u(rng);
-      lattice.omega.back() = 5.0 * u(rng);
-    }
-  }
-  std::vector<std::size_t> order(lattice.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  if (shuffle) std::shuffle(order.begin(), order.end(), rng);
-  Particles shuffled;
-  for (const std::size_t a : order) {
-    shuffled.add(lattice.x[a], lattice.y[a], lattice.r[a], kRho, 1.0);
-    shuffled.vx.back() = lattice.vx[a];
-    shuffled.vy.back() = lattice.vy[a];
-    shuffled.omega.back() = lattice.omega[a];
-  }
-  return shuffled;
-}
-
-// Walls about touching the outer discs of an n_side × n_side packed_shuffled lattice, closing at
-// `speed` [m/s] from every side.
-Walls closing_walls(int n_side, double speed) {
-  Walls walls;
-  const double edge = (n_side - 1) * 8.0e-3;
-  walls.pos = {-4.0e-3, edge + 4.0e-3, -4.0e-3, edge + 4.0e-3};
-  walls.vel = {speed, -speed, speed, -speed};
-  return walls;
 }
 
 // Every disc's x, y, ω and v_x, then the four walls' forces: what two runs that must agree bit
