@@ -9,6 +9,7 @@
 #include "bondlab/common/output_lock.hpp"
 #include "bondlab/common/output_set.hpp"
 #include "command.hpp"
+#include "specimen_search_flags.hpp"
 #ifdef BONDLAB_HAVE_SPECIMEN
 #include "bondlab/specimen/calibration.hpp"
 #endif
@@ -30,10 +31,7 @@ struct CalibrateOptions {
   // --triaxial: the specimen-level calibration (docs/specimen.md)
   std::string triaxial, campaign, html;
   int generations = 6;
-  std::optional<int> population;
-  int jobs = 1;
-  std::optional<int> threads_per_run;
-  bool progress = true;
+  SpecimenSearchFlags search;
   std::int64_t kill_at_step = -1;
   std::optional<std::size_t> kill_run;
   std::optional<int> kill_generation;
@@ -92,12 +90,8 @@ int run_triaxial_calibration(const CalibrateOptions& options) {
   o.plots = options.plots;
   o.html = options.html;
   o.fit.generations = options.generations;
-  o.fit.population = options.population;
   o.fit.seed = static_cast<unsigned>(options.seed);
-  o.fit.runs.jobs = options.jobs;
-  o.fit.runs.threads_per_run = options.threads_per_run;
-  o.fit.runs.progress = options.progress;
-  o.fit.runs.plots = false;
+  options.search.apply_to(o.fit);
   o.fit.runs.kill_at_step = options.kill_at_step;
   o.fit.runs.kill_run = options.kill_run;
   o.fit.kill_generation = options.kill_generation;
@@ -129,12 +123,7 @@ void add_triaxial_options(CLI::App* app, CalibrateOptions& o) {
   app->add_option("--generations", o.generations, "CMA-ES generations after generation 0 (default 6)")
       ->check(CLI::Range(0, 1000))
       ->group(group);
-  app->add_option("--population", o.population, "candidates per generation (default max(5, 4 + 3 ln d))")
-      ->check(CLI::Range(5, 1000))
-      ->group(group);
-  app->add_option("--jobs", o.jobs, "DEM runs at once (default 1)")->check(CLI::Range(1, 4096))->group(group);
-  app->add_option("--threads-per-run", o.threads_per_run, "OpenMP threads of each run")->group(group);
-  app->add_flag("!--no-progress", o.progress, "no progress display")->group(group);
+  o.search.add_to(app, group);
   app->add_option("--kill-at-step", o.kill_at_step, "testing aid")->group("");
   app->add_option("--kill-run", o.kill_run, "testing aid")->group("");
   app->add_option("--kill-generation", o.kill_generation, "testing aid")->group("");

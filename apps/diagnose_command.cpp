@@ -19,6 +19,7 @@
 #include "bondlab/diagnosis/diagnosis_report.hpp"
 #include "command.hpp"
 #include "rod_output.hpp"
+#include "specimen_search_flags.hpp"
 #ifdef BONDLAB_HAVE_SPECIMEN
 #include "bondlab/specimen/diagnosis.hpp"
 #endif
@@ -42,11 +43,8 @@ struct DiagnoseCommandOptions {
   std::string triaxial, campaign;
   std::vector<std::string> free, candidate_ranges;
   int generations = 4, candidate_generations = 3;
-  std::optional<int> population;
   unsigned seed = 1;
-  int jobs = 1;
-  std::optional<int> threads_per_run;
-  bool progress = true;
+  SpecimenSearchFlags search;
   bool max_effects_given = false;
 };
 
@@ -71,12 +69,8 @@ int run_triaxial_diagnosis(const DiagnoseCommandOptions& options) {
                                        : cl::parse_effect_list(options.effects, "--effects");
   o.candidate_ranges = options.candidate_ranges;
   o.fit.generations = options.generations;
-  o.fit.population = options.population;
   o.fit.seed = options.seed;
-  o.fit.runs.jobs = options.jobs;
-  o.fit.runs.threads_per_run = options.threads_per_run;
-  o.fit.runs.progress = options.progress;
-  o.fit.runs.plots = false;
+  options.search.apply_to(o.fit);
   o.candidate_generations = options.candidate_generations;
   if (options.max_effects_given) o.max_effects = options.max_effects;
   (void)specimen::diagnose_specimens(o, std::cout);
@@ -115,16 +109,8 @@ void add_triaxial_options(CLI::App* app, DiagnoseCommandOptions& o) {
       ->check(CLI::Range(0, 1000))
       ->capture_default_str()
       ->group(group);
-  app->add_option("--population", o.population, "candidates per generation (default max(5, 4 + 3 ln d))")
-      ->check(CLI::Range(5, 1000))
-      ->group(group);
   app->add_option("--seed", o.seed, "seed of the searches")->capture_default_str()->group(group);
-  app->add_option("--jobs", o.jobs, "DEM runs at once")
-      ->check(CLI::Range(1, 4096))
-      ->capture_default_str()
-      ->group(group);
-  app->add_option("--threads-per-run", o.threads_per_run, "OpenMP threads of each run")->group(group);
-  app->add_flag("!--no-progress", o.progress, "no progress display")->group(group);
+  o.search.add_to(app, group);
 }
 
 int run_diagnose(const DiagnoseCommandOptions& options) {
