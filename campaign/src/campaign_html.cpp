@@ -172,7 +172,8 @@ std::string runs_section(const std::vector<RunRow>& rows) {
 }
 
 std::string trends_section(const nlohmann::json& trends) {
-  html::Table table{"trends", "", {"trend", "result", "claim", "failed checks"}, {}, {}};
+  html::Table table{
+      "trends", "", {"trend", "result", "claim", "failed checks", "within the replicate scatter"}, {}, {}};
   for (const auto& t : trends) {
     const std::string verdict = t["pass"].is_null() ? "n/a" : (t["pass"].get<bool>() ? "PASS" : "FAIL");
     std::string claim = t.value("claim", "");
@@ -180,8 +181,11 @@ std::string trends_section(const nlohmann::json& trends) {
     std::string failed;
     if (t.contains("failed_checks"))
       for (const auto& f : t["failed_checks"]) failed += (failed.empty() ? "" : "; ") + f.get<std::string>();
+    std::string within;
+    if (t.contains("within_scatter"))
+      for (const auto& f : t["within_scatter"]) within += (within.empty() ? "" : "; ") + f.get<std::string>();
     table.rows.push_back({html::text(t.value("id", ""), "text"), html::text(verdict, "text verdict-cell"),
-                          html::text(claim, "text"), html::text(failed, "text")});
+                          html::text(claim, "text"), html::text(failed, "text"), html::text(within, "text")});
     table.row_classes.push_back(verdict == "PASS" ? "pass" : (verdict == "FAIL" ? "fail" : ""));
   }
   return "<section id=\"trends-section\"><h2>The paper's trends</h2>" + html::render(table) + "</section>";

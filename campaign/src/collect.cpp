@@ -534,6 +534,9 @@ void print_trends(std::ostream& report, const nlohmann::json& trends) {
     for (std::size_t k = 0; k < failed.size() && k < 3; ++k)
       report << "          " << failed[k].get<std::string>() << "\n";
     if (failed.size() > 3) report << "          ... and " << failed.size() - 3 << " more (trends.json)\n";
+    if (t.contains("within_scatter") && !t["within_scatter"].empty())
+      report << "          " << t["within_scatter"].size()
+             << " comparison(s) contradicted on the means within the replicate scatter (trends.json)\n";
   }
 }
 

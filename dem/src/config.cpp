@@ -65,6 +65,7 @@ const std::vector<Key>& keys() {
       REAL("preparation.bond_gap_tolerance", bond_gap_tolerance, Dimension::dimensionless),
       REAL("preparation.friction", friction, Dimension::dimensionless),
       REAL("preparation.void_ratio_tolerance", void_ratio_tolerance, Dimension::dimensionless),
+      INT("preparation.fixed_rotation", fixed_rotation),
       REAL("contact.k_n", k_n, Dimension::stiffness),
       REAL("contact.k_s", k_s, Dimension::stiffness),
       REAL("contact.mu", mu, Dimension::dimensionless),
@@ -214,6 +215,7 @@ Config default_config() {
   c.bond_gap_tolerance = 1e-3;
   c.friction = -1.0;
   c.void_ratio_tolerance = 0.0;
+  c.fixed_rotation = 0;
   c.k_n = p::dem_k_n;
   c.k_s = p::dem_k_s;
   c.mu = p::dem_mu;

@@ -120,6 +120,25 @@ struct Preparation {
   }
 };
 
+// Preparation with rotation held (preparation.fixed_rotation): a disc with 1/I = 0 keeps its
+// angular velocity, here zero, so the contacts slide but never roll. Free discs roll into the pores
+// under the 1D load whatever their friction; held, they keep the under-compacted packing's void
+// ratio, the way a real sand's angular grains and a rolling resistance do.
+void hold_rotation(Particles& particles) {
+  std::fill(particles.omega.begin(), particles.omega.end(), 0.0);
+  std::fill(particles.inv_inertia.begin(), particles.inv_inertia.end(), 0.0);
+}
+// The discs' own inertia again (Particles::add's formula, so a sample made this way has the same
+// numbers as one made without holding), at rest in rotation.
+void release_rotation(Particles& particles, const Config& c) {
+  for (std::size_t a = 0; a < particles.size(); ++a) {
+    const double r = particles.r[a];
+    const double mass = c.density * std::numbers::pi * r * r * c.thickness;
+    particles.inv_inertia[a] = 2.0 / (mass * r * r);
+    particles.omega[a] = 0.0;
+  }
+}
+
 // Compacts a layer: the top wall moves down at a constant speed and stops exactly at H_k. Returns
 // the steps taken.
 std::int64_t compact_layer(const Preparation& p, Engine& engine, double H_k, double speed, int k) {
@@ -176,6 +195,7 @@ void add_layer(Preparation& p, int k, int L, const std::vector<double>& diameter
   }
   p.state.walls.pos[kTop] = top;
   p.state.walls.vel = {0.0, 0.0, 0.0, 0.0};
+  if (c.fixed_rotation >= 2) hold_rotation(p.state.particles);
   const double solid = p.solid_before + layer_area;
   const double U_k = L > 1 ? c.under_compaction * static_cast<double>(L - k) / (L - 1) : 0.0;
   const double e_k = c.void_ratio * (1.0 + U_k);
@@ -200,7 +220,9 @@ Engine compress_1d(const Preparation& p, double mu, std::int64_t& steps) {
   const StressServo servo{c.servo_alpha, c.servo_max_speed, c.servo_integral};
   auto parameters = p.law.parameters();
   parameters.mu = mu;
-  Engine engine = restore_engine(p.state, contactlaw::BondLaw(parameters), p.settings);
+  EngineState start = p.state;
+  if (c.fixed_rotation >= 1) hold_rotation(start.particles);
+  Engine engine = restore_engine(start, contactlaw::BondLaw(parameters), p.settings);
   steps = 0;
   bool settled = false;
   while (steps < c.max_steps && !settled) {
@@ -303,8 +325,10 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
   Engine& engine = *best;
   report_prepared(p, engine, report);
   report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  EngineState prepared = capture(engine);
+  if (c.fixed_rotation >= 1) release_rotation(prepared.particles, c);
   // Renumbered so that neighbours have nearby numbers (cache, thread ranges); see spatially_ordered.
-  return {c, spatially_ordered(capture(engine)), report};
+  return {c, spatially_ordered(std::move(prepared)), report};
 }
 
 }  // namespace bondlab::dem

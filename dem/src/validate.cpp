@@ -81,6 +81,8 @@ void validate_config(const Config& c) {
     in_range("preparation.friction", c.friction, 0.0, 10.0, "(negative: contact.mu)");
   }
   in_range("preparation.void_ratio_tolerance", c.void_ratio_tolerance, 0.0, 1.0, "");
+  in_range("preparation.fixed_rotation", c.fixed_rotation, 0, 2,
+           "(0: discs rotate, 1: held during the 1D compression, 2: also during the under-compaction)");
   in_range("contact.k_n", c.k_n, 1e-3, 1e13, "N/m");
   in_range("contact.k_s", c.k_s, 1e-3, 1e13, "N/m");
   in_range("contact.mu", c.mu, 0.0, 10.0, "");

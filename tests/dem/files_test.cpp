@@ -91,6 +91,7 @@ const std::vector<Field>& fields() {
       {"preparation.bond_gap_tolerance", &Config::bond_gap_tolerance},
       {"preparation.friction", &Config::friction},
       {"preparation.void_ratio_tolerance", &Config::void_ratio_tolerance},
+      {"preparation.fixed_rotation", &Config::fixed_rotation},
       {"contact.k_n", &Config::k_n},
       {"contact.k_s", &Config::k_s},
       {"contact.mu", &Config::mu},
@@ -135,7 +136,7 @@ consteval std::size_t member_count() {
     return sizeof...(Values);
   }
 }
-static_assert(member_count<Config>() == 44, "a member was added to Config: add it to fields()");
+static_assert(member_count<Config>() == 45, "a member was added to Config: add it to fields()");
 
 // The field's value as text (for --set and messages) and as a comparable number.
 std::string text_of(const Config& c, const Member& member) {

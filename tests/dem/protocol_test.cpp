@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/contactlaw/paper_values.hpp"
@@ -11,6 +12,7 @@
 #include "bondlab/dem/biaxial_summary.hpp"
 #include "bondlab/dem/preparation.hpp"
 #include "bondlab/dem/setup.hpp"
+#include "bondlab/dem/validate.hpp"
 #include "bondlab/dem/walls.hpp"
 
 namespace bondlab::dem {
@@ -153,6 +155,33 @@ TEST(DemPreparation, ReachesTheTargetVoidRatioAndIsReproducible) {
   other.seed = 2;
   other.layers = 1;  // quicker; only has to differ
   EXPECT_NE(prepare_sample(other).state.particles.x, a.state.particles.x);
+}
+
+// Rotation held in the 1D compression (preparation.fixed_rotation = 1): the sample keeps more of the
+// under-compacted void ratio than with free discs at the same friction, reaches the target with
+// the friction calibration, and leaves preparation with every disc's own inertia, at rest.
+TEST(DemPreparation, RotationHeldInThe1DCompressionKeepsTheVoidRatio) {
+  auto c = small_config();
+  c.n_discs = 400;
+  c.void_ratio_tolerance = 0.0;  // the friction of contact.mu for both
+  const auto free_discs = prepare_sample(c);
+  c.fixed_rotation = 1;
+  const auto held = prepare_sample(c);
+  EXPECT_EQ(free_discs.report.void_ratio_ucm, held.report.void_ratio_ucm);  // the same under-compaction
+  EXPECT_GT(held.report.void_ratio, free_discs.report.void_ratio + 0.002)
+      << "free " << free_discs.report.void_ratio << ", held " << held.report.void_ratio;
+  c.void_ratio_tolerance = 0.002;
+  const auto calibrated = prepare_sample(c);
+  EXPECT_NEAR(calibrated.report.void_ratio, c.void_ratio, 0.002) << "1D friction " << calibrated.report.friction_1d;
+  EXPECT_NEAR(calibrated.report.sigma_y, c.pressure, c.stress_tolerance * c.pressure);
+  const auto& p = calibrated.state.particles;
+  for (std::size_t a = 0; a < p.size(); ++a) {
+    const double mass = c.density * std::numbers::pi * p.r[a] * p.r[a] * c.thickness;
+    ASSERT_EQ(p.inv_inertia[a], 2.0 / (mass * p.r[a] * p.r[a])) << a;
+    ASSERT_EQ(p.omega[a], 0.0) << a;
+  }
+  c.fixed_rotation = 3;
+  EXPECT_THROW(validate_config(c), InputError);  // 0, 1 or 2
 }
 
 TEST(DemBiaxial, ServoHoldsSigma3AndTheRateIsQuasiStatic) {

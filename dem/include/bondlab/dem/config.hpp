@@ -32,6 +32,9 @@ struct Config {
   double bond_gap_tolerance = 0;    // a gap <= tolerance·d_min counts as a contact when bonding
   double friction = 0;              // μ between discs during preparation (negative: contact.mu)
   double void_ratio_tolerance = 0;  // calibrate the 1D-compression friction to e ± this (0: off)
+  // Discs held from rotating while the sample is made (docs/dem.md, preparation): 0 never, 1 during
+  // the 1D compression, 2 during the under-compaction and the 1D compression. The tests always rotate.
+  int fixed_rotation = 0;
   // [contact] — Table 1
   double k_n = 0, k_s = 0, mu = 0;  // [N/m], [N/m], [-]
   double wall_k_n = 0;              // [N/m]; 0: k_n
