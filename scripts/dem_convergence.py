@@ -152,7 +152,9 @@ def study(args, root, sample, out_dir, prepare_sets=()):
     os.makedirs(out_dir, exist_ok=True)
     if not os.path.exists(sample):
         print(f"preparing {sample} ...", file=sys.stderr)
+        # The free-disc sample (e ~ 0.257) the study in docs/dem.md was made on.
         cmd = [args.bondlab, "prepare", "--config", os.path.join(root, "data", "dem", "paper.toml"),
+               "--set", "preparation.fixed_rotation=0", "--set", "preparation.void_ratio_tolerance=0",
                "--out", sample]
         for s in prepare_sets:
             cmd += ["--set", s]

@@ -12,7 +12,9 @@ out=${2:-out/effects_demo}
 data=data/rod/paper_like_synthetic.csv
 mkdir -p "$out"
 if [[ ! -f "$sample" ]]; then
-  "$bondlab" prepare --config data/dem/paper.toml --out "$sample"
+  # The free-disc sample (e ~ 0.257) the numbers in docs/dem.md were made on.
+  "$bondlab" prepare --config data/dem/paper.toml --set preparation.fixed_rotation=0 \
+    --set preparation.void_ratio_tolerance=0 --out "$sample"
 fi
 
 "$bondlab" diagnose "$data" --json "$out/diagnose.json" --no-plots >"$out/diagnose.log"

@@ -32,7 +32,7 @@ format = "bondlab-campaign/1"
 name = "$1"
 [sample]
 config = "$config"
-set = ["sample.n_discs=$n_discs"]
+set = ["sample.n_discs=$n_discs", "preparation.fixed_rotation=0", "preparation.void_ratio_tolerance=0"]  # the free-disc samples of docs/dem.md
 seeds = [$seeds]
 [run]
 set = ["biaxial.max_axial_strain=$strain"]

@@ -17,7 +17,9 @@ cat >"$out/specimens.toml" <<TOML
 format = "bondlab-campaign/1"
 [sample]
 config = "$PWD/data/dem/paper.toml"
-set = ["sample.n_discs=$discs", "sample.width=$(python3 -c "print(round(0.4*($discs/5000)**0.5, 4))")", "preparation.layers=4"]
+# The free-disc preparation the walkthrough's numbers in docs/specimen.md were made with.
+set = ["sample.n_discs=$discs", "sample.width=$(python3 -c "print(round(0.4*($discs/5000)**0.5, 4))")", "preparation.layers=4",
+       "preparation.fixed_rotation=0", "preparation.void_ratio_tolerance=0"]
 seeds = [1, 2]
 [run]
 rtb = "1kN"

@@ -284,8 +284,14 @@ CampaignOutcome run_on_ranks(const CampaignOptions& o, std::ostream& report, con
   outcome.status = CampaignStatus::stopped;
   Timings timings;
   const auto seeds = seeds_of_rank(plan, o, mpi ? mpi->rank() : 0, mpi ? mpi->size() : 1);
+  const auto runner = runner_options(plan, o, mpi);
   const auto preparation_started = Clock::now();
-  if (!on_every_rank(mpi, [&] { prepare_samples(plan, o.out, o.overrides, seeds); })) return outcome;
+  // Under MPI each rank prepares its own seeds, one at a time; locally the jobs share them out.
+  const int preparation_jobs = mpi ? 1 : o.jobs;
+  if (!on_every_rank(mpi, [&] {
+        prepare_samples(plan, o.out, o.overrides, seeds, preparation_jobs, runner.threads_per_run);
+      }))
+    return outcome;
   timings.preparation = seconds_since(preparation_started);
 
   RunsLeft left;
@@ -293,7 +299,6 @@ CampaignOutcome run_on_ranks(const CampaignOptions& o, std::ostream& report, con
         if (root) left = runs_left(plan, o);
       }))
     return outcome;
-  const auto runner = runner_options(plan, o, mpi);
   if (root) print_header(report, plan, o, left, runner, mpi);
   const auto tally = execute_runs(plan, left.todo, left.finished_before, o, runner, mpi);
   outcome.finished_before = left.finished_before;

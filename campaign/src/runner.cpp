@@ -8,8 +8,10 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -59,12 +61,14 @@ std::string format_seconds(double seconds) {
 }  // namespace
 
 void prepare_samples(const Plan& plan, const std::filesystem::path& out,
-                     const std::vector<std::string>& cli_set, const std::vector<std::size_t>& seed_indices) {
+                     const std::vector<std::string>& cli_set, const std::vector<std::size_t>& seed_indices,
+                     int jobs, int threads_per_sample) {
   if (!plan.prepares_samples()) return;
   std::filesystem::create_directories(out / "samples");
+  std::vector<std::pair<std::size_t, dem::Config>> todo;
   for (const std::size_t k : seed_indices) {
     const auto path = sample_path(plan, out, k);
-    const auto config = preparation_config(plan, cli_set, plan.seeds[k]);
+    auto config = preparation_config(plan, cli_set, plan.seeds[k]);
     if (std::filesystem::exists(path)) {
       if (dem::to_toml(dem::read_sample(path).config) != dem::to_toml(config)) {
         throw InputError({path.string(), 0, 0},
@@ -73,13 +77,42 @@ void prepare_samples(const Plan& plan, const std::filesystem::path& out,
       }
       continue;
     }
-    std::fprintf(stderr, "campaign: preparing sample seed %llu (%d discs)\n",
-                 static_cast<unsigned long long>(plan.seeds[k]), config.n_discs);
-    const auto sample = dem::prepare_sample(config);
-    dem::write_sample(path, sample);
-    std::fprintf(stderr, "campaign: wrote %s (void ratio %.4f, %.1f s)\n", path.string().c_str(),
-                 sample.report.void_ratio, sample.report.wall_seconds);
+    todo.emplace_back(k, std::move(config));
   }
+  // Replicate samples are independent: up to `jobs` at once, each on its own threads, as the runs
+  // (a sample is the same bit for bit on any thread count). The first failure stops the others
+  // before their next sample and is rethrown; a sample is written whole or not at all.
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  const auto worker = [&] {
+    if (threads_per_sample > 0) omp_set_num_threads(threads_per_sample);  // this thread only
+    for (std::size_t t = next++; t < todo.size() && !failed; t = next++) {
+      const auto& [k, config] = todo[t];
+      try {
+        const auto path = sample_path(plan, out, k);
+        std::fprintf(stderr, "campaign: preparing sample seed %llu (%d discs)\n",
+                     static_cast<unsigned long long>(plan.seeds[k]), config.n_discs);
+        const auto sample = dem::prepare_sample(config);
+        dem::write_sample(path, sample);
+        std::fprintf(stderr, "campaign: wrote %s (void ratio %.4f, %.1f s)\n", path.string().c_str(),
+                     sample.report.void_ratio, sample.report.wall_seconds);
+      } catch (...) {
+        const std::lock_guard lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  const int workers = std::max(1, std::min<int>(jobs, static_cast<int>(todo.size())));
+  if (workers == 1) {
+    worker();
+  } else {
+    std::vector<std::jthread> pool;
+    for (int w = 0; w < workers; ++w) pool.emplace_back(worker);
+  }
+  if (failure) std::rethrow_exception(failure);
 }
 
 ResolvedRun resolve_run(const Plan& plan, const RunSpec& run, const dem::Sample& sample,

@@ -42,10 +42,12 @@ inline constexpr const char* kMarkerName = "campaign_run.json";
 [[nodiscard]] std::filesystem::path sample_path(const Plan& plan, const std::filesystem::path& out,
                                                 std::size_t seed_index);
 
-// Prepares the samples of the given seed indices that are not there yet (DIR/samples/seed-N.h5).
+// Prepares the samples of the given seed indices that are not there yet (DIR/samples/seed-N.h5),
+// up to `jobs` at once with `threads_per_sample` OpenMP threads each (0: the OpenMP default).
 // A sample already there must have been made with the same configuration (InputError otherwise).
 void prepare_samples(const Plan& plan, const std::filesystem::path& out,
-                     const std::vector<std::string>& cli_set, const std::vector<std::size_t>& seed_indices);
+                     const std::vector<std::string>& cli_set, const std::vector<std::size_t>& seed_indices,
+                     int jobs = 1, int threads_per_sample = 0);
 
 struct ResolvedRun {
   dem::Config config;
