@@ -73,11 +73,15 @@ rows = list(csv.DictReader(open(f"{out}/campaign/campaign.csv")))
 failed = [r["name"] for r in rows if r["status"] != "done"]
 if failed:
     sys.exit(f"runs that did not finish: {failed}")
-peak, strain_at_peak = {}, {}
+# The peak (largest smoothed q) and, since a loose bonded sample rises to a plateau about which q
+# fluctuates, the plateau: the mean q from 1 % axial strain to the end.
+peak, strain_at_peak, plateau = {}, {}, {}
 for r in rows:
     key = (int(r["softening"]), float(r["dem.local_damping"]), int(r["seed"]))
     peak[key] = float(r["peak_q_Pa"])
     strain_at_peak[key] = float(r["axial_strain_at_peak"])
+    series = list(csv.DictReader(open(f"{out}/campaign/runs/{r['name']}/series.csv")))
+    plateau[key] = statistics.fmean(float(x["q_Pa"]) for x in series if float(x["axial_strain"]) >= 0.01)
 softenings = sorted({k[0] for k in peak})
 alphas = sorted({k[1] for k in peak}, reverse=True)
 seeds = sorted({k[2] for k in peak})
@@ -86,25 +90,30 @@ def mean_sd(values):
     return statistics.fmean(values), (statistics.stdev(values) if len(values) > 1 else float("nan"))
 
 labels = {0: "brittle (0x)", 1: "1x peak displacement", 2: "3x peak displacement"}
-result = {"n_samples": len(seeds), "rows": []}
-print(f"peak q [kPa] and its change per halving of alpha, paired by sample (n = {len(seeds)}):")
-print(f"{'softening':<22}" + "".join(f"{'alpha ' + str(a):>18}" for a in alphas) +
-      "".join(f"{'change ' + str(a) + '->' + str(b):>22}" for a, b in zip(alphas, alphas[1:])))
-for s in softenings:
-    cells = [mean_sd([peak[(s, a, seed)] / 1e3 for seed in seeds]) for a in alphas]
-    changes = [mean_sd([100 * (peak[(s, b, seed)] / peak[(s, a, seed)] - 1) for seed in seeds])
-               for a, b in zip(alphas, alphas[1:])]
-    strains = [mean_sd([100 * strain_at_peak[(s, a, seed)] for seed in seeds]) for a in alphas]
-    print(f"{labels.get(s, s):<22}" + "".join(f"{m:>11.2f} ± {d:<4.2f}" for m, d in cells) +
-          "".join(f"{m:>+14.2f} ± {d:<4.2f} %" for m, d in changes))
-    result["rows"].append({"softening": labels.get(s, s), "alpha": alphas,
-                           "peak_q_kPa": [{"mean": m, "sd": d} for m, d in cells],
-                           "axial_strain_at_peak_percent": [{"mean": m, "sd": d} for m, d in strains],
-                           "change_per_halving_percent": [{"mean": m, "sd": d} for m, d in changes],
-                           "damping_independent": all(abs(m) < 3.0 for m, _ in changes)})
+result = {"n_samples": len(seeds), "peak": [], "plateau": []}
+for name, value in (("peak", peak), ("plateau", plateau)):
+    print(f"{name} q [kPa] and its change per halving of alpha, paired by sample (n = {len(seeds)}):")
+    print(f"{'softening':<22}" + "".join(f"{'alpha ' + str(a):>18}" for a in alphas) +
+          "".join(f"{'change ' + str(a) + '->' + str(b):>22}" for a, b in zip(alphas, alphas[1:])))
+    for s in softenings:
+        cells = [mean_sd([value[(s, a, seed)] / 1e3 for seed in seeds]) for a in alphas]
+        changes = [mean_sd([100 * (value[(s, b, seed)] / value[(s, a, seed)] - 1) for seed in seeds])
+                   for a, b in zip(alphas, alphas[1:])]
+        strains = [mean_sd([100 * strain_at_peak[(s, a, seed)] for seed in seeds]) for a in alphas]
+        print(f"{labels.get(s, s):<22}" + "".join(f"{m:>11.2f} ± {d:<4.2f}" for m, d in cells) +
+              "".join(f"{m:>+14.2f} ± {d:<4.2f} %" for m, d in changes))
+        # Within 3 % per halving: each mean change within 3 %, beyond its standard error as well.
+        se = [d / math.sqrt(len(seeds)) for _, d in changes]
+        result[name].append({"softening": labels.get(s, s), "alpha": alphas,
+                             "q_kPa": [{"mean": m, "sd": d} for m, d in cells],
+                             "axial_strain_at_peak_percent": [{"mean": m, "sd": d} for m, d in strains],
+                             "change_per_halving_percent": [{"mean": m, "sd": d, "standard_error": e}
+                                                            for (m, d), e in zip(changes, se)],
+                             "damping_independent": all(abs(m) < 3.0 for m, _ in changes)})
 json.dump(result, open(f"{out}/study.json", "w"), indent=1)
-for r in result["rows"]:
-    verdict = "within 3 % per halving" if r["damping_independent"] else "not within 3 % per halving"
-    print(f"{r['softening']}: {verdict}")
+for name in ("peak", "plateau"):
+    for r in result[name]:
+        verdict = "within 3 % per halving" if r["damping_independent"] else "not within 3 % per halving"
+        print(f"{name}, {r['softening']}: {verdict}")
 print(f"wrote {out}/study.json")
 PY

@@ -6,7 +6,10 @@
 # k_s / 10), the local damping (alpha 0.35 against 0.7) and the servo (a gain of 0.1 against 0.5).
 #
 #   scripts/dem_peak_strain_study.sh [OUT] [N_DISCS] [MAX_AXIAL_STRAIN] [SEED]
-#   defaults: out/peak_strain_study 5000 0.03 1
+#   defaults: out/peak_strain_study 5000 0.15 1
+#
+# Besides the peak (the campaign's peak q and its strain), the strain where q first reaches 95 % of
+# its peak: on a curve that rises to a plateau the highest point can lie anywhere on the plateau.
 #
 # Environment: BONDLAB (default build/bondlab), JOBS (default: nproc). Rerunning resumes.
 set -euo pipefail
@@ -14,7 +17,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bondlab=${BONDLAB:-build/bondlab}
 out=${1:-out/peak_strain_study}
 n_discs=${2:-5000}
-strain=${3:-0.03}
+strain=${3:-0.15}
 seed=${4:-1}
 jobs=${JOBS:-$(nproc 2>/dev/null || echo 2)}
 mkdir -p "$out"
@@ -68,15 +71,19 @@ for name in ("paper", "dense"):
         if r["status"] != "done":
             sys.exit(f"{r['name']} did not finish: {r['reason']}")
         series = list(csv.DictReader(open(f"{out}/{name}/runs/{r['name']}/series.csv")))
+        peak = float(r["peak_q_Pa"])
+        near = next(float(x["axial_strain"]) for x in series if float(x["q_Pa"]) >= 0.95 * peak)
         result.append({"case": labels[(name, int(r["variant"]))],
+                       "axial_strain_at_95_percent_of_peak_percent": 100 * near,
                        "void_ratio_at_start_of_shearing": float(series[0]["void_ratio"]),
                        "peak_q_kPa": float(r["peak_q_Pa"]) / 1e3,
                        "axial_strain_at_peak_percent": 100 * float(r["axial_strain_at_peak"]),
                        "bonds_broken_fraction": float(r["bonds_broken_fraction"])})
-print(f"{'case':<62}{'e0':>8}{'peak q kPa':>12}{'eps_a at peak %':>17}{'broken':>9}")
+print(f"{'case':<62}{'e0':>8}{'peak q kPa':>12}{'eps_a at peak %':>17}{'at 95 % %':>11}{'broken':>9}")
 for x in result:
     print(f"{x['case']:<62}{x['void_ratio_at_start_of_shearing']:>8.4f}{x['peak_q_kPa']:>12.2f}"
-          f"{x['axial_strain_at_peak_percent']:>17.3f}{x['bonds_broken_fraction']:>9.3f}")
+          f"{x['axial_strain_at_peak_percent']:>17.3f}{x['axial_strain_at_95_percent_of_peak_percent']:>11.3f}"
+          f"{x['bonds_broken_fraction']:>9.3f}")
 json.dump(result, open(f"{out}/study.json", "w"), indent=1)
 print(f"wrote {out}/study.json")
 PY
