@@ -62,17 +62,26 @@ values = [0.7, 0.35, 0.175]
 EOF2
 
 start=$(date +%s)
+# Exit 1 with failed runs: they are part of the result (reported below), not the end of the study.
+rc=0
 "$bondlab" campaign --config "$out/fracture_energy.toml" --out "$out/campaign" --jobs "$jobs" --no-progress \
-  >"$out/campaign.log" 2>&1 || { tail -20 "$out/campaign.log" >&2; exit 1; }
+  >"$out/campaign.log" 2>&1 || rc=$?
+if [[ $rc -ne 0 && ( $rc -ne 1 || ! -f "$out/campaign/campaign.csv" ) ]]; then
+  tail -20 "$out/campaign.log" >&2
+  exit 1
+fi
 echo "campaign: $(($(date +%s) - start)) s wall; CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
 
 python3 - "$out" <<'PY'
 import csv, json, math, statistics, sys
 out = sys.argv[1]
 rows = list(csv.DictReader(open(f"{out}/campaign/campaign.csv")))
-failed = [r["name"] for r in rows if r["status"] != "done"]
-if failed:
-    sys.exit(f"runs that did not finish: {failed}")
+# A run that failed (e.g. a consolidation that does not settle) is reported, and its sample is
+# left out of the halvings it takes part in (they are paired by sample).
+failed = [r for r in rows if r["status"] != "done"]
+for r in failed:
+    print(f"failed: {r['name']}: {r['reason']}")
+rows = [r for r in rows if r["status"] == "done"]
 # The peak (largest smoothed q) and, since a loose bonded sample rises to a plateau about which q
 # fluctuates, the plateau: the mean q from 1 % axial strain to the end.
 peak, strain_at_peak, plateau = {}, {}, {}
@@ -87,28 +96,33 @@ alphas = sorted({k[1] for k in peak}, reverse=True)
 seeds = sorted({k[2] for k in peak})
 
 def mean_sd(values):
+    if not values:
+        return float("nan"), float("nan")
     return statistics.fmean(values), (statistics.stdev(values) if len(values) > 1 else float("nan"))
 
 labels = {0: "brittle (0x)", 1: "1x peak displacement", 2: "3x peak displacement"}
-result = {"n_samples": len(seeds), "peak": [], "plateau": []}
+result = {"n_samples": len(seeds), "failed": [{"name": r["name"], "reason": r["reason"]} for r in failed],
+          "peak": [], "plateau": []}
 for name, value in (("peak", peak), ("plateau", plateau)):
     print(f"{name} q [kPa] and its change per halving of alpha, paired by sample (n = {len(seeds)}):")
     print(f"{'softening':<22}" + "".join(f"{'alpha ' + str(a):>18}" for a in alphas) +
           "".join(f"{'change ' + str(a) + '->' + str(b):>22}" for a, b in zip(alphas, alphas[1:])))
     for s in softenings:
-        cells = [mean_sd([value[(s, a, seed)] / 1e3 for seed in seeds]) for a in alphas]
-        changes = [mean_sd([100 * (value[(s, b, seed)] / value[(s, a, seed)] - 1) for seed in seeds])
-                   for a, b in zip(alphas, alphas[1:])]
-        strains = [mean_sd([100 * strain_at_peak[(s, a, seed)] for seed in seeds]) for a in alphas]
+        def have(a, *more):
+            return [seed for seed in seeds if all((s, x, seed) in value for x in (a, *more))]
+        cells = [mean_sd([value[(s, a, seed)] / 1e3 for seed in have(a)]) for a in alphas]
+        pairs = [have(a, b) for a, b in zip(alphas, alphas[1:])]
+        changes = [mean_sd([100 * (value[(s, b, seed)] / value[(s, a, seed)] - 1) for seed in both])
+                   for (a, b), both in zip(zip(alphas, alphas[1:]), pairs)]
+        strains = [mean_sd([100 * strain_at_peak[(s, a, seed)] for seed in have(a)]) for a in alphas]
         print(f"{labels.get(s, s):<22}" + "".join(f"{m:>11.2f} ± {d:<4.2f}" for m, d in cells) +
-              "".join(f"{m:>+14.2f} ± {d:<4.2f} %" for m, d in changes))
-        # Within 3 % per halving: each mean change within 3 %, beyond its standard error as well.
-        se = [d / math.sqrt(len(seeds)) for _, d in changes]
+              "".join(f"{m:>+14.2f} ± {d:<4.2f} % (n {len(both)})" for (m, d), both in zip(changes, pairs)))
+        se = [d / math.sqrt(len(both)) for (_, d), both in zip(changes, pairs)]
         result[name].append({"softening": labels.get(s, s), "alpha": alphas,
                              "q_kPa": [{"mean": m, "sd": d} for m, d in cells],
                              "axial_strain_at_peak_percent": [{"mean": m, "sd": d} for m, d in strains],
-                             "change_per_halving_percent": [{"mean": m, "sd": d, "standard_error": e}
-                                                            for (m, d), e in zip(changes, se)],
+                             "change_per_halving_percent": [{"mean": m, "sd": d, "standard_error": e, "n": len(both)}
+                                                            for (m, d), e, both in zip(changes, se, pairs)],
                              "damping_independent": all(abs(m) < 3.0 for m, _ in changes)})
 json.dump(result, open(f"{out}/study.json", "w"), indent=1)
 for name in ("peak", "plateau"):
