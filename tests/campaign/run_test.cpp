@@ -19,6 +19,7 @@
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/interrupt.hpp"
 #include "bondlab/common/output_set.hpp"
+#include "bondlab/dem/sample_file.hpp"
 
 namespace {
 
@@ -164,6 +165,38 @@ TEST(CampaignRun, TheObserverSeesEveryRunAndAStopItRequestsIsResumed) {
   EXPECT_NE(read(cp::run_directory(o.out, plan.runs[1]) / cp::kMarkerName).find("\"resumed\": true"),
             std::string::npos);
   fs::remove_all(kWork);
+}
+
+// Replicate samples prepared two at a time, each on one thread, are the samples prepared one after
+// another: bit for bit.
+TEST(CampaignRun, SamplesPreparedAtOnceAreTheSamplesPreparedInTurn) {
+  fs::create_directories(kWork);
+  const auto file = kWork / "replicates.toml";
+  std::ofstream(file) << "format = \"bondlab-campaign/1\"\n[sample]\nconfig = \"" << BONDLAB_SOURCE_DIR
+                      << "/data/dem/paper.toml\"\n"
+                         "set = [\"sample.n_discs=150\", \"sample.width=0.07\", \"preparation.layers=2\"]\n"
+                         "seeds = [4, 5, 6]\n"
+                         "[run]\nrtb = \"1kN\"\n[[axis]]\nkey = \"sigma3\"\nvalues = [\"50kPa\"]\n";
+  const auto plan = cp::load_plan(file, {}, {});
+  const std::vector<std::size_t> all{0, 1, 2};
+  cp::prepare_samples(plan, kWork / "in_turn", {}, all, 1, 0);
+  cp::prepare_samples(plan, kWork / "at_once", {}, all, 2, 1);
+  for (const std::size_t k : all) {
+    // The files differ in the preparation's wall time only: compare what they hold.
+    const auto a = bondlab::dem::read_sample(cp::sample_path(plan, kWork / "in_turn", k));
+    const auto b = bondlab::dem::read_sample(cp::sample_path(plan, kWork / "at_once", k));
+    EXPECT_EQ(a.state.particles.x, b.state.particles.x) << "seed " << plan.seeds[k];
+    EXPECT_EQ(a.state.particles.y, b.state.particles.y) << "seed " << plan.seeds[k];
+    EXPECT_EQ(a.state.particles.inv_inertia, b.state.particles.inv_inertia) << "seed " << plan.seeds[k];
+    EXPECT_EQ(a.state.contacts.size(), b.state.contacts.size()) << "seed " << plan.seeds[k];
+    EXPECT_EQ(a.report.void_ratio, b.report.void_ratio) << "seed " << plan.seeds[k];
+  }
+  EXPECT_NE(bondlab::dem::read_sample(cp::sample_path(plan, kWork / "at_once", 0)).state.particles.x,
+            bondlab::dem::read_sample(cp::sample_path(plan, kWork / "at_once", 1)).state.particles.x);
+  // A sample there already is kept (and checked), not prepared again.
+  const auto before = fs::last_write_time(cp::sample_path(plan, kWork / "at_once", 0));
+  cp::prepare_samples(plan, kWork / "at_once", {}, all, 2, 1);
+  EXPECT_EQ(fs::last_write_time(cp::sample_path(plan, kWork / "at_once", 0)), before);
 }
 
 TEST(CampaignRun, BadOptionsAreInputErrors) {
