@@ -13,6 +13,7 @@
 # (default 100kPa), RTB (default 1kN). Rerunning into the same OUT resumes the campaign.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+source scripts/study_common.sh
 bondlab=${BONDLAB:-build/bondlab}
 out=${1:-out/fracture_energy_study}
 n_discs=${2:-2000}
@@ -36,8 +37,7 @@ opening, slip = R_tb / 1.5e8, 1.66 * R_tb / 1.0e8
 print(f"{opening:.6g} {slip:.6g} {3 * opening:.6g} {3 * slip:.6g}")
 PY
 )
-# The sample's width scaled with sqrt(N) from the paper's 400 mm at 5,000 discs: the same shape.
-width=$(python3 -c "print(f'{400 * ($n_discs / 5000) ** 0.5:.1f}mm')")
+width=$(study_width "$n_discs")
 
 cat >"$out/fracture_energy.toml" <<EOF2
 format = "bondlab-campaign/1"
@@ -61,16 +61,7 @@ key = "dem.local_damping"
 values = [0.7, 0.35, 0.175]
 EOF2
 
-start=$(date +%s)
-# Exit 1 with failed runs: they are part of the result (reported below), not the end of the study.
-rc=0
-"$bondlab" campaign --config "$out/fracture_energy.toml" --out "$out/campaign" --jobs "$jobs" --no-progress \
-  >"$out/campaign.log" 2>&1 || rc=$?
-if [[ $rc -ne 0 && ( $rc -ne 1 || ! -f "$out/campaign/campaign.csv" ) ]]; then
-  tail -20 "$out/campaign.log" >&2
-  exit 1
-fi
-echo "campaign: $(($(date +%s) - start)) s wall; CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+study_campaign "$out/fracture_energy.toml" "$out/campaign" "$out/campaign.log"
 
 python3 - "$out" <<'PY'
 import csv, json, math, statistics, sys

@@ -14,6 +14,7 @@
 # Environment: BONDLAB (default build/bondlab), JOBS (default: nproc). Rerunning resumes.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+source scripts/study_common.sh
 bondlab=${BONDLAB:-build/bondlab}
 out=${1:-out/peak_strain_study}
 n_discs=${2:-5000}
@@ -22,7 +23,7 @@ seed=${4:-1}
 jobs=${JOBS:-$(nproc 2>/dev/null || echo 2)}
 mkdir -p "$out"
 config=$(realpath data/dem/paper.toml)
-width=$(python3 -c "print(f'{400 * ($n_discs / 5000) ** 0.5:.1f}mm')")
+width=$(study_width "$n_discs")
 
 write_campaign() {  # name, extra sample settings, variant values
   cat >"$out/$1.toml" <<EOF2
@@ -49,13 +50,7 @@ write_campaign paper "" '[0.7, "1.5e8N/m", "1.0e8N/m", 0.5], [0.35, "1.5e8N/m", 
 write_campaign dense ', "preparation.fixed_rotation=0", "preparation.void_ratio_tolerance=0"' \
   '[0.7, "1.5e8N/m", "1.0e8N/m", 0.5]'
 
-for name in paper dense; do
-  start=$(date +%s)
-  "$bondlab" campaign --config "$out/$name.toml" --out "$out/$name" --jobs "$jobs" --no-progress \
-    >"$out/$name.log" 2>&1 || { tail -20 "$out/$name.log" >&2; exit 1; }
-  echo "campaign $name: $(($(date +%s) - start)) s wall"
-done
-echo "CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+for name in paper dense; do study_campaign "$out/$name.toml" "$out/$name" "$out/$name.log"; done
 
 python3 - "$out" <<'PY'
 import csv, json, sys

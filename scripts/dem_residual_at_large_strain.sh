@@ -11,6 +11,7 @@
 # Environment: BONDLAB (default build/bondlab), JOBS (default: nproc). Rerunning resumes.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+source scripts/study_common.sh
 bondlab=${BONDLAB:-build/bondlab}
 out=${1:-out/residual_at_large_strain}
 strain=${2:-0.25}
@@ -34,10 +35,7 @@ values = ["50kPa", "100kPa"]
 key = "rtb"
 values = ["0kN", "2kN"]
 EOF2
-start=$(date +%s)
-"$bondlab" campaign --config "$out/campaign.toml" --out "$out/campaign" --jobs "$jobs" --no-progress \
-  >"$out/campaign.log" 2>&1 || { tail -20 "$out/campaign.log" >&2; exit 1; }
-echo "campaign: $(($(date +%s) - start)) s wall; CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+study_campaign "$out/campaign.toml" "$out/campaign" "$out/campaign.log"
 python3 - "$out" "$strain" <<'PY'
 import csv, json, statistics, sys
 out, strain = sys.argv[1], float(sys.argv[2])
