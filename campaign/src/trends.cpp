@@ -62,7 +62,8 @@ struct Verdict {
     if (strict ? margin > 0.0 : margin >= 0.0) return;
     if (standard_error > 0.0 && margin + kScatter * standard_error > 0.0) {
       within_scatter.push_back(what + " (within the replicate scatter: by " + value(-margin) + ", " +
-                               value(kScatter) + " standard errors " + value(kScatter * standard_error) + ")");
+                               value(kScatter) + " standard errors " + value(kScatter * standard_error) +
+                               ")");
       return;
     }
     pass = false;
@@ -156,8 +157,8 @@ std::vector<std::vector<Cell>> replicate_cells(const std::vector<RunRow>& rows, 
         drop.push_back(1.0 - ratio.back());
         dilation.push_back(x.final_volumetric_strain - x.min_volumetric_strain);
       }
-      cell[r][s] = {!pq.empty(),     estimate(pq),    estimate(rq),         estimate(mn), estimate(fn),
-                    estimate(ratio), estimate(drop), estimate(dilation)};
+      cell[r][s] = {!pq.empty(),  estimate(pq),    estimate(rq),   estimate(mn),
+                    estimate(fn), estimate(ratio), estimate(drop), estimate(dilation)};
     }
   return cell;
 }
@@ -209,7 +210,8 @@ nlohmann::json trend_unbonded_hardening(const Grid& g) {
       const std::string at = "sigma3 " + g.s3()[s].text + ": ";
       at_least(pass, c.residual_over_peak, kHardening,
                at + "residual/peak q = " + described(c.residual_over_peak) + " < 0.95 (softening)");
-      below(pass, c.final_ev, 0.0, at + "final eps_v = " + described(c.final_ev) + " >= 0 (no net contraction)");
+      below(pass, c.final_ev, 0.0,
+            at + "final eps_v = " + described(c.final_ev) + " >= 0 (no net contraction)");
     }
   }
   return trend("T1", "unbonded (R_tb = 0): hardening (no softening after the peak) and contraction",
@@ -244,7 +246,8 @@ nlohmann::json trend_bonded_softening(const Grid& g) {
             above(pass, c.softening, *previous,
                   at + "softening " + described(c.softening) + " not above " + described(*previous) +
                       " at the next lower R_tb");
-          below(pass, c.min_ev, 0.0, at + "min eps_v = " + described(c.min_ev) + " >= 0 (no initial contraction)");
+          below(pass, c.min_ev, 0.0,
+                at + "min eps_v = " + described(c.min_ev) + " >= 0 (no initial contraction)");
           at_least(pass, c.dilation, kDilation,
                    at + "final eps_v - min eps_v = " + described(c.dilation) + " < 0.001 (no dilation)");
         }
@@ -321,8 +324,9 @@ nlohmann::json trend_residual_is_unbonded_peak(const Grid& g) {
         const double u = unbonded.mean;
         const double difference = (residual.mean - u) / u;
         // Standard error of (R − U)/U from those of R and U (first order).
-        const double se = quadrature(residual.standard_error(), residual.mean / u * unbonded.standard_error()) /
-                          std::fabs(u);
+        const double se =
+            quadrature(residual.standard_error(), residual.mean / u * unbonded.standard_error()) /
+            std::fabs(u);
         numbers.push_back({{"rtb_N", g.rtb()[r].si},
                            {"sigma3_Pa", g.s3()[s].si},
                            {"bonded_residual_q_Pa", residual.mean},
@@ -366,7 +370,9 @@ EnvelopeByRtb envelope_by_rtb(const Grid& g, const std::vector<FamilyFit>& fits)
   return e;
 }
 
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 // (x_max − x_min)/|x_max| and its standard error (first order) from those of the two means.
 std::pair<double, double> relative_rise(const Estimate& low, const Estimate& high) {

@@ -194,7 +194,7 @@ TEST(CampaignTrends, ReplicatesReportMeanSdAndCount) {
   EXPECT_EQ(p["n"], 3);
   EXPECT_NEAR(p["peak_q_Pa"].get<double>(), 25e3, 1e-6);
   EXPECT_NEAR(p["peak_q_sd_Pa"].get<double>(), 0.02 * 25e3, 1e-6);  // values −2 %, 0, +2 %: sd 2 %
-  const auto& c = trend_of(trends, "T6")["numbers"][1];                // R_tb 1 kN: c 41 kPa ± 2 %
+  const auto& c = trend_of(trends, "T6")["numbers"][1];             // R_tb 1 kN: c 41 kPa ± 2 %
   EXPECT_EQ(c["n"], 3);
   EXPECT_NEAR(c["c_sd_Pa"].get<double>(), 0.02 * 41e3, 1e-6);
 }

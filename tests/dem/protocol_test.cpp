@@ -172,7 +172,8 @@ TEST(DemPreparation, RotationHeldInThe1DCompressionKeepsTheVoidRatio) {
       << "free " << free_discs.report.void_ratio << ", held " << held.report.void_ratio;
   c.void_ratio_tolerance = 0.002;
   const auto calibrated = prepare_sample(c);
-  EXPECT_NEAR(calibrated.report.void_ratio, c.void_ratio, 0.002) << "1D friction " << calibrated.report.friction_1d;
+  EXPECT_NEAR(calibrated.report.void_ratio, c.void_ratio, 0.002)
+      << "1D friction " << calibrated.report.friction_1d;
   EXPECT_NEAR(calibrated.report.sigma_y, c.pressure, c.stress_tolerance * c.pressure);
   const auto& p = calibrated.state.particles;
   for (std::size_t a = 0; a < p.size(); ++a) {
