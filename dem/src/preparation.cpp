@@ -328,7 +328,7 @@ Sample prepare_sample(const Config& c, const LogFunction& log) {
   EngineState prepared = capture(engine);
   if (c.fixed_rotation >= 1) release_rotation(prepared.particles, c);
   // Renumbered so that neighbours have nearby numbers (cache, thread ranges); see spatially_ordered.
-  return {c, spatially_ordered(std::move(prepared)), report};
+  return {c, spatially_ordered(prepared), report};
 }
 
 }  // namespace bondlab::dem
