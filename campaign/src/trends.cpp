@@ -40,7 +40,6 @@ Estimate estimate(const std::vector<double>& values) {
 
 double quadrature(double a, double b) { return std::sqrt(a * a + b * b); }
 
-std::string kpa(double pascal) { return fmt::format("{:.4g} kPa", pascal / 1e3); }
 std::string value(double v) { return fmt::format("{:.4g}", v); }
 // "0.91 ± 0.03 (n = 3)"; a single run's value alone. `scale` and `unit` for display (kPa).
 std::string described(const Estimate& e, double scale = 1.0, const char* unit = "") {
