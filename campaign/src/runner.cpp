@@ -52,6 +52,23 @@ dem::Config preparation_config(const Plan& plan, const std::vector<std::string>&
   return dem::load_config(plan.sample_config, all);
 }
 
+// Calls work(k) once for every k in [0, count) on up to `jobs` threads of this process, each thread
+// taking the next k when it is free; no further k starts once stop() says so.
+void share_out(std::size_t count, int jobs, const std::function<void(std::size_t)>& work,
+               const std::function<bool()>& stop) {
+  std::atomic<std::size_t> next{0};
+  const auto worker = [&] {
+    for (std::size_t k = next++; k < count && !stop(); k = next++) work(k);
+  };
+  const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(count)));
+  if (threads == 1) {
+    worker();
+    return;
+  }
+  std::vector<std::jthread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+}
+
 std::string format_seconds(double seconds) {
   if (seconds < 90.0) return fmt::format("{:.0f} s", seconds);
   if (seconds < 5400.0) return fmt::format("{:.1f} min", seconds / 60.0);
@@ -82,36 +99,27 @@ void prepare_samples(const Plan& plan, const std::filesystem::path& out,
   // Replicate samples are independent: up to `jobs` at once, each on its own threads, as the runs
   // (a sample is the same bit for bit on any thread count). The first failure stops the others
   // before their next sample and is rethrown; a sample is written whole or not at all.
-  std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
   std::exception_ptr failure;
   std::mutex failure_mutex;
-  const auto worker = [&] {
-    if (threads_per_sample > 0) omp_set_num_threads(threads_per_sample);  // this thread only
-    for (std::size_t t = next++; t < todo.size() && !failed; t = next++) {
-      const auto& [k, config] = todo[t];
-      try {
-        const auto path = sample_path(plan, out, k);
-        std::fprintf(stderr, "campaign: preparing sample seed %llu (%d discs)\n",
-                     static_cast<unsigned long long>(plan.seeds[k]), config.n_discs);
-        const auto sample = dem::prepare_sample(config);
-        dem::write_sample(path, sample);
-        std::fprintf(stderr, "campaign: wrote %s (void ratio %.4f, %.1f s)\n", path.string().c_str(),
-                     sample.report.void_ratio, sample.report.wall_seconds);
-      } catch (...) {
-        const std::lock_guard lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-        failed = true;
-      }
+  const auto prepare = [&](std::size_t t) {
+    const auto& [k, config] = todo[t];
+    try {
+      if (threads_per_sample > 0) omp_set_num_threads(threads_per_sample);  // this thread only
+      const auto path = sample_path(plan, out, k);
+      std::fprintf(stderr, "campaign: preparing sample seed %llu (%d discs)\n",
+                   static_cast<unsigned long long>(plan.seeds[k]), config.n_discs);
+      const auto sample = dem::prepare_sample(config);
+      dem::write_sample(path, sample);
+      std::fprintf(stderr, "campaign: wrote %s (void ratio %.4f, %.1f s)\n", path.string().c_str(),
+                   sample.report.void_ratio, sample.report.wall_seconds);
+    } catch (...) {
+      const std::lock_guard lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      failed = true;
     }
   };
-  const int workers = std::max(1, std::min<int>(jobs, static_cast<int>(todo.size())));
-  if (workers == 1) {
-    worker();
-  } else {
-    std::vector<std::jthread> pool;
-    for (int w = 0; w < workers; ++w) pool.emplace_back(worker);
-  }
+  share_out(todo.size(), jobs, prepare, [&] { return failed.load(); });
   if (failure) std::rethrow_exception(failure);
 }
 
@@ -372,18 +380,8 @@ RunOutcome run_one(const Plan& plan, const RunSpec& spec, const RunnerOptions& o
 
 void run_local(const std::vector<std::size_t>& indices, int jobs,
                const std::function<RunOutcome(std::size_t)>& run) {
-  std::atomic<std::size_t> next{0};
-  const auto worker = [&] {
-    for (std::size_t k = next++; k < indices.size() && !interrupt_requested(); k = next++)
-      (void)run(indices[k]);
-  };
-  const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(indices.size())));
-  if (threads == 1) {
-    worker();
-    return;
-  }
-  std::vector<std::jthread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  share_out(
+      indices.size(), jobs, [&](std::size_t k) { (void)run(indices[k]); }, interrupt_requested);
 }
 
 }  // namespace bondlab::campaign
