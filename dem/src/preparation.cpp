@@ -128,13 +128,11 @@ void hold_rotation(Particles& particles) {
   std::fill(particles.omega.begin(), particles.omega.end(), 0.0);
   std::fill(particles.inv_inertia.begin(), particles.inv_inertia.end(), 0.0);
 }
-// The discs' own inertia again (Particles::add's formula, so a sample made this way has the same
+// The discs' own inertia again (as Particles::add gives it, so a sample made this way has the same
 // numbers as one made without holding), at rest in rotation.
 void release_rotation(Particles& particles, const Config& c) {
   for (std::size_t a = 0; a < particles.size(); ++a) {
-    const double r = particles.r[a];
-    const double mass = c.density * std::numbers::pi * r * r * c.thickness;
-    particles.inv_inertia[a] = 2.0 / (mass * r * r);
+    particles.inv_inertia[a] = Particles::disc_inverse_inertia(particles.r[a], c.density, c.thickness);
     particles.omega[a] = 0.0;
   }
 }

@@ -20,9 +20,17 @@ struct Particles {
 
   [[nodiscard]] std::size_t size() const noexcept { return x.size(); }
 
+  // The mass of a disc of radius r, density rho and thickness t, and its inverse moment of inertia.
+  [[nodiscard]] static double disc_mass(double radius, double rho, double thickness) {
+    return rho * std::numbers::pi * radius * radius * thickness;
+  }
+  [[nodiscard]] static double disc_inverse_inertia(double radius, double rho, double thickness) {
+    return 2.0 / (disc_mass(radius, rho, thickness) * radius * radius);
+  }
+
   // Appends a disc of radius r, density rho and thickness t at rest.
   void add(double px, double py, double radius, double rho, double thickness) {
-    const double mass = rho * std::numbers::pi * radius * radius * thickness;
+    const double mass = disc_mass(radius, rho, thickness);
     x.push_back(px);
     y.push_back(py);
     vx.push_back(0.0);
@@ -31,7 +39,7 @@ struct Particles {
     omega.push_back(0.0);
     r.push_back(radius);
     inv_mass.push_back(1.0 / mass);
-    inv_inertia.push_back(2.0 / (mass * radius * radius));
+    inv_inertia.push_back(disc_inverse_inertia(radius, rho, thickness));
   }
   [[nodiscard]] double mass(std::size_t i) const { return inv_mass[i] > 0.0 ? 1.0 / inv_mass[i] : 0.0; }
   [[nodiscard]] double inertia(std::size_t i) const {
