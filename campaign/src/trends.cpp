@@ -156,8 +156,14 @@ std::vector<std::vector<Cell>> replicate_cells(const std::vector<RunRow>& rows, 
         drop.push_back(1.0 - ratio.back());
         dilation.push_back(x.final_volumetric_strain - x.min_volumetric_strain);
       }
-      cell[r][s] = {!pq.empty(),  estimate(pq),    estimate(rq),   estimate(mn),
-                    estimate(fn), estimate(ratio), estimate(drop), estimate(dilation)};
+      cell[r][s] = {.present = !pq.empty(),
+                    .peak_q = estimate(pq),
+                    .residual_q = estimate(rq),
+                    .min_ev = estimate(mn),
+                    .final_ev = estimate(fn),
+                    .residual_over_peak = estimate(ratio),
+                    .softening = estimate(drop),
+                    .dilation = estimate(dilation)};
     }
   return cell;
 }
