@@ -14,6 +14,7 @@
 # (the LAMMPS barostat's bulk modulus, default 1e6 Pa).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+source scripts/study_common.sh
 bondlab=${BONDLAB:-build/bondlab}
 out=${1:-out/lammps_cross_check}
 n_discs=${2:-5000}
@@ -37,7 +38,7 @@ if ((${#need[@]})); then
 fi
 echo "cpu_model $(grep -m1 '^model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //')"
 
-width=$("$py" -c "print(f'{400 * ($n_discs / 5000) ** 0.5:.1f}mm')")
+width=$(study_width "$n_discs")
 sample="$out/sample.h5"
 if [[ ! -f $sample ]]; then
   "$bondlab" prepare --config data/dem/paper.toml --set "sample.n_discs=$n_discs" --set "sample.width=$width" \
