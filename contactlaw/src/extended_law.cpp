@@ -98,6 +98,16 @@ double EffectList::peak_moment(double f_n, double mean_radius, const BondParamet
   return m_b;
 }
 
+double EffectList::peak_moment_floor(double f_n, double mean_radius, const BondParameters& p,
+                                     const State& s) const {
+  double m_b = std::numeric_limits<double>::infinity();
+  for (std::size_t e = 0; e < effects_.size(); ++e) {
+    if (effect(e)->uses_rotation())
+      m_b = std::min(m_b, effect(e)->peak_moment_floor({true, f_n, mean_radius, p}, own(e, s)));
+  }
+  return m_b;
+}
+
 double EffectList::rolling_limit(double f_n, double mean_radius, const BondParameters& p,
                                  const State& s) const {
   double limit = 0.0;

@@ -34,13 +34,18 @@ std::string Engine::contact_kernel() const {
            " % of the pairs, the scalar walk above";
   };
   const auto* extended = std::get_if<cl::ExtendedLaw>(&law_);
-  if (extended != nullptr && s_.effect_fast_paths &&
-      engine_detail::fast_effect_of(*extended) != engine_detail::FastEffect::none) {
-    const std::string law = "the base law with " +
-                            std::string(extended->effects().list().front().effect->name()) +
-                            ", statically typed: ";
-    if (!simd_contacts_active()) return law + "scalar walk";
-    return law + lanes();
+  if (extended != nullptr && s_.effect_fast_paths) {
+    const unsigned bits = engine_detail::fast_effects_of(*extended);
+    if (bits != 0) {
+      std::string names;
+      for (const auto& e : extended->effects())
+        names += (names.empty() ? "" : ", ") + std::string(e.effect->name());
+      const std::string law = "the base law with " + names + ", statically typed: ";
+      const bool lanes_run_it =
+          bits == engine_detail::kScatterBit || bits == engine_detail::kRollingFrictionBit;
+      if (!simd_contacts_active() || !lanes_run_it) return law + "scalar walk";
+      return law + lanes();
+    }
   }
   if (extended != nullptr) {
     std::string names;

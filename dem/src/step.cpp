@@ -616,11 +616,16 @@ void Engine::advance() {
   };
   with_law([&]<class Law>(const Law& law, History<typename Law::State>& h) {
     if constexpr (std::is_same_v<Law, cl::ExtendedLaw>) {
-      // An effect list that is exactly one of the fast laws' effects runs that law (effect_laws.hpp).
-      switch (s_.effect_fast_paths ? fast_effect_of(law) : FastEffect::none) {
-        case FastEffect::strength_scatter: return run(ScatterLaw(law), h);
-        case FastEffect::rolling_friction: return run(RollingFrictionLaw(law), h);
-        case FastEffect::none: break;
+      // An effect list of the fast laws' effects runs that law (effect_laws.hpp; bits by effect).
+      switch (s_.effect_fast_paths ? fast_effects_of(law) : 0u) {
+        case 1: return run(EffectLaw<1>(law), h);
+        case 2: return run(EffectLaw<2>(law), h);
+        case 3: return run(EffectLaw<3>(law), h);
+        case 4: return run(EffectLaw<4>(law), h);
+        case 5: return run(EffectLaw<5>(law), h);
+        case 6: return run(EffectLaw<6>(law), h);
+        case 7: return run(EffectLaw<7>(law), h);
+        default: break;
       }
     }
     run(law, h);

@@ -372,6 +372,60 @@ TEST(Effects, HooksCalledOnlyWhereOverriddenGiveTheSameCurves) {
   compare(together, together_everywhere, "four effects together");
 }
 
+// bond_rolling's floor of the peak moment (M_b0, which spares the law both power laws while an
+// intact bond is far from the ellipse) gives the bits of the exact test: the same effect through
+// a wrapper that has no floor of its own (the default floor is the peak moment itself), on
+// torsion under compression and under tension, shear then torsion, and with scattered strengths
+// (specimens 0-2), each path breaking the bond on the ellipse.
+TEST(Effects, BondRollingsFloorOfThePeakMomentGivesTheExactTestsBits) {
+  const auto* rolling = EffectRegistry::instance().find("bond_rolling");
+  const auto* scatter = EffectRegistry::instance().find("strength_scatter");
+  ASSERT_NE(rolling, nullptr);
+  ASSERT_NE(scatter, nullptr);
+  const EveryHook exact(*rolling);
+  const ActiveEffect known = at_typical(rolling);
+  const ActiveEffect without_floor{&exact, known.values};
+  const auto path_text = [](const std::string& force, const std::string& first) {
+    return "format = \"bondlab-path/1\"\n[[segment]]\nsteps = 1\nnormal = { force = \"" + force +
+           "\" }\n[[segment]]\nsteps = 400\nnormal = { force = \"" + force + "\" }\n" + first;
+  };
+  const std::vector<std::string> paths{
+      path_text("4kN", "rotation = { displacement = \"0.01rad\" }\n"),
+      path_text("-100N", "rotation = { displacement = \"0.01rad\" }\n"),
+      path_text("4kN", "shear = { displacement = \"0.05mm\" }\nrotation = { displacement = \"0.01rad\" }\n")};
+  for (const bool scattered : {false, true}) {
+    std::vector<ActiveEffect> fast{known}, slow{without_floor};
+    if (scattered) {
+      fast.push_back(at_typical(scatter));
+      slow.push_back(at_typical(scatter));
+    }
+    const ExtendedLaw with_floor(paper_rod(), fast), exact_law(paper_rod(), slow);
+    for (std::size_t n = 0; n < paths.size(); ++n) {
+      auto path = parse_path(paths[n], "path.toml");
+      for (std::uint64_t specimen = 0; specimen <= (scattered ? 2u : 0u); ++specimen) {
+        path.specimen = specimen;
+        const auto a = run_path(with_floor, path), b = run_path(exact_law, path);
+        ASSERT_EQ(a.samples.size(), b.samples.size());
+        double largest = 0.0;
+        for (std::size_t k = 0; k < a.samples.size(); ++k) {
+          EXPECT_EQ(a.samples[k].f_n, b.samples[k].f_n) << "path " << n << " sample " << k;
+          EXPECT_EQ(a.samples[k].f_s, b.samples[k].f_s) << "path " << n << " sample " << k;
+          EXPECT_EQ(a.samples[k].moment, b.samples[k].moment) << "path " << n << " sample " << k;
+          largest = std::fmax(largest, std::fabs(a.samples[k].moment));
+        }
+        // The bond held a moment and lost it: the path crossed the ellipse (under tension the test
+        // ends there, since a contact without bond holds no tension; M_b0 = 5 N·m times the factor).
+        EXPECT_GT(largest, 1.0) << "path " << n;
+        if (n == 1) {
+          EXPECT_LT(a.samples.size(), 401u) << "the bond broke in tension";
+        } else {
+          EXPECT_LT(std::fabs(a.samples.back().moment), 0.5 * largest) << "path " << n;
+        }
+      }
+    }
+  }
+}
+
 TEST(Effects, RegistryRefusesDuplicatesAndBadTables) {
   class Twin final : public Effect {
    public:

@@ -1,5 +1,5 @@
-// The statically typed laws of the extended law with strength_scatter alone and with
-// rolling_friction alone (dem/src/effect_laws.hpp) against the general path of the extended law
+// The statically typed laws of the extended law with strength_scatter, rolling_friction and
+// bond_rolling, alone and together (dem/src/effect_laws.hpp), against the general path of the extended law
 // (EngineSettings::effect_fast_paths = false): a bonded packing squeezed until bonds break, with
 // contact and local damping and gravity, gives the same bits on the fast path's AVX2 walk, on its
 // scalar walk and on the general path (positions, velocities, spins, wall forces and every
@@ -109,6 +109,54 @@ TEST(DemEffectFastPath, EachFastLawGivesTheGeneralPathsBitsOnTheSimdAndTheScalar
       EXPECT_NE(fast.kernel.find(name), std::string::npos) << fast.kernel;
     }
   }
+}
+
+// bond_rolling alone and every list of the three effects together (each fast law's scalar walk:
+// the lanes run one of the first two alone): bonds that break on the ellipse, moments on intact
+// bonds and on contacts without bond, strengths scattered, in the general path's bits on one
+// thread and two.
+TEST(DemEffectFastPath, BondRollingAndTheEffectsTogetherGiveTheGeneralPathsBits) {
+  const Particles discs = packed_shuffled(34, 11);  // 1,156 discs: two threads' ranges
+  const Walls walls = closing_walls(34, 0.6);
+  const auto scatter = test::effect("strength_scatter", {{"cv", 0.3}, {"seed", 7.0}});
+  const auto friction = test::effect("rolling_friction", {{"k_r", 5.0}, {"mu_r", 0.05}});
+  const auto rolling = test::effect("bond_rolling", {{"k_r", 20.0}, {"M_b0", 0.05}});
+  const std::vector<std::tuple<std::string, std::vector<cl::ActiveEffect>>> lists{
+      {"bond_rolling", {rolling}},
+      {"strength_scatter, bond_rolling", {scatter, rolling}},
+      {"bond_rolling, rolling_friction", {rolling, friction}},
+      {"rolling_friction, strength_scatter", {friction, scatter}},
+      {"strength_scatter, bond_rolling, rolling_friction", {scatter, rolling, friction}}};
+  for (const auto& [names, effects] : lists) {
+    const cl::ExtendedLaw law(cl::paper_dem(300.0), effects);
+    const Outcome general = run(discs, walls, law, Path::general, 1);
+    EXPECT_GT(general.broken, 10) << names << ": bonds broken";
+    if (names != "rolling_friction, strength_scatter") {
+      EXPECT_GT(general.largest_moment, 0.0) << names << ": contacts carry moments";
+    }
+    const Outcome fast = run(discs, walls, law, Path::fast_scalar, 1);
+    EXPECT_TRUE(same_bits(general.values, fast.values)) << names;
+    EXPECT_EQ(general.broken, fast.broken) << names;
+    EXPECT_NE(fast.kernel.find("the base law with " + names + ", statically typed: scalar walk"),
+              std::string::npos)
+        << fast.kernel;
+    EXPECT_TRUE(same_bits(general.values, run(discs, walls, law, Path::fast_simd, 2).values)) << names;
+  }
+}
+
+// bond_rolling's moment decides bonds' failure: a small peak moment breaks more bonds than one too
+// large to matter, on the fast path as on the general one.
+TEST(DemEffectFastPath, BondRollingsPeakMomentBreaksBondsOnTheFastPath) {
+  const Particles discs = packed_shuffled(14, 13);
+  const Walls walls = closing_walls(14, 0.6);
+  const auto broken_with = [&](double m_b0, Path path) {
+    const cl::ExtendedLaw law(cl::paper_dem(300.0),
+                              {test::effect("bond_rolling", {{"k_r", 20.0}, {"M_b0", m_b0}})});
+    return run(discs, walls, law, path, 1).broken;
+  };
+  const auto weak = broken_with(0.01, Path::fast_scalar), strong = broken_with(1e4, Path::fast_scalar);
+  EXPECT_GT(weak, strong);
+  EXPECT_EQ(weak, broken_with(0.01, Path::general));
 }
 
 // Strength scatter without bonds that draw (cv 0: every factor 1) and a rolling spring with no

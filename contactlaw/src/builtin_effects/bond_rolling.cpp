@@ -42,6 +42,13 @@ class BondRolling final : public Effect {
     if (at.f_n <= 0.0) return m_b0;
     return m_b0 * std::pow(1.0 + own.values[m_r_] * at.f_n / p.R_tb, own.values[n_r_]);
   }
+  // M_b0 wherever the bond holds: m_r, n_r >= 0 make the growth factor at least 1 in compression,
+  // and a pow of at least 1 to a power of at least 0 rounds to at least 1.
+  double peak_moment_floor(const Rolling& at, const Own& own) const override {
+    const auto& p = at.law;
+    if (p.R_tb <= 0.0 || at.f_n <= -p.R_tb) return 0.0;
+    return own.values[m_b0_];
+  }
 
  private:
   ParameterSlot k_r_, m_b0_, m_r_, n_r_;

@@ -253,6 +253,13 @@ class Effect {
     (void)at;
     return std::numeric_limits<double>::infinity();
   }
+  // ... a lower bound of that peak moment at the same F_n, which the law compares with first so
+  // that an intact bond far from its envelope needs neither power law (Eq. 1's R_sb, a peak moment of
+  // Eq. 1's form). The peak moment itself by default (exact, no cheaper); an effect whose
+  // peak_moment is costly gives a cheaper bound that holds in floating point too ...
+  [[nodiscard]] virtual double peak_moment_floor(const Rolling& at, const Own& own) const {
+    return peak_moment(at, own);
+  }
   // ... and the largest moment a contact without bond carries (the largest of the effects').
   [[nodiscard]] virtual double rolling_limit(const Rolling& at, const Own&) const {
     (void)at;

@@ -105,6 +105,9 @@ class EffectList {
                                          const State& s) const;
   [[nodiscard]] double peak_moment(double f_n, double mean_radius, const BondParameters& p,
                                    const State& s) const;
+  // A lower bound of peak_moment at f_n (the smallest of the effects' peak_moment_floor).
+  [[nodiscard]] double peak_moment_floor(double f_n, double mean_radius, const BondParameters& p,
+                                         const State& s) const;
   [[nodiscard]] double rolling_limit(double f_n, double mean_radius, const BondParameters& p,
                                      const State& s) const;
   // The largest k_r any contact can have (a fresh contact, bonded or not), for the time step.

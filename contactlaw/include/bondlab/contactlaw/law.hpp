@@ -445,9 +445,23 @@ class Law {
     if constexpr (!kBase) {
       // With the strength and the elastic branch the base law's, the base law's floor holds: below
       // max(R_s0, μF_n) <= R_sb the bond is certainly elastic, and the power law is not needed.
-      if (!effects_.rolling() && !effects_.shapes_shear_strength() &&
-          std::fabs(f_s) <= certain_shear_strength(f_n, bp)) [[likely]] {
-        return {f_n, f_s, 0.0};
+      // With a moment, the same on the ellipse with the effects' floor of M_b: each share computed
+      // against a smaller strength is at least as large in floating point (division and squaring
+      // are monotone), so a sum within 1 there is within 1 with the true strengths.
+      if (!effects_.shapes_shear_strength()) {
+        const double strength_floor = certain_shear_strength(f_n, bp);
+        if (!effects_.rolling()) {
+          if (std::fabs(f_s) <= strength_floor) [[likely]]
+            return {f_n, f_s, 0.0};
+        } else {
+          const double u_r = s.u_r + k.dtheta;
+          const double moment = effects_.rolling_stiffness(true, f_n, k.mean_radius, p_, s) * u_r;
+          const double m_floor = effects_.peak_moment_floor(f_n, k.mean_radius, p_, s) * factor;
+          if (share_squared(f_s, strength_floor) + share_squared(moment, m_floor) <= 1.0) [[likely]] {
+            s.u_r = u_r;
+            return {f_n, f_s, moment};
+          }
+        }
       }
     }
     // The elastic hook may need the strength (a branch that bends over towards it).
