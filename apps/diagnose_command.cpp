@@ -57,13 +57,13 @@ int run_triaxial_diagnosis(const DiagnoseCommandOptions& options) {
   if (options.out.empty()) throw InputError("--triaxial needs --out DIR (its fits are kept there)");
   if (options.free.empty())
     throw InputError("--triaxial needs the base fit's --free KEY=LO:HI (e.g. rtb=0.5kN:3kN)");
-  if (!options.json.empty() || !options.html.empty())
-    throw InputError(
-        "--json and --html are options of the rod diagnosis; with --triaxial, DIR/report.json holds it");
+  if (!options.json.empty())
+    throw InputError("--json is an option of the rod diagnosis; with --triaxial, DIR/report.json holds it");
   specimen::SpecimenDiagnosisOptions o;
   o.measured = options.triaxial;
   o.campaign = options.campaign;
   o.out = options.out;
+  o.html = options.html;
   o.free = options.free;
   o.effects = options.effects == "all" ? std::vector<std::string>{}
                                        : cl::parse_effect_list(options.effects, "--effects");
@@ -156,7 +156,8 @@ Command make_diagnose_command(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--json", options->json, "write the diagnosis as JSON to this file");
   app->add_option("--html", options->html,
-                  "write the diagnosis as one self-contained HTML page (curves, flagged segments, ranking)");
+                  "write the diagnosis as one self-contained HTML page (curves, flagged segments, ranking; "
+                  "with --triaxial too)");
   app->add_option("--out", options->out,
                   "directory for plots and CSV (curves, residuals, ranking, before/after)");
   auto* max_effects =

@@ -12,7 +12,9 @@ bondlab_add_library(specimen
   src/fit.cpp
   src/uncertainty.cpp
   src/calibration.cpp
+  src/curve_figures.cpp
   src/fit_html.cpp
+  src/diagnosis_html.cpp
   src/synthetic.cpp
   src/features.cpp
   src/diagnosis.cpp

@@ -8,11 +8,13 @@
 #include <optional>
 #include <ostream>
 
+#include "bondlab/common/html_report.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/output_lock.hpp"
 #include "bondlab/common/output_set.hpp"
 #include "bondlab/contactlaw/effect.hpp"
 #include "bondlab/contactlaw/effect_registry.hpp"
+#include "bondlab/specimen/diagnosis_html.hpp"
 #include "diagnosis_report.hpp"
 
 namespace bondlab::specimen {
@@ -259,6 +261,7 @@ Signature signature(const std::vector<campaign::MeasuredCurve>& measured, const 
 
 SpecimenDiagnosis diagnose_specimens(const SpecimenDiagnosisOptions& options, std::ostream& report) {
   check_output_directory(options.out, "--out");
+  if (!options.html.empty()) html::check_page_path(options.html, "--html");  // before hours of runs
   auto candidates = candidate_effects(options.effects, options.candidate_ranges);
   const auto setup = load_setup(options.measured, options.campaign, options.free);
   for (const auto& c : candidates)
@@ -300,6 +303,10 @@ SpecimenDiagnosis diagnose_specimens(const SpecimenDiagnosisOptions& options, st
   outputs.commit();
   write_diagnosis_text(report, d, setup);
   report << "wrote " << (options.out / "report.json").string() << " (" << d.dem_runs << " DEM runs)\n";
+  if (!options.html.empty()) {
+    html::write_page(options.html, specimen_diagnosis_html(d, setup));
+    report << "wrote " << options.html.string() << " (the diagnosis as one HTML page)\n";
+  }
   return d;
 }
 

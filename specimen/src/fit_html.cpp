@@ -4,11 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <optional>
 #include <sstream>
 
 #include "bondlab/common/html_report.hpp"
 #include "bondlab/common/svg_plot.hpp"
+#include "curve_figures.hpp"
 
 namespace bondlab::specimen {
 namespace {
@@ -16,120 +16,19 @@ namespace {
 using svg::escape;
 using svg::format_number;
 
-// The colour scale of a segment's misfit z = √z² (rms difference over the noise's σ): green within
-// the noise (z ≤ 1), then yellow → dark red from 1 σ to 10 σ and beyond.
-constexpr double kWithinNoise = 1.0, kScaleHigh = 10.0;
-constexpr const char* kWithinColour = "#66bb6a";
-
-std::string z_colour(double z) {
-  if (std::isfinite(z) && z <= kWithinNoise) return kWithinColour;
-  return svg::misfit_colour(z, kWithinNoise, kScaleHigh);
-}
-
-double z_of(double z2) { return std::isfinite(z2) && z2 >= 0.0 ? std::sqrt(z2) : std::nan(""); }
+using figures::find_segment;
+using figures::swatch;
+using figures::z_of;
 
 std::string value_with_unit(double v, const std::string& unit) {
   return format_number(v, 5) + (unit.empty() ? "" : " " + unit);
 }
 
-std::string swatch(double z) {
-  return "<span class=\"swatch\" style=\"background:" + z_colour(z) + "\"></span> " + format_number(z, 3);
-}
-
-const SegmentMisfit* find_segment(const Misfit& m, double sigma3, campaign::TriaxialSegment segment) {
-  for (const auto& s : m.segments)
-    if (s.segment == segment && std::fabs(s.sigma3 - sigma3) <= 1e-9 * std::fabs(sigma3)) return &s;
-  return nullptr;
-}
-
-// One σ3's q–ε_a or ε_v–ε_a plot: measured points, the start point's and the fitted mean curves.
-std::string curve_plot(const FitPage& page, std::size_t c, bool volumetric) {
-  const auto& m = page.setup.curves[c];
-  svg::Plot plot;
-  plot.title = "σ3 = " + format_number(m.sigma3 / 1e3, 4) + " kPa";
-  plot.x_label = "axial strain ε_a [%]";
-  plot.y_label = volumetric ? "volumetric strain ε_v [%] (dilation > 0)" : "q = (σ1 − σ3)/2 [kPa]";
-  plot.css_class = volumetric ? "plot specimen-volumetric" : "plot specimen-q";
-  plot.include_zero_y = true;
-  const double scale = volumetric ? 100.0 : 1e-3;
-  svg::Series measured{"measured", {}, {}, {}, "#000000", svg::Style::points, 2.0, "measured", ""};
-  for (std::size_t k = 0; k < m.q.size(); ++k) {
-    measured.x.push_back(100 * m.axial_strain[k]);
-    measured.y.push_back(scale * (volumetric ? m.volumetric_strain[k] : m.q[k]));
-  }
-  const auto model = [&](const CurveSet& set, const std::string& label, const std::string& colour,
-                         svg::Style style, const std::string& css) {
-    svg::Series s{label, {}, {}, {}, colour, style, 1.8, css, label};
-    const auto y = mean_curve(m, set, volumetric);
-    for (std::size_t k = 0; k < y.size(); ++k) {
-      s.x.push_back(100 * m.axial_strain[k]);
-      s.y.push_back(scale * y[k]);
-    }
-    return s;
-  };
-  if (c < page.start_curves.size())
-    plot.series.push_back(
-        model(page.start_curves[c], "start point", "#7f7f7f", svg::Style::dashed, "model-start"));
-  if (c < page.fitted_curves.size())
-    plot.series.push_back(
-        model(page.fitted_curves[c], "fitted", "#d62728", svg::Style::line, "model-fitted"));
-  plot.series.push_back(std::move(measured));
-  return svg::render(plot);
-}
-
-// Under a plot: its segments along ε_a, a row for the start point and one for the fitted point,
-// each segment coloured by its misfit in noise units (its z in the tooltip).
-std::string misfit_strip(const FitPage& page, std::size_t c, bool volumetric) {
-  const auto& m = page.setup.curves[c];
-  const auto index = campaign::measured_segments(m, page.setup.residual_window);
-  const double e_max = m.axial_strain.empty() ? 1.0 : std::max(m.axial_strain.back(), 1e-12);
-  constexpr double kLeft = 64, kWidth = 366, kRow = 15;
-  const auto x_of = [&](double strain) { return kLeft + kWidth * std::clamp(strain / e_max, 0.0, 1.0); };
-  std::ostringstream out;
-  out << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"misfit-strip\" viewBox=\"0 0 440 "
-      << 2 * kRow + 18 << "\" font-family=\"sans-serif\" font-size=\"10\" data-sigma3=\"" << m.sigma3
-      << "\" data-quantity=\"" << (volumetric ? "volumetric" : "q") << "\">";
-  int row = 0;
-  for (const auto* point : {"start", "fitted"}) {
-    const auto& misfit = std::string(point) == "start" ? page.start : page.fitted;
-    const double y = 2 + row * kRow;
-    out << "<text x=\"0\" y=\"" << y + 10 << "\">" << (row == 0 ? "start" : "fitted") << "</text>";
-    for (const auto s : campaign::kCurveSegments) {
-      const auto name = campaign::to_string(s);
-      // The segment's extent: from midway to the point before it to midway to the point after it.
-      std::optional<std::size_t> first, last;
-      for (std::size_t k = 0; k < index.size(); ++k)
-        if (index[k] == s) {
-          if (!first) first = k;
-          last = k;
-        }
-      if (!first) continue;
-      const double lo = *first == 0 ? 0.0 : 0.5 * (m.axial_strain[*first - 1] + m.axial_strain[*first]);
-      const double hi = *last + 1 >= m.axial_strain.size()
-                            ? m.axial_strain[*last]
-                            : 0.5 * (m.axial_strain[*last] + m.axial_strain[*last + 1]);
-      const auto* seg = find_segment(misfit, m.sigma3, s);
-      const double z = seg ? z_of(volumetric ? seg->z2_volumetric : seg->z2_q) : std::nan("");
-      const double x0 = x_of(lo), x1 = std::max(x_of(hi), x0 + 1.0);
-      out << "<g class=\"misfit-segment\" data-point=\"" << point << "\" data-segment=\"" << name
-          << "\" data-z=\"" << format_number(z, 6) << "\"><title>" << point << ", " << name
-          << ": z = " << format_number(z, 3) << " σ (" << (seg ? seg->points : 0)
-          << " points)</title><rect x=\"" << x0 << "\" y=\"" << y << "\" width=\"" << x1 - x0
-          << "\" height=\"" << kRow - 3 << "\" fill=\""
-          << (std::isfinite(z) ? z_colour(z) : std::string("#dddddd")) << "\" stroke=\"#ffffff\"/>";
-      if (x1 - x0 > 40)
-        out << "<text x=\"" << 0.5 * (x0 + x1) << "\" y=\"" << y + 9.5 << "\" text-anchor=\"middle\">"
-            << format_number(z, 2) << "</text>";
-      out << "</g>";
-    }
-    ++row;
-  }
-  const double axis = 2 + 2 * kRow + 10;
-  out << "<text x=\"" << kLeft << "\" y=\"" << axis << "\">ε_a 0</text><text x=\"" << kLeft + kWidth
-      << "\" y=\"" << axis << "\" text-anchor=\"end\">" << format_number(100 * e_max, 3)
-      << " %</text><text x=\"" << kLeft + kWidth / 2 << "\" y=\"" << axis << "\" text-anchor=\"middle\">"
-      << (volumetric ? "ε_v" : "q") << " misfit per segment, z [σ]</text></svg>";
-  return out.str();
+std::vector<figures::ModelCurves> fit_models(const FitPage& page) {
+  return {{"start point", "start", "start", "#7f7f7f", svg::Style::dashed, "model-start", &page.start_curves,
+           &page.start},
+          {"fitted", "fitted", "fitted", "#d62728", svg::Style::line, "model-fitted", &page.fitted_curves,
+           &page.fitted}};
 }
 
 std::string curves_section(const FitPage& page) {
@@ -138,13 +37,15 @@ std::string curves_section(const FitPage& page) {
          "Dashed: the start point's mean over the replicate samples; solid: the fitted point's. Under each "
          "plot its segments (pre-peak, peak, softening, residual), coloured by their misfit in units of "
          "the noise model, z = √z² (z ≤ 1: within the specimen scatter and the measurement noise).</p>"
-      << "<p><span class=\"swatch\" style=\"background:" << kWithinColour << "\"></span> z ≤ 1 σ "
-      << svg::misfit_scale(kWithinNoise, kScaleHigh) << "</p>";
+      << figures::z_scale_legend();
+  const auto models = fit_models(page);
   for (const bool volumetric : {false, true}) {
     out << "<h3>" << (volumetric ? "ε_v – ε_a" : "q – ε_a") << "</h3><div class=\"grid\">";
     for (std::size_t c = 0; c < page.setup.curves.size(); ++c)
       out << "<figure class=\"curve\" data-sigma3=\"" << page.setup.curves[c].sigma3 << "\">"
-          << curve_plot(page, c, volumetric) << misfit_strip(page, c, volumetric) << "</figure>";
+          << figures::curve_plot(page.setup.curves, c, models, volumetric)
+          << figures::misfit_strip(page.setup.curves[c], page.setup.residual_window, models, volumetric)
+          << "</figure>";
     out << "</div>";
   }
   out << "</section>";

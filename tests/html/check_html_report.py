@@ -4,14 +4,16 @@
     check_html_report.py --bondlab EXE --chromium EXE --work DIR diagnose DATA.csv [--expect-effects A,B]
     check_html_report.py --bondlab EXE --chromium EXE --work DIR campaign SOURCE_DIR
     check_html_report.py --bondlab EXE --chromium EXE --work DIR specimen SOURCE_DIR
+    check_html_report.py --bondlab EXE --chromium EXE --work DIR specimen-diagnosis SOURCE_DIR
 
 The report is made by bondlab itself (`diagnose --html`, `campaign --html`, `calibrate --triaxial
---html`), then loaded by
+--html`, `diagnose --triaxial --html`), then loaded by
 Chromium (--dump-dom: the DOM after the page's script ran; --print-to-pdf: the printed pages).
 Checked: no script error reached the console, the page's script ran to its end (data-ready), nothing
 is fetched from the network, and the elements a reader looks for are there and agree with bondlab's
 JSON outputs and with what the inputs say (one plot per test of the CSV, one panel per sigma3 of the
-campaign file, the paper's six trends, the fit's report.json and rmse_segments.csv). Exit 0 when every check holds, 1 with the failed checks.
+campaign file, the paper's six trends, the fit's report.json and rmse_segments.csv, the specimen diagnosis's
+report.json). Exit 0 when every check holds, 1 with the failed checks.
 Chromium missing is a failure, not a skip: scripts/setup.sh installs it.
 """
 import argparse
@@ -408,13 +410,116 @@ def specimen(args):
     check(len(plots) == 1 and len(marks) == done, f"the history plot shows every candidate run ({len(marks)} of {done})")
 
 
+def specimen_diagnosis(args):
+    """A tiny specimen diagnosis (100 discs, 1 % strain, two sigma3, R_tb free, bond_rolling the one
+    candidate, generation 0 of each fit) and its page, checked against its report.json."""
+    source = args.target[0]
+    config = os.path.join(args.work, "specimens.toml")
+    with open(config, "w") as f:
+        f.write(SPECIMENS.format(source=source))
+    measured = os.path.join(args.work, "measured.csv")
+    code, _, err = run([args.bondlab, "synth", "--kind", "triaxial", "--campaign", config, "--sigma3", "50kPa",
+                        "150kPa", "--set", "rtb=0.7kN", "--effect", "bond_rolling.k_r=8000", "--seed", "101",
+                        "--points", "25", "--jobs", "2", "--out", measured])
+    if not check(code == 0, f"bondlab synth --kind triaxial exited {code}: {err[-2000:]}"):
+        return
+    present = sorted(os.listdir(args.work))
+    command = ["diagnose", "--triaxial", measured, "--campaign", config, "--free", "rtb=0.3kN:2kN",
+               "--effects", "bond_rolling", "--candidate-range", "effects.bond_rolling.k_r=0:8000",
+               "--generations", "0", "--candidate-generations", "0", "--population", "5", "--seed", "1",
+               "--jobs", "2", "--threads-per-run", "1", "--no-progress"]
+    refuses_unwritable(args, command + ["--out", os.path.join(args.work, "refused")], "--html", present=present)
+    page = os.path.join(args.work, "diagnosis.html")
+    out = os.path.join(args.work, "diagnosis")
+    code, stdout, err = run([args.bondlab] + command + ["--out", out, "--html", page])
+    if not check(code == 0, f"bondlab diagnose --triaxial exited {code}: {err[-2000:]}"):
+        return
+    check(page in stdout, "diagnose says where the page was written")
+    report = json.load(open(os.path.join(out, "report.json")))
+    dom_text, console, pdf = chromium_open(args.chromium, page, args.work)
+    check_page_basics(page, dom_text, console, pdf)
+    dom = Dom()
+    dom.feed(dom_text)
+
+    # The verdict as report.json says it: the effects named, the text, the objectives before and after.
+    missing = report["verdict"]["missing_effects"]
+    verdict = dom.find(element_id="verdict")
+    if check(len(verdict) == 1, "one #verdict element"):
+        attrs = verdict[0]["attrs"]
+        check(attrs.get("data-missing", "") == ",".join(missing) or attrs.get("data-missing", "") == ", ".join(missing),
+              f"the page names the effects report.json names: {attrs.get('data-missing')} vs {missing}")
+        check(" ".join(verdict[0]["text"].split()) == " ".join(report["verdict"]["text"].split()),
+              "the verdict's text is report.json's")
+        for key, wanted in (("data-base", report["base"]["objective"]), ("data-final", report["final"]["objective"])):
+            shown = float(attrs.get(key, "nan"))
+            check(abs(shown - wanted) <= 1e-6 * abs(wanted), f"{key} {shown} is {wanted}")
+
+    # Per sigma3 a q and an eps_v plot: the measured points, the base law's curve and, when an effect is
+    # named, the final model's; under each a strip with the z of report.json's segments.
+    models = [("base", report["base"])] + ([("final", report["final"])] if missing else [])
+    sigma3 = sorted({s["sigma3_Pa"] for s in report["base"]["segments"]})
+    check(len(sigma3) == 2, f"two sigma3 in report.json ({sigma3})")
+    for cls in ("specimen-q", "specimen-volumetric"):
+        panels = dom.find("svg", cls=cls)
+        check(len(panels) == len(sigma3), f"{len(sigma3)} {cls} panels (found {len(panels)})")
+        for svg in panels:
+            check(len(dom.inside(svg, "g", "measured")) == 1, f"the measured curve in each {cls} panel")
+            check(len(dom.inside(svg, "g", "model-base")) == 1, f"the base law's curve in each {cls} panel")
+            check(len(dom.inside(svg, "g", "model-final")) == (1 if missing else 0),
+                  f"the final model's curve in each {cls} panel exactly when an effect is named")
+    z_wanted = {}
+    for name, model in models:
+        for s in model["segments"]:
+            if s["segment"] == "all":
+                continue
+            for quantity, key in (("q", "z2_q"), ("volumetric", "z2_volumetric_strain")):
+                z2 = s[key]
+                z_wanted[(name, float(s["sigma3_Pa"]), quantity, s["segment"])] = \
+                    z2 ** 0.5 if z2 is not None and z2 >= 0 else float("nan")
+    seen = set()
+    for strip in dom.find("svg", cls="misfit-strip"):
+        s3, quantity = float(strip["attrs"]["data-sigma3"]), strip["attrs"]["data-quantity"]
+        for g in dom.inside(strip, "g", "misfit-segment"):
+            key = (g["attrs"]["data-point"], s3, quantity, g["attrs"]["data-segment"])
+            seen.add(key)
+            shown, wanted = float(g["attrs"]["data-z"]), z_wanted.get(key)
+            check(wanted is not None and (shown == wanted or abs(shown - wanted) <= 1e-4 * max(wanted, 1e-9)),
+                  f"misfit of {key}: z {shown} is sqrt(z2) of report.json ({wanted})")
+    check(seen == set(z_wanted), f"every segment of report.json in the strips: {sorted(seen ^ set(z_wanted))}")
+
+    # Where the base law fails beyond the scatter, as report.json lists it.
+    beyond = dom.find("div", element_id="beyond-base")
+    if check(len(beyond) == 1, "one #beyond-base"):
+        items = dom.inside(beyond[0], "li")
+        check(len(items) == len(report["base"]["beyond_scatter"]),
+              f"{len(report['base']['beyond_scatter'])} failures of the base law listed (found {len(items)})")
+
+    # The candidates: a row per fit, with report.json's effect, delta BIC and selection.
+    rows = table_rows(dom, "candidates")
+    check(len(rows) == len(report["candidates"]), f"a row per candidate fit ({len(rows)} of {len(report['candidates'])})")
+    for (row, cells), c in zip(rows, report["candidates"]):
+        check(cells[1] == c["effect"], f"candidate {cells[1]} is {c['effect']}")
+        check(abs(float(cells[6]) - c["delta_bic"]) <= 1e-3 * max(abs(c["delta_bic"]), 1.0),
+              f"{c['effect']} delta BIC {cells[6]} is {c['delta_bic']}")
+        check((cells[10] == "selected") == c["selected"], f"{c['effect']} selected as report.json says")
+
+    # The features: a row per sigma3 and feature, flagged as report.json flags them.
+    rows = table_rows(dom, "features")
+    features = report["base"]["features"]
+    check(len(rows) == len(features) and len(features) == 8 * len(sigma3),
+          f"8 features per sigma3 ({len(rows)} rows, {len(features)} in report.json)")
+    for (_, cells), f in zip(rows, features):
+        check(cells[1] == f["feature"], f"feature {cells[1]} is {f['feature']}")
+        check(cells[4].endswith("*") == f["flagged"], f"{f['feature']} at {f['sigma3_Pa']}: flagged as report.json says")
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--bondlab", required=True)
     parser.add_argument("--chromium", required=True)
     parser.add_argument("--work", required=True)
     parser.add_argument("--expect-effects")
-    parser.add_argument("kind", choices=["diagnose", "campaign", "specimen"])
+    parser.add_argument("kind", choices=["diagnose", "campaign", "specimen", "specimen-diagnosis"])
     parser.add_argument("target", nargs=1)
     args = parser.parse_args()
     chromium = shutil.which(args.chromium)
@@ -424,7 +529,8 @@ def main():
     args.chromium = chromium
     shutil.rmtree(args.work, ignore_errors=True)
     os.makedirs(args.work)
-    {"diagnose": diagnose, "campaign": campaign, "specimen": specimen}[args.kind](args)
+    {"diagnose": diagnose, "campaign": campaign, "specimen": specimen,
+     "specimen-diagnosis": specimen_diagnosis}[args.kind](args)
     for failure in FAILURES:
         print("FAIL:", failure)
     if not FAILURES:

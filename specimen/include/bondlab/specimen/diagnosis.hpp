@@ -14,6 +14,7 @@
 // ΔBIC while it is below −6 ("strong" evidence, Kass & Raftery 1995: the null guard) and its signature
 // exceeds the specimen scatter; a candidate whose signature stays within it on every σ3 and segment
 // is "not identifiable from these data". Everything resumes like a calibration (the fits' generations).
+// With `html`, the diagnosis is also written as one page (diagnosis_html.hpp).
 
 #include <cstddef>
 #include <filesystem>
@@ -32,6 +33,7 @@ inline constexpr double kRangeTypicals = 4.0;  // default range: zero .. zero + 
 
 struct SpecimenDiagnosisOptions {
   std::filesystem::path measured, campaign, out;
+  std::filesystem::path html;                 // the diagnosis as one HTML page (empty: none)
   std::vector<std::string> free;              // the base fit's keys, KEY=LO:HI
   std::vector<std::string> effects;           // candidate effects; empty: every registered one
   std::vector<std::string> candidate_ranges;  // effects.NAME.PARAM=LO:HI overriding the default range
