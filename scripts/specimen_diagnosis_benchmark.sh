@@ -10,6 +10,7 @@
 #   (defaults: out/specimen_diagnosis_benchmark 800 0.10 2 6 2)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+source scripts/study_common.sh
 bondlab=${BONDLAB:-build/bondlab}
 out=${1:-out/specimen_diagnosis_benchmark}
 discs=${2:-800}
@@ -19,17 +20,7 @@ population=${5:-6}
 candidate_generations=${6:-2}
 mkdir -p "$out"
 # The calibration benchmark's specimens (scripts/specimen_walkthrough.sh), so the two compare.
-cat >"$out/specimens.toml" <<TOML
-format = "bondlab-campaign/1"
-[sample]
-config = "$PWD/data/dem/paper.toml"
-set = ["sample.n_discs=$discs", "sample.width=$(python3 -c "print(round(0.4*($discs/5000)**0.5, 4))")", "preparation.layers=4",
-       "preparation.fixed_rotation=0", "preparation.void_ratio_tolerance=0"]
-seeds = [1, 2]
-[run]
-rtb = "1kN"
-set = ["biaxial.max_axial_strain=$strain"]
-TOML
+specimen_campaign "$out/specimens.toml" "$discs" "$strain"
 grep -m1 'model name' /proc/cpuinfo
 echo "cores: $(nproc)"
 start=$(date +%s)

@@ -6,6 +6,7 @@
 #   (defaults: out/specimen_walkthrough 300 0.03 4 2, as in docs/specimen.md; the issue's benchmark is 800 discs to 0.10)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+source scripts/study_common.sh
 bondlab=${BONDLAB:-build/bondlab}
 out=${1:-out/specimen_walkthrough}
 discs=${2:-300}
@@ -13,18 +14,7 @@ strain=${3:-0.03}
 generations=${4:-4}
 jobs=${5:-2}
 mkdir -p "$out"
-cat >"$out/specimens.toml" <<TOML
-format = "bondlab-campaign/1"
-[sample]
-config = "$PWD/data/dem/paper.toml"
-# The free-disc preparation the walkthrough's numbers in docs/specimen.md were made with.
-set = ["sample.n_discs=$discs", "sample.width=$(python3 -c "print(round(0.4*($discs/5000)**0.5, 4))")", "preparation.layers=4",
-       "preparation.fixed_rotation=0", "preparation.void_ratio_tolerance=0"]
-seeds = [1, 2]
-[run]
-rtb = "1kN"
-set = ["biaxial.max_axial_strain=$strain"]
-TOML
+specimen_campaign "$out/specimens.toml" "$discs" "$strain"
 grep -m1 'model name' /proc/cpuinfo
 start=$(date +%s)
 "$bondlab" synth --kind triaxial --campaign "$out/specimens.toml" --sigma3 50kPa 100kPa 200kPa \

@@ -1,5 +1,5 @@
-# Shared by the DEM study scripts (sourced, not run): the sample width for a disc count and a
-# campaign run whose failed runs are part of the result.
+# Shared by the DEM study scripts (sourced, not run): the sample width for a disc count, a
+# campaign run whose failed runs are part of the result, and the specimen scripts' campaign file.
 
 # The paper's 400 mm width scaled with sqrt(N / 5000): a sample of N discs with the paper's shape.
 study_width() {
@@ -18,4 +18,23 @@ study_campaign() {
     exit 1
   fi
   echo "campaign $(basename "$dir"): $(($(date +%s) - start)) s wall; CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+}
+
+# specimen_campaign FILE DISCS STRAIN: the campaign file of the specimen walkthrough and benchmarks
+# (docs/specimen.md): DISCS discs of the paper's shape on the free-disc preparation the
+# walkthrough's numbers were made with, replicate samples 1 and 2, R_tb 1 kN, to STRAIN.
+specimen_campaign() {
+  local file=$1 discs=$2 strain=$3
+  cat >"$file" <<TOML
+format = "bondlab-campaign/1"
+[sample]
+config = "$PWD/data/dem/paper.toml"
+# The free-disc preparation the walkthrough's numbers in docs/specimen.md were made with.
+set = ["sample.n_discs=$discs", "sample.width=$(python3 -c "print(round(0.4*($discs/5000)**0.5, 4))")", "preparation.layers=4",
+       "preparation.fixed_rotation=0", "preparation.void_ratio_tolerance=0"]
+seeds = [1, 2]
+[run]
+rtb = "1kN"
+set = ["biaxial.max_axial_strain=$strain"]
+TOML
 }

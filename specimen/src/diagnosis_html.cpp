@@ -61,20 +61,15 @@ std::string curves_section(const SpecimenDiagnosis& d, const SpecimenSetup& setu
   return out.str();
 }
 
-// The segments of a model beyond the specimen scatter (z² > kFailureZ2), as a list.
-std::string beyond_scatter(const Misfit& m) {
+// The segments of a model beyond the specimen scatter (diagnosis_report.hpp's rule), as a list.
+std::string beyond_scatter_list(const Misfit& m) {
   std::vector<std::string> items;
-  for (const auto& s : m.segments) {
-    if (s.segment == campaign::TriaxialSegment::all) continue;
-    for (const bool volumetric : {false, true}) {
-      const double z2 = volumetric ? s.z2_volumetric : s.z2_q;
-      if (z2 > kFailureZ2)
-        items.push_back("<li data-sigma3=\"" + format_number(s.sigma3, 8) + "\" data-segment=\"" +
-                        std::string(campaign::to_string(s.segment)) + "\" data-quantity=\"" +
-                        (volumetric ? "volumetric" : "q") + "\">σ3 = " + format_number(s.sigma3 / 1e3, 4) +
-                        " kPa " + std::string(campaign::to_string(s.segment)) + " " +
-                        (volumetric ? "ε_v" : "q") + " (z " + format_number(std::sqrt(z2), 3) + ")</li>");
-    }
+  for (const auto& f : beyond_scatter(m)) {
+    const std::string segment(campaign::to_string(f.segment));
+    items.push_back("<li data-sigma3=\"" + format_number(f.sigma3, 8) + "\" data-segment=\"" + segment +
+                    "\" data-quantity=\"" + (f.volumetric ? "volumetric" : "q") +
+                    "\">σ3 = " + format_number(f.sigma3 / 1e3, 4) + " kPa " + segment + " " +
+                    (f.volumetric ? "ε_v" : "q") + " (z " + format_number(f.z, 3) + ")</li>");
   }
   return items.empty() ? "<p>nowhere</p>" : "<ul>" + joined(items, "") + "</ul>";
 }
@@ -82,11 +77,11 @@ std::string beyond_scatter(const Misfit& m) {
 std::string where_section(const SpecimenDiagnosis& d) {
   std::ostringstream out;
   out << "<section id=\"where\"><h2>Where the model fails beyond the specimen scatter</h2>"
-      << "<h3>base law</h3><div class=\"beyond\" id=\"beyond-base\">" << beyond_scatter(d.base.misfit)
+      << "<h3>base law</h3><div class=\"beyond\" id=\"beyond-base\">" << beyond_scatter_list(d.base.misfit)
       << "</div>";
   if (!d.missing_effects.empty())
     out << "<h3>" << escape(model_name(d.final_model)) << "</h3><div class=\"beyond\" id=\"beyond-final\">"
-        << beyond_scatter(d.final_model.misfit) << "</div>";
+        << beyond_scatter_list(d.final_model.misfit) << "</div>";
   out << "</section>";
   return out.str();
 }

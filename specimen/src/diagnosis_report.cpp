@@ -28,15 +28,9 @@ std::string kpa(double pa) { return fmt::format("{:g} kPa", pa / 1e3); }
 // The model's segments beyond the specimen scatter: "σ3 = 100 kPa residual q (z 3.4)".
 std::vector<std::string> failures(const Misfit& m) {
   std::vector<std::string> out;
-  for (const auto& s : m.segments) {
-    if (s.segment == campaign::TriaxialSegment::all) continue;
-    for (const bool volumetric : {false, true}) {
-      const double z2 = volumetric ? s.z2_volumetric : s.z2_q;
-      if (z2 > kFailureZ2)
-        out.push_back(fmt::format("σ3 = {} {} {} (z {:.1f})", kpa(s.sigma3), campaign::to_string(s.segment),
-                                  volumetric ? "ε_v" : "q", std::sqrt(z2)));
-    }
-  }
+  for (const auto& f : beyond_scatter(m))
+    out.push_back(fmt::format("σ3 = {} {} {} (z {:.1f})", kpa(f.sigma3), campaign::to_string(f.segment),
+                              f.volumetric ? "ε_v" : "q", f.z));
   return out;
 }
 
@@ -152,6 +146,18 @@ json candidate_json(const CandidateResult& r) {
 }
 
 }  // namespace
+
+std::vector<ScatterFailure> beyond_scatter(const Misfit& m) {
+  std::vector<ScatterFailure> out;
+  for (const auto& s : m.segments) {
+    if (s.segment == campaign::TriaxialSegment::all) continue;
+    for (const bool volumetric : {false, true}) {
+      const double z2 = volumetric ? s.z2_volumetric : s.z2_q;
+      if (z2 > kFailureZ2) out.push_back({s.sigma3, s.segment, volumetric, std::sqrt(z2)});
+    }
+  }
+  return out;
+}
 
 void finish_diagnosis(SpecimenDiagnosis& d, const SpecimenSetup& setup, std::size_t evaluations) {
   for (std::size_t k = 0; k < setup.curves.size(); ++k) {

@@ -22,11 +22,7 @@ namespace cp = bondlab::campaign;
 using bondlab::testing::measured_curve;
 using bondlab::testing::series_of;
 
-std::size_t count(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size())) ++n;
-  return n;
-}
+constexpr auto* count = &bondlab::testing::occurrences;
 
 TEST(SpecimenFitPage, ColoursEachSegmentByItsMisfitAndShowsTheIntervalsAndTheHistory) {
   sp::SpecimenSetup setup;

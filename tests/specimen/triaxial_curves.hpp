@@ -1,6 +1,9 @@
 #pragma once
-// A measured-like triaxial curve for the specimen tests, and a simulated series offset from it.
+// For the specimen tests: a measured-like triaxial curve, a simulated series offset from it, and how
+// often a page holds a piece of markup.
 
+#include <cstddef>
+#include <string>
 #include <vector>
 
 #include "bondlab/campaign/measured.hpp"
@@ -32,6 +35,13 @@ inline std::vector<dem::SeriesRow> series_of(const campaign::MeasuredCurve& c, d
   s[0].q = s[1].q;  // at zero strain, as the first record
   s[0].volumetric_strain = s[1].volumetric_strain;
   return s;
+}
+
+// How often `what` occurs in `text` (non-overlapping).
+inline std::size_t occurrences(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size())) ++n;
+  return n;
 }
 
 }  // namespace bondlab::testing
