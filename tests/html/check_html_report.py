@@ -286,17 +286,24 @@ set = ["biaxial.max_axial_strain=0.01"]
 """
 
 
-def specimen(args):
-    """A tiny fit (100 discs, 1 % strain, two sigma3, one free parameter, generation 0 and 1) and its page."""
-    source = args.target[0]
+def tiny_specimen_curves(args, sigma3_and_settings):
+    """SPECIMENS in the work directory and curves of a hidden specimen (seed 101, 25 points) made with
+    `synth --kind triaxial --sigma3 ...`; (config, measured), measured None when synth failed."""
     config = os.path.join(args.work, "specimens.toml")
     with open(config, "w") as f:
-        f.write(SPECIMENS.format(source=source))
+        f.write(SPECIMENS.format(source=args.target[0]))
     measured = os.path.join(args.work, "measured.csv")
-    code, _, err = run([args.bondlab, "synth", "--kind", "triaxial", "--campaign", config, "--sigma3", "50kPa",
-                        "100kPa", "--set", "rtb=0.7kN", "--seed", "101", "--points", "25", "--noise-q", "0.5kPa",
-                        "--jobs", "2", "--out", measured])
+    code, _, err = run([args.bondlab, "synth", "--kind", "triaxial", "--campaign", config, "--sigma3"] +
+                       sigma3_and_settings + ["--seed", "101", "--points", "25", "--jobs", "2", "--out", measured])
     if not check(code == 0, f"bondlab synth --kind triaxial exited {code}: {err[-2000:]}"):
+        return config, None
+    return config, measured
+
+
+def specimen(args):
+    """A tiny fit (100 discs, 1 % strain, two sigma3, one free parameter, generation 0 and 1) and its page."""
+    config, measured = tiny_specimen_curves(args, ["50kPa", "100kPa", "--set", "rtb=0.7kN", "--noise-q", "0.5kPa"])
+    if measured is None:
         return
     present = sorted(os.listdir(args.work))
     fit = ["calibrate", "--triaxial", measured, "--campaign", config, "--free", "rtb=0.3kN:2kN",
@@ -413,15 +420,9 @@ def specimen(args):
 def specimen_diagnosis(args):
     """A tiny specimen diagnosis (100 discs, 1 % strain, two sigma3, R_tb free, bond_rolling the one
     candidate, generation 0 of each fit) and its page, checked against its report.json."""
-    source = args.target[0]
-    config = os.path.join(args.work, "specimens.toml")
-    with open(config, "w") as f:
-        f.write(SPECIMENS.format(source=source))
-    measured = os.path.join(args.work, "measured.csv")
-    code, _, err = run([args.bondlab, "synth", "--kind", "triaxial", "--campaign", config, "--sigma3", "50kPa",
-                        "150kPa", "--set", "rtb=0.7kN", "--effect", "bond_rolling.k_r=8000", "--seed", "101",
-                        "--points", "25", "--jobs", "2", "--out", measured])
-    if not check(code == 0, f"bondlab synth --kind triaxial exited {code}: {err[-2000:]}"):
+    config, measured = tiny_specimen_curves(args, ["50kPa", "150kPa", "--set", "rtb=0.7kN", "--effect",
+                                                   "bond_rolling.k_r=8000"])
+    if measured is None:
         return
     present = sorted(os.listdir(args.work))
     command = ["diagnose", "--triaxial", measured, "--campaign", config, "--free", "rtb=0.3kN:2kN",
