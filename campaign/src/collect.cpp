@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "bondlab/campaign/campaign_html.hpp"
+#include "bondlab/campaign/measured.hpp"
 #include "bondlab/campaign/results.hpp"
 #include "bondlab/campaign/runner.hpp"
 #include "bondlab/campaign/trends.hpp"
@@ -187,19 +188,6 @@ std::string datablock(const std::string& name, const std::string& rows) {
   return "$" + name + " << EOD\n" + rows + "EOD\n";
 }
 
-// q (or ε_v) of a series at an axial strain, by linear interpolation between records.
-double interpolate_series(const std::vector<dem::SeriesRow>& series, double strain, bool volumetric) {
-  const auto value = [&](const dem::SeriesRow& r) { return volumetric ? r.volumetric_strain : r.q; };
-  const auto after = std::lower_bound(series.begin(), series.end(), strain,
-                                      [](const dem::SeriesRow& r, double e) { return r.axial_strain < e; });
-  if (after == series.begin()) return value(*after);
-  if (after == series.end()) return value(series.back());
-  const auto& before = *(after - 1);
-  const double span = after->axial_strain - before.axial_strain;
-  const double w = span > 0.0 ? (strain - before.axial_strain) / span : 1.0;
-  return (1.0 - w) * value(before) + w * value(*after);
-}
-
 const MeasuredCurve* measured_at(const std::vector<MeasuredCurve>& measured, double sigma3) {
   for (const auto& m : measured)
     if (std::fabs(m.sigma3 - sigma3) <= 1e-9 * sigma3) return &m;
@@ -246,8 +234,8 @@ void plot_replicate_bands(PanelPlot& plot, const Plan& plan, const std::vector<R
     for (const auto& grid : members.front()->series) {
       std::vector<double> v;
       for (const auto* m : members) {
-        if (grid.axial_strain > m->series.back().axial_strain) continue;
-        v.push_back(interpolate_series(m->series, grid.axial_strain, volumetric));
+        if (grid.axial_strain > series_reach(m->series)) continue;
+        v.push_back(series_at(m->series, grid.axial_strain, volumetric));
       }
       const double sd = v.size() > 1 ? standard_deviation(v) : 0.0;
       data << 100 * grid.axial_strain << "," << (volumetric ? 100 : 1e-3) * mean(v) << ","

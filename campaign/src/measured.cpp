@@ -170,6 +170,14 @@ double series_at(const std::vector<dem::SeriesRow>& series, double axial_strain,
                      volumetric ? &dem::SeriesRow::volumetric_strain : &dem::SeriesRow::q);
 }
 
+double series_reach(const std::vector<dem::SeriesRow>& series) {
+  if (series.empty()) return -std::numeric_limits<double>::infinity();
+  const double first = series.front().axial_strain, last = series.back().axial_strain;
+  const double mean_interval =
+      series.size() > 1 ? std::max(0.0, (last - first) / static_cast<double>(series.size() - 1)) : 0.0;
+  return last + 1e-9 * std::fabs(last) + 1e-12 + 0.01 * mean_interval;
+}
+
 std::vector<SegmentError> compare_with_measured(const MeasuredCurve& measured,
                                                 const std::vector<dem::SeriesRow>& series,
                                                 double residual_window) {
@@ -178,10 +186,10 @@ std::vector<SegmentError> compare_with_measured(const MeasuredCurve& measured,
   out.push_back({TriaxialSegment::all, 0, 0.0, 0.0});
   if (series.empty() || measured.q.empty()) return out;
   const auto segments = measured_segments(measured, residual_window);
-  const double e_max = series.back().axial_strain;
+  const double reach = series_reach(series);
   for (std::size_t k = 0; k < measured.q.size(); ++k) {
     const double e = measured.axial_strain[k];
-    if (e > e_max * (1.0 + 1e-9) + 1e-12) continue;  // beyond the simulation (allowing for rounding)
+    if (e > reach) continue;                                     // beyond the simulation
     const auto segment = static_cast<std::size_t>(segments[k]);  // out is in the enum's order
     const double dq = interpolate(series, e, &dem::SeriesRow::q) - measured.q[k];
     const double dv =

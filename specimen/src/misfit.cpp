@@ -12,21 +12,22 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kFloorFraction = 0.005;
 constexpr double kFloorVolumetric = 1e-6;  // [−] when the measured ε_v does not move at all
 
-double shortest_end(const CurveSet& model) {
-  double end = std::numeric_limits<double>::infinity();
-  for (const auto& series : model.replicates)
-    end = std::min(end, series.empty() ? -1.0 : series.back().axial_strain);
-  return model.replicates.empty() ? -1.0 : end;
+// How far every replicate reaches (campaign::series_reach; −∞ without replicates).
+double shortest_reach(const CurveSet& model) {
+  double reach = model.replicates.empty() ? -std::numeric_limits<double>::infinity()
+                                          : std::numeric_limits<double>::infinity();
+  for (const auto& series : model.replicates) reach = std::min(reach, campaign::series_reach(series));
+  return reach;
 }
 
 // Per measured point: the replicates' values, or none beyond the shortest replicate.
 std::vector<std::vector<double>> replicate_values(const campaign::MeasuredCurve& measured,
                                                   const CurveSet& model, bool volumetric) {
-  const double end = shortest_end(model);
+  const double reach = shortest_reach(model);
   std::vector<std::vector<double>> out(measured.axial_strain.size());
   for (std::size_t k = 0; k < out.size(); ++k) {
     const double e = measured.axial_strain[k];
-    if (e > end * (1.0 + 1e-9) + 1e-12) continue;
+    if (e > reach) continue;
     for (const auto& series : model.replicates) out[k].push_back(campaign::series_at(series, e, volumetric));
   }
   return out;

@@ -38,7 +38,7 @@ fs::path write_campaign(const fs::path& dir, const std::string& extra = "") {
   return file;
 }
 
-const std::string kFree = " --free rtb=0.3kN:2.5kN --free contact.mu=0.2:0.8";
+const std::string kFree = " --free rtb=0.3kN:3.5kN --free contact.mu=0.2:0.8";
 const std::string kSearch = " --generations 3 --population 5 --seed 2 --jobs 2 --no-progress --no-plots";
 
 std::string calibrate(const fs::path& measured, const fs::path& campaign, const fs::path& out) {
@@ -77,7 +77,9 @@ TEST(SpecimenCalibration, RecoversHiddenParametersAndResumesAfterAKill) {
     EXPECT_GE(high, value) << key << " " << p.dump();
     EXPECT_DOUBLE_EQ(p.at("estimate").get<double>(), p.at("value").get<double>());  // as the rod report
   }
-  // The fitted curves are nearer the measured ones than the box centre's (the objective falls).
+  // The fitted curves are nearer the measured ones than the box centre's (the objective falls). The
+  // centre is off the hidden R_tb (1.9 kN against 1.4): at 200 discs an objective at the hidden
+  // values is within the replicates' scatter of one a few percent off them.
   EXPECT_LT(report.at("objective").at("fitted").get<double>(),
             report.at("objective").at("start").get<double>())
       << report.at("objective").dump();

@@ -126,6 +126,34 @@ TEST(SpecimenMisfit, ReplicateScatterWeightsTheSegments) {
   EXPECT_NEAR(m.objective, sum, 1e-12 * sum);
 }
 
+// Replicates stop at the first step past the end strain, so they end a little apart, and before or
+// after the measured curve's last point: that point is read at their last records, not dropped
+// (which gave a model fewer z² terms than another and objectives that do not compare); a point a
+// whole record interval past a replicate's end is beyond it.
+TEST(SpecimenMisfit, ReplicatesEndingAStepApartKeepTheMeasuredCurvesLastPoint) {
+  auto curve = measured_curve(100e3);  // records every 0.001, the last at 0.05
+  auto early = series_of(curve, 0.0, 0.0), late = series_of(curve, 0.0, 0.0);
+  early.back().axial_strain -= 1e-7;
+  late.back().axial_strain += 1e-7;
+  const sp::CurveSet model{100e3, {early, late}};
+  const auto noise = sp::estimate_noise({curve}, {model}, 0.02);
+  const auto all = [](const sp::Misfit& m) {
+    for (const auto& s : m.segments)
+      if (s.segment == cp::TriaxialSegment::all) return s.points;
+    return std::size_t{0};
+  };
+  EXPECT_EQ(all(sp::misfit({curve}, {model}, noise, 0.02)), curve.q.size());
+  EXPECT_EQ(cp::compare_with_measured(curve, early, 0.02).back().points, curve.q.size());
+  // A measured point one record interval past the replicates' end is not read.
+  curve.axial_strain.push_back(0.051);
+  curve.q.push_back(curve.q.back());
+  curve.volumetric_strain.push_back(curve.volumetric_strain.back());
+  EXPECT_EQ(all(sp::misfit({curve}, {model}, noise, 0.02)), curve.q.size() - 1);
+  EXPECT_EQ(cp::compare_with_measured(curve, early, 0.02).back().points, curve.q.size() - 1);
+  EXPECT_LT(cp::series_reach(early), 0.0501);
+  EXPECT_GT(cp::series_reach(early), 0.05);
+}
+
 // The Rosenbrock function in the unit box, as a pagmo problem that records its calls.
 struct Recorded {
   std::shared_ptr<std::vector<std::pair<std::vector<double>, double>>> calls;

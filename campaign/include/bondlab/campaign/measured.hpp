@@ -55,6 +55,13 @@ struct SegmentError {
 [[nodiscard]] double series_at(const std::vector<dem::SeriesRow>& series, double axial_strain,
                                bool volumetric);
 
+// The largest axial strain at which a series is read without going past its end: its last record
+// plus a hundredth of its mean record interval (and its rounding). Runs of one protocol stop at the
+// first step past their end strain, so they end some steps apart (at 800 discs to 10 %, 1e-7
+// apart against records every 5e-4): a measured point at the end of another such run is read at
+// this one's last record, not dropped. −∞ for an empty series.
+[[nodiscard]] double series_reach(const std::vector<dem::SeriesRow>& series);
+
 [[nodiscard]] std::vector<SegmentError> compare_with_measured(const MeasuredCurve& measured,
                                                               const std::vector<dem::SeriesRow>& series,
                                                               double residual_window);
