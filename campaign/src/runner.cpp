@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <mutex>
@@ -186,6 +187,42 @@ MarkerInfo read_marker(const std::filesystem::path& run_dir) {
     info.reason = std::string("unreadable marker: ") + error.what();
   }
   return info;
+}
+
+void adopt_run(const Plan& plan, const RunSpec& run, const std::filesystem::path& out,
+               const std::filesystem::path& source, const std::string& why) {
+  namespace fs = std::filesystem;
+  const auto dir = run_directory(out, run);
+  if (read_marker(dir).state == RunState::done) return;
+  const auto from = read_marker(source);
+  if (from.state != RunState::done)
+    throw std::runtime_error("cannot take " + source.string() + " as run " + run.name +
+                             ": it is not a finished run");
+  fs::create_directories(dir);
+  std::error_code ignored;
+  fs::remove(dir / kMarkerName, ignored);  // a failed earlier attempt
+  for (const auto& entry : fs::directory_iterator(source)) {
+    const auto name = entry.path().filename().string();
+    // Neither the source's marker nor a lock file of a process writing it.
+    if (!entry.is_regular_file() || name == kMarkerName || name.starts_with(".")) continue;
+    const auto to = dir / name;
+    fs::remove(to, ignored);
+    std::error_code link_error;
+    fs::create_hard_link(entry.path(), to, link_error);
+    if (link_error) fs::copy_file(entry.path(), to, fs::copy_options::overwrite_existing);
+  }
+  const auto path = sample_path(plan, out, run.seed_index);
+  const auto resolved = resolve_run(plan, run, dem::read_sample(path), path.filename().string());
+  const nlohmann::json marker{{"status", "done"},
+                              {"name", run.name},
+                              {"index", run.index},
+                              {"reason", ""},
+                              {"signature", resolved.signature},
+                              {"wall_time_s", 0.0},
+                              {"resumed", false},
+                              {"reused_from", fs::absolute(source).lexically_normal().string()},
+                              {"reused_because", why}};
+  write_file_atomically(dir / kMarkerName, [&](std::ostream& o) { o << marker.dump(2) << "\n"; });
 }
 
 Progress::Progress(std::size_t to_run, std::size_t skipped, bool enabled, ProgressObserver observer)

@@ -72,6 +72,12 @@ std::vector<CurveSet> best_curves(const SpecimenSetup& setup, const FitResult& f
       .curves;
 }
 
+std::string fit_name(const std::vector<std::string>& effects) {
+  std::string name;
+  for (const auto& e : effects) name += (name.empty() ? "" : "+") + e;
+  return name.empty() ? "base" : name;
+}
+
 ModelState model_of(const SpecimenSetup& setup, const FitResult& fit, const fs::path& dir,
                     std::vector<std::string> effects) {
   ModelState m;
@@ -81,13 +87,9 @@ ModelState model_of(const SpecimenSetup& setup, const FitResult& fit, const fs::
   m.values = best.x;
   m.misfit = best.misfit;
   m.curves = best_curves(setup, fit, dir);
+  m.runs = {dir / "generations" / fmt::format("{:03d}", best.generation), best.candidate,
+            "the effect off: the model " + fit_name(m.effects) + " at its best"};
   return m;
-}
-
-std::string fit_name(const std::vector<std::string>& effects) {
-  std::string name;
-  for (const auto& e : effects) name += (name.empty() ? "" : "+") + e;
-  return name.empty() ? "base" : name;
 }
 
 struct Context {
@@ -125,6 +127,7 @@ CandidateFit prepare_fit(const Context& c, const ModelState& model, const Candid
   f.options.spread.resize(f.setup.free.size(), 1.0);
   f.options.noise = c.noise;
   f.options.samples_root = c.options.out;
+  f.options.start_runs = model.runs;  // the effect off is the model itself
   return f;
 }
 
@@ -140,7 +143,7 @@ CandidateOutcome fit_candidate(Context& c, const ModelState& model, const Candid
            << (model.effects.empty() ? "" : " (added to " + fit_name(model.effects) + ")") << ": "
            << f.setup.free.size() << " free parameters, in " << f.dir.string() << "\n";
   const auto fit = run_fit(f.setup, f.options, f.dir, c.report);
-  c.evaluations += fit.evaluations.size();
+  c.evaluations += fit.evaluations.size() - 1;  // generation 0's start point: the model's runs
   CandidateOutcome out{{}, model_of(f.setup, fit, f.dir, f.effects)};
   auto& r = out.result;
   r.round = round;

@@ -274,7 +274,9 @@ void evaluate_generation(Search& s, int g, const std::vector<std::vector<double>
   fs::create_directories(gen_dir);
   std::ofstream log(gen_dir / "campaign.log", std::ios::app);  // the campaign's own report
   const auto samples_root = s.options.samples_root.empty() ? s.dir : s.options.samples_root;
-  const auto runs = run_candidates(s.setup, xs, gen_dir, samples_root, settings, log);
+  std::map<std::size_t, KnownRuns> known;
+  if (g == 0 && s.options.start_runs) known.emplace(0, *s.options.start_runs);
+  const auto runs = run_candidates(s.setup, xs, gen_dir, samples_root, settings, log, known);
   if (g == 0 && s.options.noise) {
     s.result.noise = *s.options.noise;
     write_json(gen_dir / "noise.json", noise_json(s.result.noise));

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <ostream>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 #include <toml.hpp>
 
 #include "bondlab/campaign/runner.hpp"
@@ -240,12 +242,39 @@ CandidateRuns read_candidate(const campaign::Plan& plan, const fs::path& dir, st
   return out;
 }
 
+// The known candidates' runs taken from their campaigns: each run of candidate c here from the run
+// of the known candidate with the same σ3 and sample seed there.
+void adopt_known(const campaign::Plan& plan, const fs::path& dir,
+                 const std::map<std::size_t, KnownRuns>& known) {
+  if (known.empty()) return;
+  const auto cand_axis = *plan.axis_index("candidate"), s3_axis = *plan.axis_index("biaxial.sigma3");
+  for (const auto& [candidate, from] : known) {
+    const auto source = campaign::load_plan(from.dir / "campaign.toml", {}, {});
+    const auto source_cand = *source.axis_index("candidate"),
+               source_s3 = *source.axis_index("biaxial.sigma3");
+    for (const auto& run : plan.runs) {
+      if (run.values[cand_axis] != candidate) continue;
+      const double sigma3 = plan.axes[s3_axis].values[run.values[s3_axis]].si;
+      const auto match =
+          std::find_if(source.runs.begin(), source.runs.end(), [&](const campaign::RunSpec& r) {
+            return r.values[source_cand] == from.candidate &&
+                   source.axes[source_s3].values[r.values[source_s3]].si == sigma3 &&
+                   r.seed_index == run.seed_index;  // the same setup: the same samples in order
+          });
+      if (match == source.runs.end())
+        throw std::logic_error("the known runs in " + from.dir.string() + " have no run at sigma3 " +
+                               exact(sigma3) + " Pa on sample " + std::to_string(run.seed_index + 1));
+      campaign::adopt_run(plan, run, dir, campaign::run_directory(from.dir, *match), from.why);
+    }
+  }
+}
+
 }  // namespace
 
 CandidatesOutcome run_candidates(const SpecimenSetup& setup,
                                  const std::vector<std::vector<double>>& candidates, const fs::path& dir,
                                  const fs::path& samples_root, campaign::CampaignOptions settings,
-                                 std::ostream& report) {
+                                 std::ostream& report, const std::map<std::size_t, KnownRuns>& known) {
   fs::create_directories(dir);
   const auto config = dir / "campaign.toml";
   const std::string text = candidates_campaign(setup, candidates);
@@ -262,6 +291,7 @@ CandidatesOutcome run_candidates(const SpecimenSetup& setup,
     write_file_atomically(config, [&](std::ostream& o) { o << text; });
   }
   share_samples(plan, samples_root, dir);
+  adopt_known(plan, dir, known);
   settings.config = config;
   settings.out = dir;
   CandidatesOutcome out;

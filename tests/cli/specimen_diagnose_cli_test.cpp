@@ -39,7 +39,8 @@ fs::path write_campaign(const fs::path& dir) {
 const std::string kHidden = " --effect bond_rolling.k_r=8000";
 const std::string kCandidate = " --effects bond_rolling --candidate-range effects.bond_rolling.k_r=0:8000";
 const std::string kBase = " --free rtb=0.7kN:1.4kN --free contact.mu=0.3:0.5";
-// Generation 0 alone for both fits: 5 + 5 candidates, 40 DEM runs of 200 discs.
+// Generation 0 alone for both fits: 5 + 5 candidates, 40 DEM runs of 200 discs, of which the
+// candidate's start point (4 runs) is the base fit's best.
 const std::string kSearch =
     " --generations 0 --candidate-generations 0 --population 5 --seed 1 --jobs 2 --no-progress";
 
@@ -61,7 +62,7 @@ nlohmann::json report_of(const fs::path& out) {
   return nlohmann::json::parse(in);
 }
 
-// Each of the two end-to-end tests makes 2 + 10 × 4 DEM runs of 200 discs: about two minutes of CPU.
+// Each of the two end-to-end tests makes 2 + 9 × 4 DEM runs of 200 discs: about two minutes of CPU.
 TEST(SpecimenDiagnosis, NamesAHiddenEffectBeyondTheScatter) {
   const ScratchDirectory work("specimen_diagnose_hidden");
   const auto campaign = write_campaign(work.path());
@@ -87,6 +88,41 @@ TEST(SpecimenDiagnosis, NamesNoEffectOnBaseLawDataAndReadsItsFitsBack) {
   const auto p = report_of(work.path() / "plain");
   EXPECT_TRUE(p["verdict"]["missing_effects"].empty()) << none.out;
   EXPECT_EQ(p["verdict"]["text"].get<std::string>().rfind("No missing effect", 0), 0U);
+
+  // The candidate's fit starts at the base fit's best with the effect off, which is the base fit's
+  // best: its runs are taken from there (4 of the 40 not run), so its objective is the base's to
+  // the bit and the effect cannot look worse than no effect by the runs' scatter.
+  EXPECT_EQ(p["dem_runs"].get<int>(), 36);
+  const auto generation0 = [&](const std::string& fit) {
+    std::ifstream in(work.path() / "plain" / "fits" / fit / "generations" / "000" / "evaluations.json");
+    return nlohmann::json::parse(in)["candidates"];
+  };
+  const auto base0 = generation0("base"), candidate0 = generation0("bond_rolling");
+  double best = base0[0]["fitness"];
+  std::size_t best_index = 0;
+  for (std::size_t k = 1; k < base0.size(); ++k)
+    if (base0[k]["fitness"].get<double>() < best) best = base0[k]["fitness"], best_index = k;
+  EXPECT_EQ(candidate0[0]["fitness"].get<double>(), best);
+  EXPECT_EQ(candidate0[0]["fitness"].get<double>(), p["base"]["objective"].get<double>());
+  const auto run = fs::path("runs") / "candidate-0_sigma3-150000Pa_seed-4";
+  const auto taken = work.path() / "plain" / "fits" / "bond_rolling" / "generations" / "000" / run;
+  std::ifstream marker_file(taken / "campaign_run.json");
+  const auto marker = nlohmann::json::parse(marker_file);
+  EXPECT_EQ(marker["status"], "done");
+  ASSERT_TRUE(marker.contains("reused_from")) << marker.dump();
+  const std::string from = marker["reused_from"];
+  EXPECT_NE(from.find("candidate-" + std::to_string(best_index) + "_sigma3-150000Pa_seed-4"),
+            std::string::npos)
+      << from;
+  EXPECT_NE(from.find("fits/base/generations/000"), std::string::npos) << from;
+  const auto text = [](const fs::path& file) {
+    std::ifstream in(file);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  EXPECT_EQ(text(taken / "series.csv"), text(fs::path(from) / "series.csv"));
+  EXPECT_FALSE(text(taken / "series.csv").empty());
 
   // Rerun into the same directory: every generation is read back, the verdict the same.
   fs::remove(work.path() / "plain" / "report.json");

@@ -37,7 +37,7 @@ if(TARGET bondlab_specimen)
            COMMAND Python3::Interpreter ${check} --bondlab $<TARGET_FILE:bondlab> --chromium ${BONDLAB_CHROMIUM}
                    --work ${work}/specimen specimen ${PROJECT_SOURCE_DIR})
   # A tiny specimen diagnosis (the same samples, bond rolling hidden and the one candidate, generation
-  # 0 of each fit: 40 DEM runs) and its page, checked against its report.json.
+  # 0 of each fit: 36 DEM runs) and its page, checked against its report.json.
   add_test(NAME html_report_specimen_diagnosis
            COMMAND Python3::Interpreter ${check} --bondlab $<TARGET_FILE:bondlab> --chromium ${BONDLAB_CHROMIUM}
                    --work ${work}/specimen_diagnosis specimen-diagnosis ${PROJECT_SOURCE_DIR})

@@ -70,6 +70,16 @@ struct MarkerInfo {
 };
 [[nodiscard]] MarkerInfo read_marker(const std::filesystem::path& run_dir);
 
+// Takes a finished run of another campaign as this campaign's run `run`, instead of running it:
+// the files of `source` (a run directory) hard-linked (or copied) into the run's directory under
+// `out`, then a completion marker with this run's own signature, naming the source and `why`.
+// Only for a run whose settings differ from the source's in nothing that changes its result: a
+// specimen diagnosis's candidate with its effect switched off is the model it extends. Nothing is
+// done when the run is finished already; the sample must be in out/samples. Throws
+// std::runtime_error when `source` is not a finished run.
+void adopt_run(const Plan& plan, const RunSpec& run, const std::filesystem::path& out,
+               const std::filesystem::path& source, const std::string& why);
+
 // Thread-safe progress display on stderr, and the observer's events (progress_event.hpp).
 class Progress {
  public:

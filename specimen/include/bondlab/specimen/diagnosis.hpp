@@ -90,6 +90,7 @@ struct ModelState {
   std::vector<double> values;
   Misfit misfit;
   std::vector<CurveSet> curves;
+  KnownRuns runs;  // where its best candidate's runs are
 };
 
 struct SpecimenDiagnosis {

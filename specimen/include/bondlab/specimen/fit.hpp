@@ -46,6 +46,10 @@ struct FitOptions {
   std::optional<NoiseModel> noise;
   // Where the replicate samples are prepared (root/samples); empty: the fit's own directory.
   std::filesystem::path samples_root;
+  // Generation 0's start point made before (a diagnosis's candidate fit starts at its model with
+  // the effect off, which is that model: its best candidate's runs): those runs are taken, not
+  // run again. Empty: the start point is run.
+  std::optional<KnownRuns> start_runs;
 };
 
 struct Evaluation {

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <iosfwd>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -57,14 +58,26 @@ struct CandidatesOutcome {
   campaign::CampaignOutcome campaign;
 };
 
+// A candidate whose runs were made before, in another campaign of the same measured curves and
+// samples: candidate `candidate` of the campaign in `dir`, the same model as far as the result
+// goes (`why` says how).
+struct KnownRuns {
+  std::filesystem::path dir;
+  std::size_t candidate = 0;
+  std::string why;
+};
+
 // Runs the candidates as one campaign in `dir` (resuming what is there), with `settings`' jobs,
 // threads, progress and testing aids; the samples are prepared in `samples_root`/samples. A failed
 // run makes its candidate failed (reason named); InputError and bondlab::Interrupted propagate.
+// The candidates in `known` (by index) take the runs named there (campaign::adopt_run) instead of
+// running them.
 [[nodiscard]] CandidatesOutcome run_candidates(const SpecimenSetup& setup,
                                                const std::vector<std::vector<double>>& candidates,
                                                const std::filesystem::path& dir,
                                                const std::filesystem::path& samples_root,
-                                               campaign::CampaignOptions settings, std::ostream& report);
+                                               campaign::CampaignOptions settings, std::ostream& report,
+                                               const std::map<std::size_t, KnownRuns>& known = {});
 
 // The candidates' curves of a campaign `dir` that ran before (nothing is run).
 [[nodiscard]] std::vector<CandidateRuns> read_candidates(const SpecimenSetup& setup,
