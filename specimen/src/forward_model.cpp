@@ -248,7 +248,9 @@ void adopt_known(const campaign::Plan& plan, const fs::path& dir,
                  const std::map<std::size_t, KnownRuns>& known) {
   if (known.empty()) return;
   const auto cand_axis = *plan.axis_index("candidate"), s3_axis = *plan.axis_index("biaxial.sigma3");
-  for (const auto& [candidate, from] : known) {
+  for (const auto& entry : known) {
+    const std::size_t candidate = entry.first;
+    const KnownRuns& from = entry.second;  // (clang 14 lets no lambda capture a structured binding)
     const auto source = campaign::load_plan(from.dir / "campaign.toml", {}, {});
     const auto source_cand = *source.axis_index("candidate"),
                source_s3 = *source.axis_index("biaxial.sigma3");
