@@ -1,6 +1,7 @@
 bondlab_add_library(common
   src/units.cpp
   src/atomic_file.cpp
+  src/file_link.cpp
   src/input_error.cpp
   src/output_set.cpp
   src/foreign_exception.cpp

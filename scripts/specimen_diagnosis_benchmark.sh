@@ -24,9 +24,8 @@ specimen_campaign "$out/specimens.toml" "$discs" "$strain"
 grep -m1 'model name' /proc/cpuinfo
 echo "cores: $(nproc)"
 start=$(date +%s)
-"$bondlab" synth --kind triaxial --campaign "$out/specimens.toml" --sigma3 50kPa 100kPa 200kPa \
-  --set rtb=0.8kN --set contact.mu=0.32 --effect bond_rolling.k_r=4000 --seed 101 --points 60 \
-  --noise-q 0.5kPa --jobs "$jobs" --out "$out/measured.csv"
+specimen_hidden_curves "$bondlab" "$out/specimens.toml" "$out/measured.csv" "$jobs" \
+  --effect bond_rolling.k_r=4000
 synth_end=$(date +%s)
 "$bondlab" diagnose --triaxial "$out/measured.csv" --campaign "$out/specimens.toml" \
   --free rtb=0.4kN:2.5kN --free contact.mu=0.2:0.8 \

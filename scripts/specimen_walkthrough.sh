@@ -17,9 +17,7 @@ mkdir -p "$out"
 specimen_campaign "$out/specimens.toml" "$discs" "$strain"
 grep -m1 'model name' /proc/cpuinfo
 start=$(date +%s)
-"$bondlab" synth --kind triaxial --campaign "$out/specimens.toml" --sigma3 50kPa 100kPa 200kPa \
-  --set rtb=0.8kN --set contact.mu=0.32 --seed 101 --points 60 --noise-q 0.5kPa --jobs "$jobs" \
-  --out "$out/measured.csv"
+specimen_hidden_curves "$bondlab" "$out/specimens.toml" "$out/measured.csv" "$jobs"
 "$bondlab" calibrate --triaxial "$out/measured.csv" --campaign "$out/specimens.toml" \
   --free rtb=0.4kN:2.5kN --free contact.mu=0.2:0.8 --generations "$generations" --seed 1 \
   --jobs "$jobs" --no-progress --out "$out/fit"

@@ -1,5 +1,6 @@
 # Shared by the DEM study scripts (sourced, not run): the sample width for a disc count, a
-# campaign run whose failed runs are part of the result, and the specimen scripts' campaign file.
+# campaign run whose failed runs are part of the result, and the specimen scripts' campaign file
+# and hidden specimen.
 
 # The paper's 400 mm width scaled with sqrt(N / 5000): a sample of N discs with the paper's shape.
 study_width() {
@@ -37,4 +38,16 @@ seeds = [1, 2]
 rtb = "1kN"
 set = ["biaxial.max_axial_strain=$strain"]
 TOML
+}
+
+# specimen_hidden_curves BONDLAB CAMPAIGN OUT JOBS [SYNTH ARGS...]: the measured-like curves of the
+# specimen walkthrough and benchmarks' hidden specimen (its own sample seed 101, R_tb 0.8 kN,
+# mu 0.32, 0.5 kPa noise on q, 60 points at sigma3 = 50, 100, 200 kPa), with what SYNTH ARGS add
+# (a hidden effect), so that the scripts' curves compare.
+specimen_hidden_curves() {
+  local bondlab=$1 campaign=$2 out=$3 jobs=$4
+  shift 4
+  "$bondlab" synth --kind triaxial --campaign "$campaign" --sigma3 50kPa 100kPa 200kPa \
+    --set rtb=0.8kN --set contact.mu=0.32 "$@" --seed 101 --points 60 --noise-q 0.5kPa --jobs "$jobs" \
+    --out "$out"
 }

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/file_link.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/common/interrupt.hpp"
 #include "bondlab/common/output_lock.hpp"
@@ -206,10 +207,8 @@ void adopt_run(const Plan& plan, const RunSpec& run, const std::filesystem::path
     // Neither the source's marker nor a lock file of a process writing it.
     if (!entry.is_regular_file() || name == kMarkerName || name.starts_with(".")) continue;
     const auto to = dir / name;
-    fs::remove(to, ignored);
-    std::error_code link_error;
-    fs::create_hard_link(entry.path(), to, link_error);
-    if (link_error) fs::copy_file(entry.path(), to, fs::copy_options::overwrite_existing);
+    fs::remove(to, ignored);  // a file of a failed earlier attempt
+    link_or_copy_file(entry.path(), to);
   }
   const auto path = sample_path(plan, out, run.seed_index);
   const auto resolved = resolve_run(plan, run, dem::read_sample(path), path.filename().string());

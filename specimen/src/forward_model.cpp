@@ -13,6 +13,7 @@
 
 #include "bondlab/campaign/runner.hpp"
 #include "bondlab/common/atomic_file.hpp"
+#include "bondlab/common/file_link.hpp"
 #include "bondlab/common/input_error.hpp"
 #include "bondlab/dem/campaign_file.hpp"
 
@@ -211,10 +212,7 @@ void share_samples(const campaign::Plan& plan, const fs::path& root, const fs::p
   fs::create_directories(dir / "samples");
   for (std::size_t k = 0; k < all.size(); ++k) {
     const auto from = campaign::sample_path(plan, root, k), to = campaign::sample_path(plan, dir, k);
-    if (fs::exists(to)) continue;
-    std::error_code error;
-    fs::create_hard_link(from, to, error);
-    if (error) fs::copy_file(from, to);
+    if (!fs::exists(to)) link_or_copy_file(from, to);
   }
 }
 
